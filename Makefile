@@ -2,11 +2,17 @@
 # `make demo` and `make test` install the missing Debian packages first (tools/deps.sh).
 CC      ?= gcc
 PY      := /usr/bin/python3
-BUILD   := build
+# `make TIMERS=1 ...` builds into build-timers/ with the named timers of harness/timer.h on
+# (bench_step prints them); the default build compiles them out.
+TIMERS  ?= 0
+BUILD   := $(if $(filter 1,$(TIMERS)),build-timers,build)
 OPT     ?= -O3
 CFLAGS  ?= $(OPT) -g
 CFLAGS  += -std=c11 -D_DEFAULT_SOURCE -Wall -Wextra -Wno-unused-parameter -fopenmp -MMD -MP \
            -I. -I/usr/include/suitesparse $(shell pkg-config --cflags hdf5 2>/dev/null)
+ifeq ($(TIMERS),1)
+CFLAGS  += -DSJ_TIMERS
+endif
 # ISA flags go on the SIMD kernel files only: the binary stays portable, dispatch picks at run time.
 SIMD_FLAGS := -mavx2 -mfma
 LDLIBS  := $(shell pkg-config --libs hdf5 2>/dev/null) -lcholmod -linih -lopenblas -lm -fopenmp

@@ -491,13 +491,16 @@ int main(int argc, char **argv)
             opdata o;
             if (opdata_build(&o, &d)) return 1;
             size_t N3b = N3 * sizeof(double);
-            const sj_kernels *tabs[2] = {sj_dispatch_ref(), sj_dispatch_avx2()};
-            const char *names[2] = {"op_pairs_ref", "op_pairs_avx2"};
+            /* the SIMD twin without and with the software prefetch of the scattered rows
+             * (solver/operator.h SJ_OP_PREFETCH_MIN picks between them by N) */
+            const sj_kernels *tabs[3] = {sj_dispatch_ref(), sj_dispatch_avx2(), sj_dispatch_avx2()};
+            const char *names[3] = {"op_pairs_ref", "op_pairs_avx2", "op_pairs_avx2_pf"};
             double *yref = malloc(N3b);
             if (!yref) return 1;
-            for (int v = 0; v < 2; v++) {
+            for (int v = 0; v < 3; v++) {
                 if (!tabs[v]) { na_row(rep, names[v], ns[u], d.nl); continue; }
                 o.t = tabs[v];
+                o.k.prefetch = v == 2;
                 memset(o.y, 0, N3b);
                 k_op_pairs(&o);
                 /* ref against the stored-coefficient apply above; the twin against the ref */
@@ -522,6 +525,7 @@ int main(int argc, char **argv)
 #else
         na_row(rep, "op_pairs_ref", ns[u], d.nl);
         na_row(rep, "op_pairs_avx2", ns[u], d.nl);
+        na_row(rep, "op_pairs_avx2_pf", ns[u], d.nl);
 #endif
         kdata_free(&d);
         if (T > 1) sj_sim_free(&big);

@@ -160,6 +160,7 @@ int main(int argc, char **argv)
     int nreb0 = s->n_rebuild;
     long fb0 = s->n_fallback;
     int done = 0;
+    sj_timer_reset(); /* the timed steps only (a TIMERS=1 build; nothing otherwise) */
     for (int k = 0; k < steps && valid; k++) {
         double g0 = s->strain, a = sj_wtime();
         rc = sj_sim_solve(s, err, sizeof err);
@@ -179,6 +180,7 @@ int main(int argc, char **argv)
         done++;
     }
     if (!valid) fprintf(stderr, "bench_step: %s\n", err);
+    sj_timer_report(stdout);
     long fallbacks = s->n_fallback - fb0;
     int rebuilds = s->n_rebuild - nreb0;
     /* stresses of the final state (an untimed solve of it) */

@@ -40,6 +40,8 @@ typedef struct sj_opk {
     const double *ktab;       /* ktab[m * SJ_OPK_MAX_CLASS + c]: prefactor m of class c;
                                  32-byte aligned */
     int n_cls;                /* classes used by the pairs of this view (all cls[p] < n_cls) */
+    int prefetch;             /* SIMD kernels, nonzero: software-prefetch x_j and y_j a fixed
+                                 distance ahead in the stream (a hint: results do not change) */
 } sj_opk;
 
 /* sj_op_pairs_* -- y += block action of the pairs p in [p0, p1) on x:

@@ -16,6 +16,11 @@
  *     y_j += (-Fx, -Fy, Tj) if j < jlim (128-bit + scalar read-modify-writes; no scatter in
  *     AVX2, and the sequential lane order keeps repeated rows in a group exact; 4-wide
  *     read-modify-writes would touch the next row, which may belong to another thread)
+ *   k->prefetch: _mm_prefetch of x_j and y_j PF_DIST pairs ahead. The j rows are the scattered
+ *     accesses (i is sequential); once x and y outgrow the L2 the plain kernel waits on them:
+ *     at N = 200 000 the scatter and the gather each cost ~5 ns per pair without it (measured
+ *     by taking either out), and the prefetch brings the pair from ~7-9 to ~4.6-4.8 ns. In cache
+ *     the extra instructions cost ~10 %, so solver/operator.h switches it on by N.
  * The scalar twin pair1() (tail, boundary pairs) does the same operations with fma() in the
  * same order, so a pair's result is bitwise the same whichever path computes it: the operator's
  * thread-count independence (solver/operator.h) holds for these kernels too.
@@ -28,6 +33,8 @@
 #include "kernels/dispatch.h"
 
 #define KT(m) (k->ktab + (m) * SJ_OPK_MAX_CLASS)
+/* Prefetch distance in pairs when k->prefetch > 0 (a multiple of 4). */
+#define PF_DIST 32
 
 /* Scalar twin of the vector lanes below (same operations, same order). */
 static inline void pair1(const sj_opk *k, int p, const double *xi, const double *xj, double *Fx,
@@ -82,8 +89,10 @@ static inline __m256d by_class(__m256d row, __m256i idx)
 
 static inline __attribute__((always_inline)) void
 pairs_body(const sj_opk *k, int p0, int p1, int jlim, const double *restrict x,
-           double *restrict y, int perm)
+           double *restrict y, int perm, int pf)
 {
+    /* the last pf pairs of the range prefetch nothing (no reads past p1) */
+    const int p1pf = pf ? p1 - pf : p0;
     __m256d kr[SJ_OPK_NCOEF];
     if (perm)
         for (int m = 0; m < SJ_OPK_NCOEF; m++) kr[m] = class_row(k, m);
@@ -91,6 +100,13 @@ pairs_body(const sj_opk *k, int p0, int p1, int jlim, const double *restrict x,
     int p = p0;
     for (; p + 4 <= p1; p += 4) {
         const int32_t *ip = k->i + p, *jp = k->j + p;
+        if (pf && p + 4 <= p1pf)
+            for (int l = 0; l < 4; l++) {
+                /* the j rows are scattered (the i rows are sequential: the hardware follows) */
+                const size_t jq = 3 * (size_t)jp[pf + l];
+                _mm_prefetch((const char *)(x + jq), _MM_HINT_T0);
+                _mm_prefetch((const char *)(y + jq), _MM_HINT_T0);
+            }
         __m256d xi0, xi1, wi, xj0, xj1, wj;
         /* i < j <= n_mob - 1, so x[3i + 3] is inside x: 4-wide loads of (vx, vy, w, next) */
         transpose3(_mm256_loadu_pd(x + 3 * (size_t)ip[0]),
@@ -163,9 +179,16 @@ pairs_body(const sj_opk *k, int p0, int p1, int jlim, const double *restrict x,
 void sj_op_pairs_avx2(const sj_opk *k, int p0, int p1, int jlim, const double *restrict x,
                       double *restrict y)
 {
-    /* two instances of the body, so the class path is not a branch inside the loop */
-    if (k->n_cls <= 4) pairs_body(k, p0, p1, jlim, x, y, 1);
-    else pairs_body(k, p0, p1, jlim, x, y, 0);
+    /* instances of the body, so neither the class path nor the prefetch is a branch inside the
+     * loop; one prefetch distance (SJ_OP_PREFETCH of solver/operator.h sets it or 0) */
+    const int pf = k->prefetch > 0 ? PF_DIST : 0;
+    if (k->n_cls <= 4) {
+        if (pf) pairs_body(k, p0, p1, jlim, x, y, 1, PF_DIST);
+        else pairs_body(k, p0, p1, jlim, x, y, 1, 0);
+    } else {
+        if (pf) pairs_body(k, p0, p1, jlim, x, y, 0, PF_DIST);
+        else pairs_body(k, p0, p1, jlim, x, y, 0, 0);
+    }
 }
 
 void sj_op_pairs_j_avx2(const sj_opk *k, const int32_t *restrict idx, int n,

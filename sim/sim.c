@@ -1,6 +1,7 @@
 /* DEM system set-up and one overdamped time step (see sim/sim.h for the call order). */
 #include "sim/sim.h"
 
+#include "harness/timer.h"
 #include "kernels/dispatch.h"
 
 #include <math.h>
@@ -654,10 +655,13 @@ static int solve_cholmod(sj_sim *s, char *err, size_t errlen)
 
 /* Fast path: matrix-free R, 3x3 block-Jacobi PCG warm-started from the previous step's solution
  * (s->x). Returns SJ_OK, or 1 when PCG did not converge (the caller falls back to CHOLMOD). */
-static int solve_pcg(sj_sim *s)
+/* The operator, its diagonal blocks and the block-Jacobi inverses of the current geometry, and
+ * the PCG work vectors. Returns 0, or 1 when one of them cannot be built (no memory, more radii
+ * than the operator handles, a diagonal block not SPD). */
+static int pcg_setup(sj_sim *s, int wall_dof)
 {
     sj_particles *p = &s->p;
-    int nm = p->n_mob, wall_dof = s->box.kind == SJ_GEOM_WALLS ? 1 : 0, nd = 3 * nm + wall_dof;
+    int nm = p->n_mob, nd = 3 * nm + wall_dof;
     if (sj_op_build(&s->op, p, &s->pl, s->prm.delta, s->prm.h_cut, wall_dof) != SJ_OP_OK) return 1;
     if (s->cap_blocks < 9 * nm) {
         free(s->blocks);
@@ -675,7 +679,16 @@ static int solve_pcg(sj_sim *s)
         sj_pcg_work_free(&s->pw);
         s->pw = sj_pcg_work_alloc(nd);
     }
-    if (!s->bj || !s->pw || sj_bjacobi3_build(s->bj, s->blocks, wdiag) != SJ_BJ_OK) return 1;
+    return !s->bj || !s->pw || sj_bjacobi3_build(s->bj, s->blocks, wdiag) != SJ_BJ_OK;
+}
+
+static int solve_pcg(sj_sim *s)
+{
+    int nm = s->p.n_mob, wall_dof = s->box.kind == SJ_GEOM_WALLS ? 1 : 0, nd = 3 * nm + wall_dof;
+    SJ_TIMER_START(pcg_setup);
+    int bad = pcg_setup(s, wall_dof);
+    SJ_TIMER_STOP(pcg_setup);
+    if (bad) return 1;
     sj_pcg_opts o = sj_pcg_defaults();
     o.tol = s->prm.pcg_tol;
     o.maxit = s->prm.pcg_maxit;
@@ -706,21 +719,34 @@ int sj_sim_solve(sj_sim *s, char *err, size_t errlen)
     int nm = p->n_mob, walls = s->box.kind == SJ_GEOM_WALLS;
     if (!s->fs) s->fs = malloc((size_t)3 * p->n * sizeof(double));
     if (!s->fs || grow_arrays(s)) return SJ_ERR_NOMEM;
+    SJ_TIMER_START(step_geometry);
     sj_sim_geometry(s);
     gap_functions(s);
+    SJ_TIMER_STOP(step_geometry);
+    SJ_TIMER_START(step_springs);
     int rc = springs(s);
+    SJ_TIMER_STOP(step_springs);
     if (rc) return rc;
     int nd = 3 * nm + (walls ? 1 : 0);
-    if (ensure_dof(s, nd) || build_rhs(s)) return SJ_ERR_NOMEM;
+    SJ_TIMER_START(step_rhs);
+    rc = ensure_dof(s, nd) || build_rhs(s);
+    SJ_TIMER_STOP(step_rhs);
+    if (rc) return SJ_ERR_NOMEM;
     double t0 = omp_get_wtime();
     int pcg = strcmp(s->prm.solver, "pcg") == 0 ||
               (strcmp(s->prm.solver, "auto") == 0 && nd >= SJ_AUTO_PCG_MIN_DOF);
     rc = 1;
     if (pcg) {
+        SJ_TIMER_START(solve_pcg);
         rc = solve_pcg(s);
+        SJ_TIMER_STOP(solve_pcg);
         if (rc) s->n_fallback++; /* counted in the outputs (solver_fallbacks) */
     }
-    if (rc) rc = solve_cholmod(s, err, errlen);
+    if (rc) {
+        SJ_TIMER_START(solve_cholmod);
+        rc = solve_cholmod(s, err, errlen);
+        SJ_TIMER_STOP(solve_cholmod);
+    }
     s->solve_seconds = omp_get_wtime() - t0;
     if (rc) return rc;
     for (int k = 0; k < nd; k++)
@@ -732,6 +758,7 @@ int sj_sim_solve(sj_sim *s, char *err, size_t errlen)
         }
 
     /* lab-frame velocities */
+    SJ_TIMER_START(step_forces);
     double vy_top = walls ? s->x[3 * nm] : 0.0;
     s->box.vy_top = vy_top;
 #pragma omp parallel for schedule(static)
@@ -773,6 +800,7 @@ int sj_sim_solve(sj_sim *s, char *err, size_t errlen)
             if (p->kind[k] == SJ_WALL_TOP) fwall -= p->a[k] * vy_top;
     }
     s->wall_force_y = fwall;
+    SJ_TIMER_STOP(step_forces);
     return SJ_OK;
 }
 
@@ -859,5 +887,8 @@ int sj_sim_advance(sj_sim *s, double dt, char *err, size_t errlen)
     s->dt = dt;
     s->step++;
     s->step_total++;
-    return sj_sim_update_pairs(s, 0) ? SJ_ERR_NOMEM : SJ_OK;
+    SJ_TIMER_START(step_pairs);
+    int rc = sj_sim_update_pairs(s, 0);
+    SJ_TIMER_STOP(step_pairs);
+    return rc ? SJ_ERR_NOMEM : SJ_OK;
 }

@@ -326,6 +326,8 @@ int sj_op_build(sj_op *op, const sj_particles *p, const sj_pairs *pl, double del
     return partition(op) ? SJ_OP_ENOMEM : SJ_OP_OK;
 }
 
+void sj_op_set_prefetch(sj_op *op, int mode) { op->pf_mode = mode > 0 ? 1 : (mode < 0 ? -1 : 0); }
+
 void sj_op_free(sj_op *op)
 {
     if (!op) return;
@@ -338,7 +340,8 @@ void sj_op_free(sj_op *op)
 
 static sj_opk view(const sj_op *op, int n_cls)
 {
-    sj_opk k = {op->i, op->j, op->nx, op->ny, op->ginv, op->L, op->s, op->cls, op->ktab, n_cls};
+    sj_opk k = {op->i, op->j, op->nx, op->ny, op->ginv, op->L, op->s, op->cls, op->ktab, n_cls,
+                op->pf_mode > 0 || (op->pf_mode == 0 && op->n_mob >= SJ_OP_PREFETCH_MIN)};
     return k;
 }
 

@@ -80,6 +80,12 @@
 #define SJ_OP_MAX_RADII 8
 /* Largest partition (thread) count. */
 #define SJ_OP_MAX_THREADS 64
+/* From this many mobile particles on, the SIMD pair kernel prefetches the scattered x_j, y_j
+ * rows (kernels/dispatch.h sj_opk.prefetch): x and y then outgrow the core's L2 and the gathers
+ * wait on L3 / DRAM. bench/bench_kernels, one thread, ns per pair without / with: 3.1 / 3.6 at
+ * N = 2 000, 3.5 / 3.8 at 50 000, 11.2 / 6.7 at 100 000, 6.7 / 4.6 at 200 000 (op_pairs_avx2 vs
+ * op_pairs_avx2_pf, medians of 21; 2026-12-14). */
+#define SJ_OP_PREFETCH_MIN 60000
 /* Below this many mobile-mobile pairs the apply runs on one thread (fork/join costs more). */
 #define SJ_OP_PAR_MIN 1024
 
@@ -109,6 +115,7 @@ typedef struct sj_op {
     int32_t *bnd;
     int n_bnd, cap_bnd;
     int par_min;                /* SJ_OP_PAR_MIN unless changed (tests force threading) */
+    int pf_mode;                /* prefetch: 0 auto (SJ_OP_PREFETCH_MIN), 1 on, -1 off */
 } sj_op;
 
 /* sj_op_build -- (re)build the operator of the current geometry.
@@ -125,6 +132,10 @@ int sj_op_build(sj_op *op, const sj_particles *p, const sj_pairs *pl, double del
 /* sj_op_set_threads -- partition the rows for nt threads (nt <= 0: omp_get_max_threads(),
  * capped at SJ_OP_MAX_THREADS), now and at later builds. Returns SJ_OP_OK or SJ_OP_ENOMEM. */
 int sj_op_set_threads(sj_op *op, int nt);
+
+/* sj_op_set_prefetch -- mode 0: prefetch from SJ_OP_PREFETCH_MIN particles on (the default);
+ * 1: always; -1: never (benchmarks, tests: the result is the same bit for bit). */
+void sj_op_set_prefetch(sj_op *op, int mode);
 
 /* sj_op_apply -- y = R x (sj_apply_fn signature: ctx is the sj_op); n_dof entries; x and y
  * must not alias. OpenMP inside (call from serial code); kernels from sj_dispatch(). */

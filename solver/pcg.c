@@ -8,6 +8,8 @@
  */
 #include "solver/pcg.h"
 
+#include "harness/timer.h"
+
 #include <math.h>
 #include <omp.h>
 #include <stdint.h>
@@ -269,16 +271,22 @@ sj_pcg_reason sj_pcg_solve(const sj_pcg_opts *o, int n, sj_apply_fn A, void *act
         vcopy(n, z, p);
 
         for (;;) {
+            SJ_TIMER_START(pcg_A);
             A(actx, p, q);
+            SJ_TIMER_STOP(pcg_A);
             res->applies_A++;
+            SJ_TIMER_START(pcg_vec);
             double pq = vdot(n, p, q);
+            SJ_TIMER_STOP(pcg_vec);
             if (!isfinite(pq)) return finish(res, SJ_PCG_NAN);
             if (pq <= 0.0) {
                 res->relres = true_relres(n, A, actx, b, x, bnorm, w, res);
                 return finish(res, SJ_PCG_INDEFINITE_A);
             }
             const double alpha = rz / pq;
+            SJ_TIMER_START(pcg_vec);
             const double rr = vupdate(n, alpha, p, q, x, r);
+            SJ_TIMER_STOP(pcg_vec);
             it++;
             res->iterations = it;
             if (!isfinite(rr)) return finish(res, SJ_PCG_NAN);
@@ -290,17 +298,23 @@ sj_pcg_reason sj_pcg_solve(const sj_pcg_opts *o, int n, sj_apply_fn A, void *act
                 if (!isfinite(res->relres)) return finish(res, SJ_PCG_NAN);
                 return finish(res, res->relres < tol ? SJ_PCG_CONVERGED : SJ_PCG_MAXIT);
             }
+            SJ_TIMER_START(pcg_M);
             if (M) {
                 M(mctx, r, z);
                 res->applies_M++;
             }
+            SJ_TIMER_STOP(pcg_M);
+            SJ_TIMER_START(pcg_vec);
             const double rz_new = M ? vdot(n, r, z) : rr;
+            SJ_TIMER_STOP(pcg_vec);
             if (!isfinite(rz_new)) return finish(res, SJ_PCG_NAN);
             if (rz_new <= 0.0) {
                 res->relres = true_relres(n, A, actx, b, x, bnorm, w, res);
                 return finish(res, SJ_PCG_INDEFINITE_M);
             }
+            SJ_TIMER_START(pcg_vec);
             vxpby(n, z, rz_new / rz, p);
+            SJ_TIMER_STOP(pcg_vec);
             rz = rz_new;
         }
     }

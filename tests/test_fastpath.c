@@ -228,6 +228,35 @@ static void test_avx2_matches_ref(void **st)
     }
 }
 
+/* The software prefetch of the AVX2 pair kernel (on from SJ_OP_PREFETCH_MIN particles) is a
+ * hint: forced on for a small state, the apply is the same bit for bit as with it off. */
+static void test_avx2_prefetch_bitwise(void **st)
+{
+    (void)st;
+    const sj_kernels *k = sj_dispatch_avx2();
+    if (!k) {
+        print_message("  CPU lacks AVX2/FMA: AVX2 kernel not tested\n");
+        skip();
+    }
+    for (int kind = 0; kind < ST_COUNT; kind++) {
+        sj_sim *s = make_state(kind, 300);
+        sj_op op = {0};
+        build(&op, s);
+        int nd = op.n_dof;
+        double *x = vec(nd), *y0 = vec(nd), *y1 = vec(nd);
+        uint64_t rs = 11;
+        vrand(nd, x, &rs);
+        sj_op_set_prefetch(&op, -1);
+        sj_op_apply_with(&op, k, x, y0);
+        sj_op_set_prefetch(&op, 1);
+        sj_op_apply_with(&op, k, x, y1);
+        assert_memory_equal(y0, y1, (size_t)nd * sizeof(double));
+        free(x); free(y0); free(y1);
+        sj_op_free(&op);
+        free_state(s);
+    }
+}
+
 /* ---- algebra: symmetry and positivity ------------------------------------------------------ */
 
 static void test_symmetric_positive(void **st)
@@ -463,6 +492,7 @@ int main(void)
         cmocka_unit_test(test_ref_matches_assembled_many_classes),
         cmocka_unit_test(test_ref_kernels_match_ref),
         cmocka_unit_test(test_avx2_matches_ref),
+        cmocka_unit_test(test_avx2_prefetch_bitwise),
         cmocka_unit_test(test_symmetric_positive),
         cmocka_unit_test(test_diag_blocks_match_assembled),
         cmocka_unit_test(test_threads_agree_and_repeat),
