@@ -7,8 +7,10 @@
  *   3 for each i in index order: the cells that can hold a j whose minimum image (sj_box_sep)
  *     lies within rc_s of i; keep j > i with d < (ai + aj)(1 + h_cut/2) + skin; sort the row
  *   4 per row: carry (xi, contact) over from the previous list by merging the two sorted rows
- *   5 swap the new list (built in c->scratch) with *pl: both buffers persist, so a rebuild in
- *     steady operation allocates nothing
+ *   5 swap the new list's topology (i, j, xi, contact, start, built in c->scratch) with *pl's:
+ *     both buffers persist, so a rebuild in steady operation allocates nothing; the per-step
+ *     geometry arrays (nx, ny, dist, h, dvx_inf) exist once, in *pl (17 of 57 bytes per pair
+ *     are double-buffered)
  *
  * Images. x is periodic (lx). Walls: y not periodic, the grid spans [min y, max y]. Lees–Edwards:
  * the image above (y + ly) is shifted by +le_shift in x, the one below by -le_shift, which is
@@ -241,11 +243,14 @@ static double search_radius(const sj_particles *p, const sj_box *b, double h_cut
     return rc + 1e-9 * scale;
 }
 
-static void swap_pairs(sj_pairs *a, sj_pairs *b)
+/* Exchange the topology (np, i, j, xi, contact, start) of two lists; the geometry arrays stay. */
+static void swap_topology(sj_pairs *a, sj_pairs *b)
 {
     sj_pairs t = *a;
-    *a = *b;
-    *b = t;
+    a->np = b->np; a->cap = b->cap; a->i = b->i; a->j = b->j; a->xi = b->xi;
+    a->contact = b->contact; a->start = b->start; a->n_start = b->n_start;
+    b->np = t.np; b->cap = t.cap; b->i = t.i; b->j = t.j; b->xi = t.xi;
+    b->contact = t.contact; b->start = t.start; b->n_start = t.n_start;
 }
 
 /* sj_pairlist_build — cell-list pair list with history carry-over (SPEC §6).
@@ -258,7 +263,7 @@ static void swap_pairs(sj_pairs *a, sj_pairs *b)
  *          pl   the previous list (np = 0 for none): its xi, contact are carried over
  * Output:  pl   the new list, sorted by (i, j), start[] with n + 1 entries; xi, contact carried
  *               over or zero; nx, ny, dist, h, dvx_inf allocated (capacity >= np), not filled.
- *               The arrays of the old list move into c->scratch for the next build.
+ *               The old list's topology arrays move into c->scratch for the next build.
  * Errors:  -1 on allocation failure (pl is then left as it was).
  */
 int sj_pairlist_build(sj_cells *c, const sj_particles *p, const sj_box *b, double h_cut,
@@ -272,7 +277,11 @@ int sj_pairlist_build(sj_cells *c, const sj_particles *p, const sj_box *b, doubl
     grid_setup(c, p, b, rc_s);
     if (grid_reserve(c, n)) return -1;
     grid_fill(c, p, b);
-    if (sj_pairs_reserve(nw, nw->cap > 0 ? nw->cap : 4 * n + 16, n)) return -1;
+    /* topology only (the geometry arrays stay with *pl); lists change little between
+     * rebuilds, so the previous one sizes the next; a first build guesses 3 pairs per
+     * particle (2.9 in a phi = 0.78 packing with the default h_cut and skin) and grows */
+    const int want = pl->np > 0 ? pl->np + pl->np / 16 + 64 : 3 * n + 64;
+    if (sj_pairs_reserve_topo(nw, want, n)) return -1;
 
     const double *restrict x = p->x, *restrict y = p->y, *restrict a = p->a;
     const unsigned char *restrict kind = p->kind;
@@ -289,7 +298,7 @@ int sj_pairlist_build(sj_cells *c, const sj_particles *p, const sj_box *b, doubl
         for (int q = 0; q < nc; q++) bound += head[cand[q] + 1] - head[cand[q]];
         if (np + bound > nw->cap) {
             nw->np = np;
-            if (sj_pairs_reserve(nw, np + bound, n)) return -1;
+            if (sj_pairs_reserve_topo(nw, np + bound, n)) return -1;
         }
         int *restrict out = nw->j;
         const double xi = x[i], yi = y[i], ai = a[i];
@@ -319,7 +328,9 @@ int sj_pairlist_build(sj_cells *c, const sj_particles *p, const sj_box *b, doubl
         nw->start[i + 1] = np;
     }
     nw->np = np;
-    swap_pairs(nw, pl);
+    /* geometry for the new pairs first, so that a failure leaves *pl as it was */
+    if (sj_pairs_reserve_geom(pl, np + np / 16 + 64)) return -1;
+    swap_topology(nw, pl);
     return 0;
 }
 

@@ -19,8 +19,9 @@
  *   k->prefetch: _mm_prefetch of x_j and y_j PF_DIST pairs ahead. The j rows are the scattered
  *     accesses (i is sequential); once x and y outgrow the L2 the plain kernel waits on them:
  *     at N = 200 000 the scatter and the gather each cost ~5 ns per pair without it (measured
- *     by taking either out), and the prefetch brings the pair from ~7-9 to ~4.6-4.8 ns. In cache
- *     the extra instructions cost ~10 %, so solver/operator.h switches it on by N.
+ *     by taking either out). bench_kernels, one thread, ns per pair without / with prefetch at
+ *     N = 10^6: 9.6 / 6.5 (distance 32 pairs), 8.8 / 5.2 (128), 8.8 / 5.0 (256); 128 is kept.
+ *     In cache the extra instructions cost 5-10 %, so solver/operator.h switches it on by N.
  * The scalar twin pair1() (tail, boundary pairs) does the same operations with fma() in the
  * same order, so a pair's result is bitwise the same whichever path computes it: the operator's
  * thread-count independence (solver/operator.h) holds for these kernels too.
@@ -33,8 +34,8 @@
 #include "kernels/dispatch.h"
 
 #define KT(m) (k->ktab + (m) * SJ_OPK_MAX_CLASS)
-/* Prefetch distance in pairs when k->prefetch > 0 (a multiple of 4). */
-#define PF_DIST 32
+/* Prefetch distance in pairs when k->prefetch > 0 (a multiple of 4; ~30 iterations ahead). */
+#define PF_DIST 128
 
 /* Scalar twin of the vector lanes below (same operations, same order). */
 static inline void pair1(const sj_opk *k, int p, const double *xi, const double *xj, double *Fx,

@@ -218,7 +218,7 @@ static int grow_arrays(sj_sim *s)
 {
     int np = s->pl.np;
     if (np > s->cap_pair) {
-        int cap = np + np / 2 + 64;
+        int cap = np + np / 8 + 64; /* lists grow slowly: 12 % slack */
         free(s->pf); free(s->pfs); free(s->pst); free(s->ig); free(s->L);
         s->pf = malloc((size_t)cap * 2 * sizeof(double));
         s->pfs = malloc((size_t)cap * 2 * sizeof(double));

@@ -34,7 +34,26 @@ void sj_particles_free(sj_particles *p)
     memset(p, 0, sizeof *p);
 }
 
-int sj_pairs_reserve(sj_pairs *pl, int cap, int n)
+/* A capacity that must hold cap: cap from zero, else at least 1.25x the old one. */
+static int grown(int old, int cap)
+{
+    if (old == 0) return cap;
+    int g = old + old / 4 + 16;
+    return g > cap ? g : cap;
+}
+
+/* Replace *a by a zeroed array of newcap elements of sz bytes holding its first keep ones. */
+static int regrow(void **a, size_t keep, size_t newcap, size_t sz)
+{
+    void *q = zalloc(newcap, sz);
+    if (!q) return -1;
+    if (*a) memcpy(q, *a, keep * sz);
+    free(*a);
+    *a = q;
+    return 0;
+}
+
+int sj_pairs_reserve_topo(sj_pairs *pl, int cap, int n)
 {
     if (n + 1 > pl->n_start) {
         free(pl->start);
@@ -42,30 +61,32 @@ int sj_pairs_reserve(sj_pairs *pl, int cap, int n)
         pl->n_start = n + 1;
     }
     if (cap <= pl->cap) return 0;
-    int newcap = cap + cap / 2 + 16;
-    int **iv[] = {&pl->i, &pl->j};
-    for (int k = 0; k < 2; k++) {
-        int *q = zalloc((size_t)newcap, sizeof(int));
-        if (!q) return -1;
-        if (*iv[k]) memcpy(q, *iv[k], (size_t)pl->np * sizeof(int));
-        free(*iv[k]);
-        *iv[k] = q;
-    }
-    double **dv[] = {&pl->xi, &pl->nx, &pl->ny, &pl->dist, &pl->h, &pl->dvx_inf};
-    for (size_t k = 0; k < sizeof dv / sizeof dv[0]; k++) {
-        double *q = zalloc((size_t)newcap, sizeof(double));
-        if (!q) return -1;
-        if (*dv[k]) memcpy(q, *dv[k], (size_t)pl->np * sizeof(double));
-        free(*dv[k]);
-        *dv[k] = q;
-    }
-    unsigned char *c = zalloc((size_t)newcap, 1);
-    if (!c) return -1;
-    if (pl->contact) memcpy(c, pl->contact, (size_t)pl->np);
-    free(pl->contact);
-    pl->contact = c;
-    pl->cap = newcap;
+    const size_t newcap = (size_t)grown(pl->cap, cap);
+    const size_t keep = (size_t)(pl->np < pl->cap ? pl->np : pl->cap);
+    if (regrow((void **)&pl->i, keep, newcap, sizeof(int)) ||
+        regrow((void **)&pl->j, keep, newcap, sizeof(int)) ||
+        regrow((void **)&pl->xi, keep, newcap, sizeof(double)) ||
+        regrow((void **)&pl->contact, keep, newcap, 1))
+        return -1;
+    pl->cap = (int)newcap;
     return 0;
+}
+
+int sj_pairs_reserve_geom(sj_pairs *pl, int cap)
+{
+    if (cap <= pl->gcap) return 0;
+    const size_t newcap = (size_t)grown(pl->gcap, cap);
+    const size_t keep = (size_t)(pl->np < pl->gcap ? pl->np : pl->gcap);
+    double **dv[] = {&pl->nx, &pl->ny, &pl->dist, &pl->h, &pl->dvx_inf};
+    for (size_t k = 0; k < sizeof dv / sizeof dv[0]; k++)
+        if (regrow((void **)dv[k], keep, newcap, sizeof(double))) return -1;
+    pl->gcap = (int)newcap;
+    return 0;
+}
+
+int sj_pairs_reserve(sj_pairs *pl, int cap, int n)
+{
+    return sj_pairs_reserve_topo(pl, cap, n) || sj_pairs_reserve_geom(pl, cap) ? -1 : 0;
 }
 
 void sj_pairs_free(sj_pairs *pl)

@@ -43,18 +43,28 @@ typedef struct sj_particles {
 } sj_particles;
 
 typedef struct sj_pairs {
-    int np, cap;
+    int np, cap;      /* pairs; capacity of the topology arrays i, j, xi, contact */
     int *i, *j;
     double *xi;
     unsigned char *contact;
-    double *nx, *ny, *dist, *h, *dvx_inf;
+    double *nx, *ny, *dist, *h, *dvx_inf;  /* per-step geometry: gcap >= np entries */
+    int gcap;         /* capacity of the geometry arrays (0 in a pair-list build scratch) */
     int *start;       /* n + 1 entries */
     int n_start;      /* allocated length of start */
 } sj_pairs;
 
 int sj_particles_alloc(sj_particles *p, int n);
 void sj_particles_free(sj_particles *p);
+/* sj_pairs_reserve -- capacity >= cap for every pair array (topology and geometry) and n + 1
+ * row starts; the first np entries are kept. A capacity that must grow grows to at least 1.25x
+ * (a list filled one pair at a time reallocates O(log n) times); from zero it is cap exactly.
+ * sj_pairs_reserve_topo grows only i, j, xi, contact and start (a list under construction,
+ * whose geometry lives elsewhere: kernels/cells.c); sj_pairs_reserve_geom grows only the
+ * geometry arrays to gcap >= cap. Return 0, or -1 when out of memory (the list stays usable,
+ * its contents kept). */
 int sj_pairs_reserve(sj_pairs *pl, int cap, int n);
+int sj_pairs_reserve_topo(sj_pairs *pl, int cap, int n);
+int sj_pairs_reserve_geom(sj_pairs *pl, int cap);
 void sj_pairs_free(sj_pairs *pl);
 
 /* Minimum-image separation r_j - r_i (and the affine velocity offset of j's image relative to
