@@ -126,6 +126,64 @@ static double vupdate(int n, double alpha, const double *restrict p, const doubl
     return s;
 }
 
+/* The block-Jacobi preconditioner fused into the update (M = sj_bjacobi3_apply): one pass
+ *   x += alpha p, r -= alpha q, z = B_k^-1 r per 3x3 block (the tail scalar by its diagonal),
+ *   *rr = |r|^2, *rz = r . z
+ * instead of three (update, M, dot): 72 bytes per unknown moved (x, p, q, r and the packed
+ * inverse read; x, r, z written) instead of 96, and one parallel region instead of three. z is
+ * the same number as sj_bjacobi3_apply's; the sums are added in another order (3 lanes per
+ * block, then threads in order), so rr and rz differ from the unfused ones at rounding level,
+ * deterministically for a fixed thread count. */
+static void vupdate_bj3(int n, double alpha, const double *restrict p, const double *restrict q,
+                        double *restrict x, double *restrict r, double *restrict z,
+                        const sj_bjacobi3 *P, double *rr_out, double *rz_out)
+{
+    padded prr[SJ_PCG_MAX_THREADS], prz[SJ_PCG_MAX_THREADS];
+    int nt = 1;
+    const int nb = P->nb;
+    const double *restrict inv = P->inv;
+#pragma omp parallel if (n >= SJ_PCG_PAR_MIN) num_threads(par_threads())
+    {
+        double arr[3] = {0, 0, 0}, arz[3] = {0, 0, 0};
+#pragma omp for schedule(static) nowait
+        for (int k = 0; k < nb; k++) {
+            const size_t o = 3 * (size_t)k;
+            double rv[3];
+            for (int l = 0; l < 3; l++) {
+                x[o + l] += alpha * p[o + l];
+                rv[l] = r[o + l] - alpha * q[o + l];
+                r[o + l] = rv[l];
+            }
+            const double *m = inv + 6 * (size_t)k;
+            const double z0 = m[0] * rv[0] + m[1] * rv[1] + m[2] * rv[2];
+            const double z1 = m[1] * rv[0] + m[3] * rv[1] + m[4] * rv[2];
+            const double z2 = m[2] * rv[0] + m[4] * rv[1] + m[5] * rv[2];
+            z[o] = z0;
+            z[o + 1] = z1;
+            z[o + 2] = z2;
+            arr[0] += rv[0] * rv[0];
+            arr[1] += rv[1] * rv[1];
+            arr[2] += rv[2] * rv[2];
+            arz[0] += rv[0] * z0;
+            arz[1] += rv[1] * z1;
+            arz[2] += rv[2] * z2;
+        }
+        prr[omp_get_thread_num()].v[0] = (arr[0] + arr[1]) + arr[2];
+        prz[omp_get_thread_num()].v[0] = (arz[0] + arz[1]) + arz[2];
+        if (omp_get_thread_num() == 0) nt = omp_get_num_threads();
+    }
+    double rr = partials_sum(prr, nt), rz = partials_sum(prz, nt);
+    for (int i = 3 * nb; i < n; i++) { /* the tail (P->tail = 1: n = 3 nb + 1) */
+        x[i] += alpha * p[i];
+        r[i] -= alpha * q[i];
+        z[i] = P->tail_inv * r[i];
+        rr += r[i] * r[i];
+        rz += r[i] * z[i];
+    }
+    *rr_out = rr;
+    *rz_out = rz;
+}
+
 /* p = z + beta p (no reduction: element-wise, thread-count independent) */
 static void vxpby(int n, const double *restrict z, double beta, double *restrict p)
 {
@@ -238,6 +296,8 @@ sj_pcg_reason sj_pcg_solve(const sj_pcg_opts *o, int n, sj_apply_fn A, void *act
 
     double *r = w->r, *p = w->p, *q = w->q;
     double *z = M ? w->z : w->r; /* no preconditioner: z aliases r, r^T z = |r|^2 */
+    /* the block-Jacobi preconditioner runs inside the update pass (vupdate_bj3) */
+    const int fused = M == sj_bjacobi3_apply && mctx && ((const sj_bjacobi3 *)mctx)->n == n;
     const double tol = o->tol;
     int it = 0;
     double rz = 0.0;
@@ -284,8 +344,14 @@ sj_pcg_reason sj_pcg_solve(const sj_pcg_opts *o, int n, sj_apply_fn A, void *act
                 return finish(res, SJ_PCG_INDEFINITE_A);
             }
             const double alpha = rz / pq;
+            double rr, rz_fused = 0.0;
             SJ_TIMER_START(pcg_vec);
-            const double rr = vupdate(n, alpha, p, q, x, r);
+            if (fused) {
+                vupdate_bj3(n, alpha, p, q, x, r, z, mctx, &rr, &rz_fused);
+                res->applies_M++; /* also in the iteration that converges */
+            } else {
+                rr = vupdate(n, alpha, p, q, x, r);
+            }
             SJ_TIMER_STOP(pcg_vec);
             it++;
             res->iterations = it;
@@ -298,15 +364,18 @@ sj_pcg_reason sj_pcg_solve(const sj_pcg_opts *o, int n, sj_apply_fn A, void *act
                 if (!isfinite(res->relres)) return finish(res, SJ_PCG_NAN);
                 return finish(res, res->relres < tol ? SJ_PCG_CONVERGED : SJ_PCG_MAXIT);
             }
-            SJ_TIMER_START(pcg_M);
-            if (M) {
+            double rz_new = rr;
+            if (fused) {
+                rz_new = rz_fused;
+            } else if (M) {
+                SJ_TIMER_START(pcg_M);
                 M(mctx, r, z);
+                SJ_TIMER_STOP(pcg_M);
                 res->applies_M++;
+                SJ_TIMER_START(pcg_vec);
+                rz_new = vdot(n, r, z);
+                SJ_TIMER_STOP(pcg_vec);
             }
-            SJ_TIMER_STOP(pcg_M);
-            SJ_TIMER_START(pcg_vec);
-            const double rz_new = M ? vdot(n, r, z) : rr;
-            SJ_TIMER_STOP(pcg_vec);
             if (!isfinite(rz_new)) return finish(res, SJ_PCG_NAN);
             if (rz_new <= 0.0) {
                 res->relres = true_relres(n, A, actx, b, x, bnorm, w, res);

@@ -228,6 +228,8 @@ static sj_csr *blocky(int nb, int tail, uint64_t *s, double *kappa)
 }
 
 typedef struct { sj_csr *A; sj_bjacobi3 *P; double *blocks; } bj_setup;
+/* sj_bjacobi3_apply behind another address: sj_pcg_solve then runs its unfused loop */
+static void bj_unfused(void *ctx, const double *r, double *z) { sj_bjacobi3_apply(ctx, r, z); }
 static bj_setup bj_make(sj_csr *A, int tail)
 {
     int nb = (A->n - tail) / 3;
@@ -698,11 +700,56 @@ static void check_bj_iterations(int tail)
     const double tol = 1e-10;
     sj_pcg_result none = solve_check(A, NULL, NULL, tol, kappa, 41);
     sj_pcg_result bj = solve_check(A, sj_bjacobi3_apply, B.P, tol, kappa, 41);
-    assert_int_equal(bj.applies_M, bj.iterations); /* none after the converging iteration */
+    /* fused into the update pass: the start and every iteration, the converging one too */
+    assert_int_equal(bj.applies_M, bj.iterations + 1);
     assert_true(bj.iterations * 3 < none.iterations);
+    /* the same preconditioner behind another callback runs the unfused loop */
+    sj_pcg_result un = solve_check(A, bj_unfused, B.P, tol, kappa, 41);
+    assert_int_equal(un.applies_M, un.iterations); /* none after the converging iteration */
+    assert_true(abs(un.iterations - bj.iterations) <= 1);
     bj_free(&B);
     sj_csr_free(&A);
 }
+
+/* The fused update + block-Jacobi pass (sj_pcg_solve with M = sj_bjacobi3_apply) gives the
+ * unfused loop's solution to rounding, in the same number of iterations, on 1 and 2 threads. */
+static void check_fused_matches(int tail)
+{
+    uint64_t s = 71 + tail;
+    double kappa;
+    sj_csr *A = blocky(6000, tail, &s, &kappa); /* 3 n >= SJ_PCG_PAR_MIN: threaded loops */
+    bj_setup B = bj_make(A, tail);
+    int n = A->n;
+    double *xh = vec(n), *b = vec(n), *xf = vec(n), *xu = vec(n);
+    vrand(n, xh, &s);
+    sj_csr_apply(A, xh, b);
+    sj_pcg_work *w = sj_pcg_work_alloc(n);
+    sj_pcg_opts o = sj_pcg_defaults();
+    o.tol = 1e-10;
+    int save = omp_get_max_threads();
+    for (int T = 1; T <= 2; T++) {
+        omp_set_num_threads(T);
+        sj_pcg_result rf, ru;
+        memset(xf, 0, (size_t)n * sizeof(double));
+        memset(xu, 0, (size_t)n * sizeof(double));
+        assert_int_equal(sj_pcg_solve(&o, n, sj_csr_apply, A, sj_bjacobi3_apply, B.P, b, xf, &rf, w),
+                         SJ_PCG_CONVERGED);
+        assert_int_equal(sj_pcg_solve(&o, n, sj_csr_apply, A, bj_unfused, B.P, b, xu, &ru, w),
+                         SJ_PCG_CONVERGED);
+        assert_true(abs(rf.iterations - ru.iterations) <= 1);
+        double d = rel_diff(n, xf, xu);
+        print_message("  fused vs unfused (tail %d, %d threads): %d / %d iterations, rel diff %.2e\n",
+                      tail, T, rf.iterations, ru.iterations, d);
+        assert_true(d <= 1e-9);
+    }
+    omp_set_num_threads(save);
+    sj_pcg_work_free(&w);
+    free(xh); free(b); free(xf); free(xu);
+    bj_free(&B);
+    sj_csr_free(&A);
+}
+static void test_fused_matches_unfused(void **state) { check_fused_matches(0); }
+static void test_fused_matches_unfused_tail(void **state) { check_fused_matches(1); }
 static void test_bjacobi_fewer_iterations(void **state) { check_bj_iterations(0); }
 static void test_bjacobi_fewer_iterations_tail(void **state) { check_bj_iterations(1); }
 
@@ -814,6 +861,8 @@ int main(void)
         cmocka_unit_test(test_bjacobi_spd_tail),
         cmocka_unit_test(test_bjacobi_fewer_iterations),
         cmocka_unit_test(test_bjacobi_fewer_iterations_tail),
+        cmocka_unit_test(test_fused_matches_unfused),
+        cmocka_unit_test(test_fused_matches_unfused_tail),
         cmocka_unit_test(test_bjacobi_failures),
         cmocka_unit_test(test_threads_1_vs_2),
     };
