@@ -34,7 +34,12 @@
  *                        log(1/g), lever, class): 49 B per pair + 72 B per particle, 47 flops;
  *                        validated against lub_apply_ref (ref) and against the ref (avx2).
  *                        n/a until solver/operator.h and kernels/dispatch.h are in the build.
- * The coefficient and contact kernels have no SIMD twin (kernels/dispatch.h).
+ *      pairs_gap_ref / _avx2      the per-step lubrication gap functions (kernels/pairs.h):
+ *                        1/g and log(1/g) of every lubrication pair; 24 B per pair; validated
+ *                        against the definition (1e-15)
+ *      pairs_spring_ref / _avx2   the batch contact springs (kernels/pairs.h) on every listed
+ *                        pair; 97 B per pair; validated pair by pair against
+ *                        sj_contact_spring_ref (states equal, forces to 1e-13 of the largest)
  */
 #include <math.h>
 #include <omp.h>
@@ -82,6 +87,14 @@ typedef struct kdata {
     uint8_t *cst;
     double *fs;     /* 3 n */
     sj_contact_params cp;
+    double h_cut;
+#if BENCH_HAVE_OPK
+    /* the batch kernels of kernels/pairs.h (dispatch table t): outputs */
+    const sj_kernels *t;
+    double *gig, *gL;                /* nl: 1/g, log(1/g) */
+    double *sxi, *sfi, *stj;         /* nc: spring stretch (in place), 3 nc forces, nc torques */
+    uint8_t *sst;
+#endif
 } kdata;
 
 static void store_coef(kdata *d, int q, const sj_lub_coef *c)
@@ -157,6 +170,22 @@ static void k_contact(void *ctx)
 }
 
 #if BENCH_HAVE_OPK
+/* The per-step batch kernels (kernels/pairs.h) of the table d->t: the gap functions of every
+ * lubrication pair, and the springs of every listed pair (xi projected in place: after the first
+ * call every call does the same work). */
+static void k_pairs_gap(void *ctx)
+{
+    kdata *d = ctx;
+    d->t->pairs_gap(d->nl, d->h, d->delta, d->h_cut, d->gig, d->gL);
+}
+
+static void k_pairs_spring(void *ctx)
+{
+    kdata *d = ctx;
+    d->t->pairs_spring(d->nc, d->ci, d->cj, d->a, d->ch, d->cnx, d->cny, d->sxi, &d->cp, d->sst,
+                       d->sfi, d->stj);
+}
+
 /* The lean pair stream of kernels/dispatch.h built from the same pairs: gap functions
  * precomputed (as the operator does once per step), prefactors in the class table. */
 typedef struct opdata {
@@ -213,6 +242,13 @@ static int kdata_from_sim(kdata *d, const sj_sim *s)
         !d->y || !d->fs || !d->ci || !d->cj || !d->cst || !d->ch || !d->cnx || !d->cny || !d->cxi)
         return -1;
     for (int m = 0; m < 6; m++) if (!d->c[m]) return -1;
+    d->h_cut = s->prm.h_cut;
+#if BENCH_HAVE_OPK
+    d->gig = xmalloc(L * 8); d->gL = xmalloc(L * 8);
+    d->sxi = xmalloc(C * 8); d->sfi = xmalloc(3 * C * 8); d->stj = xmalloc(C * 8);
+    d->sst = xmalloc(C);
+    if (!d->gig || !d->gL || !d->sxi || !d->sfi || !d->stj || !d->sst) return -1;
+#endif
     int m = 0;
     for (int q = 0; q < pl->np; q++) {
         int i = pl->i[q], j = pl->j[q];
@@ -239,6 +275,9 @@ static void kdata_free(kdata *d)
     for (int m = 0; m < 7; m++) free(d->c[m]);
     free(d->x); free(d->y); free(d->fs);
     free(d->ci); free(d->cj); free(d->cst); free(d->ch); free(d->cnx); free(d->cny); free(d->cxi);
+#if BENCH_HAVE_OPK
+    free(d->gig); free(d->gL); free(d->sxi); free(d->sfi); free(d->stj); free(d->sst);
+#endif
     memset(d, 0, sizeof *d);
 }
 
@@ -312,6 +351,43 @@ static double check_contact(kdata *d)
 }
 
 #if BENCH_HAVE_OPK
+/* Gap functions of table t against the definition 1/g, log(1/g), g = max(h, 0) + delta (h <
+ * h_cut for these pairs); the result stays in d->gig, d->gL. */
+static double check_gap(kdata *d, const sj_kernels *t)
+{
+    d->t = t;
+    k_pairs_gap(d);
+    double err = 0.0;
+    for (int q = 0; q < d->nl; q++) {
+        double g = fmax(d->h[q], 0.0) + d->delta, ig = 1.0 / g, L = log(ig);
+        err = fmax(err, fabs(d->gig[q] - ig) / ig);
+        err = fmax(err, fabs(d->gL[q] - L) / fmax(fabs(L), 1.0));
+    }
+    return err;
+}
+
+/* Springs of table t against sj_contact_spring_ref pair by pair (states equal, forces, torques
+ * and stretch to rounding), from the same stretch. */
+static double check_spring(kdata *d, const sj_kernels *t)
+{
+    d->t = t;
+    memcpy(d->sxi, d->cxi, (size_t)d->nc * 8);
+    k_pairs_spring(d);
+    double err = 0.0, sc = d->cp.f_rep;
+    for (int q = 0; q < d->nc; q++) sc = fmax(sc, fabs(d->cp.kn * d->ch[q]));
+    for (int q = 0; q < d->nc; q++) {
+        int i = d->ci[q], j = d->cj[q];
+        double xi = d->cxi[q], fi[3], fj[3];
+        int st = sj_contact_spring_ref(&d->cp, d->a[i], d->a[j], d->ch[q], d->cnx[q], d->cny[q],
+                                       &xi, fi, fj);
+        if (st != d->sst[q]) return INFINITY;
+        for (int c = 0; c < 3; c++) err = fmax(err, fabs(d->sfi[3 * q + c] - fi[c]) / sc);
+        err = fmax(err, fabs(d->stj[q] - fj[2]) / sc);
+        err = fmax(err, fabs(d->sxi[q] - xi) * d->cp.kt / sc);
+    }
+    return err;
+}
+
 static int opdata_build(opdata *o, const kdata *d)
 {
     memset(o, 0, sizeof *o);
@@ -484,6 +560,34 @@ int main(int argc, char **argv)
             run_row(rep, &d, d.n, &rows[r], np, reps, ns[u]);
             ok &= isfinite(rows[r].err) && rows[r].err <= rows[r].tol;
         }
+#if BENCH_HAVE_OPK
+        /* the per-step batch kernels, _ref and AVX2 twin (kernels/pairs.h); byte models:
+         * gap h 8 + 1/g, log(1/g) written 16 = 24 B per pair; spring i, j 8 + ai, aj 16 +
+         * h, nx, ny 24 + xi r/w 16 + state 1 + fi 24 + tj 8 = 97 B per pair */
+        {
+            const sj_kernels *tabs[2] = {sj_dispatch_ref(), sj_dispatch_avx2()};
+            const char *gname[2] = {"pairs_gap_ref", "pairs_gap_avx2"};
+            const char *sname[2] = {"pairs_spring_ref", "pairs_spring_avx2"};
+            for (int v = 0; v < 2; v++) {
+                if (!tabs[v]) {
+                    na_row(rep, gname[v], ns[u], d.nl);
+                    na_row(rep, sname[v], ns[u], d.nc);
+                    continue;
+                }
+                krow kg = {gname[v], k_pairs_gap, 24, 0, 0, check_gap(&d, tabs[v]), 1e-15};
+                run_row(rep, &d, d.n, &kg, d.nl, reps, ns[u]);
+                krow ks = {sname[v], k_pairs_spring, 97, 0, 0, check_spring(&d, tabs[v]), 1e-13};
+                d.t = tabs[v];
+                run_row(rep, &d, d.n, &ks, d.nc, reps, ns[u]);
+                ok &= kg.err <= kg.tol && ks.err <= ks.tol;
+            }
+        }
+#else
+        na_row(rep, "pairs_gap_ref", ns[u], d.nl);
+        na_row(rep, "pairs_gap_avx2", ns[u], d.nl);
+        na_row(rep, "pairs_spring_ref", ns[u], d.nc);
+        na_row(rep, "pairs_spring_avx2", ns[u], d.nc);
+#endif
         /* the operator's pair kernel, _ref and SIMD twin from the dispatch table; n/a (never
          * a number that was not measured) until they exist */
 #if BENCH_HAVE_OPK
@@ -532,8 +636,10 @@ int main(int argc, char **argv)
     }
     sj_report_print(rep, stdout);
 #if BENCH_HAVE_OPK
-    printf("# op_pairs: the operator's pair kernel from kernels/dispatch.h (selected: %s); the "
-           "coefficient and contact kernels have no SIMD twin\n", sj_dispatch_name());
+    printf("# op_pairs: the operator's pair kernel from kernels/dispatch.h (selected: %s); "
+           "pairs_gap / pairs_spring: the per-step batch kernels of kernels/pairs.h (the "
+           "lubrication gap functions, the contact springs); lub_* and contact_ref: the scalar "
+           "per-pair functions\n", sj_dispatch_name());
 #else
     printf("# op_pairs rows n/a: the matrix-free operator (solver/operator.h, kernels/dispatch.h "
            "table) is not in this build; no SIMD twins to compare yet\n");
