@@ -662,7 +662,10 @@ static int pcg_setup(sj_sim *s, int wall_dof)
 {
     sj_particles *p = &s->p;
     int nm = p->n_mob, nd = 3 * nm + wall_dof;
-    if (sj_op_build(&s->op, p, &s->pl, s->prm.delta, s->prm.h_cut, wall_dof) != SJ_OP_OK) return 1;
+    /* the step's gap functions (gap_functions), also used by the right-hand side */
+    if (sj_op_build_gap(&s->op, p, &s->pl, s->ig, s->L, s->prm.delta, s->prm.h_cut, wall_dof) !=
+        SJ_OP_OK)
+        return 1;
     if (s->cap_blocks < 9 * nm) {
         free(s->blocks);
         s->blocks = malloc((size_t)9 * nm * sizeof(double));

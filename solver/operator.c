@@ -221,23 +221,38 @@ static int class_of(sj_op *op, int map[SJ_OP_MAX_RADII][SJ_OP_MAX_RADII], int ri
     return op->n_cls++;
 }
 
-static void put_pair(sj_op *op, int p, int i, int j, int c, double nx, double ny, double dist,
-                     double h, double ai, double aj, double delta)
+/* Pair q of the list into stream slot p; its gap functions from gig, gL (list order) when
+ * given, else computed here. */
+static void put_pair(sj_op *op, int p, int q, int i, int j, int c, double sg, const sj_pairs *pl,
+                     double ai, double aj, double delta, const double *gig, const double *gL)
 {
-    const double g = (h > 0.0 ? h : 0.0) + delta; /* h <= 0: the dashpot, frozen at h = 0 */
     op->i[p] = i;
     op->j[p] = j;
-    op->nx[p] = nx;
-    op->ny[p] = ny;
-    op->ginv[p] = 1.0 / g;
-    op->L[p] = log(1.0 / g); /* as sj_lub_coef_ref: the same rounding as the assembled R */
-    op->s[p] = (ai + aj) / dist;
+    op->nx[p] = sg * pl->nx[q];
+    op->ny[p] = sg * pl->ny[q];
+    if (gig) {
+        op->ginv[p] = gig[q];
+        op->L[p] = gL[q];
+    } else {
+        const double h = pl->h[q];
+        const double g = (h > 0.0 ? h : 0.0) + delta; /* h <= 0: the dashpot, frozen at h = 0 */
+        op->ginv[p] = 1.0 / g;
+        op->L[p] = log(1.0 / g); /* as sj_lub_coef_ref: the same rounding as the assembled R */
+    }
+    op->s[p] = (ai + aj) / pl->dist[q];
     op->cls[p] = (uint8_t)c;
 }
 
 int sj_op_build(sj_op *op, const sj_particles *p, const sj_pairs *pl, double delta,
                 double h_cut, int wall_dof)
 {
+    return sj_op_build_gap(op, p, pl, NULL, NULL, delta, h_cut, wall_dof);
+}
+
+int sj_op_build_gap(sj_op *op, const sj_particles *p, const sj_pairs *pl, const double *gig,
+                    const double *gL, double delta, double h_cut, int wall_dof)
+{
+    if ((gig == NULL) != (gL == NULL)) return SJ_OP_EBADARG;
     if (!op || !p || !pl || !(delta > 0.0) || p->n_mob < 0 || p->n_mob > p->n)
         return SJ_OP_EBADARG;
     sj_dispatch_init();
@@ -302,8 +317,7 @@ int sj_op_build(sj_op *op, const sj_particles *p, const sj_pairs *pl, double del
         if (a > b) { int t = a; a = b; b = t; sg = -1.0; }
         int c = class_of(op, map, op->rcls[a], op->rcls[b]);
         if (c < 0) return SJ_OP_ERADII;
-        put_pair(op, fill[a]++, a, b, c, sg * pl->nx[q], sg * pl->ny[q], pl->dist[q], pl->h[q],
-                 p->a[a], p->a[b], delta);
+        put_pair(op, fill[a]++, q, a, b, c, sg, pl, p->a[a], p->a[b], delta, gig, gL);
     }
     op->n_cls_mm = op->n_cls;
     /* wall pairs after them, in list order (sorted by the mobile end for a sorted list) */
@@ -319,8 +333,7 @@ int sj_op_build(sj_op *op, const sj_particles *p, const sj_pairs *pl, double del
         int top = p->kind[b] == SJ_WALL_TOP && op->wall_dof;
         int c = class_of(op, map, op->rcls[a], op->rcls[b]);
         if (c < 0) return SJ_OP_ERADII;
-        put_pair(op, w++, a, top ? -2 : -1, c, sg * pl->nx[q], sg * pl->ny[q], pl->dist[q],
-                 pl->h[q], p->a[a], p->a[b], delta);
+        put_pair(op, w++, q, a, top ? -2 : -1, c, sg, pl, p->a[a], p->a[b], delta, gig, gL);
         op->n_top += top;
     }
     return partition(op) ? SJ_OP_ENOMEM : SJ_OP_OK;

@@ -129,6 +129,13 @@ typedef struct sj_op {
 int sj_op_build(sj_op *op, const sj_particles *p, const sj_pairs *pl, double delta,
                 double h_cut, int wall_dof);
 
+/* sj_op_build_gap -- the same with the gap functions of the step already at hand: gig[q] = 1/g
+ * and gL[q] = log(1/g) of list pair q (kernels/pairs.h sj_pairs_gap, as sim/sim.c computes them
+ * once per step for the right-hand side), so the build does not take a logarithm per pair again.
+ * Both NULL: computed here with libm (sj_op_build). One NULL and not the other: SJ_OP_EBADARG. */
+int sj_op_build_gap(sj_op *op, const sj_particles *p, const sj_pairs *pl, const double *gig,
+                    const double *gL, double delta, double h_cut, int wall_dof);
+
 /* sj_op_set_threads -- partition the rows for nt threads (nt <= 0: omp_get_max_threads(),
  * capped at SJ_OP_MAX_THREADS), now and at later builds. Returns SJ_OP_OK or SJ_OP_ENOMEM. */
 int sj_op_set_threads(sj_op *op, int nt);

@@ -463,6 +463,41 @@ static void test_build_reuse_and_errors(void **st)
     free_state(b);
 }
 
+/* sj_op_build_gap with the step's gap functions (the dispatched batch kernel, as sim/sim.c
+ * passes them) gives the operator of sj_op_build (libm logs) to rounding, walls and LE. */
+static void test_build_with_step_gaps(void **st)
+{
+    (void)st;
+    const int kinds[2] = {ST_WALLS_CONTACT, ST_LE_CONTACT};
+    for (int u = 0; u < 2; u++) {
+        sj_sim *s = make_state(kinds[u], 300);
+        const sj_pairs *pl = &s->pl;
+        double *ig = vec(pl->np), *L = vec(pl->np);
+        sj_dispatch()->pairs_gap(pl->np, pl->h, s->prm.delta, s->prm.h_cut, ig, L);
+        sj_op a = {0}, b = {0};
+        build(&a, s);
+        assert_int_equal(sj_op_build_gap(&b, &s->p, pl, ig, L, s->prm.delta, s->prm.h_cut,
+                                         wall_dof_of(s)), SJ_OP_OK);
+        assert_int_equal(a.np, b.np);
+        assert_int_equal(a.nw, b.nw);
+        int nd = a.n_dof;
+        double *x = vec(nd), *ya = vec(nd), *yb = vec(nd);
+        uint64_t rs = 5;
+        vrand(nd, x, &rs);
+        sj_op_apply(&a, x, ya);
+        sj_op_apply(&b, x, yb);
+        double d = rel_diff(nd, yb, ya);
+        print_message("  %s: step gaps vs libm: rel diff %.2e\n", st_name[kinds[u]], d);
+        assert_true(d <= 1e-14);
+        assert_int_equal(sj_op_build_gap(&b, &s->p, pl, ig, NULL, s->prm.delta, s->prm.h_cut,
+                                         wall_dof_of(s)), SJ_OP_EBADARG);
+        free(x); free(ya); free(yb); free(ig); free(L);
+        sj_op_free(&a);
+        sj_op_free(&b);
+        free_state(s);
+    }
+}
+
 static void test_dispatch(void **st)
 {
     (void)st;
@@ -493,6 +528,7 @@ int main(void)
         cmocka_unit_test(test_ref_kernels_match_ref),
         cmocka_unit_test(test_avx2_matches_ref),
         cmocka_unit_test(test_avx2_prefetch_bitwise),
+        cmocka_unit_test(test_build_with_step_gaps),
         cmocka_unit_test(test_symmetric_positive),
         cmocka_unit_test(test_diag_blocks_match_assembled),
         cmocka_unit_test(test_threads_agree_and_repeat),

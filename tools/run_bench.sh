@@ -61,7 +61,7 @@ if [ "$mode" = quick ]; then
   grid="1000:20:5:20 10000:5:2:10"
 else
   cases="lees_edwards:frictionless lees_edwards:frictional"
-  grid="1000:200:20:100 10000:40:5:100 100000:8:2:100 1000000:2:1:100"
+  grid="1000:200:20:100 10000:40:5:100 20000:20:3:100 100000:8:2:100 1000000:2:1:100"
 fi
 for c in $cases; do
   for g in $grid; do
