@@ -181,7 +181,7 @@ void sj_op_pairs_avx2(const sj_opk *k, int p0, int p1, int jlim, const double *r
                       double *restrict y)
 {
     /* instances of the body, so neither the class path nor the prefetch is a branch inside the
-     * loop; one prefetch distance (SJ_OP_PREFETCH of solver/operator.h sets it or 0) */
+     * loop; one prefetch distance, on or off (solver/operator.h SJ_OP_PREFETCH_MIN) */
     const int pf = k->prefetch > 0 ? PF_DIST : 0;
     if (k->n_cls <= 4) {
         if (pf) pairs_body(k, p0, p1, jlim, x, y, 1, PF_DIST);

@@ -653,8 +653,6 @@ static int solve_cholmod(sj_sim *s, char *err, size_t errlen)
     return SJ_OK;
 }
 
-/* Fast path: matrix-free R, 3x3 block-Jacobi PCG warm-started from the previous step's solution
- * (s->x). Returns SJ_OK, or 1 when PCG did not converge (the caller falls back to CHOLMOD). */
 /* The operator, its diagonal blocks and the block-Jacobi inverses of the current geometry, and
  * the PCG work vectors. Returns 0, or 1 when one of them cannot be built (no memory, more radii
  * than the operator handles, a diagonal block not SPD). */
@@ -685,6 +683,8 @@ static int pcg_setup(sj_sim *s, int wall_dof)
     return !s->bj || !s->pw || sj_bjacobi3_build(s->bj, s->blocks, wdiag) != SJ_BJ_OK;
 }
 
+/* Fast path: matrix-free R, 3x3 block-Jacobi PCG warm-started from the previous step's solution
+ * (s->x). Returns SJ_OK, or 1 when PCG did not converge (the caller falls back to CHOLMOD). */
 static int solve_pcg(sj_sim *s)
 {
     int nm = s->p.n_mob, wall_dof = s->box.kind == SJ_GEOM_WALLS ? 1 : 0, nd = 3 * nm + wall_dof;

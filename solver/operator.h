@@ -82,9 +82,9 @@
 #define SJ_OP_MAX_THREADS 64
 /* From this many mobile particles on, the SIMD pair kernel prefetches the scattered x_j, y_j
  * rows (kernels/dispatch.h sj_opk.prefetch): x and y then outgrow the core's L2 and the gathers
- * wait on L3 / DRAM. bench/bench_kernels, one thread, ns per pair without / with: 3.1 / 3.6 at
- * N = 2 000, 3.5 / 3.8 at 50 000, 11.2 / 6.7 at 100 000, 6.7 / 4.6 at 200 000 (op_pairs_avx2 vs
- * op_pairs_avx2_pf, medians of 21; 2026-12-14). */
+ * wait on L3 / DRAM. bench/bench_kernels (make bench of 2026-12-14T02:44Z), one thread, ns per
+ * pair without / with: 3.37 / 3.67 at N = 2 000, 4.03 / 4.55 at 20 000, 7.69 / 5.59 at 200 000;
+ * a scan at distance 32 gave 3.5 / 3.8 at 50 000 and 11.2 / 6.7 at 100 000. */
 #define SJ_OP_PREFETCH_MIN 60000
 /* Below this many mobile-mobile pairs the apply runs on one thread (fork/join costs more). */
 #define SJ_OP_PAR_MIN 1024

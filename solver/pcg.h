@@ -9,6 +9,9 @@
  *     sj_bjacobi3_build(...)             x += alpha p, r -= alpha q, rr = |r|^2   (fused)
  *     sj_pcg_solve(..., x warm)          |r|/|b| < tol ?  -> recompute r = b - A x (true check)
  *   sj_pcg_work_free(&w)                 z = M r, rz';  p = z + (rz'/rz) p
+ * With M = sj_bjacobi3_apply itself (not a wrapper), z = M r and rz' are computed in the same
+ * pass as the update (one pass over x, p, q, r, the inverses and z instead of three); z is then
+ * also formed in the iteration that converges, so applies_M = iterations + 1.
  *
  * Operators and preconditioners are sj_apply_fn callbacks y = Op(ctx) x, so the same solver runs
  * on the matrix-free resistance operator, on the assembled matrix (sj_csr_apply) and on test
