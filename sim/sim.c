@@ -710,9 +710,9 @@ static int solve_pcg(sj_sim *s)
 }
 
 /* solver = auto: the matrix-free path from this many unknowns on. Measured crossover on the
- * 2-core CI machine (README benchmark table): Lees–Edwards N = 600 ties (0.37 s PCG vs 0.41 s
- * CHOLMOD for 85 steps), walls N = 300 (900 unknowns) CHOLMOD is 2.7x faster, N = 1000 PCG is
- * 2x faster. */
+ * 2-core CI machine (README "Crossover", 2026-12-14): walls N = 600 (1801 unknowns) ties, N = 300
+ * CHOLMOD is 2.2x faster, N = 1000 PCG 1.9x; Lees-Edwards PCG is already 1.3x faster at
+ * N = 600 and CHOLMOD 1.5x at N = 300. */
 #define SJ_AUTO_PCG_MIN_DOF 1800
 
 int sj_sim_solve(sj_sim *s, char *err, size_t errlen)
