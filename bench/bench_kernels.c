@@ -29,8 +29,9 @@
  *   working set of the same size, one thread. GFLOP/s only for the apply (40 flops per pair:
  *   the multiplies and adds of sj_lub_pair_apply_ref including the accumulation; the
  *   coefficient kernels are log/division-bound and get no flop model).
- *      op_pairs_ref / op_pairs_avx2   the matrix-free operator's pair kernel and its SIMD twin
- *                        from the kernels/dispatch.h table, on the lean stream (i, j, n, 1/g,
+ *      op_pairs_ref / op_pairs_avx2 / op_pairs_avx2_pf   the matrix-free operator's pair kernel
+ *                        and its SIMD twin (without / with the software prefetch), from the
+ *                        kernels/dispatch.h table, on the lean stream (i, j, n, 1/g,
  *                        log(1/g), lever, class): 49 B per pair + 72 B per particle, 47 flops;
  *                        validated against lub_apply_ref (ref) and against the ref (avx2).
  *                        n/a until solver/operator.h and kernels/dispatch.h are in the build.
@@ -351,11 +352,10 @@ static double check_contact(kdata *d)
 }
 
 #if BENCH_HAVE_OPK
-/* Gap functions of table t against the definition 1/g, log(1/g), g = max(h, 0) + delta (h <
- * h_cut for these pairs); the result stays in d->gig, d->gL. */
-static double check_gap(kdata *d, const sj_kernels *t)
+/* Gap functions of table d->t against the definition 1/g, log(1/g), g = max(h, 0) + delta
+ * (h < h_cut for these pairs); the result stays in d->gig, d->gL. */
+static double check_gap(kdata *d)
 {
-    d->t = t;
     k_pairs_gap(d);
     double err = 0.0;
     for (int q = 0; q < d->nl; q++) {
@@ -366,11 +366,10 @@ static double check_gap(kdata *d, const sj_kernels *t)
     return err;
 }
 
-/* Springs of table t against sj_contact_spring_ref pair by pair (states equal, forces, torques
- * and stretch to rounding), from the same stretch. */
-static double check_spring(kdata *d, const sj_kernels *t)
+/* Springs of table d->t against sj_contact_spring_ref pair by pair (states equal, forces,
+ * torques and stretch to rounding), from the same stretch. */
+static double check_spring(kdata *d)
 {
-    d->t = t;
     memcpy(d->sxi, d->cxi, (size_t)d->nc * 8);
     k_pairs_spring(d);
     double err = 0.0, sc = d->cp.f_rep;
@@ -574,10 +573,10 @@ int main(int argc, char **argv)
                     na_row(rep, sname[v], ns[u], d.nc);
                     continue;
                 }
-                krow kg = {gname[v], k_pairs_gap, 24, 0, 0, check_gap(&d, tabs[v]), 1e-15};
-                run_row(rep, &d, d.n, &kg, d.nl, reps, ns[u]);
-                krow ks = {sname[v], k_pairs_spring, 97, 0, 0, check_spring(&d, tabs[v]), 1e-13};
                 d.t = tabs[v];
+                krow kg = {gname[v], k_pairs_gap, 24, 0, 0, check_gap(&d), 1e-15};
+                run_row(rep, &d, d.n, &kg, d.nl, reps, ns[u]);
+                krow ks = {sname[v], k_pairs_spring, 97, 0, 0, check_spring(&d), 1e-13};
                 run_row(rep, &d, d.n, &ks, d.nc, reps, ns[u]);
                 ok &= kg.err <= kg.tol && ks.err <= ks.tol;
             }

@@ -243,6 +243,9 @@ static double search_radius(const sj_particles *p, const sj_box *b, double h_cut
     return rc + 1e-9 * scale;
 }
 
+/* Capacity for a list of about np pairs: lists change little between rebuilds. */
+static int list_capacity(int np) { return np + np / 16 + 64; }
+
 /* Exchange the topology (np, i, j, xi, contact, start) of two lists; the geometry arrays stay. */
 static void swap_topology(sj_pairs *a, sj_pairs *b)
 {
@@ -280,7 +283,7 @@ int sj_pairlist_build(sj_cells *c, const sj_particles *p, const sj_box *b, doubl
     /* topology only (the geometry arrays stay with *pl); lists change little between
      * rebuilds, so the previous one sizes the next; a first build guesses 3 pairs per
      * particle (2.9 in a phi = 0.78 packing with the default h_cut and skin) and grows */
-    const int want = pl->np > 0 ? pl->np + pl->np / 16 + 64 : 3 * n + 64;
+    const int want = pl->np > 0 ? list_capacity(pl->np) : 3 * n + 64;
     if (sj_pairs_reserve_topo(nw, want, n)) return -1;
 
     const double *restrict x = p->x, *restrict y = p->y, *restrict a = p->a;
@@ -329,7 +332,7 @@ int sj_pairlist_build(sj_cells *c, const sj_particles *p, const sj_box *b, doubl
     }
     nw->np = np;
     /* geometry for the new pairs first, so that a failure leaves *pl as it was */
-    if (sj_pairs_reserve_geom(pl, np + np / 16 + 64)) return -1;
+    if (sj_pairs_reserve_geom(pl, list_capacity(np))) return -1;
     swap_topology(nw, pl);
     return 0;
 }

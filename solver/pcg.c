@@ -126,14 +126,25 @@ static double vupdate(int n, double alpha, const double *restrict p, const doubl
     return s;
 }
 
+/* z = B^-1 r for one 3x3 block, B^-1 packed symmetric (00 01 02 11 12 22): the one block
+ * product of sj_bjacobi3_apply and of the fused update below. */
+static inline void bj3_block(const double *restrict m, const double *restrict r,
+                             double *restrict z)
+{
+    const double r0 = r[0], r1 = r[1], r2 = r[2];
+    z[0] = m[0] * r0 + m[1] * r1 + m[2] * r2;
+    z[1] = m[1] * r0 + m[3] * r1 + m[4] * r2;
+    z[2] = m[2] * r0 + m[4] * r1 + m[5] * r2;
+}
+
 /* The block-Jacobi preconditioner fused into the update (M = sj_bjacobi3_apply): one pass
  *   x += alpha p, r -= alpha q, z = B_k^-1 r per 3x3 block (the tail scalar by its diagonal),
  *   *rr = |r|^2, *rz = r . z
  * instead of three (update, M, dot): 72 bytes per unknown moved (x, p, q, r and the packed
  * inverse read; x, r, z written) instead of 96, and one parallel region instead of three. z is
- * the same number as sj_bjacobi3_apply's; the sums are added in another order (3 lanes per
- * block, then threads in order), so rr and rz differ from the unfused ones at rounding level,
- * deterministically for a fixed thread count. */
+ * the same number as sj_bjacobi3_apply's (bj3_block); the sums are added in another order (3
+ * lanes per block, then threads in order), so rr and rz differ from the unfused ones at
+ * rounding level, deterministically for a fixed thread count. */
 static void vupdate_bj3(int n, double alpha, const double *restrict p, const double *restrict q,
                         double *restrict x, double *restrict r, double *restrict z,
                         const sj_bjacobi3 *P, double *rr_out, double *rz_out)
@@ -154,19 +165,11 @@ static void vupdate_bj3(int n, double alpha, const double *restrict p, const dou
                 rv[l] = r[o + l] - alpha * q[o + l];
                 r[o + l] = rv[l];
             }
-            const double *m = inv + 6 * (size_t)k;
-            const double z0 = m[0] * rv[0] + m[1] * rv[1] + m[2] * rv[2];
-            const double z1 = m[1] * rv[0] + m[3] * rv[1] + m[4] * rv[2];
-            const double z2 = m[2] * rv[0] + m[4] * rv[1] + m[5] * rv[2];
-            z[o] = z0;
-            z[o + 1] = z1;
-            z[o + 2] = z2;
-            arr[0] += rv[0] * rv[0];
-            arr[1] += rv[1] * rv[1];
-            arr[2] += rv[2] * rv[2];
-            arz[0] += rv[0] * z0;
-            arz[1] += rv[1] * z1;
-            arz[2] += rv[2] * z2;
+            bj3_block(inv + 6 * (size_t)k, rv, z + o);
+            for (int l = 0; l < 3; l++) {
+                arr[l] += rv[l] * rv[l];
+                arz[l] += rv[l] * z[o + l];
+            }
         }
         prr[omp_get_thread_num()].v[0] = (arr[0] + arr[1]) + arr[2];
         prz[omp_get_thread_num()].v[0] = (arz[0] + arz[1]) + arz[2];
@@ -485,13 +488,8 @@ void sj_bjacobi3_apply(void *ctx, const double *restrict r, double *restrict z)
     const int nb = P->nb;
     const double *restrict inv = P->inv;
 #pragma omp parallel for schedule(static) if (3 * nb >= SJ_PCG_PAR_MIN) num_threads(par_threads())
-    for (int k = 0; k < nb; k++) {
-        const double *m = inv + 6 * (size_t)k;
-        const double r0 = r[3 * k], r1 = r[3 * k + 1], r2 = r[3 * k + 2];
-        z[3 * k] = m[0] * r0 + m[1] * r1 + m[2] * r2;
-        z[3 * k + 1] = m[1] * r0 + m[3] * r1 + m[4] * r2;
-        z[3 * k + 2] = m[2] * r0 + m[4] * r1 + m[5] * r2;
-    }
+    for (int k = 0; k < nb; k++)
+        bj3_block(inv + 6 * (size_t)k, r + 3 * (size_t)k, z + 3 * (size_t)k);
     if (P->tail) z[3 * nb] = P->tail_inv * r[3 * nb];
 }
 
