@@ -1,4 +1,4 @@
-/* Shared set-up of the shearjam benchmark programs (bench/bench_NAME.c; STYLE practices 9, 10, 12).
+/* Shared set-up of the shearjam benchmark programs (bench/bench_NAME.c; docs/style.md practices 9, 10, 12).
  *
  * Header-only: the Makefile builds every C file of bench/ into its own program, so shared
  * code cannot live in one. Everything here is static and uses only the public library API.
@@ -10,7 +10,7 @@
  *   bench_tile(base, mx, my, big)            exact periodic tiling of a state (large N)
  *   bench_json_path / bench_banner / bench_vmhwm_mb / bench_rel_maxdiff
  *
- * Benchmark cases (SOLVER-NOTES protocol: phi = 0.78, bidisperse 1.4, equal area, h_cut = 0.5):
+ * Benchmark cases (docs/numerics.md protocol: phi = 0.78, bidisperse 1.4, equal area, h_cut = 0.5):
  *   lees_edwards frictionless  rate 1, f_rep 1e4  (f_rep >> hydrodynamic force rate * a^2),
  *                              kn 2000,  kt 1000   (configs/le_frictionless.ini)
  *   lees_edwards frictional    rate 1, f_rep 1e-4 (f_rep << rate), kn 2e4, kt 1e4
@@ -20,7 +20,7 @@
  *   walls boxes are square at the base size: H (H - 2 a_mean) = (area of the discs) / phi.
  * The shearing uses delta = 1e-3 (the default); the benchmarks vary delta on the frozen state.
  *
- * Tiling (SOLVER-NOTES: "exact periodic tilings"): copies (kx, ky) of every mobile particle at
+ * Tiling (docs/numerics.md: "exact periodic tilings"): copies (kx, ky) of every mobile particle at
  * (x + kx l_x + ky s, y + ky l_y), s the Lees–Edwards shift; the tiled box has l_x' = mx l_x,
  * l_y' = my l_y and shift my s (mod l_x'), which reproduces every image of the base system, so
  * the tiled solution is the periodic copy of the base solution (checked by bench_solve). Walls:

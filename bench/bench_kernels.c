@@ -10,7 +10,7 @@
  *      lub_coef_class    sj_lub_coef_from_class(class[c], h, delta) -> 7 coefficients per pair
  *      lub_apply_ref     y += M_q (x_i, x_j) with stored coefficients (sj_lub_pair_apply_ref)
  *      lub_apply_lean    coefficients recomputed from (class, h) then applied: the matrix-free
- *                        pattern of the lean operator (SOLVER-NOTES), on the _ref kernels
+ *                        pattern of the lean operator (docs/numerics.md), on the _ref kernels
  *      contact_ref       sj_contact_spring_ref on every listed pair, forces summed per particle
  *   Each kernel is validated before it is timed (VALID / INVALID), against an independent coding:
  *      coefficients: class path vs direct path (rel. 1e-12); apply: vs the explicit 6x6 blocks of

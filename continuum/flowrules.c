@@ -1,4 +1,4 @@
-/* Wyart–Cates steady flow rules (see continuum/flowrules.h, SPEC §9, paper SM2). */
+/* Wyart–Cates steady flow rules (see continuum/flowrules.h, docs/physics.md §9, paper SM2). */
 #include "continuum/flowrules.h"
 
 #include <math.h>

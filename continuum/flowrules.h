@@ -1,4 +1,4 @@
-/* Steady-state flow rules of the shear-thickening suspension (SPEC §9, paper SM2).
+/* Steady-state flow rules of the shear-thickening suspension (docs/physics.md §9, paper SM2).
  *
  * Wyart–Cates form, interpolated between the frictionless (0) and frictional (1) branches by the
  * fraction of frictional contacts f(P̂) = exp(-A / P̂) (f ≡ 0 for the frictionless variant):

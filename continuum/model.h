@@ -1,7 +1,7 @@
-/* Darcy–Reynolds continuum model of a dilating suspension layer (SPEC §9; paper Eqs.
+/* Darcy–Reynolds continuum model of a dilating suspension layer (docs/physics.md §9; paper Eqs.
  * massparticle, SBM, PP_model; Wyart–Cates flow rules of SM2 in continuum/flowrules.h).
  *
- * Equations (code units, SPEC §2: a = 1, eta0 = 1/(6 pi), kappa = 6 eta0 / a = 1/pi):
+ * Equations (code units, docs/physics.md §2: a = 1, eta0 = 1/(6 pi), kappa = 6 eta0 / a = 1/pi):
  *     ∂t phi + ∂y(phi v) = 0                                   mass (massparticle)
  *     ∂y P = -kappa phi v                                       SBM with R = 6a (2D Stokes drag)
  *     ∂t phi + v ∂y phi = -(gdot/gamma0) [phi - phi_st(J, P̂)]  Reynolds dilatancy (PP_model)
@@ -91,7 +91,7 @@ typedef struct sj_model_setup {
     double newton_tol; /* max relative Newton update at convergence */
 } sj_model_setup;
 
-/* Reason codes of the solves (STYLE practice 5). */
+/* Reason codes of the solves (docs/style.md practice 5). */
 typedef enum {
     SJ_MODEL_OK = 0,
     SJ_MODEL_NEWTON_MAXIT = 1, /* no convergence, also after continuation */

@@ -1,5 +1,5 @@
 /* Machine probes: memory bandwidth and floating-point peak, measured in the same run as the
- * benchmarks they normalise (STYLE practice 10: GB/s and GFLOP/s against the measured machine).
+ * benchmarks they normalise (docs/style.md practice 10: GB/s and GFLOP/s against the measured machine).
  *
  * Triad (STREAM-like):  a[i] = b[i] + s c[i],  i < n,  three double arrays, total ws_bytes.
  *   - Bytes counted per element: 24 (read b, c; write a), the STREAM convention. Plain stores

@@ -1,4 +1,4 @@
-/* Benchmark report: a printed table and machine-readable JSON lines (STYLE practices 10, 12).
+/* Benchmark report: a printed table and machine-readable JSON lines (docs/style.md practices 10, 12).
  *
  *   sj_report_new("op_apply", 3, {"N", "us", "GB/s"})
  *   sj_report_row(r, "lean N=2000", {2000, 20.1, 9.5}, "VALID")     (status: VALID / INVALID)

@@ -1,4 +1,4 @@
-/* Repetition statistics for benchmarks (STYLE practice 10; HPCG-style min/median/max).
+/* Repetition statistics for benchmarks (docs/style.md practice 10; HPCG-style min/median/max).
  *
  *   sj_repeat(fn, ctx, opts, samples, out):
  *     warm-up: fn x opts->warmup                   (caches, page faults, clock ramp-up)

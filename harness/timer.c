@@ -12,7 +12,7 @@ typedef struct sj_timer_entry {
     int depth;
 } sj_timer_entry;
 
-/* The one registry of the process: harness code, not a kernel (STYLE practice 3 keeps globals
+/* The one registry of the process: harness code, not a kernel (docs/style.md practice 3 keeps globals
  * out of kernels; a timer registry is global by nature). */
 static sj_timer_entry registry[SJ_TIMER_MAX];
 static int n_timers;

@@ -1,4 +1,4 @@
-/* Named wall-clock timers that compile out (STYLE practice 9, CoMD performance timers).
+/* Named wall-clock timers that compile out (docs/style.md practice 9, CoMD performance timers).
  *
  *   SJ_TIMER_START(apply);  ...  SJ_TIMER_STOP(apply);      (only with -DSJ_TIMERS)
  *        |                                 |

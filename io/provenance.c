@@ -1,4 +1,4 @@
-/* Build and run provenance (STYLE practice 12). SJ_GIT_HASH and SJ_CFLAGS come from the Makefile. */
+/* Build and run provenance (docs/style.md practice 12). SJ_GIT_HASH and SJ_CFLAGS come from the Makefile. */
 #include <stdio.h>
 #include <time.h>
 #include <unistd.h>

@@ -1,4 +1,4 @@
-/* Cell-list neighbour search and pair list with per-contact history (SPEC §6).
+/* Cell-list neighbour search and pair list with per-contact history (docs/physics.md §6).
  *
  *   sj_pairlist_build                              sj_pairlist_build_ref
  *   1 grid: cells of side >= rc_s (below)           for i < j: same predicate, same carry
@@ -38,7 +38,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* The list predicate (SPEC §6): shared by the cell path and the brute-force twin so that both
+/* The list predicate (docs/physics.md §6): shared by the cell path and the brute-force twin so that both
  * take identical floating-point decisions. */
 static inline int pair_in_list(const sj_box *b, double xi, double yi, double ai, double xj,
                                double yj, double aj, double fac, double skin)
@@ -256,7 +256,7 @@ static void swap_topology(sj_pairs *a, sj_pairs *b)
     b->contact = t.contact; b->start = t.start; b->n_start = t.n_start;
 }
 
-/* sj_pairlist_build — cell-list pair list with history carry-over (SPEC §6).
+/* sj_pairlist_build — cell-list pair list with history carry-over (docs/physics.md §6).
  *
  * Inputs:  c    work buffers, zero-initialised before the first call, reused afterwards
  *          p    particles (x any real: wrapped here; Lees–Edwards needs y in [0, ly), as

@@ -1,4 +1,4 @@
-/* Cell-list neighbour search and pair list with per-contact history (SPEC §6).
+/* Cell-list neighbour search and pair list with per-contact history (docs/physics.md §6).
  *
  * sj_pairlist_build() lists every pair (i < j) whose minimum-image centre distance is below
  * (ai + aj)(1 + h_cut/2) + skin, except pairs of two wall particles (kind != 0 for both).

@@ -1,4 +1,4 @@
-/* Reference Cundall–Strack contact springs with critical-load friction (SPEC §4, SM3; Mari et
+/* Reference Cundall–Strack contact springs with critical-load friction (docs/physics.md §4, SM3; Mari et
  * al. 2014). Conventions in kernels/contact.h. */
 #include "kernels/contact.h"
 

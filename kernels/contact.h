@@ -1,4 +1,4 @@
-/* Cundall–Strack contact springs with the critical-load friction model (SPEC §4, SM3).
+/* Cundall–Strack contact springs with the critical-load friction model (docs/physics.md §4, SM3).
  *
  * For a pair (i, j) with reduced gap h <= 0 (contact), n from i to j, t = (-ny, nx):
  *   normal spring on i:      f_n,i = kn h n                (h < 0 pushes i away from j)
@@ -15,7 +15,7 @@
  * Lever arms: SM3 uses a_i, a_j (not dist/2) for the contact torques and in vt. At h = 0 this is
  * exact; at an overlap h < 0 (dist < ai + aj) a rigid rotation Om of the pair gives
  * vt = Om (ai + aj) h / 2 and the spring pair carries a net torque kt xi (ai + aj - dist),
- * both O(h) (~1 % for the overlaps SPEC §2 allows). Tested in tests/test_contact.c.
+ * both O(h) (~1 % for the overlaps docs/physics.md §2 allows). Tested in tests/test_contact.c.
  * (The paper's printed v^n = (I - n n).(v_j - v_i) is a typo for n n.(v_j - v_i).)
  */
 #ifndef SJ_CONTACT_H
@@ -30,7 +30,7 @@ typedef struct sj_contact_params {
 /* sj_contact_spring_ref — apply the critical-load rule to *xi (reset / rescale) and return the
  * spring forces: fi, fj = (fx, fy, torque) on i and on j (overwritten, not accumulated).
  * Returns the SJ_CT_* state; for h > 0 returns SJ_CT_NONE, sets *xi = 0 and zero forces.
- * A contact is "frictional" (SPEC §4 output) when the state is SJ_CT_STICK or SJ_CT_SLIDE. */
+ * A contact is "frictional" (docs/physics.md §4 output) when the state is SJ_CT_STICK or SJ_CT_SLIDE. */
 int sj_contact_spring_ref(const sj_contact_params *cp, double ai, double aj, double h, double nx,
                           double ny, double *xi, double *fi, double *fj);
 

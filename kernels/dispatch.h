@@ -1,4 +1,4 @@
-/* Runtime kernel dispatch (STYLE practices 1–3: a _ref twin for every fast kernel, one table).
+/* Runtime kernel dispatch (docs/style.md practices 1–3: a _ref twin for every fast kernel, one table).
  *
  *   sj_dispatch_init()  (once; idempotent, thread-safe)
  *      table = { "ref",  sj_op_pairs_ref,  sj_op_pairs_j_ref,

@@ -1,10 +1,10 @@
-/* Reference pair lubrication / dashpot resistance, 2D in-plane form (SPEC §4, SM3).
+/* Reference pair lubrication / dashpot resistance, 2D in-plane form (docs/physics.md §4, SM3).
  * The physics, conventions and the lever factor are documented in kernels/lubrication.h. */
 #include "kernels/lubrication.h"
 
 #include <math.h>
 
-/* ---- Jeffrey–Onishi (1984) / Jeffrey (1992) leading singular terms, SPEC §4 ---------------- */
+/* ---- Jeffrey–Onishi (1984) / Jeffrey (1992) leading singular terms, docs/physics.md §4 ---------------- */
 
 double sj_jo_g1(double lam)
 {
@@ -61,7 +61,7 @@ double sj_jo_g5H(double lam)
 
 /* ---- coefficients ------------------------------------------------------------------------ */
 
-/* Contact (h <= 0) freezes the lubrication at h = 0: the dashpots of SPEC §4. */
+/* Contact (h <= 0) freezes the lubrication at h = 0: the dashpots of docs/physics.md §4. */
 static inline double lub_gap(double h, double delta)
 {
     return (h > 0.0 ? h : 0.0) + delta;
@@ -73,7 +73,7 @@ void sj_lub_coef_ref(double ai, double aj, double h, double delta, sj_lub_coef *
     double g = lub_gap(h, delta);
     double L = log(1.0 / g);
     double as = ai + aj;
-    /* 2-2 entries from the 1-1 ones with lambda -> 1/lambda, ai <-> aj (SPEC §4); for X^A, Y^A
+    /* 2-2 entries from the 1-1 ones with lambda -> 1/lambda, ai <-> aj (docs/physics.md §4); for X^A, Y^A
      * they coincide with the 1-1 ones (ai g(lambda) = aj g(1/lambda)), so one xa, one ya. */
     c->xa = ai * sj_jo_g1(lam) / g;
     c->ya = ai * sj_jo_g2A(lam) * L;

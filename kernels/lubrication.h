@@ -1,11 +1,11 @@
-/* Pair lubrication / contact-dashpot resistance in the 2D in-plane form (SPEC §4).
+/* Pair lubrication / contact-dashpot resistance in the 2D in-plane form (docs/physics.md §4).
  *
  * A pair (i, j), radii ai, aj, lab-frame unit vector n = (nx, ny) from i to j, t = (-ny, nx),
  * centre distance dist, reduced gap h = 2 (dist - ai - aj) / (ai + aj). Unknowns per particle
  * (vx, vy, w) with w the rotation rate about z. Resistance convention: the pair's hydrodynamic
  * force/torque ON the particles is  -M . (V_i, V_j)  with M the symmetric positive semi-definite
  * 6x6 block below (order vx_i, vy_i, w_i, vx_j, vy_j, w_j); code units 6 pi eta0 = 1 (eta0 =
- * 1/(6 pi)), so the SPEC §4 formulas "in units of 6 pi eta0" are used as they stand.
+ * 1/(6 pi)), so the docs/physics.md §4 formulas "in units of 6 pi eta0" are used as they stand.
  *
  * For h < h_cut the coefficients use the gap g = max(h, 0) + delta (for h <= 0, contact, these
  * are the dashpots: the lubrication frozen at h = 0). With lambda = aj / ai, L = log(1/g):
@@ -32,7 +32,7 @@
  * positive semi-definite for L >= 0 (g <= 1), so M is symmetric PSD with the three rigid
  * motions (two translations, one rotation about any point) as its null space.
  *
- * Strain coupling (SPEC §4 question, settled in tests/test_lubrication.c, test
+ * Strain coupling (docs/physics.md §4 question, settled in tests/test_lubrication.c, test
  * strain_coupling_cancels): at this singular order R_FE:E∞ = -R_lub(s = 1) . V_E exactly, for
  * every lambda, for the 1/g and the log(1/g) terms separately (V_E: affine motion E∞.x at
  * contact separation). Hence F_h = -R_lub.V' + R_FE:E∞ = -R_lub.V: lubrication sees only the
@@ -53,7 +53,7 @@ typedef struct sj_lub_class {
     double xa, ya, b1, b2, c1, c2, c12;
 } sj_lub_class;
 
-/* Jeffrey–Onishi leading-order functions of lambda (SPEC §4; Jeffrey & Onishi 1984,
+/* Jeffrey–Onishi leading-order functions of lambda (docs/physics.md §4; Jeffrey & Onishi 1984,
  * Jeffrey 1992). Resistance (A, B, C): */
 double sj_jo_g1(double lam);
 double sj_jo_g2A(double lam);
@@ -61,7 +61,7 @@ double sj_jo_g2B(double lam);
 double sj_jo_g2C(double lam);
 double sj_jo_g4C(double lam);
 /* Strain couplings (G, H): X^G_11 = (2/3) ai^2 g1G / g, Y^G_11 = (2/3) ai^2 g2G L,
- * Y^H_11 = (4/3) ai^3 g2H L, Y^H_12 = (4/3) ai^3 g5H L (SPEC §4). */
+ * Y^H_11 = (4/3) ai^3 g2H L, Y^H_12 = (4/3) ai^3 g5H L (docs/physics.md §4). */
 double sj_jo_g1G(double lam);
 double sj_jo_g2G(double lam);
 double sj_jo_g2H(double lam);

@@ -1,4 +1,4 @@
-/* Batch per-pair kernels over struct-of-arrays (STYLE practices 1–3): the gap functions of the
+/* Batch per-pair kernels over struct-of-arrays (docs/style.md practices 1–3): the gap functions of the
  * lubrication coefficients and the contact springs, for n pairs at a time.
  *
  *   per step, once:                                     used by
@@ -24,7 +24,7 @@
 
 #include "kernels/contact.h"
 
-/* sj_pairs_gap_* — gap functions of n pairs (SPEC §4, kernels/lubrication.h).
+/* sj_pairs_gap_* — gap functions of n pairs (docs/physics.md §4, kernels/lubrication.h).
  *   n >= 0 pairs; h[n] reduced gaps; delta > 0 regularisation; h_cut the lubrication cutoff.
  *   Out: ig[p] = 1/g and L[p] = log(1/g) with g = max(h[p], 0) + delta (computed as 1.0 / g,
  *   then log of that double, exactly the operations of sj_lub_coef_ref: ig * k.xa and L * k.ya
@@ -40,7 +40,7 @@ typedef void (*sj_pairs_gap_fn)(int n, const double *restrict h, double delta, d
 void sj_pairs_gap_ref(int n, const double *restrict h, double delta, double h_cut,
                       double *restrict ig, double *restrict L);
 
-/* sj_pairs_spring_* — contact springs with the critical-load rule of n pairs (SPEC §4; batch
+/* sj_pairs_spring_* — contact springs with the critical-load rule of n pairs (docs/physics.md §4; batch
  * form of sj_contact_spring_ref, kernels/contact.h, with exactly its semantics).
  *   n >= 0 pairs; pi[p], pj[p] particle indices into a[] (radii); h[p] reduced gap; (nx, ny)[p]
  *   unit vector i -> j; xi[p] tangential spring stretch, updated in place (reset to 0 when

@@ -10,12 +10,12 @@ void sj_pairs_gap_ref(int n, const double *restrict h, double delta, double h_cu
 {
     for (int p = 0; p < n; p++) {
         if (h[p] >= h_cut) {
-            /* beyond the cutoff: no lubrication (SPEC §4), a zero coefficient */
+            /* beyond the cutoff: no lubrication (docs/physics.md §4), a zero coefficient */
             ig[p] = 0.0;
             L[p] = 0.0;
             continue;
         }
-        /* contact (h <= 0) freezes the lubrication at h = 0: the dashpots (SPEC §4); the same
+        /* contact (h <= 0) freezes the lubrication at h = 0: the dashpots (docs/physics.md §4); the same
          * g, 1/g and log(1/g) as sj_lub_coef_ref */
         double g = (h[p] > 0.0 ? h[p] : 0.0) + delta;
         double r = 1.0 / g;

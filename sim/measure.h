@@ -1,4 +1,4 @@
-/* Measurements of a DEM state (SPEC §7): scalar observables and layer profiles.
+/* Measurements of a DEM state (docs/physics.md §7): scalar observables and layer profiles.
  *
  * Stress of the pair forces (contacts + lubrication + dashpots): with r = r_j - r_i and f the
  * force on i from j, sigma = (1/A) sum_pairs r (x) f (tensile positive); the particle pressure is
@@ -6,7 +6,7 @@
  * pair's dipole over the layers along the segment r_i -> r_j (Irving–Kirkwood): the layer average
  * equals the method-of-planes stress averaged over the layer, so the second, independent profile
  *   P_fb(Y) = P_ext + (1/l_x) sum_{k above Y, mobile and top wall} a_k v_y,k
- * (force balance of everything above the plane Y, SPEC §7) agrees with P to solver precision.
+ * (force balance of everything above the plane Y, docs/physics.md §7) agrees with P to solver precision.
  */
 #ifndef SJ_MEASURE_H
 #define SJ_MEASURE_H

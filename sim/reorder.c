@@ -110,7 +110,7 @@ int sj_sim_reorder_ws(sj_sim *s, sj_reorder_work *w)
     if (!list_ok(pl, n)) return SJ_ERR_INPUT;
     if (work_reserve(w, n, np)) return SJ_ERR_NOMEM;
 
-    /* Z-curve cells of the largest list distance (SPEC §6): a cell holds a few particles, and
+    /* Z-curve cells of the largest list distance (docs/physics.md §6): a cell holds a few particles, and
      * the neighbours of a particle lie in its own or an adjacent cell. */
     double amax = 0.0;
     for (int k = 0; k < n; k++) amax = fmax(amax, p->a[k]);

@@ -1,5 +1,5 @@
 /* Memory order of the mobile particles: Morton (Z-curve) reordering of the whole state
- * (STYLE "particles (aligned SoA, reorder)", SPEC §6 neighbour lists).
+ * (docs/style.md "particles (aligned SoA, reorder)", docs/physics.md §6 neighbour lists).
  *
  *   perm  = sj_cells_morton_order(p, box, list distance)     perm[new] = old, walls fixed
  *   inv   = perm^-1                                           inv[old]  = new

@@ -1,4 +1,4 @@
-/* Protocol runs (SPEC §8) with HDF5 output, snapshots, checkpoints and restart.
+/* Protocol runs (docs/physics.md §8) with HDF5 output, snapshots, checkpoints and restart.
  *
  *   transient:  prepare at J_i (outputs in /observables/prep, every out_dgamma) until the
  *               phi drift over prep_window < prep_tol phi (after prep_strain_min, at most

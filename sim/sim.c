@@ -417,7 +417,7 @@ void sj_sim_geometry(sj_sim *s)
 /* ---------------------------------------------------------------- forces and solve */
 
 /* Reference velocities V_0 of a pair: i at the affine (0, 0, -gdot/2) after removing the common
- * translation, j's image at its affine or wall velocity relative to i (see SPEC §5). */
+ * translation, j's image at its affine or wall velocity relative to i (see docs/physics.md §5). */
 static void pair_v0(const sj_sim *s, int q, double *vi0, double *vj0)
 {
     int j = s->pl.j[q];
@@ -470,7 +470,7 @@ static int ensure_dof(sj_sim *s, int n)
     return (s->x && s->b) ? 0 : -1;
 }
 
-/* Per-thread accumulation buffers (STYLE practice 13): thread t owns tbuf[t * len ...]; pair
+/* Per-thread accumulation buffers (docs/style.md practice 13): thread t owns tbuf[t * len ...]; pair
  * loops run with a static schedule, each thread adds its pairs' contributions to its buffer, and
  * sum_thread_buffers adds the buffers in thread order. The result is bitwise reproducible for a
  * fixed thread count. Returns the buffer of this thread (zeroed), called inside the region. */
@@ -550,7 +550,7 @@ static int springs(sj_sim *s)
     return SJ_OK;
 }
 
-/* Right-hand side b = P^T (F_springs - R_L V_0) - P_ext l_x e_wall (SPEC §5): the springs, minus
+/* Right-hand side b = P^T (F_springs - R_L V_0) - P_ext l_x e_wall (docs/physics.md §5): the springs, minus
  * the pair resistances acting on the reference velocities V_0 (affine for mobile particles, wall
  * velocities with v_y = 0), and the imposed pressure on the top-wall unknown. */
 static int build_rhs(sj_sim *s)
@@ -837,7 +837,7 @@ int sj_sim_advance(sj_sim *s, double dt, char *err, size_t errlen)
     sj_particles *p = &s->p;
     sj_pairs *pl = &s->pl;
     int nm = p->n_mob;
-    /* tangential springs: relative surface sliding over the step (SPEC §4) */
+    /* tangential springs: relative surface sliding over the step (docs/physics.md §4) */
     double hmin = 0.0;
     int qmin = -1;
     for (int q = 0; q < pl->np; q++)

@@ -1,4 +1,4 @@
-/* A shearjam DEM run: state, one time step, measurements, protocol (SPEC §3–8).
+/* A shearjam DEM run: state, one time step, measurements, protocol (docs/physics.md §3–8).
  *
  * Call order of one step (sj_sim_step):
  *   rebuild pair list if the skin is used up, after a Morton reorder (kernels/cells.c,
@@ -10,7 +10,7 @@
  *   solve R x = b, x = (V' of the mobile particles, [v_y of the top wall]):
  *     pcg     matrix-free R (solver/operator.c) + block-Jacobi PCG, warm start; on failure ->
  *     cholmod R assembled on the fixed pattern (solver/resistance.c), CHOLMOD factor + solve
- *   velocities V = V_inf + V', dt from the displacement rule (SPEC §6)
+ *   velocities V = V_inf + V', dt from the displacement rule (docs/physics.md §6)
  *   [measurements at output strains: they use this step's forces and velocities]
  *   Euler update: positions, rotations, xi += v_t dt, walls, Lees–Edwards shift, strain, time
  */
@@ -88,14 +88,14 @@ enum { SJ_OK = 0, SJ_ERR_INPUT = 2, SJ_ERR_NUMERIC = 3, SJ_ERR_IO = 4, SJ_ERR_NO
 int sj_sim_init(sj_sim *s, const sj_params *prm, char *err, size_t errlen);
 void sj_sim_free(sj_sim *s);
 
-/* Shear rate and pressure for a viscous number J (walls): gdot = 6 pi J P_ext (SPEC §2). */
+/* Shear rate and pressure for a viscous number J (walls): gdot = 6 pi J P_ext (docs/physics.md §2). */
 void sj_sim_set_J(sj_sim *s, double J);
 
 /* Forces, solve and velocities of the current configuration (no motion). Used by the step and
  * by the tests on frozen states. Returns SJ_OK or SJ_ERR_NUMERIC (message in err). */
 int sj_sim_solve(sj_sim *s, char *err, size_t errlen);
 
-/* Time step from the SPEC §6 rule for the velocities of the last solve, capped by dt_cap. */
+/* Time step from the docs/physics.md §6 rule for the velocities of the last solve, capped by dt_cap. */
 double sj_sim_dt(const sj_sim *s, double dt_cap);
 
 /* Euler update by dt of positions, springs, walls, strain, time (after sj_sim_solve). */

@@ -1,4 +1,4 @@
-/* System state of a shearjam DEM run (SPEC §3–6).
+/* System state of a shearjam DEM run (docs/physics.md §3–6).
  *
  *   sj_particles (struct of arrays, length n)            sj_pairs (struct of arrays, length np)
  *   [0, n_mob)    mobile particles: unknowns vx,vy,w      i, j       particle indices (i < j)
@@ -14,7 +14,7 @@
  *
  *   sj_box: lx periodic; walls: y_bot, y_top centre lines, top wall horizontal offset x_top;
  *           Lees–Edwards: ly period, le_shift = x offset of the image above (mod lx).
- *   gdot: the imposed shear rate; v_inf(y) = (gdot y, 0), w_inf = -gdot/2 (SPEC §3).
+ *   gdot: the imposed shear rate; v_inf(y) = (gdot y, 0), w_inf = -gdot/2 (docs/physics.md §3).
  */
 #ifndef SJ_STATE_H
 #define SJ_STATE_H

@@ -1,11 +1,11 @@
-/* The lean matrix-free resistance operator y = R x (SPEC §5 main path; SOLVER-NOTES "What
+/* The lean matrix-free resistance operator y = R x (docs/physics.md §5 main path; docs/numerics.md "What
  * follows"): R = Stokes drag + the lubrication / dashpot pair blocks of kernels/lubrication.h,
  * the same operator as the assembled matrix of solver/resistance.h, recomputed from a few
  * scalars per pair at every apply instead of stored as 3x3 blocks.
  *
  * Unknowns x (n_dof = 3 n_mob + wall_dof): (vx', vy', w') of mobile particle k at 3k..3k+2,
  * then, with wall_dof = 1, x[3 n_mob] = v_y of the top wall (its basis vector moves every
- * top-wall particle up by one unit; SPEC §5 (b)).
+ * top-wall particle up by one unit; docs/physics.md §5 (b)).
  *
  * Data (struct of arrays, rebuilt by sj_op_build once per step after sj_sim_geometry):
  *
@@ -39,9 +39,9 @@
  *   + the class table (56 B per class); rowp is read at the partition bounds only.
  * Out of cache a plain store also reads y's line first (write-allocate): +24 B per particle on
  * the bus. At ~2.4 active pairs per particle this is ~80 B per pair in total, against ~290 B
- * for the stored 3x3 blocks of a block-CSR matrix (SOLVER-NOTES).
+ * for the stored 3x3 blocks of a block-CSR matrix (docs/numerics.md).
  *
- * Threading: row ownership, no atomics, no per-thread buffers (SOLVER-NOTES prototype).
+ * Threading: row ownership, no atomics, no per-thread buffers (docs/numerics.md prototype).
  *
  *   rows    [r_0 ........ r_1) [r_1 ........ r_2)      partition t owns rows [r_t, r_t+1),
  *   pairs   [rowp[r_0] .. rowp[r_1]) [ ..... )         balanced on pairs + rows / 4

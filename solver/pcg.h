@@ -1,5 +1,5 @@
 /* Preconditioned conjugate gradients on callbacks, a 3x3 block-Jacobi preconditioner and a CSR
- * reference operator (SPEC §5 main path; SOLVER-NOTES "What follows"; STYLE practices 4, 5).
+ * reference operator (docs/physics.md §5 main path; docs/numerics.md "What follows"; docs/style.md practices 4, 5).
  *
  *   caller                         sj_pcg_solve(o, n, A, actx, M, mctx, b, x, res, w)
  *   ------                         -------------------------------------------------
@@ -85,7 +85,7 @@ typedef struct sj_pcg_work {
     double *r, *z, *p, *q;
 } sj_pcg_work;
 
-/* sj_pcg_defaults -- tol 1e-8 (SOLVER-NOTES), maxit 10000, max_restarts 2, no history. */
+/* sj_pcg_defaults -- tol 1e-8 (docs/numerics.md), maxit 10000, max_restarts 2, no history. */
 sj_pcg_opts sj_pcg_defaults(void);
 
 /* sj_pcg_work_alloc -- allocate work vectors for systems of size up to n (n >= 0).
@@ -115,11 +115,11 @@ sj_pcg_reason sj_pcg_solve(const sj_pcg_opts *o, int n, sj_apply_fn A, void *act
 /* sj_pcg_reason_str -- a short name for a reason code ("converged", "maxit", ...). */
 const char *sj_pcg_reason_str(sj_pcg_reason r);
 
-/* ---- 3x3 block-Jacobi preconditioner (SOLVER-NOTES: cuts iterations ~25 %, 1.3 applies) ----
+/* ---- 3x3 block-Jacobi preconditioner (docs/numerics.md: cuts iterations ~25 %, 1.3 applies) ----
  *
  *   unknowns  [ b_0 (3) | b_1 (3) | ... | b_{nb-1} (3) | tail (0 or 1) ],  n = 3 nb + tail
  *   z_k = B_k^-1 r_k for each diagonal 3x3 block B_k of A; z_tail = r_tail / A_tail,tail
- * The trailing scalar is the augmented top-wall unknown v_y of SPEC §5 (b), preconditioned by
+ * The trailing scalar is the augmented top-wall unknown v_y of docs/physics.md §5 (b), preconditioned by
  * plain (diagonal) Jacobi. The inverses are formed explicitly from the Cholesky factor of each
  * block (B^-1 = L^-T L^-1) and stored packed-symmetric (6 doubles: 00 01 02 11 12 22), so the
  * apply streams 48 bytes of inverse per block instead of 72.

@@ -1,5 +1,5 @@
 /* The resistance matrix R of the mobile particles (+ the top-wall unknown), assembled on a fixed
- * sparsity pattern, and its CHOLMOD reference solve (SPEC §5).
+ * sparsity pattern, and its CHOLMOD reference solve (docs/physics.md §5).
  *
  * Unknowns x: 3 per mobile particle k at 3k..3k+2 = (vx', vy', w') non-affine velocity; with
  * walls and the augmented form one more, x[3 n_mob] = v_y of the top wall, whose basis vector

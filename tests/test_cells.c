@@ -1,4 +1,4 @@
-/* Tests of the cell-list pair list (kernels/cells.c, SPEC §6).
+/* Tests of the cell-list pair list (kernels/cells.c, docs/physics.md §6).
  *
  * Oracles: (1) the O(n^2) twin sj_pairlist_build_ref, which must give the identical list (same
  * pairs, order, CSR offsets, history); (2) an all-images distance computation written here

@@ -1,5 +1,5 @@
 /* Tests of the reference contact springs with critical-load friction (kernels/contact.h,
- * SPEC §4, SM3, Mari et al. 2014).
+ * docs/physics.md §4, SM3, Mari et al. 2014).
  *
  *   normal_spring           kn h n on i, opposite on j, no torque (hand values)
  *   no_contact              h > 0: SJ_CT_NONE, xi = 0, zero forces

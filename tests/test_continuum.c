@@ -1,10 +1,10 @@
 /* Tests of the Darcy–Reynolds continuum model and the Wyart–Cates flow rules (continuum/,
- * SPEC §9, paper Eqs. massparticle, SBM, PP_model and SM2).
+ * docs/physics.md §9, paper Eqs. massparticle, SBM, PP_model and SM2).
  *
  * Oracles: closed forms of the flow rules and their finite-difference derivatives; the exact
  * parabola of the linear limit (phi - phi_st constant); an independent high-accuracy shooting
  * solution of the 0⁺ BVP (scipy DOP853, rtol 1e-12, computed outside this repository) as a
- * golden value; the limits of SPEC §9 (frictionless large H: P_b/P_ext -> J_f/J_i; H -> 0:
+ * golden value; the limits of docs/physics.md §9 (frictionless large H: P_b/P_ext -> J_f/J_i; H -> 0:
  * P_b -> P_ext with the parabola amplitude); the observed grid order; mass bookkeeping of the
  * moving wall; relaxation to phi_st(J_f, P̂_ext); the CLI's bad-input contract.
  * Code units: a = 1, eta0 = 1/(6 pi), so kappa = 6 eta0 / a = 1/pi and gdot = 6 pi J P_ext.
@@ -211,7 +211,7 @@ static void test_grid_convergence(void **state)
     assert_float_equal(rich, ref, 1e-8 * ref);
 }
 
-/* SPEC §9: frictionless, large H: P_b(0⁺)/P_ext -> J_f/J_i (within 1 % at H/a = 1600). */
+/* docs/physics.md §9: frictionless, large H: P_b(0⁺)/P_ext -> J_f/J_i (within 1 % at H/a = 1600). */
 static void test_frictionless_large_H(void **state)
 {
     (void)state;
@@ -223,7 +223,7 @@ static void test_frictionless_large_H(void **state)
     assert_float_equal(r2, r, 1e-6 * r);
 }
 
-/* SPEC §9: H -> 0: P_b(0⁺) -> P_ext, with the parabola amplitude
+/* docs/physics.md §9: H -> 0: P_b(0⁺) -> P_ext, with the parabola amplitude
  * kappa (gdot/gamma0)(phi_i - phi_st(J_f)) phi_i H^2 / 2 (the source evaluated at P_ext). */
 static void test_small_H(void **state)
 {

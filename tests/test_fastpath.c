@@ -2,7 +2,7 @@
  * AVX2 kernel and the dispatch table (kernels/dispatch.h), on frozen states from sj_sim_init
  * (walls with the top-wall unknown, Lees–Edwards; with radii inflated by 1 % so contacts and
  * dashpots exist), compared with the assembled CHOLMOD-path matrix of the same state
- * (STYLE practice 7: the matrix-free apply equals the assembled matrix, symmetry, positivity,
+ * (docs/style.md practice 7: the matrix-free apply equals the assembled matrix, symmetry, positivity,
  * PCG recovers the direct solution; practice 8: one tolerance for ref, SIMD and threads).
  */
 #include <stdarg.h>
@@ -400,7 +400,7 @@ static void pcg_recovers_cholmod(int kind)
     sj_pcg_work *w = sj_pcg_work_alloc(nd);
     assert_non_null(w);
     sj_pcg_opts o = sj_pcg_defaults();
-    /* |x - x*| / |x*| <= kappa |r| / |b| with kappa ~ 1.4 / delta = 1.4e3 (SOLVER-NOTES) */
+    /* |x - x*| / |x*| <= kappa |r| / |b| with kappa ~ 1.4 / delta = 1.4e3 (docs/numerics.md) */
     o.tol = 1e-12;
     o.maxit = 20000;
     sj_pcg_result res;

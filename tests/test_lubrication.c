@@ -1,15 +1,15 @@
-/* Tests of the reference pair lubrication kernel (kernels/lubrication.h, SPEC §4).
+/* Tests of the reference pair lubrication kernel (kernels/lubrication.h, docs/physics.md §4).
  *
- *   coef_formulas            coefficients vs the SPEC §4 formulas, lambda = 1.4, 1/1.4, 1;
+ *   coef_formulas            coefficients vs the docs/physics.md §4 formulas, lambda = 1.4, 1/1.4, 1;
  *                            h <= 0 gives the dashpot (h = 0) values
- *   jo_symmetries            pair (j,i) maps onto (i,j) as SPEC §4 states; rigid identities
+ *   jo_symmetries            pair (j,i) maps onto (i,j) as docs/physics.md §4 states; rigid identities
  *   class_matches_ref        sj_lub_class_ref + sj_lub_coef_from_class == sj_lub_coef_ref
  *   matrix_symmetric_psd     6x6 block symmetric, PSD, exactly 3 null modes (LAPACK dsyev_)
  *   apply_equals_matrix      matrix-free apply == matrix product
  *   rigid_motion_free        translation / rotation about any point: zero force and torque
  *   action_reaction          F_i + F_j = 0 and zero total torque about the origin
  *   squeeze_sign             approaching spheres are pushed apart
- *   strain_coupling_cancels  SPEC §4 question: R_FE:E = -R_lub(s=1).V_E term by term
+ *   strain_coupling_cancels  docs/physics.md §4 question: R_FE:E = -R_lub(s=1).V_E term by term
  */
 #include <math.h>
 #include <stdarg.h>
@@ -27,7 +27,7 @@ extern void dsyev_(const char *jobz, const char *uplo, const int *n, double *a, 
                    double *w, double *work, const int *lwork, int *info, size_t ljobz,
                    size_t luplo);
 
-static const double A_S = 1.0 / 1.2, A_L = 1.4 / 1.2; /* SPEC §2 bidisperse radii */
+static const double A_S = 1.0 / 1.2, A_L = 1.4 / 1.2; /* docs/physics.md §2 bidisperse radii */
 static const double DELTA = 1e-3;
 static const double TWO_PI = 6.283185307179586477;
 
@@ -78,7 +78,7 @@ static void test_coef_formulas(void **st)
             double h = hs[k], g = (h > 0 ? h : 0) + DELTA, L = log(1.0 / g);
             sj_lub_coef c;
             sj_lub_coef_ref(ai, aj, h, DELTA, &c);
-            /* SPEC §4 written out again, independently of sj_jo_* */
+            /* docs/physics.md §4 written out again, independently of sj_jo_* */
             double xa = ai * 2 * l * l / pow(1 + l, 3) / g;
             double ya = ai * (4.0 / 15) * l * (2 + l + 2 * l * l) / pow(1 + l, 3) * L;
             double b1 = (2.0 / 3) * ai * ai * (-0.2 * l * (4 + l) / pow(1 + l, 2)) * L;
@@ -373,7 +373,7 @@ static void test_squeeze_sign(void **st)
     check_rel(gj[2], c.b2 * s, 1e-14, "shear torque j");
 }
 
-/* (7) THE STRAIN-COUPLING QUESTION of SPEC §4 ---------------------------------------------------
+/* (7) THE STRAIN-COUPLING QUESTION of docs/physics.md §4 ---------------------------------------------------
  *
  * Paper SM3: F_h = -R_FV.V' + R_FE:E∞ with V' = V - V∞. The question is whether, at the
  * singular order kept here, R_FE:E∞ = -R_lub.V_E (V_E: U_alpha = E∞.x_alpha, omega = 0), in
@@ -392,7 +392,7 @@ static void test_squeeze_sign(void **st)
  *              T_α = Σ_β 2 Y^H_{βα} d x (E.d)     (cross-checked against the published LF_DEM
  * implementation of Mari & Seto: force on sphere 1 uses X^G_11 + X^G_21, torque Y^H_11 + Y^H_21).
  *
- * By hand, with λ = aj/ai and a_j = λ a_i (SPEC §4 functions and symmetries):
+ * By hand, with λ = aj/ai and a_j = λ a_i (docs/physics.md §4 functions and symmetries):
  *   X^G_11 + X^G_21 = (2/3) a_i^2 [g1G(λ) + λ^2 g1G(1/λ)]/g = 2 a_i^2 λ^2/(1+λ)^2 /g
  *                   = (a_i + a_j) X^A_11,
  *   Y^G_11 + Y^G_21 = (2/15) a_i^2 λ (2 + λ + 2λ^2)/(1+λ)^2 L = (a_i + a_j) Y^A_11 / 2,

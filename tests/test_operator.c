@@ -1,4 +1,4 @@
-/* Resistance operator, CHOLMOD solve, wall constraint and balance identities (SPEC §5, §7). */
+/* Resistance operator, CHOLMOD solve, wall constraint and balance identities (docs/physics.md §5, §7). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>

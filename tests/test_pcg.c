@@ -1,6 +1,6 @@
 /* Tests of solver/pcg: PCG on manufactured SPD systems, reason codes, the true-residual check,
  * the 3x3 block-Jacobi preconditioner (with and without the trailing wall unknown), the CSR
- * reference operator and 1-vs-2-thread agreement (STYLE practices 5, 7, 8).
+ * reference operator and 1-vs-2-thread agreement (docs/style.md practices 5, 7, 8).
  *
  * Error bound used throughout: for A x̂ = b and any x, |x - x̂| / |x̂| <= kappa |b - A x| / |b|,
  * with kappa bounded above from the construction (exact spectrum of the 2D Laplacian,
@@ -169,7 +169,7 @@ static sj_csr *banded(int n, int bw, double margin, uint64_t *s, double *kappa)
     return A;
 }
 
-/* Block-structured SPD matrix mimicking R (SPEC §5): nb SPD 3x3 blocks of widely varying scale
+/* Block-structured SPD matrix mimicking R (docs/physics.md §5): nb SPD 3x3 blocks of widely varying scale
  * and anisotropy, B_k = s_k Q_k diag(1, e1, e2) Q_k^T, plus a weak PSD coupling (graph Laplacian
  * between neighbouring blocks) and, with tail = 1, a wall unknown coupled to the v_y entries of
  * the last blocks (also PSD: weighted-Laplacian rows) with a large diagonal of its own.

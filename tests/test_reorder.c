@@ -2,7 +2,7 @@
  * order. Frozen states (walls, Lees–Edwards) measure the same before and after a reorder, a
  * short trajectory with reorders in the middle follows the one without, every array is
  * permuted, and the remapped pair list is the list of the reordered particles with the history
- * carried (SPEC §6, §7). */
+ * carried (docs/physics.md §6, §7). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>

@@ -1,5 +1,5 @@
 /* Tests of the batch pair kernels (kernels/pairs.h) and their AVX2 + FMA twins reached through
- * the dispatch table (kernels/dispatch.h; STYLE practices 1–3, 8).
+ * the dispatch table (kernels/dispatch.h; docs/style.md practices 1–3, 8).
  *
  *   gap_ref_vs_scalar      sj_pairs_gap_ref over all gap regimes: L is bitwise log(1/g) of
  *                          sj_lub_coef_ref's g; the class prefactors times (ig, L) give
@@ -67,7 +67,7 @@ typedef struct pairset {
     double *a, *h, *nx, *ny, *xi;
 } pairset;
 
-/* Gap regimes (SPEC §4): deep overlap, |h| tiny (both signs), h = +0 and -0, lubrication
+/* Gap regimes (docs/physics.md §4): deep overlap, |h| tiny (both signs), h = +0 and -0, lubrication
  * range (0, h_cut), h_cut exactly and beyond. */
 static double draw_h(rng *r)
 {
@@ -116,7 +116,7 @@ static void pairset_make(pairset *s, int n, uint64_t seed, const sj_contact_para
     assert_non_null(s->pi); assert_non_null(s->pj); assert_non_null(s->a);
     assert_non_null(s->h); assert_non_null(s->nx); assert_non_null(s->ny);
     assert_non_null(s->xi);
-    /* bidisperse radii 1/1.2 and 1.4/1.2 (SPEC §2): both size ratios and both orders */
+    /* bidisperse radii 1/1.2 and 1.4/1.2 (docs/physics.md §2): both size ratios and both orders */
     for (int k = 0; k < s->np; k++) s->a[k] = (rng_next(&r) & 1) ? 1.4 / 1.2 : 1.0 / 1.2;
     for (int p = 0; p < n; p++) {
         int i = (int)(rng_next(&r) % (uint64_t)s->np), j;

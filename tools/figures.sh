@@ -1,5 +1,5 @@
 #!/bin/sh
-# make figures: the paper's figures from our own runs (SPEC §10), into out/figures/.
+# make figures: the paper's figures from our own runs (docs/physics.md §10), into out/figures/.
 #   FIGURES=quick (default): continuum model curves (Fig 2d, 3a-c) + reduced DEM runs
 #                            (N = 400-800, preparation <= 1 strain; about 4 minutes on 2 cores)
 #   FIGURES=paper          : the paper's DEM sizes (N = 2000, H/a up to 400; many hours)

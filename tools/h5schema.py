@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """The shearjam HDF5 output layout (H5MD 1.1 style), read helpers shared by the tools, the
-Wyart-Cates flow rules (SPEC §9, SM2) and a synthetic-file generator for testing the tools.
+Wyart-Cates flow rules (docs/physics.md §9, SM2) and a synthetic-file generator for testing the tools.
 
-Layout (SPEC §7, §10; written by io/h5.c and the simulation / model output code):
+Layout (docs/physics.md §7, §10; written by io/h5.c and the simulation / model output code):
 
     /h5md                       attribute version = [1, 1]; groups author, creator
     /parameters                 one attribute per parameter-table row (io/params.def)
@@ -20,7 +20,7 @@ Layout (SPEC §7, §10; written by io/h5.c and the simulation / model output cod
                                 edges): [periodic, none] (walls) or [periodic, periodic]
       box/wall_top/{step,time,value [n_frames]}   walls only
 
-Units (SPEC §2): length a, force F_u, time t0 = 6 pi eta0 a^2 / F_u with eta0 = 1/(6 pi);
+Units (docs/physics.md §2): length a, force F_u, time t0 = 6 pi eta0 a^2 / F_u with eta0 = 1/(6 pi);
 stresses in F_u/a, P_rep = f_rep / a = f_rep (a = 1), gdot = 6 pi J P.
 
 Command line (mainly for testing):
@@ -49,7 +49,7 @@ DEM_SERIES = {
     "wall_position": "a",          # top-wall gap H + dH (walls only)
     "phi": "1",
     "tau": "F_u/a",                # wall shear stress (tangential wall force / l_x)
-    "tau_layer": "F_u/a",          # layer mean of sigma_xy (cross-check of tau, SPEC §7)
+    "tau_layer": "F_u/a",          # layer mean of sigma_xy (cross-check of tau, docs/physics.md §7)
     "P_bottom": "F_u/a",           # P_p in the bottom layer
     "P_mean": "F_u/a",
     "mu": "1",
@@ -69,7 +69,7 @@ MODEL_REQUIRED_SERIES = ["strain", "wall_position", "phi", "P_bottom"]
 DEM_PROFILES = {
     "y_centre": "a",               # bin centres from the bottom wall centre line (they move)
     "P": "F_u/a",                  # from pair force dipoles
-    "P_force_balance": "F_u/a",    # P_ext + vertical drag above y (SPEC §7)
+    "P_force_balance": "F_u/a",    # P_ext + vertical drag above y (docs/physics.md §7)
     "sigma_xy": "F_u/a",
     "phi": "1",
     "frictional_fraction": "1",
@@ -327,7 +327,7 @@ def wc_params(params=None):
 
 
 def wc_phi_st(J, P_hat, wc=None, frictionless=False):
-    """phi_st(J, P_hat) = phi_J(f) - K(f) J^beta(f), f = exp(-A / P_hat) (SM2; SPEC §9)."""
+    """phi_st(J, P_hat) = phi_J(f) - K(f) J^beta(f), f = exp(-A / P_hat) (SM2; docs/physics.md §9)."""
     wc = wc or WC_PAPER
     J = np.asarray(J, dtype=float)
     P_hat = np.asarray(P_hat, dtype=float)
@@ -429,7 +429,7 @@ def _write_header(f, params, command):
 
 
 def _bidisperse_radii(rng, n, ratio=1.4):
-    """Equal-area bidisperse mixture with mean radius 1 (SPEC §2): N_s a_s^2 = N_l a_l^2."""
+    """Equal-area bidisperse mixture with mean radius 1 (docs/physics.md §2): N_s a_s^2 = N_l a_l^2."""
     a_s, a_l = 1.0 / 1.2, ratio / 1.2
     n_l = int(round(n * a_s ** 2 / (a_s ** 2 + a_l ** 2)))
     r = np.r_[np.full(n - n_l, a_s), np.full(n_l, a_l)]
@@ -501,7 +501,7 @@ def make_synthetic(path, kind="walls_transient", seed=1, **over):
           (particles=False, mu_base for steady runs, noise, n_cells for the model).
     The physics is a caricature with the right orders of magnitude: phi relaxes from
     phi_st(J_i) to phi_st(J_f) over a strain gamma0, the layer dilates uniformly, and the Darcy
-    drag gives P(y) = P_ext + 3 eta0 phi eps (gap^2 - y^2) (SPEC §9 with v = eps y).
+    drag gives P(y) = P_ext + 3 eta0 phi eps (gap^2 - y^2) (docs/physics.md §9 with v = eps y).
     Returns the path.
     """
     rng = np.random.default_rng(seed)
@@ -541,7 +541,7 @@ def make_synthetic(path, kind="walls_transient", seed=1, **over):
             yc = (np.arange(nb) + 0.5)[None, :] / nb * gap[:, None]
             lognoise = (lambda shape, s: np.exp(s * rng.standard_normal(shape))) \
                 if kind != "model" else (lambda shape, s: np.ones(shape))
-            # Darcy drag of a uniformly dilating layer (SPEC §9), v = eps y from the bottom wall
+            # Darcy drag of a uniformly dilating layer (docs/physics.md §9), v = eps y from the bottom wall
             Pden = P_ext_ + 3 * eta0 * phi[:, None] * eps[:, None] * (gap[:, None] ** 2 - yc ** 2)
             P = Pden * lognoise(Pden.shape, noise)
             Pfb = Pden * lognoise(Pden.shape, 0.6 * noise)
@@ -605,7 +605,7 @@ def make_synthetic(path, kind="walls_transient", seed=1, **over):
                 steps_p, _ = write_block(prep, sp, gd_i, phi_p, gap_p, P_ext, eps_p, 0.1,
                                          list(DEM_PROFILES), 0)
                 last_prep_step = int(steps_p[-1])
-            # main run: log-spaced outputs from out_log_start, then every out_dgamma (SPEC §8)
+            # main run: log-spaced outputs from out_log_start, then every out_dgamma (docs/physics.md §8)
             lo = float(params["out_log_start"])
             npd = int(params["out_log_per_decade"])
             dg = float(params["out_dgamma"])

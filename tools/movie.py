@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Movie 1 of the paper: one PNG per particle frame of a DEM file, discs with their true radii
-coloured by frictional state (SPEC §10), frame counter and strain in the title; an mp4 when
+coloured by frictional state (docs/physics.md §10), frame counter and strain in the title; an mp4 when
 ffmpeg is installed.
 
 usage: movie.py FILE.h5 OUTDIR [--every K] [--first I] [--last I] [--dpi D] [--fps F]
@@ -8,7 +8,7 @@ usage: movie.py FILE.h5 OUTDIR [--every K] [--first I] [--last I] [--dpi D] [--f
 
 Writes OUTDIR/frame_00000.png ... (numbered by output frame) and, if ffmpeg is found,
 OUTDIR/movie.mp4. Colours: pale blue = no contact, blue = frictionless contacts only,
-red = frictional contact (|f_n| > f_rep, SPEC §4), grey = wall particles. The axes are fixed
+red = frictional contact (|f_n| > f_rep, docs/physics.md §4), grey = wall particles. The axes are fixed
 over the movie (up to the highest top-wall position), so the dilation of the layer is visible.
 draw_frame() and box_figure() are also used by tools/plot_run.py for the snapshot.
 """

@@ -19,7 +19,7 @@ Writes (each only when the data it needs exist):
   run's phi(gamma) and the final shear rate; infinite in the shaded strain range, where
   phi(gamma) is above every steady state at that rate: the 'forbidden' region of Fig. 1b).
 --strains: strains of the profile curves (nearest outputs), default a log-spaced choice.
-Stresses are shown over P_rep = f_rep / a (a = 1, SPEC §2).
+Stresses are shown over P_rep = f_rep / a (a = 1, docs/physics.md §2).
 """
 import math
 import os
@@ -93,7 +93,7 @@ def constant_volume_prediction(run, strain, phi, n_max=300):
     J_f = float(run.params.get("J_f", float("nan")))
     if not np.isfinite(J_f):
         return None
-    gdot = 6 * math.pi * J_f * run.P_ext  # J = eta0 gdot a / P_ext, eta0 = 1/(6 pi) (SPEC §2)
+    gdot = 6 * math.pi * J_f * run.P_ext  # J = eta0 gdot a / P_ext, eta0 = 1/(6 pi) (docs/physics.md §2)
     wc = S.wc_params(run.params)
     frictionless = bool(run.params.get("frictionless", 0)) and run.source == "model"
     idx = np.unique(np.linspace(0, len(strain) - 1, min(n_max, len(strain))).astype(int))
@@ -450,7 +450,7 @@ def plot_profiles(run, prefix, strains=None, dpi=120):
     if np.isfinite(run.P_hat) and run.geometry == "walls":
         ax_p.axvline(run.P_hat, color="k", lw=0.8, ls="--", label=r"$P_{ext}/P_{rep}$")
     ax_p.axvline(1.0, color="0.5", lw=0.6, ls=":")
-    # legend proxies for the two estimates of P_p (SPEC §7)
+    # legend proxies for the two estimates of P_p (docs/physics.md §7)
     ax_p.plot([], [], "-", color="0.3", lw=1.6, label="P (%s)" % src)
     if ax_d is not None:
         ax_p.plot([], [], "o", mfc="none", mec="0.3", ms=4, label="P (force balance)")

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Steady flow rules mu(J), phi(J) from several steady DEM runs (SM Fig. 1, SPEC §7, §10).
+"""Steady flow rules mu(J), phi(J) from several steady DEM runs (SM Fig. 1, docs/physics.md §7, §10).
 
 usage: plot_steady.py FILE.h5 [FILE.h5 ...] PREFIX [--from FRACTION] [--frictionless-max X]
                       [--frictional-min Y] [--no-paper]
@@ -7,7 +7,7 @@ usage: plot_steady.py FILE.h5 [FILE.h5 ...] PREFIX [--from FRACTION] [--friction
 For each run the series are averaged over strains >= steady_from * strain_end (/parameters;
 --from overrides the fraction); error bars are standard errors of 5 block means. The viscous
 number is J = eta0 gdot a / P: the imposed /parameters J (J_f for a transient file) for walls
-runs, rate / (6 pi <P_mean>) for Lees-Edwards runs (eta0 = 1/(6 pi), a = 1: SPEC §2). Runs are
+runs, rate / (6 pi <P_mean>) for Lees-Edwards runs (eta0 = 1/(6 pi), a = 1: docs/physics.md §2). Runs are
 sorted into branches by P_hat (walls: P_ext / P_rep; LE: <P_mean> / P_rep): frictionless when
 P_hat <= --frictionless-max (default 1), frictional when P_hat >= --frictional-min (default 10),
 intermediate otherwise.
