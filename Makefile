@@ -28,7 +28,7 @@ BENCH_BIN := $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%)
 LIB       := $(BUILD)/libshearjam.a
 BIN       := $(BUILD)/shearjam
 
-.PHONY: all deps demo test bench bench-quick figures readme clean
+.PHONY: all deps demo test bench bench-quick figures steady-sweep readme clean
 all: $(BIN) $(TEST_BIN) $(BENCH_BIN)
 
 deps:
@@ -80,6 +80,11 @@ bench-quick: deps
 figures: deps
 	@$(MAKE) --no-print-directory $(BIN)
 	@sh tools/figures.sh
+
+# steady walls flow rules in the paper's units: 16 (J, P_hat) points, A of f = exp(-A/P_hat)
+steady-sweep: deps
+	@$(MAKE) --no-print-directory $(BIN)
+	@sh tools/steady_sweep.sh
 
 readme: $(BIN)
 	sh tools/readme_params.sh $(BIN)

@@ -20,19 +20,19 @@
  *   once per particle, i.e. perfect reuse):
  *      lub_coef_ref    per pair: i, j 8 + ai, aj 16 + h 8 + 7 coefficients written 56 = 88 B
  *      lub_coef_class  per pair: class 1 + h 8 + 56 written                          = 65 B
- *      lub_apply_ref   per pair: i, j 8 + 7 coefficients 56 + nx, ny, lever 24 = 88 B;
+ *      lub_apply_ref   per pair: i, j 8 + 7 coefficients 56 + nx, ny 16 = 80 B;
  *                      per particle: x read 24 + y read and written 48             = 72 B
- *      lub_apply_lean  per pair: i, j 8 + class 1 + h 8 + nx, ny, lever 24 = 41 B; + 72 B/particle
+ *      lub_apply_lean  per pair: i, j 8 + class 1 + h 8 + nx, ny 16 = 33 B; + 72 B/particle
  *      contact_ref     per pair: i, j 8 + ai, aj 16 + h, nx, ny 24 + xi r/w 16 + state 1 = 65 B;
  *                      per particle: force read and written 48 B
  *   GB/s = bytes / median time; bw_frac = GB/s / triad GB/s measured (harness/probe.h) on a
- *   working set of the same size, one thread. GFLOP/s only for the apply (40 flops per pair:
+ *   working set of the same size, one thread. GFLOP/s only for the apply (38 flops per pair:
  *   the multiplies and adds of sj_lub_pair_apply_ref including the accumulation; the
  *   coefficient kernels are log/division-bound and get no flop model).
  *      op_pairs_ref / op_pairs_avx2 / op_pairs_avx2_pf   the matrix-free operator's pair kernel
  *                        and its SIMD twin (without / with the software prefetch), from the
  *                        kernels/dispatch.h table, on the lean stream (i, j, n, 1/g,
- *                        log(1/g), lever, class): 49 B per pair + 72 B per particle, 47 flops;
+ *                        log(1/g), class): 41 B per pair + 72 B per particle, 45 flops;
  *                        validated against lub_apply_ref (ref) and against the ref (avx2).
  *                        n/a until solver/operator.h and kernels/dispatch.h are in the build.
  *      pairs_gap_ref / _avx2      the per-step lubrication gap functions (kernels/pairs.h):
@@ -78,7 +78,7 @@ typedef struct kdata {
     /* lubrication pairs */
     int *li, *lj;
     uint8_t *cls;
-    double *h, *nx, *ny, *s;
+    double *h, *nx, *ny;
     double *c[7];   /* xa, ya, b1, b2, c1, c2, c12 */
     sj_lub_class k[4];
     double *x, *y;  /* 3 n */
@@ -139,7 +139,7 @@ static void k_apply_ref(void *ctx)
     for (int q = 0; q < d->nl; q++) {
         int i = d->li[q], j = d->lj[q];
         sj_lub_coef c = load_coef(d, q);
-        sj_lub_pair_apply_ref(&c, d->nx[q], d->ny[q], d->s[q], d->x + 3 * i, d->x + 3 * j,
+        sj_lub_pair_apply_ref(&c, d->nx[q], d->ny[q], d->x + 3 * i, d->x + 3 * j,
                               d->y + 3 * i, d->y + 3 * j);
     }
 }
@@ -151,7 +151,7 @@ static void k_apply_lean(void *ctx)
         int i = d->li[q], j = d->lj[q];
         sj_lub_coef c;
         sj_lub_coef_from_class(&d->k[d->cls[q]], d->h[q], d->delta, &c);
-        sj_lub_pair_apply_ref(&c, d->nx[q], d->ny[q], d->s[q], d->x + 3 * i, d->x + 3 * j,
+        sj_lub_pair_apply_ref(&c, d->nx[q], d->ny[q], d->x + 3 * i, d->x + 3 * j,
                               d->y + 3 * i, d->y + 3 * j);
     }
 }
@@ -234,12 +234,12 @@ static int kdata_from_sim(kdata *d, const sj_sim *s)
     d->nc = pl->np;
     size_t L = (size_t)(nl ? nl : 1), C = (size_t)(pl->np ? pl->np : 1), N3 = 3 * (size_t)p->n;
     d->li = xmalloc(L * sizeof(int)); d->lj = xmalloc(L * sizeof(int)); d->cls = xmalloc(L);
-    d->h = xmalloc(L * 8); d->nx = xmalloc(L * 8); d->ny = xmalloc(L * 8); d->s = xmalloc(L * 8);
+    d->h = xmalloc(L * 8); d->nx = xmalloc(L * 8); d->ny = xmalloc(L * 8);
     for (int m = 0; m < 7; m++) d->c[m] = xmalloc(L * 8);
     d->x = xmalloc(N3 * 8); d->y = xmalloc(N3 * 8); d->fs = xmalloc(N3 * 8);
     d->ci = xmalloc(C * sizeof(int)); d->cj = xmalloc(C * sizeof(int)); d->cst = xmalloc(C);
     d->ch = xmalloc(C * 8); d->cnx = xmalloc(C * 8); d->cny = xmalloc(C * 8); d->cxi = xmalloc(C * 8);
-    if (!d->li || !d->lj || !d->cls || !d->h || !d->nx || !d->ny || !d->s || !d->c[6] || !d->x ||
+    if (!d->li || !d->lj || !d->cls || !d->h || !d->nx || !d->ny || !d->c[6] || !d->x ||
         !d->y || !d->fs || !d->ci || !d->cj || !d->cst || !d->ch || !d->cnx || !d->cny || !d->cxi)
         return -1;
     for (int m = 0; m < 6; m++) if (!d->c[m]) return -1;
@@ -259,7 +259,6 @@ static int kdata_from_sim(kdata *d, const sj_sim *s)
         d->li[m] = i; d->lj[m] = j;
         d->cls[m] = (uint8_t)(2 * (p->a[i] != rad[0]) + (p->a[j] != rad[0]));
         d->h[m] = pl->h[q]; d->nx[m] = pl->nx[q]; d->ny[m] = pl->ny[q];
-        d->s[m] = (p->a[i] + p->a[j]) / pl->dist[q];
         m++;
     }
     uint64_t st[4];
@@ -272,7 +271,7 @@ static int kdata_from_sim(kdata *d, const sj_sim *s)
 
 static void kdata_free(kdata *d)
 {
-    free(d->li); free(d->lj); free(d->cls); free(d->h); free(d->nx); free(d->ny); free(d->s);
+    free(d->li); free(d->lj); free(d->cls); free(d->h); free(d->nx); free(d->ny);
     for (int m = 0; m < 7; m++) free(d->c[m]);
     free(d->x); free(d->y); free(d->fs);
     free(d->ci); free(d->cj); free(d->cst); free(d->ch); free(d->cnx); free(d->cny); free(d->cxi);
@@ -313,7 +312,7 @@ static double check_apply(kdata *d, const double *yk)
         sj_lub_coef c = load_coef(d, q);
         double M[36], v[6] = {d->x[3 * i], d->x[3 * i + 1], d->x[3 * i + 2], d->x[3 * j],
                               d->x[3 * j + 1], d->x[3 * j + 2]};
-        sj_lub_pair_matrix_ref(&c, d->nx[q], d->ny[q], d->s[q], M);
+        sj_lub_pair_matrix_ref(&c, d->nx[q], d->ny[q], M);
         for (int r = 0; r < 6; r++) {
             double acc = 0.0;
             for (int cc = 0; cc < 6; cc++) acc += M[r * 6 + cc] * v[cc];
@@ -407,7 +406,7 @@ static int opdata_build(opdata *o, const kdata *d)
         for (int m = 0; m < SJ_OPK_NCOEF; m++) o->ktab[m * SJ_OPK_MAX_CLASS + c] = f[m];
     }
     o->k = (sj_opk){.i = d->li, .j = d->lj, .nx = d->nx, .ny = d->ny, .ginv = o->ginv,
-                    .L = o->L, .s = d->s, .cls = d->cls, .ktab = o->ktab, .n_cls = 4};
+                    .L = o->L, .cls = d->cls, .ktab = o->ktab, .n_cls = 4};
     o->np = d->nl;
     o->n = d->n;
     o->x = d->x;
@@ -550,8 +549,8 @@ int main(int argc, char **argv)
         krow rows[5] = {
             {"lub_coef_ref", k_coef_ref, 88, 0, 0, e_coef, 1e-12},
             {"lub_coef_class", k_coef_class, 65, 0, 0, e_coef, 1e-12},
-            {"lub_apply_ref", k_apply_ref, 88, 72, 40, e_apply, 1e-12},
-            {"lub_apply_lean", k_apply_lean, 41, 72, 40, fmax(e_lean, e_apply), 1e-12},
+            {"lub_apply_ref", k_apply_ref, 80, 72, 38, e_apply, 1e-12},
+            {"lub_apply_lean", k_apply_lean, 33, 72, 38, fmax(e_lean, e_apply), 1e-12},
             {"contact_ref", k_contact, 65, 48, 0, e_contact, 1e-12},
         };
         for (int r = 0; r < 5; r++) {
@@ -616,9 +615,9 @@ int main(int argc, char **argv)
                 } else {
                     e = bench_rel_maxdiff(o.y, yref, (long)N3);
                 }
-                /* per pair: i, j 8 + nx, ny 16 + ginv, L 16 + lever 8 + class 1 = 49 B;
-                 * 47 flops: the apply's 40 and the 7 prefactor products */
-                krow kr = {names[v], k_op_pairs, 49, 72, 47, e, 1e-12};
+                /* per pair: i, j 8 + nx, ny 16 + ginv, L 16 + class 1 = 41 B;
+                 * 45 flops: the apply's 38 and the 7 prefactor products */
+                krow kr = {names[v], k_op_pairs, 41, 72, 45, e, 1e-12};
                 run_row(rep, &o, d.n, &kr, d.nl, reps, ns[u]);
                 ok &= isfinite(e) && e <= 1e-12;
             }

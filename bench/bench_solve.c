@@ -17,8 +17,8 @@
  *         relative residual; VALID when the residual is < 1e-8
  *       PCG (s->prm.solver = "pcg"), cold (x = 0) and warm (x = the previous step's solution):
  *         iterations, solve seconds (s->solve_seconds), the whole call, the lean operator's
- *         bytes per apply (the solver/operator.h model on one thread: 49 B per lubrication pair
- *         -- i, j, n, 1/g, log(1/g), lever, class -- plus 72 B per mobile particle), velocity
+ *         bytes per apply (the solver/operator.h model on one thread: 41 B per lubrication pair
+ *         -- i, j, n, 1/g, log(1/g), class -- plus 72 B per mobile particle), velocity
  *         difference to CHOLMOD (max |x - x_chol| / max |x_chol|), tau_layer and P_mean
  *         relative differences (sim/measure.h), and the residual of the PCG solution against the
  *         assembled matrix; VALID when that residual is < 10 pcg_tol and both stress
@@ -300,7 +300,7 @@ static int bench_state(ctx *c, sj_sim *s, const char *geo, const char *reg, doub
     sj_measure(s, &m0);
     int nlub = 0;
     for (int q = 0; q < s->pl.np; q++) nlub += s->pl.h[q] < s->prm.h_cut;
-    double model_mb = (49.0 * nlub + 72.0 * nm) * 1e-6; /* solver/operator.h model, 1 thread */
+    double model_mb = (41.0 * nlub + 72.0 * nm) * 1e-6; /* solver/operator.h model, 1 thread */
     int tvalid = isfinite(tile_err) && tile_err < 1e-8;
     double sv[9] = {nm, nd, s->pl.np, nlub, m0.contacts_per_particle, m0.frictional_fraction,
                     s->strain, model_mb, tile_err};

@@ -1,6 +1,7 @@
 /* Darcy–Reynolds model: BVP Newton solver and TR-BDF2 transient (see continuum/model.h for the
  * equations, their derivation and the discretisation). */
 #include "continuum/model.h"
+#include "io/units.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -14,7 +15,7 @@ extern void dgtsv_(const int *n, const int *nrhs, double *dl, double *d, double 
 
 #define SJ_PI 3.14159265358979323846
 #define SJ_SQRT2 1.41421356237309504880
-#define SJ_ETA0 (1.0 / (6.0 * SJ_PI))
+#define SJ_ETA0 SJ_UNITS_ETA0
 /* phi_st is floored here (not in the flow rules) so the stage quadratic stays well posed even
  * for P -> 0 (J -> ∞), where the Wyart–Cates form turns negative; inactive in practice. */
 #define SJ_PHI_FLOOR 1e-3
@@ -384,8 +385,8 @@ void sj_model_setup_from_params(const sj_params *p, sj_model_setup *su)
     memset(su, 0, sizeof *su);
     sj_flowrule_from_params(p, &su->fr);
     su->H = p->H;
-    su->P_rep = p->f_rep; /* P_rep = f_rep / a, a = 1 */
-    su->P_ext = p->P_hat * su->P_rep;
+    su->P_rep = sj_units_P_rep(p->f_rep); /* f_rep / (6 pi a), docs/physics.md §2 */
+    su->P_ext = sj_units_P(p->P_hat, p->f_rep);
     su->J_i = p->J_i;
     su->J_f = p->J_f;
     su->gamma0 = p->gamma0;
@@ -441,8 +442,8 @@ sj_model *sj_model_create(const sj_model_setup *su, char *err, size_t errlen)
     for (int k = 0; k < NARR; k++) *arr[k] = blk + (size_t)k * (size_t)n;
     m->M = phi * su->H;
     m->dm = m->M / (n - 1);
-    m->kappa = 6.0 * SJ_ETA0; /* R = 6a, a = 1 */
-    m->gdot = su->J_f * su->P_ext / SJ_ETA0;
+    m->kappa = 6.0 * SJ_ETA0; /* R = 6a with a the small radius, a = 1 */
+    m->gdot = sj_units_gdot(su->J_f, su->P_ext);
     m->g = m->gdot / su->gamma0;
     for (int j = 0; j < n; j++) {
         m->s[j] = 1.0 / phi;

@@ -82,7 +82,7 @@ typedef struct sj_model_setup {
     sj_flowrule fr;
     double H;          /* initial gap (a), > 0 */
     double P_ext;      /* imposed top pressure (F_u/a) */
-    double P_rep;      /* f_rep / a (F_u/a) */
+    double P_rep;      /* f_rep / (6 pi a) (F_u/a), io/units.h */
     double J_i, J_f;   /* viscous numbers before / after the step, eta0 gdot a / P_ext */
     double gamma0;     /* dilatancy strain scale (model input; calibrate from DEM transients) */
     double phi_init;   /* initial uniform phi; <= 0: phi_st(J_i, P̂_ext) (steady preparation) */
@@ -114,7 +114,8 @@ typedef struct sj_model_obs {
 
 typedef struct sj_model sj_model;
 
-/* sj_model_setup_from_params — fill su from the table: H, P_ext = P_hat f_rep, P_rep = f_rep,
+/* sj_model_setup_from_params — fill su from the table: H, P_rep = f_rep / (6 pi a),
+ * P_ext = P_hat P_rep (io/units.h),
  * J_i, J_f, gamma0, flow rules, rtol, newton_tol, and n_nodes = n_nodes or
  * max(65, ceil(H / dy) + 1). phi_init = 0. */
 void sj_model_setup_from_params(const sj_params *p, sj_model_setup *su);

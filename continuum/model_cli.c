@@ -10,6 +10,7 @@
 #include <time.h>
 
 #include "io/h5.h"
+#include "io/units.h"
 
 #define SJ_MODEL_LIST_MAX 256
 #define SJ_PROFILE_NAMES 5
@@ -273,7 +274,7 @@ static int run_transient(const sj_params *p, const char *cmdline)
         sj_h5_attr_double(g, "P_bottom_0plus", o0.P_bottom);
         sj_h5_attr_double(g, "P_ext", su.P_ext);
         sj_h5_attr_double(g, "P_rep", su.P_rep);
-        sj_h5_attr_double(g, "gdot", p->J_f * su.P_ext * 6.0 * 3.14159265358979323846);
+        sj_h5_attr_double(g, "gdot", sj_units_gdot(p->J_f, su.P_ext));
         sj_h5_attr_double(g, "phi_i", sj_model_mass(m) / su.H);
         sj_h5_attr_double(g, "phi_st_f", sj_model_phi_steady(m, p->J_f));
         sj_h5_attr_double(g, "M", sj_model_mass(m));
@@ -383,11 +384,12 @@ static int run_sweep(const sj_params *p, const char *cmdline, int by_jf, const d
             sj_flowrule fr;
             sj_flowrule_from_params(p, &fr);
             fr.frictionless = b;
-            double P_ext = p->P_hat * p->f_rep;
+            double P_ext = sj_units_P(p->P_hat, p->f_rep);
             double phi_i = sj_flowrule_phi_st(&fr, p->J_i, p->P_hat);
             /* sigma_v = eta0 gdot_f a = J_f P_ext */
             for (int iJ = 0; iJ < nJ; iJ++)
-                Pcv[iJ] = sj_model_P_constant_volume(&fr, phi_i, Jfs[iJ] * P_ext, p->f_rep, P_ext);
+                Pcv[iJ] = sj_model_P_constant_volume(&fr, phi_i, Jfs[iJ] * P_ext,
+                                                     sj_units_P_rep(p->f_rep), P_ext);
             snprintf(path, sizeof path, "/sweep/%s/P_constant_volume", branch[b]);
             rc |= sj_h5_write_array(&f, path, Pcv, 1, dJ, "F_u/a");
         }

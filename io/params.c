@@ -186,9 +186,9 @@ int sj_params_set(sj_params *p, const char *assignment, char *err, size_t errlen
 
 int sj_params_check(const sj_params *p, char *err, size_t errlen)
 {
-    if (strcmp(p->geometry, "lees_edwards") == 0 && strcmp(p->mode, "steady") != 0) {
+    if (strcmp(p->geometry, "lees_edwards") == 0 && strcmp(p->mode, "transient") == 0) {
         snprintf(err, errlen, "key 'mode': geometry = lees_edwards runs at fixed volume and "
-                              "needs mode = steady");
+                              "needs mode = steady (or solve)");
         return 2;
     }
     if (p->prep_strain_min > p->prep_strain_max) {

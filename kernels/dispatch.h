@@ -14,8 +14,8 @@
  * Kernels of the matrix-free resistance operator (solver/operator.h has the data model, the
  * block formula and the threading). A kernel sees a read-only view of the pair stream: struct of
  * arrays over pairs p, mobile indices i[p] < ... (i is the row owner of the pair), unit vector
- * n = (nx, ny) from i to j, the gap functions ginv = 1/g and L = log(1/g), the lever
- * s = (ai+aj)/dist and a size class cls[p] into the prefactor table (sj_lub_class, one column
+ * n = (nx, ny) from i to j, the gap functions ginv = 1/g and L = log(1/g) and a size
+ * class cls[p] into the prefactor table (sj_lub_class, one column
  * per class). Kernels are pure: no allocation, no OpenMP, no globals; they add into y.
  */
 #ifndef SJ_DISPATCH_H
@@ -35,7 +35,6 @@ typedef struct sj_opk {
                                  AVX2 kernel reads x[3i .. 3i+3] unmasked */
     const double *nx, *ny;    /* unit vector i -> j */
     const double *ginv, *L;   /* 1/g and log(1/g), g = max(h, 0) + delta */
-    const double *s;          /* lever (ai + aj) / dist */
     const uint8_t *cls;       /* size class */
     const double *ktab;       /* ktab[m * SJ_OPK_MAX_CLASS + c]: prefactor m of class c;
                                  32-byte aligned */

@@ -1,5 +1,5 @@
-/* Reference pair lubrication / dashpot resistance, 2D in-plane form (docs/physics.md §4, SM3).
- * The physics, conventions and the lever factor are documented in kernels/lubrication.h. */
+/* Reference pair lubrication / dashpot resistance and strain coupling, 2D in-plane form
+ * (docs/physics.md §4, SM3). The physics and conventions are documented in kernels/lubrication.h. */
 #include "kernels/lubrication.h"
 
 #include <math.h>
@@ -113,13 +113,13 @@ void sj_lub_coef_from_class(const sj_lub_class *k, double h, double delta, sj_lu
 /* ---- the 6x6 block ------------------------------------------------------------------------ */
 
 /* M = P^T K P (header): P maps (vx_i, vy_i, w_i, vx_j, vy_j, w_j) to z = (u_i - u_j, q, w_i,
- * w_j) with q = s (v_j - v_i).t, t = (-ny, nx). Built explicitly (not from the apply) so that
+ * w_j) with q = (v_j - v_i).t, t = (-ny, nx). Built explicitly (not from the apply) so that
  * the apply-vs-matrix test compares two independent codings. */
-void sj_lub_pair_matrix_ref(const sj_lub_coef *c, double nx, double ny, double s, double *M)
+void sj_lub_pair_matrix_ref(const sj_lub_coef *c, double nx, double ny, double *M)
 {
     const double P[4][6] = {
         {nx, ny, 0.0, -nx, -ny, 0.0},
-        {s * ny, -s * nx, 0.0, -s * ny, s * nx, 0.0},
+        {ny, -nx, 0.0, -ny, nx, 0.0},
         {0.0, 0.0, 1.0, 0.0, 0.0, 0.0},
         {0.0, 0.0, 0.0, 0.0, 0.0, 1.0},
     };
@@ -143,20 +143,54 @@ void sj_lub_pair_matrix_ref(const sj_lub_coef *c, double nx, double ny, double s
     }
 }
 
-void sj_lub_pair_apply_ref(const sj_lub_coef *c, double nx, double ny, double s,
-                           const double *vi, const double *vj, double *fi, double *fj)
+void sj_lub_pair_apply_ref(const sj_lub_coef *c, double nx, double ny, const double *vi,
+                           const double *vj, double *fi, double *fj)
 {
     double tx = -ny, ty = nx;
     double du = (vi[0] - vj[0]) * nx + (vi[1] - vj[1]) * ny;
-    double q = s * ((vj[0] - vi[0]) * tx + (vj[1] - vi[1]) * ty);
+    double q = (vj[0] - vi[0]) * tx + (vj[1] - vi[1]) * ty;
     double fn = c->xa * du;
-    /* Q is the generalised force conjugate to q; dq/dv_i.t = -s, dq/dv_j.t = +s. */
+    /* Q is the generalised force conjugate to q; dq/dv_i.t = -1, dq/dv_j.t = +1. */
     double Q = c->ya * q + c->b1 * vi[2] + c->b2 * vj[2];
-    double ft = -s * Q;
+    double ft = -Q;
     fi[0] += fn * nx + ft * tx;
     fi[1] += fn * ny + ft * ty;
     fi[2] += c->b1 * q + c->c1 * vi[2] + c->c12 * vj[2];
     fj[0] -= fn * nx + ft * tx;
     fj[1] -= fn * ny + ft * ty;
     fj[2] += c->b2 * q + c->c12 * vi[2] + c->c2 * vj[2];
+}
+
+/* ---- strain coupling R_FE:E_inf ------------------------------------------------------------ */
+
+void sj_lub_strain_class_ref(double ai, double aj, sj_lub_strain *k)
+{
+    double lam = aj / ai, inv = ai / aj;
+    /* X^G_11 + X^G_21 and Y^G_11 + Y^G_21 with X_21(lambda) = -X_12(1/lambda) = X_11(1/lambda)
+     * at ai <-> aj (docs/physics.md §4 symmetries); the force on j is minus the force on i */
+    k->xg = (2.0 / 3.0) * (ai * ai * sj_jo_g1G(lam) + aj * aj * sj_jo_g1G(inv));
+    k->yg = (2.0 / 3.0) * (ai * ai * sj_jo_g2G(lam) + aj * aj * sj_jo_g2G(inv));
+    /* Y^H_11 + Y^H_21 (torque on i) and Y^H_12 + Y^H_22 (torque on j), Y_21(lambda) =
+     * Y_12(1/lambda), Y_22(lambda) = Y_11(1/lambda) at ai <-> aj */
+    k->hi = (4.0 / 3.0) * (ai * ai * ai * sj_jo_g2H(lam) + aj * aj * aj * sj_jo_g5H(inv));
+    k->hj = (4.0 / 3.0) * (ai * ai * ai * sj_jo_g5H(lam) + aj * aj * aj * sj_jo_g2H(inv));
+}
+
+void sj_lub_strain_apply_ref(const sj_lub_strain *k, double ginv, double L, double nx, double ny,
+                             double exx, double exy, double *fi, double *fj)
+{
+    double tx = -ny, ty = nx;
+    /* E n with E = [[exx, exy], [exy, -exx]] (in-plane, traceless) */
+    double enx = exx * nx + exy * ny, eny = exy * nx - exx * ny;
+    double enn = enx * nx + eny * ny, ent = enx * tx + eny * ty;
+    /* the contraction of G, H with E for in-plane n: F = X^G (n.E.n) n + 2 Y^G (E n).t t,
+     * T_z = 2 Y^H (E n).t (kernels/lubrication.h) */
+    double fn = k->xg * ginv * enn, ft = 2.0 * k->yg * L * ent;
+    double fx = fn * nx + ft * tx, fy = fn * ny + ft * ty;
+    fi[0] += fx;
+    fi[1] += fy;
+    fi[2] += 2.0 * k->hi * L * ent;
+    fj[0] -= fx;
+    fj[1] -= fy;
+    fj[2] += 2.0 * k->hj * L * ent;
 }

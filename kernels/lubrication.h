@@ -15,29 +15,33 @@
  *   b2  = (2/3) aj^2 g2B(1/lambda) L                 (Y^B_22 = -Y^B_21 = -b2)
  *   c1  = (4/3) ai^3 g2C(lambda) L,  c2 = (4/3) aj^3 g2C(1/lambda) L
  *   c12 = ((ai + aj)^3 / 6) g4C(lambda) L            (Y^C_12 = Y^C_21)
- * In the local frame, u = V.n (normal), v = V.t (tangential), and with the lever factor
- * s = (ai + aj) / dist applied to the relative tangential translation q = s (v_j - v_i):
+ * In the local frame, u = V.n (normal), v = V.t (tangential), q = (v_j - v_i).t the relative
+ * tangential translation (SM3's relative surface velocity v_j - v_i - (ai w_i + aj w_j) x n,
+ * with no lever factor (ai + aj)/dist: docs/physics.md §4):
  *   F_n,i = xa (u_i - u_j)          F_n,j = -F_n,i
- *   F_t,i = -s ya q - s b1 w_i - s b2 w_j      F_t,j = -F_t,i
+ *   F_t,i = -ya q - b1 w_i - b2 w_j      F_t,j = -F_t,i
  *   T_i   = b1 q + c1 w_i + c12 w_j
  *   T_j   = b2 q + c12 w_i + c2 w_j
  * (these are the "force on the fluid" resistances R V; the force on the particles is minus them).
- * The lever factor makes every rigid pair motion (translation, rotation about any point) give
- * exactly zero force and torque: with dist = ai + aj it is the plain Jeffrey–Onishi leading
- * order, for which ya (ai+aj) + b1 + b2 = 0 and b1 (ai+aj) + c1 + c12 = 0 hold identically
- * (and b2 (ai+aj) + c12 + c2 = 0).
+ * At the Jeffrey–Onishi leading order ya (ai+aj) + b1 + b2 = 0 and b1 (ai+aj) + c1 + c12 = 0 hold
+ * identically (and b2 (ai+aj) + c12 + c2 = 0), so a rigid rotation is force- and torque-free at
+ * contact separation dist = ai + aj; at a finite gap h it is not: a unit rigid rotation about
+ * the pair's midpoint gives q = dist, hence the O(h) torque T_i = b1 (ai + aj) h / 2 (and
+ * F_t,i = -ya (ai + aj) h / 2). That is the leading-order model of SM3 (and LF_DEM).
  *
  * Equivalently M = P^T K P with the generalised relative coordinates z = P V =
  * (u_i - u_j, q, w_i, w_j) and K = [[xa,0,0,0],[0,ya,b1,b2],[0,b1,c1,c12],[0,b2,c12,c2]]; K is
- * positive semi-definite for L >= 0 (g <= 1), so M is symmetric PSD with the three rigid
- * motions (two translations, one rotation about any point) as its null space.
+ * positive semi-definite for L >= 0 (g <= 1), so M is symmetric PSD (null space: the two
+ * translations and the rotation at contact separation).
  *
- * Strain coupling (docs/physics.md §4 question, settled in tests/test_lubrication.c, test
- * strain_coupling_cancels): at this singular order R_FE:E∞ = -R_lub(s = 1) . V_E exactly, for
- * every lambda, for the 1/g and the log(1/g) terms separately (V_E: affine motion E∞.x at
- * contact separation). Hence F_h = -R_lub.V' + R_FE:E∞ = -R_lub.V: lubrication sees only the
- * particles' actual relative motion and the background enters only through the Stokes drag.
- * The X^G, Y^G, Y^H functions below are kept for that test and for stresslet measurements.
+ * Strain coupling (SM3): the hydrodynamic force is -R_FV.(V - V_inf) + R_FE:E_inf. R_FE:E_inf
+ * is built from the Jeffrey–Onishi X^G, Y^G, Y^H leading terms; contracted with an in-plane
+ * traceless E for an in-plane n (tensor forms in tests/test_lubrication.c):
+ *   F_i = (X^G_11 + X^G_21) (n.E.n) n + 2 (Y^G_11 + Y^G_21) ((E n).t) t,      F_j = -F_i
+ *   T_i = 2 (Y^H_11 + Y^H_21) (E n).t,     T_j = 2 (Y^H_12 + Y^H_22) (E n).t
+ * (force ON the particles). At this order it equals -M . V_E, the resistance acting on the
+ * pair's affine straining motion at contact separation, V_E,j - V_E,i = E (ai + aj) n
+ * (tests/test_lubrication.c checks both codings agree to rounding for every lambda).
  */
 #ifndef SJ_LUBRICATION_H
 #define SJ_LUBRICATION_H
@@ -81,14 +85,32 @@ void sj_lub_class_ref(double ai, double aj, sj_lub_class *k);
 void sj_lub_coef_from_class(const sj_lub_class *k, double h, double delta, sj_lub_coef *c);
 
 /* sj_lub_pair_matrix_ref — the 6x6 block M (row-major, M[r*6+c]) of the pair in the lab frame.
- *   c coefficients; (nx, ny) unit vector i -> j; s = (ai + aj) / dist the lever factor (s = 1
- *   gives the plain Jeffrey–Onishi block). "Force on the fluid" sign: force on particles -M V. */
-void sj_lub_pair_matrix_ref(const sj_lub_coef *c, double nx, double ny, double s, double *M);
+ *   c coefficients; (nx, ny) unit vector i -> j. "Force on the fluid" sign: force on particles
+ *   -M V. */
+void sj_lub_pair_matrix_ref(const sj_lub_coef *c, double nx, double ny, double *M);
 
 /* sj_lub_pair_apply_ref — add M . (vi, vj) to (fi, fj): fi, fj are 3-vectors (fx, fy, torque),
  * "force on the fluid" sign as M. Matrix-free; equals the product with sj_lub_pair_matrix_ref.
  * vi, vj = (vx, vy, w). */
-void sj_lub_pair_apply_ref(const sj_lub_coef *c, double nx, double ny, double s,
-                           const double *vi, const double *vj, double *fi, double *fj);
+void sj_lub_pair_apply_ref(const sj_lub_coef *c, double nx, double ny, const double *vi,
+                           const double *vj, double *fi, double *fj);
+
+/* Gap-independent prefactors of the strain coupling of a pair (ai, aj): at gap g,
+ *   X^G_11 + X^G_21 = xg / g,  Y^G_11 + Y^G_21 = yg L,  Y^H_11 + Y^H_21 = hi L,
+ *   Y^H_12 + Y^H_22 = hj L     (L = log(1/g)). */
+typedef struct sj_lub_strain {
+    double xg, yg, hi, hj;
+} sj_lub_strain;
+
+/* sj_lub_strain_class_ref — the strain-coupling prefactors of (ai, aj), ai, aj > 0. */
+void sj_lub_strain_class_ref(double ai, double aj, sj_lub_strain *k);
+
+/* sj_lub_strain_apply_ref — add R_FE:E_inf, the force/torque ON the particles of the pair held
+ * in the straining flow E = [[exx, exy], [exy, -exx]], to fi, fj (3-vectors fx, fy, torque).
+ *   ginv = 1/g, L = log(1/g) of the pair's gap (the same g as the resistance: contacts use
+ *   g = delta); (nx, ny) unit vector i -> j. Simple shear v_inf = (gdot y, 0): exx = 0,
+ *   exy = gdot / 2. */
+void sj_lub_strain_apply_ref(const sj_lub_strain *k, double ginv, double L, double nx, double ny,
+                             double exx, double exy, double *fi, double *fj);
 
 #endif

@@ -42,13 +42,13 @@ static inline void pair1(const sj_opk *k, int p, const double *xi, const double 
                          double *Fy, double *Ti, double *Tj)
 {
     const int c = k->cls[p];
-    const double nx = k->nx[p], ny = k->ny[p], s = k->s[p], L = k->L[p];
+    const double nx = k->nx[p], ny = k->ny[p], L = k->L[p];
     const double dx = xi[0] - xj[0], dy = xi[1] - xj[1], wi = xi[2], wj = xj[2];
     const double du = fma(dx, nx, dy * ny);
-    const double q = s * fma(dx, ny, -(dy * nx));
+    const double q = fma(dx, ny, -(dy * nx));
     const double fn = (KT(SJ_OPK_XA)[c] * k->ginv[p]) * du;
     const double Qp = fma(KT(SJ_OPK_YA)[c], q, fma(KT(SJ_OPK_B1)[c], wi, KT(SJ_OPK_B2)[c] * wj));
-    const double fq = (s * L) * Qp;
+    const double fq = L * Qp;
     *Fx = fma(fn, nx, fq * ny);
     *Fy = fma(fn, ny, -(fq * nx));
     *Ti = L * fma(KT(SJ_OPK_B1)[c], q, fma(KT(SJ_OPK_C1)[c], wi, KT(SJ_OPK_C12)[c] * wj));
@@ -120,7 +120,7 @@ pairs_body(const sj_opk *k, int p0, int p1, int jlim, const double *restrict x,
                    _mm256_maskload_pd(x + 3 * (size_t)jp[2], m3),
                    _mm256_maskload_pd(x + 3 * (size_t)jp[3], m3), &xj0, &xj1, &wj);
         const __m256d nx = _mm256_loadu_pd(k->nx + p), ny = _mm256_loadu_pd(k->ny + p);
-        const __m256d s = _mm256_loadu_pd(k->s + p), L = _mm256_loadu_pd(k->L + p);
+        const __m256d L = _mm256_loadu_pd(k->L + p);
         const __m256d ginv = _mm256_loadu_pd(k->ginv + p);
         int32_t c4;
         memcpy(&c4, k->cls + p, sizeof c4);
@@ -148,11 +148,11 @@ pairs_body(const sj_opk *k, int p0, int p1, int jlim, const double *restrict x,
         }
         const __m256d dx = _mm256_sub_pd(xi0, xj0), dy = _mm256_sub_pd(xi1, xj1);
         const __m256d du = _mm256_fmadd_pd(dx, nx, _mm256_mul_pd(dy, ny));
-        const __m256d q = _mm256_mul_pd(s, _mm256_fmsub_pd(dx, ny, _mm256_mul_pd(dy, nx)));
+        const __m256d q = _mm256_fmsub_pd(dx, ny, _mm256_mul_pd(dy, nx));
         const __m256d fn = _mm256_mul_pd(_mm256_mul_pd(kxa, ginv), du);
         const __m256d Qp =
             _mm256_fmadd_pd(kya, q, _mm256_fmadd_pd(kb1, wi, _mm256_mul_pd(kb2, wj)));
-        const __m256d fq = _mm256_mul_pd(_mm256_mul_pd(s, L), Qp);
+        const __m256d fq = _mm256_mul_pd(L, Qp);
         const __m256d Fx = _mm256_fmadd_pd(fn, nx, _mm256_mul_pd(fq, ny));
         const __m256d Fy = _mm256_fmsub_pd(fn, ny, _mm256_mul_pd(fq, nx));
         const __m256d Ti = _mm256_mul_pd(

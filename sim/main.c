@@ -23,7 +23,8 @@ static void usage(FILE *out)
             "       shearjam run --restart FILE.h5 [--set key=value]...\n"
             "       shearjam model CONFIG.ini [--set key=value]... [--sweep H|J_f]\n"
             "       shearjam --help\n"
-            "Units: length a (mean radius), force F_u, time t0 = 6 pi eta0 a^2 / F_u.\n"
+            "Units: length a (small radius), force F_u, time t0 = 6 pi eta0 a^2 / F_u;\n"
+            "P_rep = f_rep / (6 pi a), P_hat = P / P_rep, J = eta0 gdot a / P (docs/physics.md).\n"
             "Keys (section, default, range, unit, meaning); --set takes key=value or section.key=value:\n");
     sj_params_help(out);
 }

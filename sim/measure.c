@@ -116,6 +116,17 @@ void sj_measure(const sj_sim *s, sj_meas *m)
         }
     }
     for (int k = 0; k < nb; k++) Ph[k] /= lx * bw;
+    /* phi_bulk (docs/physics.md §7): the same exact disc–slab areas over the slab that leaves out
+     * bulk_margin (at most a quarter of the gap) next to each wall centre line, where the wall
+     * roughness orders the packing; Lees–Edwards has no walls: phi_bulk = phi */
+    double phi_bulk = NAN;
+    if (walls) {
+        double mg = fmin(s->prm.bulk_margin, 0.25 * gap), lo = y0 + mg, hi = y0 + gap - mg;
+        double ab = 0.0;
+        for (int k = 0; k < nm; k++)
+            ab += disc_below(p->y[k], p->a[k], hi) - disc_below(p->y[k], p->a[k], lo);
+        phi_bulk = ab / (lx * (hi - lo));
+    }
     /* force-balance pressure (walls): P_ext + drag of everything above each plane */
     if (walls) {
         for (int k = 0; k < p->n; k++) {
@@ -130,6 +141,7 @@ void sj_measure(const sj_sim *s, sj_meas *m)
     m->strain = s->strain;
     m->wall_position = gap;
     m->phi = sj_sim_phi(s);
+    m->phi_bulk = walls ? phi_bulk : m->phi;
     m->P_mean = -syy / area;
     m->tau_layer = sxy / area;
     m->tau = walls ? fwall_x / lx : m->tau_layer;

@@ -17,6 +17,7 @@
     X(strain, "1", "shear strain of the phase")                                                \
     X(wall_position, "a", "gap between the wall centre lines H + dH (walls), l_y (Lees-Edwards)") \
     X(phi, "1", "area fraction of the mobile particles")                                       \
+    X(phi_bulk, "1", "area fraction away from the walls: the slab bulk_margin from each wall line") \
     X(tau, "F_u/a", "shear stress: top-wall tangential force / l_x (walls), pair sigma_xy (LE)") \
     X(tau_layer, "F_u/a", "mean pair shear stress sigma_xy over the layer")                    \
     X(P_bottom, "F_u/a", "particle pressure on the bottom wall (walls), mean P (LE)")          \

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "io/h5.h"
+#include "io/units.h"
 #include "sim/measure.h"
 #include "sim/sim.h"
 
@@ -186,7 +187,8 @@ static int snapshot(run_ctx *c)
 {
     sj_sim *s = &c->sim;
     int n = s->p.n;
-    double *buf = malloc((size_t)2 * n * sizeof(double)), *fr = calloc((size_t)n, sizeof(double));
+    /* calloc: gcc cannot see that the id permutation fills buf (-Wmaybe-uninitialized) */
+    double *buf = calloc((size_t)2 * n, sizeof(double)), *fr = calloc((size_t)n, sizeof(double));
     if (!buf || !fr) { free(buf); free(fr); return -1; }
     long long st = s->step;
     double t = s->time;
@@ -509,7 +511,7 @@ static void steady_averages(run_ctx *c)
     if (!g || !v) { free(g); free(v); return; }
     sj_h5_read_doubles(&c->f, "/observables/strain/value", g, (size_t)n);
     hid_t grp = sj_h5_group(&c->f, "/observables/steady");
-    const char *names[] = {"phi", "mu", "tau", "tau_layer", "P_mean", "P_bottom", "frictional_fraction",
+    const char *names[] = {"phi", "phi_bulk", "mu", "tau", "tau_layer", "P_mean", "P_bottom", "frictional_fraction",
                            "contacts_per_particle"};
     for (size_t k = 0; k < sizeof names / sizeof names[0]; k++) {
         char path[128];
@@ -529,6 +531,254 @@ static void steady_averages(run_ctx *c)
     H5Gclose(grp);
     free(g);
     free(v);
+}
+
+/* ---------------------------------------------------------------- mode = solve */
+
+/* An int dataset [n] with a unit attribute (sj_h5_write_int_array writes none). */
+static int write_ints_unit(sj_h5 *f, const char *path, const int *v, hsize_t n, const char *unit)
+{
+    if (sj_h5_write_int_array(f, path, v, 1, &n)) return -1;
+    hid_t d = H5Dopen2(f->file, path, H5P_DEFAULT);
+    if (d < 0) return -1;
+    int rc = sj_h5_attr_str(d, "unit", unit);
+    H5Dclose(d);
+    return rc;
+}
+
+/* A [2, 2] stress dataset with its unit and definition. */
+static int write_stress(sj_h5 *f, const char *name, const double sg[4], const char *definition)
+{
+    char path[128];
+    snprintf(path, sizeof path, "/solve/stress/%s", name);
+    hsize_t d2[2] = {2, 2};
+    if (sj_h5_write_array(f, path, sg, 2, d2, "F_u/a")) return -1;
+    hid_t d = H5Dopen2(f->file, path, H5P_DEFAULT);
+    if (d < 0) return -1;
+    int rc = sj_h5_attr_str(d, "definition", definition);
+    H5Dclose(d);
+    return rc;
+}
+
+/* Non-affine velocity V' = V - V_inf (2 per particle) and spin w - w_inf of memory particle k:
+ * mobile particles from the solution s->x; walls against their own background, the top wall
+ * translating with gdot y_top, the bottom one at rest, both with w_inf = -gdot/2 (they do not
+ * spin, so w' = gdot/2). */
+static void nonaffine(const sj_sim *s, int k, double *u, double *w)
+{
+    const sj_particles *p = &s->p;
+    if (k < p->n_mob) {
+        u[0] = s->x[3 * k];
+        u[1] = s->x[3 * k + 1];
+        *w = s->x[3 * k + 2];
+        return;
+    }
+    double vinf = p->kind[k] == SJ_WALL_TOP ? s->gdot * s->box.y_top : 0.0;
+    u[0] = p->vx[k] - vinf;
+    u[1] = p->vy[k];
+    *w = p->w[k] + 0.5 * s->gdot;
+}
+
+/* /particles/all/nonaffine_velocity, nonaffine_omega: one H5MD frame each, in id order. */
+static int write_nonaffine(run_ctx *c)
+{
+    sj_sim *s = &c->sim;
+    int n = s->p.n;
+    hsize_t d2[2] = {(hsize_t)n, 2}, d1 = (hsize_t)n;
+    sj_h5_series sv, sw;
+    double *u = malloc((size_t)2 * n * sizeof(double)), *w = malloc((size_t)n * sizeof(double));
+    int rc = !u || !w;
+    for (int k = 0; !rc && k < n; k++) nonaffine(s, k, u + 2 * s->p.id[k], w + s->p.id[k]);
+    if (!rc) {
+        rc = sj_h5_series_create(&c->f, "/particles/all/nonaffine_velocity", 2, d2, "a/t0", &sv) ||
+             sj_h5_series_append(&sv, s->step, s->time, u);
+        sj_h5_series_close(&sv);
+    }
+    if (!rc) {
+        rc = sj_h5_series_create(&c->f, "/particles/all/nonaffine_omega", 1, &d1, "1/t0", &sw) ||
+             sj_h5_series_append(&sw, s->step, s->time, w);
+        sj_h5_series_close(&sw);
+    }
+    free(u);
+    free(w);
+    return rc ? -1 : 0;
+}
+
+/* /solve/pairs: every interacting pair (h < h_cut), ordered by (id_i, id_j) with id_i < id_j;
+ * the normal points from i to j and the forces act on i (on j: minus them). */
+static int write_solve_pairs(run_ctx *c)
+{
+    sj_sim *s = &c->sim;
+    const sj_pairs *pl = &s->pl;
+    const int *id = s->p.id;
+    int m = 0;
+    for (int q = 0; q < pl->np; q++) m += pl->h[q] < s->prm.h_cut;
+    size_t cnt = (size_t)(m ? m : 1);
+    int *ord = malloc(cnt * sizeof(int)), *ii = malloc(cnt * sizeof(int)), *jj = malloc(cnt * sizeof(int));
+    int *st = malloc(cnt * sizeof(int)), *key_start = calloc((size_t)s->p.n + 1, sizeof(int));
+    double *h = malloc(cnt * sizeof(double)), *dist = malloc(cnt * sizeof(double));
+    double *nrm = malloc(2 * cnt * sizeof(double)), *ft = malloc(2 * cnt * sizeof(double));
+    double *fs = malloc(2 * cnt * sizeof(double));
+    int rc = !ord || !ii || !jj || !st || !key_start || !h || !dist || !nrm || !ft || !fs;
+    if (!rc) {
+        /* counting sort on the smaller id, then insertion sort of each (short) row on the other */
+        for (int q = 0; q < pl->np; q++) {
+            if (pl->h[q] >= s->prm.h_cut) continue;
+            int a = id[pl->i[q]], b = id[pl->j[q]];
+            key_start[(a < b ? a : b) + 1]++;
+        }
+        for (int k = 0; k < s->p.n; k++) key_start[k + 1] += key_start[k];
+        for (int q = 0; q < pl->np; q++) {
+            if (pl->h[q] >= s->prm.h_cut) continue;
+            int a = id[pl->i[q]], b = id[pl->j[q]];
+            ord[key_start[a < b ? a : b]++] = q;
+        }
+        for (int r = 0; r < m; r++) {
+            int q = ord[r], flip = id[pl->i[q]] > id[pl->j[q]];
+            double sg = flip ? -1.0 : 1.0;
+            ii[r] = flip ? id[pl->j[q]] : id[pl->i[q]];
+            jj[r] = flip ? id[pl->i[q]] : id[pl->j[q]];
+            st[r] = s->pst[q];
+            h[r] = pl->h[q];
+            dist[r] = pl->dist[q];
+            nrm[2 * r] = sg * pl->nx[q];
+            nrm[2 * r + 1] = sg * pl->ny[q];
+            /* the force on the listed i: on the memory j it is minus the force on memory i */
+            ft[2 * r] = sg * s->pf[2 * q];
+            ft[2 * r + 1] = sg * s->pf[2 * q + 1];
+            fs[2 * r] = sg * s->pfs[2 * q];
+            fs[2 * r + 1] = sg * s->pfs[2 * q + 1];
+        }
+        for (int r = 1; r < m; r++) { /* rows of equal i are contiguous: sort them on j */
+            int k = r;
+            while (k > 0 && ii[k - 1] == ii[k] && jj[k - 1] > jj[k]) {
+#define SWAP(T, A, x, y) do { T t_ = A[x]; A[x] = A[y]; A[y] = t_; } while (0)
+                SWAP(int, ii, k, k - 1); SWAP(int, jj, k, k - 1); SWAP(int, st, k, k - 1);
+                SWAP(double, h, k, k - 1); SWAP(double, dist, k, k - 1);
+                for (int e = 0; e < 2; e++) {
+                    SWAP(double, nrm, 2 * k + e, 2 * k - 2 + e);
+                    SWAP(double, ft, 2 * k + e, 2 * k - 2 + e);
+                    SWAP(double, fs, 2 * k + e, 2 * k - 2 + e);
+                }
+#undef SWAP
+                k--;
+            }
+        }
+        hsize_t n1 = (hsize_t)m, d2[2] = {(hsize_t)m, 2};
+        sj_h5 *f = &c->f;
+        rc = write_ints_unit(f, "/solve/pairs/i", ii, n1, "1") ||
+             write_ints_unit(f, "/solve/pairs/j", jj, n1, "1") ||
+             write_ints_unit(f, "/solve/pairs/contact_state", st, n1, "1") ||
+             sj_h5_write_array(f, "/solve/pairs/h", h, 1, &n1, "1") ||
+             sj_h5_write_array(f, "/solve/pairs/dist", dist, 1, &n1, "a") ||
+             sj_h5_write_array(f, "/solve/pairs/normal", nrm, 2, d2, "1") ||
+             sj_h5_write_array(f, "/solve/pairs/force_total", ft, 2, d2, "F_u") ||
+             sj_h5_write_array(f, "/solve/pairs/force_spring", fs, 2, d2, "F_u");
+        hid_t g = sj_h5_group(f, "/solve/pairs");
+        rc |= g < 0;
+        if (g >= 0) {
+            sj_h5_attr_str(g, "description",
+                           "interacting pairs (h < h_cut) by (i, j), ids, i < j; normal n from i to "
+                           "j; h = 2 (dist - a_i - a_j) / (a_i + a_j); force_total = springs + "
+                           "lubrication (h > 0) or dashpot (h <= 0) on i, force_spring = the "
+                           "contact springs on i (on j: minus); contact_state 0 none, 1 "
+                           "frictionless, 2 stick, 3 slide");
+            H5Gclose(g);
+        }
+    }
+    free(ord); free(ii); free(jj); free(st); free(key_start);
+    free(h); free(dist); free(nrm); free(ft); free(fs);
+    return rc ? -1 : 0;
+}
+
+/* /solve/stress: the 2x2 stress tensors sigma[a][b] (row a: component of r, column b: of f), per
+ * unit area A = l_x * gap (sim/measure.h convention, sigma = (1/A) sum_pairs r (x) f with r =
+ * r_j - r_i and f the force on i), split by origin, and the drag moment
+ *   sigma_drag = -(1/A) sum_k (r_k - r_ref) (x) F_drag,k,  F_drag,k = -a_k (v_k - v_inf,k)
+ * over every particle (V' = nonaffine_velocity: zero for the bottom wall, (0, v_y) for the top
+ * wall), r_ref the box centre (l_x / 2, gap / 2). The rotational drag (a torque) is not in it.
+ * (docs/physics.md §7) */
+static int write_solve_stress(run_ctx *c)
+{
+    const sj_sim *s = &c->sim;
+    const sj_pairs *pl = &s->pl;
+    const sj_particles *p = &s->p;
+    double A = sj_sim_area(s), sc[4] = {0}, sl[4] = {0}, sd[4] = {0}, sp[4] = {0}, sg[4] = {0};
+    for (int q = 0; q < pl->np; q++) {
+        double r[2] = {pl->dist[q] * pl->nx[q], pl->dist[q] * pl->ny[q]};
+        const double *ft = s->pf + 2 * q, *fs = s->pfs + 2 * q;
+        double *hyd = pl->h[q] > 0.0 ? sl : sd;
+        for (int a = 0; a < 2; a++)
+            for (int b = 0; b < 2; b++) {
+                sc[2 * a + b] += r[a] * fs[b] / A;
+                hyd[2 * a + b] += r[a] * (ft[b] - fs[b]) / A;
+            }
+    }
+    double ref[2] = {0.5 * s->box.lx, s->box.kind == SJ_GEOM_WALLS
+                                          ? 0.5 * (s->box.y_bot + s->box.y_top) : 0.5 * s->box.ly};
+    for (int k = 0; k < p->n; k++) {
+        double u[2], w, r[2] = {p->x[k] - ref[0], p->y[k] - ref[1]};
+        nonaffine(s, k, u, &w);
+        for (int a = 0; a < 2; a++)
+            for (int b = 0; b < 2; b++) sg[2 * a + b] -= r[a] * (-p->a[k] * u[b]) / A;
+    }
+    for (int k = 0; k < 4; k++) sp[k] = sc[k] + sl[k] + sd[k];
+    sj_h5 *f = (sj_h5 *)&c->f;
+    int rc = write_stress(f, "contact", sc, "(1/A) sum_pairs r (x) f_spring (Cundall-Strack springs)") ||
+             write_stress(f, "lubrication", sl, "(1/A) sum_{pairs, h > 0} r (x) (f_total - f_spring)") ||
+             write_stress(f, "dashpot", sd, "(1/A) sum_{pairs, h <= 0} r (x) (f_total - f_spring)") ||
+             write_stress(f, "pairs", sp, "contact + lubrication + dashpot = (1/A) sum_pairs r (x) f_total") ||
+             write_stress(f, "drag", sg, "-(1/A) sum_k (r_k - r_ref) (x) F_drag,k, F_drag,k = -a_k (v_k - "
+                                         "v_inf,k), r_ref = box centre");
+    hid_t g = sj_h5_group(f, "/solve/stress");
+    if (g < 0) return -1;
+    sj_h5_attr_str(g, "convention", "sigma[a][b] = (1/A) sum r_a f_b, r = r_j - r_i, f the force on i "
+                                    "(sim/measure.h); P = -sigma_yy, tau = (sigma_xy + sigma_yx) / 2");
+    sj_h5_attr_double(g, "area", A);
+    sj_h5_attr_doubles(g, "r_ref", ref, 2);
+    H5Gclose(g);
+    return rc ? -1 : 0;
+}
+
+/* mode = solve: one resistance solve of the initial configuration (packing or init) at the
+ * steady rate (walls: J at P_hat, Lees–Edwards: rate), written as one row of /observables, one
+ * particle frame with the non-affine velocities, the pair table, the stress split and the
+ * solver statistics (/solve); docs/physics.md §5, §8. */
+static int run_solve_mode(run_ctx *c, char *err, size_t errlen)
+{
+    sj_sim *s = &c->sim;
+    const sj_params *p = &s->prm;
+    if (s->box.kind == SJ_GEOM_WALLS) sj_sim_set_J(s, p->J);
+    else { s->gdot = p->rate; s->P_ext = 0.0; }
+    int rc = sj_sim_solve(s, err, errlen);
+    if (rc) return rc;
+    sj_measure(s, &c->meas);
+    if (obs_append(&c->main, s->step, s->time, &c->meas) || snapshot(c) || write_nonaffine(c) ||
+        write_solve_pairs(c) || write_solve_stress(c))
+        goto io;
+    hid_t g = sj_h5_group(&c->f, "/solve");
+    if (g < 0) goto io;
+    sj_h5_attr_str(g, "solver", p->solver);
+    sj_h5_attr_str(g, "solver_path", s->solve_path == SJ_PATH_PCG ? "pcg" : "cholmod");
+    sj_h5_attr_int(g, "solver_iterations", s->solve_iters);
+    sj_h5_attr_double(g, "solver_residual", s->solve_resid);
+    sj_h5_attr_double(g, "solve_seconds", s->solve_seconds);
+    sj_h5_attr_int(g, "solver_fallbacks", s->n_fallback);
+    sj_h5_attr_double(g, "gdot", s->gdot);
+    sj_h5_attr_double(g, "P_ext", s->P_ext);
+    sj_h5_attr_double(g, "wall_velocity", s->box.vy_top);
+    sj_h5_attr_str(g, "units", "gdot 1/t0, P_ext F_u/a, wall_velocity a/t0, solve_seconds s, "
+                               "the rest 1");
+    H5Gclose(g);
+    if (!c->opts->quiet)
+        printf("solve: %s path, %d iterations, relative residual %.3g, %.3g s, %ld fallbacks; "
+               "gdot %.6g, tau %.6g, P_mean %.6g\n", s->solve_path == SJ_PATH_PCG ? "pcg" : "cholmod",
+               s->solve_iters, s->solve_resid, s->solve_seconds, s->n_fallback, s->gdot,
+               c->meas.tau, c->meas.P_mean);
+    return SJ_OK;
+io:
+    snprintf(err, errlen, "%s: HDF5 write failed (mode = solve)", c->f.path);
+    return SJ_ERR_IO;
 }
 
 static void set_status(run_ctx *c, const char *status)
@@ -558,11 +808,15 @@ int sj_run(const sj_params *prm_in, const sj_run_opts *o, char **sets, int n_set
         if ((rc = restore(c, err, errlen))) { sj_h5_close(&c->f); free(c); return rc; }
     } else {
         if ((rc = sj_sim_init(s, prm_in, err, errlen))) { sj_sim_free(s); free(c); return rc; }
+        if (prm_in->init[0] && !o->quiet)
+            printf("init: %s: %d mobile and %d wall particles (system.n_particles ignored)\n",
+                   prm_in->init, s->p.n_mob, s->p.n - s->p.n_mob);
         if (sj_h5_create(&c->f, prm_in->output, err, errlen)) { sj_sim_free(s); free(c); return SJ_ERR_IO; }
-        sj_h5_write_params(&c->f, prm_in, o->cmdline);
+        sj_h5_write_params(&c->f, &s->prm, o->cmdline); /* s->prm: n_particles of an init file */
     }
     const sj_params *p = &s->prm;
     c->transient = strcmp(p->mode, "transient") == 0;
+    int solve = strcmp(p->mode, "solve") == 0;
     if (sj_meas_alloc(&c->meas, p->n_bins) || build_schedule(c)) { rc = SJ_ERR_NOMEM; goto done; }
     if (p->threads > 0) omp_set_num_threads(p->threads);
     c->t_start = omp_get_wtime();
@@ -581,6 +835,9 @@ int sj_run(const sj_params *prm_in, const sj_run_opts *o, char **sets, int n_set
     } else {
         hid_t g = sj_h5_group(&c->f, "/observables");
         sj_h5_attr_str(g, "source", "dem");
+        /* the stress scales of docs/physics.md §2, for the plotting tools */
+        sj_h5_attr_double(g, "P_rep", sj_units_P_rep(p->f_rep));
+        sj_h5_attr_double(g, "P_ext", s->P_ext);
         H5Gclose(g);
         if (obs_create(&c->f, "/observables", p->n_bins, &c->main) || particles_create(c)) {
             snprintf(err, errlen, "%s: cannot create output datasets", p->output);
@@ -605,9 +862,11 @@ int sj_run(const sj_params *prm_in, const sj_run_opts *o, char **sets, int n_set
         c->phase = 1;
         c->k_ckpt = 1;
     }
-    rc = run_phase(c, err, errlen);
+    rc = solve ? run_solve_mode(c, err, errlen) : run_phase(c, err, errlen);
     if (rc) goto done;
-    if (!c->transient) steady_averages(c);
+    if (!c->transient) {
+        if (!solve) steady_averages(c);
+    }
     else if (c->main.s[OBS_P_bottom].dims[0] > 1) {
         double v2[2];
         hid_t d = c->main.s[OBS_P_bottom].value;
@@ -620,7 +879,9 @@ int sj_run(const sj_params *prm_in, const sj_run_opts *o, char **sets, int n_set
         hid_t g = sj_h5_group(&c->f, "/observables");
         sj_h5_attr_double(g, "P_bottom_0plus", v2[1]);
         H5Gclose(g);
-        if (!o->quiet) printf("P_bottom(0+) / P_rep = %.6g at strain %.3g\n", v2[1] / p->f_rep, c->sched[1]);
+        if (!o->quiet)
+            printf("P_bottom(0+) / P_rep = %.6g at strain %.3g\n", sj_units_P_hat(v2[1], p->f_rep),
+                   c->sched[1]);
     }
 done:
     if (c->f.file > 0) {

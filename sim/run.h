@@ -7,6 +7,11 @@
  *               /observables; snapshots every snap_dgamma; checkpoints every checkpoint_dgamma.
  *   steady:     one phase at J (walls) or rate (Lees–Edwards), outputs every out_dgamma; the
  *               averages over strain >= steady_from * strain_end go to /observables/steady.
+ *   solve:      one resistance solve of the initial configuration (packing or system.init,
+ *               sim/init_file.h) at J (walls) or rate (Lees–Edwards): one row of /observables,
+ *               one particle frame with nonaffine_velocity / nonaffine_omega, the pair table
+ *               /solve/pairs, the stress split /solve/stress and the solver statistics (/solve
+ *               attributes); layout in README "One-solve mode". No checkpoint.
  * Checkpoints (group /checkpoint of the output file, overwritten) are written during the main
  * phase; `--restart FILE` continues FILE from its checkpoint, truncating what was written
  * after it, and gives the trajectory of the uninterrupted run bit for bit (same thread count).

@@ -1,8 +1,10 @@
 /* DEM system set-up and one overdamped time step (see sim/sim.h for the call order). */
 #include "sim/sim.h"
+#include "sim/init_file.h"
 
 #include "harness/timer.h"
 #include "kernels/dispatch.h"
+#include "io/units.h"
 
 #include <math.h>
 #include <omp.h>
@@ -52,8 +54,8 @@ double sj_sim_phi(const sj_sim *s)
 
 void sj_sim_set_J(sj_sim *s, double J)
 {
-    s->P_ext = s->prm.P_hat * s->prm.f_rep; /* P_rep = f_rep / a, a = 1 */
-    s->gdot = 6.0 * M_PI * J * s->P_ext;    /* J = eta0 gdot a / P_ext, eta0 = 1/(6 pi) */
+    s->P_ext = sj_units_P(s->prm.P_hat, s->prm.f_rep); /* P_rep = f_rep / (6 pi a) */
+    s->gdot = sj_units_gdot(J, s->P_ext);               /* J = eta0 gdot a / P_ext */
 }
 
 static double list_distance_max(const sj_sim *s)
@@ -65,7 +67,7 @@ static double list_distance_max(const sj_sim *s)
 
 /* ---------------------------------------------------------------- packing */
 
-/* Push apart overlapping discs (walls fixed) until the largest overlap / mean radius < tol.
+/* Push apart overlapping discs (walls fixed) until the largest overlap / a < tol.
  * Overdamped steepest descent on the harmonic overlap energy; pairs from the cell list. */
 static int relax_overlaps(sj_sim *s, double tol, int maxit)
 {
@@ -119,7 +121,8 @@ static int wall_row_count(double lx, double as, double al) { return (int)ceil(lx
 static void place_wall_row(sj_sim *s, int first, int count, double yline, int kind)
 {
     sj_particles *p = &s->p;
-    double as = 2.0 / (1.0 + s->prm.size_ratio), al = as * s->prm.size_ratio, sum = 0.0;
+    double as, al, sum = 0.0;
+    sj_units_radii(s->prm.size_ratio, &as, &al);
     for (int k = 0; k < count; k++) {
         p->a[first + k] = (sj_rng_uniform(s->rng) < 0.5) ? as : al;
         sum += 2.0 * p->a[first + k];
@@ -276,6 +279,8 @@ static int init_tiled(sj_sim *s, const sj_params *prm, char *err, size_t errlen)
 
 int sj_sim_init(sj_sim *s, const sj_params *prm, char *err, size_t errlen)
 {
+    /* system.init: a given configuration replaces the packing generator (sim/init_file.h) */
+    if (prm->init[0]) return sj_sim_init_from_file(s, prm, err, errlen);
     if (prm->tile > 1) {
         if (strcmp(prm->geometry, "lees_edwards") != 0) {
             snprintf(err, errlen, "key 'tile' = %d: tiling needs geometry = lees_edwards", prm->tile);
@@ -288,7 +293,8 @@ int sj_sim_init(sj_sim *s, const sj_params *prm, char *err, size_t errlen)
     s->cp = (sj_contact_params){prm->kn, prm->kt, prm->mu_p, prm->f_rep};
     sj_rng_seed(s->rng, (uint64_t)prm->seed);
     int nm = prm->n_particles;
-    double r = prm->size_ratio, as = 2.0 / (1.0 + r), al = as * r;
+    double r = prm->size_ratio, as, al;
+    sj_units_radii(r, &as, &al); /* a = the small radius (docs/physics.md §2) */
     /* equal area: N_s a_s^2 = N_l a_l^2 */
     int nl = (int)lround(nm / (1.0 + r * r)), ns = nm - nl;
     double ap = M_PI * (ns * as * as + nl * al * al);
@@ -337,7 +343,7 @@ int sj_sim_init(sj_sim *s, const sj_params *prm, char *err, size_t errlen)
     memcpy(a_full, s->p.a, (size_t)nm * sizeof(double));
     int stages = 12;
     for (int st = 0; st <= stages; st++) {
-        double c = c0 * pow(1.0 / c0, (double)st / stages);
+        double c = st == stages ? 1.0 : c0 * pow(1.0 / c0, (double)st / stages); /* exact radii */
         for (int k = 0; k < nm; k++) s->p.a[k] = c * a_full[k];
         int last = st == stages;
         rc = relax_overlaps(s, last ? 1e-3 : 2e-2, last ? 4000 : 200);
@@ -416,35 +422,58 @@ void sj_sim_geometry(sj_sim *s)
 
 /* ---------------------------------------------------------------- forces and solve */
 
-/* Reference velocities V_0 of a pair: i at the affine (0, 0, -gdot/2) after removing the common
- * translation, j's image at its affine or wall velocity relative to i (see docs/physics.md §5). */
-static void pair_v0(const sj_sim *s, int q, double *vi0, double *vj0)
+/* Non-affine velocity V' = V - V_inf of pair q's partner j when j is a frozen wall particle,
+ * without the top-wall unknown: the wall translates with v_inf at its own height (the top wall at
+ * gdot y_top, the bottom at rest) and does not rotate, so w' = 0 - w_inf = +gdot/2. Mobile
+ * partners: zero (their V' is the unknown). Particle i of a pair is always mobile. */
+static void pair_v0_wall(const sj_sim *s, int q, double *vj0)
 {
     int j = s->pl.j[q];
-    double dy = s->pl.dist[q] * s->pl.ny[q];
-    vi0[0] = 0.0; vi0[1] = 0.0; vi0[2] = -0.5 * s->gdot;
-    vj0[0] = s->gdot * dy; vj0[1] = 0.0;
-    vj0[2] = (s->p.kind[j] == SJ_MOBILE) ? -0.5 * s->gdot : 0.0;
+    vj0[0] = vj0[1] = vj0[2] = 0.0;
+    if (s->p.kind[j] == SJ_MOBILE) return;
+    double vwall = s->p.kind[j] == SJ_WALL_TOP ? s->gdot * s->box.y_top : 0.0;
+    vj0[0] = vwall - s->gdot * s->p.y[j];
+    vj0[2] = 0.5 * s->gdot;
 }
 
 /* Reference coefficients of pair q (the CHOLMOD path assembles with these). */
-static void pair_coef(const sj_sim *s, int q, sj_lub_coef *c, double *lever)
+static void pair_coef(const sj_sim *s, int q, sj_lub_coef *c)
 {
     int i = s->pl.i[q], j = s->pl.j[q];
     sj_lub_coef_ref(s->p.a[i], s->p.a[j], s->pl.h[q], s->prm.delta, c);
-    *lever = (s->p.a[i] + s->p.a[j]) / s->pl.dist[q];
 }
 
 /* The same from the size-class prefactors and this step's gap functions s->ig, s->L (computed
  * once per step by the dispatched pairs_gap kernel; equal to pair_coef to rounding). */
-static void pair_coef_gap(const sj_sim *s, int q, sj_lub_coef *c, double *lever)
+static void pair_coef_gap(const sj_sim *s, int q, sj_lub_coef *c)
 {
     int i = s->pl.i[q], j = s->pl.j[q];
     sj_lub_class k;
     sj_lub_class_ref(s->p.a[i], s->p.a[j], &k);
     double ig = s->ig[q], L = s->L[q];
     *c = (sj_lub_coef){k.xa * ig, k.ya * L, k.b1 * L, k.b2 * L, k.c1 * L, k.c2 * L, k.c12 * L};
-    *lever = (s->p.a[i] + s->p.a[j]) / s->pl.dist[q];
+}
+
+/* Hydrodynamic force and torque ON pair q's particles at the non-affine velocities vi, vj
+ * (V' = V - V_inf, lab frame; the Lees–Edwards image offset is part of V_inf): the SM3 form
+ * -R_lub.(V'_i, V'_j) + R_FE:E_inf (docs/physics.md §4), with this step's gap functions. Adds
+ * into fi, fj. Simple shear v_inf = (gdot y, 0): E_inf = [[0, gdot/2], [gdot/2, 0]]. */
+static void pair_hydro(const sj_sim *s, int q, const double *vi, const double *vj, double *fi,
+                       double *fj)
+{
+    int i = s->pl.i[q], j = s->pl.j[q];
+    sj_lub_coef c;
+    sj_lub_strain k;
+    double ri[3] = {0, 0, 0}, rj[3] = {0, 0, 0};
+    pair_coef_gap(s, q, &c);
+    sj_lub_pair_apply_ref(&c, s->pl.nx[q], s->pl.ny[q], vi, vj, ri, rj);
+    for (int a = 0; a < 3; a++) {
+        fi[a] -= ri[a];
+        fj[a] -= rj[a];
+    }
+    sj_lub_strain_class_ref(s->p.a[i], s->p.a[j], &k);
+    sj_lub_strain_apply_ref(&k, s->ig[q], s->L[q], s->pl.nx[q], s->pl.ny[q], 0.0, 0.5 * s->gdot,
+                            fi, fj);
 }
 
 /* 1/g and log(1/g) of every pair, once per step (dispatched SIMD kernel, chunk per thread). */
@@ -550,9 +579,10 @@ static int springs(sj_sim *s)
     return SJ_OK;
 }
 
-/* Right-hand side b = P^T (F_springs - R_L V_0) - P_ext l_x e_wall (docs/physics.md §5): the springs, minus
- * the pair resistances acting on the reference velocities V_0 (affine for mobile particles, wall
- * velocities with v_y = 0), and the imposed pressure on the top-wall unknown. */
+/* Right-hand side b = P^T (F_springs - R_L V_0 + R_FE:E_inf) - P_ext l_x e_wall
+ * (docs/physics.md §5): the springs, the pair resistances acting on the walls' known non-affine
+ * motion V_0 (pair_v0_wall: zero for mobile partners), the SM3 strain coupling, and the imposed
+ * pressure on the top-wall unknown. */
 static int build_rhs(sj_sim *s)
 {
     const sj_particles *p = &s->p;
@@ -576,16 +606,14 @@ static int build_rhs(sj_sim *s)
         for (int q = 0; q < pl->np; q++) {
             if (pl->h[q] >= s->prm.h_cut) continue;
             int i = pl->i[q], j = pl->j[q];
-            sj_lub_coef c;
-            double lever, vi0[3], vj0[3], fi[3] = {0, 0, 0}, fj[3] = {0, 0, 0};
-            pair_coef_gap(s, q, &c, &lever);
-            pair_v0(s, q, vi0, vj0);
-            sj_lub_pair_apply_ref(&c, pl->nx[q], pl->ny[q], lever, vi0, vj0, fi, fj);
-            for (int cc = 0; cc < 3; cc++) f[3 * i + cc] -= fi[cc];
+            double vi0[3] = {0, 0, 0}, vj0[3], fi[3] = {0, 0, 0}, fj[3] = {0, 0, 0};
+            pair_v0_wall(s, q, vj0);
+            pair_hydro(s, q, vi0, vj0, fi, fj);
+            for (int cc = 0; cc < 3; cc++) f[3 * i + cc] += fi[cc];
             if (p->kind[j] == SJ_MOBILE)
-                for (int cc = 0; cc < 3; cc++) f[3 * j + cc] -= fj[cc];
+                for (int cc = 0; cc < 3; cc++) f[3 * j + cc] += fj[cc];
             else if (p->kind[j] == SJ_WALL_TOP)
-                f[3 * nm] -= fj[1];
+                f[3 * nm] += fj[1];
         }
     }
     sum_thread_buffers(s, used, b, 1);
@@ -614,9 +642,9 @@ static int solve_cholmod(sj_sim *s, char *err, size_t errlen)
     for (int q = 0; q < pl->np; q++) {
         if (pl->h[q] >= s->prm.h_cut) continue;
         sj_lub_coef c;
-        double lever, M[36];
-        pair_coef(s, q, &c, &lever);
-        sj_lub_pair_matrix_ref(&c, pl->nx[q], pl->ny[q], lever, M);
+        double M[36];
+        pair_coef(s, q, &c);
+        sj_lub_pair_matrix_ref(&c, pl->nx[q], pl->ny[q], M);
         sj_res_add_pair(&s->res, q, pl->i[q], pl->j[q], p->kind[pl->j[q]], M);
     }
     int rc = sj_res_factor_solve(&s->res, s->b, s->x, walls && strcmp(s->prm.wall_solve, "schur") == 0);
@@ -782,14 +810,17 @@ int sj_sim_solve(sj_sim *s, char *err, size_t errlen)
         int i = pl->i[q], j = pl->j[q];
         double fx = s->pfs[2 * q], fy = s->pfs[2 * q + 1];
         if (pl->h[q] < s->prm.h_cut) {
-            sj_lub_coef c;
-            double lever, fi[3] = {0, 0, 0}, fj[3] = {0, 0, 0};
-            double vi[3] = {p->vx[i], p->vy[i], p->w[i]};
-            double vj[3] = {p->vx[j] + pl->dvx_inf[q], p->vy[j], p->w[j]};
-            pair_coef_gap(s, q, &c, &lever);
-            sj_lub_pair_apply_ref(&c, pl->nx[q], pl->ny[q], lever, vi, vj, fi, fj);
-            fx -= fi[0];
-            fy -= fi[1];
+            double fi[3] = {0, 0, 0}, fj[3] = {0, 0, 0}, vj[3];
+            const double vi[3] = {s->x[3 * i], s->x[3 * i + 1], s->x[3 * i + 2]};
+            if (p->kind[j] == SJ_MOBILE) {
+                for (int a = 0; a < 3; a++) vj[a] = s->x[3 * j + a];
+            } else {
+                pair_v0_wall(s, q, vj);
+                if (p->kind[j] == SJ_WALL_TOP) vj[1] += vy_top;
+            }
+            pair_hydro(s, q, vi, vj, fi, fj);
+            fx += fi[0];
+            fy += fi[1];
         }
         s->pf[2 * q] = fx;
         s->pf[2 * q + 1] = fy;
@@ -807,28 +838,57 @@ int sj_sim_solve(sj_sim *s, char *err, size_t errlen)
     return SJ_OK;
 }
 
+/* Stability bound of the explicit spring update for contact q (docs/physics.md §6): a contact
+ * relaxes its normal overlap at the rate k_n,dist / zeta_n with k_n,dist = 2 kn / (ai + aj) (the
+ * spring acts on the reduced gap h = 2 (dist - ai - aj) / (ai + aj)) and zeta_n = xa, the normal
+ * dashpot; Euler is stable for dt < 2 zeta_n / k_n,dist. A frictional contact relaxes its
+ * tangential spring at kt / zeta_t, where the sliding speed collects the relative translation
+ * (dashpot ya) and both rotations (dashpot + Stokes drag: C_i = c1 + (4/3) ai^3) in parallel:
+ * 1 / zeta_t = 1 / ya + ai^2 / C_i + aj^2 / C_j. Single-pair bounds: a particle with several
+ * contacts adds stiffness and damping alike, so the ratio holds. Returns 2 zeta / k (the
+ * smaller). */
+static double spring_dt_bound(const sj_sim *s, int q)
+{
+    int i = s->pl.i[q], j = s->pl.j[q];
+    double ai = s->p.a[i], aj = s->p.a[j];
+    sj_lub_coef c;
+    pair_coef_gap(s, q, &c);
+    double dt = c.xa * (ai + aj) / s->prm.kn;
+    if (s->pst[q] == SJ_CT_STICK || s->pst[q] == SJ_CT_SLIDE) {
+        double Ci = c.c1 + (4.0 / 3.0) * ai * ai * ai;
+        double Cj = s->p.kind[j] == SJ_MOBILE ? c.c2 + (4.0 / 3.0) * aj * aj * aj
+                                              : INFINITY; /* walls do not rotate */
+        double zt = 1.0 / (1.0 / c.ya + ai * ai / Ci + aj * aj / Cj);
+        dt = fmin(dt, 2.0 * zt / s->prm.kt);
+    }
+    return dt;
+}
+
 double sj_sim_dt(const sj_sim *s, double dt_cap)
 {
     const sj_particles *p = &s->p;
     const sj_pairs *pl = &s->pl;
-    double vmax = fabs(s->box.vy_top);
-    /* max is exact: the result does not depend on the thread count */
+    double vmax = fabs(s->box.vy_top), dts = INFINITY;
+    /* max and min are exact: the result does not depend on the thread count */
 #pragma omp parallel for schedule(static) reduction(max : vmax)
     for (int k = 0; k < p->n_mob; k++) {
         double ux = s->x[3 * k], uy = s->x[3 * k + 1];
         vmax = fmax(vmax, sqrt(ux * ux + uy * uy));
     }
-#pragma omp parallel for schedule(static) reduction(max : vmax)
+    const int cfl = s->prm.spring_cfl > 0.0;
+#pragma omp parallel for schedule(static) reduction(max : vmax) reduction(min : dts)
     for (int q = 0; q < pl->np; q++) {
         if (pl->h[q] > 0.0) continue;
         int i = pl->i[q], j = pl->j[q];
         double vi[3] = {p->vx[i], p->vy[i], p->w[i]};
         double vj[3] = {p->vx[j] + pl->dvx_inf[q], p->vy[j], p->w[j]};
         vmax = fmax(vmax, fabs(sj_contact_vt(pl->nx[q], pl->ny[q], p->a[i], p->a[j], vi, vj)));
+        if (cfl) dts = fmin(dts, spring_dt_bound(s, q));
     }
     double dt = s->prm.dt_max;
     if (vmax > 0.0) dt = fmin(dt, s->prm.disp_max / vmax);
     if (s->gdot > 0.0) dt = fmin(dt, s->prm.dgamma_max / s->gdot);
+    if (cfl) dt = fmin(dt, s->prm.spring_cfl * dts);
     return fmin(dt, dt_cap);
 }
 

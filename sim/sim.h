@@ -88,7 +88,8 @@ enum { SJ_OK = 0, SJ_ERR_INPUT = 2, SJ_ERR_NUMERIC = 3, SJ_ERR_IO = 4, SJ_ERR_NO
 int sj_sim_init(sj_sim *s, const sj_params *prm, char *err, size_t errlen);
 void sj_sim_free(sj_sim *s);
 
-/* Shear rate and pressure for a viscous number J (walls): gdot = 6 pi J P_ext (docs/physics.md §2). */
+/* Shear rate and pressure for a viscous number J (walls): P_ext = P_hat f_rep / (6 pi a),
+ * gdot = J P_ext / (eta0 a) (io/units.h, docs/physics.md §2). */
 void sj_sim_set_J(sj_sim *s, double J);
 
 /* Forces, solve and velocities of the current configuration (no motion). Used by the step and

@@ -18,15 +18,15 @@ static inline void pair_action_ref(const sj_opk *k, int p, const double *xi, con
 {
     const double *kt = k->ktab;
     const int c = k->cls[p];
-    const double nx = k->nx[p], ny = k->ny[p], s = k->s[p], L = k->L[p];
+    const double nx = k->nx[p], ny = k->ny[p], L = k->L[p];
     const double dx = xi[0] - xj[0], dy = xi[1] - xj[1], wi = xi[2], wj = xj[2];
     const double du = dx * nx + dy * ny;
-    const double q = s * (dx * ny - dy * nx);
+    const double q = dx * ny - dy * nx;
     const double fn = kt[SJ_OPK_XA * SJ_OPK_MAX_CLASS + c] * k->ginv[p] * du;
     const double Qp = kt[SJ_OPK_YA * SJ_OPK_MAX_CLASS + c] * q +
                       (kt[SJ_OPK_B1 * SJ_OPK_MAX_CLASS + c] * wi +
                        kt[SJ_OPK_B2 * SJ_OPK_MAX_CLASS + c] * wj);
-    const double fq = (s * L) * Qp;
+    const double fq = L * Qp;
     *Fx = fn * nx + fq * ny;
     *Fy = fn * ny - fq * nx;
     *Ti = L * (kt[SJ_OPK_B1 * SJ_OPK_MAX_CLASS + c] * q +
@@ -82,9 +82,9 @@ static void *alloc64(size_t bytes)
 static void free_pairs(sj_op *op)
 {
     free(op->i); free(op->j); free(op->nx); free(op->ny); free(op->ginv); free(op->L);
-    free(op->s); free(op->cls);
+    free(op->cls);
     op->i = op->j = NULL;
-    op->nx = op->ny = op->ginv = op->L = op->s = NULL;
+    op->nx = op->ny = op->ginv = op->L = NULL;
     op->cls = NULL;
     op->cap = 0;
 }
@@ -101,9 +101,8 @@ static int grow_pairs(sj_op *op, int need)
     op->ny = alloc64(c * sizeof(double));
     op->ginv = alloc64(c * sizeof(double));
     op->L = alloc64(c * sizeof(double));
-    op->s = alloc64(c * sizeof(double));
     op->cls = alloc64(c);
-    if (!op->i || !op->j || !op->nx || !op->ny || !op->ginv || !op->L || !op->s || !op->cls) {
+    if (!op->i || !op->j || !op->nx || !op->ny || !op->ginv || !op->L || !op->cls) {
         free_pairs(op);
         return -1;
     }
@@ -239,7 +238,6 @@ static void put_pair(sj_op *op, int p, int q, int i, int j, int c, double sg, co
         op->ginv[p] = 1.0 / g;
         op->L[p] = log(1.0 / g); /* as sj_lub_coef_ref: the same rounding as the assembled R */
     }
-    op->s[p] = (ai + aj) / pl->dist[q];
     op->cls[p] = (uint8_t)c;
 }
 
@@ -353,7 +351,7 @@ void sj_op_free(sj_op *op)
 
 static sj_opk view(const sj_op *op, int n_cls)
 {
-    sj_opk k = {op->i, op->j, op->nx, op->ny, op->ginv, op->L, op->s, op->cls, op->ktab, n_cls,
+    sj_opk k = {op->i, op->j, op->nx, op->ny, op->ginv, op->L, op->cls, op->ktab, n_cls,
                 op->pf_mode > 0 || (op->pf_mode == 0 && op->n_mob >= SJ_OP_PREFETCH_MIN)};
     return k;
 }
@@ -442,7 +440,7 @@ void sj_op_apply_ref(void *opv, const double *x, double *y)
         double fi[3] = {0, 0, 0}, fj[3] = {0, 0, 0};
         const double wall_v[3] = {0.0, j == -2 ? xw : 0.0, 0.0};
         const double *vj = j >= 0 ? x + 3 * (size_t)j : wall_v;
-        sj_lub_pair_apply_ref(&c, op->nx[p], op->ny[p], op->s[p], x + 3 * (size_t)i, vj, fi, fj);
+        sj_lub_pair_apply_ref(&c, op->nx[p], op->ny[p], x + 3 * (size_t)i, vj, fi, fj);
         for (int a = 0; a < 3; a++) y[3 * i + a] += fi[a];
         if (j >= 0)
             for (int a = 0; a < 3; a++) y[3 * j + a] += fj[a];
@@ -468,19 +466,19 @@ int sj_op_diag_blocks(const sj_op *op, double *blocks9, double *wall_diag)
     for (int p = 0; p < op->np + op->nw; p++) {
         sj_lub_coef c;
         coef_of(op, p, &c);
-        const double nx = op->nx[p], ny = op->ny[p], s = op->s[p];
+        const double nx = op->nx[p], ny = op->ny[p];
         const double n[2] = {nx, ny}, t[2] = {-ny, nx};
-        /* M = P^T K P restricted to one end: xa n n^T + ya s^2 t t^T on the translations,
-         * -/+ s b t on the translation-rotation entries (q = s (v_j - v_i).t), c on (w, w) */
-        const double ya2 = c.ya * s * s;
+        /* M = P^T K P restricted to one end: xa n n^T + ya t t^T on the translations,
+         * -/+ b t on the translation-rotation entries (q = (v_j - v_i).t), c on (w, w) */
+        const double ya2 = c.ya;
         double T[4];
         for (int a = 0; a < 2; a++)
             for (int b = 0; b < 2; b++) T[2 * a + b] = c.xa * n[a] * n[b] + ya2 * t[a] * t[b];
         double *Bi = blocks9 + 9 * (size_t)op->i[p];
         for (int a = 0; a < 2; a++) {
             for (int b = 0; b < 2; b++) Bi[3 * a + b] += T[2 * a + b];
-            Bi[3 * a + 2] += -s * c.b1 * t[a];
-            Bi[6 + a] += -s * c.b1 * t[a];
+            Bi[3 * a + 2] += -c.b1 * t[a];
+            Bi[6 + a] += -c.b1 * t[a];
         }
         Bi[8] += c.c1;
         const int j = op->j[p];
@@ -488,8 +486,8 @@ int sj_op_diag_blocks(const sj_op *op, double *blocks9, double *wall_diag)
             double *Bj = blocks9 + 9 * (size_t)j;
             for (int a = 0; a < 2; a++) {
                 for (int b = 0; b < 2; b++) Bj[3 * a + b] += T[2 * a + b];
-                Bj[3 * a + 2] += s * c.b2 * t[a];
-                Bj[6 + a] += s * c.b2 * t[a];
+                Bj[3 * a + 2] += c.b2 * t[a];
+                Bj[6 + a] += c.b2 * t[a];
             }
             Bj[8] += c.c2;
         } else if (j == -2) {
@@ -502,7 +500,7 @@ int sj_op_diag_blocks(const sj_op *op, double *blocks9, double *wall_diag)
 
 size_t sj_op_bytes_per_apply(const sj_op *op)
 {
-    const size_t per_pair = 2 * sizeof(int32_t) + 5 * sizeof(double) + sizeof(uint8_t); /* 49 */
+    const size_t per_pair = 2 * sizeof(int32_t) + 4 * sizeof(double) + sizeof(uint8_t); /* 41 */
     size_t b = per_pair * ((size_t)op->np + op->nw + op->n_top);
     b += (sizeof(int32_t) + per_pair) * (size_t)op->n_bnd;
     b += (size_t)op->n_mob * 3 * sizeof(double) * 3; /* x, drag, y */

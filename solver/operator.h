@@ -16,25 +16,25 @@
  *      i, j     int32   the two ends                          8 B
  *      nx, ny   double  unit vector i -> j                   16 B
  *      ginv, L  double  1/g and log(1/g), g = max(h,0)+delta 16 B
- *      s        double  lever (ai + aj) / dist                8 B
- *      cls      uint8   size class (column of ktab)           1 B  -> 49 B per pair
+ * *      cls      uint8   size class (column of ktab)           1 B  -> 41 B per pair
  *   ktab[7][SJ_OPK_MAX_CLASS]  sj_lub_class prefactors per ordered radius pair actually present
  *                   (classes of mobile-mobile pairs first: 4 for a bidisperse packing)
  *   drag[3k..3k+2] = (a_k, a_k, 4/3 a_k^3); drag_top = sum of a over top-wall particles
  *
  * Block action of pair (i, j), the lab-frame form of M = P^T K P (kernels/lubrication.h), with
  * k = ktab[., cls], dx = x_i - x_j (translations), w_i, w_j rotations:
- *   du = dx.n,  q = s (dx_x ny - dx_y nx)            (q = s (v_j - v_i).t, t = (-ny, nx))
- *   fn = k.xa ginv du,  fq = s L (k.ya q + k.b1 w_i + k.b2 w_j)
+ *   du = dx.n,  q = dx_x ny - dx_y nx                (q = (v_j - v_i).t, t = (-ny, nx); no
+ *                                                    lever factor, SM3: docs/physics.md §4)
+ *   fn = k.xa ginv du,  fq = L (k.ya q + k.b1 w_i + k.b2 w_j)
  *   F  = fn n + fq (ny, -nx)          y_i += (F, L (k.b1 q + k.c1 w_i + k.c12 w_j))
  *                                     y_j += (-F, L (k.b2 q + k.c12 w_i + k.c2 w_j))
  * A wall partner has x_j = 0 (fixed) or (0, v_y, 0) (top wall); the top-wall row receives -F_y.
  *
  * Byte model of one apply (sj_op_bytes_per_apply; each array element counted once, the
  * gathers of x and the read-modify-writes of y assumed to hit cache):
- *   49 B per pair (the stream above)                 <- the per-pair figure: 49 <= 64 B
- *   + 53 B per duplicated boundary pair (int32 index + its 49 B again)
- *   + 49 B per top-wall pair (read again for the wall row)
+ *   41 B per pair (the stream above)                 <- the per-pair figure: 41 <= 64 B
+ *   + 45 B per duplicated boundary pair (int32 index + its 41 B again)
+ *   + 41 B per top-wall pair (read again for the wall row)
  *   + 72 B per mobile particle (x 24, drag 24, y 24 written) + 16 B (wall unknown, drag_top)
  *   + the class table (56 B per class); rowp is read at the partition bounds only.
  * Out of cache a plain store also reads y's line first (write-allocate): +24 B per particle on
@@ -96,7 +96,7 @@ typedef struct sj_op {
     int np, nw, n_top;          /* mobile-mobile pairs, wall pairs, of which top-wall (-2) */
     int cap;                    /* capacity of the pair stream */
     int32_t *i, *j;
-    double *nx, *ny, *ginv, *L, *s;
+    double *nx, *ny, *ginv, *L;
     uint8_t *cls;
     double *ktab;               /* SJ_OPK_NCOEF x SJ_OPK_MAX_CLASS */
     int n_cls, n_cls_mm;        /* classes in use; of them used by mobile-mobile pairs */

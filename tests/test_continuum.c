@@ -25,11 +25,13 @@
 
 #include "continuum/flowrules.h"
 #include "continuum/model.h"
+#include "io/units.h"
 
 static const double SJ_PI = 3.14159265358979323846;
 #define TESTOUT "build/testout"
 
-/* The paper's Fig 3a conditions: P̂ = 0.2, J_i = 1e-3, J_f = 1e-1, gamma0 = 0.1, f_rep = 1. */
+/* The paper's Fig 3a conditions: P̂ = 0.2, J_i = 1e-3, J_f = 1e-1, gamma0 = 0.1, in units of
+ * P_rep (P_rep = 1; the model depends on P / P_rep only, so this is a choice of F_u). */
 static sj_model_setup fig3_setup(double H, int n_nodes, int frictionless)
 {
     sj_model_setup su;
@@ -508,7 +510,10 @@ static void test_cli_transient_file(void **state)
     H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, pbv);
     H5Dclose(d);
     assert_float_equal(pbv[0], pb, 0.0);
-    assert_float_equal(pb, pb0(fig3_setup(20.0, 41, 0)), 1e-12 * pb);
+    /* the file is in F_u/a with P_rep = f_rep / (6 pi a) (io/units.h); fig3_setup works in
+     * units of P_rep (P_rep = 1): compare P / P_rep */
+    double to_prep = 1.0 / sj_units_P_rep(1.0);
+    assert_float_equal(pb * to_prep, pb0(fig3_setup(20.0, 41, 0)), 1e-12 * pb * to_prep);
     assert_true(pbv[8] < pbv[0]); /* the pressure relaxes as the layer dilates */
     hid_t par = H5Gopen2(f, "/parameters", H5P_DEFAULT);
     assert_float_equal(read_attr_double(par, "H"), 20.0, 0.0);
@@ -548,7 +553,8 @@ static void test_cli_sweep_file(void **state)
         H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, pb);
         H5Dclose(d);
         for (int k = 0; k < 3; k++)
-            assert_float_equal(pb[k], pb0(fig3_setup(Hs[k], 101, b)), 1e-12 * pb[k]);
+            assert_float_equal(pb[k] / sj_units_P_rep(1.0), pb0(fig3_setup(Hs[k], 101, b)),
+                               1e-12 * pb[k] / sj_units_P_rep(1.0));
     }
     assert_int_equal(read_dims(f, "/sweep/frictional/2/P", dims), 1);
     assert_int_equal((int)dims[0], 101);

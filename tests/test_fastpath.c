@@ -444,9 +444,9 @@ static void test_build_reuse_and_errors(void **st)
     sj_op_apply(&fresh, x, y1);
     sj_op_apply(&reused, x, y2);
     assert_memory_equal(y1, y2, (size_t)nd * sizeof(double));
-    /* the byte model: 49 B per pair in the stream, and the total stays lean */
+    /* the byte model: 41 B per pair in the stream, and the total stays lean */
     size_t bytes = sj_op_bytes_per_apply(&fresh);
-    size_t expect = 49 * (size_t)(fresh.np + fresh.nw + fresh.n_top) + 53 * (size_t)fresh.n_bnd +
+    size_t expect = 41 * (size_t)(fresh.np + fresh.nw + fresh.n_top) + 45 * (size_t)fresh.n_bnd +
                     72 * (size_t)fresh.n_mob + 56 * (size_t)fresh.n_cls;
     assert_int_equal(bytes, expect);
     assert_true((double)bytes / (fresh.np + fresh.nw) < 100.0);

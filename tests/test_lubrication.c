@@ -27,7 +27,7 @@ extern void dsyev_(const char *jobz, const char *uplo, const int *n, double *a, 
                    double *w, double *work, const int *lwork, int *info, size_t ljobz,
                    size_t luplo);
 
-static const double A_S = 1.0 / 1.2, A_L = 1.4 / 1.2; /* docs/physics.md §2 bidisperse radii */
+static const double A_S = 1.0, A_L = 1.4; /* docs/physics.md §2 radii: a = the small radius */
 static const double DELTA = 1e-3;
 static const double TWO_PI = 6.283185307179586477;
 
@@ -60,11 +60,11 @@ static void check_abs(double got, double want, double atol, const char *what)
 }
 
 static const double PAIRS[5][2] = {
-    {1.0 / 1.2, 1.4 / 1.2}, /* lambda = 1.4 */
-    {1.4 / 1.2, 1.0 / 1.2}, /* lambda = 1/1.4 */
-    {1.0 / 1.2, 1.0 / 1.2},
-    {1.4 / 1.2, 1.4 / 1.2},
+    {1.0, 1.4}, /* lambda = 1.4 */
+    {1.4, 1.0}, /* lambda = 1/1.4 */
     {1.0, 1.0},
+    {1.4, 1.4},
+    {0.8, 0.8},
 };
 
 /* (1) ---------------------------------------------------------------------------------------- */
@@ -157,10 +157,10 @@ static void test_jo_symmetries(void **st)
         check_abs(c.b2 * as + c.c2 + c.c12, 0.0, 1e-14 * sc, "b2(ai+aj) + c2 + c12");
         /* The whole block: pair (j,i) with n -> -n is the (i,j) block with the particles
          * swapped. */
-        double nx = cos(0.7), ny = sin(0.7), s = 1 / (1 + h / 2);
+        double nx = cos(0.7), ny = sin(0.7);
         double M[36], N[36], S[36];
-        sj_lub_pair_matrix_ref(&c, nx, ny, s, M);
-        sj_lub_pair_matrix_ref(&d, -nx, -ny, s, N);
+        sj_lub_pair_matrix_ref(&c, nx, ny, M);
+        sj_lub_pair_matrix_ref(&d, -nx, -ny, N);
         swap_blocks(M, S);
         double mx = 0;
         for (int k = 0; k < 36; k++)
@@ -195,7 +195,7 @@ static void test_class_matches_ref(void **st)
 
 /* random pair geometry: radii from PAIRS, gap log-uniform in [1e-4, 0.49] or an overlap */
 typedef struct pairgeo {
-    double ai, aj, h, dist, s, nx, ny, xi, yi, xj, yj;
+    double ai, aj, h, dist, nx, ny, xi, yi, xj, yj;
     sj_lub_coef c;
 } pairgeo;
 
@@ -203,10 +203,9 @@ static void random_pair(uint64_t *rng, int p, pairgeo *g)
 {
     g->ai = PAIRS[p][0];
     g->aj = PAIRS[p][1];
-    /* every 8th pair is a contact (overlap up to 3 %: dashpot values, lever s > 1) */
+    /* every 8th pair is a contact (overlap up to 3 %: dashpot values) */
     g->h = (urand(rng) < 0.125) ? -0.03 * urand(rng) : 1e-4 * pow(0.49 / 1e-4, urand(rng));
     g->dist = (g->ai + g->aj) * (1 + g->h / 2);
-    g->s = (g->ai + g->aj) / g->dist;
     double th = TWO_PI * urand(rng);
     g->nx = cos(th);
     g->ny = sin(th);
@@ -234,7 +233,7 @@ static void test_matrix_symmetric_psd(void **st)
         pairgeo g;
         random_pair(&rng, trial % 4, &g);
         double M[36], A[36], w[6], work[64];
-        sj_lub_pair_matrix_ref(&g.c, g.nx, g.ny, g.s, M);
+        sj_lub_pair_matrix_ref(&g.c, g.nx, g.ny, M);
         double mx = maxabs(M, 36);
         for (int r = 0; r < 6; r++)
             for (int q = 0; q < r; q++)
@@ -269,8 +268,8 @@ static void test_apply_equals_matrix(void **st)
             V[k] = 2 * urand(&rng) - 1;
             f0[k] = f[k] = 2 * urand(&rng) - 1; /* apply must add */
         }
-        sj_lub_pair_matrix_ref(&g.c, g.nx, g.ny, g.s, M);
-        sj_lub_pair_apply_ref(&g.c, g.nx, g.ny, g.s, V, V + 3, f, f + 3);
+        sj_lub_pair_matrix_ref(&g.c, g.nx, g.ny, M);
+        sj_lub_pair_apply_ref(&g.c, g.nx, g.ny, V, V + 3, f, f + 3);
         double sc = maxabs(M, 36) * maxabs(V, 6);
         for (int r = 0; r < 6; r++) {
             ref[r] = f0[r];
@@ -293,7 +292,13 @@ static void rigid_velocities(const pairgeo *g, double Ux, double Uy, double Om, 
     V[5] = Om;
 }
 
-static void test_rigid_motion_free(void **st)
+/* Rigid motions at the SM3 leading order (no lever factor, kernels/lubrication.h): every rigid
+ * translation is force- and torque-free; a rigid rotation Omega about any centre is free only at
+ * contact separation. At gap h (dist = (ai+aj)(1 + h/2)) it gives, on the fluid,
+ *   Q = ya (ai+aj) (h/2) Omega:  F_i = -Q t, F_j = +Q t,
+ *   T_i = b1 (ai+aj) (h/2) Omega,  T_j = b2 (ai+aj) (h/2) Omega,
+ * which is O(h) (x log(1/g)), the documented value. */
+static void test_rigid_motion(void **st)
 {
     (void)st;
     uint64_t rng = 777;
@@ -304,17 +309,20 @@ static void test_rigid_motion_free(void **st)
         double Ux = 2 * urand(&rng) - 1, Uy = 2 * urand(&rng) - 1, Om = 2 * urand(&rng) - 1;
         double cx = 40 * urand(&rng) - 20, cy = 40 * urand(&rng) - 20;
         int mode = trial % 3; /* translation, rotation about a random centre, both */
-        rigid_velocities(&g, mode == 1 ? 0 : Ux, mode == 1 ? 0 : Uy, mode == 0 ? 0 : Om, cx, cy,
-                         V);
-        sj_lub_pair_matrix_ref(&g.c, g.nx, g.ny, g.s, M);
-        sj_lub_pair_apply_ref(&g.c, g.nx, g.ny, g.s, V, V + 3, f, f + 3);
-        double sc = maxabs(M, 36) * maxabs(V, 6);
+        if (mode == 0) Om = 0;
+        if (mode == 1) Ux = Uy = 0;
+        rigid_velocities(&g, Ux, Uy, Om, cx, cy, V);
+        sj_lub_pair_matrix_ref(&g.c, g.nx, g.ny, M);
+        sj_lub_pair_apply_ref(&g.c, g.nx, g.ny, V, V + 3, f, f + 3);
+        double sc = maxabs(M, 36) * maxabs(V, 6), as = g.ai + g.aj;
+        double tx = -g.ny, ty = g.nx, Q = g.c.ya * as * 0.5 * g.h * Om;
+        double want[6] = {-Q * tx, -Q * ty, g.c.b1 * as * 0.5 * g.h * Om,
+                          Q * tx,  Q * ty,  g.c.b2 * as * 0.5 * g.h * Om};
         for (int k = 0; k < 6; k++)
-            check_abs(f[k], 0.0, 1e-12 * sc, "rigid motion force/torque");
+            check_abs(f[k], want[k], 1e-12 * sc, "rigid motion: documented O(h) force/torque");
     }
-    /* Without the lever (s = 1 at dist > ai + aj) a rotation is NOT torque-free: T_i =
-     * b1 dist + c1 + c12 = b1 (ai + aj) h / 2. The lever is what makes the property hold at
-     * finite gap (guards against dropping it). */
+    /* at contact separation (h = 0) the rotation is free, and at h = 0.1 the torque is not
+     * small: the O(h) term is really there */
     pairgeo g = {.ai = A_S, .aj = A_L, .h = 0.1, .nx = 0.6, .ny = 0.8, .xi = 1.0, .yi = 2.0};
     g.dist = (g.ai + g.aj) * (1 + g.h / 2);
     g.xj = g.xi + g.dist * g.nx;
@@ -322,8 +330,19 @@ static void test_rigid_motion_free(void **st)
     sj_lub_coef_ref(g.ai, g.aj, g.h, DELTA, &g.c);
     double V[6], f[6] = {0};
     rigid_velocities(&g, 0, 0, 1.0, 0.3, -0.2, V);
-    sj_lub_pair_apply_ref(&g.c, g.nx, g.ny, 1.0, V, V + 3, f, f + 3);
-    check_rel(f[2], g.c.b1 * (g.ai + g.aj) * g.h / 2, 1e-12, "no lever: spurious torque");
+    sj_lub_pair_apply_ref(&g.c, g.nx, g.ny, V, V + 3, f, f + 3);
+    check_rel(f[2], g.c.b1 * (g.ai + g.aj) * g.h / 2, 1e-12, "rotation at h = 0.1: torque");
+    assert_true(fabs(f[2]) > 1e-3 * fabs(g.c.c1));
+    g.h = 0.0;
+    g.dist = g.ai + g.aj;
+    g.xj = g.xi + g.dist * g.nx;
+    g.yj = g.yi + g.dist * g.ny;
+    sj_lub_coef_ref(g.ai, g.aj, g.h, DELTA, &g.c);
+    double f0[6] = {0};
+    rigid_velocities(&g, 0, 0, 1.0, 0.3, -0.2, V);
+    sj_lub_pair_apply_ref(&g.c, g.nx, g.ny, V, V + 3, f0, f0 + 3);
+    for (int k = 0; k < 6; k++)
+        check_abs(f0[k], 0.0, 1e-12 * g.c.xa, "rotation at contact separation: free");
 }
 
 /* (6) ---------------------------------------------------------------------------------------- */
@@ -337,15 +356,19 @@ static void test_action_reaction(void **st)
         double V[6], f[6] = {0}, M[36];
         for (int k = 0; k < 6; k++)
             V[k] = 2 * urand(&rng) - 1;
-        sj_lub_pair_matrix_ref(&g.c, g.nx, g.ny, g.s, M);
-        sj_lub_pair_apply_ref(&g.c, g.nx, g.ny, g.s, V, V + 3, f, f + 3);
+        sj_lub_pair_matrix_ref(&g.c, g.nx, g.ny, M);
+        sj_lub_pair_apply_ref(&g.c, g.nx, g.ny, V, V + 3, f, f + 3);
         double sc = maxabs(M, 36) * maxabs(V, 6);
         check_abs(f[0] + f[3], 0.0, 1e-14 * sc, "Fx_i + Fx_j");
         check_abs(f[1] + f[4], 0.0, 1e-14 * sc, "Fy_i + Fy_j");
-        /* angular momentum: r_i x F_i + r_j x F_j + T_i + T_j = 0 (exact thanks to the lever;
-         * it is the transpose of the rigid-rotation null mode). */
+        /* angular momentum: r_i x F_i + r_j x F_j + T_i + T_j = (dist - ai - aj) Q with Q the
+         * generalised tangential force ya q + b1 w_i + b2 w_j (the transpose of the O(h)
+         * rigid-rotation action above; zero at contact separation). */
+        double tx = -g.ny, ty = g.nx;
+        double q = (V[3] - V[0]) * tx + (V[4] - V[1]) * ty;
+        double Q = g.c.ya * q + g.c.b1 * V[2] + g.c.b2 * V[5];
         double Lz = g.xi * f[1] - g.yi * f[0] + g.xj * f[4] - g.yj * f[3] + f[2] + f[5];
-        check_abs(Lz, 0.0, 1e-12 * sc * 20, "total torque about the origin");
+        check_abs(Lz, (g.dist - g.ai - g.aj) * Q, 1e-12 * sc * 20, "total torque about the origin");
     }
 }
 
@@ -357,20 +380,20 @@ static void test_squeeze_sign(void **st)
     double nx = 0.6, ny = 0.8;
     double vi[3] = {0, 0, 0}, vj[3] = {-nx, -ny, 0}; /* j approaches i at unit speed */
     double fi[3] = {0}, fj[3] = {0};
-    sj_lub_pair_apply_ref(&c, nx, ny, 1 / 1.01, vi, vj, fi, fj);
+    sj_lub_pair_apply_ref(&c, nx, ny, vi, vj, fi, fj);
     /* force ON i is -fi: along -n with magnitude xa (i pushed away from j) */
     check_rel(-fi[0], -c.xa * nx, 1e-14, "squeeze on i, x");
     check_rel(-fi[1], -c.xa * ny, 1e-14, "squeeze on i, y");
     check_rel(-fj[0], c.xa * nx, 1e-14, "squeeze on j, x");
     check_abs(fi[2], 0.0, 1e-15, "no squeeze torque");
     /* a shear motion of j along t, no rotation: force on i along +t (dragged along), force on
-     * j along -t, both with magnitude s^2 ya; torques on the fluid b1 s, b2 s */
-    double s = 1 / 1.01, tx = -ny, ty = nx;
+     * j along -t, both with magnitude ya; torques on the fluid b1, b2 */
+    double tx = -ny, ty = nx;
     double vj2[3] = {tx, ty, 0}, gi[3] = {0}, gj[3] = {0};
-    sj_lub_pair_apply_ref(&c, nx, ny, s, vi, vj2, gi, gj);
-    check_rel(-(gi[0] * tx + gi[1] * ty), s * s * c.ya, 1e-14, "shear drag on i");
-    check_rel(gi[2], c.b1 * s, 1e-14, "shear torque i");
-    check_rel(gj[2], c.b2 * s, 1e-14, "shear torque j");
+    sj_lub_pair_apply_ref(&c, nx, ny, vi, vj2, gi, gj);
+    check_rel(-(gi[0] * tx + gi[1] * ty), c.ya, 1e-14, "shear drag on i");
+    check_rel(gi[2], c.b1, 1e-14, "shear torque i");
+    check_rel(gj[2], c.b2, 1e-14, "shear torque j");
 }
 
 /* (7) THE STRAIN-COUPLING QUESTION of docs/physics.md §4 ---------------------------------------------------
@@ -481,15 +504,15 @@ static void rfe_apply(const jo_strain *J, const double *d, double E[3][3], int t
     }
 }
 
-/* -M(s).V_E with x_i = (x0, y0), x_j = x_i + sep d; force ON the particles. */
-static void minus_rlub_ve(const sj_lub_coef *c, const double *d, double sep, double s,
-                          double E[3][3], double x0, double y0, double *out)
+/* -M.V_E with x_i = (x0, y0), x_j = x_i + sep d; force ON the particles. */
+static void minus_rlub_ve(const sj_lub_coef *c, const double *d, double sep, double E[3][3],
+                          double x0, double y0, double *out)
 {
     double xj = x0 + sep * d[0], yj = y0 + sep * d[1];
     double vi[3] = {E[0][0] * x0 + E[0][1] * y0, E[1][0] * x0 + E[1][1] * y0, 0};
     double vj[3] = {E[0][0] * xj + E[0][1] * yj, E[1][0] * xj + E[1][1] * yj, 0};
     double f[6] = {0};
-    sj_lub_pair_apply_ref(c, d[0], d[1], s, vi, vj, f, f + 3);
+    sj_lub_pair_apply_ref(c, d[0], d[1], vi, vj, f, f + 3);
     for (int k = 0; k < 6; k++)
         out[k] = -f[k];
 }
@@ -507,7 +530,7 @@ static void test_strain_coupling_cancels(void **st)
     (void)st;
     const double lams[] = {1.4, 1 / 1.4, 1.0};
     uint64_t rng = 2024;
-    double worst = 0, worst_wrong = 1e300;
+    double worst = 0, worst_wrong = 1e300, worst_lib = 0;
     for (int p = 0; p < 3; p++) {
         double ai = (lams[p] >= 1) ? A_S : A_L, aj = ai * lams[p];
         sj_lub_class k;
@@ -548,7 +571,7 @@ static void test_strain_coupling_cancels(void **st)
                 double rfe[6], rfe_wrong[6], lub[6];
                 rfe_apply(&J, d, E, 1, rfe);
                 rfe_apply(&J, d, E, 0, rfe_wrong);
-                minus_rlub_ve(&c, d, ai + aj, 1.0, E, x0, y0, lub);
+                minus_rlub_ve(&c, d, ai + aj, E, x0, y0, lub);
                 double mis = strain_mismatch(rfe, lub);
                 worst = fmax(worst, mis);
                 if (mis > 1e-12) {
@@ -559,30 +582,36 @@ static void test_strain_coupling_cancels(void **st)
                     fail();
                 }
                 worst_wrong = fmin(worst_wrong, strain_mismatch(rfe_wrong, lub));
+                /* the library's contracted coding (sj_lub_strain_apply_ref, used by the
+                 * right-hand side and the pair forces) equals the tensor contraction */
+                sj_lub_strain ks;
+                sj_lub_strain_class_ref(ai, aj, &ks);
+                double lib[6] = {0};
+                sj_lub_strain_apply_ref(&ks, invg, L, d[0], d[1], E[0][0], E[0][1], lib, lib + 3);
+                double mis_lib = strain_mismatch(rfe, lib);
+                worst_lib = fmax(worst_lib, mis_lib);
+                if (mis_lib > 1e-12) {
+                    print_error("lambda %.4g E#%d order %d: sj_lub_strain_apply_ref differs from "
+                                "the tensor R_FE:E by %.3g\n", lams[p], e, order, mis_lib);
+                    fail();
+                }
                 if (order == 2) {
-                    /* at the actual separation with the lever: factors 1 + h/2 (normal force),
-                     * s (tangential force), 1 (torques) -- beyond leading order */
-                    double h = 0.2, s = 1 / (1 + h / 2), act[6];
-                    minus_rlub_ve(&c, d, (ai + aj) * (1 + h / 2), s, E, x0, y0, act);
-                    double t[2] = {-d[1], d[0]};
+                    /* the strain driving at the actual separation dist = (ai+aj)(1 + h/2), which
+                     * an earlier version used, is off by the factor 1 + h/2 in every component:
+                     * O(h) x singular = O(1), beyond the leading order SM3 keeps */
+                    double h = 0.2, act[6];
+                    minus_rlub_ve(&c, d, (ai + aj) * (1 + h / 2), E, x0, y0, act);
                     double sc = maxabs(rfe, 6);
-                    for (int al = 0; al < 2; al++) {
-                        double* A = act + 3 * al;
-                        double* R = rfe + 3 * al;
-                        check_abs(A[0] * d[0] + A[1] * d[1], (1 + h / 2) * (R[0] * d[0] + R[1] * d[1]),
-                                  1e-12 * sc, "normal, actual separation");
-                        check_abs(A[0] * t[0] + A[1] * t[1], s * (R[0] * t[0] + R[1] * t[1]),
-                                  1e-12 * sc, "tangential, actual separation");
-                        check_abs(A[2], R[2], 1e-12 * sc, "torque, actual separation");
-                    }
+                    for (int q = 0; q < 6; q++)
+                        check_abs(act[q], (1 + h / 2) * rfe[q], 1e-12 * sc, "actual separation");
                 }
             }
         }
     }
     /* the comparison discriminates: the wrong label transpose is off by O(1) */
     assert_true(worst_wrong > 0.1);
-    print_message("strain coupling: max rel |R_FE:E + R_lub.V_E| = %.2e (cancel); wrong "
-                  "transpose min mismatch %.2f\n", worst, worst_wrong);
+    print_message("strain coupling: max rel |R_FE:E + R_lub.V_E| = %.2e, library coding %.2e; "
+                  "wrong transpose min mismatch %.2f\n", worst, worst_lib, worst_wrong);
 }
 
 int main(void)
@@ -593,7 +622,7 @@ int main(void)
         cmocka_unit_test(test_class_matches_ref),
         cmocka_unit_test(test_matrix_symmetric_psd),
         cmocka_unit_test(test_apply_equals_matrix),
-        cmocka_unit_test(test_rigid_motion_free),
+        cmocka_unit_test(test_rigid_motion),
         cmocka_unit_test(test_action_reaction),
         cmocka_unit_test(test_squeeze_sign),
         cmocka_unit_test(test_strain_coupling_cancels),

@@ -65,7 +65,7 @@ static double *dense_R(const sj_sim *s, int *nd_out)
         sj_lub_coef c;
         double M[36];
         sj_lub_coef_ref(p->a[i], p->a[j], s->pl.h[q], s->prm.delta, &c);
-        sj_lub_pair_matrix_ref(&c, s->pl.nx[q], s->pl.ny[q], (p->a[i] + p->a[j]) / s->pl.dist[q], M);
+        sj_lub_pair_matrix_ref(&c, s->pl.nx[q], s->pl.ny[q], M);
         /* map of the 6 pair velocities onto unknowns: -1 = fixed */
         int map[6];
         for (int a = 0; a < 3; a++) map[a] = 3 * i + a;
@@ -226,11 +226,12 @@ static void test_pressure_profiles_agree(void **st)
     free_sim(s);
 }
 
-/* power balance: summing V . (force balance) over the mobile particles and the rigid top wall,
- * the power of the external forces (wall drive, imposed pressure) and of the springs equals the
- * dissipation of drag and pair resistances plus the work done on the background flow:
+/* power balance: summing V . (force balance) over the mobile particles and the rigid top wall
+ * (lab-frame V), the power of the external forces (wall drive, imposed pressure) and of the
+ * springs equals the power of the drag and of the SM3 pair forces -M.V' + R_FE:E_inf
+ * (V' = V - V_inf, docs/physics.md §4), each recomputed here from the reference kernels:
  *   F_drive u_top - P_ext l_x v_y + sum V.F_springs
- *       = sum_i zeta_i |V - V_inf|^2 + sum_i zeta_i V_inf.(V - V_inf) + sum_pairs V.M.V     */
+ *       = sum_i zeta_i V.(V - V_inf) + sum_pairs V.(M.V' - R_FE:E_inf)     */
 static void test_power_balance(void **st)
 {
     (void)st;
@@ -247,8 +248,7 @@ static void test_power_balance(void **st)
         double zeta[3] = {p->a[k], p->a[k], 4.0 / 3.0 * pow(p->a[k], 3)};
         int ncomp = p->kind[k] == SJ_MOBILE ? 3 : (p->kind[k] == SJ_WALL_TOP ? 2 : 0);
         for (int c = 0; c < ncomp; c++) {
-            diss += zeta[c] * (v[c] - vinf[c]) * (v[c] - vinf[c]);
-            pin -= zeta[c] * vinf[c] * (v[c] - vinf[c]); /* work against the background flow */
+            diss += zeta[c] * v[c] * (v[c] - vinf[c]);
         }
         for (int c = 0; c < 3; c++) pin += v[c] * s->fs[3 * k + c];
     }
@@ -260,17 +260,31 @@ static void test_power_balance(void **st)
         sj_lub_coef c;
         double M[36];
         sj_lub_coef_ref(p->a[i], p->a[j], s->pl.h[q], s->prm.delta, &c);
-        sj_lub_pair_matrix_ref(&c, s->pl.nx[q], s->pl.ny[q], (p->a[i] + p->a[j]) / s->pl.dist[q], M);
+        sj_lub_pair_matrix_ref(&c, s->pl.nx[q], s->pl.ny[q], M);
         double V[6] = {p->vx[i], p->vy[i], p->w[i], p->vx[j] + s->pl.dvx_inf[q], p->vy[j], p->w[j]};
-        for (int a = 0; a < 6; a++)
-            for (int b = 0; b < 6; b++) diss += V[a] * M[6 * a + b] * V[b];
+        double yj = p->y[i] + s->pl.dist[q] * s->pl.ny[q];
+        double Vp[6] = {V[0] - s->gdot * p->y[i], V[1], V[2] + 0.5 * s->gdot,
+                        V[3] - s->gdot * yj,      V[4], V[5] + 0.5 * s->gdot};
+        double g = fmax(s->pl.h[q], 0.0) + s->prm.delta, rfe[6] = {0};
+        sj_lub_strain k;
+        sj_lub_strain_class_ref(p->a[i], p->a[j], &k);
+        sj_lub_strain_apply_ref(&k, 1.0 / g, log(1.0 / g), s->pl.nx[q], s->pl.ny[q], 0.0,
+                                0.5 * s->gdot, rfe, rfe + 3);
+        for (int a = 0; a < 6; a++) {
+            if (a == 5 && p->kind[j] != SJ_MOBILE) continue; /* walls do not rotate */
+            double mv = -rfe[a];
+            for (int b = 0; b < 6; b++) mv += M[6 * a + b] * Vp[b];
+            diss += V[a] * mv;
+        }
     }
     /* the drive force on the top wall balances the particles' horizontal forces on it (and the
      * top-wall drag, zero horizontally on the wall line) */
     double u_top = s->gdot * s->box.y_top;
     pin += fdrive_x * u_top - s->P_ext * s->box.lx * s->box.vy_top;
-    assert_true(diss > 0);
-    assert_true(fabs(pin - diss) <= 1e-7 * diss);
+    double scale = 0;
+    for (int k = 0; k < p->n_mob; k++) scale += p->a[k] * (p->vx[k] * p->vx[k] + p->vy[k] * p->vy[k]);
+    assert_true(scale > 0);
+    assert_true(fabs(pin - diss) <= 1e-7 * scale);
     free_sim(s);
 }
 
@@ -287,6 +301,81 @@ static void test_rest_state(void **st)
     free_sim(s);
 }
 
+/* SM3 strain coupling in the solve: an isolated unequal pair (a_i = 1, a_j = 1.4, lambda = 1.4)
+ * in a large Lees–Edwards box under simple shear v_inf = (gdot y, 0). Away from contact there
+ * are no springs, so the right-hand side of the solve is exactly R_FE:E_inf on the pair: along
+ * the extensional axis n = (1, 1)/sqrt 2 (n.E.n = gdot/2, (E n).t = 0) the force on i is
+ * (X^G_11 + X^G_21)(gdot/2) n, along n = (1, 0) ((E n).t = gdot/2) it is
+ * 2 (Y^G_11 + Y^G_21)(gdot/2) t with torques 2 Y^H (gdot/2), where (Jeffrey & Onishi 1984, the
+ * functions of docs/physics.md §4; X_21(lambda) = X_11(1/lambda) at a_i <-> a_j)
+ *   X^G_11 = (2/3) a_i^2 g1G(lambda)/g,  X^G_21 = (2/3) a_j^2 g1G(1/lambda)/g,
+ *   Y^G_11 = (2/3) a_i^2 g2G(lambda) L,  Y^G_21 = (2/3) a_j^2 g2G(1/lambda) L,
+ *   Y^H_11 + Y^H_21 = (4/3) (a_i^3 g2H(lambda) + a_j^3 g5H(1/lambda)) L,  g = h + delta.
+ * Checked at h = 0.01, 0.1, 0.4 to 1e-12, and against the hand identities
+ * X^G_11 + X^G_21 = (a_i + a_j) X^A_11, Y^G_11 + Y^G_21 = (a_i + a_j) Y^A_11 / 2. */
+static void test_isolated_pair_strain_coupling(void **st)
+{
+    (void)st;
+    sj_params p;
+    sj_params_defaults(&p);
+    snprintf(p.geometry, sizeof p.geometry, "lees_edwards");
+    snprintf(p.mode, sizeof p.mode, "steady");
+    snprintf(p.solver, sizeof p.solver, "cholmod");
+    p.n_particles = 2;
+    p.phi = 0.01;
+    p.rate = 0.7;
+    p.reorder = 0;
+    const double hs[] = {0.01, 0.1, 0.4}, ai = 1.0, aj = 1.4, lam = aj / ai;
+    for (int o = 0; o < 2; o++) {
+        for (int k = 0; k < 3; k++) {
+            sj_sim *s = calloc(1, sizeof *s);
+            char err[512];
+            if (sj_sim_init(s, &p, err, sizeof err)) fail_msg("init: %s", err);
+            int I = s->p.a[0] < s->p.a[1] ? 0 : 1, J = 1 - I; /* I small, J large */
+            assert_true(s->p.a[I] == ai && s->p.a[J] == aj);
+            double th = o == 0 ? M_PI / 4 : 0.0, nx = cos(th), ny = sin(th);
+            double d = (ai + aj) * (1 + hs[k] / 2);
+            s->p.x[I] = 0.5 * s->box.lx;
+            s->p.y[I] = 0.5 * s->box.ly;
+            s->p.x[J] = s->p.x[I] + d * nx;
+            s->p.y[J] = s->p.y[I] + d * ny;
+            assert_int_equal(sj_sim_update_pairs(s, 1), 0);
+            assert_int_equal(sj_sim_solve(s, err, sizeof err), SJ_OK);
+            assert_int_equal(s->pl.np, 1);
+            assert_int_equal(s->pl.i[0], I < J ? I : J);
+            double g = hs[k] + s->prm.delta, L = log(1.0 / g), e = 0.5 * s->gdot;
+            double xg = (2.0 / 3) * (ai * ai * sj_jo_g1G(lam) + aj * aj * sj_jo_g1G(1 / lam)) / g;
+            double yg = (2.0 / 3) * (ai * ai * sj_jo_g2G(lam) + aj * aj * sj_jo_g2G(1 / lam)) * L;
+            double hi = (4.0 / 3) * (ai * ai * ai * sj_jo_g2H(lam) + aj * aj * aj * sj_jo_g5H(1 / lam)) * L;
+            double hj = (4.0 / 3) * (ai * ai * ai * sj_jo_g5H(lam) + aj * aj * aj * sj_jo_g2H(1 / lam)) * L;
+            double tx = -ny, ty = nx, want[6];
+            if (o == 0) { /* extensional axis: the X^G squeeze term only */
+                double F = xg * e;
+                double xa = ai * sj_jo_g1(lam) / g;
+                assert_true(fabs(xg - (ai + aj) * xa) <= 1e-13 * xg);
+                double w[6] = {F * nx, F * ny, 0, -F * nx, -F * ny, 0};
+                memcpy(want, w, sizeof w);
+            } else { /* along x: the Y^G shear term and the Y^H torques */
+                double F = 2 * yg * e;
+                double ya = ai * sj_jo_g2A(lam) * L;
+                assert_true(fabs(yg - 0.5 * (ai + aj) * ya) <= 1e-13 * yg);
+                double w[6] = {F * tx, F * ty, 2 * hi * e, -F * tx, -F * ty, 2 * hj * e};
+                memcpy(want, w, sizeof w);
+            }
+            double sc = 0;
+            for (int c = 0; c < 6; c++) sc = fmax(sc, fabs(want[c]));
+            const double *bI = s->b + 3 * I, *bJ = s->b + 3 * J;
+            for (int c = 0; c < 3; c++) {
+                if (fabs(bI[c] - want[c]) > 1e-12 * sc || fabs(bJ[c] - want[3 + c]) > 1e-12 * sc)
+                    fail_msg("orientation %d h %g component %d: rhs (%.17g, %.17g) want (%.17g, "
+                             "%.17g)", o, hs[k], c, bI[c], bJ[c], want[c], want[3 + c]);
+            }
+            sj_sim_free(s);
+            free(s);
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -299,6 +388,7 @@ int main(void)
         cmocka_unit_test(test_pressure_profiles_agree),
         cmocka_unit_test(test_power_balance),
         cmocka_unit_test(test_rest_state),
+        cmocka_unit_test(test_isolated_pair_strain_coupling),
     };
     return cmocka_run_group_tests_name("operator", tests, NULL, NULL);
 }

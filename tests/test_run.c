@@ -19,7 +19,7 @@
 #define DIR "build/testout"
 
 static const char *wall_cfg =
-    "[system]\ngeometry = walls\nn_particles = 60\nH = 10\nseed = 3\n"
+    "[system]\ngeometry = walls\nn_particles = 60\nH = 12\nseed = 3\n"
     "[physics]\nP_hat = 0.75\nJ_i = 1e-3\nJ_f = 1e-1\n"
     "[protocol]\nmode = transient\nprep_strain_min = 0.004\nprep_strain_max = 0.01\nprep_window = 0.002\n"
     "strain_end = 0.012\nout_log_start = 1e-4\nout_log_per_decade = 4\nout_dgamma = 0.002\n"

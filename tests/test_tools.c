@@ -1,6 +1,6 @@
 /* The python tools: layout checker and plotters on synthetic files of every kind (walls
- * transient, Lees–Edwards steady, model), including 33 deliberately broken files the checker must
- * reject (tools/h5schema.py smoke). Run from the repository root. */
+ * transient, Lees–Edwards steady, model, walls solve), including 42 deliberately broken files the
+ * checker must reject (tools/h5schema.py smoke). Run from the repository root. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -28,9 +28,24 @@ static void test_model_files_layout(void **st)
                             "/usr/bin/python3 tools/check_h5.py build/testout/tools/sw.h5 >/dev/null"), 0);
 }
 
+/* real mode = solve files (walls from the packing generator, and Lees–Edwards) pass the checker */
+static void test_solve_files_layout(void **st)
+{
+    (void)st;
+    assert_int_equal(system("mkdir -p build/testout/tools && "
+                            "build/shearjam run configs/demo.ini --set mode=solve --set progress=0 "
+                            "--set output=build/testout/tools/solve_w.h5 >/dev/null 2>&1 && "
+                            "/usr/bin/python3 tools/check_h5.py build/testout/tools/solve_w.h5 >/dev/null"), 0);
+    assert_int_equal(system("build/shearjam run configs/demo.ini --set mode=solve --set progress=0 "
+                            "--set geometry=lees_edwards --set n_particles=200 --set solver=pcg "
+                            "--set output=build/testout/tools/solve_le.h5 >/dev/null 2>&1 && "
+                            "/usr/bin/python3 tools/check_h5.py build/testout/tools/solve_le.h5 >/dev/null"), 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {cmocka_unit_test(test_tools_smoke),
-                                       cmocka_unit_test(test_model_files_layout)};
+                                       cmocka_unit_test(test_model_files_layout),
+                                       cmocka_unit_test(test_solve_files_layout)};
     return cmocka_run_group_tests_name("tools", tests, NULL, NULL);
 }

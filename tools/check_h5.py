@@ -11,7 +11,7 @@ them (one defect each) fail; exits 1 if the checker misses a defect or rejects a
 
 Rules (DEM = /observables@source "dem", MODEL = "model"):
   * /h5md with attribute version = [1, 1]; /parameters with f_rep > 0, and for DEM geometry in
-    {walls, lees_edwards}, mode in {transient, steady}, n_particles >= 1, n_bins >= 1;
+    {walls, lees_edwards}, mode in {transient, steady, solve}, n_particles >= 1, n_bins >= 1;
     /provenance with git, compiler, flags, host, date.
   * every series group {step, time, value}: step integer [n], time float [n], value [n, ...];
     unit attributes on time and value; step and time non-decreasing; every series and profile
@@ -28,6 +28,12 @@ Rules (DEM = /observables@source "dem", MODEL = "model"):
     kind [N] in {0, 1, 2} with n_particles mobile ones (walls: both wall kinds present; LE:
     none); box/edges [2] (or a series [n_frames, 2]) with boundary [periodic, none] (walls) or
     [periodic, periodic] (LE); box/wall_top series [n_frames] for walls.
+  * mode = solve (sim/run.c run_solve_mode): one particle frame with nonaffine_velocity
+    [1, N, 2] and nonaffine_omega [1, N] series of the same step; /solve with the solver
+    attributes (solver_path cholmod or pcg), pairs/{i, j, contact_state, h, dist [n_pairs];
+    normal, force_total, force_spring [n_pairs, 2]} with units, ids in [0, N) and i < j, unit
+    normals, finite values; stress/{contact, lubrication, dashpot, pairs, drag} [2, 2] in
+    F_u/a with pairs = contact + lubrication + dashpot.
 """
 import os
 import shutil
@@ -287,8 +293,8 @@ class Checker:
             if source == "dem":
                 self.need(geometry in ("walls", "lees_edwards"),
                           "/parameters: geometry must be walls or lees_edwards (is %r)" % geometry)
-                self.need(mode in ("transient", "steady"),
-                          "/parameters: mode must be transient or steady (is %r)" % mode)
+                self.need(mode in ("transient", "steady", "solve"),
+                          "/parameters: mode must be transient, steady or solve (is %r)" % mode)
                 self.need(isinstance(n_particles, int) and n_particles >= 1,
                           "/parameters: n_particles missing or < 1 (%r)" % (n_particles,))
                 self.need(isinstance(n_bins, int) and n_bins >= 1,
@@ -306,6 +312,86 @@ class Checker:
                              require_profiles=False)
             if "particles" in f:
                 self.particles(f, geometry if source == "dem" else None, n_particles)
+            if source == "dem" and mode == "solve":
+                self.solve(f)
+
+    def solve(self, f):
+        """The additions of mode = solve: non-affine particle series and /solve."""
+        pa = f.get("particles/all")
+        N = None
+        if self.need(isinstance(pa, h5py.Group) and "position" in pa,
+                     "/particles/all/position: missing (mode solve)"):
+            pos = pa["position/value"]
+            N = pos.shape[1] if pos.ndim == 3 else None
+            self.need(pos.shape[0] == 1, "/particles/all/position: %d frames, mode solve writes 1"
+                      % pos.shape[0])
+            s0 = pa["position/step"][()]
+            for name, (extra, unit) in S.SOLVE_PARTICLE_SERIES.items():
+                if self.need(name in pa, "/particles/all/%s: missing (mode solve)" % name):
+                    _, v = self.series(pa, name, "/particles/all",
+                                       extra_shape=(N,) + extra if N is not None else None,
+                                       n=len(s0), steps=s0, finite=True)
+                    if v is not None:
+                        u = S.as_str(pa[name + "/value"].attrs.get("unit", ""))
+                        self.need(u == unit, "/particles/all/%s/value: unit %r, expected %r"
+                                  % (name, u, unit))
+        if not self.need("solve" in f and isinstance(f["solve"], h5py.Group),
+                         "/solve: missing group (mode solve)"):
+            return
+        g = f["solve"]
+        for a in S.SOLVE_ATTRS:
+            self.need(a in g.attrs, "/solve: missing attribute %s" % a)
+        if "solver_path" in g.attrs:
+            self.need(S.as_str(g.attrs["solver_path"]) in ("cholmod", "pcg"),
+                      "/solve: solver_path must be cholmod or pcg")
+        if self.need("pairs" in g and isinstance(g["pairs"], h5py.Group), "/solve/pairs: missing"):
+            pg = g["pairs"]
+            npair = None
+            cols = {}
+            for name, (extra, unit, kinds) in S.SOLVE_PAIRS.items():
+                path = "/solve/pairs/" + name
+                if not self.need(name in pg and isinstance(pg[name], h5py.Dataset),
+                                 "%s: missing dataset" % path):
+                    continue
+                d = pg[name]
+                if npair is None:
+                    npair = d.shape[0] if d.ndim >= 1 else -1
+                self.need(d.ndim >= 1 and d.shape == (npair,) + extra,
+                          "%s: shape %s, expected (%s%s)" % (path, d.shape, npair,
+                                                             "".join(", %d" % e for e in extra)))
+                self.need(d.dtype.kind in kinds, "%s: dtype %s" % (path, d.dtype))
+                self.need(S.as_str(d.attrs.get("unit", "")) == unit,
+                          "%s: unit attribute must be %r" % (path, unit))
+                cols[name] = d[()]
+                if d.dtype.kind == "f":
+                    self.need(np.all(np.isfinite(cols[name])), "%s: non-finite entries" % path)
+            if "i" in cols and "j" in cols and cols["i"].shape == cols["j"].shape:
+                i, j = cols["i"], cols["j"]
+                self.need(np.all(i < j), "/solve/pairs: i < j violated")
+                if N is not None:
+                    self.need(np.all((i >= 0) & (j < N)), "/solve/pairs: ids outside [0, N)")
+            if "normal" in cols and cols["normal"].ndim == 2:
+                nn = np.sqrt((cols["normal"] ** 2).sum(1))
+                self.need(np.all(np.abs(nn - 1) < 1e-9), "/solve/pairs/normal: not unit vectors")
+        if self.need("stress" in g and isinstance(g["stress"], h5py.Group), "/solve/stress: missing"):
+            st = g["stress"]
+            val = {}
+            for name in S.SOLVE_STRESS:
+                path = "/solve/stress/" + name
+                if not self.need(name in st and isinstance(st[name], h5py.Dataset),
+                                 "%s: missing dataset" % path):
+                    continue
+                self.need(st[name].shape == (2, 2), "%s: shape %s, expected (2, 2)"
+                          % (path, st[name].shape))
+                self.need(S.as_str(st[name].attrs.get("unit", "")) == "F_u/a",
+                          "%s: unit attribute must be 'F_u/a'" % path)
+                val[name] = st[name][()]
+            if all(k in val and val[k].shape == (2, 2)
+                   for k in ("contact", "lubrication", "dashpot", "pairs")):
+                tot = val["contact"] + val["lubrication"] + val["dashpot"]
+                scale = max(1e-300, float(np.abs(val["pairs"]).max()), float(np.abs(tot).max()))
+                self.need(np.abs(tot - val["pairs"]).max() <= 1e-9 * scale,
+                          "/solve/stress: pairs differs from contact + lubrication + dashpot")
 
 
 def _sweep_check(self, g):
@@ -366,7 +452,7 @@ def _mutations():
                 nd.attrs[k] = v
         return m
 
-    W, L, M = "walls_transient", "le_steady", "model"
+    W, L, M, V = "walls_transient", "le_steady", "model", "walls_solve"
     return [
         ("no h5md", W, delete("h5md")),
         ("bad version", W, set_attr("h5md", "version", np.array([1, 0], np.int32))),
@@ -406,6 +492,15 @@ def _mutations():
         ("LE no mu", L, delete("observables/mu")),
         ("model no P profile", M, delete("observables/profiles/P")),
         ("model no wall_position", M, delete("observables/wall_position")),
+        ("solve no /solve", V, delete("solve")),
+        ("solve no force_total", V, delete("solve/pairs/force_total")),
+        ("solve pair unit", V, del_attr("solve/pairs/dist", "unit")),
+        ("solve pair order", V, replace("solve/pairs/i", lambda v: v + 10 ** 6)),
+        ("solve short normal", V, replace("solve/pairs/normal", lambda v: v[:-1])),
+        ("solve stress shape", V, replace("solve/stress/drag", lambda v: v[:1])),
+        ("solve stress split", V, replace("solve/stress/pairs", lambda v: v + 1.0)),
+        ("solve no nonaffine", V, delete("particles/all/nonaffine_velocity")),
+        ("solve no solver_path", V, del_attr("solve", "solver_path")),
     ]
 
 
@@ -413,7 +508,7 @@ def selftest(outdir):
     os.makedirs(outdir, exist_ok=True)
     bad = 0
     base = {}
-    for kind in ("walls_transient", "walls_steady", "le_steady", "model"):
+    for kind in ("walls_transient", "walls_steady", "le_steady", "model", "walls_solve"):
         p = os.path.join(outdir, "good_%s.h5" % kind)
         S.make_synthetic(p, kind, seed=3)
         base[kind] = p

@@ -32,7 +32,7 @@ else
   # reduced: smaller systems and a preparation of at most one strain unit
   N=400; HS="12 24 48"; STEADY_N=400
   PREP="$(sets prep_strain_min=0.3 prep_strain_max=1 prep_window=0.15)"
-  FIG2="$(sets H=48 n_particles=800 strain_end=1 kn=5000 kt=200) $PREP"
+  FIG2="$(sets H=48 n_particles=800 strain_end=1 kn=400 kt=100) $PREP"
 fi
 # Fig 2 / Movie 1 (P_hat = 0.75, J_i = 1e-3 -> J_f = 1e-1)
 # shellcheck disable=SC2086
@@ -40,18 +40,19 @@ run fig2_dem configs/paper_fig2.ini $FIG2
 # Fig 3a/b points (P_hat = 0.2): P_b(0+) versus H
 for H in $HS; do
   # shellcheck disable=SC2046
-  run fig3_H$H configs/paper_fig3.ini $(sets H=$H n_particles=$N strain_end=0.1 kn=5000 kt=200) $PREP
+  run fig3_H$H configs/paper_fig3.ini $(sets H=$H n_particles=$N strain_end=0.1 kn=400 kt=100) $PREP
 done
 # Fig 3c points (P_hat = 0.75, J_i = 1e-3): P_b(0+) versus J_f at one H
 for JF in 0.01 0.03 0.1 0.3; do
   # shellcheck disable=SC2046
-  run fig3c_J$JF configs/paper_fig3.ini $(sets H=24 n_particles=$N P_hat=0.75 J_f=$JF strain_end=0.1 kn=5000 kt=200) $PREP
+  run fig3c_J$JF configs/paper_fig3.ini $(sets H=24 n_particles=$N P_hat=0.75 J_f=$JF strain_end=0.1 kn=400 kt=100) $PREP
 done
 # SM Fig 1: steady flow rules on the frictionless (P_hat = 0.1) and frictional (P_hat = 20) branches
 for PH in 0.1 20; do
   for J in 0.001 0.01 0.1; do
     # shellcheck disable=SC2046
-    run steady_P${PH}_J$J configs/steady_walls.ini $(sets n_particles=$STEADY_N P_hat=$PH J=$J kn=$( [ "$PH" = 20 ] && echo 200000 || echo 2000 ) kt=$( [ "$PH" = 20 ] && echo 5000 || echo 200 ) strain_end=$( [ "$MODE" = paper ] && echo 6 || echo 2 ))
+    # springs follow the pressure (README "Time step"): kn = 40 max(P_hat, 1), kt = kn / 4
+    run steady_P${PH}_J$J configs/steady_walls.ini $(sets n_particles=$STEADY_N P_hat=$PH J=$J kn=$( [ "$PH" = 20 ] && echo 800 || echo 40 ) kt=$( [ "$PH" = 20 ] && echo 200 || echo 10 ) strain_end=$( [ "$MODE" = paper ] && echo 6 || echo 2 ))
   done
 done
 

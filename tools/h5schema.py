@@ -19,13 +19,19 @@ Layout (docs/physics.md §7, §10; written by io/h5.c and the simulation / model
       box/edges [2]             l_x and height (walls) or l_y; boundary attribute on box (or
                                 edges): [periodic, none] (walls) or [periodic, periodic]
       box/wall_top/{step,time,value [n_frames]}   walls only
+      nonaffine_velocity, nonaffine_omega          mode solve: {step,time,value [1, N, 2] / [1, N]}
+    /solve                      mode solve: attributes solver, solver_path, solver_iterations,
+                                solver_residual, solve_seconds, solver_fallbacks, gdot, P_ext
+      pairs/{i,j,contact_state,h,dist [n_pairs]; normal,force_total,force_spring [n_pairs, 2]}
+      stress/{contact,lubrication,dashpot,pairs,drag [2, 2]}   F_u/a
 
 Units (docs/physics.md §2): length a, force F_u, time t0 = 6 pi eta0 a^2 / F_u with eta0 = 1/(6 pi);
 stresses in F_u/a, P_rep = f_rep / a = f_rep (a = 1), gdot = 6 pi J P.
 
 Command line (mainly for testing):
     h5schema.py synth KIND PATH [--seed S] [--set KEY=VALUE ...]
-                                 KIND: walls_transient | walls_steady | le_steady | model
+                                 KIND: walls_transient | walls_steady | le_steady | model |
+                                       walls_solve
     h5schema.py describe FILE                print the tree with shapes and units
     h5schema.py smoke DIR                    end-to-end test of every tool (exit 1 on failure)
 """
@@ -90,6 +96,25 @@ PARTICLE_SERIES = {
     "frictional": ((), "1"),
 }
 FRICTION_STATES = {0: "no contact", 1: "frictionless contact", 2: "frictional contact"}
+#: mode = solve (sim/run.c run_solve_mode): extra particle series of the one frame
+SOLVE_PARTICLE_SERIES = {
+    "nonaffine_velocity": ((2,), "a/t0"),   # v - v_inf (walls: their own background)
+    "nonaffine_omega": ((), "1/t0"),        # w - w_inf, w_inf = -gdot/2
+}
+#: /solve/pairs/<name> [n_pairs, trailing...]: name -> (trailing shape, unit, dtype kinds)
+SOLVE_PAIRS = {
+    "i": ((), "1", "iu"), "j": ((), "1", "iu"),   # particle ids, i < j
+    "contact_state": ((), "1", "iu"),             # 0 none, 1 frictionless, 2 stick, 3 slide
+    "h": ((), "1", "f"), "dist": ((), "a", "f"),
+    "normal": ((2,), "1", "f"),                   # unit vector i -> j
+    "force_total": ((2,), "F_u", "f"),            # springs + lubrication / dashpot, on i
+    "force_spring": ((2,), "F_u", "f"),           # contact springs on i
+}
+#: /solve/stress/<name> [2, 2] in F_u/a; pairs = contact + lubrication + dashpot
+SOLVE_STRESS = ["contact", "lubrication", "dashpot", "pairs", "drag"]
+#: attributes of /solve
+SOLVE_ATTRS = ["solver", "solver_path", "solver_iterations", "solver_residual", "solve_seconds",
+               "solver_fallbacks", "gdot", "P_ext", "wall_velocity"]
 KIND_MOBILE, KIND_BOTTOM, KIND_TOP = 0, 1, 2
 
 #: Wyart-Cates flow-rule parameters of the paper (SM2); /parameters model rows override them
@@ -509,12 +534,14 @@ def make_synthetic(path, kind="walls_transient", seed=1, **over):
     knobs = {k: over.pop(k) for k in list(over) if k not in params}
     params.update(over)
     noise = knobs.get("noise", 0.05)
-    want_particles = knobs.get("particles", kind in ("walls_transient", "le_steady"))
+    want_particles = knobs.get("particles", kind in ("walls_transient", "le_steady", "walls_solve"))
     if kind == "le_steady":
         params.update(geometry="lees_edwards", mode="steady")
         params.setdefault("rate", 1.0)
     elif kind == "walls_steady":
         params.update(geometry="walls", mode="steady")
+    elif kind == "walls_solve":  # mode = solve: one row, one frame, /solve (sim/run.c)
+        params.update(geometry="walls", mode="solve")
     elif kind == "model":
         params.update(geometry="walls", mode="transient")
     elif kind != "walls_transient":
@@ -631,7 +658,9 @@ def make_synthetic(path, kind="walls_transient", seed=1, **over):
         else:  # steady: walls at imposed J, or Lees-Edwards at imposed rate and phi
             s_end = float(params["strain_end"])
             s = np.arange(0.0, s_end + 1e-9, float(params["out_dgamma"]))
-            if kind == "walls_steady":
+            if kind == "walls_solve":
+                s = np.zeros(1)
+            if kind in ("walls_steady", "walls_solve"):
                 J = float(params["J"])
                 gd = 6 * math.pi * J * P_ext
                 phi_ss = float(wc_phi_st(J, params["P_hat"], wc))
@@ -644,17 +673,19 @@ def make_synthetic(path, kind="walls_transient", seed=1, **over):
                     P_lay = 1e3 * f_rep
                 J = gd / (6 * math.pi * P_lay)
             # start-up transient then fluctuations about the steady state
-            phi = phi_ss + (0.8 - phi_ss) * np.exp(-s / 0.2) if kind == "walls_steady" \
+            phi = phi_ss + (0.8 - phi_ss) * np.exp(-s / 0.2) if kind != "le_steady" \
                 else np.full(len(s), phi_ss)
             phi = phi * (1 + 0.002 * rng.standard_normal(len(s)))
-            H_ = H if kind == "walls_steady" else float(params["aspect"]) * math.sqrt(
+            H_ = H if kind != "le_steady" else float(params["aspect"]) * math.sqrt(
                 params["n_particles"] * math.pi * 1.0 / phi_ss / params["aspect"])
-            gap = H_ * phi_ss / phi if kind == "walls_steady" else np.full(len(s), H_)
+            gap = H_ * phi_ss / phi if kind != "le_steady" else np.full(len(s), H_)
             eps = np.zeros(len(s))
             # synthetic mu rule: mu = mu_base + 0.25 f + 0.9 J^0.5 (write_block adds 0.25 f)
             mu_c = knobs.get("mu_base", 0.1) + 0.9 * math.sqrt(J)
             steps, times = write_block(obs, s, gd, phi, gap, P_lay, eps, mu_c, prof_names, 0)
             frame_strains = np.arange(0, s_end + 1e-9, float(params["snap_dgamma"]))
+            if kind == "walls_solve":
+                frame_strains = np.zeros(1)
             frame_gap = np.interp(frame_strains, s, gap)
             frame_P = lambda y, k: np.full(np.shape(y), P_lay)
 
@@ -674,7 +705,65 @@ def make_synthetic(path, kind="walls_transient", seed=1, **over):
         if want_particles and kind != "model":
             _write_particles(f, rng, params, frame_strains, frame_gap, frame_P, s, steps,
                              times, wc)
+        if kind == "walls_solve":
+            _write_solve(f, rng, params)
     return path
+
+
+def _write_solve(f, rng, params):
+    """What mode = solve adds (sim/run.c run_solve_mode): the non-affine particle velocities of
+    the one frame, the pair table of the pairs with h < h_cut and the stress split, with random
+    but consistent values (pairs = contact + lubrication + dashpot)."""
+    pa = f["particles/all"]
+    pos = pa["position/value"][0]
+    rad = pa["radius"][()]
+    kind = pa["kind"][()]
+    N = len(rad)
+    step, time = pa["position/step"][()], pa["position/time"][()]
+    _write_series(pa, "nonaffine_velocity", step, time, rng.standard_normal((1, N, 2)),
+                  SOLVE_PARTICLE_SERIES["nonaffine_velocity"][1])
+    _write_series(pa, "nonaffine_omega", step, time, rng.standard_normal((1, N)),
+                  SOLVE_PARTICLE_SERIES["nonaffine_omega"][1])
+    lx = float(pa["box/edges/value"][0, 0])
+    d = pos[None, :, :] - pos[:, None, :]
+    d[..., 0] -= lx * np.round(d[..., 0] / lx)
+    dist = np.sqrt((d ** 2).sum(-1))
+    asum = rad[:, None] + rad[None, :]
+    h = 2 * (dist - asum) / asum
+    wall = kind != KIND_MOBILE
+    ok = (h < float(params["h_cut"])) & ~(wall[:, None] & wall[None, :])
+    ii, jj = np.nonzero(np.triu(ok, 1))
+    npair = len(ii)
+    n = d[ii, jj] / dist[ii, jj][:, None]
+    fs = np.where((h[ii, jj] <= 0)[:, None], -n * rng.random((npair, 1)), 0.0)
+    ft = fs + 0.1 * rng.standard_normal((npair, 2))
+    sp = f.create_group("solve")
+    pg = sp.create_group("pairs")
+    cols = dict(i=ii.astype(np.int32), j=jj.astype(np.int32),
+                contact_state=np.where(h[ii, jj] <= 0, 1, 0).astype(np.int32), h=h[ii, jj],
+                dist=dist[ii, jj], normal=n, force_total=ft, force_spring=fs)
+    for name, v in cols.items():
+        ds = pg.create_dataset(name, data=v)
+        _bytes_attr(ds, "unit", SOLVE_PAIRS[name][1])
+    area = lx * float(pa["box/wall_top/value"][0])
+    r = (dist[ii, jj][:, None] * n)
+    hyd = ft - fs
+    lub = h[ii, jj] > 0
+    parts = dict(contact=r.T @ fs / area, lubrication=r[lub].T @ hyd[lub] / area,
+                 dashpot=r[~lub].T @ hyd[~lub] / area, drag=rng.standard_normal((2, 2)))
+    parts["pairs"] = parts["contact"] + parts["lubrication"] + parts["dashpot"]
+    st = sp.create_group("stress")
+    for name in SOLVE_STRESS:
+        ds = st.create_dataset(name, data=parts[name])
+        _bytes_attr(ds, "unit", "F_u/a")
+    st.attrs["area"] = area
+    for k, v in dict(solver="cholmod", solver_path="cholmod", units="synthetic").items():
+        _bytes_attr(sp, k, v)
+    for k, v in dict(solver_iterations=0, solver_fallbacks=0).items():
+        sp.attrs[k] = np.int64(v)
+    for k, v in dict(solver_residual=1e-15, solve_seconds=1e-3, gdot=1.0, P_ext=0.75,
+                     wall_velocity=0.0).items():
+        sp.attrs[k] = float(v)
 
 
 def _write_particles(f, rng, params, frame_strains, frame_gap, frame_P, s, steps, times, wc):
@@ -858,7 +947,8 @@ def main(argv):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
     s = sub.add_parser("synth", help="write a synthetic file")
-    s.add_argument("kind", choices=["walls_transient", "walls_steady", "le_steady", "model"])
+    s.add_argument("kind", choices=["walls_transient", "walls_steady", "le_steady", "model",
+                                    "walls_solve"])
     s.add_argument("path")
     s.add_argument("--seed", type=int, default=1)
     s.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",

@@ -1,0 +1,495 @@
+/* Configuration files for system.init (see sim/init_file.h for the formats and checks). */
+#include "sim/init_file.h"
+
+#include <errno.h>
+#include <hdf5.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "io/h5.h"
+
+/* A configuration as read, in file order (index = particle id). */
+typedef struct conf {
+    int n, cap;
+    double *x, *y, *a;
+    int *kind;
+    int *line;            /* text: line of particle k (1-based); NULL for HDF5 */
+    double lx, ly, le_shift;
+    int header_line, shift_given;
+    long long frame;      /* HDF5: the frame read */
+    const char *path;
+} conf;
+
+static void conf_free(conf *c)
+{
+    free(c->x); free(c->y); free(c->a); free(c->kind); free(c->line);
+}
+
+static int conf_reserve(conf *c, int n, int lines)
+{
+    if (n <= c->cap) return 0;
+    int cap = c->cap ? 2 * c->cap : 256;
+    if (cap < n) cap = n;
+    double *x = realloc(c->x, (size_t)cap * sizeof *x);
+    if (x) c->x = x;
+    double *y = realloc(c->y, (size_t)cap * sizeof *y);
+    if (y) c->y = y;
+    double *a = realloc(c->a, (size_t)cap * sizeof *a);
+    if (a) c->a = a;
+    int *k = realloc(c->kind, (size_t)cap * sizeof *k);
+    if (k) c->kind = k;
+    int *l = NULL;
+    if (lines && (l = realloc(c->line, (size_t)cap * sizeof *l))) c->line = l;
+    if (!x || !y || !a || !k || (lines && !l)) return -1;
+    c->cap = cap;
+    return 0;
+}
+
+/* Where particle id k of the file is, for messages: "FILE:LINE" (text) or "FILE: dataset
+ * /particles/all/position/value, frame F, particle id k" (HDF5). */
+static void where(const conf *c, int k, char *buf, size_t len)
+{
+    if (c->line) snprintf(buf, len, "%s:%d", c->path, c->line[k]);
+    else snprintf(buf, len, "%s: dataset /particles/all/position/value, frame %lld, particle id %d",
+                  c->path, c->frame, k);
+}
+
+/* ---------------------------------------------------------------- text files */
+
+/* One number of column col at line ln; 0, or 2 with the message. */
+static int parse_num(const conf *c, int ln, int col, const char *tok, double *v, char *err,
+                     size_t errlen)
+{
+    char *end = NULL;
+    errno = 0;
+    *v = strtod(tok, &end);
+    if (end == tok || *end != '\0') {
+        snprintf(err, errlen, "%s:%d: column %d '%s' is not a number", c->path, ln, col, tok);
+        return SJ_ERR_INPUT;
+    }
+    if (!isfinite(*v) || errno == ERANGE) {
+        snprintf(err, errlen, "%s:%d: column %d '%s' is not a finite number", c->path, ln, col, tok);
+        return SJ_ERR_INPUT;
+    }
+    return SJ_OK;
+}
+
+static int read_text(conf *c, char *err, size_t errlen)
+{
+    FILE *f = fopen(c->path, "r");
+    if (!f) {
+        snprintf(err, errlen, "%s: cannot open init file: %s", c->path, strerror(errno));
+        return SJ_ERR_INPUT;
+    }
+    char *buf = NULL;
+    size_t cap = 0;
+    int ln = 0, rc = SJ_OK, have_header = 0;
+    while (rc == SJ_OK && getline(&buf, &cap, f) >= 0) {
+        ln++;
+        char *hash = strchr(buf, '#');
+        if (hash) *hash = '\0';
+        char *tok[6], *save = NULL;
+        int nt = 0;
+        for (char *t = strtok_r(buf, " \t\r\n", &save); t; t = strtok_r(NULL, " \t\r\n", &save))
+            if (nt < 6) tok[nt++] = t;
+            else nt = 6;
+        if (nt == 0) continue;
+        double v[4];
+        if (!have_header) {
+            if (nt < 2 || nt > 3) {
+                snprintf(err, errlen, "%s:%d: header needs 'lx ly [le_shift]', found %d columns",
+                         c->path, ln, nt);
+                rc = SJ_ERR_INPUT;
+                break;
+            }
+            for (int k = 0; k < nt && rc == SJ_OK; k++)
+                rc = parse_num(c, ln, k + 1, tok[k], &v[k], err, errlen);
+            if (rc) break;
+            if (v[0] <= 0.0 || v[1] <= 0.0) {
+                snprintf(err, errlen, "%s:%d: box lx = %g, ly = %g must be positive", c->path, ln,
+                         v[0], v[1]);
+                rc = SJ_ERR_INPUT;
+                break;
+            }
+            c->lx = v[0];
+            c->ly = v[1];
+            c->le_shift = nt == 3 ? v[2] : 0.0;
+            c->shift_given = nt == 3;
+            c->header_line = ln;
+            have_header = 1;
+            continue;
+        }
+        if (nt < 3 || nt > 4) {
+            snprintf(err, errlen, "%s:%d: particle line needs 'x y radius [kind]', found %s "
+                     "columns", c->path, ln, nt > 4 ? "more than 4" : (nt == 1 ? "1" : "2"));
+            rc = SJ_ERR_INPUT;
+            break;
+        }
+        for (int k = 0; k < 3 && rc == SJ_OK; k++)
+            rc = parse_num(c, ln, k + 1, tok[k], &v[k], err, errlen);
+        if (rc) break;
+        long kind = 0;
+        if (nt == 4) {
+            char *end = NULL;
+            kind = strtol(tok[3], &end, 10);
+            if (end == tok[3] || *end != '\0' || kind < 0 || kind > 2) {
+                snprintf(err, errlen, "%s:%d: column 4 (kind) '%s' is not 0 (mobile), 1 (bottom "
+                         "wall) or 2 (top wall)", c->path, ln, tok[3]);
+                rc = SJ_ERR_INPUT;
+                break;
+            }
+        }
+        if (v[2] <= 0.0) {
+            snprintf(err, errlen, "%s:%d: radius %g must be positive", c->path, ln, v[2]);
+            rc = SJ_ERR_INPUT;
+            break;
+        }
+        if (c->n == INT32_MAX || conf_reserve(c, c->n + 1, 1)) { rc = SJ_ERR_NOMEM; break; }
+        c->x[c->n] = v[0];
+        c->y[c->n] = v[1];
+        c->a[c->n] = v[2];
+        c->kind[c->n] = (int)kind;
+        c->line[c->n] = ln;
+        c->n++;
+    }
+    if (rc == SJ_OK && ferror(f)) {
+        snprintf(err, errlen, "%s: read error after line %d", c->path, ln);
+        rc = SJ_ERR_INPUT;
+    }
+    free(buf);
+    fclose(f);
+    if (rc == SJ_ERR_NOMEM) snprintf(err, errlen, "%s: out of memory reading the init file", c->path);
+    if (rc == SJ_OK && !have_header) {
+        snprintf(err, errlen, "%s: no header line 'lx ly [le_shift]' (empty init file)", c->path);
+        rc = SJ_ERR_INPUT;
+    }
+    if (rc == SJ_OK && c->n == 0) {
+        snprintf(err, errlen, "%s:%d: no particle lines after the header", c->path, c->header_line);
+        rc = SJ_ERR_INPUT;
+    }
+    return rc;
+}
+
+/* ---------------------------------------------------------------- HDF5 files */
+
+/* Open dataset path with its rank and dims; < 0 (message) when missing or not a dataset. */
+static hid_t open_dset(hid_t file, const conf *c, const char *path, int *rank, hsize_t *dims,
+                       char *err, size_t errlen)
+{
+    hid_t d = -1;
+    if (H5Lexists(file, "/particles", H5P_DEFAULT) > 0 &&
+        H5Lexists(file, "/particles/all", H5P_DEFAULT) > 0 && H5Lexists(file, path, H5P_DEFAULT) > 0)
+        d = H5Dopen2(file, path, H5P_DEFAULT);
+    if (d < 0) {
+        snprintf(err, errlen, "%s: dataset %s missing (not a shearjam particle file?)", c->path, path);
+        return -1;
+    }
+    hid_t sp = H5Dget_space(d);
+    *rank = H5Sget_simple_extent_ndims(sp);
+    if (*rank < 1 || *rank > 4) *rank = 0;
+    else H5Sget_simple_extent_dims(sp, dims, NULL);
+    H5Sclose(sp);
+    return d;
+}
+
+/* Read row `row` of dataset path (shape [n_rows, tail...]) as doubles, or the whole dataset
+ * when row < 0 (shape tail). want: elements expected per row. 0, or 2 with the message. */
+static int read_row(hid_t file, const conf *c, const char *path, long long row, int want_rank,
+                    hsize_t want, hid_t memtype, void *out, char *err, size_t errlen)
+{
+    int rank;
+    hsize_t dims[4] = {0, 0, 0, 0};
+    hid_t d = open_dset(file, c, path, &rank, dims, err, errlen);
+    if (d < 0) return SJ_ERR_INPUT;
+    hsize_t per = 1;
+    for (int k = row >= 0 ? 1 : 0; k < rank; k++) per *= dims[k];
+    if (rank != want_rank || per != want || (row >= 0 && (hsize_t)row >= dims[0])) {
+        if (row >= 0 && rank == want_rank && per == want)
+            snprintf(err, errlen, "%s: dataset %s has %llu frames, frame %lld requested", c->path,
+                     path, (unsigned long long)dims[0], row);
+        else
+            snprintf(err, errlen, "%s: dataset %s: rank %d with %llu values per frame, expected "
+                     "rank %d with %llu (N = %d particles)", c->path, path, rank,
+                     (unsigned long long)per, want_rank, (unsigned long long)want, c->n);
+        H5Dclose(d);
+        return SJ_ERR_INPUT;
+    }
+    herr_t st;
+    if (row >= 0) {
+        hsize_t start[4] = {(hsize_t)row, 0, 0, 0}, count[4] = {1, dims[1], dims[2], dims[3]};
+        hid_t fs = H5Dget_space(d);
+        H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, count, NULL);
+        hid_t ms = H5Screate_simple(1, &per, NULL);
+        st = H5Dread(d, memtype, ms, fs, H5P_DEFAULT, out);
+        H5Sclose(ms);
+        H5Sclose(fs);
+    } else {
+        st = H5Dread(d, memtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, out);
+    }
+    H5Dclose(d);
+    if (st < 0) {
+        snprintf(err, errlen, "%s: dataset %s: read failed", c->path, path);
+        return SJ_ERR_INPUT;
+    }
+    return SJ_OK;
+}
+
+static int finite_all(const conf *c, const char *path, const double *v, int n, int per, char *err,
+                      size_t errlen)
+{
+    for (int k = 0; k < n * per; k++)
+        if (!isfinite(v[k])) {
+            snprintf(err, errlen, "%s: dataset %s, frame %lld: non-finite value at particle id %d",
+                     c->path, path, c->frame, k / per);
+            return SJ_ERR_INPUT;
+        }
+    return SJ_OK;
+}
+
+static int read_h5(conf *c, long long frame_req, int walls, char *err, size_t errlen)
+{
+    sj_h5 f;
+    if (sj_h5_open_ro(&f, c->path, err, errlen)) return SJ_ERR_INPUT;
+    const char *P = "/particles/all/position/value";
+    int rank, rc = SJ_OK;
+    hsize_t dims[4] = {0, 0, 0, 0};
+    hid_t d = open_dset(f.file, c, P, &rank, dims, err, errlen);
+    if (d < 0) { sj_h5_close(&f); return SJ_ERR_INPUT; }
+    H5Dclose(d);
+    if (rank != 3 || dims[2] != 2 || dims[1] < 1 || dims[1] > INT32_MAX) {
+        snprintf(err, errlen, "%s: dataset %s must be [n_frames, N, 2]", c->path, P);
+        sj_h5_close(&f);
+        return SJ_ERR_INPUT;
+    }
+    long long nf = (long long)dims[0];
+    c->frame = frame_req < 0 ? nf + frame_req : frame_req;
+    if (c->frame < 0 || c->frame >= nf) {
+        snprintf(err, errlen, "%s: init_frame = %lld is out of range: dataset %s has %lld frames",
+                 c->path, frame_req, P, nf);
+        sj_h5_close(&f);
+        return SJ_ERR_INPUT;
+    }
+    int n = (int)dims[1];
+    double *xy = malloc((size_t)2 * n * sizeof(double));
+    if (!xy || conf_reserve(c, n, 0)) {
+        free(xy);
+        sj_h5_close(&f);
+        snprintf(err, errlen, "%s: out of memory reading the init file", c->path);
+        return SJ_ERR_NOMEM;
+    }
+    c->n = n;
+    const char *R = "/particles/all/radius", *K = "/particles/all/kind";
+    const char *E = "/particles/all/box/edges/value", *W = "/particles/all/box/wall_top/value";
+    const char *S = "/particles/all/box/le_shift/value";
+    double edges[2] = {0, 0}, wtop = 0.0, shift = 0.0;
+    rc = read_row(f.file, c, P, c->frame, 3, (hsize_t)2 * n, H5T_NATIVE_DOUBLE, xy, err, errlen);
+    if (!rc) rc = finite_all(c, P, xy, n, 2, err, errlen);
+    if (!rc) rc = read_row(f.file, c, R, -1, 1, (hsize_t)n, H5T_NATIVE_DOUBLE, c->a, err, errlen);
+    if (!rc) rc = read_row(f.file, c, K, -1, 1, (hsize_t)n, H5T_NATIVE_INT, c->kind, err, errlen);
+    if (!rc) rc = read_row(f.file, c, E, c->frame, 2, 2, H5T_NATIVE_DOUBLE, edges, err, errlen);
+    if (!rc && walls) rc = read_row(f.file, c, W, c->frame, 1, 1, H5T_NATIVE_DOUBLE, &wtop, err, errlen);
+    if (!rc && !walls) rc = read_row(f.file, c, S, c->frame, 1, 1, H5T_NATIVE_DOUBLE, &shift, err, errlen);
+    sj_h5_close(&f);
+    for (int k = 0; !rc && k < n; k++) {
+        c->x[k] = xy[2 * k];
+        c->y[k] = xy[2 * k + 1];
+        if (!(c->a[k] > 0.0) || !isfinite(c->a[k])) {
+            snprintf(err, errlen, "%s: dataset %s: particle id %d has radius %g (must be positive "
+                     "and finite)", c->path, R, k, c->a[k]);
+            rc = SJ_ERR_INPUT;
+        } else if (c->kind[k] < 0 || c->kind[k] > 2) {
+            snprintf(err, errlen, "%s: dataset %s: particle id %d has kind %d (not 0, 1 or 2)",
+                     c->path, K, k, c->kind[k]);
+            rc = SJ_ERR_INPUT;
+        }
+    }
+    free(xy);
+    if (rc) return rc;
+    if (!isfinite(edges[0]) || !isfinite(edges[1]) || !(edges[0] > 0.0) || !(edges[1] > 0.0)) {
+        snprintf(err, errlen, "%s: dataset %s, frame %lld: box edges %g, %g must be positive", c->path,
+                 E, c->frame, edges[0], edges[1]);
+        return SJ_ERR_INPUT;
+    }
+    c->lx = edges[0];
+    c->ly = edges[1];
+    if (walls) {
+        /* the bottom wall line is y = 0 (sim/sim.c), so the gap is the top wall's height */
+        if (!isfinite(wtop) || fabs(wtop - edges[1]) > 1e-9 * edges[1]) {
+            snprintf(err, errlen, "%s: dataset %s, frame %lld: top wall at %g, but the gap in %s is "
+                     "%g (the bottom wall line must be y = 0)", c->path, W, c->frame, wtop, E,
+                     edges[1]);
+            return SJ_ERR_INPUT;
+        }
+        c->ly = wtop;
+    } else {
+        if (!isfinite(shift)) {
+            snprintf(err, errlen, "%s: dataset %s, frame %lld: non-finite offset", c->path, S, c->frame);
+            return SJ_ERR_INPUT;
+        }
+        c->le_shift = shift;
+    }
+    return SJ_OK;
+}
+
+/* ---------------------------------------------------------------- checks and set-up */
+
+/* Geometry checks of a configuration read (both formats); snaps wall rows onto their lines. */
+static int check_geometry(conf *c, int walls, char *err, size_t errlen)
+{
+    char at[1200];
+    const char *what = c->line ? "" : " (dataset /particles/all/kind)";
+    int nk[3] = {0, 0, 0};
+    for (int k = 0; k < c->n; k++) nk[c->kind[k]]++;
+    if (nk[SJ_MOBILE] == 0) {
+        snprintf(err, errlen, "%s: no mobile (kind 0) particles%s", c->path, what);
+        return SJ_ERR_INPUT;
+    }
+    if (walls && (nk[SJ_WALL_BOT] == 0 || nk[SJ_WALL_TOP] == 0)) {
+        snprintf(err, errlen, "%s: geometry = walls needs bottom-wall (kind 1) and top-wall (kind 2) "
+                 "particles; the file has %d and %d%s", c->path, nk[1], nk[2], what);
+        return SJ_ERR_INPUT;
+    }
+    if (!walls && (nk[SJ_WALL_BOT] || nk[SJ_WALL_TOP])) {
+        for (int k = 0; k < c->n; k++)
+            if (c->kind[k] != SJ_MOBILE) {
+                where(c, k, at, sizeof at);
+                snprintf(err, errlen, "%s: wall particle (kind %d) in a geometry = lees_edwards "
+                         "configuration%s", at, c->kind[k], what);
+                return SJ_ERR_INPUT;
+            }
+    }
+    if (walls && c->shift_given && c->le_shift != 0.0) {
+        snprintf(err, errlen, "%s:%d: le_shift = %g given for geometry = walls (must be absent or 0)",
+                 c->path, c->header_line, c->le_shift);
+        return SJ_ERR_INPUT;
+    }
+    double tol = 1e-9 * c->ly;
+    for (int k = 0; k < c->n; k++) {
+        double x = c->x[k], y = c->y[k];
+        where(c, k, at, sizeof at);
+        if (!(x >= 0.0 && x <= c->lx)) {
+            snprintf(err, errlen, "%s: x = %.17g outside the box [0, lx = %.17g]", at, x, c->lx);
+            return SJ_ERR_INPUT;
+        }
+        if (!walls && !(y >= 0.0 && y <= c->ly)) {
+            snprintf(err, errlen, "%s: y = %.17g outside the box [0, ly = %.17g]", at, y, c->ly);
+            return SJ_ERR_INPUT;
+        }
+        if (!walls) continue;
+        if (c->kind[k] == SJ_WALL_BOT) {
+            if (fabs(y) > tol) {
+                snprintf(err, errlen, "%s: bottom-wall particle at y = %.17g, off the bottom wall "
+                         "line y = 0", at, y);
+                return SJ_ERR_INPUT;
+            }
+            c->y[k] = 0.0;
+        } else if (c->kind[k] == SJ_WALL_TOP) {
+            if (fabs(y - c->ly) > tol) {
+                snprintf(err, errlen, "%s: top-wall particle at y = %.17g, off the top wall line "
+                         "y = ly = %.17g (the gap between the wall centre lines)", at, y, c->ly);
+                return SJ_ERR_INPUT;
+            }
+            c->y[k] = c->ly;
+        } else if (!(y > 0.0 && y < c->ly)) {
+            snprintf(err, errlen, "%s: mobile particle at y = %.17g is %s the %s wall (walls at y = 0 "
+                     "and y = %.17g)", at, y, y <= 0.0 ? "below" : "above", y <= 0.0 ? "bottom" : "top",
+                     c->ly);
+            return SJ_ERR_INPUT;
+        }
+    }
+    return SJ_OK;
+}
+
+/* Particles into *s: mobile first (file order), then the walls (file order); id = file index. */
+static int fill(sj_sim *s, const conf *c)
+{
+    if (sj_particles_alloc(&s->p, c->n)) return SJ_ERR_NOMEM;
+    int m = 0;
+    for (int pass = 0; pass < 2; pass++)
+        for (int k = 0; k < c->n; k++) {
+            if ((c->kind[k] == SJ_MOBILE) != (pass == 0)) continue;
+            s->p.x[m] = c->x[k];
+            s->p.y[m] = c->y[k];
+            s->p.a[m] = c->a[k];
+            s->p.kind[m] = (unsigned char)c->kind[k];
+            s->p.id[m] = k;
+            m++;
+        }
+    int nm = 0;
+    for (int k = 0; k < c->n; k++) nm += c->kind[k] == SJ_MOBILE;
+    s->p.n_mob = nm;
+    return SJ_OK;
+}
+
+/* The largest reduced overlap over the pair list (every overlapping mobile pair is listed). */
+static int check_overlaps(sj_sim *s, const conf *c, char *err, size_t errlen)
+{
+    sj_sim_geometry(s);
+    int qmin = -1;
+    double hmin = 0.0;
+    for (int q = 0; q < s->pl.np; q++)
+        if (s->pl.h[q] < hmin) { hmin = s->pl.h[q]; qmin = q; }
+    if (qmin < 0 || -hmin <= s->prm.overlap_max) return SJ_OK;
+    int a = s->p.id[s->pl.i[qmin]], b = s->p.id[s->pl.j[qmin]];
+    if (a > b) { int t = a; a = b; b = t; }
+    char at[1200];
+    where(c, a, at, sizeof at);
+    if (c->line)
+        snprintf(err, errlen, "%s: particle overlaps the one of line %d by -h = %.4g > overlap_max "
+                 "= %g", at, c->line[b], -hmin, s->prm.overlap_max);
+    else
+        snprintf(err, errlen, "%s overlaps particle id %d by -h = %.4g > overlap_max = %g", at, b,
+                 -hmin, s->prm.overlap_max);
+    return SJ_ERR_INPUT;
+}
+
+int sj_sim_init_from_file(sj_sim *s, const sj_params *prm, char *err, size_t errlen)
+{
+    memset(s, 0, sizeof *s);
+    s->prm = *prm;
+    s->cp = (sj_contact_params){prm->kn, prm->kt, prm->mu_p, prm->f_rep};
+    sj_rng_seed(s->rng, (uint64_t)prm->seed);
+    int walls = strcmp(prm->geometry, "walls") == 0;
+    s->box.kind = walls ? SJ_GEOM_WALLS : SJ_GEOM_LE;
+    if (prm->tile > 1) {
+        snprintf(err, errlen, "key 'tile' = %d: tiling does not apply to a configuration read "
+                 "from init = %s", prm->tile, prm->init);
+        return SJ_ERR_INPUT;
+    }
+    conf c;
+    memset(&c, 0, sizeof c);
+    c.path = prm->init;
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    FILE *probe = fopen(prm->init, "rb");
+    if (!probe) {
+        snprintf(err, errlen, "%s: cannot open init file: %s", prm->init, strerror(errno));
+        return SJ_ERR_INPUT;
+    }
+    fclose(probe);
+    int rc = H5Fis_hdf5(prm->init) > 0 ? read_h5(&c, prm->init_frame, walls, err, errlen)
+                                       : read_text(&c, err, errlen);
+    if (!rc) rc = check_geometry(&c, walls, err, errlen);
+    if (!rc) rc = fill(s, &c);
+    if (!rc) {
+        s->box.lx = c.lx;
+        if (walls) {
+            s->box.y_bot = 0.0;
+            s->box.y_top = c.ly;
+            sj_sim_set_J(s, strcmp(prm->mode, "transient") == 0 ? prm->J_i : prm->J);
+        } else {
+            s->box.ly = c.ly;
+            s->box.le_shift = c.le_shift - c.lx * floor(c.le_shift / c.lx);
+            s->gdot = prm->rate;
+            s->P_ext = 0.0;
+        }
+        s->prm.n_particles = s->p.n_mob;
+        if (sj_sim_update_pairs(s, 1)) rc = SJ_ERR_NOMEM;
+    }
+    if (rc == SJ_ERR_NOMEM) snprintf(err, errlen, "%s: out of memory setting up the configuration", prm->init);
+    if (!rc) rc = check_overlaps(s, &c, err, errlen);
+    conf_free(&c);
+    return rc;
+}
