@@ -15,9 +15,11 @@
  *                              kn 2000,  kt 1000   (configs/le_frictionless.ini)
  *   lees_edwards frictional    rate 1, f_rep 1e-4 (f_rep << rate), kn 2e4, kt 1e4
  *                              (configs/le_frictional.ini)
- *   walls frictionless         P_hat 0.05 (contact forces ~ P_hat f_rep << f_rep), J 1e-2
- *   walls frictional           P_hat 20, J 1e-2, kn 2e4, kt 1e4 (overlap ~ P_hat / kn ~ 1e-3)
- *   walls boxes are square at the base size: H (H - 2 a_mean) = (area of the discs) / phi.
+ *   walls frictionless         P_hat 0.75 (the paper's frictionless preparation; contact forces
+ *                              ~ P a << f_rep with P = P_hat f_rep / (6 pi a)), J 1e-2
+ *   walls frictional           P_hat 300, J 1e-2, kn 2e4, kt 1e4 (P ~ 16 f_rep / a: nearly
+ *                              every contact frictional, overlap ~ 1e-3)
+ *   walls boxes are square at the base size: H (H - 2 a_wall) = (area of the discs) / phi.
  * The shearing uses delta = 1e-3 (the default); the benchmarks vary delta on the frozen state.
  *
  * Tiling (docs/numerics.md: "exact periodic tilings"): copies (kx, ky) of every mobile particle at
@@ -40,6 +42,7 @@
 
 #include "harness/timer.h"
 #include "io/params.h"
+#include "io/units.h"
 #include "sim/sim.h"
 
 #define BENCH_NDELTA 3
@@ -161,13 +164,14 @@ static inline int bench_case_params(sj_params *prm, const char *geometry, const 
     } else if (strcmp(geometry, "walls") == 0) {
         snprintf(prm->geometry, sizeof prm->geometry, "walls");
         prm->f_rep = 1.0;
-        prm->P_hat = fr ? 20.0 : 0.05;
+        prm->P_hat = fr ? 300.0 : 0.75;
         prm->J = 1e-2;
-        /* square box: l_x = H with l_x = A / (phi (H - 2 a_wall)), a_wall = mean radius 1;
-         * A = 2 pi n_l a_l^2 for the equal-area mixture (sim.c's sizes) */
-        double r = prm->size_ratio, as = 2.0 / (1.0 + r), al = as * r;
-        double area = 2.0 * M_PI * al * al * n / (1.0 + r * r);
-        prm->H = 1.0 + sqrt(1.0 + area / prm->phi);
+        /* square box: l_x = H with l_x = A / (phi (H - 2 a_wall)), a_wall = (a_s + a_l) / 2;
+         * A = 2 pi n_l a_l^2 for the equal-area mixture (sim.c's sizes, io/units.h) */
+        double r = prm->size_ratio, as, al;
+        sj_units_radii(r, &as, &al);
+        double aw = 0.5 * (as + al), area = 2.0 * M_PI * al * al * n / (1.0 + r * r);
+        prm->H = aw + sqrt(aw * aw + area / prm->phi);
     } else {
         return -1;
     }

@@ -176,7 +176,8 @@ int sj_h5_write_params(sj_h5 *f, const sj_params *p, const char *cmdline)
     snprintf(buf, sizeof buf, "%u.%u.%u", maj, min, rel);
     sj_h5_attr_str(pv, "hdf5", buf);
     if (cmdline) sj_h5_attr_str(pv, "command", cmdline);
-    sj_h5_attr_str(pv, "units", "length a (mean radius), force F_u, time t0 = 6 pi eta0 a^2 / F_u");
+    sj_h5_attr_str(pv, "units", "length a (small radius), force F_u, time t0 = 6 pi eta0 a^2 / F_u, "
+                                "stress F_u/a; P_rep = f_rep / (6 pi a), J = eta0 gdot a / P");
     H5Gclose(pv);
     return 0;
 }

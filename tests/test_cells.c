@@ -20,7 +20,7 @@
 #include "kernels/cells.h"
 
 static const double SJ_PI = 3.14159265358979323846;
-static const double A_S = 1.0 / 1.2, A_L = 1.4 / 1.2;
+static const double A_S = 1.0, A_L = 1.4; /* a = the small radius (docs/physics.md §2) */
 static const double H_CUT = 0.5, SKIN = 0.3;
 
 static uint64_t rng_next(uint64_t *s)

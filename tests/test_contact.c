@@ -22,7 +22,7 @@
 #include "kernels/contact.h"
 
 static const sj_contact_params CP = {.kn = 2000.0, .kt = 1000.0, .mu_p = 0.5, .f_rep = 1.0};
-static const double AI = 1.0 / 1.2, AJ = 1.4 / 1.2;
+static const double AI = 1.0, AJ = 1.4; /* a = the small radius (docs/physics.md §2) */
 
 static void check_abs(double got, double want, double atol, const char *what)
 {

@@ -150,7 +150,7 @@ static void test_single_particle_stokes(void **st)
     sj_pairs_reserve(&pl, 1, 1);
     assert_int_equal(sj_res_pattern(&r, &p, &pl, 0), 0);
     sj_res_zero(&r);
-    double a = 1.4 / 1.2, D[9] = {a, 0, 0, 0, a, 0, 0, 0, 4.0 / 3.0 * a * a * a};
+    double a = 1.4, D[9] = {a, 0, 0, 0, a, 0, 0, 0, 4.0 / 3.0 * a * a * a};
     sj_res_add_diag(&r, 0, D);
     double b[3] = {0.3, -0.7, 0.2}, x[3];
     assert_int_equal(sj_res_factor_solve(&r, b, x, 0), 0);

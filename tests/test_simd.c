@@ -117,7 +117,7 @@ static void pairset_make(pairset *s, int n, uint64_t seed, const sj_contact_para
     assert_non_null(s->h); assert_non_null(s->nx); assert_non_null(s->ny);
     assert_non_null(s->xi);
     /* bidisperse radii 1/1.2 and 1.4/1.2 (docs/physics.md §2): both size ratios and both orders */
-    for (int k = 0; k < s->np; k++) s->a[k] = (rng_next(&r) & 1) ? 1.4 / 1.2 : 1.0 / 1.2;
+    for (int k = 0; k < s->np; k++) s->a[k] = (rng_next(&r) & 1) ? 1.4 : 1.0; /* docs/physics.md §2 radii */
     for (int p = 0; p < n; p++) {
         int i = (int)(rng_next(&r) % (uint64_t)s->np), j;
         do j = (int)(rng_next(&r) % (uint64_t)s->np); while (j == i);

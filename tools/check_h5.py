@@ -17,8 +17,11 @@ Rules (DEM = /observables@source "dem", MODEL = "model"):
     unit attributes on time and value; step and time non-decreasing; every series and profile
     of a run segment has the same steps as its strain series (profile row k <-> strain[k]);
     strain non-decreasing; core series finite.
-  * DEM: all DEM series (wall_position only for walls); /observables/prep with the same series
-    when mode = transient; profiles y_centre, P, P_force_balance, sigma_xy, phi,
+  * /observables attributes P_rep and P_ext (optional: files written before io/units.h lack
+    them): P_rep = f_rep / (6 pi a) of /parameters (the small-radius convention, docs/physics.md
+    §2), P_ext finite and >= 0, = P_hat P_rep for walls files (0 for Lees-Edwards).
+  * DEM: all DEM series (phi_bulk included; wall_position only for walls); /observables/prep
+    with the same series when mode = transient; profiles y_centre, P, P_force_balance, sigma_xy, phi,
     frictional_fraction of shape [n_out, n_bins]. MODEL: strain, wall_position, phi, P_bottom
     and profiles y_centre, P (all model profiles of one shape).
   * y_centre rows increasing, inside [0, wall_position] for walls (LE files store l_y as
@@ -35,6 +38,7 @@ Rules (DEM = /observables@source "dem", MODEL = "model"):
     normals, finite values; stress/{contact, lubrication, dashpot, pairs, drag} [2, 2] in
     F_u/a with pairs = contact + lubrication + dashpot.
 """
+import math
 import os
 import shutil
 import sys
@@ -126,7 +130,7 @@ class Checker:
                 required += S.WALLS_ONLY_SERIES
         else:
             required = list(S.MODEL_REQUIRED_SERIES)
-        core = {"wall_position", "phi", "tau", "P_bottom", "P_mean"}
+        core = {"wall_position", "phi", "phi_bulk", "tau", "P_bottom", "P_mean"}
         for name in required:
             if name != "strain":
                 self.series(obs, name, where, extra_shape=(), n=n, steps=steps,
@@ -284,9 +288,11 @@ class Checker:
                       "/observables: attribute source must be dem or model (is %r)" % source)
             source = source or "dem"
             fr = params.get("f_rep")
-            self.need(isinstance(fr, (int, float)) and fr > 0,
-                      "/parameters: f_rep missing or not positive (%r)" % (fr,))
+            fr_ok = self.need(isinstance(fr, (int, float)) and fr > 0,
+                              "/parameters: f_rep missing or not positive (%r)" % (fr,))
             geometry = S.as_str(params.get("geometry", ""))
+            if fr_ok:
+                self.scales(obs, params, geometry)
             mode = S.as_str(params.get("mode", ""))
             n_particles = params.get("n_particles")
             n_bins = params.get("n_bins")
@@ -314,6 +320,29 @@ class Checker:
                 self.particles(f, geometry if source == "dem" else None, n_particles)
             if source == "dem" and mode == "solve":
                 self.solve(f)
+
+    def scales(self, obs, params, geometry):
+        """/observables attributes P_rep, P_ext (when present) against /parameters."""
+        oa = S.attrs_dict(obs)
+        want = S.p_rep(params)  # f_rep / (6 pi a): /parameters only
+        close = lambda a, b: abs(a - b) <= 1e-9 * max(abs(a), abs(b))
+        if "P_rep" in oa:
+            v = S._attr_float(oa, "P_rep")
+            self.need(v is not None and math.isfinite(v) and close(v, want),
+                      "/observables: attribute P_rep = %r, expected f_rep / (6 pi a) = %.9g "
+                      "(io/units.h; a file of the old mean-radius convention?)"
+                      % (oa["P_rep"], want))
+        if "P_ext" in oa:
+            v = S._attr_float(oa, "P_ext")
+            if not self.need(v is not None and math.isfinite(v) and v >= 0,
+                             "/observables: attribute P_ext = %r, must be finite and >= 0"
+                             % (oa["P_ext"],)):
+                return
+            P_hat = S._attr_float(params, "P_hat")
+            if geometry == "walls" and P_hat is not None:
+                self.need(close(v, P_hat * want),
+                          "/observables: attribute P_ext = %.9g, expected P_hat P_rep = %.9g"
+                          % (v, P_hat * want))
 
     def solve(self, f):
         """The additions of mode = solve: non-affine particle series and /solve."""
@@ -460,6 +489,11 @@ def _mutations():
         ("no source", W, del_attr("observables", "source")),
         ("bad geometry", W, set_attr("parameters", "geometry", np.bytes_(b"slab"))),
         ("no tau", W, delete("observables/tau")),
+        ("no phi_bulk", W, delete("observables/phi_bulk")),
+        ("prep no phi_bulk", W, delete("observables/prep/phi_bulk")),
+        ("LE no phi_bulk", L, delete("observables/phi_bulk")),
+        ("old P_rep = f_rep", W, set_attr("observables", "P_rep", 1.0)),
+        ("P_ext not P_hat P_rep", W, set_attr("observables", "P_ext", 0.75)),
         ("no wall_position (walls)", W, delete("observables/wall_position")),
         ("no prep (transient)", W, delete("observables/prep")),
         ("prep series missing", W, delete("observables/prep/mu")),

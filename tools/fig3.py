@@ -19,7 +19,8 @@ Writes (each only when its sweep is given)
                      J_i).
 DEM P_p^b(0+) is the largest P_bottom over 0 <= strain <= W (default 0.1): the maximum reached at
 the onset of dilation (paper Fig. 2c). A DEM run file has /observables/{strain,P_bottom,...} and
-/parameters with H, P_hat, J_i, J_f, f_rep. Stresses over P_rep = f_rep / a (a = 1).
+/parameters with H, P_hat, J_i, J_f, f_rep. Stresses over P_rep = f_rep / (6 pi a), a = the small
+radius (an /observables or /sweep P_rep attribute when present: h5schema.p_rep).
 """
 import argparse
 import os
@@ -36,6 +37,7 @@ from matplotlib.colors import Normalize  # noqa: E402
 import h5py  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import h5schema as S  # noqa: E402
 import plot_model as PM  # noqa: E402
 
 BRANCHES = ("frictional", "frictionless")
@@ -52,7 +54,7 @@ def read_sweep(path):
         H = np.asarray(sw["H"][()], float)
         J = np.asarray(sw["J_f"][()], float)
         out = dict(path=path, kind=str(at.get("kind", "H")), attrs=at, params=params, H=H, J_f=J,
-                   P_rep=float(params.get("f_rep", 1.0)))
+                   P_rep=S.p_rep(params, at))
         for b in BRANCHES:
             if b not in sw:
                 continue

@@ -7,7 +7,8 @@ Layout (docs/physics.md §7, §10; written by io/h5.c and the simulation / model
     /h5md                       attribute version = [1, 1]; groups author, creator
     /parameters                 one attribute per parameter-table row (io/params.def)
     /provenance                 git, compiler, flags, host, date, [command], hdf5, units
-    /observables                attribute source = "dem" | "model"
+    /observables                attributes source = "dem" | "model", P_rep, P_ext (F_u/a; files
+                                written before the small-radius convention lack them)
       <name>/{step,time,value}  scalar series; value has attribute unit, time unit t0
       prep/<name>/...           the preparation run at J_i (DEM, mode transient)
       profiles/<name>/...       value [n_out, n_bins]; row k belongs to strain/value[k]
@@ -25,8 +26,11 @@ Layout (docs/physics.md §7, §10; written by io/h5.c and the simulation / model
       pairs/{i,j,contact_state,h,dist [n_pairs]; normal,force_total,force_spring [n_pairs, 2]}
       stress/{contact,lubrication,dashpot,pairs,drag [2, 2]}   F_u/a
 
-Units (docs/physics.md §2): length a, force F_u, time t0 = 6 pi eta0 a^2 / F_u with eta0 = 1/(6 pi);
-stresses in F_u/a, P_rep = f_rep / a = f_rep (a = 1), gdot = 6 pi J P.
+Units (docs/physics.md §2, io/units.h): length a = the SMALL particle radius (code radii 1 and
+size_ratio = 1.4), force F_u, time t0 = 6 pi eta0 a^2 / F_u with eta0 = 1/(6 pi); stresses in
+F_u/a. P_rep = f_rep / (6 pi a), P_hat = P / P_rep, so P_ext = P_hat f_rep / (6 pi);
+J = eta0 gdot a / P, so gdot = J P / eta0 = 6 pi J P = J P_hat f_rep. The tools convert only
+through p_rep(), p_ext(), gdot_from_J(), J_from_gdot() and radii() below.
 
 Command line (mainly for testing):
     h5schema.py synth KIND PATH [--seed S] [--set KEY=VALUE ...]
@@ -53,7 +57,8 @@ except ImportError:  # pragma: no cover - the tools require h5py (tools/deps.sh 
 DEM_SERIES = {
     "strain": "1",
     "wall_position": "a",          # top-wall gap H + dH (walls only)
-    "phi": "1",
+    "phi": "1",                    # over the gap between the wall centre lines
+    "phi_bulk": "1",               # slab bulk_margin away from each wall line (LE: = phi)
     "tau": "F_u/a",                # wall shear stress (tangential wall force / l_x)
     "tau_layer": "F_u/a",          # layer mean of sigma_xy (cross-check of tau, docs/physics.md §7)
     "P_bottom": "F_u/a",           # P_p in the bottom layer
@@ -117,8 +122,73 @@ SOLVE_ATTRS = ["solver", "solver_path", "solver_iterations", "solver_residual", 
                "solver_fallbacks", "gdot", "P_ext", "wall_velocity"]
 KIND_MOBILE, KIND_BOTTOM, KIND_TOP = 0, 1, 2
 
+#: /observables/steady attributes (and <name>_std) of mode = steady (sim/run.c steady_averages)
+STEADY_NAMES = ["phi", "phi_bulk", "mu", "tau", "tau_layer", "P_mean", "P_bottom",
+                "frictional_fraction", "contacts_per_particle"]
+
 #: Wyart-Cates flow-rule parameters of the paper (SM2); /parameters model rows override them
 WC_PAPER = dict(phi0=0.843, k0=0.55, beta0=0.5, phi1=0.809, k1=0.68, beta1=0.44, A=4.5)
+
+# ---------------------------------------------------------------------------------------------
+# Units (docs/physics.md §2, io/units.h): the one place in the Python tools that turns reduced
+# numbers into code quantities.
+# ---------------------------------------------------------------------------------------------
+
+#: eta0 in code units (t0 = 6 pi eta0 a^2 / F_u = 1)
+ETA0 = 1.0 / (6.0 * math.pi)
+#: the length unit a, the SMALL radius, in code units
+A_UNIT = 1.0
+
+
+def _attr_float(attrs, name):
+    """attrs[name] as a float (attrs: a dict or an h5py AttributeManager), or None."""
+    if attrs is None:
+        return None
+    try:
+        if name not in attrs:
+            return None
+        v = attrs[name]
+        if isinstance(v, np.ndarray):
+            v = v.ravel()[0] if v.size == 1 else None
+        return float(v)
+    except (TypeError, ValueError, KeyError):
+        return None
+
+
+def p_rep(params, obs_attrs=None):
+    """P_rep (F_u/a) of a file: the /observables attribute P_rep when present (obs_attrs: the
+    attributes of /observables, dict or h5py attrs), else f_rep / (6 pi a) from /parameters
+    (io/units.h sj_units_P_rep; f_rep defaults to 1)."""
+    v = _attr_float(obs_attrs, "P_rep")
+    if v is not None and math.isfinite(v) and v > 0:
+        return v
+    f_rep = _attr_float(params, "f_rep")
+    return (1.0 if f_rep is None else f_rep) / (6.0 * math.pi * A_UNIT)
+
+
+def p_ext(params, obs_attrs=None):
+    """P_ext (F_u/a) of a walls file: the /observables attribute P_ext when present and positive,
+    else P_hat P_rep (nan without P_hat). Lees-Edwards files impose no pressure (attribute 0)."""
+    v = _attr_float(obs_attrs, "P_ext")
+    if v is not None and math.isfinite(v) and v > 0:
+        return v
+    P_hat = _attr_float(params, "P_hat")
+    return float("nan") if P_hat is None else P_hat * p_rep(params, obs_attrs)
+
+
+def gdot_from_J(J, P):
+    """Shear rate (1/t0) of viscous number J at pressure P (F_u/a): J = eta0 gdot a / P."""
+    return J * P / (ETA0 * A_UNIT)
+
+
+def J_from_gdot(gdot, P):
+    """Viscous number eta0 gdot a / P of shear rate gdot (1/t0) at pressure P (F_u/a)."""
+    return ETA0 * gdot * A_UNIT / P
+
+
+def radii(size_ratio=1.4):
+    """(small, large) radius of the bidisperse mixture in code units: (a, size_ratio a)."""
+    return A_UNIT, A_UNIT * float(size_ratio)
 
 # ---------------------------------------------------------------------------------------------
 # Reading helpers
@@ -189,9 +259,10 @@ def read_series(group, name):
 class Run:
     """Read access to one shearjam output file (DEM or continuum model).
 
-    Attributes: params (dict of /parameters), source ("dem" | "model"), geometry, mode,
-    f_rep (= P_rep since a = 1), P_ext. Methods return None for anything missing, so the
-    plotters draw what exists.
+    Attributes: params (dict of /parameters), obs_attrs (dict of /observables attributes),
+    source ("dem" | "model"), geometry, mode, f_rep (F_u), P_hat, P_rep = p_rep() (F_u/a; the
+    file's /observables P_rep, else f_rep / (6 pi a)) and P_ext = p_ext() (F_u/a). Methods
+    return None for anything missing, so the plotters draw what exists.
     """
 
     def __init__(self, path):
@@ -200,13 +271,15 @@ class Run:
         self.params = attrs_dict(self.f["parameters"]) if "parameters" in self.f else {}
         obs = self.f.get("observables")
         self.obs_group = obs if isinstance(obs, h5py.Group) else None
+        self.obs_attrs = attrs_dict(self.obs_group) if self.obs_group is not None else {}
         src = self.obs_group.attrs.get("source", "dem") if self.obs_group is not None else "dem"
         self.source = as_str(src)
         self.geometry = as_str(self.params.get("geometry", "walls"))
         self.mode = as_str(self.params.get("mode", "transient"))
         self.f_rep = float(self.params.get("f_rep", 1.0))
         self.P_hat = float(self.params.get("P_hat", float("nan")))
-        self.P_ext = self.P_hat * self.f_rep
+        self.P_rep = p_rep(self.params, self.obs_attrs)
+        self.P_ext = p_ext(self.params, self.obs_attrs)
 
     def close(self):
         self.f.close()
@@ -367,7 +440,7 @@ def wc_phi_st(J, P_hat, wc=None, frictionless=False):
 def wc_pressure_at_fixed_phi(phi, gdot, P_rep, wc=None, frictionless=False,
                              P_hat_range=(1e-4, 1e8)):
     """Constant-volume prediction of the flow rules: the smallest particle pressure P with
-    phi = phi_st(J = eta0 gdot a / P, P / P_rep), eta0 = 1/(6 pi), a = 1 (so J = gdot / (6 pi P)).
+    phi = phi_st(J = eta0 gdot a / P, P / P_rep) (J_from_gdot; eta0 = 1/(6 pi), a = 1).
 
     Returns inf where no P in P_hat_range solves it (the 'forbidden' region of Fig. 1b: constant
     volume would need an infinite stress), nan for nan input. Scans a log grid for the first sign
@@ -379,7 +452,7 @@ def wc_pressure_at_fixed_phi(phi, gdot, P_rep, wc=None, frictionless=False,
     grid = np.logspace(math.log10(lo), math.log10(hi), 600) * P_rep
 
     def g(P):
-        return wc_phi_st(gdot / (6 * math.pi * P), P / P_rep, wc, frictionless) - phi
+        return wc_phi_st(J_from_gdot(gdot, P), P / P_rep, wc, frictionless) - phi
 
     vals = g(grid)
     idx = np.nonzero((vals[:-1] < 0) & (vals[1:] >= 0))[0]
@@ -408,6 +481,7 @@ _PARAMS_DEFAULT = dict(
     overlap_max=0.2, mode="transient", prep_strain_max=5.0, prep_strain_min=0.5,
     prep_window=0.5, prep_tol=2e-3, strain_end=2.0, out_log_start=1e-4, out_log_per_decade=8,
     out_dgamma=0.02, snap_dgamma=0.2, checkpoint_dgamma=1.0, n_bins=16, steady_from=0.5,
+    bulk_margin=6.0, spring_cfl=0.5, init="", init_frame=-1,
     output="out/run.h5", progress=1, threads=0, gamma0=0.1, phi0=0.843, k0=0.55, beta0=0.5,
     phi1=0.809, k1=0.68, beta1=0.44, A=4.5, frictionless=0,
 )
@@ -448,14 +522,15 @@ def _write_header(f, params, command):
     for k, v in dict(git="synthetic", compiler="none (tools/h5schema.py make_synthetic)",
                      flags="", host="localhost", date="1970-01-01T00:00:00Z",
                      command=command, hdf5=h5py.version.hdf5_version,
-                     units="length a (mean radius), force F_u, time t0 = 6 pi eta0 a^2 / F_u"
+                     units="length a (small radius), force F_u, time t0 = 6 pi eta0 a^2 / F_u"
                      ).items():
         _bytes_attr(pv, k, v)
 
 
 def _bidisperse_radii(rng, n, ratio=1.4):
-    """Equal-area bidisperse mixture with mean radius 1 (docs/physics.md §2): N_s a_s^2 = N_l a_l^2."""
-    a_s, a_l = 1.0 / 1.2, ratio / 1.2
+    """Equal-area bidisperse mixture of radii a = 1 and ratio a (docs/physics.md §2):
+    N_s a_s^2 = N_l a_l^2."""
+    a_s, a_l = radii(ratio)
     n_l = int(round(n * a_s ** 2 / (a_s ** 2 + a_l ** 2)))
     r = np.r_[np.full(n - n_l, a_s), np.full(n_l, a_l)]
     rng.shuffle(r)
@@ -492,26 +567,28 @@ def _relax_packing(rng, r, lx, ylo, yhi, periodic_y, iters=400):
     return x, y
 
 
-def _wall_row(lx, rng):
-    """A rough wall: a row of touching frozen discs of alternating size spanning l_x."""
-    radii = []
+def _wall_row(lx, rng, size_ratio=1.4):
+    """A rough wall: a row of touching frozen discs of alternating size (radii 1 and
+    size_ratio) spanning l_x."""
+    rows = []
     total = 0.0
-    sizes = [1.0 / 1.2, 1.4 / 1.2]
+    sizes = list(radii(size_ratio))
     while True:
-        a = sizes[len(radii) % 2]
+        a = sizes[len(rows) % 2]
         if total + 2 * a > lx:
             break
-        radii.append(a)
+        rows.append(a)
         total += 2 * a
-    radii = np.array(radii) * lx / total  # stretch so the row closes periodically
-    xs = np.cumsum(2 * radii) - radii
-    return xs, radii
+    rows = np.array(rows) * lx / total  # stretch so the row closes periodically
+    xs = np.cumsum(2 * rows) - rows
+    return xs, rows
 
 
-def _frictional_fraction(P, f_rep, A=4.5):
-    """The order parameter f = exp(-A / P_hat) of the flow rules (SM2) as a stand-in."""
+def _frictional_fraction(P, P_rep, A=4.5):
+    """The order parameter f = exp(-A / P_hat), P_hat = P / P_rep, of the flow rules (SM2) as a
+    stand-in."""
     with np.errstate(divide="ignore", over="ignore"):
-        return np.exp(-A * f_rep / np.maximum(P, 1e-300))
+        return np.exp(-A * P_rep / np.maximum(P, 1e-300))
 
 
 def make_synthetic(path, kind="walls_transient", seed=1, **over):
@@ -547,17 +624,20 @@ def make_synthetic(path, kind="walls_transient", seed=1, **over):
     elif kind != "walls_transient":
         raise ValueError("unknown synthetic kind %r" % kind)
     wc = wc_params(params)
-    f_rep = float(params["f_rep"])
-    P_ext = float(params["P_hat"]) * f_rep
+    P_rep = p_rep(params)
+    P_ext = p_ext(params)  # P_hat f_rep / (6 pi)
     H = float(params["H"])
     nb = int(params["n_bins"]) if kind != "model" else knobs.get("n_cells", 64)
-    eta0 = 1.0 / (6 * math.pi)
+    eta0 = ETA0
     command = "shearjam run (synthetic %s, seed %d)" % (kind, seed)
 
     with h5py.File(path, "w") as f:
         _write_header(f, params, command)
         obs = f.create_group("observables")
         _bytes_attr(obs, "source", "model" if kind == "model" else "dem")
+        # the stress scales, as sim/run.c and continuum/model_cli.c write them
+        obs.attrs["P_rep"] = float(P_rep)
+        obs.attrs["P_ext"] = float(P_ext) if kind != "le_steady" else 0.0
 
         def write_block(group, strain, gdot, phi, gap, P_ext_, eps, mu_c, prof_names, step0):
             """Series + profiles for one run segment; returns (steps, times)."""
@@ -572,7 +652,7 @@ def make_synthetic(path, kind="walls_transient", seed=1, **over):
             Pden = P_ext_ + 3 * eta0 * phi[:, None] * eps[:, None] * (gap[:, None] ** 2 - yc ** 2)
             P = Pden * lognoise(Pden.shape, noise)
             Pfb = Pden * lognoise(Pden.shape, 0.6 * noise)
-            ff = _frictional_fraction(Pden, f_rep, wc["A"])
+            ff = _frictional_fraction(Pden, P_rep, wc["A"])
             mu_y = mu_c + 0.25 * ff
             sxy = mu_y * P
             phi_y = phi[:, None] * (1 + 0.01 * rng.standard_normal(P.shape)) if kind != "model" \
@@ -580,8 +660,16 @@ def make_synthetic(path, kind="walls_transient", seed=1, **over):
             prof = dict(y_centre=yc, P=P, P_force_balance=Pfb, sigma_xy=sxy, phi=phi_y,
                         frictional_fraction=ff, v=eps[:, None] * yc)
             tau = (mu_y * Pden).mean(1) * lognoise(n, 0.5 * noise)
+            # phi_bulk: the slab bulk_margin away from each wall line; the wall roughness orders
+            # (and dilutes) the layers next to the walls, so phi over the gap is lower. The
+            # flow rules hold in the bulk: phi (the caricature's phi_st) goes to phi_bulk.
+            if kind in ("le_steady", "model"):
+                phi_bulk, phi_gap = phi, phi
+            else:
+                phi_bulk = phi * (1 + 0.0005 * rng.standard_normal(n))
+                phi_gap = phi * (1 - 1.6 / np.maximum(gap, 4.0))
             series = dict(
-                strain=strain, wall_position=gap, phi=phi, tau=tau,
+                strain=strain, wall_position=gap, phi=phi_gap, phi_bulk=phi_bulk, tau=tau,
                 tau_layer=tau * lognoise(n, 0.02), P_bottom=P[:, 0], P_mean=P.mean(1),
                 mu=tau / P.mean(1), frictional_fraction=ff.mean(1),
                 contacts_per_particle=2.6 + 0.9 * ff.mean(1) - 0.3 * np.tanh(eps / gdot),
@@ -613,7 +701,7 @@ def make_synthetic(path, kind="walls_transient", seed=1, **over):
         prof_names = list(MODEL_PROFILES if kind == "model" else DEM_PROFILES)
         if kind in ("walls_transient", "model"):
             J_i, J_f = float(params["J_i"]), float(params["J_f"])
-            gd_i, gd_f = 6 * math.pi * J_i * P_ext, 6 * math.pi * J_f * P_ext
+            gd_i, gd_f = gdot_from_J(J_i, P_ext), gdot_from_J(J_f, P_ext)  # = J P_hat f_rep
             phi_i = float(wc_phi_st(J_i, params["P_hat"], wc))
             phi_f = float(wc_phi_st(J_f, params["P_hat"], wc))
             area = phi_i * H  # per unit l_x: sum(pi a^2) / l_x, fixed by the initial state
@@ -662,16 +750,16 @@ def make_synthetic(path, kind="walls_transient", seed=1, **over):
                 s = np.zeros(1)
             if kind in ("walls_steady", "walls_solve"):
                 J = float(params["J"])
-                gd = 6 * math.pi * J * P_ext
+                gd = gdot_from_J(J, P_ext)
                 phi_ss = float(wc_phi_st(J, params["P_hat"], wc))
                 P_lay = P_ext
             else:
                 gd = float(params["rate"])
                 phi_ss = float(params["phi"])
-                P_lay = wc_pressure_at_fixed_phi(phi_ss, gd, f_rep, wc)
+                P_lay = wc_pressure_at_fixed_phi(phi_ss, gd, P_rep, wc)
                 if not np.isfinite(P_lay):
-                    P_lay = 1e3 * f_rep
-                J = gd / (6 * math.pi * P_lay)
+                    P_lay = 1e3 * P_rep
+                J = J_from_gdot(gd, P_lay)
             # start-up transient then fluctuations about the steady state
             phi = phi_ss + (0.8 - phi_ss) * np.exp(-s / 0.2) if kind != "le_steady" \
                 else np.full(len(s), phi_ss)
@@ -695,8 +783,7 @@ def make_synthetic(path, kind="walls_transient", seed=1, **over):
         if kind in ("walls_steady", "le_steady"):  # sim/run.c steady_averages()
             st = obs.create_group("steady")
             sel = obs["strain/value"][()] >= params["steady_from"] * params["strain_end"]
-            for name in ("phi", "mu", "tau", "tau_layer", "P_mean", "P_bottom",
-                         "frictional_fraction", "contacts_per_particle"):
+            for name in STEADY_NAMES:
                 v = obs[name + "/value"][()][sel]
                 st.attrs[name] = float(v.mean())
                 st.attrs[name + "_std"] = float(v.std())
@@ -761,7 +848,9 @@ def _write_solve(f, rng, params):
         _bytes_attr(sp, k, v)
     for k, v in dict(solver_iterations=0, solver_fallbacks=0).items():
         sp.attrs[k] = np.int64(v)
-    for k, v in dict(solver_residual=1e-15, solve_seconds=1e-3, gdot=1.0, P_ext=0.75,
+    P_ext = p_ext(params)
+    for k, v in dict(solver_residual=1e-15, solve_seconds=1e-3,
+                     gdot=gdot_from_J(float(params["J"]), P_ext), P_ext=P_ext,
                      wall_velocity=0.0).items():
         sp.attrs[k] = float(v)
 
@@ -774,13 +863,13 @@ def _write_particles(f, rng, params, frame_strains, frame_gap, frame_P, s, steps
     r_m = _bidisperse_radii(rng, nmob, params["size_ratio"])
     area = np.sum(math.pi * r_m ** 2)
     gap0 = float(frame_gap[0])
-    f_rep = float(params["f_rep"])
+    P_rep = p_rep(params)
     if walls:
         # l_x from the mobile area in the space between the wall rows (a visible, dense layer)
         lx = area / (0.80 * (gap0 - 1.0))
         x, y = _relax_packing(rng, r_m, lx, 0.6, gap0 - 0.6, False)
-        xb, rb = _wall_row(lx, rng)
-        xt, rt = _wall_row(lx, rng)
+        xb, rb = _wall_row(lx, rng, params["size_ratio"])
+        xt, rt = _wall_row(lx, rng, params["size_ratio"])
         xt = (xt + 0.37 * lx) % lx
         radius = np.r_[r_m, rb, rt]
         kind = np.r_[np.zeros(nmob, int), np.ones(len(rb), int), np.full(len(rt), 2)]
@@ -818,7 +907,7 @@ def _write_particles(f, rng, params, frame_strains, frame_gap, frame_P, s, steps
         vel[k, :, 0] = gdot * pos[k, :, 1] + 0.1 * gdot * rng.standard_normal(N)
         vel[k, :, 1] = 0.1 * gdot * rng.standard_normal(N)
         ang[k] = -0.5 * g + 0.3 * rng.standard_normal(N)
-        p2 = _frictional_fraction(P_loc, f_rep, wc["A"])
+        p2 = _frictional_fraction(P_loc, P_rep, wc["A"])
         u = rng.random(nmob)
         state = np.where(u < p2, 2, np.where(u < p2 + (1 - p2) * 0.75, 1, 0))
         fr[k, :nmob] = state

@@ -13,10 +13,12 @@ Writes
   PREFIX_fig2c.png    P_p^b/P_rep and tau/P_rep versus strain (model lines, DEM symbols), and the
                       top-wall displacement dH/a.
 --log: logarithmic strain axis (the 0+ entry is drawn at the first positive output strain / 3).
-Stresses are shown over P_rep = f_rep / a (a = 1; /parameters f_rep).
+Stresses are shown over P_rep = f_rep / (6 pi a), a = the small radius (the /observables P_rep
+attribute, else from /parameters f_rep: h5schema.p_rep, docs/physics.md §2).
 The reading helpers here (read_run, dem_pb0) are also used by tools/fig3.py.
 """
 import argparse
+import os
 import sys
 
 import numpy as np
@@ -27,6 +29,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.colors import LogNorm  # noqa: E402
 
 import h5py  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import h5schema as S  # noqa: E402
 
 SERIES = ("strain", "wall_position", "phi", "P_bottom", "tau")
 PROFILES = ("y_centre", "P", "phi", "v", "frictional_fraction")
@@ -73,7 +78,7 @@ def read_run(path):
                     v = np.asarray(prof[name]["value"][()], float)
                     if v.ndim == 2:
                         run["profiles"][name] = v
-    run["P_rep"] = float(params.get("f_rep", 1.0))  # P_rep = f_rep / a, a = 1
+    run["P_rep"] = S.p_rep(params, run["obs_attrs"])  # f_rep / (6 pi a), io/units.h
     return run
 
 

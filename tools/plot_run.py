@@ -6,7 +6,8 @@ usage: plot_run.py FILE.h5 PREFIX [--log] [--no-cv] [--strains G1,G2,...] [--dpi
 Writes (each only when the data it needs exist):
   PREFIX_timeseries.png  top-wall position H + dH vs strain; tau/P_rep and P_p^b/P_rep vs strain
                          (log y, Fig. 2c) with P_ext/P_rep and the constant-volume flow-rule
-                         prediction; phi; frictional fraction and mu. The preparation run at
+                         prediction; phi (gap) and phi_bulk (the slab bulk_margin away from
+                         the walls, when written); frictional fraction and mu. The preparation run at
                          J_i is drawn in grey at negative strain (linear axis only).
   PREFIX_spacetime.png   space-time map of P_p/P_rep (log colour scale; Fig. 2b DEM, 2d model):
                          x = strain, y = bin centre height, under the top-wall trajectory.
@@ -16,10 +17,12 @@ Writes (each only when the data it needs exist):
   PREFIX_snapshot.png    last particle frame, discs coloured by frictional state, walls grey.
 --log: logarithmic strain axis (gamma = 0+ details; strains <= 0 are dropped).
 --no-cv: omit the constant-volume prediction (flow rules of /parameters, SM2, evaluated at the
-  run's phi(gamma) and the final shear rate; infinite in the shaded strain range, where
-  phi(gamma) is above every steady state at that rate: the 'forbidden' region of Fig. 1b).
+  run's phi_bulk(gamma) (phi(gamma) for model files and files without phi_bulk) and the final
+  shear rate; infinite in the shaded strain range, where phi is above every steady state at that
+  rate: the 'forbidden' region of Fig. 1b).
 --strains: strains of the profile curves (nearest outputs), default a log-spaced choice.
-Stresses are shown over P_rep = f_rep / a (a = 1, docs/physics.md §2).
+Stresses are shown over P_rep = f_rep / (6 pi a) (a = the small radius; the file's /observables
+P_rep attribute when present: h5schema.p_rep, docs/physics.md §2).
 """
 import math
 import os
@@ -93,11 +96,11 @@ def constant_volume_prediction(run, strain, phi, n_max=300):
     J_f = float(run.params.get("J_f", float("nan")))
     if not np.isfinite(J_f):
         return None
-    gdot = 6 * math.pi * J_f * run.P_ext  # J = eta0 gdot a / P_ext, eta0 = 1/(6 pi) (docs/physics.md §2)
+    gdot = S.gdot_from_J(J_f, run.P_ext)  # J = eta0 gdot a / P_ext (docs/physics.md §2)
     wc = S.wc_params(run.params)
     frictionless = bool(run.params.get("frictionless", 0)) and run.source == "model"
     idx = np.unique(np.linspace(0, len(strain) - 1, min(n_max, len(strain))).astype(int))
-    P = np.array([S.wc_pressure_at_fixed_phi(phi[i], gdot, run.f_rep, wc, frictionless)
+    P = np.array([S.wc_pressure_at_fixed_phi(phi[i], gdot, run.P_rep, wc, frictionless)
                   for i in idx])
     return strain[idx], P
 
@@ -143,7 +146,7 @@ def plot_timeseries(run, prefix, logx=False, cv=True, dpi=120):
         s = run.series(name, prep=True)
         return s.value if s is not None and len(s) == len(gp_shift) else None
 
-    Prep = run.f_rep
+    Prep = run.P_rep
     panels = []
     if get("wall_position") is not None:
         panels.append("wall")
@@ -198,7 +201,8 @@ def plot_timeseries(run, prefix, logx=False, cv=True, dpi=120):
                 ax.axhline(run.P_ext / Prep, color="k", lw=0.8, ls="--",
                            label=r"$P_{ext}/P_{rep}$")
             ax.axhline(1.0, color="0.6", lw=0.6, ls=":")
-            phi = get("phi")
+            # the flow rules hold in the bulk: phi_bulk when written (phi for model files)
+            phi = get("phi_bulk") if get("phi_bulk") is not None else get("phi")
             if cv and phi is not None:
                 pred = constant_volume_prediction(run, g, phi)
                 if pred is not None:
@@ -206,8 +210,9 @@ def plot_timeseries(run, prefix, logx=False, cv=True, dpi=120):
                     fin = np.isfinite(Pc) & _xmask(gc, logx)
                     if np.any(fin):
                         ax.plot(gc[fin], Pc[fin] / Prep, "-", color=C_CV, lw=1.4,
-                                label=r"flow rules at $\phi(\gamma)$, $\dot\gamma_f$ "
-                                      "(constant volume)")
+                                label=r"flow rules at $\phi%s(\gamma)$, $\dot\gamma_f$ "
+                                      "(constant volume)"
+                                % (r"_{bulk}" if get("phi_bulk") is not None else ""))
                     inf = ~np.isfinite(Pc) & ~np.isnan(Pc) & _xmask(gc, logx)
                     first = True
                     for a0, a1 in _spans(gc, inf):
@@ -230,11 +235,22 @@ def plot_timeseries(run, prefix, logx=False, cv=True, dpi=120):
                          loc="left", fontsize=10)
         elif kind == "phi":
             v = get("phi")
-            ax.plot(g[m], v[m], "-", color="k", lw=1.4, label=r"$\phi(\gamma)$")
+            walls = run.geometry == "walls" and run.source == "dem"
+            ax.plot(g[m], v[m], "-", color="k", lw=1.4,
+                    label=r"$\phi(\gamma)$" + (" (gap)" if walls else ""))
             vp = getp("phi")
             if vp is not None:
                 ax.plot(gp_shift, vp, "-", color=C_PREP, lw=1.2, label="preparation")
                 ax.axvline(0, color="k", lw=0.5, ls=":")
+            vb = get("phi_bulk") if walls else None  # Lees-Edwards: phi_bulk = phi
+            if vb is not None:
+                bm = run.params.get("bulk_margin")
+                ax.plot(g[m], vb[m], "-", color=C_PM, lw=1.4,
+                        label=r"$\phi_{bulk}$" + (r" ($%g a$ from the walls)" % float(bm)
+                                                   if bm is not None else ""))
+                vbp = getp("phi_bulk")
+                if vbp is not None:
+                    ax.plot(gp_shift, vbp, "-", color=C_PM, lw=0.8, alpha=0.45)
             if run.geometry == "walls" and np.isfinite(run.P_hat):
                 wc = S.wc_params(run.params)
                 Js = [("J_i", "J_f")] if run.mode == "transient" else [("J",)]
@@ -309,7 +325,7 @@ def plot_spacetime(run, prefix, logx=False, dpi=120):
     if st is None or yc is None or P is None or len(st) < 2:
         return None
     n = min(len(st), len(yc), len(P))
-    g, Y, Z = st.value[:n], yc.value[:n], P.value[:n] / run.f_rep
+    g, Y, Z = st.value[:n], yc.value[:n], P.value[:n] / run.P_rep
     wall = run.series("wall_position") if run.geometry == "walls" else None
     wall = wall.value[:n] if wall is not None and len(wall) >= n else None
     m = _xmask(g, logx)
@@ -429,7 +445,7 @@ def plot_profiles(run, prefix, strains=None, dpi=120):
     ax_t = axes[-1] if third is not None else None
     cmap = plt.get_cmap("viridis")
     colour = [cmap(j / max(1, len(rows) - 1) * 0.9) for j in range(len(rows))]
-    Prep = run.f_rep
+    Prep = run.P_rep
     src = "dipoles" if run.source == "dem" else "model"
     for j, r in enumerate(rows):
         c = colour[j]

@@ -7,8 +7,12 @@ usage: plot_steady.py FILE.h5 [FILE.h5 ...] PREFIX [--from FRACTION] [--friction
 For each run the series are averaged over strains >= steady_from * strain_end (/parameters;
 --from overrides the fraction); error bars are standard errors of 5 block means. The viscous
 number is J = eta0 gdot a / P: the imposed /parameters J (J_f for a transient file) for walls
-runs, rate / (6 pi <P_mean>) for Lees-Edwards runs (eta0 = 1/(6 pi), a = 1: docs/physics.md §2). Runs are
-sorted into branches by P_hat (walls: P_ext / P_rep; LE: <P_mean> / P_rep): frictionless when
+runs, eta0 rate a / <P_mean> = rate / (6 pi <P_mean>) for Lees-Edwards runs (eta0 = 1/(6 pi),
+a = the small radius = 1: docs/physics.md §2). The area fraction of the flow rule phi(J) is
+phi_bulk (the slab bulk_margin away from the wall lines, where the wall roughness does not order
+the packing; = phi for Lees-Edwards) when the file has it, else phi over the gap (older files).
+Runs are sorted into branches by P_hat (walls: P_ext / P_rep; LE: <P_mean> / P_rep, with
+P_rep = f_rep / (6 pi a), the file's /observables P_rep when present): frictionless when
 P_hat <= --frictionless-max (default 1), frictional when P_hat >= --frictional-min (default 10),
 intermediate otherwise.
 
@@ -20,8 +24,10 @@ measured fractions of frictional contacts (least squares of -ln f = A / P_hat ov
 0.01 < f < 0.99), and, for intermediate runs, also from phi by solving phi = phi_st(J, f) for f
 with the branch fits (paper values where a branch has no fit).
 
-Writes PREFIX.png (a: mu(J), b: phi(J), c: frictional fraction vs P_hat) and PREFIX_fit.txt
-(per-run table and "key = value" fit lines, with the paper's values for comparison).
+Writes PREFIX.png (a: mu(J), b: phi(J) (phi_bulk; phi over the gap as small grey symbols where
+it differs), c: frictional fraction vs P_hat) and PREFIX_fit.txt (per-run table with phi_kind =
+phi_bulk | phi telling which area fraction the fit used, phi_gap, and "key = value" fit lines,
+with the paper's values for comparison).
 """
 import math
 import os
@@ -75,7 +81,14 @@ def steady_point(path, frac=None, fl_max=1.0, fr_min=10.0):
                 return float("nan"), float("nan")
             return block_mean(s.value[sel])
 
-        out["phi"], out["phi_err"] = avg("phi")
+        # the flow rule is a bulk property: phi_bulk when written (sim/measure.c), else phi
+        out["phi_gap"], out["phi_gap_err"] = avg("phi")
+        if run.series("phi_bulk") is not None:
+            out["phi"], out["phi_err"] = avg("phi_bulk")
+            out["phi_kind"] = "phi_bulk"
+        else:
+            out["phi"], out["phi_err"] = out["phi_gap"], out["phi_gap_err"]
+            out["phi_kind"] = "phi"
         Pm, Pm_err = avg("P_mean")
         tau, tau_err = avg("tau")
         out["mu"], out["mu_err"] = avg("mu")
@@ -91,9 +104,9 @@ def steady_point(path, frac=None, fl_max=1.0, fr_min=10.0):
             out["P_hat"] = run.P_hat
         else:
             rate = float(p.get("rate", float("nan")))
-            out["J"] = rate / (6 * math.pi * Pm) if Pm > 0 else float("nan")
+            out["J"] = S.J_from_gdot(rate, Pm) if Pm > 0 else float("nan")
             out["J_err"] = out["J"] * Pm_err / Pm if Pm > 0 else float("nan")
-            out["P_hat"] = Pm / run.f_rep
+            out["P_hat"] = Pm / run.P_rep
         ph = out["P_hat"]
         out["branch"] = ("frictionless" if ph <= fl_max else
                          "frictional" if ph >= fr_min else "intermediate")
@@ -237,6 +250,7 @@ def main(argv):
     Jpos = Jall[np.isfinite(Jall) & (Jall > 0)]
     Jl = np.logspace(math.log10(Jpos.min()) - 0.3, math.log10(Jpos.max()) + 0.3, 200) \
         if len(Jpos) else np.logspace(-4, 0, 200)
+    gap_labelled = False
     for b in ("frictionless", "frictional", "intermediate"):
         qs = branches.get(b, [])
         if not qs:
@@ -252,6 +266,12 @@ def main(argv):
                        fmt=mk, color=c, mfc="none", ms=6, capsize=2, label=lab)
         ax_phi.errorbar(J, [q["phi"] for q in qs], yerr=[q["phi_err"] for q in qs], xerr=Je,
                         fmt=mk, color=c, mfc="none", ms=6, capsize=2, label=lab)
+        gap = [(q["J"], q["phi_gap"]) for q in qs
+               if q["phi_kind"] == "phi_bulk" and q["geometry"] == "walls"]
+        if gap:
+            ax_phi.plot(*zip(*gap), mk, color="0.55", ms=3.5, mfc="none", mew=0.8,
+                        label=None if gap_labelled else r"$\phi$ over the gap (not fitted)")
+            gap_labelled = True
         ax_f.errorbar([q["P_hat"] for q in qs], [q["frictional_fraction"] for q in qs],
                       yerr=[q["ff_err"] for q in qs], fmt=mk, color=c, mfc="none", ms=6,
                       capsize=2, label=b)
@@ -276,7 +296,10 @@ def main(argv):
         ax.legend(fontsize=7, loc="best")
     ax_mu.set_ylabel(r"suspension friction coefficient $\mu = \tau / P_p$")
     ax_mu.set_title("a) steady $\\mu(J)$", loc="left", fontsize=10)
-    ax_phi.set_ylabel(r"steady area fraction $\phi$")
+    kinds = set(q["phi_kind"] for q in points)
+    ax_phi.set_ylabel(r"steady area fraction $\phi_{bulk}$" if kinds == {"phi_bulk"} else
+                      r"steady area fraction $\phi$ (gap)" if kinds == {"phi"} else
+                      r"steady $\phi_{bulk}$ ($\phi$ over the gap where not written)")
     ax_phi.set_title("b) steady $\\phi(J)$", loc="left", fontsize=10)
     Ph = np.array([q["P_hat"] for q in points])
     Ph = Ph[np.isfinite(Ph) & (Ph > 0)]
@@ -305,15 +328,18 @@ def main(argv):
     lines = ["# shearjam steady flow rules (tools/plot_steady.py)",
              "# J = eta0 gdot a / P (walls: imposed; Lees-Edwards: rate / (6 pi <P_mean>)),",
              "# P_hat = P / P_rep; averages over strain >= strain_from; errors: 5-block SEM",
+             "# phi: the area fraction fitted (phi_kind: phi_bulk, or phi over the gap for files "
+             "without phi_bulk); phi_gap: phi over the gap",
              "# file geometry branch P_hat J J_err phi phi_err mu mu_err frictional_fraction "
-             "ff_err n_avg strain_from"]
+             "ff_err n_avg strain_from phi_kind phi_gap phi_gap_err"]
     for q in sorted(points, key=lambda q: (q["branch"], q["J"])):
-        lines.append("%s %s %s %.6g %.6g %.3g %.6f %.2g %.6f %.2g %.6f %.2g %d %.4g" % (
-            q["file"], q["geometry"], q["branch"], q["P_hat"], q["J"], q["J_err"], q["phi"],
-            q["phi_err"], q["mu"], q["mu_err"], q["frictional_fraction"], q["ff_err"],
-            q["n_avg"], q["strain_from"]))
-    lines.append("# fits: phi = phi_J - k J^beta ; mu = mu_J + k_mu J^beta_mu (branches with >= 3 "
-                 "runs)")
+        lines.append("%s %s %s %.6g %.6g %.3g %.6f %.2g %.6f %.2g %.6f %.2g %d %.4g %s %.6f %.2g"
+                     % (q["file"], q["geometry"], q["branch"], q["P_hat"], q["J"], q["J_err"],
+                        q["phi"], q["phi_err"], q["mu"], q["mu_err"], q["frictional_fraction"],
+                        q["ff_err"], q["n_avg"], q["strain_from"], q["phi_kind"], q["phi_gap"],
+                        q["phi_gap_err"]))
+    lines.append("# fits: phi = phi_J - k J^beta (phi: phi_bulk where written) ; "
+                 "mu = mu_J + k_mu J^beta_mu (branches with >= 3 runs)")
     for b in ("frictionless", "frictional", "intermediate"):
         n = len(branches.get(b, []))
         lines.append("%s.n_runs = %d" % (b, n))

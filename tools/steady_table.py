@@ -14,10 +14,14 @@ Markdown on stdout. Exits 2 (one line on stderr) for a missing file or a file th
 steady walls run.
 """
 import math
+import os
 import sys
 
 import h5py
 import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import h5schema as S  # noqa: E402
 
 
 def row(path):
@@ -34,7 +38,7 @@ def row(path):
         g = f["/observables/strain/value"][:]
         sel = g >= float(prm["steady_from"]) * float(prm["strain_end"])
         ov = float(np.max(f["/observables/max_overlap/value"][:][sel])) if sel.any() else math.nan
-        P_ext = float(prm["P_hat"]) * float(prm["f_rep"]) / (6 * math.pi)  # io/units.h
+        P_ext = S.p_ext(prm, f["/observables"].attrs)  # P_hat f_rep / (6 pi), io/units.h
         return dict(J=float(prm["J"]), P_hat=float(prm["P_hat"]), kn=float(prm["kn"]), kt=float(prm["kt"]),
                     frac=float(st["frictional_fraction"]), frac_std=float(st["frictional_fraction_std"]),
                     phi=float(st["phi"]), phi_bulk=float(st.get("phi_bulk", math.nan)),
