@@ -864,10 +864,11 @@ int sj_run(const sj_params *prm_in, const sj_run_opts *o, char **sets, int n_set
     }
     rc = solve ? run_solve_mode(c, err, errlen) : run_phase(c, err, errlen);
     if (rc) goto done;
-    if (!c->transient) {
-        if (!solve) steady_averages(c);
-    }
-    else if (c->main.s[OBS_P_bottom].dims[0] > 1) {
+    if (solve) {
+        /* one frame, no averages */
+    } else if (!c->transient) {
+        steady_averages(c);
+    } else if (c->main.s[OBS_P_bottom].dims[0] > 1) {
         double v2[2];
         hid_t d = c->main.s[OBS_P_bottom].value;
         hid_t fs = H5Dget_space(d);

@@ -6,11 +6,11 @@
  *   pair geometry: n, dist, h, affine image offset  (sj_sim_geometry)
  *   gap functions 1/g, log(1/g) of every pair          (kernels/pairs*, dispatched)
  *   contact springs + critical load on xi              (kernels/pairs*, dispatched)
- *   right-hand side b = P^T (F_springs - R_L V_0) - P_ext l_x e_wall
+ *   right-hand side b = P^T (F_springs - R_L V_0 + R_FE:E_inf) - P_ext l_x e_wall (SM3)
  *   solve R x = b, x = (V' of the mobile particles, [v_y of the top wall]):
  *     pcg     matrix-free R (solver/operator.c) + block-Jacobi PCG, warm start; on failure ->
  *     cholmod R assembled on the fixed pattern (solver/resistance.c), CHOLMOD factor + solve
- *   velocities V = V_inf + V', dt from the displacement rule (docs/physics.md §6)
+ *   velocities V = V_inf + V', dt from the displacement and spring-stability rules (docs/physics.md §6)
  *   [measurements at output strains: they use this step's forces and velocities]
  *   Euler update: positions, rotations, xi += v_t dt, walls, Lees–Edwards shift, strain, time
  */

@@ -5,6 +5,7 @@
  *   walls_frictionless_075   a steady walls run at P_hat = 0.75, J = 1e-3 (the paper's
  *                            preparation) has fewer than 1 % frictional contacts
  *   walls_frictional_30      at P_hat = 30 most contacts (> 50 %) are frictional
+ *   phi_bulk                 the bulk area fraction against the layer profile
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -133,10 +134,42 @@ static void test_walls_frictional_30(void **st)
     assert_true(f > 0.5);
 }
 
+/* phi_bulk over the slab bulk_margin away from each wall line: with the margin at its cap gap/4
+ * it is the mean of the two middle layers of a 4-layer phi profile (the same exact disc–slab
+ * areas, summed per layer instead of over the slab); with a small margin it is close to phi
+ * over the whole gap, and above both ends of the ordered wall layers it is larger than phi. */
+static void test_phi_bulk(void **st)
+{
+    (void)st;
+    sj_params p;
+    sj_params_defaults(&p);
+    p.n_particles = 300;
+    p.H = 30;
+    p.n_bins = 4;
+    p.bulk_margin = 1e6; /* capped at gap / 4 */
+    sj_sim s;
+    char err[512];
+    if (sj_sim_init(&s, &p, err, sizeof err)) fail_msg("init: %s", err);
+    if (sj_sim_solve(&s, err, sizeof err)) fail_msg("solve: %s", err);
+    sj_meas m;
+    sj_meas_alloc(&m, 4);
+    sj_measure(&s, &m);
+    double mid = 0.5 * (m.prof.phi[1] + m.prof.phi[2]);
+    assert_true(fabs(m.phi_bulk - mid) <= 1e-12 * mid);
+    assert_true(m.phi_bulk > m.phi);
+    s.prm.bulk_margin = 6.0;
+    sj_measure(&s, &m);
+    print_message("phi %.4f, phi_bulk(6 a) %.4f, middle half %.4f\n", m.phi, m.phi_bulk, mid);
+    assert_true(m.phi_bulk > m.phi && m.phi_bulk < 1.0);
+    sj_meas_free(&m);
+    sj_sim_free(&s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_conversions_round_trip),
+        cmocka_unit_test(test_phi_bulk),
         cmocka_unit_test(test_walls_frictionless_075),
         cmocka_unit_test(test_walls_frictional_30),
     };
