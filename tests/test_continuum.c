@@ -226,7 +226,7 @@ static void test_frictionless_large_H(void **state)
 }
 
 /* docs/physics.md §9: H -> 0: P_b(0⁺) -> P_ext, with the parabola amplitude
- * kappa (gdot/gamma0)(phi_i - phi_st(J_f)) phi_i H^2 / 2 (the source evaluated at P_ext). */
+ * kappa (gdot/gamma0)(phi_i - phi_st(J_f)) H^2 / 2 (the source evaluated at P_ext). */
 static void test_small_H(void **state)
 {
     (void)state;

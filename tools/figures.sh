@@ -30,9 +30,9 @@ if [ "$MODE" = paper ]; then
   N=2000; HS="25 50 100 200 400"; FIG2="$(sets H=400)"; STEADY_N=2000; PREP=""
 else
   # reduced: smaller systems and a preparation of at most one strain unit
-  N=400; HS="12 24 48"; STEADY_N=400
+  N=400; HS="15 30 60"; STEADY_N=400
   PREP="$(sets prep_strain_min=0.3 prep_strain_max=1 prep_window=0.15)"
-  FIG2="$(sets H=48 n_particles=800 strain_end=1 kn=400 kt=100) $PREP"
+  FIG2="$(sets H=60 n_particles=800 strain_end=1 kn=400 kt=100) $PREP"
 fi
 # Fig 2 / Movie 1 (P_hat = 0.75, J_i = 1e-3 -> J_f = 1e-1)
 # shellcheck disable=SC2086
@@ -45,7 +45,7 @@ done
 # Fig 3c points (P_hat = 0.75, J_i = 1e-3): P_b(0+) versus J_f at one H
 for JF in 0.01 0.03 0.1 0.3; do
   # shellcheck disable=SC2046
-  run fig3c_J$JF configs/paper_fig3.ini $(sets H=24 n_particles=$N P_hat=0.75 J_f=$JF strain_end=0.1 kn=400 kt=100) $PREP
+  run fig3c_J$JF configs/paper_fig3.ini $(sets H=30 n_particles=$N P_hat=0.75 J_f=$JF strain_end=0.1 kn=400 kt=100) $PREP
 done
 # SM Fig 1: steady flow rules on the frictionless (P_hat = 0.1) and frictional (P_hat = 20) branches
 for PH in 0.1 20; do
