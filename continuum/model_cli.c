@@ -474,6 +474,18 @@ int sj_model_main(int argc, char **argv)
             fprintf(stderr, "shearjam: %s\n", err);
             return 2;
         }
+    /* model.flowrules: the fitted flow rules on top of CONFIG; --set still wins, so the sets are
+     * applied again after the file */
+    if (p.flowrules[0]) {
+        char fr[SJ_STR_MAX];
+        snprintf(fr, sizeof fr, "%s", p.flowrules);
+        if (sj_params_load_ini(&p, fr, err, sizeof err) != 0) {
+            fprintf(stderr, "shearjam: key 'flowrules': %s\n", err);
+            return 2;
+        }
+        for (int k = 0; k < nsets; k++) sj_params_set(&p, sets[k], err, sizeof err);
+        snprintf(p.flowrules, sizeof p.flowrules, "%s", fr);
+    }
     if (sj_params_check(&p, err, sizeof err) != 0 || check_model(&p, err, sizeof err) != 0) {
         fprintf(stderr, "shearjam: %s: %s\n", cfg, err);
         return 2;

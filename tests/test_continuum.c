@@ -563,6 +563,47 @@ static void test_cli_sweep_file(void **state)
     remove(cfg);
 }
 
+/* model.flowrules: the fitted flow-rule file (tools/plot_steady.py --write-ini) is read after
+ * CONFIG and before --set; a missing file is bad input (exit 2, no output file). */
+static void test_cli_flowrules_file(void **state)
+{
+    (void)state;
+    mkdir("build", 0755);
+    mkdir(TESTOUT, 0755);
+    const char *fr = TESTOUT "/flowrules_fit.ini", *cfg = TESTOUT "/continuum_fr.ini";
+    const char *out = TESTOUT "/continuum_fr.h5";
+    write_text(fr, "; fitted\n[model]\nA = 3.25\nphi1 = 0.801\nk0 = 0.6\n");
+    char ini[512];
+    snprintf(ini, sizeof ini,
+             "[physics]\nP_hat = 0.2\n[model]\nn_nodes = 65\nA = 9\nflowrules = %s\n"
+             "sweep_H = 25\n[output]\noutput = %s\nprogress = 0\n", fr, out);
+    write_text(cfg, ini);
+    remove(out);
+    char *argv[] = {"model", (char *)cfg, "--sweep", "H", "--set", "k0=0.5"};
+    assert_int_equal(sj_model_main(6, argv), 0);
+    hid_t f = H5Fopen(out, H5F_ACC_RDONLY, H5P_DEFAULT);
+    assert_true(f >= 0);
+    hid_t par = H5Gopen2(f, "/parameters", H5P_DEFAULT);
+    assert_float_equal(read_attr_double(par, "A"), 3.25, 0.0);      /* the file over CONFIG */
+    assert_float_equal(read_attr_double(par, "phi1"), 0.801, 0.0);
+    assert_float_equal(read_attr_double(par, "k0"), 0.5, 0.0);      /* --set over the file */
+    H5Gclose(par);
+    H5Fclose(f);
+    remove(out);
+    snprintf(ini, sizeof ini, "[model]\nflowrules = %s/missing.ini\n[output]\noutput = %s\n",
+             TESTOUT, out);
+    write_text(cfg, ini);
+    char *argv2[] = {"model", (char *)cfg};
+    int lines = 0;
+    char first[1024];
+    assert_int_equal(run_main(2, argv2, &lines, first, sizeof first), 2);
+    assert_int_equal(lines, 1);
+    assert_non_null(strstr(first, "flowrules"));
+    assert_false(file_exists(out));
+    remove(cfg);
+    remove(fr);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -580,6 +621,7 @@ int main(void)
         cmocka_unit_test(test_cli_bad_input),
         cmocka_unit_test(test_cli_transient_file),
         cmocka_unit_test(test_cli_sweep_file),
+        cmocka_unit_test(test_cli_flowrules_file),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

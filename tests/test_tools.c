@@ -6,6 +6,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <cmocka.h>
+#include <stdio.h>
 #include <stdlib.h>
 
 static void test_tools_smoke(void **st)
@@ -42,10 +43,48 @@ static void test_solve_files_layout(void **st)
                             "/usr/bin/python3 tools/check_h5.py build/testout/tools/solve_le.h5 >/dev/null"), 0);
 }
 
+/* job lists (tools/jobs.sh, tools/run_job.sh): GNU parallel runs the lines, a failing line is
+ * reported by the exit status and does not stop the others, a re-run skips the finished ones and
+ * retries the failed one; the Slurm export runs line k as array task k. */
+static void test_job_list(void **st)
+{
+    (void)st;
+    const char *D = "build/testout/tools/jobs";
+    char cmd[2048];
+    snprintf(cmd, sizeof cmd,
+             "rm -rf %s && mkdir -p %s && printf '%%s\n' '# a comment' '' "
+             "'sh tools/run_job.sh %s/a sh -c \"echo a >> %s/count_a\"' "
+             "'sh tools/run_job.sh %s/b sh -c \"echo b >> %s/count_b\"' "
+             "'sh tools/run_job.sh %s/c sh -c \"test -f %s/ok_c\"' > %s/list.txt",
+             D, D, D, D, D, D, D, D, D);
+    assert_int_equal(system(cmd), 0);
+    snprintf(cmd, sizeof cmd, "test \"$(sh tools/jobs.sh count %s/list.txt)\" = 3", D);
+    assert_int_equal(system(cmd), 0);
+    /* first pass: c fails, a and b run */
+    snprintf(cmd, sizeof cmd, "sh tools/jobs.sh run %s/list.txt 2 > %s/run1.log 2>&1", D, D);
+    assert_true(system(cmd) != 0);
+    snprintf(cmd, sizeof cmd, "test -f %s/a.done && test -f %s/b.done && test ! -f %s/c.done", D, D, D);
+    assert_int_equal(system(cmd), 0);
+    /* second pass: a and b skipped (ran once), c retried and now succeeds */
+    snprintf(cmd, sizeof cmd, "touch %s/ok_c && sh tools/jobs.sh run %s/list.txt 2 > %s/run2.log 2>&1 && "
+             "test -f %s/c.done && test $(wc -l < %s/count_a) = 1 && test $(wc -l < %s/count_b) = 1 && "
+             "grep -q 'skip a' %s/run2.log", D, D, D, D, D, D, D);
+    assert_int_equal(system(cmd), 0);
+    /* Slurm: task 2 runs line 2 (b) again with REDO=1 */
+    snprintf(cmd, sizeof cmd, "sh tools/jobs.sh slurm %s/list.txt --time=00:10:00 > %s/array.sh && "
+             "grep -q '^#SBATCH --array=1-3$' %s/array.sh && grep -q '^#SBATCH --time=00:10:00$' %s/array.sh && "
+             "REDO=1 SLURM_ARRAY_TASK_ID=2 sh %s/array.sh > /dev/null 2>&1 && test $(wc -l < %s/count_b) = 2 "
+             "&& test $(wc -l < %s/count_a) = 1", D, D, D, D, D, D, D);
+    assert_int_equal(system(cmd), 0);
+    /* a missing list is bad input */
+    assert_int_equal(system("sh tools/jobs.sh run build/testout/tools/jobs/none.txt 2>/dev/null") >> 8, 2);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {cmocka_unit_test(test_tools_smoke),
                                        cmocka_unit_test(test_model_files_layout),
-                                       cmocka_unit_test(test_solve_files_layout)};
+                                       cmocka_unit_test(test_solve_files_layout),
+                                       cmocka_unit_test(test_job_list)};
     return cmocka_run_group_tests_name("tools", tests, NULL, NULL);
 }

@@ -3,7 +3,7 @@
 # Called by `make deps` (and so by `make demo` / `make test`). Idempotent.
 set -eu
 PKGS="build-essential pkg-config libsuitesparse-dev libopenblas-dev libhdf5-dev libinih-dev \
-libcmocka-dev python3-matplotlib python3-h5py python3-numpy"
+libcmocka-dev python3-matplotlib python3-h5py python3-numpy parallel"
 missing=""
 for p in $PKGS; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then

@@ -3,7 +3,12 @@
 #   FIGURES=quick (default): continuum model curves (Fig 2d, 3a-c) + reduced DEM runs
 #                            (N = 400-800, preparation <= 1 strain; about 4 minutes on 2 cores)
 #   FIGURES=paper          : the paper's DEM sizes (N = 2000, H/a up to 400; many hours)
-# Every run writes its HDF5 next to its PNGs; a failed run stops the script (set -e).
+# The DEM cases are a job list, $OUT/jobs.txt (one command line per run, tools/run_job.sh), run
+# with GNU parallel JOBS at a time (default: the cores) by tools/jobs.sh; a re-run skips the
+# finished cases (their .done markers; REDO=1 reruns). A failed run stops the script before the
+# plots. On a cluster: `FIGURES=paper JOBS_ONLY=1 sh tools/figures.sh` writes the list only,
+# `sh tools/jobs.sh slurm out/figures/jobs.txt --time=24:00:00 > figures.sbatch; sbatch
+# figures.sbatch` runs it as a Slurm job array, and `sh tools/figures.sh` afterwards only plots.
 set -eu
 BIN=build/shearjam
 PY=/usr/bin/python3
@@ -12,11 +17,11 @@ MODE=${FIGURES:-quick}
 mkdir -p "$OUT"
 export OMP_NUM_THREADS=${OMP_NUM_THREADS:-1} OPENBLAS_NUM_THREADS=1
 
-run() { # name, config, overrides...
+LIST=$OUT/jobs.txt
+echo "# DEM cases of tools/figures.sh (FIGURES=$MODE)" > "$LIST"
+run() { # name, config, overrides...: one job line
   name=$1; cfg=$2; shift 2
-  if [ -f "$OUT/$name.h5" ] && [ "${REDO:-0}" = 0 ]; then echo "figures: $name.h5 exists (REDO=1 reruns)"; return; fi
-  echo "figures: DEM $name ($*)"
-  $BIN run "$cfg" --set output="$OUT/$name.h5" --set progress=0 "$@" > "$OUT/$name.log" 2>&1
+  echo "sh tools/run_job.sh $OUT/$name $BIN run $cfg --set output=$OUT/$name.h5 --set progress=0 $*" >> "$LIST"
 }
 sets() { for kv in "$@"; do printf -- '--set %s ' "$kv"; done; }
 
@@ -56,11 +61,24 @@ for PH in 0.1 20; do
   done
 done
 
+if [ "$MODE" = paper ]; then # SM Fig 1 at full resolution: both branches, 8 J, 3 seeds
+  OUT=$OUT/sm1 BIN=$BIN sh tools/sm1_jobs.sh | grep -v '^#' >> "$LIST"
+  mkdir -p "$OUT/sm1"
+fi
+echo "figures: $(sh tools/jobs.sh count "$LIST") DEM runs in $LIST"
+[ "${JOBS_ONLY:-0}" = 1 ] && exit 0
+sh tools/jobs.sh run "$LIST" "${JOBS:-$(nproc)}"
+
 # ---- plots
 $PY tools/plot_model.py $OUT/model_fig2.h5 $OUT/fig2d --dem $OUT/fig2_dem.h5
 $PY tools/plot_run.py $OUT/fig2_dem.h5 $OUT/fig2_dem --log
 $PY tools/fig3.py --sweep-H $OUT/model_fig3.h5 --sweep-Jf $OUT/model_fig3c.h5 \
     --dem $OUT/fig3_H*.h5 $OUT/fig3c_J*.h5 --out $OUT/fig3
-$PY tools/plot_steady.py $OUT/steady_P*.h5 $OUT/sm1_steady
+if [ "$MODE" = paper ]; then # the fitted flow rules, as a model parameter file (model.flowrules)
+  $PY tools/plot_steady.py $OUT/sm1/*.h5 $OUT/sm1_steady --write-ini $OUT/flowrules_fit.ini \
+      --frictionless-max 1 --frictional-min 50
+else
+  $PY tools/plot_steady.py $OUT/steady_P*.h5 $OUT/sm1_steady
+fi
 $PY tools/movie.py $OUT/fig2_dem.h5 $OUT/movie1
 echo "figures: done, see $OUT/"

@@ -2,7 +2,7 @@
 """Steady flow rules mu(J), phi(J) from several steady DEM runs (SM Fig. 1, docs/physics.md §7, §10).
 
 usage: plot_steady.py FILE.h5 [FILE.h5 ...] PREFIX [--from FRACTION] [--frictionless-max X]
-                      [--frictional-min Y] [--no-paper]
+                      [--frictional-min Y] [--no-paper] [--write-ini FILE] [--bootstrap N]
 
 For each run the series are averaged over strains >= steady_from * strain_end (/parameters;
 --from overrides the fraction); error bars are standard errors of 5 block means. The viscous
@@ -27,7 +27,11 @@ with the branch fits (paper values where a branch has no fit).
 Writes PREFIX.png (a: mu(J), b: phi(J) (phi_bulk; phi over the gap as small grey symbols where
 it differs), c: frictional fraction vs P_hat) and PREFIX_fit.txt (per-run table with phi_kind =
 phi_bulk | phi telling which area fraction the fit used, phi_gap, and "key = value" fit lines,
-with the paper's values for comparison).
+with the paper's values for comparison; parameter uncertainties are bootstrap standard
+deviations over the runs, --bootstrap N resamples). --write-ini FILE writes the fits as a [model]
+INI (phi0 k0 beta0 mu_J0 mu_k0 mu_alpha0 from the frictionless branch, phi1 ... mu_alpha1 from
+the frictional one, A), with the source runs in its header: `shearjam model CONFIG --set
+flowrules=FILE` (or flowrules = FILE in CONFIG's [model]) runs the model on them.
 """
 import math
 import os
@@ -194,6 +198,59 @@ def A_from_phi(points, branch_fits, wc):
     return out
 
 
+def bootstrap(qs, key, sign, n, seed=1):
+    """Standard deviations of (y_J, k, beta) of fit_offset_power over n resamples of the runs
+    (with replacement); None when fewer than 3 resamples give a fit."""
+    rng = np.random.default_rng(seed)
+    J = np.array([q["J"] for q in qs])
+    y = np.array([q[key] for q in qs])
+    got = []
+    for _ in range(n):
+        i = rng.integers(0, len(qs), len(qs))
+        f = fit_offset_power(J[i], y[i], sign)
+        if f:
+            got.append((f["y_J"], f["k"], f["beta"]))
+    if len(got) < 3:
+        return None
+    return tuple(float(v) for v in np.std(np.array(got), axis=0, ddof=1))
+
+
+def write_ini(path, fits_phi, fits_mu, A_ff, nA, errs, files, argv):
+    """The fitted flow rules as a [model] INI that `shearjam model` reads (model.flowrules =
+    PATH); keys of a branch without a fit are left out (the model keeps its defaults)."""
+    import datetime
+    keys = []
+    for b, (kphi, kk, kb, mj, mk, ma) in (
+            ("frictionless", ("phi0", "k0", "beta0", "mu_J0", "mu_k0", "mu_alpha0")),
+            ("frictional", ("phi1", "k1", "beta1", "mu_J1", "mu_k1", "mu_alpha1"))):
+        if b in fits_phi:
+            f = fits_phi[b]
+            e = errs.get((b, "phi")) or (math.nan,) * 3
+            keys += [(kphi, f["y_J"], e[0]), (kk, f["k"], e[1]), (kb, f["beta"], e[2])]
+        if b in fits_mu:
+            f = fits_mu[b]
+            e = errs.get((b, "mu")) or (math.nan,) * 3
+            # the model's mu law needs mu_k >= 0 and mu_alpha > 0 (continuum/flowrules.h)
+            keys += [(mj, f["y_J"], e[0]), (mk, f["k"], e[1]), (ma, f["beta"], e[2])]
+    if A_ff is not None:
+        keys.append(("A", A_ff, math.nan))
+    with open(path, "w") as fh:
+        fh.write("; Flow rules fitted to steady DEM runs by tools/plot_steady.py on %s\n"
+                 % datetime.date.today().isoformat())
+        opts = [x for x in argv if not x.endswith(".h5")]  # the runs are listed below
+        fh.write("; command: tools/plot_steady.py RUNS... %s\n" % " ".join(opts)[:150])
+        fh.write("; phi = phi_J - k J^beta (phi_bulk), mu = mu_J + mu_k J^mu_alpha per branch;\n"
+                 "; A from the frictional fractions of %d run(s) with 0.01 < f < 0.99; the\n"
+                 "; '+-' comments are bootstrap standard deviations over the runs.\n" % nA)
+        fh.write("; source runs (%d):\n" % len(files))
+        for fpath in files:
+            fh.write(";   %s\n" % fpath)
+        fh.write("[model]\n")
+        for k, v, e in keys:
+            fh.write("%s = %.6g%s\n" % (k, v, "" if not np.isfinite(e) else "   ; +- %.2g" % e))
+    return keys
+
+
 def main(argv):
     import argparse
     ap = argparse.ArgumentParser(description="Steady flow rules mu(J), phi(J) (SM Fig. 1).")
@@ -203,6 +260,10 @@ def main(argv):
     ap.add_argument("--frictionless-max", type=float, default=1.0)
     ap.add_argument("--frictional-min", type=float, default=10.0)
     ap.add_argument("--no-paper", action="store_true", help="omit the paper's fit lines")
+    ap.add_argument("--write-ini", metavar="FILE", default=None,
+                    help="write the fitted flow rules as a [model] INI (model.flowrules = FILE)")
+    ap.add_argument("--bootstrap", type=int, default=200,
+                    help="resamples for the fit uncertainties (0: none)")
     a = ap.parse_args(argv)
     if len(a.files) < 2:
         ap.error("need at least one FILE.h5 and a PREFIX")
@@ -241,6 +302,13 @@ def main(argv):
             fits_mu[b] = fm
     A_ff, nA = fit_A_from_fraction([q["P_hat"] for q in points],
                                    [q["frictional_fraction"] for q in points])
+    errs = {}
+    if a.bootstrap > 0:
+        for b, qs in branches.items():
+            if b in fits_phi:
+                errs[(b, "phi")] = bootstrap(qs, "phi", +1, a.bootstrap)
+            if b in fits_mu:
+                errs[(b, "mu")] = bootstrap(qs, "mu", -1, a.bootstrap)
     A_phi = A_from_phi(points, fits_phi, wc)
 
     # ---- figure ------------------------------------------------------------------------------
@@ -347,11 +415,15 @@ def main(argv):
             fp = fits_phi[b]
             lines += ["%s.phi_J = %.5f" % (b, fp["y_J"]), "%s.k = %.4f" % (b, fp["k"]),
                       "%s.beta = %.4f" % (b, fp["beta"]), "%s.phi_rms = %.3g" % (b, fp["rms"]),
+                      "%s.phi_fit_bootstrap_sd = %s" % (b, "%.2g %.2g %.2g" % errs[(b, "phi")]
+                                                         if errs.get((b, "phi")) else "nan"),
                       "%s.J_range = %.3g %.3g" % (b, fp["J_min"], fp["J_max"])]
         if b in fits_mu:
             fm = fits_mu[b]
             lines += ["%s.mu_J = %.5f" % (b, fm["y_J"]), "%s.k_mu = %.4f" % (b, fm["k"]),
-                      "%s.beta_mu = %.4f" % (b, fm["beta"]), "%s.mu_rms = %.3g" % (b, fm["rms"])]
+                      "%s.beta_mu = %.4f" % (b, fm["beta"]), "%s.mu_rms = %.3g" % (b, fm["rms"]),
+                      "%s.mu_fit_bootstrap_sd = %s" % (b, "%.2g %.2g %.2g" % errs[(b, "mu")]
+                                                        if errs.get((b, "mu")) else "nan")]
         if b in PAPER_FITS:
             kp = PAPER_FITS[b]
             lines.append("%s.paper = phi_J %.3f k %.2f beta %.2f" % ((b,) + tuple(
@@ -368,6 +440,9 @@ def main(argv):
         fh.write("\n".join(lines) + "\n")
     print(prefix + ".png")
     print(prefix + "_fit.txt")
+    if a.write_ini:
+        write_ini(a.write_ini, fits_phi, fits_mu, A_ff, nA, errs, files, argv)
+        print(a.write_ini)
     return 0
 
 

@@ -6,7 +6,8 @@
 #   N=400  H=30  STRAIN=4  JOBS=2  BIN=build/shearjam
 # Contact stiffness follows the pressure so that overlaps stay ~1-3 % of a at every P_hat:
 # kn = 40 max(P_hat, 1) (f_rep = 1: the typical contact force is a few P a, P = P_hat / (6 pi)),
-# kt = kn / 4. Runs are independent: they go through GNU parallel (or xargs -P) JOBS at a time.
+# kt = kn / 4. Runs are independent: a job list ($OUT/jobs.txt) that tools/jobs.sh runs with GNU
+# parallel, JOBS at a time; re-running skips the finished runs (tools/run_job.sh).
 set -eu
 BIN=${BIN:-build/shearjam}
 OUT=${OUT:-out/steady_sweep}
@@ -22,13 +23,8 @@ for J in $JS; do
     kn=$(awk -v p="$P" 'BEGIN { printf "%.6g", 40 * (p > 1 ? p : 1) }')
     kt=$(awk -v k="$kn" 'BEGIN { printf "%.6g", k / 4 }')
     name="steady_J${J}_P${P}"
-    [ -f "$OUT/$name.h5" ] && [ "${REDO:-0}" = 0 ] && continue
-    echo "$BIN run configs/steady_walls.ini --set n_particles=$N --set H=$H --set J=$J --set P_hat=$P --set kn=$kn --set kt=$kt --set strain_end=$STRAIN --set steady_from=0.5 --set progress=0 --set output=$OUT/$name.h5 > $OUT/$name.log 2>&1" >> "$list"
+    echo "sh tools/run_job.sh $OUT/$name $BIN run configs/steady_walls.ini --set n_particles=$N --set H=$H --set J=$J --set P_hat=$P --set kn=$kn --set kt=$kt --set strain_end=$STRAIN --set steady_from=0.5 --set progress=0 --set output=$OUT/$name.h5" >> "$list"
   done
 done
-if command -v parallel >/dev/null 2>&1; then
-  parallel --will-cite -j "$JOBS" < "$list"
-else
-  tr '\n' '\0' < "$list" | xargs -0 -P "$JOBS" -I{} sh -c '{}'
-fi
+sh tools/jobs.sh run "$list" "$JOBS"
 /usr/bin/python3 tools/steady_table.py "$OUT"/steady_J*_P*.h5 | tee "$OUT/summary.md"

@@ -1,0 +1,27 @@
+#!/bin/sh
+# Job list of the SM Fig 1 steady flow rules (docs/physics.md §7): walls geometry, pressure
+# imposed, one steady run per (branch, J, seed), printed on stdout (run it with tools/jobs.sh run).
+#   frictionless branch  P_hat = 0.2  (no frictional contact: README "Measured")
+#   frictional branch    P_hat = 100  (96-97 % of the contacts frictional)
+#   J: $JS_FL / $JS_FR; seeds $SEEDS; N = 400, H = 30 a, strain $STRAIN, averages over strains
+#   >= 0.4 STRAIN; springs kn = 40 max(P_hat, 1), kt = kn / 4; STIFF=1 adds one run per branch
+#   with both springs doubled (stiffness convergence) at J = 1e-2.
+# Environment: OUT (default out/figures/sm1), BIN (default build/shearjam).
+set -eu
+OUT=${OUT:-out/figures/sm1}
+BIN=${BIN:-build/shearjam}
+JS_FL=${JS_FL:-"1e-4 3e-4 1e-3 3e-3 1e-2 3e-2 0.1 0.3"}
+JS_FR=${JS_FR:-"1e-3 2e-3 5e-3 1e-2 2e-2 5e-2 0.1 0.3"}
+SEEDS=${SEEDS:-"1 2 3"}
+STRAIN=${STRAIN:-5}
+STIFF=${STIFF:-1}
+line() { # name P_hat J seed kn kt
+  echo "sh tools/run_job.sh $OUT/$1 $BIN run configs/steady_walls.ini --set P_hat=$2 --set J=$3 --set seed=$4 --set kn=$5 --set kt=$6 --set strain_end=$STRAIN --set steady_from=0.4 --set progress=0 --set output=$OUT/$1.h5"
+}
+echo "# SM Fig 1 steady flow rules: tools/sm1_jobs.sh (OUT=$OUT STRAIN=$STRAIN)"
+for J in $JS_FL; do for s in $SEEDS; do line "fl_J${J}_s$s" 0.2 "$J" "$s" 40 10; done; done
+for J in $JS_FR; do for s in $SEEDS; do line "fr_J${J}_s$s" 100 "$J" "$s" 4000 1000; done; done
+if [ "$STIFF" = 1 ]; then
+  line "fl_J1e-2_s1_stiff" 0.2 1e-2 1 80 20
+  line "fr_J1e-2_s1_stiff" 100 1e-2 1 8000 2000
+fi
