@@ -60,7 +60,7 @@ typedef struct run_ctx {
     long k_out, k_snap, k_ckpt;
     double *sched;
     long nsched;
-    double *prep_g, *prep_phi;
+    double *prep_g, *prep_phi, *prep_pb; /* preparation: strain, phi_bulk, P_bottom / P_ext */
     long n_prep, cap_prep;
     double t_start, t_progress;
     const sj_run_opts *opts;
@@ -421,19 +421,23 @@ static void progress(run_ctx *c, double target, int force)
 static int near(double a, double b) { return a >= b - 1e-10 * fmax(fabs(b), 1e-4) - 1e-14; }
 
 /* prep steadiness: mean phi over the last window vs the window before it */
+/* The preparation is steady (docs/physics.md §8) when, over the last two windows of prep_window
+ * strain, the mean phi_bulk changed by less than prep_tol phi_bulk (the bulk has stopped
+ * compacting or dilating) and the last window's mean P_bottom / P_ext is within prep_ptol of 1
+ * (no Darcy back-flow left: a thick layer that still compacts carries a pressure gradient). */
 static int prep_steady(const run_ctx *c)
 {
     const sj_params *p = &c->sim.prm;
     double g = c->sim.strain, w = p->prep_window;
     if (g < p->prep_strain_min || g < 2.0 * w) return 0;
-    double s1 = 0, s2 = 0;
+    double s1 = 0, s2 = 0, pb = 0;
     long n1 = 0, n2 = 0;
     for (long k = 0; k < c->n_prep; k++) {
-        if (c->prep_g[k] > g - w) { s1 += c->prep_phi[k]; n1++; }
+        if (c->prep_g[k] > g - w) { s1 += c->prep_phi[k]; pb += c->prep_pb[k]; n1++; }
         else if (c->prep_g[k] > g - 2 * w) { s2 += c->prep_phi[k]; n2++; }
     }
     if (n1 < 2 || n2 < 2) return 0;
-    return fabs(s1 / n1 - s2 / n2) < p->prep_tol * (s1 / n1);
+    return fabs(s1 / n1 - s2 / n2) < p->prep_tol * (s1 / n1) && fabs(pb / n1 - 1.0) < p->prep_ptol;
 }
 
 /* ---------------------------------------------------------------- phases */
@@ -466,10 +470,12 @@ static int run_phase(run_ctx *c, char *err, size_t errlen)
                     c->cap_prep = 2 * c->cap_prep + 64;
                     c->prep_g = realloc(c->prep_g, (size_t)c->cap_prep * sizeof(double));
                     c->prep_phi = realloc(c->prep_phi, (size_t)c->cap_prep * sizeof(double));
-                    if (!c->prep_g || !c->prep_phi) return SJ_ERR_NOMEM;
+                    c->prep_pb = realloc(c->prep_pb, (size_t)c->cap_prep * sizeof(double));
+                    if (!c->prep_g || !c->prep_phi || !c->prep_pb) return SJ_ERR_NOMEM;
                 }
                 c->prep_g[c->n_prep] = s->strain;
-                c->prep_phi[c->n_prep++] = c->meas.phi;
+                c->prep_phi[c->n_prep] = c->meas.phi_bulk;
+                c->prep_pb[c->n_prep++] = s->P_ext > 0.0 ? c->meas.P_bottom / s->P_ext : 1.0;
                 if (prep_steady(c)) break;
             }
             next = main_phase ? (c->k_out < c->nsched ? c->sched[c->k_out] : INFINITY)
@@ -906,6 +912,7 @@ done:
     free(c->sched);
     free(c->prep_g);
     free(c->prep_phi);
+    free(c->prep_pb);
     sj_sim_free(s);
     free(c);
     return rc;

@@ -334,19 +334,21 @@ int sj_sim_init(sj_sim *s, const sj_params *prm, char *err, size_t errlen)
         place_wall_row(s, nm, nw / 2, s->box.y_bot, SJ_WALL_BOT);
         place_wall_row(s, nm + nw / 2, nw / 2, s->box.y_top, SJ_WALL_TOP);
     }
-    /* insert small, then grow the radii to full size, removing overlaps at each stage */
+    /* insert small, then grow the radii to full size, removing overlaps at each stage (24 stages and
+     * up to 40 000 final relaxation sweeps: walls fills pack up to phi = 0.81, near the flow-rule
+     * phi of a preparation; the loop stops as soon as the overlaps are below tolerance) */
     double c0 = sqrt(prm->phi_insert / prm->phi);
     int rc = insert_random(s, c0, err, errlen);
     if (rc) return rc;
     double *a_full = malloc((size_t)nm * sizeof(double));
     if (!a_full) return SJ_ERR_NOMEM;
     memcpy(a_full, s->p.a, (size_t)nm * sizeof(double));
-    int stages = 12;
+    int stages = 24;
     for (int st = 0; st <= stages; st++) {
         double c = st == stages ? 1.0 : c0 * pow(1.0 / c0, (double)st / stages); /* exact radii */
         for (int k = 0; k < nm; k++) s->p.a[k] = c * a_full[k];
         int last = st == stages;
-        rc = relax_overlaps(s, last ? 1e-3 : 2e-2, last ? 4000 : 200);
+        rc = relax_overlaps(s, last ? 1e-3 : 2e-2, last ? 40000 : 400);
         if (rc < 0) { free(a_full); return SJ_ERR_NOMEM; }
         if (last && rc > 0) {
             free(a_full);
