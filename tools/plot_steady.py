@@ -20,8 +20,8 @@ Fits per branch with >= 3 runs (numpy only): phi = phi_J - k J^beta and mu = mu_
 by a grid over the offset phi_J (mu_J) with a linear least-squares fit of log|phi_J - phi| =
 log k + beta log J at each grid value, keeping the one with the smallest squared error in phi
 (mu), then refining the grid around it. A of f(P_hat) = exp(-A / P_hat) is fitted to the
-measured fractions of frictional contacts (least squares of -ln f = A / P_hat over runs with
-0.01 < f < 0.99), and, for intermediate runs, also from phi by solving phi = phi_st(J, f) for f
+measured fractions of frictional contacts of the intermediate runs (least squares of
+-ln f = A / P_hat over those with 0.01 < f < 0.99; all runs when none is intermediate), and, for intermediate runs, also from phi by solving phi = phi_st(J, f) for f
 with the branch fits (paper values where a branch has no fit).
 
 Writes PREFIX.png (a: mu(J), b: phi(J) (phi_bulk; phi over the gap as small grey symbols where
@@ -264,6 +264,9 @@ def main(argv):
                     help="write the fitted flow rules as a [model] INI (model.flowrules = FILE)")
     ap.add_argument("--bootstrap", type=int, default=200,
                     help="resamples for the fit uncertainties (0: none)")
+    ap.add_argument("--fit-J-max", action="append", default=[], metavar="BRANCH=J",
+                    help="fit BRANCH (frictionless|frictional) only on runs with J <= J (e.g. where "
+                         "the overlaps stay small); the others are still plotted")
     a = ap.parse_args(argv)
     if len(a.files) < 2:
         ap.error("need at least one FILE.h5 and a PREFIX")
@@ -291,8 +294,15 @@ def main(argv):
     branches = {}
     for q in points:
         branches.setdefault(q["branch"], []).append(q)
+    jmax = {}
+    for spec in a.fit_J_max:
+        b, _, v = spec.partition("=")
+        if b not in ("frictionless", "frictional") or not v:
+            ap.error("--fit-J-max expects frictionless=J or frictional=J, got %r" % spec)
+        jmax[b] = float(v)
     fits_phi, fits_mu = {}, {}
-    for b, qs in branches.items():
+    fit_sets = {b: [q for q in qs if q["J"] <= jmax.get(b, math.inf)] for b, qs in branches.items()}
+    for b, qs in fit_sets.items():
         J = [q["J"] for q in qs]
         fp = fit_offset_power(J, [q["phi"] for q in qs], +1)
         fm = fit_offset_power(J, [q["mu"] for q in qs], -1)
@@ -300,11 +310,14 @@ def main(argv):
             fits_phi[b] = fp
         if fm:
             fits_mu[b] = fm
-    A_ff, nA = fit_A_from_fraction([q["P_hat"] for q in points],
-                                   [q["frictional_fraction"] for q in points])
+    # A across the transition: the intermediate runs (P_hat between the branches), as the paper
+    # fits f(P_hat) at fixed J; all runs when there are none
+    trans = branches.get("intermediate") or points
+    A_ff, nA = fit_A_from_fraction([q["P_hat"] for q in trans],
+                                   [q["frictional_fraction"] for q in trans])
     errs = {}
     if a.bootstrap > 0:
-        for b, qs in branches.items():
+        for b, qs in fit_sets.items():
             if b in fits_phi:
                 errs[(b, "phi")] = bootstrap(qs, "phi", +1, a.bootstrap)
             if b in fits_mu:
@@ -410,7 +423,8 @@ def main(argv):
                  "mu = mu_J + k_mu J^beta_mu (branches with >= 3 runs)")
     for b in ("frictionless", "frictional", "intermediate"):
         n = len(branches.get(b, []))
-        lines.append("%s.n_runs = %d" % (b, n))
+        lines.append("%s.n_runs = %d   # fitted: %d (J <= %g)" % (b, n, len(fit_sets.get(b, [])),
+                                                                jmax.get(b, math.inf)))
         if b in fits_phi:
             fp = fits_phi[b]
             lines += ["%s.phi_J = %.5f" % (b, fp["y_J"]), "%s.k = %.4f" % (b, fp["k"]),

@@ -4,7 +4,7 @@
 #   frictionless branch  P_hat = 0.2  (no frictional contact: README "Measured")
 #   frictional branch    P_hat = 100  (96-97 % of the contacts frictional)
 #   J: $JS_FL / $JS_FR; seeds $SEEDS; N = 400, H = 30 a, strain $STRAIN, averages over strains
-#   >= 0.4 STRAIN; springs kn = 40 max(P_hat, 1), kt = kn / 4; STIFF=1 adds one run per branch
+#   >= 0.4 STRAIN; springs kn = 40 max(P_hat, 1) (frictional J > 0.1: 4x), kt = kn / 4; STIFF=1 adds one run per branch
 #   with both springs doubled (stiffness convergence) at J = 1e-2.
 # Environment: OUT (default out/figures/sm1), BIN (default build/shearjam).
 set -eu
@@ -20,7 +20,12 @@ line() { # name P_hat J seed kn kt
 }
 echo "# SM Fig 1 steady flow rules: tools/sm1_jobs.sh (OUT=$OUT STRAIN=$STRAIN)"
 for J in $JS_FL; do for s in $SEEDS; do line "fl_J${J}_s$s" 0.2 "$J" "$s" 40 10; done; done
-for J in $JS_FR; do for s in $SEEDS; do line "fr_J${J}_s$s" 100 "$J" "$s" 4000 1000; done; done
+# at J > 0.1 the frictional branch needs 4x stiffer springs: with kn = 4000 the overlaps of the
+# J = 0.3 runs ran away (h < -0.2) after strain 4.5
+for J in $JS_FR; do
+  kn=$(awk -v j="$J" 'BEGIN { print (j > 0.1) ? 16000 : 4000 }')
+  for s in $SEEDS; do line "fr_J${J}_s$s" 100 "$J" "$s" "$kn" "$((kn / 4))"; done
+done
 if [ "$STIFF" = 1 ]; then
   line "fl_J1e-2_s1_stiff" 0.2 1e-2 1 80 20
   line "fr_J1e-2_s1_stiff" 100 1e-2 1 8000 2000
