@@ -1,0 +1,109 @@
+#!/usr/bin/python3
+"""The DEM's response to the step J_i -> J_f at small strain, and its P_b(0+) estimator.
+
+usage: pb_early.py DEM.h5 [DEM.h5 ...] PREFIX [--window 0.5] [--smooth 5]
+
+The model's P_b(0+) is instantaneous: the layer is frictional as soon as P_p/P_rep is large. In
+the DEM the jump at the step (the first output, strain 1e-4) is only the viscous response of a
+still frictionless contact network; P_b then grows while the fraction of frictional contacts
+builds up (over strains ~0.01-0.1) and peaks once the network has responded, before the dilation
+relaxes it. The estimator used here is that peak: the maximum of P_b(gamma) (a running mean over
+--smooth outputs) over 0 < gamma <= --window, reported with its strain, beside the jump at the
+first output and the frictional fraction at the peak.
+
+Writes PREFIX.png (P_b/P_rep and the frictional fraction against strain, log axis, one colour per
+run, the estimator marked) and PREFIX.txt (table). Exits 2 with one line for an unusable file.
+"""
+import math
+import os
+import sys
+
+import numpy as np
+
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import h5schema as S  # noqa: E402
+
+
+def early(path, window, smooth):
+    with S.Run(path) as run:
+        if run.geometry != "walls" or run.mode != "transient":
+            raise ValueError("not a walls transient run")
+        g = run.series("strain")
+        pb = run.series("P_bottom")
+        fr = run.series("frictional_fraction")
+        if g is None or pb is None or len(g) < 3:
+            raise ValueError("no main-phase P_bottom series")
+        gv, pv = np.asarray(g.value, float), np.asarray(pb.value, float) / run.P_rep
+        fv = np.asarray(fr.value, float) if fr is not None else np.full(len(gv), np.nan)
+        k = max(1, int(smooth))
+        ps = np.convolve(pv, np.ones(k) / k, mode="same") if len(pv) > k else pv
+        sel = (gv > 0) & (gv <= window)
+        if not sel.any():
+            raise ValueError("no output in 0 < strain <= %g" % window)
+        i = int(np.flatnonzero(sel)[np.argmax(ps[sel])])
+        first = int(np.flatnonzero(gv > 0)[0])
+        return dict(file=os.path.basename(path), H0=float(run.series("wall_position").value[0]),
+                    P_hat=float(run.params["P_hat"]), g=gv, pb=pv, fr=fv, peak=float(ps[i]),
+                    g_peak=float(gv[i]), f_peak=float(fv[i]), jump=float(pv[first]),
+                    g_jump=float(gv[first]))
+
+
+def main(argv):
+    import argparse
+    ap = argparse.ArgumentParser(description="early DEM response and the P_b(0+) estimator")
+    ap.add_argument("files", nargs="+", help="DEM.h5 [DEM.h5 ...] PREFIX")
+    ap.add_argument("--window", type=float, default=0.5, help="strain window of the peak")
+    ap.add_argument("--smooth", type=int, default=5, help="running mean over this many outputs")
+    a = ap.parse_args(argv)
+    if len(a.files) < 2 or a.files[-1].endswith(".h5"):
+        ap.error("need DEM.h5 files and an output PREFIX")
+    rows = []
+    for f in a.files[:-1]:
+        try:
+            rows.append(early(f, a.window, a.smooth))
+        except (OSError, ValueError, KeyError) as e:
+            print("pb_early: %s: %s" % (f, e), file=sys.stderr)
+            return 2
+    prefix = a.files[-1]
+    os.makedirs(os.path.dirname(prefix) or ".", exist_ok=True)
+    rows.sort(key=lambda r: r["H0"])
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
+    for r in rows:
+        m = r["g"] > 0
+        l, = ax1.plot(r["g"][m], r["pb"][m], "-", lw=1, label="H/a = %.0f" % r["H0"])
+        ax1.plot([r["g_peak"]], [r["peak"]], "o", color=l.get_color(), mfc="none", ms=8)
+        ax2.plot(r["g"][m], r["fr"][m], "-", lw=1, color=l.get_color())
+    ax1.axvline(a.window, color="0.6", lw=0.8, ls=":")
+    for ax in (ax1, ax2):
+        ax.set_xscale("log")
+        ax.set_xlabel(r"strain $\gamma$ after the step")
+        ax.grid(alpha=0.3)
+    ax1.set_yscale("log")
+    ax1.set_ylabel(r"$P_p^b / P_{rep}$")
+    ax1.set_title("a) bottom pressure; o = the P_b(0+) estimator (peak, gamma <= %g)" % a.window,
+                  loc="left", fontsize=9)
+    ax1.legend(fontsize=7)
+    ax2.set_ylabel("fraction of frictional contacts")
+    ax2.set_title("b) the contact network's response", loc="left", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(prefix + ".png", dpi=120)
+    plt.close(fig)
+    lines = ["# P_b(0+) estimator (tools/pb_early.py): peak of the %d-output running mean of "
+             "P_b over 0 < strain <= %g" % (a.smooth, a.window),
+             "# file H0 P_hat jump_at_first_output strain_first peak strain_peak "
+             "frictional_fraction_at_peak"]
+    for r in rows:
+        lines.append("%s %.6g %.4g %.4g %.3g %.4g %.3g %.3f" % (r["file"], r["H0"], r["P_hat"],
+                     r["jump"], r["g_jump"], r["peak"], r["g_peak"], r["f_peak"]))
+    with open(prefix + ".txt", "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
