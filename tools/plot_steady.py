@@ -237,8 +237,12 @@ def write_ini(path, fits_phi, fits_mu, A_ff, nA, errs, files, argv):
     with open(path, "w") as fh:
         fh.write("; Flow rules fitted to steady DEM runs by tools/plot_steady.py on %s\n"
                  % datetime.date.today().isoformat())
-        opts = [x for x in argv if not x.endswith(".h5")]  # the runs are listed below
-        fh.write("; command: tools/plot_steady.py RUNS... %s\n" % " ".join(opts)[:150])
+        # the runs are listed below; one option a line keeps the lines short (inih reads at most
+        # 200 characters a line)
+        opts = [x for x in argv if not x.endswith(".h5")]
+        fh.write("; command: tools/plot_steady.py RUNS... PREFIX OPTIONS, with\n")
+        for x in opts:
+            fh.write(";   %s\n" % x[:180])
         fh.write("; phi = phi_J - k J^beta (phi_bulk), mu = mu_J + mu_k J^mu_alpha per branch;\n"
                  "; A from the frictional fractions of %d run(s) with 0.01 < f < 0.99; the\n"
                  "; '+-' comments are bootstrap standard deviations over the runs.\n" % nA)
