@@ -10,9 +10,9 @@ compared with the model's for the same H(0), P_hat, J_i, J_f (a `shearjam model`
 trial gamma0, on --model-config with --flowrules when given). The Reynolds law sets the *strain
 scale* of the dilation through gamma0, while its *amplitude* is set by the flow rules
 (phi_st(J_i) -> phi_st(J_f)); so gamma0 is fitted to the shape d(gamma) / d(gamma_end) (least
-squares over the DEM output strains, log-spaced gamma0 grid then golden section), per run and for
-all runs together, and the amplitude ratio d_DEM(gamma_end) / d_model(gamma_end) is reported
-beside it as the flow-rule check. The uncertainty is the range of gamma0 whose cost is at most
+squares over the DEM output strains; log-spaced gamma0 grid then golden section,
+h5schema.minimise_log), per run and for all runs together, and the amplitude ratio
+d_DEM(gamma_end) / d_model(gamma_end) is reported beside it as the flow-rule check. The uncertainty is the range of gamma0 whose cost is at most
 twice the minimum (per run), and the spread of the per-run values (together).
 
 Writes PREFIX.png (d(gamma) DEM and model at the joint gamma0, and the normalised shapes) and
@@ -74,23 +74,6 @@ def shape_cost(case, gm, dm):
     return float(np.mean((case["d"] / case["d"][-1] - dmi / dmi[-1]) ** 2))
 
 
-def minimise(cost, lo, hi):
-    """Log-grid scan then golden section in log gamma0; returns (gamma0, cost, grid, costs)."""
-    grid = np.logspace(math.log10(lo), math.log10(hi), 25)
-    cs = np.array([cost(x) for x in grid])
-    k = int(np.argmin(cs))
-    a, b = math.log(grid[max(k - 1, 0)]), math.log(grid[min(k + 1, len(grid) - 1)])
-    r = (math.sqrt(5) - 1) / 2
-    for _ in range(25):
-        c, d = b - r * (b - a), a + r * (b - a)
-        if cost(math.exp(c)) < cost(math.exp(d)):
-            b = d
-        else:
-            a = c
-    x = math.exp(0.5 * (a + b))
-    return x, cost(x), grid, cs
-
-
 def main(argv):
     import argparse
     ap = argparse.ArgumentParser(description="calibrate gamma0 on DEM transients")
@@ -123,15 +106,15 @@ def main(argv):
             return cache[key]
 
         for i, c in enumerate(cases):
-            g0, cmin, grid, cs = minimise(lambda x: shape_cost(c, *traj(i, x)), a.lo, a.hi)
+            g0, cmin, grid, cs = S.minimise_log(lambda x: shape_cost(c, *traj(i, x)), a.lo, a.hi)
             ok = grid[cs <= 2 * max(cmin, 1e-12)]
             gm, dm = traj(i, g0)
             amp = c["d"][-1] / np.interp(c["g"][-1], gm, dm)
             rows.append(dict(c, gamma0=g0, lo=float(ok.min()) if len(ok) else math.nan,
                              hi=float(ok.max()) if len(ok) else math.nan, rms=math.sqrt(cmin),
                              amp=float(amp)))
-        joint = minimise(lambda x: sum(shape_cost(c, *traj(i, x)) for i, c in enumerate(cases)),
-                         a.lo, a.hi)
+        joint = S.minimise_log(lambda x: sum(shape_cost(c, *traj(i, x)) for i, c in enumerate(cases)),
+                               a.lo, a.hi)
         gj = joint[0]
         fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
         for i, c in enumerate(cases):

@@ -195,6 +195,25 @@ def radii(size_ratio=1.4):
 # ---------------------------------------------------------------------------------------------
 
 
+def minimise_log(cost, lo, hi, n_grid=25, iters=40):
+    """Minimise cost(x) over x in [lo, hi] (lo > 0): a scan of n_grid log-spaced values, then a
+    golden-section search in log x between the neighbours of the best one. Returns
+    (x, cost(x), grid, costs of the grid)."""
+    grid = np.logspace(math.log10(lo), math.log10(hi), n_grid)
+    cs = np.array([cost(x) for x in grid])
+    k = int(np.argmin(cs))
+    a, b = math.log(grid[max(k - 1, 0)]), math.log(grid[min(k + 1, n_grid - 1)])
+    r = (math.sqrt(5) - 1) / 2
+    for _ in range(iters):
+        c, d = b - r * (b - a), a + r * (b - a)
+        if cost(math.exp(c)) < cost(math.exp(d)):
+            b = d
+        else:
+            a = c
+    x = math.exp(0.5 * (a + b))
+    return x, cost(x), grid, cs
+
+
 def as_str(v):
     """Decode an HDF5 attribute (fixed-length bytes from the C writer, str, numpy scalar)."""
     if isinstance(v, (bytes, np.bytes_)):

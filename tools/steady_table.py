@@ -50,21 +50,9 @@ def row(path):
 
 
 def fit_lsq(P, f):
-    def cost(A):
-        return float(np.sum((f - np.exp(-A / P)) ** 2))
-    lo, hi = math.log(1e-3), math.log(1e3)
-    # coarse scan, then golden section around the best grid point (cost may be multimodal-flat)
-    grid = np.linspace(lo, hi, 400)
-    k = int(np.argmin([cost(math.exp(x)) for x in grid]))
-    a, b = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
-    r = (math.sqrt(5) - 1) / 2
-    for _ in range(80):
-        c, d = b - r * (b - a), a + r * (b - a)
-        if cost(math.exp(c)) < cost(math.exp(d)):
-            b = d
-        else:
-            a = c
-    return math.exp(0.5 * (a + b))
+    """A minimising sum (f - exp(-A / P))^2 over A in [1e-3, 1e3] (h5schema.minimise_log)."""
+    return S.minimise_log(lambda A: float(np.sum((f - np.exp(-A / P)) ** 2)), 1e-3, 1e3,
+                          n_grid=400, iters=80)[0]
 
 
 def main(paths):
