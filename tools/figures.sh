@@ -75,8 +75,11 @@ $PY tools/plot_run.py $OUT/fig2_dem.h5 $OUT/fig2_dem --log
 $PY tools/fig3.py --sweep-H $OUT/model_fig3.h5 --sweep-Jf $OUT/model_fig3c.h5 \
     --dem $OUT/fig3_H*.h5 $OUT/fig3c_J*.h5 --out $OUT/fig3
 if [ "$MODE" = paper ]; then # the fitted flow rules, as a model parameter file (model.flowrules)
-  $PY tools/plot_steady.py $OUT/sm1/*.h5 $OUT/sm1_steady --write-ini $OUT/flowrules_fit.ini \
-      --frictionless-max 1 --frictional-min 50
+  # the *_stiff runs are the stiffness check, not fit points; fit ranges as in README "Measured"
+  # shellcheck disable=SC2046
+  $PY tools/plot_steady.py $(ls $OUT/sm1/*.h5 | grep -v _stiff) $OUT/sm1_steady \
+      --write-ini $OUT/flowrules_fit.ini --frictionless-max 0.25 --frictional-min 100 \
+      --fit-J-max frictionless=0.03 --fit-J-max frictional=0.01
 else
   $PY tools/plot_steady.py $OUT/steady_P*.h5 $OUT/sm1_steady
 fi
