@@ -2,7 +2,7 @@
 # Job list of the SM Fig 1 steady flow rules (docs/physics.md §7): walls geometry, pressure
 # imposed, one steady run per (branch, J, seed), printed on stdout (run it with tools/jobs.sh run).
 #   frictionless branch  P_hat = 0.2  (no frictional contact: README "Measured")
-#   frictional branch    P_hat = 100  (96-97 % of the contacts frictional)
+#   frictional branch    P_hat = 100  (94-99 % of the contacts frictional)
 #   J: $JS_FL / $JS_FR; seeds $SEEDS; N = 400, H = 30 a, strain $STRAIN, averages over strains
 #   >= 0.4 STRAIN; springs kn = 40 max(P_hat, 1) (frictional J > 0.1: 4x), kt = kn / 4; STIFF=1 adds one run per branch
 #   with both springs doubled (stiffness convergence) at J = 1e-2.
@@ -12,7 +12,7 @@ set -eu
 OUT=${OUT:-out/figures/sm1}
 BIN=${BIN:-build/shearjam}
 JS_FL=${JS_FL-"1e-4 3e-4 1e-3 3e-3 1e-2 3e-2 0.1 0.3"}
-JS_FR=${JS_FR-"1e-3 2e-3 5e-3 1e-2 2e-2 5e-2 0.1 0.3"}
+JS_FR=${JS_FR-"3e-4 1e-3 2e-3 5e-3 1e-2 2e-2 5e-2 0.1 0.3"}
 SEEDS=${SEEDS:-"1 2 3"}
 STRAIN=${STRAIN:-5}
 STIFF=${STIFF:-1}
