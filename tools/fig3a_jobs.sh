@@ -2,7 +2,7 @@
 # Job list of the Fig 3a DEM points (docs/physics.md §8): walls, P_hat = 0.2, J_i = 1e-3 -> J_f = 0.1,
 # strain 0.6 after the step (the P_b(0+) estimator of tools/pb_early.py looks up to 0.5), H/a in
 # $HS with N = 400 H / 30 (l_x ~ 20 a), seeds $SEEDS, the packing filled at phi = 0.81
-# (configs/paper_fig3.ini), springs kn = 400 max(1, (H / 100)^2), kt = kn / 4. MU0=1 adds the
+# (configs/paper_fig3.ini; 0.80 below H = 30 a), springs kn = 400 max(1, (H / 100)^2), kt = kn / 4. MU0=1 adds the
 # frictionless comparison (mu_p = 0) at the same H, seed 1. Printed on stdout (tools/jobs.sh run).
 set -eu
 OUT=${OUT:-out/figures/fig3a}
@@ -15,7 +15,9 @@ for H in $HS; do
   N=$(awk -v h="$H" 'BEGIN { n = int(400 * h / 30); if (n < 150) n = 150; print n }')
   kn=$(awk -v h="$H" 'BEGIN { k = 400 * (h / 100) ^ 2; if (k < 400) k = 400; printf "%.6g", k }')
   kt=$(awk -v k="$kn" 'BEGIN { printf "%.6g", k / 4 }')
-  common="--set H=$H --set n_particles=$N --set kn=$kn --set kt=$kt --set strain_end=0.6 --set prep_strain_min=0.5 --set prep_strain_max=3 --set prep_window=0.25 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"
+  # thin layers (H < 30 a) do not always pack at phi = 0.81: fill them at 0.80
+  phi=$(awk -v h="$H" 'BEGIN { print (h < 30) ? 0.80 : 0.81 }')
+  common="--set phi=$phi --set H=$H --set n_particles=$N --set kn=$kn --set kt=$kt --set strain_end=0.6 --set prep_strain_min=0.5 --set prep_strain_max=3 --set prep_window=0.25 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"
   for s in $SEEDS; do
     echo "sh tools/run_job.sh $OUT/H${H}_s$s $BIN run configs/paper_fig3.ini $common --set seed=$s --set output=$OUT/H${H}_s$s.h5"
   done

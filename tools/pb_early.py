@@ -9,7 +9,8 @@ still frictionless contact network; P_b then grows while the fraction of frictio
 builds up (over strains ~0.01-0.1) and peaks once the network has responded, before the dilation
 relaxes it. The estimator used here is that peak: the maximum of P_b(gamma) (a running mean over
 --smooth outputs) over 0 < gamma <= --window, reported with its strain, beside the jump at the
-first output and the frictional fraction at the peak.
+first output and the frictional fraction at the peak; runs of the same set-up (H, mu_p, P_hat)
+with different seeds are summarised as mean and standard deviation.
 
 Writes PREFIX.png (P_b/P_rep and the frictional fraction against strain, log axis, one colour per
 run, the estimator marked) and PREFIX.txt (table). Exits 2 with one line for an unusable file.
@@ -47,6 +48,7 @@ def early(path, window, smooth):
         i = int(np.flatnonzero(sel)[np.argmax(ps[sel])])
         first = int(np.flatnonzero(gv > 0)[0])
         return dict(file=os.path.basename(path), H0=float(run.series("wall_position").value[0]),
+                    H=float(run.params["H"]), mu_p=float(run.params["mu_p"]),
                     P_hat=float(run.params["P_hat"]), g=gv, pb=pv, fr=fv, peak=float(ps[i]),
                     g_peak=float(gv[i]), f_peak=float(fv[i]), jump=float(pv[first]),
                     g_jump=float(gv[first]))
@@ -74,7 +76,8 @@ def main(argv):
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
     for r in rows:
         m = r["g"] > 0
-        l, = ax1.plot(r["g"][m], r["pb"][m], "-", lw=1, label="H/a = %.0f" % r["H0"])
+        l, = ax1.plot(r["g"][m], r["pb"][m], "-", lw=1, label="H/a = %.0f%s" % (
+            r["H0"], ", $\\mu_p$ = 0" if r["mu_p"] == 0 else ""))
         ax1.plot([r["g_peak"]], [r["peak"]], "o", color=l.get_color(), mfc="none", ms=8)
         ax2.plot(r["g"][m], r["fr"][m], "-", lw=1, color=l.get_color())
     ax1.axvline(a.window, color="0.6", lw=0.8, ls=":")
@@ -99,6 +102,16 @@ def main(argv):
     for r in rows:
         lines.append("%s %.6g %.4g %.4g %.3g %.4g %.3g %.3f" % (r["file"], r["H0"], r["P_hat"],
                      r["jump"], r["g_jump"], r["peak"], r["g_peak"], r["f_peak"]))
+    # runs of the same set-up (H, mu_p, P_hat) and different seeds: mean and spread
+    groups = {}
+    for r in rows:
+        groups.setdefault((r["H"], r["mu_p"], r["P_hat"]), []).append(r)
+    lines.append("# per set-up (seeds): H mu_p P_hat n_runs peak_mean peak_sd jump_mean strain_peak_mean")
+    for (H, mu, P), rs in sorted(groups.items()):
+        pk = np.array([r["peak"] for r in rs])
+        lines.append("group %.6g %.3g %.4g %d %.4g %.3g %.4g %.3g"
+                     % (H, mu, P, len(rs), pk.mean(), pk.std(ddof=1) if len(rs) > 1 else math.nan,
+                        np.mean([r["jump"] for r in rs]), np.mean([r["g_peak"] for r in rs])))
     with open(prefix + ".txt", "w") as fh:
         fh.write("\n".join(lines) + "\n")
     print("\n".join(lines))
