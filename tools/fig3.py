@@ -17,8 +17,9 @@ Writes (each only when its sweep is given)
                      dashed), and the constant-volume prediction of the flow rules (green; it
                      diverges where the suspension shear-jams); DEM points by H (matching P_hat,
                      J_i).
-DEM P_p^b(0+) is the largest P_bottom over 0 <= strain <= W (default 0.1): the maximum reached at
-the onset of dilation (paper Fig. 2c). A DEM run file has /observables/{strain,P_bottom,...} and
+DEM P_p^b(0+) is the estimator of docs/physics.md §9 (plot_model.dem_pb0, tools/pb_early.py): the
+peak of a 5-output running mean of P_bottom over 0 < strain <= W (default 0.5), reached once the
+frictional contact network has formed. A DEM run file has /observables/{strain,P_bottom,...} and
 /parameters with H, P_hat, J_i, J_f, f_rep. Stresses over P_rep = f_rep / (6 pi a), a = the small
 radius (an /observables or /sweep P_rep attribute when present: h5schema.p_rep).
 """
@@ -252,7 +253,8 @@ def main(argv):
     ap.add_argument("--sweep-Jf", dest="sweep_Jf", default=None)
     ap.add_argument("--dem", nargs="*", default=[])
     ap.add_argument("--out", default="out/fig3")
-    ap.add_argument("--dem-window", type=float, default=0.1)
+    ap.add_argument("--dem-window", type=float, default=0.5,
+                    help="strain window of the DEM P_b(0+) estimator (peak of P_b, plot_model.dem_pb0)")
     ap.add_argument("--profiles-H", default=None, help="H/a of the Fig 3b curves, e.g. 25,100,400")
     ap.add_argument("--dpi", type=int, default=120)
     a = ap.parse_args(argv)

@@ -82,17 +82,25 @@ def read_run(path):
     return run
 
 
-def dem_pb0(run, window=0.1):
-    """P_p^b(gamma = 0+) of a run: the model's /observables attribute P_bottom_0plus, else the
-    largest P_bottom over 0 <= strain <= window (the DEM maximum reached at the onset of
-    dilation, paper Fig. 2c). nan when the run has no such data."""
-    if "P_bottom_0plus" in run.get("obs_attrs", {}):
-        return float(run["obs_attrs"]["P_bottom_0plus"])
+def dem_pb0(run, window=0.5, smooth=5):
+    """P_p^b(gamma = 0+) of a run. A model file: its /observables attribute P_bottom_0plus (the
+    instantaneous 0+ state). A DEM file: the estimator of tools/pb_early.py and docs/physics.md §9,
+    the peak of the smooth-output running mean of P_bottom over 0 < strain <= window, once the
+    frictional contact network has formed (the DEM's own P_bottom_0plus attribute is the jump at
+    the first output, the viscous response of a still frictionless network). nan without data."""
+    attrs = run.get("obs_attrs", {})
+    src = attrs.get("source", "")
+    src = src.decode() if isinstance(src, bytes) else str(src)
+    if src == "model" and "P_bottom_0plus" in attrs:
+        return float(attrs["P_bottom_0plus"])
     g, pb = run["series"].get("strain"), run["series"].get("P_bottom")
     if g is None or pb is None:
-        return float("nan")
-    m = (g >= 0) & (g <= window) & np.isfinite(pb)
-    return float(pb[m].max()) if m.any() else float("nan")
+        return float(attrs.get("P_bottom_0plus", float("nan")))
+    g, pb = np.asarray(g, float), np.asarray(pb, float)
+    k = max(1, int(smooth))
+    ps = np.convolve(pb, np.ones(k) / k, mode="same") if len(pb) > k else pb
+    m = (g > 0) & (g <= window) & np.isfinite(ps)
+    return float(ps[m].max()) if m.any() else float("nan")
 
 
 def _strain_x(g, logx):
