@@ -26,13 +26,19 @@ run() { # name, config, overrides...: one job line
 sets() { for kv in "$@"; do printf -- '--set %s ' "$kv"; done; }
 
 # ---- continuum model: Fig 2d (transient), Fig 3a/b (H sweep), Fig 3c (J_f sweep)
-$BIN model configs/model_fig2.ini --set output=$OUT/model_fig2.h5
-$BIN model configs/model_fig3.ini --sweep H --set output=$OUT/model_fig3.h5
-$BIN model configs/model_fig3c.ini --sweep Jf --set output=$OUT/model_fig3c.h5
+# with the calibrated model: gamma0 from tools/calibrate_gamma0.py and the flow rules fitted to
+# our steady DEM runs (README "Measured"); MODEL_SETS="" runs the paper's constants, gamma0 = 0.1
+MODEL_SETS=${MODEL_SETS-"--set gamma0=0.53 --set flowrules=configs/flowrules_fit.ini"}
+# shellcheck disable=SC2086
+$BIN model configs/model_fig2.ini $MODEL_SETS --set output=$OUT/model_fig2.h5
+# shellcheck disable=SC2086
+$BIN model configs/model_fig3.ini $MODEL_SETS --sweep H --set output=$OUT/model_fig3.h5
+# shellcheck disable=SC2086
+$BIN model configs/model_fig3c.ini $MODEL_SETS --sweep Jf --set output=$OUT/model_fig3c.h5
 
 # ---- DEM
 if [ "$MODE" = paper ]; then
-  N=2000; HS="25 50 100 200 400"; FIG2="$(sets H=400)"; STEADY_N=2000; PREP=""
+  N=2000; HS=""; FIG2="$(sets H=400)"; STEADY_N=2000; PREP=""
 else
   # reduced: smaller systems and a preparation of at most one strain unit
   N=400; HS="15 30 60"; STEADY_N=400
@@ -42,7 +48,8 @@ fi
 # Fig 2 / Movie 1 (P_hat = 0.75, J_i = 1e-3 -> J_f = 1e-1)
 # shellcheck disable=SC2086
 run fig2_dem configs/paper_fig2.ini $FIG2
-# Fig 3a/b points (P_hat = 0.2): P_b(0+) versus H
+# Fig 3a/b points (P_hat = 0.2): P_b(0+) versus H; the paper tier uses tools/fig3a_jobs.sh below
+# (3 seeds, mu_p = 0 comparison, l_x ~ 20 a at every H, strain 0.6 for the estimator)
 for H in $HS; do
   # shellcheck disable=SC2046
   run fig3_H$H configs/paper_fig3.ini $(sets H=$H n_particles=$N strain_end=0.1 kn=400 kt=100) $PREP
@@ -61,9 +68,10 @@ for PH in 0.1 20; do
   done
 done
 
-if [ "$MODE" = paper ]; then # SM Fig 1 at full resolution: both branches, 8 J, 3 seeds
+if [ "$MODE" = paper ]; then # SM Fig 1 at full resolution (both branches, 3 seeds), Fig 3a to H = 1600
   OUT=$OUT/sm1 BIN=$BIN sh tools/sm1_jobs.sh | grep -v '^#' >> "$LIST"
-  mkdir -p "$OUT/sm1"
+  OUT=$OUT/fig3a BIN=$BIN HS="12.5 25 50 100 200 400 800 1600" sh tools/fig3a_jobs.sh | grep -v '^#' >> "$LIST"
+  mkdir -p "$OUT/sm1" "$OUT/fig3a"
 fi
 echo "figures: $(sh tools/jobs.sh count "$LIST") DEM runs in $LIST"
 [ "${JOBS_ONLY:-0}" = 1 ] && exit 0
@@ -73,7 +81,8 @@ sh tools/jobs.sh run "$LIST" "${JOBS:-$(nproc)}"
 $PY tools/plot_model.py $OUT/model_fig2.h5 $OUT/fig2d --dem $OUT/fig2_dem.h5
 $PY tools/plot_run.py $OUT/fig2_dem.h5 $OUT/fig2_dem --log
 $PY tools/fig3.py --sweep-H $OUT/model_fig3.h5 --sweep-Jf $OUT/model_fig3c.h5 \
-    --dem $OUT/fig3_H*.h5 $OUT/fig3c_J*.h5 --out $OUT/fig3
+    --dem $( [ "$MODE" = paper ] && echo "$OUT/fig3a/*.h5" || echo "$OUT/fig3_H*.h5" ) $OUT/fig3c_J*.h5 \
+    --out $OUT/fig3
 if [ "$MODE" = paper ]; then # the fitted flow rules, as a model parameter file (model.flowrules)
   # the *_stiff runs are the stiffness check, not fit points; fit ranges as in README "Measured"
   # shellcheck disable=SC2046
