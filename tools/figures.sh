@@ -42,7 +42,8 @@ if [ "$MODE" = paper ]; then
 else
   # reduced: smaller systems and a preparation of at most one strain unit
   N=400; HS="15 30 60"; STEADY_N=400
-  PREP="$(sets prep_strain_min=0.3 prep_strain_max=1 prep_window=0.15)"
+  # (thin layers do not always pack at the paper configs' phi = 0.81: fill at 0.80)
+  PREP="$(sets phi=0.80 prep_strain_min=0.3 prep_strain_max=1 prep_window=0.15)"
   FIG2="$(sets H=60 n_particles=800 strain_end=1 kn=400 kt=100) $PREP"
 fi
 # Fig 2 / Movie 1 (P_hat = 0.75, J_i = 1e-3 -> J_f = 1e-1)
