@@ -1,8 +1,10 @@
 #!/bin/sh
 # make figures: the paper's figures from our own runs (docs/physics.md §10), into out/figures/.
 #   FIGURES=quick (default): continuum model curves (Fig 2d, 3a-c) + reduced DEM runs
-#                            (N = 400-800, preparation <= 1 strain; about 4 minutes on 2 cores)
-#   FIGURES=paper          : the paper's DEM sizes (N = 2000, H/a up to 400; many hours)
+#                            (N = 400-800, preparation <= 1 strain; 4-6 minutes on 2 cores)
+#   FIGURES=paper          : the paper's DEM sizes (Fig 2 at H/a = 400, N = 2000), the SM Fig 1
+#                            grid (tools/sm1_jobs.sh) and Fig 3a to H/a = 1600 (tools/fig3a_jobs.sh);
+#                            many hours on 2 cores, or a cluster via the Slurm export
 # The DEM cases are a job list, $OUT/jobs.txt (one command line per run, tools/run_job.sh), run
 # with GNU parallel JOBS at a time (default: the cores) by tools/jobs.sh; a re-run skips the
 # finished cases (their .done markers; REDO=1 reruns). A failed run stops the script before the
