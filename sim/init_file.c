@@ -478,13 +478,11 @@ int sj_sim_init_from_file(sj_sim *s, const sj_params *prm, char *err, size_t err
         if (walls) {
             s->box.y_bot = 0.0;
             s->box.y_top = c.ly;
-            sj_sim_set_J(s, strcmp(prm->mode, "transient") == 0 ? prm->J_i : prm->J);
         } else {
             s->box.ly = c.ly;
             s->box.le_shift = c.le_shift - c.lx * floor(c.le_shift / c.lx);
-            s->gdot = prm->rate;
-            s->P_ext = 0.0;
         }
+        sj_sim_set_initial_rate(s);
         s->prm.n_particles = s->p.n_mob;
         if (sj_sim_update_pairs(s, 1)) rc = SJ_ERR_NOMEM;
     }

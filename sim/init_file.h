@@ -41,7 +41,7 @@
  *                the geometry the file must have, prm->overlap_max the overlap bound.
  * Outputs: *s    the same fields sj_sim_init fills: prm (n_particles = the file's mobile count),
  *                box, particles (x, y, a, kind, id), contact parameters, the RNG seeded from
- *                prm->seed, gdot and P_ext (walls: sj_sim_set_J with J_i for mode transient,
+ *                prm->seed, gdot and P_ext (sj_sim_set_initial_rate: walls J_i for mode transient,
  *                else J; Lees–Edwards: gdot = rate, P_ext = 0) and the pair list (built with
  *                sj_sim_update_pairs(s, 1), so the Morton order of reorder = 1 applies).
  * Errors:  SJ_ERR_INPUT with one line in err naming the file and the line (text) or the dataset

@@ -754,8 +754,7 @@ static int run_solve_mode(run_ctx *c, char *err, size_t errlen)
 {
     sj_sim *s = &c->sim;
     const sj_params *p = &s->prm;
-    if (s->box.kind == SJ_GEOM_WALLS) sj_sim_set_J(s, p->J);
-    else { s->gdot = p->rate; s->P_ext = 0.0; }
+    /* the rate is the steady one already: sj_sim_set_initial_rate at set-up */
     int rc = sj_sim_solve(s, err, errlen);
     if (rc) return rc;
     sj_measure(s, &c->meas);

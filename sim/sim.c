@@ -52,6 +52,16 @@ double sj_sim_phi(const sj_sim *s)
     return ap / sj_sim_area(s);
 }
 
+void sj_sim_set_initial_rate(sj_sim *s)
+{
+    if (s->box.kind == SJ_GEOM_WALLS) {
+        sj_sim_set_J(s, strcmp(s->prm.mode, "transient") == 0 ? s->prm.J_i : s->prm.J);
+    } else {
+        s->gdot = s->prm.rate;
+        s->P_ext = 0.0;
+    }
+}
+
 void sj_sim_set_J(sj_sim *s, double J)
 {
     s->P_ext = sj_units_P(s->prm.P_hat, s->prm.f_rep); /* P_rep = f_rep / (6 pi a) */
@@ -316,13 +326,11 @@ int sj_sim_init(sj_sim *s, const sj_params *prm, char *err, size_t errlen)
         s->box.y_bot = 0.0;
         s->box.y_top = prm->H;
         nw = 2 * wall_row_count(s->box.lx, as, al);
-        sj_sim_set_J(s, strcmp(prm->mode, "steady") == 0 ? prm->J : prm->J_i);
     } else {
         s->box.lx = sqrt(ap / (prm->phi * prm->aspect));
         s->box.ly = prm->aspect * s->box.lx;
-        s->gdot = prm->rate;
-        s->P_ext = 0.0;
     }
+    sj_sim_set_initial_rate(s);
     if (sj_particles_alloc(&s->p, nm + nw)) return SJ_ERR_NOMEM;
     s->p.n_mob = nm;
     for (int k = 0; k < nm; k++) s->p.a[k] = (k < nl) ? al : as;

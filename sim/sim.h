@@ -88,6 +88,11 @@ enum { SJ_OK = 0, SJ_ERR_INPUT = 2, SJ_ERR_NUMERIC = 3, SJ_ERR_IO = 4, SJ_ERR_NO
 int sj_sim_init(sj_sim *s, const sj_params *prm, char *err, size_t errlen);
 void sj_sim_free(sj_sim *s);
 
+/* Shear rate and pressure of the first phase of the run's mode (docs/physics.md §8), the one rule
+ * for the packing generator and system.init: walls: J_i for mode transient (the preparation),
+ * else J (steady, solve); Lees–Edwards: gdot = rate, P_ext = 0. */
+void sj_sim_set_initial_rate(sj_sim *s);
+
 /* Shear rate and pressure for a viscous number J (walls): P_ext = P_hat f_rep / (6 pi a),
  * gdot = J P_ext / (eta0 a) (io/units.h, docs/physics.md §2). */
 void sj_sim_set_J(sj_sim *s, double J);

@@ -470,10 +470,9 @@ int sj_op_diag_blocks(const sj_op *op, double *blocks9, double *wall_diag)
         const double n[2] = {nx, ny}, t[2] = {-ny, nx};
         /* M = P^T K P restricted to one end: xa n n^T + ya t t^T on the translations,
          * -/+ b t on the translation-rotation entries (q = (v_j - v_i).t), c on (w, w) */
-        const double ya2 = c.ya;
         double T[4];
         for (int a = 0; a < 2; a++)
-            for (int b = 0; b < 2; b++) T[2 * a + b] = c.xa * n[a] * n[b] + ya2 * t[a] * t[b];
+            for (int b = 0; b < 2; b++) T[2 * a + b] = c.xa * n[a] * n[b] + c.ya * t[a] * t[b];
         double *Bi = blocks9 + 9 * (size_t)op->i[p];
         for (int a = 0; a < 2; a++) {
             for (int b = 0; b < 2; b++) Bi[3 * a + b] += T[2 * a + b];
