@@ -195,6 +195,20 @@ def radii(size_ratio=1.4):
 # ---------------------------------------------------------------------------------------------
 
 
+def pb_peak(strain, pb, window=0.5, smooth=5):
+    """The DEM's P_b(0+) estimator (docs/physics.md §9): the peak of the smooth-output running
+    mean of P_bottom over 0 < strain <= window, reached once the frictional contact network has
+    formed. Returns (peak, index of the peak output), or (nan, None) without outputs there."""
+    g, p = np.asarray(strain, float), np.asarray(pb, float)
+    k = max(1, int(smooth))
+    ps = np.convolve(p, np.ones(k) / k, mode="same") if len(p) > k else p
+    m = (g > 0) & (g <= window) & np.isfinite(ps)
+    if not m.any():
+        return float("nan"), None
+    i = int(np.flatnonzero(m)[np.argmax(ps[m])])
+    return float(ps[i]), i
+
+
 def minimise_log(cost, lo, hi, n_grid=25, iters=40):
     """Minimise cost(x) over x in [lo, hi] (lo > 0): a scan of n_grid log-spaced values, then a
     golden-section search in log x between the neighbours of the best one. Returns

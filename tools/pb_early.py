@@ -40,16 +40,13 @@ def early(path, window, smooth):
             raise ValueError("no main-phase P_bottom series")
         gv, pv = np.asarray(g.value, float), np.asarray(pb.value, float) / run.P_rep
         fv = np.asarray(fr.value, float) if fr is not None else np.full(len(gv), np.nan)
-        k = max(1, int(smooth))
-        ps = np.convolve(pv, np.ones(k) / k, mode="same") if len(pv) > k else pv
-        sel = (gv > 0) & (gv <= window)
-        if not sel.any():
+        peak, i = S.pb_peak(gv, pv, window, smooth)
+        if i is None:
             raise ValueError("no output in 0 < strain <= %g" % window)
-        i = int(np.flatnonzero(sel)[np.argmax(ps[sel])])
         first = int(np.flatnonzero(gv > 0)[0])
         return dict(file=os.path.basename(path), H0=float(run.series("wall_position").value[0]),
                     H=float(run.params["H"]), mu_p=float(run.params["mu_p"]),
-                    P_hat=float(run.params["P_hat"]), g=gv, pb=pv, fr=fv, peak=float(ps[i]),
+                    P_hat=float(run.params["P_hat"]), g=gv, pb=pv, fr=fv, peak=peak,
                     g_peak=float(gv[i]), f_peak=float(fv[i]), jump=float(pv[first]),
                     g_jump=float(gv[first]))
 

@@ -96,11 +96,7 @@ def dem_pb0(run, window=0.5, smooth=5):
     g, pb = run["series"].get("strain"), run["series"].get("P_bottom")
     if g is None or pb is None:
         return float(attrs.get("P_bottom_0plus", float("nan")))
-    g, pb = np.asarray(g, float), np.asarray(pb, float)
-    k = max(1, int(smooth))
-    ps = np.convolve(pb, np.ones(k) / k, mode="same") if len(pb) > k else pb
-    m = (g > 0) & (g <= window) & np.isfinite(ps)
-    return float(ps[m].max()) if m.any() else float("nan")
+    return S.pb_peak(g, pb, window, smooth)[0]
 
 
 def _strain_x(g, logx):
