@@ -77,7 +77,8 @@ bench-quick: deps
 	@$(MAKE) --no-print-directory $(BIN) $(BENCH_BIN)
 	@sh tools/run_bench.sh quick
 
-figures: deps
+figures:
+	@sh tools/deps.sh figures
 	@$(MAKE) --no-print-directory $(BIN)
 	@sh tools/figures.sh
 

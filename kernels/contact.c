@@ -58,3 +58,19 @@ double sj_contact_vt(double nx, double ny, double ai, double aj, const double *v
     double tx = -ny, ty = nx;
     return (vj[0] - vi[0]) * tx + (vj[1] - vi[1]) * ty - (ai * vi[2] + aj * vj[2]);
 }
+
+void sj_contact_stiffness(const sj_contact_params *cp, double ai, double aj, int state, double dt,
+                          sj_lub_coef *c)
+{
+    *c = (sj_lub_coef){0, 0, 0, 0, 0, 0, 0};
+    if (state == SJ_CT_NONE || dt <= 0.0) return;
+    c->xa = dt * 2.0 * cp->kn / (ai + aj);
+    if (state != SJ_CT_STICK) return;
+    double k = dt * cp->kt;
+    c->ya = k;
+    c->b1 = -ai * k;
+    c->b2 = -aj * k;
+    c->c1 = ai * ai * k;
+    c->c2 = aj * aj * k;
+    c->c12 = ai * aj * k;
+}

@@ -21,6 +21,8 @@
 #ifndef SJ_CONTACT_H
 #define SJ_CONTACT_H
 
+#include "kernels/lubrication.h"
+
 enum { SJ_CT_NONE = 0, SJ_CT_FRICTIONLESS = 1, SJ_CT_STICK = 2, SJ_CT_SLIDE = 3 };
 
 typedef struct sj_contact_params {
@@ -39,5 +41,19 @@ int sj_contact_spring_ref(const sj_contact_params *cp, double ai, double aj, dou
  * velocity offset already added to vj). */
 double sj_contact_vt(double nx, double ny, double ai, double aj, const double *vi,
                      const double *vj);
+
+/* sj_contact_stiffness — the linearly implicit spring term of a contact (docs/physics.md §6):
+ * over a step dt the springs change by dt times their stiffness acting on the pair's lab-frame
+ * velocities, f_spring(t + dt) = f_spring(t) - dt K_s V, and K_s has exactly the structure of a
+ * lubrication block (kernels/lubrication.h, z = (u_i - u_j, q, w_i, w_j)):
+ *   normal (every contact, state != SJ_CT_NONE):  xa = dt 2 kn / (ai + aj)   (h is the reduced gap)
+ *   tangential (sticking contacts, SJ_CT_STICK):  dt kt s s^T with s.z = vt = q - ai w_i - aj w_j:
+ *     ya = dt kt, b1 = -ai dt kt, b2 = -aj dt kt, c1 = ai^2 dt kt, c2 = aj^2 dt kt,
+ *     c12 = ai aj dt kt
+ * (a sliding contact's tangential force is fixed by the Coulomb bound, a frictionless one has
+ * none: no tangential stiffness). Writes *c (all zero for SJ_CT_NONE or dt = 0); apply it with
+ * sj_lub_pair_apply_ref / sj_lub_pair_matrix_ref to lab-frame velocities. */
+void sj_contact_stiffness(const sj_contact_params *cp, double ai, double aj, int state, double dt,
+                          sj_lub_coef *c);
 
 #endif

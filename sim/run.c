@@ -279,7 +279,8 @@ static int write_u64(sj_h5 *f, const char *path, const uint64_t *v, hsize_t n)
     X(ly, s->box.ly) X(le_shift, s->box.le_shift) X(y_bot, s->box.y_bot)                   \
     X(y_top, s->box.y_top) X(x_top, s->box.x_top) X(vy_top, s->box.vy_top)                 \
     X(dgamma_rebuild, s->dgamma_rebuild) X(n_rebuild, s->n_rebuild) X(k_out, c->k_out)     \
-    X(k_snap, c->k_snap) X(k_ckpt, c->k_ckpt) X(dt, s->dt)
+    X(k_snap, c->k_snap) X(k_ckpt, c->k_ckpt) X(dt, s->dt)     \
+    X(dt_imp_next, s->dt_imp_next)
 
 static int checkpoint(run_ctx *c)
 {

@@ -486,6 +486,29 @@ static void pair_hydro(const sj_sim *s, int q, const double *vi, const double *v
                             fi, fj);
 }
 
+/* The implicit spring block of pair q in this solve (kernels/contact.h sj_contact_stiffness,
+ * docs/physics.md §6): 1 and *c for a contact while the solve carries the implicit term
+ * (s->dt_imp > 0), else 0. The pair list has the mobile particle at i. */
+static int pair_stiff(const sj_sim *s, int q, sj_lub_coef *c)
+{
+    if (s->dt_imp <= 0.0 || s->pst[q] == SJ_CT_NONE) return 0;
+    sj_contact_stiffness(&s->cp, s->p.a[s->pl.i[q]], s->p.a[s->pl.j[q]], s->pst[q], s->dt_imp, c);
+    return 1;
+}
+
+/* Force ON pair q's particles of its implicit spring block at lab-frame velocities vi, vj
+ * (the image offset already in vj): -dt K_s (V_i, V_j), added into fi, fj. */
+static void stiff_force(const sj_sim *s, const sj_lub_coef *c, int q, const double *vi,
+                        const double *vj, double *fi, double *fj)
+{
+    double ri[3] = {0, 0, 0}, rj[3] = {0, 0, 0};
+    sj_lub_pair_apply_ref(c, s->pl.nx[q], s->pl.ny[q], vi, vj, ri, rj);
+    for (int a = 0; a < 3; a++) {
+        fi[a] -= ri[a];
+        fj[a] -= rj[a];
+    }
+}
+
 /* 1/g and log(1/g) of every pair, once per step (dispatched SIMD kernel, chunk per thread). */
 static void gap_functions(sj_sim *s)
 {
@@ -619,6 +642,15 @@ static int build_rhs(sj_sim *s)
             double vi0[3] = {0, 0, 0}, vj0[3], fi[3] = {0, 0, 0}, fj[3] = {0, 0, 0};
             pair_v0_wall(s, q, vj0);
             pair_hydro(s, q, vi0, vj0, fi, fj);
+            sj_lub_coef cs;
+            if (pair_stiff(s, q, &cs)) { /* the springs act on the lab-frame motion: its known part */
+                const double vl_i[3] = {s->gdot * p->y[i], 0.0, -0.5 * s->gdot};
+                double vl_j[3] = {s->gdot * p->y[j] + pl->dvx_inf[q], 0.0, -0.5 * s->gdot};
+                if (p->kind[j] != SJ_MOBILE)
+                    vl_j[0] = (p->kind[j] == SJ_WALL_TOP ? s->gdot * s->box.y_top : 0.0) +
+                              pl->dvx_inf[q], vl_j[2] = 0.0;
+                stiff_force(s, &cs, q, vl_i, vl_j, fi, fj);
+            }
             for (int cc = 0; cc < 3; cc++) f[3 * i + cc] += fi[cc];
             if (p->kind[j] == SJ_MOBILE)
                 for (int cc = 0; cc < 3; cc++) f[3 * j + cc] += fj[cc];
@@ -651,9 +683,13 @@ static int solve_cholmod(sj_sim *s, char *err, size_t errlen)
         if (walls && p->kind[k] == SJ_WALL_TOP) sj_res_add_wall_diag(&s->res, p->a[k]);
     for (int q = 0; q < pl->np; q++) {
         if (pl->h[q] >= s->prm.h_cut) continue;
-        sj_lub_coef c;
+        sj_lub_coef c, cs;
         double M[36];
         pair_coef(s, q, &c);
+        if (pair_stiff(s, q, &cs)) {
+            c.xa += cs.xa; c.ya += cs.ya; c.b1 += cs.b1; c.b2 += cs.b2;
+            c.c1 += cs.c1; c.c2 += cs.c2; c.c12 += cs.c12;
+        }
         sj_lub_pair_matrix_ref(&c, pl->nx[q], pl->ny[q], M);
         sj_res_add_pair(&s->res, q, pl->i[q], pl->j[q], p->kind[pl->j[q]], M);
     }
@@ -702,6 +738,30 @@ static int pcg_setup(sj_sim *s, int wall_dof)
     if (sj_op_build_gap(&s->op, p, &s->pl, s->ig, s->L, s->prm.delta, s->prm.h_cut, wall_dof) !=
         SJ_OP_OK)
         return 1;
+    if (s->dt_imp > 0.0) { /* the implicit spring blocks of the contacts (pair_stiff) */
+        const sj_pairs *pl = &s->pl;
+        int nc = 0;
+        for (int q = 0; q < pl->np; q++) nc += s->pst[q] != SJ_CT_NONE;
+        int *ci = malloc((size_t)(nc + 1) * 2 * sizeof(int));
+        double *cn = malloc((size_t)(nc + 1) * 2 * sizeof(double));
+        sj_lub_coef *cc = malloc((size_t)(nc + 1) * sizeof(sj_lub_coef));
+        int bad = !ci || !cn || !cc;
+        if (!bad) {
+            int e = 0;
+            for (int q = 0; q < pl->np; q++) {
+                if (!pair_stiff(s, q, &cc[e])) continue;
+                int j = pl->j[q], kj = p->kind[j];
+                ci[e] = pl->i[q];
+                ci[nc + 1 + e] = kj == SJ_MOBILE ? j : (kj == SJ_WALL_TOP && wall_dof ? -2 : -1);
+                cn[e] = pl->nx[q];
+                cn[nc + 1 + e] = pl->ny[q];
+                e++;
+            }
+            bad = sj_op_set_stiffness(&s->op, e, ci, ci + nc + 1, cn, cn + nc + 1, cc) != SJ_OP_OK;
+        }
+        free(ci); free(cn); free(cc);
+        if (bad) return 1;
+    }
     if (s->cap_blocks < 9 * nm) {
         free(s->blocks);
         s->blocks = malloc((size_t)9 * nm * sizeof(double));
@@ -760,6 +820,8 @@ int sj_sim_solve(sj_sim *s, char *err, size_t errlen)
     int nm = p->n_mob, walls = s->box.kind == SJ_GEOM_WALLS;
     if (!s->fs) s->fs = malloc((size_t)3 * p->n * sizeof(double));
     if (!s->fs || grow_arrays(s)) return SJ_ERR_NOMEM;
+    /* the implicit spring blocks of this solve use the step the last one allowed (sj_sim_dt) */
+    s->dt_imp = s->prm.spring_implicit ? s->dt_imp_next : 0.0;
     SJ_TIMER_START(step_geometry);
     sj_sim_geometry(s);
     gap_functions(s);
@@ -829,6 +891,12 @@ int sj_sim_solve(sj_sim *s, char *err, size_t errlen)
                 if (p->kind[j] == SJ_WALL_TOP) vj[1] += vy_top;
             }
             pair_hydro(s, q, vi, vj, fi, fj);
+            sj_lub_coef cs; /* the springs' change over the step, at the lab-frame velocities */
+            if (pair_stiff(s, q, &cs)) {
+                const double vl_i[3] = {p->vx[i], p->vy[i], p->w[i]};
+                const double vl_j[3] = {p->vx[j] + pl->dvx_inf[q], p->vy[j], p->w[j]};
+                stiff_force(s, &cs, q, vl_i, vl_j, fi, fj);
+            }
             fx += fi[0];
             fy += fi[1];
         }
@@ -874,7 +942,7 @@ static double spring_dt_bound(const sj_sim *s, int q)
     return dt;
 }
 
-double sj_sim_dt(const sj_sim *s, double dt_cap)
+double sj_sim_dt(sj_sim *s, double dt_cap)
 {
     const sj_particles *p = &s->p;
     const sj_pairs *pl = &s->pl;
@@ -898,7 +966,12 @@ double sj_sim_dt(const sj_sim *s, double dt_cap)
     double dt = s->prm.dt_max;
     if (vmax > 0.0) dt = fmin(dt, s->prm.disp_max / vmax);
     if (s->gdot > 0.0) dt = fmin(dt, s->prm.dgamma_max / s->gdot);
-    if (cfl) dt = fmin(dt, s->prm.spring_cfl * dts);
+    /* the next solve's implicit spring blocks are built for this displacement-limited step */
+    s->dt_imp_next = dt;
+    if (s->dt_imp > 0.0)
+        dt = fmin(dt, s->dt_imp); /* no longer than the step this solve's blocks were built for */
+    else if (cfl)
+        dt = fmin(dt, s->prm.spring_cfl * dts);
     return fmin(dt, dt_cap);
 }
 

@@ -66,8 +66,11 @@ typedef struct sj_sim {
     double *b;            /* right-hand side [n_dof] */
     int cap_dof;
 
+    double dt_imp_next;   /* step the next solve's implicit spring blocks use (sj_sim_dt; 0: none yet) */
+
     /* last step */
     double dt;
+    double dt_imp;        /* step of this solve's implicit spring blocks (0: explicit springs) */
     int n_rebuild;
     double solve_seconds;
     int solve_iters;
@@ -102,7 +105,7 @@ void sj_sim_set_J(sj_sim *s, double J);
 int sj_sim_solve(sj_sim *s, char *err, size_t errlen);
 
 /* Time step from the docs/physics.md §6 rule for the velocities of the last solve, capped by dt_cap. */
-double sj_sim_dt(const sj_sim *s, double dt_cap);
+double sj_sim_dt(sj_sim *s, double dt_cap);
 
 /* Euler update by dt of positions, springs, walls, strain, time (after sj_sim_solve). */
 int sj_sim_advance(sj_sim *s, double dt, char *err, size_t errlen);

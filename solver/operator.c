@@ -298,6 +298,7 @@ int sj_op_build_gap(sj_op *op, const sj_particles *p, const sj_pairs *pl, const 
     if (grow_pairs(op, np + nw)) return SJ_OP_ENOMEM;
     op->np = np;
     op->nw = nw;
+    op->nc = 0; /* a new geometry: the implicit spring blocks are set again (sj_op_set_stiffness) */
 
     int map[SJ_OP_MAX_RADII][SJ_OP_MAX_RADII];
     for (int a = 0; a < SJ_OP_MAX_RADII; a++)
@@ -344,6 +345,7 @@ void sj_op_free(sj_op *op)
     if (!op) return;
     free_pairs(op);
     free(op->ktab); free(op->drag); free(op->rowp); free(op->fill); free(op->rcls); free(op->bnd);
+    free(op->ci); free(op->cj); free(op->cnx); free(op->cny); free(op->ccoef);
     memset(op, 0, sizeof *op);
 }
 
@@ -376,6 +378,59 @@ static void apply_walls(const sj_op *op, const double *x, double *y)
     if (op->wall_dof) y[3 * nm] = yw;
 }
 
+int sj_op_set_stiffness(sj_op *op, int nc, const int *i, const int *j, const double *nx,
+                        const double *ny, const sj_lub_coef *c)
+{
+    if (!op || nc < 0 || (nc > 0 && (!i || !j || !nx || !ny || !c))) return SJ_OP_EBADARG;
+    if (nc > op->cap_c) {
+        free(op->ci); free(op->cj); free(op->cnx); free(op->cny); free(op->ccoef);
+        op->ci = malloc((size_t)nc * sizeof(int32_t));
+        op->cj = malloc((size_t)nc * sizeof(int32_t));
+        op->cnx = malloc((size_t)nc * sizeof(double));
+        op->cny = malloc((size_t)nc * sizeof(double));
+        op->ccoef = malloc((size_t)nc * sizeof(sj_lub_coef));
+        op->cap_c = nc;
+        if (!op->ci || !op->cj || !op->cnx || !op->cny || !op->ccoef) {
+            op->cap_c = op->nc = 0;
+            return SJ_OP_ENOMEM;
+        }
+    }
+    for (int e = 0; e < nc; e++) {
+        if (i[e] < 0 || i[e] >= op->n_mob || j[e] < -2 || j[e] >= op->n_mob ||
+            (j[e] == -2 && !op->wall_dof)) {
+            op->nc = 0;
+            return SJ_OP_EBADARG;
+        }
+        op->ci[e] = i[e];
+        op->cj[e] = j[e];
+        op->cnx[e] = nx[e];
+        op->cny[e] = ny[e];
+        op->ccoef[e] = c[e];
+    }
+    op->nc = nc;
+    return SJ_OP_OK;
+}
+
+/* The implicit spring blocks (serial, after the walls, in list order: the same adds for every
+ * thread count): y_i += f_i, y_j += f_j, or the top-wall row -= F_y... (j == -2: its f_j). */
+static void apply_stiff(const sj_op *op, const double *x, double *y)
+{
+    const int nm = op->n_mob;
+    const double xw = op->wall_dof ? x[3 * nm] : 0.0;
+    for (int e = 0; e < op->nc; e++) {
+        const int i = op->ci[e], j = op->cj[e];
+        double fi[3] = {0, 0, 0}, fj[3] = {0, 0, 0};
+        const double wall_v[3] = {0.0, j == -2 ? xw : 0.0, 0.0};
+        const double *vj = j >= 0 ? x + 3 * (size_t)j : wall_v;
+        sj_lub_pair_apply_ref(&op->ccoef[e], op->cnx[e], op->cny[e], x + 3 * (size_t)i, vj, fi, fj);
+        for (int a = 0; a < 3; a++) y[3 * i + a] += fi[a];
+        if (j >= 0)
+            for (int a = 0; a < 3; a++) y[3 * j + a] += fj[a];
+        else if (j == -2)
+            y[3 * nm] += fj[1];
+    }
+}
+
 static void apply_partition(const sj_op *op, const sj_kernels *kern, const sj_opk *k, int t,
                             const double *restrict x, double *restrict y)
 {
@@ -396,6 +451,7 @@ void sj_op_apply_with(const sj_op *op, const sj_kernels *kern, const double *x, 
         for (int t = me; t < nt; t += nth) apply_partition(op, kern, &k, t, x, y);
     }
     apply_walls(op, x, y);
+    apply_stiff(op, x, y);
 }
 
 void sj_op_apply(void *op, const double *x, double *y)
@@ -448,9 +504,40 @@ void sj_op_apply_ref(void *opv, const double *x, double *y)
             yw += fj[1];
     }
     if (op->wall_dof) y[3 * nm] = yw;
+    apply_stiff(op, x, y);
 }
 
 /* ---- preconditioner blocks, byte model, timing ----------------------------------------------- */
+
+/* One pair's contribution to the diagonal blocks: M = P^T K P restricted to one end:
+ * xa n n^T + ya t t^T on the translations, -/+ b t on the translation-rotation entries
+ * (q = (v_j - v_i).t), c on (w, w); j == -2 adds its (vy, vy) entry to *wd. */
+static void add_diag(const sj_lub_coef *c, double nx, double ny, int i, int j, double *blocks9,
+                     double *wd)
+{
+    const double n[2] = {nx, ny}, t[2] = {-ny, nx};
+    double T[4];
+    for (int a = 0; a < 2; a++)
+        for (int b = 0; b < 2; b++) T[2 * a + b] = c->xa * n[a] * n[b] + c->ya * t[a] * t[b];
+    double *Bi = blocks9 + 9 * (size_t)i;
+    for (int a = 0; a < 2; a++) {
+        for (int b = 0; b < 2; b++) Bi[3 * a + b] += T[2 * a + b];
+        Bi[3 * a + 2] += -c->b1 * t[a];
+        Bi[6 + a] += -c->b1 * t[a];
+    }
+    Bi[8] += c->c1;
+    if (j >= 0) {
+        double *Bj = blocks9 + 9 * (size_t)j;
+        for (int a = 0; a < 2; a++) {
+            for (int b = 0; b < 2; b++) Bj[3 * a + b] += T[2 * a + b];
+            Bj[3 * a + 2] += c->b2 * t[a];
+            Bj[6 + a] += c->b2 * t[a];
+        }
+        Bj[8] += c->c2;
+    } else if (j == -2) {
+        *wd += T[3]; /* (vy_j, vy_j) */
+    }
+}
 
 int sj_op_diag_blocks(const sj_op *op, double *blocks9, double *wall_diag)
 {
@@ -466,33 +553,10 @@ int sj_op_diag_blocks(const sj_op *op, double *blocks9, double *wall_diag)
     for (int p = 0; p < op->np + op->nw; p++) {
         sj_lub_coef c;
         coef_of(op, p, &c);
-        const double nx = op->nx[p], ny = op->ny[p];
-        const double n[2] = {nx, ny}, t[2] = {-ny, nx};
-        /* M = P^T K P restricted to one end: xa n n^T + ya t t^T on the translations,
-         * -/+ b t on the translation-rotation entries (q = (v_j - v_i).t), c on (w, w) */
-        double T[4];
-        for (int a = 0; a < 2; a++)
-            for (int b = 0; b < 2; b++) T[2 * a + b] = c.xa * n[a] * n[b] + c.ya * t[a] * t[b];
-        double *Bi = blocks9 + 9 * (size_t)op->i[p];
-        for (int a = 0; a < 2; a++) {
-            for (int b = 0; b < 2; b++) Bi[3 * a + b] += T[2 * a + b];
-            Bi[3 * a + 2] += -c.b1 * t[a];
-            Bi[6 + a] += -c.b1 * t[a];
-        }
-        Bi[8] += c.c1;
-        const int j = op->j[p];
-        if (j >= 0) {
-            double *Bj = blocks9 + 9 * (size_t)j;
-            for (int a = 0; a < 2; a++) {
-                for (int b = 0; b < 2; b++) Bj[3 * a + b] += T[2 * a + b];
-                Bj[3 * a + 2] += c.b2 * t[a];
-                Bj[6 + a] += c.b2 * t[a];
-            }
-            Bj[8] += c.c2;
-        } else if (j == -2) {
-            wd += T[3]; /* (vy_j, vy_j) */
-        }
+        add_diag(&c, op->nx[p], op->ny[p], op->i[p], op->j[p], blocks9, &wd);
     }
+    for (int e = 0; e < op->nc; e++)
+        add_diag(&op->ccoef[e], op->cnx[e], op->cny[e], op->ci[e], op->cj[e], blocks9, &wd);
     if (wall_diag) *wall_diag = op->wall_dof ? wd : 0.0;
     return SJ_OP_OK;
 }

@@ -74,6 +74,7 @@
 #include <stdint.h>
 
 #include "kernels/dispatch.h"
+#include "kernels/lubrication.h"
 #include "sim/state.h"
 
 /* Distinct radii handled (mobile and wall particles together): classes are ordered pairs. */
@@ -116,6 +117,11 @@ typedef struct sj_op {
     int n_bnd, cap_bnd;
     int par_min;                /* SJ_OP_PAR_MIN unless changed (tests force threading) */
     int pf_mode;                /* prefetch: 0 auto (SJ_OP_PREFETCH_MIN), 1 on, -1 off */
+    /* implicit contact-spring blocks (sj_op_set_stiffness): nc contacts */
+    int nc, cap_c;
+    int32_t *ci, *cj;
+    double *cnx, *cny;
+    sj_lub_coef *ccoef;
 } sj_op;
 
 /* sj_op_build -- (re)build the operator of the current geometry.
@@ -144,6 +150,17 @@ int sj_op_set_threads(sj_op *op, int nt);
  * 1: always; -1: never (benchmarks, tests: the result is the same bit for bit). */
 void sj_op_set_prefetch(sj_op *op, int mode);
 
+/* sj_op_set_stiffness -- the linearly implicit contact-spring blocks of this step
+ * (kernels/contact.h sj_contact_stiffness; docs/physics.md §6), added to R by every apply and
+ * by sj_op_diag_blocks: contact e joins mobile i[e] to j[e] (a mobile index, -1 a fixed wall
+ * particle, -2 a top-wall particle with the wall unknown), unit vector (nx[e], ny[e]) from i to
+ * j, block coefficients c[e] (the lubrication block structure). Copied; nc = 0 removes them.
+ * Call after sj_op_build (a build clears the set). Returns
+ * SJ_OP_OK, SJ_OP_ENOMEM or SJ_OP_EBADARG (an index out of range, or -2 without the wall
+ * unknown). The blocks are applied serially in list order after the pair stream (a few per
+ * particle: contacts only), so the apply stays bitwise the same for every thread count. */
+int sj_op_set_stiffness(sj_op *op, int nc, const int *i, const int *j, const double *nx,
+                        const double *ny, const sj_lub_coef *c);
 /* sj_op_apply -- y = R x (sj_apply_fn signature: ctx is the sj_op); n_dof entries; x and y
  * must not alias. OpenMP inside (call from serial code); kernels from sj_dispatch(). */
 void sj_op_apply(void *op, const double *x, double *y);

@@ -32,9 +32,12 @@
 
 /* frictionless (mu_p = 0) steady runs with snapshots; CHOLMOD, so the run's velocities are the
  * direct solve's (a warm-started PCG differs from a cold one by its tolerance) */
+/* Explicit springs (spring_implicit = 0) in both: a run's stored velocities are then the
+ * instantaneous solve of its frame, which the round trip and mode = solve reproduce; with the
+ * implicit springs a run's velocities also carry dt K_s of its step (docs/physics.md §6). */
 static const char *walls_cfg =
     "[system]\ngeometry = walls\nn_particles = 60\nH = 16\nseed = 3\n"
-    "[physics]\nmu_p = 0\nJ = 1e-2\n"
+    "[physics]\nmu_p = 0\nJ = 1e-2\n[integrator]\nspring_implicit = 0\n"
     "[solver]\nsolver = cholmod\n"
     "[protocol]\nmode = steady\nstrain_end = 0.02\nout_dgamma = 0.005\nsnap_dgamma = 0.01\n"
     "checkpoint_dgamma = 1\nn_bins = 4\n"
@@ -42,7 +45,7 @@ static const char *walls_cfg =
 
 static const char *le_cfg =
     "[system]\ngeometry = lees_edwards\nn_particles = 80\nphi = 0.72\nseed = 5\n"
-    "[physics]\nmu_p = 0\nrate = 1\n"
+    "[physics]\nmu_p = 0\nrate = 1\n[integrator]\nspring_implicit = 0\n"
     "[solver]\nsolver = cholmod\n"
     "[protocol]\nmode = steady\nstrain_end = 0.02\nout_dgamma = 0.005\nsnap_dgamma = 0.01\n"
     "checkpoint_dgamma = 1\nn_bins = 4\n"

@@ -65,11 +65,25 @@ static double max_pos_diff(const sj_sim *a, const sj_sim *b)
     return d;
 }
 
+/* contacts of each SJ_CT_* state in the current pair list */
+static void count_states(const sj_sim *s, int n[4])
+{
+    n[0] = n[1] = n[2] = n[3] = 0;
+    for (int q = 0; q < s->pl.np; q++) n[s->pst[q]]++;
+}
+
 static void compare_paths(const char *geom)
 {
     sj_sim *a = make(geom, "pcg", 300), *b = make(geom, "cholmod", 300);
     steps(a, 60);
     steps(b, 60);
+    /* both paths carried the implicit spring blocks (the default), on contacts, and in
+     * Lees-Edwards on sticking frictional ones (their tangential blocks) */
+    int nst[4];
+    count_states(b, nst);
+    assert_true(a->dt_imp > 0.0 && b->dt_imp > 0.0);
+    assert_true(nst[SJ_CT_FRICTIONLESS] + nst[SJ_CT_STICK] + nst[SJ_CT_SLIDE] > 0);
+    if (strcmp(geom, "lees_edwards") == 0) assert_true(nst[SJ_CT_STICK] > 0);
     assert_true(a->n_pcg > 0);
     assert_int_equal(a->n_fallback, 0);
     assert_int_equal(b->n_pcg, 0);
@@ -117,6 +131,47 @@ static void test_fallback_counted(void **st)
     sj_sim_free(b); free(b);
 }
 
+/* Linearly implicit springs (docs/physics.md §6): the Lees–Edwards system (kn = 20000) sheared
+ * slowly (rate 1e-3: slow particles, stiff springs) is where the explicit springs need the
+ * spring_cfl cap; the implicit ones run at the displacement-limited step, many times longer,
+ * and stay stable with bounded overlaps. */
+static void test_implicit_springs(void **st)
+{
+    (void)st;
+    const int n_steps = 150;
+    double mean_dt[2], P[2], hmin[2];
+    for (int imp = 0; imp < 2; imp++) {
+        sj_sim *s = make("lees_edwards", "cholmod", 300);
+        s->prm.spring_implicit = imp;
+        s->gdot = 1e-3;
+        char err[512];
+        double sum = 0.0;
+        hmin[imp] = 0.0;
+        for (int k = 0; k < n_steps; k++) {
+            if (sj_sim_solve(s, err, sizeof err)) fail_msg("solve: %s", err);
+            double dt = sj_sim_dt(s, INFINITY);
+            if (k > 0) sum += dt;
+            for (int q = 0; q < s->pl.np; q++) hmin[imp] = fmin(hmin[imp], s->pl.h[q]);
+            if (sj_sim_advance(s, dt, err, sizeof err)) fail_msg("advance: %s", err);
+        }
+        if (sj_sim_solve(s, err, sizeof err)) fail_msg("solve: %s", err);
+        assert_true(imp ? s->dt_imp > 0.0 : s->dt_imp == 0.0);
+        mean_dt[imp] = sum / (n_steps - 1);
+        sj_meas m;
+        sj_meas_alloc(&m, 4);
+        sj_measure(s, &m);
+        P[imp] = m.P_mean;
+        sj_meas_free(&m);
+        sj_sim_free(s);
+        free(s);
+    }
+    print_message("implicit springs: mean dt %.3g vs explicit %.3g; min h %.3g vs %.3g; P %.4g vs %.4g\n",
+                  mean_dt[1], mean_dt[0], hmin[1], hmin[0], P[1], P[0]);
+    assert_true(mean_dt[1] > 10.0 * mean_dt[0]);
+    assert_true(hmin[1] > -0.05 && hmin[0] > -0.05);
+    assert_true(P[1] > 0.0 && P[0] > 0.0);
+}
+
 /* full steps on 1 and 2 threads agree to solver precision; 2 threads repeat bit for bit */
 static void test_threads(void **st)
 {
@@ -148,6 +203,7 @@ int main(void)
         cmocka_unit_test(test_pcg_trajectory_le),
         cmocka_unit_test(test_fallback_counted),
         cmocka_unit_test(test_threads),
+        cmocka_unit_test(test_implicit_springs),
     };
     return cmocka_run_group_tests_name("solvers", tests, NULL, NULL);
 }

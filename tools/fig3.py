@@ -8,15 +8,18 @@ usage: fig3.py [--sweep-H FILE] [--sweep-Jf FILE] [--dem FILE ...] [--out PREFIX
 Writes (each only when its sweep is given)
   PREFIX_fig3a.png   P_p^b(0+)/P_rep versus H/a, frictional (solid) and frictionless (dashed)
                      branches, log-log, with an (H/a)^2 guide and the limits P_ext and
-                     P_ext J_f/J_i; DEM points of matching (P_hat, J_i, J_f).
+                     P_ext J_f/J_i; DEM points of matching (P_hat, J_i, J_f): mean and standard
+                     deviation over the seeds of each (H, mu_p), mu_p = 0 runs as squares.
   PREFIX_fig3b.png   0+ profiles P_p/P_rep(y/H) of the frictional branch for several H, each
                      curve coloured by the local frictional fraction f(P_hat) (the frictionless
-                     layer under the top wall stands out); the DEM profile of the first output
-                     after the step as symbols for DEM files of the same P_hat, J_i, J_f.
+                     layer under the top wall stands out); DEM profiles (mu_p > 0, same P_hat,
+                     J_i, J_f) as symbols: each run's profile at the output where its P_b(0+)
+                     estimator peaks, averaged over the seeds (fig3.dem_profile). The H shown:
+                     --profiles-H, else up to 4 of the DEM's H values.
   PREFIX_fig3c.png   P_p^b(0+)/P_rep versus J_f, one colour per H (frictional solid, frictionless
                      dashed), and the constant-volume prediction of the flow rules (green; it
                      diverges where the suspension shear-jams); DEM points by H (matching P_hat,
-                     J_i).
+                     J_i; mean and standard deviation over seeds).
 DEM P_p^b(0+) is the estimator of docs/physics.md §9 (plot_model.dem_pb0, tools/pb_early.py): the
 peak of a 5-output running mean of P_bottom over 0 < strain <= W (default 0.5), reached once the
 frictional contact network has formed. A DEM run file has /observables/{strain,P_bottom,...} and
@@ -83,8 +86,8 @@ def _close(a, b, rel=1e-6):
 
 
 def read_dems(paths, window):
-    """DEM runs: list of dicts (read_run output) with 'pb0' added; unreadable files are skipped
-    with a warning."""
+    """DEM runs: list of dicts (read_run output) with 'pb0' (the estimator) and 'i_peak' (the
+    output index where it peaks) added; unreadable files are skipped with a warning."""
     runs = []
     for p in paths or []:
         try:
@@ -93,8 +96,44 @@ def read_dems(paths, window):
             print("fig3.py: skipping %s: %s" % (p, e), file=sys.stderr)
             continue
         r["pb0"] = PM.dem_pb0(r, window)
+        g, pb = r["series"].get("strain"), r["series"].get("P_bottom")
+        r["i_peak"] = S.pb_peak(g, pb, window)[1] if g is not None and pb is not None else None
         runs.append(r)
     return runs
+
+
+def group_dems(dems, keys=("H", "mu_p")):
+    """Runs of one set-up (the same values of keys in /parameters; seeds differ) together:
+    {key tuple: dict(runs, n, mean, sd)} of pb0 / P_rep; sd is nan for a single run."""
+    groups = {}
+    for r in dems:
+        k = tuple(float(r["params"].get(x, np.nan)) for x in keys)
+        groups.setdefault(k, []).append(r)
+    out = {}
+    for k, rs in groups.items():
+        v = np.array([r["pb0"] / r["P_rep"] for r in rs], float)
+        v = v[np.isfinite(v)]
+        out[k] = dict(runs=rs, n=len(v), mean=float(v.mean()) if len(v) else np.nan,
+                      sd=float(v.std(ddof=1)) if len(v) > 1 else np.nan)
+    return out
+
+
+def dem_profile(runs, n_pts=None):
+    """The DEM's 0+ profile of a set-up: for each run the layer profile P_p(y) at the output where
+    the P_b(0+) estimator peaks, y over the top-wall position of that output; the runs' profiles
+    (same bins) averaged. Returns (y/H, P/P_rep) or None."""
+    ys, ps = [], []
+    for r in runs:
+        Y, P, i = r["profiles"].get("y_centre"), r["profiles"].get("P"), r.get("i_peak")
+        wall = r["series"].get("wall_position")
+        if Y is None or P is None or i is None or i >= len(P):
+            continue
+        top = wall[i] if wall is not None else Y[i].max()
+        ys.append(Y[i] / top)
+        ps.append(P[i] / r["P_rep"])
+    if not ys or len({len(y) for y in ys}) != 1:
+        return None
+    return np.mean(ys, axis=0), np.mean(ps, axis=0)
 
 
 def _matching(dems, sweep, keys):
@@ -139,10 +178,17 @@ def fig3a(sw, dems, prefix, dpi):
         ax.plot(Hg, guide, "k-", lw=0.8)
         ax.text(np.sqrt(Hg[0] * Hg[1]), np.sqrt(guide[0] * guide[1]) * 0.5, r"$\propto (H/a)^2$",
                 fontsize=9, ha="left", va="top")
-    good = _matching(dems, sw, ("P_hat", "J_i", "J_f"))
-    if good:
-        ax.plot([float(r["params"]["H"]) for r in good], [r["pb0"] / r["P_rep"] for r in good],
-                "o", color="#d62728", ms=6, mfc="none", mew=1.5, label="DEM")
+    groups = group_dems(_matching(dems, sw, ("P_hat", "J_i", "J_f")))
+    for fric, mk, col, lab in ((True, "o", "#d62728", r"DEM $\mu_p$=%g"),
+                               (False, "s", "#ff7f0e", r"DEM $\mu_p$=0 (frictionless)")):
+        ks = sorted(k for k in groups if (k[1] > 0) == fric)
+        if not ks:
+            continue
+        mus = sorted({k[1] for k in ks})
+        ax.errorbar([k[0] for k in ks], [groups[k]["mean"] for k in ks],
+                    yerr=[np.nan_to_num(groups[k]["sd"]) for k in ks], fmt=mk, color=col, ms=6,
+                    mfc="none", mew=1.5, capsize=3,
+                    label=(lab % mus[0]) if fric and len(mus) == 1 else lab.replace("=%g", ""))
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel(r"$H/a$")
@@ -162,7 +208,14 @@ def fig3b(sw, dems, prefix, dpi, Hsel=None):
     if br is None or not br["cases"]:
         return None
     cases = sorted(br["cases"].values(), key=lambda c: c["H"])
+    dem_groups = group_dems([r for r in _matching(dems, sw, ("P_hat", "J_i", "J_f"))
+                             if float(r["params"].get("mu_p", 0)) > 0])
+    if not Hsel and dem_groups:  # the DEM's H values, at most 4 spread over the range
+        hs = sorted({k[0] for k in dem_groups})
+        Hsel = [hs[i] for i in np.unique(np.round(np.linspace(0, len(hs) - 1, min(4, len(hs))))
+                                         .astype(int))]
     if Hsel:
+        dem_groups = {k: g for k, g in dem_groups.items() if any(_close(k[0], h, 1e-6) for h in Hsel)}
         cases = [c for c in cases if any(_close(c["H"], h, 1e-6) for h in Hsel)]
     elif len(cases) > 6:
         idx = np.unique(np.round(np.linspace(0, len(cases) - 1, 6)).astype(int))
@@ -181,16 +234,14 @@ def fig3b(sw, dems, prefix, dpi, Hsel=None):
         lc.set_array(0.5 * (fr[1:] + fr[:-1]))
         ax.add_collection(lc)
         ax.text(0.01, y[0], r" $H/a$=%g" % c["H"], fontsize=7, va="bottom")
-    for r in _matching(dems, sw, ("P_hat", "J_i", "J_f")):
-        Y, P = r["profiles"].get("y_centre"), r["profiles"].get("P")
-        g = r["series"].get("strain")
-        if Y is None or P is None or g is None:
+    mks = "osD^v<>p"
+    for j, (k, g) in enumerate(sorted(dem_groups.items())):
+        prof = dem_profile(g["runs"])
+        if prof is None:
             continue
-        k = int(np.argmax(g > 0)) if np.any(g > 0) else 0
-        wall = r["series"].get("wall_position")
-        top = wall[k] if wall is not None else Y[k].max()
-        ax.plot(Y[k] / top, np.log10(np.maximum(P[k], 1e-30) / r["P_rep"]), "o", ms=3,
-                mfc="none", color="0.2", label="DEM $H/a$=%g" % r["params"].get("H", np.nan))
+        ax.plot(prof[0], np.log10(np.maximum(prof[1], 1e-30)), mks[j % len(mks)], ms=4,
+                mfc="none", color="0.15",
+                label="DEM $H/a$=%g (%d seed%s)" % (k[0], g["n"], "s" if g["n"] > 1 else ""))
     ax.set_xlim(0, 1)
     ys = [np.log10(c["P"] / Pr) for c in cases]
     ax.set_ylim(min(v.min() for v in ys) - 0.2, max(v.max() for v in ys) + 0.3)
@@ -225,14 +276,15 @@ def fig3c(sw, dems, prefix, dpi):
         ax.plot(J[fin], cv[fin], "-", color="#2ca02c", lw=2.0, label="constant volume")
         if (~fin).any():
             ax.axvline(J[~fin][0], color="#2ca02c", lw=1.0, ls=":")
-    groups = {}
-    for r in _matching(dems, sw, ("P_hat", "J_i")):
-        groups.setdefault(float(r["params"].get("H", np.nan)), []).append(r)
-    for h, rs in sorted(groups.items()):
+    groups = group_dems([r for r in _matching(dems, sw, ("P_hat", "J_i"))
+                         if float(r["params"].get("mu_p", 0)) > 0], keys=("H", "J_f"))
+    for h in sorted({k[0] for k in groups}):
+        ks = sorted(k for k in groups if k[0] == h)
         i = int(np.argmin(np.abs(np.log(H / h)))) if len(H) else 0
         col = cols[i] if len(H) and _close(H[i], h, 1e-6) else "k"
-        ax.plot([float(r["params"]["J_f"]) for r in rs], [r["pb0"] / r["P_rep"] for r in rs],
-                "o", color=col, mfc="none", mew=1.5, ms=6, label="DEM $H/a$=%g" % h)
+        ax.errorbar([k[1] for k in ks], [groups[k]["mean"] for k in ks],
+                    yerr=[np.nan_to_num(groups[k]["sd"]) for k in ks], fmt="o", color=col,
+                    mfc="none", mew=1.5, ms=6, capsize=3, label="DEM $H/a$=%g" % h)
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel(r"$J_f = \eta_0\dot\gamma_f a/P_{ext}$")

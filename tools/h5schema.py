@@ -1060,6 +1060,48 @@ def smoke(outdir):
     except (OSError, AttributeError, ValueError) as e:
         fails.append("fit file: %s" % e)
         print("FAIL fit file: %s" % e)
+    # Fig 3 and the report on synthetic Fig 3a transients (2 seeds per H, one mu_p = 0 run),
+    # against a real model sweep when the binary is built (tests run after `make`)
+    fdir = os.path.join(outdir, "figs")
+    os.makedirs(os.path.join(fdir, "fig3a"), exist_ok=True)
+    for H in (30.0, 60.0):
+        for s in (1, 2):
+            make_synthetic(os.path.join(fdir, "fig3a", "H%g_s%d.h5" % (H, s)), "walls_transient",
+                           seed=300 + 10 * int(H) + s, H=H, P_hat=0.2, J_i=1e-3, J_f=0.1)
+    make_synthetic(os.path.join(fdir, "fig3a", "H30_mu0.h5"), "walls_transient", seed=399, H=30.0,
+                   P_hat=0.2, J_i=1e-3, J_f=0.1, mu_p=0.0)
+    binary = os.path.join(os.path.dirname(here), "build", "shearjam")
+    if os.access(binary, os.X_OK):
+        sweep = os.path.join(fdir, "model_fig3.h5")
+        r = subprocess.run([binary, "model", os.path.join(os.path.dirname(here), "configs",
+                                                          "model_fig3.ini"),
+                            "--sweep", "H", "--set", "sweep_H=12.5,30,60,120",
+                            "--set", "output=" + sweep], capture_output=True, text=True)
+        if r.returncode != 0:
+            fails.append("model sweep: " + r.stderr[-300:])
+        else:
+            dems = sorted(os.path.join(fdir, "fig3a", x) for x in os.listdir(os.path.join(fdir, "fig3a")))
+            run([tool("fig3.py"), "--sweep-H", sweep, "--dem"] + dems +
+                ["--out", os.path.join(fdir, "fig3")])
+            for part in ("fig3a", "fig3b"):
+                exists(os.path.join(fdir, "fig3_%s.png" % part))
+            run([tool("report.py"), fdir, "--bin", binary])
+            try:
+                rep = open(os.path.join(fdir, "report.md")).read()
+                # each H row: the 2-seed mean with its spread and count; H = 30 also mu_p = 0
+                for pat in (r"^\| 30 \| [0-9.e+]+ ± [0-9.e+]+ \(2\) \| [0-9.e+]+ \| [+-][0-9]+ % \| "
+                            r"[0-9.e+]+ ± — \(1\) \|",
+                            r"^\| 60 \| [0-9.e+]+ ± [0-9.e+]+ \(2\) \| [0-9.e+]+ \| [+-][0-9]+ % \| — \|",
+                            r"^Slope d ln P_b / d ln H between H/a = 30 and 60: DEM [0-9.-]+",
+                            r"^\| 30 \| 2 \| [0-9.e+]+ / [0-9.e+]+ \|"):
+                    ok = re.search(pat, rep, re.M) is not None
+                    print("%-4s report.md has /%s/" % ("ok" if ok else "FAIL", pat[:50]))
+                    if not ok:
+                        fails.append("report.md: " + pat)
+            except OSError as e:
+                fails.append("report.md: %s" % e)
+    else:
+        print("skip fig3.py / report.py (no %s)" % binary)
     print("smoke: %s" % ("ok" if not fails else "%d FAILED" % len(fails)))
     return 1 if fails else 0
 

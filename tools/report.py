@@ -1,0 +1,384 @@
+#!/usr/bin/python3
+"""The figures' report: out/figures/report.md from the runs `make figures` made (docs/physics.md §10).
+
+usage: report.py DIR [--flowrules FILE] [--bin build/shearjam] [--model-config FILE]
+                 [--dem-window W] [--out FILE]
+
+Reads only what is in DIR (a missing part is reported as not run) and writes DIR/report.md:
+  - the flow-rule fit (DIR/flowrules_fit.ini when the paper tier made it, else --flowrules, default
+    configs/flowrules_fit.ini) beside the paper's SM2 values, with the fit's uncertainties;
+  - gamma0: the calibration table DIR/cal/gamma0.txt (tools/calibrate_gamma0.py) when present, and
+    the value the model sweeps ran with;
+  - Fig 3a: DEM P_b(0+)/P_rep per H (mean, standard deviation and number of seeds; mu_p > 0 and
+    mu_p = 0 apart) beside the model's frictional and frictionless branches (DIR/model_fig3.h5),
+    the relative difference (model - DEM) / DEM, the slope d ln P_b / d ln H between the two
+    largest DEM H, and the issue's targets (|difference| <= 20 % at H >= 50, slope >= 1.8);
+  - Fig 3b: DEM and model 0+ profiles P_p/P_rep at y/H = 0.25, 0.5, 0.75 (fig3.dem_profile);
+  - Fig 3c: DEM P_b(0+)/P_rep per (H, J_f) beside the model (DIR/model_fig3c.h5) and the
+    constant-volume value;
+  - Fig 2 / gamma0 transients (DIR/fig2_dem.h5, DIR/cal/*.h5): top-wall dilation
+    (H(gamma) - H(0)) / H(0) at gamma = 0.1 and 1, DEM against a model transient at the same H(0),
+    P_hat, J_i, J_f with the sweeps' gamma0 and flow rules;
+  - run times: every GNU parallel job log under DIR (tools/jobs.sh), per run and in all.
+The DEM P_b(0+) is the estimator of tools/pb_early.py (h5schema.pb_peak). Exits 2 with one line
+when DIR does not exist.
+"""
+import argparse
+import datetime
+import glob
+import math
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import h5schema as S  # noqa: E402
+import fig3 as F3  # noqa: E402
+import plot_model as PM  # noqa: E402
+
+PAPER = dict(S.WC_PAPER)
+FLOW_KEYS = (("frictionless", (("phi0", "φ0"), ("k0", "k0"), ("beta0", "β0"))),
+             ("frictional", (("phi1", "φ1"), ("k1", "k1"), ("beta1", "β1"))))
+
+
+def fmt(v, d=3):
+    if v is None or not np.isfinite(v):
+        return "—"
+    return "%.*g" % (d, v)
+
+
+def rel(model, dem):
+    return (model - dem) / dem if np.isfinite(model) and np.isfinite(dem) and dem != 0 else np.nan
+
+
+def pct(v):
+    return "—" if not np.isfinite(v) else "%+.0f %%" % (100 * v)
+
+
+def table(head, rows):
+    out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return out
+
+
+def read_ini(path):
+    """The [model] values of a flow-rule file and the '+-' comments: {key: (value, sd)}."""
+    vals = {}
+    with open(path) as fh:
+        for line in fh:
+            line = line.strip()
+            if not line or line[0] in ";#[" or "=" not in line:
+                continue
+            k, rest = line.split("=", 1)
+            v, _, com = rest.partition(";")
+            sd = np.nan
+            if "+-" in com:
+                try:
+                    sd = float(com.split("+-", 1)[1].split()[0])
+                except ValueError:
+                    pass
+            try:
+                vals[k.strip()] = (float(v), sd)
+            except ValueError:
+                pass
+    return vals
+
+
+def flowrule_section(args, d):
+    path = os.path.join(d, "flowrules_fit.ini")
+    made_here = os.path.isfile(path)
+    if not made_here:
+        path = args.flowrules
+    lines = ["## SM Fig 1: steady flow rules", ""]
+    if not os.path.isfile(path):
+        return lines + ["No flow-rule fit found (%s)." % path, ""]
+    v = read_ini(path)
+    lines.append("Fit file `%s` (%s), φ = φ_J − k J^β on φ_bulk, ± = bootstrap standard deviations"
+                 " over the runs:" % (path, "fitted from this directory's SM1 runs" if made_here else
+                                      "committed fit; this directory has no SM1 fit of its own"))
+    lines.append("")
+    rows = []
+    for branch, keys in FLOW_KEYS:
+        ours = ", ".join("%s ± %s" % (fmt(v.get(k, (np.nan,))[0]), fmt(v.get(k, (0, np.nan))[1], 2))
+                         for k, _ in keys)
+        paper = ", ".join(fmt(PAPER[k]) for k, _ in keys)
+        rows.append(["%s: %s" % (branch, ", ".join(n for _, n in keys)), ours, paper])
+    rows.append(["A (f = exp(−A/P̂))", fmt(v.get("A", (np.nan,))[0]), fmt(PAPER["A"])])
+    lines += table(["", "ours", "paper (SM2)"], rows) + [""]
+    return lines
+
+
+def gamma0_section(d, sweep):
+    lines = ["## γ0 (Reynolds dilatancy strain scale)", ""]
+    txt = os.path.join(d, "cal", "gamma0.txt")
+    if os.path.isfile(txt):
+        lines.append("From `%s` (tools/calibrate_gamma0.py, shape fit of the top-wall trajectory):" % txt)
+        lines.append("")
+        lines += ["    " + ln.rstrip() for ln in open(txt)]
+        lines.append("")
+    else:
+        lines += ["No calibration in this directory (%s)." % txt, ""]
+    if sweep is not None:
+        fl = S.as_str(sweep["params"].get("flowrules", ""))
+        lines += ["The model curves below ran with γ0 = %s and %s."
+                  % (fmt(float(sweep["attrs"].get("gamma0", np.nan))),
+                     ("the flow rules of `%s`" % fl) if fl else "the paper's flow rules"), ""]
+    return lines
+
+
+def model_at(sweep, branch, h, j=0):
+    """The model's P_b(0+)/P_rep of branch at H = h (log-log interpolation over the sweep's H)."""
+    if sweep is None or branch not in sweep:
+        return np.nan
+    H = sweep["H"]
+    y = sweep[branch]["Pb"][:, j] / sweep["P_rep"]
+    if h < H.min() * (1 - 1e-9) or h > H.max() * (1 + 1e-9):
+        return np.nan
+    return float(np.exp(np.interp(np.log(h), np.log(H), np.log(y))))
+
+
+def fig3a_section(dems, sweep):
+    lines = ["## Fig 3a: P_b(0⁺)/P_rep versus H/a", ""]
+    if sweep is None:
+        return lines + ["No model sweep (model_fig3.h5).", ""]
+    a = sweep["attrs"]
+    lines.append("P̂ = %s, J_i = %s → J_f = %s. DEM: mean ± standard deviation over seeds (n);"
+                 " difference = (model − DEM)/DEM." % (fmt(a.get("P_hat")), fmt(a.get("J_i")),
+                                                     fmt(a.get("J_f"))))
+    lines.append("")
+    groups = F3.group_dems(F3._matching(dems, sweep, ("P_hat", "J_i", "J_f")))
+    Hs = sorted({k[0] for k in groups})
+    rows, fr_pts = [], []
+    ok20 = []
+    for h in Hs:
+        fr = [g for k, g in groups.items() if k[0] == h and k[1] > 0]
+        fl = [g for k, g in groups.items() if k[0] == h and k[1] == 0]
+        mf, ml = model_at(sweep, "frictional", h), model_at(sweep, "frictionless", h)
+        row = [fmt(h)]
+        for g, m in ((fr[0] if fr else None, mf), (fl[0] if fl else None, ml)):
+            if g is None:
+                row += ["—", fmt(m), "—"]
+                continue
+            row += ["%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]), fmt(m),
+                    pct(rel(m, g["mean"]))]
+        rows.append(row)
+        if fr:
+            fr_pts.append((h, fr[0]["mean"], mf))
+            if h >= 50:
+                ok20.append(abs(rel(mf, fr[0]["mean"])) <= 0.2)
+    if not rows:
+        return lines + ["No DEM runs matching the sweep.", ""]
+    lines += table(["H/a", "DEM μ_p > 0", "model frictional", "difference", "DEM μ_p = 0",
+                    "model frictionless", "difference"], rows)
+    lines.append("")
+    if len(fr_pts) >= 2:
+        (h1, d1, m1), (h2, d2, m2) = fr_pts[-2], fr_pts[-1]
+        sd = math.log(d2 / d1) / math.log(h2 / h1)
+        sm = math.log(m2 / m1) / math.log(h2 / h1) if np.isfinite(m1) and np.isfinite(m2) else np.nan
+        lines.append("Slope d ln P_b / d ln H between H/a = %s and %s: DEM %.2f, model %.2f "
+                     "(target ≥ 1.8 at the largest H: %s)."
+                     % (fmt(h1), fmt(h2), sd, sm, "met" if sd >= 1.8 else "missed"))
+    if ok20:
+        lines.append("Model within 20 %% of the DEM at %d of %d H ≥ 50 (target: all)."
+                     % (sum(ok20), len(ok20)))
+    lines.append("")
+    return lines
+
+
+def fig3b_section(dems, sweep, fracs=(0.25, 0.5, 0.75)):
+    lines = ["## Fig 3b: 0⁺ profiles", ""]
+    if sweep is None or "frictional" not in sweep:
+        return lines + ["No model sweep.", ""]
+    groups = F3.group_dems([r for r in F3._matching(dems, sweep, ("P_hat", "J_i", "J_f"))
+                            if float(r["params"].get("mu_p", 0)) > 0])
+    rows = []
+    for k, g in sorted(groups.items()):
+        prof = F3.dem_profile(g["runs"])
+        case = [c for c in sweep["frictional"]["cases"].values() if F3._close(c["H"], k[0], 1e-6)]
+        if prof is None:
+            continue
+        row = [fmt(k[0]), str(g["n"])]
+        for x in fracs:
+            dv = float(np.interp(x, *prof))
+            mv = np.nan
+            if case:
+                c = case[0]
+                mv = float(np.interp(x, c["y"] / c["y"][-1], c["P"] / sweep["P_rep"]))
+            row.append("%s / %s" % (fmt(dv), fmt(mv)))
+        rows.append(row)
+    if not rows:
+        return lines + ["No DEM profiles matching the sweep.", ""]
+    lines.append("P_p/P_rep, DEM (profile at the estimator's peak output, mean over seeds) / model:")
+    lines.append("")
+    lines += table(["H/a", "seeds"] + ["y/H = %g" % x for x in fracs], rows) + [""]
+    return lines
+
+
+def fig3c_section(dems, sweep):
+    lines = ["## Fig 3c: P_b(0⁺)/P_rep versus J_f", ""]
+    if sweep is None:
+        return lines + ["No model sweep (model_fig3c.h5).", ""]
+    groups = F3.group_dems([r for r in F3._matching(dems, sweep, ("P_hat", "J_i"))
+                            if float(r["params"].get("mu_p", 0)) > 0], keys=("H", "J_f"))
+    if not groups:
+        return lines + ["No DEM runs matching P̂ = %s, J_i = %s."
+                        % (fmt(sweep["attrs"].get("P_hat")), fmt(sweep["attrs"].get("J_i"))), ""]
+    rows = []
+    J = sweep["J_f"]
+    cv = sweep["frictional"]["Pcv"] / sweep["P_rep"] if sweep["frictional"]["Pcv"] is not None \
+        else None
+    for (h, jf), g in sorted(groups.items()):
+        iH = [i for i, x in enumerate(sweep["H"]) if F3._close(x, h, 1e-6)]
+        m = np.nan
+        if iH:
+            m = float(np.exp(np.interp(np.log(jf), np.log(J),
+                                       np.log(sweep["frictional"]["Pb"][iH[0]] / sweep["P_rep"]))))
+        c = float(np.exp(np.interp(np.log(jf), np.log(J), np.log(cv)))) \
+            if cv is not None and np.all(np.isfinite(cv)) else np.nan
+        rows.append([fmt(h), fmt(jf), "%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]),
+                     fmt(m), pct(rel(m, g["mean"])), fmt(c)])
+    lines.append("P̂ = %s, J_i = %s; the model at the DEM's nominal H (— where the sweep has no "
+                 "such H)." % (fmt(sweep["attrs"].get("P_hat")), fmt(sweep["attrs"].get("J_i"))))
+    lines.append("")
+    lines += table(["H/a", "J_f", "DEM", "model", "difference", "constant volume"], rows) + [""]
+    return lines
+
+
+def transient_section(args, d, sweep):
+    files = [f for f in [os.path.join(d, "fig2_dem.h5")] + sorted(glob.glob(os.path.join(d, "cal", "*.h5")))
+             if os.path.isfile(f)]
+    lines = ["## Fig 2 and the γ0 transients: top-wall dilation", ""]
+    if not files:
+        return lines + ["No P̂ = 0.75 transients (fig2_dem.h5, cal/*.h5).", ""]
+    import calibrate_gamma0 as C
+    g0 = float(sweep["attrs"].get("gamma0", np.nan)) if sweep else np.nan
+    fl = S.as_str(sweep["params"].get("flowrules", "")) if sweep else ""
+    ns = argparse.Namespace(bin=args.bin, model_config=args.model_config, flowrules=fl or None)
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for f in files:
+            try:
+                c = C.dem_trajectory(f)
+                gm, dm = C.model_trajectory(ns, c, g0, tmp) if np.isfinite(g0) else (None, None)
+                run = PM.read_run(f)
+            except (OSError, KeyError, ValueError, RuntimeError) as e:
+                rows.append([os.path.basename(f), "unusable: %s" % e] + [""] * 6)
+                continue
+            row = [os.path.basename(f), fmt(c["H0"], 4)]
+            for gg in (0.1, 1.0):
+                if c["g"][-1] < gg * (1 - 1e-6):
+                    row += ["—", "—"]
+                    continue
+                dd = float(np.interp(gg, c["g"], c["d"]))
+                mm = float(np.interp(gg, gm, dm)) if gm is not None else np.nan
+                row += ["%.4f" % dd, "%.4f" % mm]
+            pb = PM.dem_pb0(run, args.dem_window) / run["P_rep"]
+            mb = model_at(sweep, "frictional", c["H0"]) if sweep is not None and F3._close(
+                float(sweep["attrs"].get("P_hat", np.nan)), c["P_hat"], 1e-3) else np.nan
+            row += [fmt(pb), fmt(mb)]
+            rows.append(row)
+    lines.append("(H(γ) − H(0))/H(0), DEM / model (a model transient at the DEM's H(0), P̂, J_i, "
+                 "J_f, γ0 = %s, flow rules `%s`); P_b(0⁺)/P_rep: DEM estimator / model sweep "
+                 "(when its P̂ matches):" % (fmt(g0), fl or "paper"))
+    lines.append("")
+    lines += table(["run", "H(0)/a", "DEM γ=0.1", "model γ=0.1", "DEM γ=1", "model γ=1",
+                    "DEM P_b(0⁺)", "model P_b(0⁺)"], rows) + [""]
+    return lines
+
+
+def times_section(d):
+    """Per-run wall times from the .done markers of tools/run_job.sh (a run skipped on a re-run
+    keeps its first time) and the span of the GNU parallel job logs of tools/jobs.sh."""
+    lines = ["## Run times", ""]
+    rows, total = [], 0.0
+    for mk in sorted(glob.glob(os.path.join(d, "**", "*.done"), recursive=True)):
+        try:
+            sec = float(open(mk).read().split()[0])
+        except (OSError, ValueError, IndexError):
+            continue
+        rows.append([os.path.relpath(mk[:-5], d), "%.0f" % sec])
+        total += sec
+    if not rows:
+        return lines + ["No finished runs (tools/run_job.sh writes NAME.done).", ""]
+    t0, t1 = math.inf, -math.inf
+    logs = sorted(glob.glob(os.path.join(d, "**", "*.joblog"), recursive=True))
+    for lg in logs:
+        for ln in open(lg):
+            p = ln.rstrip("\n").split("\t")
+            try:
+                start, rt = float(p[2]), float(p[3])
+            except (ValueError, IndexError):
+                continue
+            t0, t1 = min(t0, start), max(t1, start + rt)
+    span = ("; the last invocation of the job logs (%s) spans %.0f s from its first start to its "
+            "last end" % (", ".join(os.path.relpath(x, d) for x in logs), t1 - t0)) \
+        if np.isfinite(t0) else ""
+    lines.append("%d runs, %.0f s of runs in all (each run's time from its .done marker)%s."
+                 % (len(rows), total, span))
+    lines.append("")
+    lines += table(["run", "seconds"], rows) + [""]
+    return lines
+
+
+def main(argv):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("dir")
+    ap.add_argument("--flowrules", default="configs/flowrules_fit.ini")
+    ap.add_argument("--bin", default="build/shearjam")
+    ap.add_argument("--model-config", default="configs/model_fig2.ini")
+    ap.add_argument("--dem-window", type=float, default=0.5)
+    ap.add_argument("--out", default=None)
+    a = ap.parse_args(argv)
+    d = a.dir.rstrip("/")
+    if not os.path.isdir(d):
+        print("report.py: %s: no such directory" % d, file=sys.stderr)
+        return 2
+
+    def sweep(name):
+        p = os.path.join(d, name)
+        return F3.read_sweep(p) if os.path.isfile(p) else None
+
+    sH, sJ = sweep("model_fig3.h5"), sweep("model_fig3c.h5")
+    dem3a = F3.read_dems(sorted(glob.glob(os.path.join(d, "fig3a", "*.h5")) +
+                                glob.glob(os.path.join(d, "fig3_H*.h5"))), a.dem_window)
+    dem3c = F3.read_dems(sorted(glob.glob(os.path.join(d, "fig3c", "*.h5")) +
+                                glob.glob(os.path.join(d, "fig3c_J*.h5"))), a.dem_window)
+    tier = ""
+    jl = os.path.join(d, "jobs.txt")
+    if os.path.isfile(jl):
+        tier = open(jl).readline().strip("# \n")
+    try:
+        git = subprocess.run(["git", "describe", "--always", "--dirty"], capture_output=True,
+                             text=True).stdout.strip()
+    except OSError:
+        git = "?"
+    cpu = "?"
+    if os.path.isfile("/proc/cpuinfo"):
+        for ln in open("/proc/cpuinfo"):
+            if ln.startswith("model name"):
+                cpu = ln.split(":", 1)[1].strip()
+                break
+    lines = ["# shearjam figures report", "",
+             "Written %s by tools/report.py from `%s` (%s); git %s; %s, %d cores (%s)."
+             % (datetime.date.today().isoformat(), d, tier or "no job list", git, platform.node(),
+                os.cpu_count() or 0, cpu), ""]
+    lines += flowrule_section(a, d)
+    lines += gamma0_section(d, sH)
+    lines += fig3a_section(dem3a, sH)
+    lines += fig3b_section(dem3a, sH)
+    lines += fig3c_section(dem3c, sJ)
+    lines += transient_section(a, d, sH)
+    lines += times_section(d)
+    out = a.out or os.path.join(d, "report.md")
+    with open(out, "w") as fh:
+        fh.write("\n".join(lines))
+    print(out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
