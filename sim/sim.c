@@ -232,13 +232,14 @@ static int grow_arrays(sj_sim *s)
     int np = s->pl.np;
     if (np > s->cap_pair) {
         int cap = np + np / 8 + 64; /* lists grow slowly: 12 % slack */
-        free(s->pf); free(s->pfs); free(s->pst); free(s->ig); free(s->L);
+        free(s->pf); free(s->pfs); free(s->pst); free(s->pimp); free(s->ig); free(s->L);
         s->pf = malloc((size_t)cap * 2 * sizeof(double));
         s->pfs = malloc((size_t)cap * 2 * sizeof(double));
         s->pst = malloc((size_t)cap);
+        s->pimp = malloc((size_t)cap);
         s->ig = malloc((size_t)cap * sizeof(double));
         s->L = malloc((size_t)cap * sizeof(double));
-        if (!s->pf || !s->pfs || !s->pst || !s->ig || !s->L) return -1;
+        if (!s->pf || !s->pfs || !s->pst || !s->pimp || !s->ig || !s->L) return -1;
         s->cap_pair = cap;
     }
     return 0;
@@ -383,7 +384,7 @@ void sj_sim_free(sj_sim *s)
     sj_bjacobi3_free(&s->bj);
     sj_pcg_work_free(&s->pw);
     free(s->blocks);
-    free(s->fs); free(s->pf); free(s->pfs); free(s->pst); free(s->x); free(s->b); free(s->tbuf);
+    free(s->fs); free(s->pf); free(s->pfs); free(s->pst); free(s->pimp); free(s->x); free(s->b); free(s->tbuf);
     free(s->ig); free(s->L);
     memset(s, 0, sizeof *s);
 }
@@ -487,13 +488,29 @@ static void pair_hydro(const sj_sim *s, int q, const double *vi, const double *v
 }
 
 /* The implicit spring block of pair q in this solve (kernels/contact.h sj_contact_stiffness,
- * docs/physics.md §6): 1 and *c for a contact while the solve carries the implicit term
- * (s->dt_imp > 0), else 0. The pair list has the mobile particle at i. */
+ * docs/physics.md §6): 1 and *c for a contact that implicit_contacts marked, else 0. The pair
+ * list has the mobile particle at i. */
 static int pair_stiff(const sj_sim *s, int q, sj_lub_coef *c)
 {
-    if (s->dt_imp <= 0.0 || s->pst[q] == SJ_CT_NONE) return 0;
+    if (!s->pimp[q]) return 0;
     sj_contact_stiffness(&s->cp, s->p.a[s->pl.i[q]], s->p.a[s->pl.j[q]], s->pst[q], s->dt_imp, c);
     return 1;
+}
+
+static double spring_dt_bound(const sj_sim *s, int q);
+
+/* Which contacts carry an implicit block this solve (s->pimp, after springs): with the implicit
+ * springs on (s->dt_imp > 0), those whose explicit update would not be safe at the step the
+ * blocks are built for, dt_imp > spring_cfl * 2 zeta / k (spring_dt_bound; spring_cfl = 0:
+ * every contact). The others stay explicit, and add no stiffness to the solve. */
+static void implicit_contacts(sj_sim *s)
+{
+    const sj_pairs *pl = &s->pl;
+    const double cfl = s->prm.spring_cfl;
+#pragma omp parallel for schedule(static)
+    for (int q = 0; q < pl->np; q++)
+        s->pimp[q] = s->dt_imp > 0.0 && s->pst[q] != SJ_CT_NONE &&
+                     (cfl <= 0.0 || s->dt_imp > cfl * spring_dt_bound(s, q));
 }
 
 /* Force ON pair q's particles of its implicit spring block at lab-frame velocities vi, vj
@@ -741,7 +758,7 @@ static int pcg_setup(sj_sim *s, int wall_dof)
     if (s->dt_imp > 0.0) { /* the implicit spring blocks of the contacts (pair_stiff) */
         const sj_pairs *pl = &s->pl;
         int nc = 0;
-        for (int q = 0; q < pl->np; q++) nc += s->pst[q] != SJ_CT_NONE;
+        for (int q = 0; q < pl->np; q++) nc += s->pimp[q];
         int *ci = malloc((size_t)(nc + 1) * 2 * sizeof(int));
         double *cn = malloc((size_t)(nc + 1) * 2 * sizeof(double));
         sj_lub_coef *cc = malloc((size_t)(nc + 1) * sizeof(sj_lub_coef));
@@ -828,6 +845,7 @@ int sj_sim_solve(sj_sim *s, char *err, size_t errlen)
     SJ_TIMER_STOP(step_geometry);
     SJ_TIMER_START(step_springs);
     int rc = springs(s);
+    if (!rc) implicit_contacts(s);
     SJ_TIMER_STOP(step_springs);
     if (rc) return rc;
     int nd = 3 * nm + (walls ? 1 : 0);
@@ -968,10 +986,15 @@ double sj_sim_dt(sj_sim *s, double dt_cap)
     if (s->gdot > 0.0) dt = fmin(dt, s->prm.dgamma_max / s->gdot);
     /* the next solve's implicit spring blocks are built for this displacement-limited step */
     s->dt_imp_next = dt;
-    if (s->dt_imp > 0.0)
-        dt = fmin(dt, s->dt_imp); /* no longer than the step this solve's blocks were built for */
-    else if (cfl)
+    if (s->dt_imp > 0.0) {
+        /* at most f dt_imp, f = min(1.5, 0.75 / spring_cfl): an implicit contact then relaxes
+         * by a factor in [-0.5, 1) per step, an explicit one (dt_imp <= spring_cfl 2 zeta / k)
+         * by 1 - dt k / zeta >= -0.5 (docs/physics.md §6) */
+        const double f = s->prm.spring_cfl > 0.0 ? fmin(1.5, 0.75 / s->prm.spring_cfl) : 1.5;
+        dt = fmin(dt, f * s->dt_imp);
+    } else if (cfl) {
         dt = fmin(dt, s->prm.spring_cfl * dts);
+    }
     return fmin(dt, dt_cap);
 }
 

@@ -57,6 +57,7 @@ typedef struct sj_sim {
     double *pf;           /* total pair force on i per pair [2 np] (springs + lub + dashpot) */
     double *pfs;          /* spring force on i per pair [2 np] */
     unsigned char *pst;   /* SJ_CT_* state per pair */
+    unsigned char *pimp;  /* 1: the pair's implicit spring block is in this solve (sim.c) */
     double *ig, *L;       /* per pair 1/g and log(1/g), g = max(h,0) + delta (0 beyond h_cut) */
     int cap_pair;
     double *tbuf;         /* per-thread accumulation buffers (see sim.c) */

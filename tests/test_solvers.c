@@ -75,15 +75,20 @@ static void count_states(const sj_sim *s, int n[4])
 static void compare_paths(const char *geom)
 {
     sj_sim *a = make(geom, "pcg", 300), *b = make(geom, "cholmod", 300);
+    if (strcmp(geom, "lees_edwards") == 0) /* every contact implicit (sticking: tangential blocks) */
+        a->prm.spring_cfl = b->prm.spring_cfl = 0.0;
     steps(a, 60);
     steps(b, 60);
     /* both paths carried the implicit spring blocks (the default), on contacts, and in
      * Lees-Edwards on sticking frictional ones (their tangential blocks) */
-    int nst[4];
+    int nst[4], nimp = 0;
     count_states(b, nst);
-    assert_true(a->dt_imp > 0.0 && b->dt_imp > 0.0);
+    for (int q = 0; q < b->pl.np; q++) nimp += b->pimp[q];
+    print_message("%s: %d contacts, %d with implicit blocks\n", geom,
+                  nst[SJ_CT_FRICTIONLESS] + nst[SJ_CT_STICK] + nst[SJ_CT_SLIDE], nimp);
+    assert_true(a->dt_imp > 0.0 && b->dt_imp > 0.0 && nimp > 0);
     assert_true(nst[SJ_CT_FRICTIONLESS] + nst[SJ_CT_STICK] + nst[SJ_CT_SLIDE] > 0);
-    if (strcmp(geom, "lees_edwards") == 0) assert_true(nst[SJ_CT_STICK] > 0);
+    if (strcmp(geom, "lees_edwards") == 0) assert_true(nst[SJ_CT_STICK] > 0 && nimp == nst[1] + nst[2] + nst[3]);
     assert_true(a->n_pcg > 0);
     assert_int_equal(a->n_fallback, 0);
     assert_int_equal(b->n_pcg, 0);

@@ -26,6 +26,9 @@ case "$cmd" in
     if ! command -v parallel >/dev/null 2>&1; then
       echo "jobs: GNU parallel is missing (make deps installs it)" >&2; exit 2
     fi
+    # one run per core: each run single-threaded unless told otherwise (OpenMP threads of
+    # several runs on the same cores spin against each other at every barrier)
+    export OMP_NUM_THREADS=${OMP_NUM_THREADS:-1} OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1}
     # --halt now,fail=1 would kill the other runs; finish them and report every failure instead
     lines "$list" | parallel --will-cite --jobs "$jobs" --joblog "$list.joblog" --line-buffer
     ;;
