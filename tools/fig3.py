@@ -27,6 +27,7 @@ frictional contact network has formed. A DEM run file has /observables/{strain,P
 radius (an /observables or /sweep P_rep attribute when present: h5schema.p_rep).
 """
 import argparse
+import math
 import os
 import sys
 
@@ -216,7 +217,9 @@ def fig3b(sw, dems, prefix, dpi, Hsel=None):
                                          .astype(int))]
     if Hsel:
         dem_groups = {k: g for k, g in dem_groups.items() if any(_close(k[0], h, 1e-6) for h in Hsel)}
-        cases = [c for c in cases if any(_close(c["H"], h, 1e-6) for h in Hsel)]
+        # the model case of each selected H, else the nearest one the sweep has (log distance)
+        near = {min(cases, key=lambda c: abs(math.log(c["H"] / h)))["H"] for h in Hsel}
+        cases = [c for c in cases if c["H"] in near]
     elif len(cases) > 6:
         idx = np.unique(np.round(np.linspace(0, len(cases) - 1, 6)).astype(int))
         cases = [cases[i] for i in idx]

@@ -1,7 +1,7 @@
 #!/bin/sh
 # make figures: the paper's figures from our own runs (docs/physics.md §10), into out/figures/,
 # and out/figures/report.md (tools/report.py: DEM against the model, fits, run times).
-#   FIGURES=quick (default): reduced DEM runs (N = 166-800, preparation <= 1 strain) and the
+#   FIGURES=quick (default): reduced DEM runs (N = 166-800, one seed) and the
 #                            continuum model on the committed fits (configs/flowrules_fit.ini,
 #                            gamma0 = 0.53, README "Measured"); about 10 minutes on 2 cores
 #   FIGURES=paper          : the paper's DEM sizes and beyond: Fig 2 / Movie 1 at H/a = 400
@@ -42,7 +42,7 @@ sets() { for kv in "$@"; do printf -- '--set %s ' "$kv"; done; }
 
 # ---- DEM job lists
 if [ "$MODE" = paper ]; then
-  H2=400; FIG2="$(sets H=$H2)"
+  H2=400; S2=5; FIG2="$(sets H=$H2)"
   OUT=$OUT/sm1 BIN=$BIN sh tools/sm1_jobs.sh | grep -v '^#' >> "$LIST"
   OUT=$OUT/cal BIN=$BIN sh tools/cal_jobs.sh | grep -v '^#' >> "$LIST"
   OUT=$OUT/fig3a BIN=$BIN HS="12.5 25 50 100 200 400 800 1600" sh tools/fig3a_jobs.sh | grep -v '^#' >> "$LIST"
@@ -52,12 +52,10 @@ else
   # reduced: smaller systems and a preparation of at most one strain unit
   # (thin layers do not always pack at the paper configs' phi = 0.81: fill at 0.80)
   PREP="$(sets phi=0.80 prep_strain_min=0.3 prep_strain_max=1 prep_window=0.15)"
-  H2=60; FIG2="$(sets H=$H2 n_particles=800 strain_end=1 kn=400 kt=100) $PREP"
-  # Fig 3a/b points (P_hat = 0.2, J_i = 1e-3 -> 0.1): P_b(0+) versus H
-  for H in 15 30 60; do
-    # shellcheck disable=SC2046
-    run fig3_H$H configs/paper_fig3.ini $(sets H=$H n_particles=400 strain_end=0.6 out_dgamma=0.01 kn=400 kt=100) $PREP
-  done
+  H2=60; S2=1; FIG2="$(sets H=$H2 n_particles=800 strain_end=$S2 kn=400 kt=100) $PREP"
+  # Fig 3a/b points (P_hat = 0.2, J_i = 1e-3 -> 0.1): P_b(0+) versus H, one seed, at H of the
+  # model sweep (configs/model_fig3.ini)
+  OUT=$OUT/fig3a BIN=$BIN HS="12.5 25 50" SEEDS=1 MU0=0 sh tools/fig3a_jobs.sh | grep -v '^#' >> "$LIST"
   # SM Fig 1 (reduced): the frictionless (P_hat = 0.1) and frictional (P_hat = 20) branches;
   # springs follow the pressure (README "Time step"): kn = 40 max(P_hat, 1), kt = kn / 4
   for PH in 0.1 20; do
@@ -67,7 +65,7 @@ else
     done
   done
   C3="HS=25 JFS=\"0.01 0.03 0.1 0.3\""
-  mkdir -p "$OUT/fig3c"
+  mkdir -p "$OUT/fig3a" "$OUT/fig3c"
 fi
 # Fig 2 / Movie 1 (P_hat = 0.75, J_i = 1e-3 -> J_f = 1e-1)
 # shellcheck disable=SC2086
@@ -98,16 +96,16 @@ fi
 MODEL_SETS=${MODEL_SETS-"--set gamma0=$G0 --set flowrules=$FLOW"}
 echo "figures: model with $MODEL_SETS"
 
-# ---- continuum model: Fig 2d (the DEM's H), Fig 3a/b (H sweep), Fig 3c (J_f sweep)
+# ---- continuum model: Fig 2d (the DEM's H and strain), Fig 3a/b (H sweep), Fig 3c (J_f sweep)
 # shellcheck disable=SC2086
-$BIN model configs/model_fig2.ini $MODEL_SETS --set H=$H2 --set output=$OUT/model_fig2.h5
+$BIN model configs/model_fig2.ini $MODEL_SETS --set H=$H2 --set strain_end=$S2 --set output=$OUT/model_fig2.h5
 # shellcheck disable=SC2086
 $BIN model configs/model_fig3.ini $MODEL_SETS --sweep H --set output=$OUT/model_fig3.h5
 # shellcheck disable=SC2086
 $BIN model configs/model_fig3c.ini $MODEL_SETS --sweep Jf --set output=$OUT/model_fig3c.h5
 
 # ---- plots and the report
-FIG3A=$( [ "$MODE" = paper ] && echo "$OUT/fig3a/*.h5" || echo "$OUT/fig3_H*.h5" )
+FIG3A="$OUT/fig3a/*.h5"
 $PY tools/plot_model.py $OUT/model_fig2.h5 $OUT/fig2d --dem $OUT/fig2_dem.h5
 $PY tools/plot_run.py $OUT/fig2_dem.h5 $OUT/fig2_dem --log
 # shellcheck disable=SC2086

@@ -263,7 +263,12 @@ def transient_section(args, d, sweep):
         for f in files:
             try:
                 c = C.dem_trajectory(f)
-                gm, dm = C.model_trajectory(ns, c, g0, tmp) if np.isfinite(g0) else (None, None)
+                gm, dm, mb = None, None, np.nan
+                if np.isfinite(g0):
+                    gm, dm = C.model_trajectory(ns, c, g0, tmp)
+                    # the same model transient's instantaneous 0+ value (model_trajectory's file)
+                    mb = PM.dem_pb0(PM.read_run(os.path.join(tmp, "m.h5"))) / PM.read_run(
+                        os.path.join(tmp, "m.h5"))["P_rep"]
                 run = PM.read_run(f)
             except (OSError, KeyError, ValueError, RuntimeError) as e:
                 rows.append([os.path.basename(f), "unusable: %s" % e] + [""] * 6)
@@ -277,13 +282,11 @@ def transient_section(args, d, sweep):
                 mm = float(np.interp(gg, gm, dm)) if gm is not None else np.nan
                 row += ["%.4f" % dd, "%.4f" % mm]
             pb = PM.dem_pb0(run, args.dem_window) / run["P_rep"]
-            mb = model_at(sweep, "frictional", c["H0"]) if sweep is not None and F3._close(
-                float(sweep["attrs"].get("P_hat", np.nan)), c["P_hat"], 1e-3) else np.nan
             row += [fmt(pb), fmt(mb)]
             rows.append(row)
     lines.append("(H(γ) − H(0))/H(0), DEM / model (a model transient at the DEM's H(0), P̂, J_i, "
-                 "J_f, γ0 = %s, flow rules `%s`); P_b(0⁺)/P_rep: DEM estimator / model sweep "
-                 "(when its P̂ matches):" % (fmt(g0), fl or "paper"))
+                 "J_f, γ0 = %s, flow rules `%s`); P_b(0⁺)/P_rep: DEM estimator / the same model "
+                 "transient:" % (fmt(g0), fl or "paper"))
     lines.append("")
     lines += table(["run", "H(0)/a", "DEM γ=0.1", "model γ=0.1", "DEM γ=1", "model γ=1",
                     "DEM P_b(0⁺)", "model P_b(0⁺)"], rows) + [""]
@@ -343,10 +346,9 @@ def main(argv):
         return F3.read_sweep(p) if os.path.isfile(p) else None
 
     sH, sJ = sweep("model_fig3.h5"), sweep("model_fig3c.h5")
-    dem3a = F3.read_dems(sorted(glob.glob(os.path.join(d, "fig3a", "*.h5")) +
-                                glob.glob(os.path.join(d, "fig3_H*.h5"))), a.dem_window)
-    dem3c = F3.read_dems(sorted(glob.glob(os.path.join(d, "fig3c", "*.h5")) +
-                                glob.glob(os.path.join(d, "fig3c_J*.h5"))), a.dem_window)
+    dem3a = F3.read_dems(sorted(glob.glob(os.path.join(d, "fig3a", "*.h5"))), a.dem_window)
+    # fig3c/H*.h5: the J_f runs (prep_*.h5 are their shared preparations)
+    dem3c = F3.read_dems(sorted(glob.glob(os.path.join(d, "fig3c", "H*.h5"))), a.dem_window)
     tier = ""
     jl = os.path.join(d, "jobs.txt")
     if os.path.isfile(jl):
