@@ -16,7 +16,7 @@ Reads only what is in DIR (a missing part is reported as not run) and writes DIR
   - Fig 3b: DEM and model 0+ profiles P_p/P_rep at y/H = 0.25, 0.5, 0.75 (fig3.dem_profile);
   - Fig 3c: DEM P_b(0+)/P_rep per (H, J_f) beside the model (DIR/model_fig3c.h5) and the
     constant-volume value;
-  - Fig 2 / gamma0 transients (DIR/fig2_dem.h5, DIR/cal/*.h5): top-wall dilation
+  - Fig 2 / gamma0 transients (DIR/fig2*.h5, DIR/cal/*.h5): top-wall dilation
     (H(gamma) - H(0)) / H(0) at gamma = 0.1 and 1, DEM against a model transient at the same H(0),
     P_hat, J_i, J_f with the sweeps' gamma0 and flow rules;
   - run times: every GNU parallel job log under DIR (tools/jobs.sh), per run and in all.
@@ -249,11 +249,11 @@ def fig3c_section(dems, sweep):
 
 
 def transient_section(args, d, sweep):
-    files = [f for f in [os.path.join(d, "fig2_dem.h5")] + sorted(glob.glob(os.path.join(d, "cal", "*.h5")))
-             if os.path.isfile(f)]
+    files = sorted(glob.glob(os.path.join(d, "fig2*.h5"))) + \
+        sorted(glob.glob(os.path.join(d, "cal", "*.h5")))
     lines = ["## Fig 2 and the γ0 transients: top-wall dilation", ""]
     if not files:
-        return lines + ["No P̂ = 0.75 transients (fig2_dem.h5, cal/*.h5).", ""]
+        return lines + ["No P̂ = 0.75 transients (fig2*.h5, cal/*.h5).", ""]
     import calibrate_gamma0 as C
     g0 = float(sweep["attrs"].get("gamma0", np.nan)) if sweep else np.nan
     fl = S.as_str(sweep["params"].get("flowrules", "")) if sweep else ""
