@@ -412,7 +412,8 @@ int sj_op_set_stiffness(sj_op *op, int nc, const int *i, const int *j, const dou
 }
 
 /* The implicit spring blocks (serial, after the walls, in list order: the same adds for every
- * thread count): y_i += f_i, y_j += f_j, or the top-wall row -= F_y... (j == -2: its f_j). */
+ * thread count): y_i += f_i and y_j += f_j; a top-wall partner (j == -2) adds the y component
+ * of its f_j to the wall row. */
 static void apply_stiff(const sj_op *op, const double *x, double *y)
 {
     const int nm = op->n_mob;
