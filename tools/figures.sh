@@ -3,7 +3,7 @@
 # and out/figures/report.md (tools/report.py: DEM against the model, fits, run times).
 #   FIGURES=quick (default): reduced DEM runs (N = 166-800, one seed) and the
 #                            continuum model on the committed fits (configs/flowrules_fit.ini,
-#                            gamma0 = 0.53, README "Measured"); about 10 minutes on 2 cores
+#                            gamma0 = 0.53, README "Measured"); 270 s on 2 cores (2026-12-17)
 #   FIGURES=paper          : the paper's DEM sizes and beyond: Fig 2 / Movie 1 at H/a = 400
 #                            (N = 2000), the SM Fig 1 grid (tools/sm1_jobs.sh), the gamma0
 #                            transients (tools/cal_jobs.sh), Fig 3a to H/a = 1600
