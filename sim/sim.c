@@ -660,12 +660,11 @@ static int build_rhs(sj_sim *s)
             pair_v0_wall(s, q, vj0);
             pair_hydro(s, q, vi0, vj0, fi, fj);
             sj_lub_coef cs;
-            if (pair_stiff(s, q, &cs)) { /* the springs act on the lab-frame motion: its known part */
+            if (pair_stiff(s, q, &cs)) { /* the springs act on the lab-frame motion: its known
+                                          * part, the affine flow plus a wall's own V_0 */
                 const double vl_i[3] = {s->gdot * p->y[i], 0.0, -0.5 * s->gdot};
-                double vl_j[3] = {s->gdot * p->y[j] + pl->dvx_inf[q], 0.0, -0.5 * s->gdot};
-                if (p->kind[j] != SJ_MOBILE)
-                    vl_j[0] = (p->kind[j] == SJ_WALL_TOP ? s->gdot * s->box.y_top : 0.0) +
-                              pl->dvx_inf[q], vl_j[2] = 0.0;
+                const double vl_j[3] = {s->gdot * p->y[j] + pl->dvx_inf[q] + vj0[0], vj0[1],
+                                        -0.5 * s->gdot + vj0[2]};
                 stiff_force(s, &cs, q, vl_i, vl_j, fi, fj);
             }
             for (int cc = 0; cc < 3; cc++) f[3 * i + cc] += fi[cc];
@@ -971,7 +970,8 @@ double sj_sim_dt(sj_sim *s, double dt_cap)
         double ux = s->x[3 * k], uy = s->x[3 * k + 1];
         vmax = fmax(vmax, sqrt(ux * ux + uy * uy));
     }
-    const int cfl = s->prm.spring_cfl > 0.0;
+    /* the explicit-spring bound, only where it caps this step (no implicit blocks this solve) */
+    const int cfl = s->prm.spring_cfl > 0.0 && s->dt_imp <= 0.0;
 #pragma omp parallel for schedule(static) reduction(max : vmax) reduction(min : dts)
     for (int q = 0; q < pl->np; q++) {
         if (pl->h[q] > 0.0) continue;

@@ -411,25 +411,33 @@ int sj_op_set_stiffness(sj_op *op, int nc, const int *i, const int *j, const dou
     return SJ_OP_OK;
 }
 
+/* One block of the readable form, y += M (x_i, x_j) with M from coefficients c: j >= 0 a mobile
+ * partner, -1 a fixed wall particle, -2 a top-wall particle moving with xw (the wall row gets
+ * f_j's y component, into *yw). Shared by sj_op_apply_ref and the implicit spring blocks. */
+static void block_apply_ref(const sj_lub_coef *c, double nx, double ny, int i, int j,
+                            const double *x, double xw, double *y, double *yw)
+{
+    double fi[3] = {0, 0, 0}, fj[3] = {0, 0, 0};
+    const double wall_v[3] = {0.0, j == -2 ? xw : 0.0, 0.0};
+    const double *vj = j >= 0 ? x + 3 * (size_t)j : wall_v;
+    sj_lub_pair_apply_ref(c, nx, ny, x + 3 * (size_t)i, vj, fi, fj);
+    for (int a = 0; a < 3; a++) y[3 * i + a] += fi[a];
+    if (j >= 0)
+        for (int a = 0; a < 3; a++) y[3 * j + a] += fj[a];
+    else if (j == -2)
+        *yw += fj[1];
+}
+
 /* The implicit spring blocks (serial, after the walls, in list order: the same adds for every
- * thread count): y_i += f_i and y_j += f_j; a top-wall partner (j == -2) adds the y component
- * of its f_j to the wall row. */
+ * thread count), added to y (the wall row included). */
 static void apply_stiff(const sj_op *op, const double *x, double *y)
 {
     const int nm = op->n_mob;
     const double xw = op->wall_dof ? x[3 * nm] : 0.0;
-    for (int e = 0; e < op->nc; e++) {
-        const int i = op->ci[e], j = op->cj[e];
-        double fi[3] = {0, 0, 0}, fj[3] = {0, 0, 0};
-        const double wall_v[3] = {0.0, j == -2 ? xw : 0.0, 0.0};
-        const double *vj = j >= 0 ? x + 3 * (size_t)j : wall_v;
-        sj_lub_pair_apply_ref(&op->ccoef[e], op->cnx[e], op->cny[e], x + 3 * (size_t)i, vj, fi, fj);
-        for (int a = 0; a < 3; a++) y[3 * i + a] += fi[a];
-        if (j >= 0)
-            for (int a = 0; a < 3; a++) y[3 * j + a] += fj[a];
-        else if (j == -2)
-            y[3 * nm] += fj[1];
-    }
+    double yw = 0.0;
+    for (int e = 0; e < op->nc; e++)
+        block_apply_ref(&op->ccoef[e], op->cnx[e], op->cny[e], op->ci[e], op->cj[e], x, xw, y, &yw);
+    if (op->wall_dof) y[3 * nm] += yw;
 }
 
 static void apply_partition(const sj_op *op, const sj_kernels *kern, const sj_opk *k, int t,
@@ -491,18 +499,9 @@ void sj_op_apply_ref(void *opv, const double *x, double *y)
     for (int e = 0; e < 3 * nm; e++) y[e] = op->drag[e] * x[e];
     double yw = op->drag_top * xw;
     for (int p = 0; p < op->np + op->nw; p++) {
-        const int i = op->i[p], j = op->j[p];
         sj_lub_coef c;
         coef_of(op, p, &c);
-        double fi[3] = {0, 0, 0}, fj[3] = {0, 0, 0};
-        const double wall_v[3] = {0.0, j == -2 ? xw : 0.0, 0.0};
-        const double *vj = j >= 0 ? x + 3 * (size_t)j : wall_v;
-        sj_lub_pair_apply_ref(&c, op->nx[p], op->ny[p], x + 3 * (size_t)i, vj, fi, fj);
-        for (int a = 0; a < 3; a++) y[3 * i + a] += fi[a];
-        if (j >= 0)
-            for (int a = 0; a < 3; a++) y[3 * j + a] += fj[a];
-        else if (j == -2)
-            yw += fj[1];
+        block_apply_ref(&c, op->nx[p], op->ny[p], op->i[p], op->j[p], x, xw, y, &yw);
     }
     if (op->wall_dof) y[3 * nm] = yw;
     apply_stiff(op, x, y);
