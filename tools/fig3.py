@@ -105,21 +105,12 @@ def read_dems(paths, window):
 
 def group_dems(dems, keys=("H", "mu_p")):
     """Runs of one set-up (the same values of keys in /parameters; seeds differ) together:
-    {key tuple: dict(runs, n, mean, sd)} of pb0 / P_rep; sd is nan for a single run."""
-    groups = {}
-    for r in dems:
-        k = tuple(float(r["params"].get(x, np.nan)) for x in keys)
-        groups.setdefault(k, []).append(r)
-    out = {}
-    for k, rs in groups.items():
-        v = np.array([r["pb0"] / r["P_rep"] for r in rs], float)
-        v = v[np.isfinite(v)]
-        out[k] = dict(runs=rs, n=len(v), mean=float(v.mean()) if len(v) else np.nan,
-                      sd=float(v.std(ddof=1)) if len(v) > 1 else np.nan)
-    return out
+    {key tuple: dict(runs, n, mean, sd)} of pb0 / P_rep (h5schema.seed_groups)."""
+    return S.seed_groups(dems, lambda r: tuple(float(r["params"].get(x, np.nan)) for x in keys),
+                         lambda r: r["pb0"] / r["P_rep"])
 
 
-def dem_profile(runs, n_pts=None):
+def dem_profile(runs):
     """The DEM's 0+ profile of a set-up: for each run the layer profile P_p(y) at the output where
     the P_b(0+) estimator peaks, y over the top-wall position of that output; the runs' profiles
     (same bins) averaged. Returns (y/H, P/P_rep) or None."""

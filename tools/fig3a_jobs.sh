@@ -11,12 +11,9 @@ HS=${HS:-"12.5 25 50 100"}
 SEEDS=${SEEDS:-"1 2 3"}
 MU0=${MU0:-1}
 echo "# Fig 3a DEM points: tools/fig3a_jobs.sh (OUT=$OUT)"
+. "$(dirname "$0")/layer.sh"
 for H in $HS; do
-  N=$(awk -v h="$H" 'BEGIN { n = int(400 * h / 30); if (n < 150) n = 150; print n }')
-  kn=$(awk -v h="$H" 'BEGIN { k = 400 * (h / 100) ^ 2; if (k < 400) k = 400; printf "%.6g", k }')
-  kt=$(awk -v k="$kn" 'BEGIN { printf "%.6g", k / 4 }')
-  # thin layers (H < 30 a) do not always pack at phi = 0.81: fill them at 0.80
-  phi=$(awk -v h="$H" 'BEGIN { print (h < 30) ? 0.80 : 0.81 }')
+  N=$(layer_n "$H"); phi=$(layer_phi "$H"); kn=$(layer_kn "$H"); kt=$(layer_kt "$kn")
   common="--set phi=$phi --set H=$H --set n_particles=$N --set kn=$kn --set kt=$kt --set strain_end=0.6 --set prep_strain_min=0.5 --set prep_strain_max=3 --set prep_window=0.25 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"
   for s in $SEEDS; do
     echo "sh tools/run_job.sh $OUT/H${H}_s$s $BIN run configs/paper_fig3.ini $common --set seed=$s --set output=$OUT/H${H}_s$s.h5"

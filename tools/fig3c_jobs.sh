@@ -22,23 +22,17 @@ JFS=${JFS:-"0.002 0.005 0.01 0.03 0.1 0.3 1"}
 SEEDS=${SEEDS:-"1"}
 STAGE=${STAGE:-main}
 echo "# Fig 3c DEM points, stage $STAGE: tools/fig3c_jobs.sh (OUT=$OUT)"
-spring() { # H J_f -> kn
-  awk -v h="$1" -v j="$2" 'BEGIN { k = 400 * 2 * (h / 100) ^ 2 * j / 0.1; if (k < 400) k = 400; printf "%.6g", k }'
-}
+. "$(dirname "$0")/layer.sh"
 for H in $HS; do
   for s in $SEEDS; do
     prep=$OUT/prep_H${H}_s$s
     if [ "$STAGE" = prep ]; then
-      N=$(awk -v h="$H" 'BEGIN { n = int(400 * h / 30); if (n < 150) n = 150; print n }')
-      phi=$(awk -v h="$H" 'BEGIN { print (h < 30) ? 0.80 : 0.81 }')
-      kn=$(awk -v h="$H" 'BEGIN { k = 400 * (h / 100) ^ 2; if (k < 400) k = 400; printf "%.6g", k }')
-      kt=$(awk -v k="$kn" 'BEGIN { printf "%.6g", k / 4 }')
+      N=$(layer_n "$H"); phi=$(layer_phi "$H"); kn=$(layer_kn "$H"); kt=$(layer_kt "$kn")
       echo "sh tools/run_job.sh $prep $BIN run configs/paper_fig3.ini --set P_hat=0.75 --set phi=$phi --set H=$H --set n_particles=$N --set kn=$kn --set kt=$kt --set J_f=1e-3 --set strain_end=1e-3 --set prep_strain_min=0.5 --set prep_strain_max=3 --set prep_window=0.25 --set progress=0 --set seed=$s --set output=$prep.h5"
       continue
     fi
     for JF in $JFS; do
-      kn=$(spring "$H" "$JF")
-      kt=$(awk -v k="$kn" 'BEGIN { printf "%.6g", k / 4 }')
+      kn=$(layer_kn "$H" "$(awk -v j="$JF" 'BEGIN { print 2 * j / 0.1 }')"); kt=$(layer_kt "$kn")
       echo "sh tools/run_job.sh $OUT/H${H}_J${JF}_s$s $BIN run configs/paper_fig3.ini --set init=$prep.h5 --set H=$H --set P_hat=0.75 --set J_f=$JF --set kn=$kn --set kt=$kt --set strain_end=0.6 --set prep_strain_min=0.02 --set prep_strain_max=0.02 --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0 --set seed=$s --set output=$OUT/H${H}_J${JF}_s$s.h5"
     done
   done

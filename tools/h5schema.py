@@ -209,6 +209,21 @@ def pb_peak(strain, pb, window=0.5, smooth=5):
     return float(ps[i]), i
 
 
+def seed_groups(runs, key, value):
+    """Runs of one set-up (seeds differ) together: {key(run): dict(runs, n, mean, sd)} of
+    value(run) over the group's runs with a finite value; sd (ddof = 1) is nan below two."""
+    groups = {}
+    for r in runs:
+        groups.setdefault(key(r), []).append(r)
+    out = {}
+    for k, rs in groups.items():
+        v = np.array([value(r) for r in rs], float)
+        v = v[np.isfinite(v)]
+        out[k] = dict(runs=rs, n=len(v), mean=float(v.mean()) if len(v) else float("nan"),
+                      sd=float(v.std(ddof=1)) if len(v) > 1 else float("nan"))
+    return out
+
+
 def minimise_log(cost, lo, hi, n_grid=25, iters=40):
     """Minimise cost(x) over x in [lo, hi] (lo > 0): a scan of n_grid log-spaced values, then a
     golden-section search in log x between the neighbours of the best one. Returns

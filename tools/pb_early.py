@@ -15,7 +15,6 @@ with different seeds are summarised as mean and standard deviation.
 Writes PREFIX.png (P_b/P_rep and the frictional fraction against strain, log axis, one colour per
 run, the estimator marked) and PREFIX.txt (table). Exits 2 with one line for an unusable file.
 """
-import math
 import os
 import sys
 
@@ -100,14 +99,12 @@ def main(argv):
         lines.append("%s %.6g %.4g %.4g %.3g %.4g %.3g %.3f" % (r["file"], r["H0"], r["P_hat"],
                      r["jump"], r["g_jump"], r["peak"], r["g_peak"], r["f_peak"]))
     # runs of the same set-up (H, mu_p, P_hat) and different seeds: mean and spread
-    groups = {}
-    for r in rows:
-        groups.setdefault((r["H"], r["mu_p"], r["P_hat"]), []).append(r)
+    groups = S.seed_groups(rows, lambda r: (r["H"], r["mu_p"], r["P_hat"]), lambda r: r["peak"])
     lines.append("# per set-up (seeds): H mu_p P_hat n_runs peak_mean peak_sd jump_mean strain_peak_mean")
-    for (H, mu, P), rs in sorted(groups.items()):
-        pk = np.array([r["peak"] for r in rs])
+    for (H, mu, P), g in sorted(groups.items()):
+        rs = g["runs"]
         lines.append("group %.6g %.3g %.4g %d %.4g %.3g %.4g %.3g"
-                     % (H, mu, P, len(rs), pk.mean(), pk.std(ddof=1) if len(rs) > 1 else math.nan,
+                     % (H, mu, P, g["n"], g["mean"], g["sd"],
                         np.mean([r["jump"] for r in rs]), np.mean([r["g_peak"] for r in rs])))
     with open(prefix + ".txt", "w") as fh:
         fh.write("\n".join(lines) + "\n")

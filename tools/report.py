@@ -267,8 +267,8 @@ def transient_section(args, d, sweep):
                 if np.isfinite(g0):
                     gm, dm = C.model_trajectory(ns, c, g0, tmp)
                     # the same model transient's instantaneous 0+ value (model_trajectory's file)
-                    mb = PM.dem_pb0(PM.read_run(os.path.join(tmp, "m.h5"))) / PM.read_run(
-                        os.path.join(tmp, "m.h5"))["P_rep"]
+                    mr = PM.read_run(os.path.join(tmp, "m.h5"))
+                    mb = PM.dem_pb0(mr) / mr["P_rep"]
                 run = PM.read_run(f)
             except (OSError, KeyError, ValueError, RuntimeError) as e:
                 rows.append([os.path.basename(f), "unusable: %s" % e] + [""] * 6)

@@ -1,0 +1,12 @@
+# Layer sizing of the transient job lists (sourced by tools/fig3a_jobs.sh and tools/fig3c_jobs.sh):
+#   layer_n H       mobile particles, N = 400 H / 30 (l_x ~ 20 a), at least 150
+#   layer_phi H     fill fraction: 0.81 (near the preparation's flow-rule phi), 0.80 below
+#                   H = 30 a (thin layers do not always pack at 0.81)
+#   layer_kn H [F]  normal spring, kn = 400 max(1, F (H / 100)^2) (F defaults to 1: the pressure
+#                   of the transient grows ~ H^2); kt = kn / 4 is layer_kt KN
+layer_n() { awk -v h="$1" 'BEGIN { n = int(400 * h / 30); if (n < 150) n = 150; print n }'; }
+layer_phi() { awk -v h="$1" 'BEGIN { print (h < 30) ? 0.80 : 0.81 }'; }
+layer_kn() {
+  awk -v h="$1" -v f="${2:-1}" 'BEGIN { k = 400 * f * (h / 100) ^ 2; if (k < 400) k = 400; printf "%.6g", k }'
+}
+layer_kt() { awk -v k="$1" 'BEGIN { printf "%.6g", k / 4 }'; }
