@@ -19,7 +19,7 @@ LDLIBS  := $(shell pkg-config --libs hdf5 2>/dev/null) -lcholmod -linih -lopenbl
 GIT_HASH := $(shell git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)$(shell git diff --quiet 2>/dev/null || echo -dirty)
 PROV    := -DSJ_GIT_HASH='"$(GIT_HASH)"' -DSJ_CFLAGS='"$(strip $(OPT) -fopenmp)"'
 
-LIB_SRC   := $(filter-out sim/main.c,$(wildcard kernels/*.c solver/*.c sim/*.c continuum/*.c io/*.c harness/*.c))
+LIB_SRC   := $(filter-out sim/main.c,$(wildcard core/*.c kernels/*.c solver/*.c sim/*.c continuum/*.c io/*.c harness/*.c))
 LIB_OBJ   := $(LIB_SRC:%.c=$(BUILD)/%.o)
 TEST_SRC  := $(wildcard tests/test_*.c)
 TEST_BIN  := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)

@@ -16,6 +16,11 @@ int sj_h5_create(sj_h5 *f, const char *path, char *err, size_t errlen)
         return -1;
     }
     snprintf(f->path, sizeof f->path, "%s", path);
+    return sj_h5_h5md(f);
+}
+
+int sj_h5_h5md(sj_h5 *f)
+{
     hid_t g = sj_h5_group(f, "/h5md");
     int version[2] = {1, 1};
     hid_t sp = H5Screate_simple(1, (hsize_t[]){2}, NULL);

@@ -28,6 +28,8 @@ typedef struct sj_h5_series {
 
 /* Create (truncate) path with the /h5md metadata. */
 int sj_h5_create(sj_h5 *f, const char *path, char *err, size_t errlen);
+/* The /h5md metadata of an open file (sj_h5_create writes it). */
+int sj_h5_h5md(sj_h5 *f);
 /* Open an existing file read-write (restart appends to it). */
 int sj_h5_open_rw(sj_h5 *f, const char *path, char *err, size_t errlen);
 void sj_h5_close(sj_h5 *f);

@@ -6,7 +6,8 @@
  *     (head[] offsets, next[] = particles by cell, ascending index within a cell)
  *   3 for each i in index order: the cells that can hold a j whose minimum image (sj_box_sep)
  *     lies within rc_s of i; keep j > i with d < (ai + aj)(1 + h_cut/2) + skin; sort the row
- *   4 per row: carry (xi, contact) over from the previous list by merging the two sorted rows
+ *   4 per row: carry the history fields (xi, contact: core/state.h) over from the previous
+ *     list by merging the two sorted rows
  *   5 swap the new list's topology (i, j, xi, contact, start, built in c->scratch) with *pl's:
  *     both buffers persist, so a rebuild in steady operation allocates nothing; the per-step
  *     geometry arrays (nx, ny, dist, h, dvx_inf) exist once, in *pl (17 of 57 bytes per pair
@@ -14,7 +15,7 @@
  *
  * Images. x is periodic (lx). Walls: y not periodic, the grid spans [min y, max y]. Lees–Edwards:
  * the image above (y + ly) is shifted by +le_shift in x, the one below by -le_shift, which is
- * what sj_box_sep (sim/state.h, the single definition of the minimum image) applies; a row
+ * what sj_box_sep (core/state.h, the single definition of the minimum image) applies; a row
  * reached across the top boundary is therefore searched around x_i - le_shift, one across the
  * bottom around x_i + le_shift. Search intervals are per particle, [c - rc_s, c + rc_s], so a
  * row holds at most 3 cells of the interval (cells are wider than rc_s), up to 4 cells of the
@@ -54,10 +55,10 @@ static inline int pair_in_list(const sj_box *b, double xi, double yi, double ai,
 static int old_list_usable(const sj_pairs *old, int n)
 {
     return old->np > 0 && old->start && old->n_start >= n + 1 && old->start[n] == old->np &&
-           old->i && old->j && old->xi && old->contact;
+           old->i && old->j;
 }
 
-/* Row i of nw is nw->j[k0..k1), sorted; copy (xi, contact) from row i of old where (i, j) is in
+/* Row i of nw is nw->j[k0..k1), sorted; copy the history fields from row i of old where (i, j) is in
  * both lists. Both rows are sorted by j, so one merge pass replaces a binary search per pair. */
 static void carry_row(const sj_pairs *old, int use_old, int i, sj_pairs *nw, int k0, int k1)
 {
@@ -65,13 +66,13 @@ static void carry_row(const sj_pairs *old, int use_old, int i, sj_pairs *nw, int
     for (int k = k0; k < k1; k++) {
         int j = nw->j[k];
         while (o < o1 && old->j[o] < j) o++;
-        if (o < o1 && old->j[o] == j) {
-            nw->xi[k] = old->xi[o];
-            nw->contact[k] = old->contact[o];
-        } else {
-            nw->xi[k] = 0.0;
-            nw->contact[k] = 0;
-        }
+        int hit = o < o1 && old->j[o] == j;
+#define SJ_X(name, type, tag, width, orient, cls)                                                \
+        if (SJ_PAIR_HISTORY_##cls)                                                               \
+            for (int e = 0; e < (width); e++)                                                    \
+                nw->name[(size_t)(width) * k + e] = hit ? old->name[(size_t)(width) * o + e] : (type)0;
+        SJ_PAIR_FIELDS(SJ_X)
+#undef SJ_X
     }
 }
 
@@ -246,14 +247,19 @@ static double search_radius(const sj_particles *p, const sj_box *b, double h_cut
 /* Capacity for a list of about np pairs: lists change little between rebuilds. */
 static int list_capacity(int np) { return np + np / 16 + 64; }
 
-/* Exchange the topology (np, i, j, xi, contact, start) of two lists; the geometry arrays stay. */
+/* Exchange the topology (np, i, j, the history fields, start) of two lists; the geometry arrays
+ * stay. */
 static void swap_topology(sj_pairs *a, sj_pairs *b)
 {
     sj_pairs t = *a;
-    a->np = b->np; a->cap = b->cap; a->i = b->i; a->j = b->j; a->xi = b->xi;
-    a->contact = b->contact; a->start = b->start; a->n_start = b->n_start;
-    b->np = t.np; b->cap = t.cap; b->i = t.i; b->j = t.j; b->xi = t.xi;
-    b->contact = t.contact; b->start = t.start; b->n_start = t.n_start;
+    a->np = b->np; a->cap = b->cap; a->i = b->i; a->j = b->j;
+    a->start = b->start; a->n_start = b->n_start;
+    b->np = t.np; b->cap = t.cap; b->i = t.i; b->j = t.j;
+    b->start = t.start; b->n_start = t.n_start;
+#define SJ_X(name, type, tag, width, orient, cls) \
+    if (SJ_PAIR_HISTORY_##cls) { a->name = b->name; b->name = t.name; }
+    SJ_PAIR_FIELDS(SJ_X)
+#undef SJ_X
 }
 
 /* sj_pairlist_build — cell-list pair list with history carry-over (docs/physics.md §6).

@@ -3,7 +3,7 @@
  * sj_pairlist_build() lists every pair (i < j) whose minimum-image centre distance is below
  * (ai + aj)(1 + h_cut/2) + skin, except pairs of two wall particles (kind != 0 for both).
  * Boxes: periodic in x (lx); Lees–Edwards: also periodic in y with the sheared image offset
- * box->le_shift (sj_box_sep in sim/state.h); walls: not periodic in y.
+ * box->le_shift (sj_box_sep in core/state.h); walls: not periodic in y.
  * The new list is sorted by (i, j) with start[] the CSR offsets per particle (n + 1 entries).
  * The per-pair history (xi, contact) of the previous list is carried over for pairs present in
  * both lists; new pairs start with xi = 0, contact = 0.
@@ -11,7 +11,7 @@
  */
 #ifndef SJ_CELLS_H
 #define SJ_CELLS_H
-#include "sim/state.h"
+#include "core/state.h"
 
 typedef struct sj_cells {
     int ncx, ncy, ncell;

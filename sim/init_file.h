@@ -24,7 +24,7 @@
  *   pairs are not checked: wall rows may overlap, they do not interact). system.n_particles is
  *   ignored: the file's mobile count replaces it in s->prm (and so in /parameters).
  *   Particle ids are the file order (row of an HDF5 frame, particle line of a text file); in
- *   memory the mobile particles come first (sim/state.h), walls after them in file order.
+ *   memory the mobile particles come first (core/state.h), walls after them in file order.
  *   The file holds no contact history: every tangential spring starts at xi = 0, and the run
  *   starts at strain 0, time 0, with the top wall's horizontal offset x_top = 0.
  */

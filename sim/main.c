@@ -3,7 +3,8 @@
  *   shearjam run --restart FILE.h5 [--set key=value]...
  *   shearjam model CONFIG.ini [--set key=value]...   Darcy–Reynolds continuum model
  *   shearjam --help | help                           keys of the parameter table
- * Exit status: 0 success, 2 bad input (nothing written), 3 numerical failure, 4 I/O, 5 memory.
+ * Exit status: 0 success, 2 bad input (nothing written), 3 numerical failure, 4 I/O, 5 memory,
+ * 130 / 143 stopped by SIGINT / SIGTERM after a checkpoint (the message names the restart).
  */
 #include <malloc.h>
 #include <stdio.h>
@@ -40,6 +41,8 @@ static int cmd_run(int argc, char **argv)
         else if (strncmp(argv[k], "--set=", 6) == 0) sets[nsets++] = argv[k] + 6;
         else if (strcmp(argv[k], "--restart") == 0 && k + 1 < argc) restart = argv[++k];
         else if (strcmp(argv[k], "--abort-after-checkpoint") == 0) abort_ck = 1;
+        else if (strncmp(argv[k], "--abort-after-checkpoint=", 25) == 0 && atoi(argv[k] + 25) > 0)
+            abort_ck = atoi(argv[k] + 25);
         else if (argv[k][0] != '-' && !config) config = argv[k];
         else {
             fprintf(stderr, "shearjam: unknown or incomplete argument '%s' (see shearjam --help)\n", argv[k]);
@@ -74,8 +77,12 @@ static int cmd_run(int argc, char **argv)
     rc = sj_run(&prm, &o, restart ? sets : NULL, restart ? nsets : 0, err, sizeof err);
     free(sets);
     if (rc == SJ_RUN_ABORTED) {
-        fprintf(stderr, "shearjam: stopped after the first checkpoint (--abort-after-checkpoint)\n");
+        fprintf(stderr, "shearjam: stopped after checkpoint %d (--abort-after-checkpoint)\n", abort_ck);
         return 0;
+    }
+    if (rc == SJ_RUN_SIGNAL) { /* 128 + signal: 130 SIGINT, 143 SIGTERM */
+        fprintf(stderr, "shearjam: %s\n", err);
+        return 128 + sj_run_signal();
     }
     if (rc) fprintf(stderr, "shearjam: %s\n", err);
     return rc;

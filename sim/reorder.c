@@ -63,7 +63,12 @@ static void gather_d(double *restrict v, const int *restrict perm, int m, int st
     }
 }
 
-static void gather_i(int *restrict v, const int *restrict perm, int m, int *restrict tmp)
+static void gather_f64(double *restrict v, const int *restrict perm, int m, void *tmp)
+{
+    gather_d(v, perm, m, 1, tmp);
+}
+
+static void gather_i32(int *restrict v, const int *restrict perm, int m, int *restrict tmp)
 {
     for (int k = 0; k < m; k++) tmp[k] = v[perm[k]];
     memcpy(v, tmp, (size_t)m * sizeof(int));
@@ -76,9 +81,20 @@ static void gather_u8(unsigned char *restrict v, const int *restrict perm, int m
     memcpy(v, tmp, (size_t)m);
 }
 
+/* Per-pair gather of a byte field (no sign: flags and states are symmetric). */
+static void gather_pair_u8(unsigned char *restrict v, const int *restrict order,
+                           const unsigned char *restrict flip, int np, int stride, int flip_sign,
+                           void *tmp)
+{
+    (void)flip;
+    (void)flip_sign;
+    (void)stride; /* byte fields are one value per pair (core/state.h) */
+    gather_u8(v, order, np, tmp);
+}
+
 /* Per-pair gather v[k] <- sign * v[order[k]], sign = -1 where the pair was turned round
  * (flip_sign = 1) or +1 (flip_sign = 0); blocks of `stride` doubles. */
-static void gather_pair_d(double *restrict v, const int *restrict order,
+static void gather_pair_f64(double *restrict v, const int *restrict order,
                           const unsigned char *restrict flip, int np, int stride, int flip_sign,
                           double *restrict tmp)
 {
@@ -96,8 +112,11 @@ static void gather_pair_d(double *restrict v, const int *restrict order,
 static int list_ok(const sj_pairs *pl, int n)
 {
     if (pl->np == 0) return 1;
-    return pl->start && pl->n_start >= n + 1 && pl->start[n] == pl->np && pl->i && pl->j &&
-           pl->xi && pl->contact && pl->nx && pl->ny && pl->dist && pl->h && pl->dvx_inf;
+    int ok = pl->start && pl->n_start >= n + 1 && pl->start[n] == pl->np && pl->i && pl->j;
+#define SJ_X(name, type, tag, width, orient, cls) ok = ok && pl->name;
+    SJ_PAIR_FIELDS(SJ_X)
+#undef SJ_X
+    return ok;
 }
 
 int sj_sim_reorder_ws(sj_sim *s, sj_reorder_work *w)
@@ -127,10 +146,9 @@ int sj_sim_reorder_ws(sj_sim *s, sj_reorder_work *w)
 
     /* ---- per particle (walls are fixed points of perm: gathering [0, n_mob) suffices) */
     double *tmp = w->buf;
-    double *dv[] = {p->x, p->y, p->a, p->theta, p->vx, p->vy, p->w, p->dxa, p->dya};
-    for (size_t k = 0; k < sizeof dv / sizeof dv[0]; k++) gather_d(dv[k], perm, nm, 1, tmp);
-    gather_i(p->id, perm, nm, w->buf);
-    gather_u8(p->kind, perm, nm, w->buf);
+#define SJ_X(name, type, tag, persist) gather_##tag(p->name, perm, nm, w->buf);
+    SJ_PARTICLE_FIELDS(SJ_X)
+#undef SJ_X
     if (s->fs) gather_d(s->fs, perm, nm, 3, tmp);
     /* solution / rhs: 3 per mobile particle, the top-wall entry 3 n_mob stays in place */
     if (s->x && s->cap_dof >= 3 * nm) gather_d(s->x, perm, nm, 3, tmp);
@@ -168,18 +186,16 @@ int sj_sim_reorder_ws(sj_sim *s, sj_reorder_work *w)
                 }
                 order[m + 1] = v;
             }
-        gather_i(pl->i, order, np, w->buf);
-        gather_i(pl->j, order, np, w->buf);
-        gather_pair_d(pl->xi, order, flip, np, 1, 0, tmp); /* symmetric: see reorder.h */
-        gather_pair_d(pl->dist, order, flip, np, 1, 0, tmp);
-        gather_pair_d(pl->h, order, flip, np, 1, 0, tmp);
-        gather_pair_d(pl->nx, order, flip, np, 1, 1, tmp);
-        gather_pair_d(pl->ny, order, flip, np, 1, 1, tmp);
-        gather_pair_d(pl->dvx_inf, order, flip, np, 1, 1, tmp);
-        gather_u8(pl->contact, order, np, w->buf);
+        gather_i32(pl->i, order, np, w->buf);
+        gather_i32(pl->j, order, np, w->buf);
+        /* every field of the table, negated where odd (xi is even: see reorder.h) */
+#define SJ_X(name, type, tag, width, orient, cls) \
+        gather_pair_##tag(pl->name, order, flip, np, width, SJ_PAIR_SIGN_##orient < 0, w->buf);
+        SJ_PAIR_FIELDS(SJ_X)
+#undef SJ_X
         if (s->cap_pair >= np) { /* the sim's per-pair work arrays of the current list */
-            if (s->pf) gather_pair_d(s->pf, order, flip, np, 2, 1, tmp);
-            if (s->pfs) gather_pair_d(s->pfs, order, flip, np, 2, 1, tmp);
+            if (s->pf) gather_pair_f64(s->pf, order, flip, np, 2, 1, tmp);
+            if (s->pfs) gather_pair_f64(s->pfs, order, flip, np, 2, 1, tmp);
             if (s->pst) gather_u8(s->pst, order, np, w->buf);
         }
     }

@@ -1,15 +1,19 @@
-/* Protocol driver, HDF5 output, checkpoint and restart (see sim/run.h). */
+/* Protocol driver, crash-safe output, checkpoints, restart and signals (see sim/run.h). */
 #include "sim/run.h"
 
 #include <math.h>
 #include <omp.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
+#include "io/checkpoint.h"
 #include "io/h5.h"
+#include "io/store.h"
 #include "io/units.h"
+#include "sim/checkpoint.h"
 #include "sim/measure.h"
 #include "sim/sim.h"
 
@@ -46,101 +50,105 @@ static const char *prof_unit[] = {
 #undef SJ_X
 };
 
+/* store series indices of one observable group */
 typedef struct obs_set {
-    sj_h5_series s[NOBS], p[NPROF];
+    int s[NOBS], p[NPROF];
 } obs_set;
+
+/* The particle frames (H5MD): X(field, path, extra dims per particle, unit). */
+enum { FR_pos, FR_vel, FR_ang, FR_fric, FR_edges, FR_wtop, FR_shift, NFRAME };
 
 typedef struct run_ctx {
     sj_sim sim;
     sj_meas meas;
-    sj_h5 f;
+    sj_store st;
+    sj_h5 *f;                  /* the static part of the run file (io/store.h) */
     obs_set main, prep;
-    sj_h5_series pos, vel, ang, fric, edges, wtop, shift;
+    int fr[NFRAME];            /* store series of the particle frames */
     int phase;                 /* 0 preparation, 1 main */
-    long k_out, k_snap, k_ckpt;
+    long k_out, k_snap, k_ckpt, k_prep_out;
     double *sched;
     long nsched;
     double *prep_g, *prep_phi, *prep_pb; /* preparation: strain, phi_bulk, P_bottom / P_ext */
     long n_prep, cap_prep;
-    double t_start, t_progress;
+    double t_start, t_progress, t_ckpt;
+    int n_ckpt_strain;         /* strain-triggered checkpoints written by this process */
+    int io_failed;             /* a store write failed inside the step observer */
     const sj_run_opts *opts;
     int transient;
 } run_ctx;
 
+/* ---------------------------------------------------------------- signals */
+
+static volatile sig_atomic_t stop_signal;
+
+/* SIGINT / SIGTERM: finish the step, checkpoint, exit (run_phase); a second SIGINT exits now. */
+static void on_signal(int sig)
+{
+    if (stop_signal && sig == SIGINT) _exit(130);
+    stop_signal = sig;
+}
+
+int sj_run_signal(void) { return stop_signal; }
+
 /* ---------------------------------------------------------------- output sets */
 
-static int obs_create(sj_h5 *f, const char *grp, int nb, obs_set *o)
+static int obs_register(run_ctx *c, const char *grp, obs_set *o)
 {
     char path[256];
-    hsize_t d = (hsize_t)nb;
+    hsize_t d = (hsize_t)c->sim.prm.n_bins;
     for (int k = 0; k < NOBS; k++) {
         snprintf(path, sizeof path, "%s/%s", grp, obs_name[k]);
-        if (sj_h5_series_create(f, path, 0, NULL, obs_unit[k], &o->s[k])) return -1;
+        if ((o->s[k] = sj_store_series_add(&c->st, path, 0, NULL, obs_unit[k])) < 0) return -1;
     }
     for (int k = 0; k < NPROF; k++) {
         snprintf(path, sizeof path, "%s/profiles/%s", grp, prof_name[k]);
-        if (sj_h5_series_create(f, path, 1, &d, prof_unit[k], &o->p[k])) return -1;
+        if ((o->p[k] = sj_store_series_add(&c->st, path, 1, &d, prof_unit[k])) < 0) return -1;
     }
     return 0;
 }
 
-static int obs_open(sj_h5 *f, const char *grp, obs_set *o)
+static int obs_append(run_ctx *c, const obs_set *o)
 {
-    char path[256];
-    for (int k = 0; k < NOBS; k++) {
-        snprintf(path, sizeof path, "%s/%s", grp, obs_name[k]);
-        if (sj_h5_series_open(f, path, &o->s[k])) return -1;
-    }
-    for (int k = 0; k < NPROF; k++) {
-        snprintf(path, sizeof path, "%s/profiles/%s", grp, prof_name[k]);
-        if (sj_h5_series_open(f, path, &o->p[k])) return -1;
-    }
-    return 0;
-}
-
-static int obs_append(obs_set *o, long long step, double time, const sj_meas *m)
-{
+    const sj_sim *s = &c->sim;
+    const sj_meas *m = &c->meas;
     const double *v = &m->strain; /* the observables are the leading doubles of sj_meas */
     for (int k = 0; k < NOBS; k++)
-        if (sj_h5_series_append(&o->s[k], step, time, &v[k])) return -1;
+        if (sj_store_append(&c->st, o->s[k], s->step, s->time, &v[k])) return -1;
     double *pr[] = {
 #define SJ_X(name, unit) m->prof.name,
         SJ_PROFILES(SJ_X)
 #undef SJ_X
     };
     for (int k = 0; k < NPROF; k++)
-        if (sj_h5_series_append(&o->p[k], step, time, pr[k])) return -1;
+        if (sj_store_append(&c->st, o->p[k], s->step, s->time, pr[k])) return -1;
     return 0;
 }
 
-static int obs_truncate(obs_set *o, hsize_t n)
+/* Every series of the run, in a fixed order (a restart registers them again the same way). */
+static int register_series(run_ctx *c)
 {
-    for (int k = 0; k < NOBS; k++) if (sj_h5_series_truncate(&o->s[k], n)) return -1;
-    for (int k = 0; k < NPROF; k++) if (sj_h5_series_truncate(&o->p[k], n)) return -1;
+    hsize_t n = (hsize_t)c->sim.p.n, d2[2] = {n, 2}, two = 2;
+    struct { const char *path; int nx; const hsize_t *ex; const char *unit; } fr[NFRAME] = {
+        {"/particles/all/position", 2, d2, "a"},       {"/particles/all/velocity", 2, d2, "a/t0"},
+        {"/particles/all/angle", 1, &n, "rad"},        {"/particles/all/frictional", 1, &n, "1"},
+        {"/particles/all/box/edges", 1, &two, "a"},    {"/particles/all/box/wall_top", 0, NULL, "a"},
+        {"/particles/all/box/le_shift", 0, NULL, "a"}};
+    if (obs_register(c, "/observables", &c->main)) return -1;
+    if (c->transient && obs_register(c, "/observables/prep", &c->prep)) return -1;
+    for (int k = 0; k < NFRAME; k++)
+        if ((c->fr[k] = sj_store_series_add(&c->st, fr[k].path, fr[k].nx, fr[k].ex, fr[k].unit)) < 0)
+            return -1;
     return 0;
-}
-
-static void obs_close(obs_set *o)
-{
-    for (int k = 0; k < NOBS; k++) sj_h5_series_close(&o->s[k]);
-    for (int k = 0; k < NPROF; k++) sj_h5_series_close(&o->p[k]);
 }
 
 /* ---------------------------------------------------------------- particles (H5MD) */
 
-static int particles_create(run_ctx *c)
+/* The fixed particle data of the static part (radius, kind, id in id order; box attributes). */
+static int particles_static(run_ctx *c)
 {
     sj_sim *s = &c->sim;
     int n = s->p.n;
-    hsize_t d2[2] = {(hsize_t)n, 2}, d1 = (hsize_t)n, two = 2;
-    if (sj_h5_series_create(&c->f, "/particles/all/position", 2, d2, "a", &c->pos) ||
-        sj_h5_series_create(&c->f, "/particles/all/velocity", 2, d2, "a/t0", &c->vel) ||
-        sj_h5_series_create(&c->f, "/particles/all/angle", 1, &d1, "rad", &c->ang) ||
-        sj_h5_series_create(&c->f, "/particles/all/frictional", 1, &d1, "1", &c->fric) ||
-        sj_h5_series_create(&c->f, "/particles/all/box/edges", 1, &two, "a", &c->edges) ||
-        sj_h5_series_create(&c->f, "/particles/all/box/wall_top", 0, NULL, "a", &c->wtop) ||
-        sj_h5_series_create(&c->f, "/particles/all/box/le_shift", 0, NULL, "a", &c->shift))
-        return -1;
     /* per-particle data in id order: the memory order changes with the Morton reordering */
     hsize_t dn = (hsize_t)n;
     double *rad = malloc((size_t)n * sizeof(double));
@@ -152,35 +160,19 @@ static int particles_create(run_ctx *c)
         kind[id] = s->p.kind[k];
         ids[id] = id;
     }
-    sj_h5_write_array(&c->f, "/particles/all/radius", rad, 1, &dn, "a");
-    sj_h5_write_int_array(&c->f, "/particles/all/kind", kind, 1, &dn);
-    sj_h5_write_int_array(&c->f, "/particles/all/id", ids, 1, &dn);
+    int rc = sj_h5_write_array(c->f, "/particles/all/radius", rad, 1, &dn, "a") ||
+             sj_h5_write_int_array(c->f, "/particles/all/kind", kind, 1, &dn) ||
+             sj_h5_write_int_array(c->f, "/particles/all/id", ids, 1, &dn);
     free(rad);
     free(kind);
     free(ids);
-    hid_t g = sj_h5_group(&c->f, "/particles/all/box");
+    hid_t g = sj_h5_group(c->f, "/particles/all/box");
+    if (g < 0) return -1;
     sj_h5_attr_int(g, "dimension", 2);
     sj_h5_attr_str(g, "boundary", s->box.kind == SJ_GEOM_WALLS ? "periodic,none" : "periodic,periodic");
     sj_h5_attr_str(g, "geometry", s->prm.geometry);
     H5Gclose(g);
-    return 0;
-}
-
-static int particles_open(run_ctx *c)
-{
-    return sj_h5_series_open(&c->f, "/particles/all/position", &c->pos) ||
-           sj_h5_series_open(&c->f, "/particles/all/velocity", &c->vel) ||
-           sj_h5_series_open(&c->f, "/particles/all/angle", &c->ang) ||
-           sj_h5_series_open(&c->f, "/particles/all/frictional", &c->fric) ||
-           sj_h5_series_open(&c->f, "/particles/all/box/edges", &c->edges) ||
-           sj_h5_series_open(&c->f, "/particles/all/box/wall_top", &c->wtop) ||
-           sj_h5_series_open(&c->f, "/particles/all/box/le_shift", &c->shift) ? -1 : 0;
-}
-
-static sj_h5_series *particle_series(run_ctx *c, int k)
-{
-    sj_h5_series *all[] = {&c->pos, &c->vel, &c->ang, &c->fric, &c->edges, &c->wtop, &c->shift};
-    return k < 7 ? all[k] : NULL;
+    return rc ? -1 : 0;
 }
 
 static int snapshot(run_ctx *c)
@@ -193,14 +185,15 @@ static int snapshot(run_ctx *c)
     long long st = s->step;
     double t = s->time;
     int rc = 0;
+    sj_store *so = &c->st;
     /* frames are written in id order (H5MD: row k is particle id k in every frame) */
     const int *id = s->p.id;
     for (int k = 0; k < n; k++) { buf[2 * id[k]] = s->p.x[k]; buf[2 * id[k] + 1] = s->p.y[k]; }
-    rc |= sj_h5_series_append(&c->pos, st, t, buf);
+    rc |= sj_store_append(so, c->fr[FR_pos], st, t, buf);
     for (int k = 0; k < n; k++) { buf[2 * id[k]] = s->p.vx[k]; buf[2 * id[k] + 1] = s->p.vy[k]; }
-    rc |= sj_h5_series_append(&c->vel, st, t, buf);
+    rc |= sj_store_append(so, c->fr[FR_vel], st, t, buf);
     for (int k = 0; k < n; k++) buf[id[k]] = s->p.theta[k];
-    rc |= sj_h5_series_append(&c->ang, st, t, buf);
+    rc |= sj_store_append(so, c->fr[FR_ang], st, t, buf);
     /* 0 no contact, 1 contacts all frictionless, 2 at least one frictional contact */
     for (int q = 0; q < s->pl.np; q++) {
         int v = s->pst[q] == SJ_CT_NONE ? 0 : (s->pst[q] == SJ_CT_FRICTIONLESS ? 1 : 2);
@@ -208,30 +201,32 @@ static int snapshot(run_ctx *c)
         fr[i] = fmax(fr[i], v);
         fr[j] = fmax(fr[j], v);
     }
-    rc |= sj_h5_series_append(&c->fric, st, t, fr);
+    rc |= sj_store_append(so, c->fr[FR_fric], st, t, fr);
     double e[2] = {s->box.lx, sj_sim_gap(s)};
-    rc |= sj_h5_series_append(&c->edges, st, t, e);
-    rc |= sj_h5_series_append(&c->wtop, st, t, &s->box.y_top);
-    rc |= sj_h5_series_append(&c->shift, st, t, &s->box.le_shift);
+    rc |= sj_store_append(so, c->fr[FR_edges], st, t, e);
+    rc |= sj_store_append(so, c->fr[FR_wtop], st, t, &s->box.y_top);
+    rc |= sj_store_append(so, c->fr[FR_shift], st, t, &s->box.le_shift);
     free(buf);
     free(fr);
     c->k_snap++;
     return rc ? -1 : 0;
 }
 
-/* XDMF sidecar so ParaView opens the particle frames (Polyvertex + attributes). */
+/* XDMF sidecar so ParaView opens the particle frames (Polyvertex + attributes); replaced
+ * atomically like the run file. */
 static void write_xdmf(const run_ctx *c)
 {
-    char path[1100];
-    snprintf(path, sizeof path, "%s", c->f.path);
+    char path[1100], tmp[1120];
+    snprintf(path, sizeof path, "%s", c->st.path);
     char *dot = strrchr(path, '.');
     if (dot && strcmp(dot, ".h5") == 0) strcpy(dot, ".xdmf");
     else strcat(path, ".xdmf");
-    FILE *x = fopen(path, "w");
+    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    FILE *x = fopen(tmp, "w");
     if (!x) return;
-    const char *h5 = strrchr(c->f.path, '/');
-    h5 = h5 ? h5 + 1 : c->f.path;
-    long nf = (long)c->pos.dims[0];
+    const char *h5 = strrchr(c->st.path, '/');
+    h5 = h5 ? h5 + 1 : c->st.path;
+    long nf = (long)sj_store_rows(&c->st, c->fr[FR_pos]);
     int n = c->sim.p.n;
     fprintf(x, "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
                "  <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n");
@@ -256,124 +251,142 @@ static void write_xdmf(const run_ctx *c)
                    "    </Attribute>\n   </Grid>\n", n, h5);
     }
     fprintf(x, "  </Grid>\n </Domain>\n</Xdmf>\n");
-    fclose(x);
+    if (fclose(x) == 0) sj_file_commit(tmp, path);
+    else unlink(tmp);
+}
+
+static void set_status(run_ctx *c, const char *status)
+{
+    hid_t g = sj_h5_group(c->f, "/observables");
+    if (g < 0) return;
+    sj_h5_attr_str(g, "status", status);
+    H5Gclose(g);
 }
 
 /* ---------------------------------------------------------------- checkpoint */
 
-static int write_u64(sj_h5 *f, const char *path, const uint64_t *v, hsize_t n)
+static void ckpt_path(const char *run_file, char *buf, size_t len)
 {
-    hid_t sp = H5Screate_simple(1, &n, NULL);
-    if (H5Lexists(f->file, path, H5P_DEFAULT) > 0) H5Ldelete(f->file, path, H5P_DEFAULT);
-    hid_t d = H5Dcreate2(f->file, path, H5T_NATIVE_UINT64, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-    herr_t st = d < 0 ? -1 : H5Dwrite(d, H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, v);
-    if (d >= 0) H5Dclose(d);
-    H5Sclose(sp);
-    return st < 0 ? -1 : 0;
+    snprintf(buf, len, "%s.d/checkpoint.h5", run_file);
 }
 
-/* the scalar state of a checkpoint, in one table: name, lvalue */
-#define CKPT_SCALARS(X)                                                                    \
-    X(phase, c->phase) X(strain, s->strain) X(time, s->time) X(step, s->step)               \
-    X(step_total, s->step_total) X(gdot, s->gdot) X(P_ext, s->P_ext) X(lx, s->box.lx)       \
-    X(ly, s->box.ly) X(le_shift, s->box.le_shift) X(y_bot, s->box.y_bot)                   \
-    X(y_top, s->box.y_top) X(x_top, s->box.x_top) X(vy_top, s->box.vy_top)                 \
-    X(dgamma_rebuild, s->dgamma_rebuild) X(n_rebuild, s->n_rebuild) X(k_out, c->k_out)     \
-    X(k_snap, c->k_snap) X(k_ckpt, c->k_ckpt) X(dt, s->dt)     \
-    X(dt_imp_next, s->dt_imp_next)
+/* The protocol's counters: X(name, lvalue). */
+#define RUN_CKPT_SCALARS(X)                                                                      \
+    X(phase, c->phase) X(k_out, c->k_out) X(k_snap, c->k_snap) X(k_ckpt, c->k_ckpt)               \
+    X(k_prep_out, c->k_prep_out) X(n_prep, c->n_prep)
 
-static int checkpoint(run_ctx *c)
+/* A checkpoint (README "Crash safety"): seal the buffered rows as a segment, write the state
+ * with the segment table and the static part to OUT.h5.d/checkpoint.h5 (temporary name, fsync,
+ * rename), then publish the run file and its XDMF. A kill between any two of these leaves the
+ * previous checkpoint or this one, and a readable run file. */
+static int checkpoint(run_ctx *c, char *err, size_t errlen)
 {
     sj_sim *s = &c->sim;
-    sj_h5 *f = &c->f;
-    hid_t g = sj_h5_group(f, "/checkpoint");
-    if (g < 0) return -1;
-    c->k_ckpt++;
-#define X(name, lv) sj_h5_attr_double(g, #name, (double)(lv));
-    CKPT_SCALARS(X)
-#undef X
-    sj_h5_attr_int(g, "n", s->p.n);
-    sj_h5_attr_int(g, "n_mob", s->p.n_mob);
-    sj_h5_attr_int(g, "np", s->pl.np);
-    H5Gclose(g);
-    hsize_t n = (hsize_t)s->p.n, np = (hsize_t)s->pl.np;
-    const double *pd[] = {s->p.x, s->p.y, s->p.a, s->p.theta, s->p.dxa, s->p.dya};
-    const char *pn[] = {"x", "y", "a", "theta", "dxa", "dya"};
-    char path[128];
-    int rc = 0;
-    for (int k = 0; k < 6; k++) {
-        snprintf(path, sizeof path, "/checkpoint/%s", pn[k]);
-        rc |= sj_h5_write_array(f, path, pd[k], 1, &n, NULL);
+    if (sj_store_seal(&c->st, err, errlen)) return SJ_ERR_IO;
+    char path[1200];
+    ckpt_path(c->st.path, path, sizeof path);
+    sj_ckpt k;
+    if (sj_ckpt_begin(&k, path)) {
+        snprintf(err, errlen, "%s: cannot create the checkpoint", path);
+        return SJ_ERR_IO;
     }
-    int *tmp = malloc((size_t)(n > np ? n : np) * sizeof(int) + 4);
-    if (!tmp) return -1;
-    for (hsize_t k = 0; k < n; k++) tmp[k] = s->p.kind[k];
-    rc |= sj_h5_write_int_array(f, "/checkpoint/kind", tmp, 1, &n);
-    rc |= sj_h5_write_int_array(f, "/checkpoint/id", s->p.id, 1, &n);
-    rc |= sj_h5_write_int_array(f, "/checkpoint/pair_i", s->pl.i, 1, &np);
-    rc |= sj_h5_write_int_array(f, "/checkpoint/pair_j", s->pl.j, 1, &np);
-    rc |= sj_h5_write_array(f, "/checkpoint/pair_xi", s->pl.xi, 1, &np, NULL);
-    for (hsize_t k = 0; k < np; k++) tmp[k] = s->pl.contact[k];
-    rc |= sj_h5_write_int_array(f, "/checkpoint/pair_contact", tmp, 1, &np);
-    free(tmp);
-    rc |= write_u64(f, "/checkpoint/rng", s->rng, 4);
-    H5Fflush(f->file, H5F_SCOPE_GLOBAL);
-    return rc ? -1 : 0;
-}
-
-static int restore(run_ctx *c, char *err, size_t errlen)
-{
-    sj_sim *s = &c->sim;
-    sj_h5 *f = &c->f;
-    double v;
-#define X(name, lv)                                                                            \
-    if (sj_h5_read_attr_double(f, "/checkpoint", #name, &v)) goto missing;                     \
-    lv = (__typeof__(lv))v;
-    int n, n_mob, np;
-    if (sj_h5_read_attr_double(f, "/checkpoint", "n", &v)) goto missing;
-    n = (int)v;
-    if (sj_h5_read_attr_double(f, "/checkpoint", "n_mob", &v)) goto missing;
-    n_mob = (int)v;
-    if (sj_h5_read_attr_double(f, "/checkpoint", "np", &v)) goto missing;
-    np = (int)v;
-    if (sj_particles_alloc(&s->p, n)) return SJ_ERR_NOMEM;
-    s->p.n_mob = n_mob;
-    CKPT_SCALARS(X)
+    sj_h5_write_params(&k.f, &s->prm, c->opts->cmdline);
+    sj_sim_ckpt_write(&k, s);
+#define X(name, lv) sj_ckpt_put(&k, "run_" #name, (double)(lv));
+    RUN_CKPT_SCALARS(X)
 #undef X
-    s->box.kind = strcmp(s->prm.geometry, "walls") == 0 ? SJ_GEOM_WALLS : SJ_GEOM_LE;
-    double *pd[] = {s->p.x, s->p.y, s->p.a, s->p.theta, s->p.dxa, s->p.dya};
-    const char *pn[] = {"x", "y", "a", "theta", "dxa", "dya"};
-    char path[128];
-    for (int k = 0; k < 6; k++) {
-        snprintf(path, sizeof path, "/checkpoint/%s", pn[k]);
-        if (sj_h5_read_doubles(f, path, pd[k], (size_t)n)) goto missing;
+    sj_ckpt_put_f64(&k, "prep_strain", c->prep_g, (size_t)c->n_prep);
+    sj_ckpt_put_f64(&k, "prep_phi_bulk", c->prep_phi, (size_t)c->n_prep);
+    sj_ckpt_put_f64(&k, "prep_pb", c->prep_pb, (size_t)c->n_prep);
+    sj_ckpt_put(&k, "store_nseg", c->st.nseg);
+    sj_ckpt_put(&k, "store_width", c->st.width);
+    sj_ckpt_put(&k, "store_nser", c->st.nser);
+    sj_ckpt_put_i64(&k, "store_seg_rows", c->st.seg_rows, (size_t)c->st.nseg * c->st.width);
+    void *img;
+    size_t len;
+    if (sj_store_static_image(&c->st, &img, &len)) k.failed = 1;
+    else {
+        sj_ckpt_put_u8(&k, "store_static", img, len);
+        free(img);
     }
-    int *tmp = malloc((size_t)(n > np ? n : np) * sizeof(int) + 4);
-    if (!tmp) return SJ_ERR_NOMEM;
-    if (sj_h5_read_ints(f, "/checkpoint/kind", tmp, (size_t)n)) { free(tmp); goto missing; }
-    for (int k = 0; k < n; k++) s->p.kind[k] = (unsigned char)tmp[k];
-    if (sj_h5_read_ints(f, "/checkpoint/id", s->p.id, (size_t)n)) { free(tmp); goto missing; }
-    if (sj_pairs_reserve(&s->pl, np, n)) { free(tmp); return SJ_ERR_NOMEM; }
-    s->pl.np = np;
-    if (sj_h5_read_ints(f, "/checkpoint/pair_i", s->pl.i, (size_t)np) ||
-        sj_h5_read_ints(f, "/checkpoint/pair_j", s->pl.j, (size_t)np) ||
-        sj_h5_read_doubles(f, "/checkpoint/pair_xi", s->pl.xi, (size_t)np) ||
-        sj_h5_read_ints(f, "/checkpoint/pair_contact", tmp, (size_t)np)) { free(tmp); goto missing; }
-    for (int q = 0; q < np; q++) s->pl.contact[q] = (unsigned char)tmp[q];
-    free(tmp);
-    /* CSR offsets of the restored list */
-    memset(s->pl.start, 0, (size_t)(n + 1) * sizeof(int));
-    for (int q = 0; q < np; q++) s->pl.start[s->pl.i[q] + 1]++;
-    for (int k = 0; k < n; k++) s->pl.start[k + 1] += s->pl.start[k];
-    hid_t d = H5Dopen2(f->file, "/checkpoint/rng", H5P_DEFAULT);
-    if (d < 0) goto missing;
-    H5Dread(d, H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, s->rng);
-    H5Dclose(d);
-    s->pattern_dirty = 1;
+    if (sj_ckpt_end(&k)) {
+        snprintf(err, errlen, "%s: checkpoint write failed at step %lld", path, s->step);
+        return SJ_ERR_IO;
+    }
+    if (sj_store_publish(&c->st, err, errlen)) return SJ_ERR_IO;
+    write_xdmf(c);
+    c->t_ckpt = omp_get_wtime();
     return SJ_OK;
+}
+
+/* Continue from OUT.h5.d/checkpoint.h5: parameters (with the --set overrides), state, counters,
+ * the run file's segments and static part. */
+static int restore(run_ctx *c, const char *file, char **sets, int n_sets, char *err, size_t errlen)
+{
+    sj_sim *s = &c->sim;
+    char path[1200];
+    ckpt_path(file, path, sizeof path);
+    sj_ckpt k;
+    if (access(path, R_OK) || sj_ckpt_open(&k, path)) {
+        snprintf(err, errlen, "%s: no checkpoint %s (a finished run has none)", file, path);
+        return SJ_ERR_INPUT;
+    }
+    int rc = SJ_ERR_INPUT;
+    void *img = NULL;
+    long long *rows = NULL;
+    sj_params prm;
+    if (sj_h5_read_params(&k.f, &prm, err, errlen)) goto out;
+    for (int q = 0; q < n_sets; q++)
+        if ((rc = sj_params_set(&prm, sets[q], err, errlen))) goto out;
+    rc = SJ_ERR_INPUT;
+    if (sj_params_check(&prm, err, errlen)) goto out;
+    /* the run continues into the file it was writing, wherever it was started from */
+    snprintf(prm.output, sizeof prm.output, "%s", file);
+    memset(s, 0, sizeof *s);
+    s->prm = prm;
+    s->cp = (sj_contact_params){prm.kn, prm.kt, prm.mu_p, prm.f_rep};
+    if ((rc = sj_sim_ckpt_read(&k, s, err, errlen))) goto out;
+    rc = SJ_ERR_INPUT;
+    double v, nseg, width, nser;
+#define X(name, lv)                                                                              \
+    if (sj_ckpt_get(&k, "run_" #name, &v)) goto missing;                                         \
+    lv = (__typeof__(lv))v;
+    RUN_CKPT_SCALARS(X)
+#undef X
+    c->cap_prep = c->n_prep + 64;
+    c->prep_g = malloc((size_t)c->cap_prep * sizeof(double));
+    c->prep_phi = malloc((size_t)c->cap_prep * sizeof(double));
+    c->prep_pb = malloc((size_t)c->cap_prep * sizeof(double));
+    if (!c->prep_g || !c->prep_phi || !c->prep_pb) { rc = SJ_ERR_NOMEM; goto out; }
+    if (sj_ckpt_get_f64(&k, "prep_strain", c->prep_g, (size_t)c->n_prep) ||
+        sj_ckpt_get_f64(&k, "prep_phi_bulk", c->prep_phi, (size_t)c->n_prep) ||
+        sj_ckpt_get_f64(&k, "prep_pb", c->prep_pb, (size_t)c->n_prep) ||
+        sj_ckpt_get(&k, "store_nseg", &nseg) || sj_ckpt_get(&k, "store_width", &width) ||
+        sj_ckpt_get(&k, "store_nser", &nser))
+        goto missing;
+    long long ns = sj_ckpt_len(&k, "store_static");
+    size_t nrows = (size_t)nseg * (size_t)width;
+    img = malloc((size_t)(ns > 0 ? ns : 1));
+    rows = malloc((nrows + 1) * sizeof(long long));
+    if (!img || !rows) { rc = SJ_ERR_NOMEM; goto out; }
+    if (ns <= 0 || sj_ckpt_get_u8(&k, "store_static", img, (size_t)ns) ||
+        sj_ckpt_get_i64(&k, "store_seg_rows", rows, nrows))
+        goto missing;
+    if (sj_store_resume(&c->st, file, img, (size_t)ns, (int)nseg, (int)width, rows, err, errlen))
+        goto out;
+    c->f = sj_store_static(&c->st);
+    c->transient = strcmp(prm.mode, "transient") == 0;
+    if (register_series(c) || sj_store_check_resume(&c->st, (int)nser, err, errlen)) goto out;
+    rc = SJ_OK;
+    goto out;
 missing:
-    snprintf(err, errlen, "%s: no complete /checkpoint to restart from", f->path);
-    return SJ_ERR_INPUT;
+    snprintf(err, errlen, "%s: incomplete checkpoint", path);
+    rc = SJ_ERR_INPUT;
+out:
+    free(img);
+    free(rows);
+    sj_ckpt_close(&k);
+    return rc;
 }
 
 /* ---------------------------------------------------------------- schedule and progress */
@@ -421,7 +434,6 @@ static void progress(run_ctx *c, double target, int force)
 
 static int near(double a, double b) { return a >= b - 1e-10 * fmax(fabs(b), 1e-4) - 1e-14; }
 
-/* prep steadiness: mean phi over the last window vs the window before it */
 /* The preparation is steady (docs/physics.md §8) when, over the last two windows of prep_window
  * strain, the mean phi_bulk changed by less than prep_tol phi_bulk (the bulk has stopped
  * compacting or dilating) and the last window's mean P_bottom / P_ext is within prep_ptol of 1
@@ -443,87 +455,116 @@ static int prep_steady(const run_ctx *c)
 
 /* ---------------------------------------------------------------- phases */
 
+static double next_output(const run_ctx *c)
+{
+    if (c->phase == 1) return c->k_out < c->nsched ? c->sched[c->k_out] : INFINITY;
+    return c->k_prep_out * c->sim.prm.out_dgamma;
+}
+
+/* The step observer (sj_sim_step): outputs of the solved state, the end of the phase, and the
+ * step cap that lands on the next output or snapshot strain. */
+static int observe(void *vc, sj_sim *s, double *dt_cap)
+{
+    run_ctx *c = vc;
+    const sj_params *p = &s->prm;
+    int main_phase = c->phase == 1;
+    double target = main_phase ? p->strain_end : p->prep_strain_max;
+    double next = next_output(c);
+    if (near(s->strain, next)) {
+        sj_measure(s, &c->meas);
+        if (obs_append(c, main_phase ? &c->main : &c->prep)) goto io;
+        if (main_phase) c->k_out++;
+        else {
+            c->k_prep_out++;
+            if (c->n_prep == c->cap_prep) {
+                c->cap_prep = 2 * c->cap_prep + 64;
+                double *g = realloc(c->prep_g, (size_t)c->cap_prep * sizeof(double));
+                if (g) c->prep_g = g;
+                double *f = realloc(c->prep_phi, (size_t)c->cap_prep * sizeof(double));
+                if (f) c->prep_phi = f;
+                double *b = realloc(c->prep_pb, (size_t)c->cap_prep * sizeof(double));
+                if (b) c->prep_pb = b;
+                if (!g || !f || !b) return SJ_ERR_NOMEM;
+            }
+            c->prep_g[c->n_prep] = s->strain;
+            c->prep_phi[c->n_prep] = c->meas.phi_bulk;
+            c->prep_pb[c->n_prep++] = s->P_ext > 0.0 ? c->meas.P_bottom / s->P_ext : 1.0;
+            if (prep_steady(c)) return 1;
+        }
+        next = next_output(c);
+    }
+    if (main_phase && near(s->strain, c->k_snap * p->snap_dgamma))
+        if (snapshot(c)) goto io;
+    if (near(s->strain, target)) return 1;
+    double cap = (isfinite(next) && s->gdot > 0) ? (next - s->strain) / s->gdot : INFINITY;
+    if (main_phase) {
+        double gs = c->k_snap * p->snap_dgamma;
+        if (gs > s->strain && s->gdot > 0) cap = fmin(cap, (gs - s->strain) / s->gdot);
+    }
+    *dt_cap = fmin(*dt_cap, cap > 0 ? cap : INFINITY);
+    return 0;
+io:
+    c->io_failed = 1;
+    return SJ_ERR_IO;
+}
+
 static int run_phase(run_ctx *c, char *err, size_t errlen)
 {
     sj_sim *s = &c->sim;
     const sj_params *p = &s->prm;
-    int main_phase = c->phase == 1;
-    obs_set *obs = main_phase ? &c->main : &c->prep;
-    double target = main_phase ? p->strain_end : p->prep_strain_max;
-    long k_prep_out = (long)floor(s->strain / p->out_dgamma + 1e-9);
-    if (!main_phase && s->step > 0) k_prep_out++;
+    double target = c->phase == 1 ? p->strain_end : p->prep_strain_max;
     for (;;) {
-        int rc = sj_sim_solve(s, err, errlen);
-        if (rc) return rc;
-        double next;
-        if (main_phase) {
-            next = c->k_out < c->nsched ? c->sched[c->k_out] : INFINITY;
-        } else {
-            next = k_prep_out * p->out_dgamma;
+        int rc = sj_sim_step(s, INFINITY, observe, c, err, errlen);
+        if (rc == SJ_STEP_STOPPED) break;
+        if (rc == SJ_ERR_IO && c->io_failed) {
+            snprintf(err, errlen, "%s: output failed at step %lld", c->st.path, s->step);
+            return rc;
         }
-        if (near(s->strain, next)) {
-            sj_measure(s, &c->meas);
-            if (obs_append(obs, s->step, s->time, &c->meas)) goto io;
-            if (main_phase) c->k_out++;
-            else {
-                k_prep_out++;
-                if (c->n_prep == c->cap_prep) {
-                    c->cap_prep = 2 * c->cap_prep + 64;
-                    c->prep_g = realloc(c->prep_g, (size_t)c->cap_prep * sizeof(double));
-                    c->prep_phi = realloc(c->prep_phi, (size_t)c->cap_prep * sizeof(double));
-                    c->prep_pb = realloc(c->prep_pb, (size_t)c->cap_prep * sizeof(double));
-                    if (!c->prep_g || !c->prep_phi || !c->prep_pb) return SJ_ERR_NOMEM;
-                }
-                c->prep_g[c->n_prep] = s->strain;
-                c->prep_phi[c->n_prep] = c->meas.phi_bulk;
-                c->prep_pb[c->n_prep++] = s->P_ext > 0.0 ? c->meas.P_bottom / s->P_ext : 1.0;
-                if (prep_steady(c)) break;
+        if (rc) return rc;
+        /* checkpoints: every checkpoint_dgamma of strain, every checkpoint_seconds of wall time,
+         * and on SIGINT / SIGTERM (then the run stops) */
+        int by_strain = p->checkpoint_dgamma > 0 && near(s->strain, c->k_ckpt * p->checkpoint_dgamma) &&
+                        !near(s->strain, target);
+        int by_time = p->checkpoint_seconds > 0 && omp_get_wtime() - c->t_ckpt >= p->checkpoint_seconds;
+        if (by_strain || by_time || stop_signal) {
+            if (by_strain) {
+                c->k_ckpt = (long)floor(s->strain / p->checkpoint_dgamma + 1e-9) + 1;
+                c->n_ckpt_strain++;
             }
-            next = main_phase ? (c->k_out < c->nsched ? c->sched[c->k_out] : INFINITY)
-                              : k_prep_out * p->out_dgamma;
-        }
-        if (main_phase && near(s->strain, c->k_snap * p->snap_dgamma))
-            if (snapshot(c)) goto io;
-        if (near(s->strain, target)) break;
-        double cap = (isfinite(next) && s->gdot > 0) ? (next - s->strain) / s->gdot : INFINITY;
-        if (main_phase) {
-            double gs = c->k_snap * p->snap_dgamma;
-            if (gs > s->strain && s->gdot > 0) cap = fmin(cap, (gs - s->strain) / s->gdot);
-        }
-        double dt = sj_sim_dt(s, cap > 0 ? cap : INFINITY);
-        rc = sj_sim_advance(s, dt, err, errlen);
-        if (rc) return rc;
-        if (main_phase && near(s->strain, c->k_ckpt * p->checkpoint_dgamma) &&
-            !near(s->strain, target)) {
-            if (checkpoint(c)) goto io;
-            if (c->opts->abort_after_checkpoint) return SJ_RUN_ABORTED;
+            if (stop_signal) {
+                char st[128];
+                snprintf(st, sizeof st, "interrupted by %s after a checkpoint",
+                         stop_signal == SIGINT ? "SIGINT" : "SIGTERM");
+                set_status(c, st);
+            }
+            if ((rc = checkpoint(c, err, errlen))) return rc;
+            if (stop_signal) return SJ_RUN_SIGNAL;
+            if (by_strain && c->opts->abort_after_checkpoint > 0 &&
+                c->n_ckpt_strain >= c->opts->abort_after_checkpoint)
+                return SJ_RUN_ABORTED;
         }
         progress(c, target, 0);
     }
     progress(c, target, 1);
     return SJ_OK;
-io:
-    snprintf(err, errlen, "%s: HDF5 write failed at step %lld", c->f.path, s->step);
-    return SJ_ERR_IO;
 }
 
-/* averages of the main series over strain >= steady_from * strain_end, from the file */
-static void steady_averages(run_ctx *c)
+/* averages of the main series over strain >= steady_from * strain_end, from the finished file */
+static void steady_averages(run_ctx *c, sj_h5 *f)
 {
     const sj_params *p = &c->sim.prm;
-    H5Fflush(c->f.file, H5F_SCOPE_GLOBAL);
-    long n = (long)c->main.s[OBS_strain].dims[0];
+    long n = (long)sj_store_rows(&c->st, c->main.s[OBS_strain]);
     if (n < 1) return;
     double *g = malloc((size_t)n * sizeof(double)), *v = malloc((size_t)n * sizeof(double));
     if (!g || !v) { free(g); free(v); return; }
-    sj_h5_read_doubles(&c->f, "/observables/strain/value", g, (size_t)n);
-    hid_t grp = sj_h5_group(&c->f, "/observables/steady");
+    sj_h5_read_doubles(f, "/observables/strain/value", g, (size_t)n);
+    hid_t grp = sj_h5_group(f, "/observables/steady");
     const char *names[] = {"phi", "phi_bulk", "mu", "tau", "tau_layer", "P_mean", "P_bottom", "frictional_fraction",
                            "contacts_per_particle"};
     for (size_t k = 0; k < sizeof names / sizeof names[0]; k++) {
         char path[128];
         snprintf(path, sizeof path, "/observables/%s/value", names[k]);
-        sj_h5_read_doubles(&c->f, path, v, (size_t)n);
+        sj_h5_read_doubles(f, path, v, (size_t)n);
         double sum = 0, sum2 = 0;
         long m = 0;
         for (long i = 0; i < n; i++)
@@ -597,12 +638,12 @@ static int write_nonaffine(run_ctx *c)
     int rc = !u || !w;
     for (int k = 0; !rc && k < n; k++) nonaffine(s, k, u + 2 * s->p.id[k], w + s->p.id[k]);
     if (!rc) {
-        rc = sj_h5_series_create(&c->f, "/particles/all/nonaffine_velocity", 2, d2, "a/t0", &sv) ||
+        rc = sj_h5_series_create(c->f, "/particles/all/nonaffine_velocity", 2, d2, "a/t0", &sv) ||
              sj_h5_series_append(&sv, s->step, s->time, u);
         sj_h5_series_close(&sv);
     }
     if (!rc) {
-        rc = sj_h5_series_create(&c->f, "/particles/all/nonaffine_omega", 1, &d1, "1/t0", &sw) ||
+        rc = sj_h5_series_create(c->f, "/particles/all/nonaffine_omega", 1, &d1, "1/t0", &sw) ||
              sj_h5_series_append(&sw, s->step, s->time, w);
         sj_h5_series_close(&sw);
     }
@@ -672,7 +713,7 @@ static int write_solve_pairs(run_ctx *c)
             }
         }
         hsize_t n1 = (hsize_t)m, d2[2] = {(hsize_t)m, 2};
-        sj_h5 *f = &c->f;
+        sj_h5 *f = c->f;
         rc = write_ints_unit(f, "/solve/pairs/i", ii, n1, "1") ||
              write_ints_unit(f, "/solve/pairs/j", jj, n1, "1") ||
              write_ints_unit(f, "/solve/pairs/contact_state", st, n1, "1") ||
@@ -730,7 +771,7 @@ static int write_solve_stress(run_ctx *c)
             for (int b = 0; b < 2; b++) sg[2 * a + b] -= r[a] * (-p->a[k] * u[b]) / A;
     }
     for (int k = 0; k < 4; k++) sp[k] = sc[k] + sl[k] + sd[k];
-    sj_h5 *f = (sj_h5 *)&c->f;
+    sj_h5 *f = (sj_h5 *)c->f;
     int rc = write_stress(f, "contact", sc, "(1/A) sum_pairs r (x) f_spring (Cundall-Strack springs)") ||
              write_stress(f, "lubrication", sl, "(1/A) sum_{pairs, h > 0} r (x) (f_total - f_spring)") ||
              write_stress(f, "dashpot", sd, "(1/A) sum_{pairs, h <= 0} r (x) (f_total - f_spring)") ||
@@ -759,10 +800,10 @@ static int run_solve_mode(run_ctx *c, char *err, size_t errlen)
     int rc = sj_sim_solve(s, err, errlen);
     if (rc) return rc;
     sj_measure(s, &c->meas);
-    if (obs_append(&c->main, s->step, s->time, &c->meas) || snapshot(c) || write_nonaffine(c) ||
+    if (obs_append(c, &c->main) || snapshot(c) || write_nonaffine(c) ||
         write_solve_pairs(c) || write_solve_stress(c))
         goto io;
-    hid_t g = sj_h5_group(&c->f, "/solve");
+    hid_t g = sj_h5_group(c->f, "/solve");
     if (g < 0) goto io;
     sj_h5_attr_str(g, "solver", p->solver);
     sj_h5_attr_str(g, "solver_path", s->solve_path == SJ_PATH_PCG ? "pcg" : "cholmod");
@@ -783,16 +824,80 @@ static int run_solve_mode(run_ctx *c, char *err, size_t errlen)
                c->meas.tau, c->meas.P_mean);
     return SJ_OK;
 io:
-    snprintf(err, errlen, "%s: HDF5 write failed (mode = solve)", c->f.path);
+    snprintf(err, errlen, "%s: HDF5 write failed (mode = solve)", c->f->path);
     return SJ_ERR_IO;
 }
 
-static void set_status(run_ctx *c, const char *status)
+
+/* The first values of P_bottom in the finished file: the 0+ response after the step. */
+static void p_bottom_0plus(run_ctx *c, sj_h5 *f)
 {
-    if (c->f.file <= 0) return;
-    hid_t g = sj_h5_group(&c->f, "/observables");
-    sj_h5_attr_str(g, "status", status);
+    if (sj_store_rows(&c->st, c->main.s[OBS_P_bottom]) < 2) return;
+    double v2[2];
+    hid_t d = H5Dopen2(f->file, "/observables/P_bottom/value", H5P_DEFAULT);
+    if (d < 0) return;
+    hid_t fs = H5Dget_space(d);
+    H5Sselect_hyperslab(fs, H5S_SELECT_SET, (hsize_t[]){0}, NULL, (hsize_t[]){2}, NULL);
+    hid_t ms = H5Screate_simple(1, (hsize_t[]){2}, NULL);
+    herr_t st = H5Dread(d, H5T_NATIVE_DOUBLE, ms, fs, H5P_DEFAULT, v2);
+    H5Sclose(ms);
+    H5Sclose(fs);
+    H5Dclose(d);
+    if (st < 0) return;
+    hid_t g = sj_h5_group(f, "/observables");
+    sj_h5_attr_double(g, "P_bottom_0plus", v2[1]);
     H5Gclose(g);
+    if (!c->opts->quiet)
+        printf("P_bottom(0+) / P_rep = %.6g at strain %.3g\n", sj_units_P_hat(v2[1], c->sim.prm.f_rep),
+               c->sched[1]);
+}
+
+/* A new run: the packing (or system.init), the static part of the run file, the series. */
+static int setup_new(run_ctx *c, const sj_params *prm_in, char *err, size_t errlen)
+{
+    sj_sim *s = &c->sim;
+    int rc = sj_sim_init(s, prm_in, err, errlen);
+    if (rc) return rc;
+    if (prm_in->init[0] && !c->opts->quiet)
+        printf("init: %s: %d mobile and %d wall particles (system.n_particles ignored)\n",
+               prm_in->init, s->p.n_mob, s->p.n - s->p.n_mob);
+    if (sj_store_create(&c->st, prm_in->output, err, errlen)) return SJ_ERR_IO;
+    c->f = sj_store_static(&c->st);
+    const sj_params *p = &s->prm;
+    c->transient = strcmp(p->mode, "transient") == 0;
+    sj_h5_write_params(c->f, p, c->opts->cmdline); /* s->prm: n_particles of an init file */
+    hid_t g = sj_h5_group(c->f, "/observables");
+    if (g < 0) return SJ_ERR_IO;
+    sj_h5_attr_str(g, "source", "dem");
+    /* the stress scales of docs/physics.md §2, for the plotting tools */
+    sj_h5_attr_double(g, "P_rep", sj_units_P_rep(p->f_rep));
+    sj_h5_attr_double(g, "P_ext", s->P_ext);
+    sj_h5_attr_str(g, "status", "running");
+    H5Gclose(g);
+    if (particles_static(c) || register_series(c)) {
+        snprintf(err, errlen, "%s: cannot create output datasets", p->output);
+        return SJ_ERR_IO;
+    }
+    c->phase = c->transient ? 0 : 1;
+    c->k_ckpt = 1;
+    c->k_prep_out = (long)floor(s->strain / p->out_dgamma + 1e-9);
+    return SJ_OK;
+}
+
+/* The preparation has ended: its summary, then the step J_i -> J_f at strain 0. */
+static void start_main_phase(run_ctx *c)
+{
+    sj_sim *s = &c->sim;
+    hid_t gp = sj_h5_group(c->f, "/observables/prep");
+    sj_h5_attr_double(gp, "strain_reached", s->strain);
+    sj_h5_attr_int(gp, "steady", prep_steady(c));
+    H5Gclose(gp);
+    sj_sim_set_J(s, s->prm.J_f);
+    s->strain = 0.0;
+    s->time = 0.0;
+    s->step = 0;
+    c->phase = 1;
+    c->k_ckpt = 1;
 }
 
 int sj_run(const sj_params *prm_in, const sj_run_opts *o, char **sets, int n_sets, char *err,
@@ -801,113 +906,63 @@ int sj_run(const sj_params *prm_in, const sj_run_opts *o, char **sets, int n_set
     run_ctx *c = calloc(1, sizeof *c);
     if (!c) return SJ_ERR_NOMEM;
     c->opts = o;
+    c->st.stat.file = -1;
     sj_sim *s = &c->sim;
-    int rc = SJ_OK;
-    if (o->restart) {
-        sj_params prm;
-        if (sj_h5_open_rw(&c->f, o->restart, err, errlen)) { free(c); return SJ_ERR_INPUT; }
-        if (sj_h5_read_params(&c->f, &prm, err, errlen)) { sj_h5_close(&c->f); free(c); return SJ_ERR_INPUT; }
-        for (int k = 0; k < n_sets; k++)
-            if ((rc = sj_params_set(&prm, sets[k], err, errlen))) { sj_h5_close(&c->f); free(c); return rc; }
-        s->prm = prm;
-        s->cp = (sj_contact_params){prm.kn, prm.kt, prm.mu_p, prm.f_rep};
-        if ((rc = restore(c, err, errlen))) { sj_h5_close(&c->f); free(c); return rc; }
-    } else {
-        if ((rc = sj_sim_init(s, prm_in, err, errlen))) { sj_sim_free(s); free(c); return rc; }
-        if (prm_in->init[0] && !o->quiet)
-            printf("init: %s: %d mobile and %d wall particles (system.n_particles ignored)\n",
-                   prm_in->init, s->p.n_mob, s->p.n - s->p.n_mob);
-        if (sj_h5_create(&c->f, prm_in->output, err, errlen)) { sj_sim_free(s); free(c); return SJ_ERR_IO; }
-        sj_h5_write_params(&c->f, &s->prm, o->cmdline); /* s->prm: n_particles of an init file */
-    }
+    stop_signal = 0;
+    struct sigaction sa, old_int, old_term;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int);
+    sigaction(SIGTERM, &sa, &old_term);
+    int live = 0; /* the run file exists and its store is complete */
+    int rc = o->restart ? restore(c, o->restart, sets, n_sets, err, errlen)
+                        : setup_new(c, prm_in, err, errlen);
+    if (rc) goto done;
+    live = 1;
+    if (o->restart) set_status(c, "running");
     const sj_params *p = &s->prm;
-    c->transient = strcmp(p->mode, "transient") == 0;
     int solve = strcmp(p->mode, "solve") == 0;
     if (sj_meas_alloc(&c->meas, p->n_bins) || build_schedule(c)) { rc = SJ_ERR_NOMEM; goto done; }
     if (p->threads > 0) omp_set_num_threads(p->threads);
-    c->t_start = omp_get_wtime();
-    if (o->restart) {
-        if (obs_open(&c->f, "/observables", &c->main) || particles_open(c)) {
-            snprintf(err, errlen, "%s: output series missing, cannot restart", o->restart);
-            rc = SJ_ERR_INPUT;
-            goto done;
-        }
-        /* drop what the interrupted run wrote after its checkpoint */
-        double nobs, nsnap;
-        sj_h5_read_attr_double(&c->f, "/checkpoint", "k_out", &nobs);
-        sj_h5_read_attr_double(&c->f, "/checkpoint", "k_snap", &nsnap);
-        obs_truncate(&c->main, (hsize_t)nobs);
-        for (int k = 0; k < 7; k++) sj_h5_series_truncate(particle_series(c, k), (hsize_t)nsnap);
-    } else {
-        hid_t g = sj_h5_group(&c->f, "/observables");
-        sj_h5_attr_str(g, "source", "dem");
-        /* the stress scales of docs/physics.md §2, for the plotting tools */
-        sj_h5_attr_double(g, "P_rep", sj_units_P_rep(p->f_rep));
-        sj_h5_attr_double(g, "P_ext", s->P_ext);
-        H5Gclose(g);
-        if (obs_create(&c->f, "/observables", p->n_bins, &c->main) || particles_create(c)) {
-            snprintf(err, errlen, "%s: cannot create output datasets", p->output);
-            rc = SJ_ERR_IO;
-            goto done;
-        }
-        if (c->transient) {
-            if (obs_create(&c->f, "/observables/prep", p->n_bins, &c->prep)) { rc = SJ_ERR_IO; goto done; }
-            c->phase = 0;
-            rc = run_phase(c, err, errlen);
-            if (rc) goto done;
-            hid_t gp = sj_h5_group(&c->f, "/observables/prep");
-            sj_h5_attr_double(gp, "strain_reached", s->strain);
-            sj_h5_attr_int(gp, "steady", prep_steady(c));
-            H5Gclose(gp);
-            /* the step J_i -> J_f at strain 0 */
-            sj_sim_set_J(s, p->J_f);
-            s->strain = 0.0;
-            s->time = 0.0;
-            s->step = 0;
-        }
-        c->phase = 1;
-        c->k_ckpt = 1;
+    c->t_start = c->t_ckpt = omp_get_wtime();
+    /* a first checkpoint at once: the packing is restartable, the run file exists */
+    if (!o->restart && !solve && (rc = checkpoint(c, err, errlen))) goto done;
+    if (!solve && c->transient && c->phase == 0) {
+        if ((rc = run_phase(c, err, errlen))) goto done;
+        start_main_phase(c);
     }
     rc = solve ? run_solve_mode(c, err, errlen) : run_phase(c, err, errlen);
     if (rc) goto done;
-    if (solve) {
-        /* one frame, no averages */
-    } else if (!c->transient) {
-        steady_averages(c);
-    } else if (c->main.s[OBS_P_bottom].dims[0] > 1) {
-        double v2[2];
-        hid_t d = c->main.s[OBS_P_bottom].value;
-        hid_t fs = H5Dget_space(d);
-        H5Sselect_hyperslab(fs, H5S_SELECT_SET, (hsize_t[]){0}, NULL, (hsize_t[]){2}, NULL);
-        hid_t ms = H5Screate_simple(1, (hsize_t[]){2}, NULL);
-        H5Dread(d, H5T_NATIVE_DOUBLE, ms, fs, H5P_DEFAULT, v2);
-        H5Sclose(ms);
-        H5Sclose(fs);
-        hid_t g = sj_h5_group(&c->f, "/observables");
-        sj_h5_attr_double(g, "P_bottom_0plus", v2[1]);
-        H5Gclose(g);
-        if (!o->quiet)
-            printf("P_bottom(0+) / P_rep = %.6g at strain %.3g\n", sj_units_P_hat(v2[1], p->f_rep),
-                   c->sched[1]);
-    }
+    /* finished: one self-contained file */
+    set_status(c, "complete");
+    sj_h5 out;
+    if (sj_store_finish_begin(&c->st, &out, err, errlen)) { rc = SJ_ERR_IO; goto done; }
+    if (!solve && !c->transient) steady_averages(c, &out);
+    else if (c->transient) p_bottom_0plus(c, &out);
+    if (sj_store_finish_end(&c->st, &out, err, errlen)) { rc = SJ_ERR_IO; goto done; }
+    write_xdmf(c);
+    live = 0;
 done:
-    if (c->f.file > 0) {
-        if (rc == SJ_OK) set_status(c, "complete");
-        else if (rc == SJ_RUN_ABORTED) set_status(c, "interrupted after checkpoint");
-        else {
-            char st[600];
-            snprintf(st, sizeof st, "failed: %s", err);
-            set_status(c, st);
-        }
-        if (c->pos.value > 0) write_xdmf(c);
-        obs_close(&c->main);
-        obs_close(&c->prep);
-        for (int k = 0; k < 7; k++) sj_h5_series_close(particle_series(c, k));
-        sj_h5_close(&c->f);
+    if (live && rc != SJ_RUN_ABORTED && rc != SJ_RUN_SIGNAL) {
+        /* a failure: what was measured up to it is published with the reason (the checkpoint
+         * stays the last good one: its segment table does not list this last segment) */
+        char st[600], e2[256];
+        snprintf(st, sizeof st, "failed: %s", err);
+        set_status(c, st);
+        if (!sj_store_seal(&c->st, e2, sizeof e2) && !sj_store_publish(&c->st, e2, sizeof e2))
+            write_xdmf(c);
     }
+    if (rc == SJ_RUN_SIGNAL)
+        snprintf(err, errlen, "%s at step %lld (strain %.6g, %s phase): checkpoint written; continue "
+                 "with: shearjam run --restart %s", stop_signal == SIGINT ? "SIGINT" : "SIGTERM",
+                 s->step, s->strain, c->phase ? "main" : "preparation", c->st.path);
     if (!o->quiet && rc == SJ_OK)
         printf("done: %lld steps, %d list rebuilds, %.2f s wall, output %s\n", s->step_total,
-               s->n_rebuild, omp_get_wtime() - c->t_start, p->output);
+               s->n_rebuild, omp_get_wtime() - c->t_start, s->prm.output);
+    sigaction(SIGINT, &old_int, NULL);
+    sigaction(SIGTERM, &old_term, NULL);
+    sj_store_free(&c->st);
     sj_meas_free(&c->meas);
     free(c->sched);
     free(c->prep_g);

@@ -12,9 +12,13 @@
  *               one particle frame with nonaffine_velocity / nonaffine_omega, the pair table
  *               /solve/pairs, the stress split /solve/stress and the solver statistics (/solve
  *               attributes); layout in README "One-solve mode". No checkpoint.
- * Checkpoints (group /checkpoint of the output file, overwritten) are written during the main
- * phase; `--restart FILE` continues FILE from its checkpoint, truncating what was written
- * after it, and gives the trajectory of the uninterrupted run bit for bit (same thread count).
+ * Output and checkpoints (README "Crash safety", io/store.h): the run file OUT.h5 is replaced
+ * atomically at each checkpoint, its series virtual over the sealed segments in OUT.h5.d/; the
+ * checkpoint OUT.h5.d/checkpoint.h5 is written at the start, every checkpoint_dgamma of strain
+ * and every checkpoint_seconds of wall time (both phases) and on SIGINT / SIGTERM; a finished run
+ * is one self-contained OUT.h5. `--restart OUT.h5` continues from the checkpoint (whatever the
+ * state of OUT.h5) and gives the trajectory of the uninterrupted run bit for bit (same thread
+ * count, either solver path, from the preparation or the main phase).
  */
 #ifndef SJ_RUN_H
 #define SJ_RUN_H
@@ -25,16 +29,20 @@
 typedef struct sj_run_opts {
     const char *cmdline;          /* echoed into /provenance */
     const char *restart;          /* NULL, or the file to continue */
-    int abort_after_checkpoint;   /* stop (status SJ_RUN_ABORTED) right after the first
-                                     checkpoint: simulates an interrupted run, for tests */
+    int abort_after_checkpoint;   /* K > 0: stop (status SJ_RUN_ABORTED) right after the K-th
+                                     strain-triggered checkpoint: an interrupted run, for tests */
     int quiet;                    /* no summary on stdout */
 } sj_run_opts;
 
-enum { SJ_RUN_ABORTED = 10 };
+enum { SJ_RUN_ABORTED = 10, SJ_RUN_SIGNAL = 11 };
+
+/* The signal (SIGINT / SIGTERM) that stopped the last sj_run with SJ_RUN_SIGNAL. */
+int sj_run_signal(void);
 
 /* Run the protocol of prm (ignored with o->restart, whose file holds the parameters; overrides
  * in `sets` (n_sets "key=value") are applied on top of the file's parameters). Returns SJ_OK,
- * SJ_ERR_* (message in err) or SJ_RUN_ABORTED. */
+ * SJ_ERR_* (message in err), SJ_RUN_ABORTED, or SJ_RUN_SIGNAL (a checkpoint was written; err
+ * holds the restart command). */
 int sj_run(const sj_params *prm, const sj_run_opts *o, char **sets, int n_sets, char *err,
            size_t errlen);
 

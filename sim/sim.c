@@ -549,6 +549,8 @@ static int ensure_dof(sj_sim *s, int n)
     return (s->x && s->b) ? 0 : -1;
 }
 
+int sj_sim_reserve_dof(sj_sim *s, int n) { return ensure_dof(s, n) ? SJ_ERR_NOMEM : SJ_OK; }
+
 /* Per-thread accumulation buffers (docs/style.md practice 13): thread t owns tbuf[t * len ...]; pair
  * loops run with a static schedule, each thread adds its pairs' contributions to its buffer, and
  * sum_thread_buffers adds the buffers in thread order. The result is bitwise reproducible for a

@@ -1,6 +1,6 @@
 /* A shearjam DEM run: state, one time step, measurements, protocol (docs/physics.md §3–8).
  *
- * Call order of one step (sj_sim_step):
+ * Call order of one step (sj_sim_step, sim/step.c; run.c, bench_step and the tests call it):
  *   rebuild pair list if the skin is used up, after a Morton reorder (kernels/cells.c,
  *     sim/reorder.c)                                   -> pattern changes: CHOLMOD re-analyses
  *   pair geometry: n, dist, h, affine image offset  (sj_sim_geometry)
@@ -23,7 +23,7 @@
 #include "kernels/contact.h"
 #include "kernels/lubrication.h"
 #include "sim/reorder.h"
-#include "sim/state.h"
+#include "core/state.h"
 #include "solver/operator.h"
 #include "solver/pcg.h"
 #include "solver/resistance.h"
@@ -101,6 +101,17 @@ void sj_sim_set_initial_rate(sj_sim *s);
  * gdot = J P_ext / (eta0 a) (io/units.h, docs/physics.md §2). */
 void sj_sim_set_J(sj_sim *s, double J);
 
+/* sj_sim_step -- one time step in the order documented at the top of this file:
+ *   sj_sim_solve; observe(ctx, s, &dt_cap) if given (the solved state: forces, velocities;
+ *   measurements and outputs go here; it may lower *dt_cap, e.g. to land on an output strain);
+ *   dt = sj_sim_dt(s, dt_cap) (dt_cap <= 0 or INFINITY: no cap); sj_sim_advance(s, dt).
+ * observe returns 0 (go on), 1 (stop: the step ends solved but not moved) or an SJ_ERR_* code
+ * (returned as is). Returns SJ_OK (moved), SJ_STEP_STOPPED, or an SJ_ERR_* (message in err). */
+typedef int (*sj_step_observer)(void *ctx, sj_sim *s, double *dt_cap);
+enum { SJ_STEP_STOPPED = 1 };
+int sj_sim_step(sj_sim *s, double dt_cap, sj_step_observer observe, void *ctx, char *err,
+                size_t errlen);
+
 /* Forces, solve and velocities of the current configuration (no motion). Used by the step and
  * by the tests on frozen states. Returns SJ_OK or SJ_ERR_NUMERIC (message in err). */
 int sj_sim_solve(sj_sim *s, char *err, size_t errlen);
@@ -116,6 +127,9 @@ int sj_sim_update_pairs(sj_sim *s, int force);
 
 /* Geometry of every listed pair (n, dist, h, image velocity offset). */
 void sj_sim_geometry(sj_sim *s);
+
+/* Room for n unknowns in the solution / right-hand side (s->x, s->b; zeroed when they grow). */
+int sj_sim_reserve_dof(sj_sim *s, int n);
 
 /* Area of the layer / box used for stresses. */
 double sj_sim_area(const sj_sim *s);

@@ -75,7 +75,7 @@
 
 #include "kernels/dispatch.h"
 #include "kernels/lubrication.h"
-#include "sim/state.h"
+#include "core/state.h"
 
 /* Distinct radii handled (mobile and wall particles together): classes are ordered pairs. */
 #define SJ_OP_MAX_RADII 8

@@ -17,7 +17,7 @@
 #define SJ_RESISTANCE_H
 #include <cholmod.h>
 
-#include "sim/state.h"
+#include "core/state.h"
 
 typedef struct sj_resistance {
     int n_mob, n_dof, wall_dof;  /* wall_dof: 1 if x[3 n_mob] is the top-wall v_y */

@@ -74,17 +74,6 @@ static long long dsize(hid_t f, const char *path)
     return n;
 }
 
-static double *read_all(hid_t f, const char *path, long long *n)
-{
-    *n = dsize(f, path);
-    if (*n <= 0) return NULL;
-    double *v = malloc((size_t)*n * sizeof(double));
-    hid_t d = H5Dopen2(f, path, H5P_DEFAULT);
-    H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v);
-    H5Dclose(d);
-    return v;
-}
-
 static void setup_dir(void) { mkdir("build", 0755); mkdir(DIR, 0755); }
 
 /* Write DIR/name.ini from cfg, remove DIR/name.h5 and run it (extra: further arguments);
@@ -151,39 +140,159 @@ static void test_le_run_layout(void **st)
     H5Fclose(f);
 }
 
-/* interrupted after the first checkpoint, then restarted: identical to the uninterrupted run */
+/* Every dataset of file a (the wall-clock solve_seconds and /provenance left out) is in file b
+ * with the same size and bytes; returns the number of differences, naming the first in first. */
+typedef struct cmp_ctx {
+    hid_t b;
+    int bad;
+    char first[256];
+} cmp_ctx;
+
+static herr_t cmp_visit(hid_t a, const char *name, const H5O_info_t *info, void *op)
+{
+    cmp_ctx *c = op;
+    if (info->type != H5O_TYPE_DATASET || strstr(name, "solve_seconds") || strstr(name, "provenance"))
+        return 0;
+    hid_t da = H5Dopen2(a, name, H5P_DEFAULT);
+    hid_t db = H5Lexists(c->b, name, H5P_DEFAULT) > 0 ? H5Dopen2(c->b, name, H5P_DEFAULT) : -1;
+    int same = 0;
+    if (db >= 0) {
+        hid_t ta = H5Dget_type(da), na = H5Tget_native_type(ta, H5T_DIR_ASCEND);
+        hid_t sa = H5Dget_space(da), sb = H5Dget_space(db);
+        hssize_t n = H5Sget_simple_extent_npoints(sa);
+        size_t bytes = (size_t)n * H5Tget_size(na);
+        if (n == H5Sget_simple_extent_npoints(sb)) {
+            char *x = malloc(bytes + 1), *y = malloc(bytes + 1);
+            same = H5Dread(da, na, H5S_ALL, H5S_ALL, H5P_DEFAULT, x) >= 0 &&
+                   H5Dread(db, na, H5S_ALL, H5S_ALL, H5P_DEFAULT, y) >= 0 && memcmp(x, y, bytes) == 0;
+            free(x);
+            free(y);
+        }
+        H5Sclose(sa);
+        H5Sclose(sb);
+        H5Tclose(na);
+        H5Tclose(ta);
+        H5Dclose(db);
+    }
+    H5Dclose(da);
+    if (!same && c->bad++ == 0) snprintf(c->first, sizeof c->first, "%s", name);
+    return 0;
+}
+
+static int compare_files(const char *fa, const char *fb, char *first, size_t len)
+{
+    hid_t a = H5Fopen(fa, H5F_ACC_RDONLY, H5P_DEFAULT), b = H5Fopen(fb, H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (a < 0 || b < 0) {
+        snprintf(first, len, "cannot open %s", a < 0 ? fa : fb);
+        return -1;
+    }
+    cmp_ctx c = {b, 0, ""};
+    H5Ovisit(a, H5_INDEX_NAME, H5_ITER_INC, cmp_visit, &c);
+    H5Fclose(a);
+    H5Fclose(b);
+    snprintf(first, len, "%s", c.first);
+    return c.bad;
+}
+
+/* Interrupted after the K-th strain checkpoint (K = 1: in the preparation, K = 3: in the main
+ * phase of wall_cfg), then restarted: every dataset identical to the uninterrupted run. */
+static void restart_case(const char *name, const char *extra, int K)
+{
+    setup_dir();
+    char ini[256], fa[256], fb[256], args[1024], e[512], first[256];
+    snprintf(ini, sizeof ini, DIR "/%s.ini", name);
+    write_file(ini, wall_cfg);
+    snprintf(fa, sizeof fa, DIR "/%s_a.h5", name);
+    snprintf(fb, sizeof fb, DIR "/%s_b.h5", name);
+    snprintf(args, sizeof args, "run %s --set output=%s %s", ini, fa, extra);
+    assert_int_equal(run(args, e, sizeof e), 0);
+    snprintf(args, sizeof args, "run %s --set output=%s %s --abort-after-checkpoint=%d", ini, fb, extra, K);
+    assert_int_equal(run(args, e, sizeof e), 0);
+    /* the interrupted run file is readable and ends early; its checkpoint exists */
+    hid_t f = H5Fopen(fb, H5F_ACC_RDONLY, H5P_DEFAULT), g = H5Fopen(fa, H5F_ACC_RDONLY, H5P_DEFAULT);
+    assert_true(f >= 0 && g >= 0);
+    const char *ser = K == 1 ? "/observables/prep/strain/value" : "/observables/strain/value";
+    assert_true(dsize(f, ser) < dsize(g, ser));
+    H5Fclose(f);
+    H5Fclose(g);
+    snprintf(args, sizeof args, "%s.d/checkpoint.h5", fb);
+    assert_true(exists(args));
+    snprintf(args, sizeof args, "run --restart %s", fb);
+    int rc = run(args, e, sizeof e);
+    if (rc) fail_msg("restart exit %d: %s", rc, e);
+    int bad = compare_files(fa, fb, first, sizeof first);
+    if (bad) fail_msg("%s, K = %d: %d datasets differ after the restart, first %s", extra, K, bad, first);
+    snprintf(args, sizeof args, "%s.d", fb);
+    assert_false(exists(args)); /* finished: one self-contained file */
+}
+
 static void test_restart_bitwise(void **st)
 {
     (void)st;
-    setup_dir();
-    write_file(DIR "/rs.ini", wall_cfg);
-    unlink(DIR "/rs_a.h5");
-    unlink(DIR "/rs_b.h5");
-    char e[512];
-    assert_int_equal(run("run " DIR "/rs.ini --set output=" DIR "/rs_a.h5", e, sizeof e), 0);
-    assert_int_equal(run("run " DIR "/rs.ini --set output=" DIR "/rs_b.h5 --abort-after-checkpoint", e, sizeof e), 0);
-    /* the interrupted file ends early */
-    hid_t fb = H5Fopen(DIR "/rs_b.h5", H5F_ACC_RDONLY, H5P_DEFAULT);
-    hid_t fa = H5Fopen(DIR "/rs_a.h5", H5F_ACC_RDONLY, H5P_DEFAULT);
-    long long nb0 = dsize(fb, "/observables/strain/value"), na = dsize(fa, "/observables/strain/value");
-    H5Fclose(fb);
-    assert_true(nb0 < na);
-    int rc = run("run --restart " DIR "/rs_b.h5", e, sizeof e);
-    if (rc) fail_msg("restart exit %d: %s", rc, e);
-    fb = H5Fopen(DIR "/rs_b.h5", H5F_ACC_RDONLY, H5P_DEFAULT);
-    const char *cmp[] = {"/observables/strain/value", "/observables/P_bottom/value", "/observables/tau/value",
-                         "/observables/wall_position/value", "/observables/profiles/P/value",
-                         "/particles/all/position/value", "/particles/all/velocity/value"};
-    for (size_t k = 0; k < sizeof cmp / sizeof cmp[0]; k++) {
-        long long n1, n2;
-        double *a = read_all(fa, cmp[k], &n1), *b = read_all(fb, cmp[k], &n2);
-        if (n1 != n2) fail_msg("%s: %lld vs %lld entries", cmp[k], n1, n2);
-        if (memcmp(a, b, (size_t)n1 * sizeof(double)) != 0) fail_msg("%s differs after restart", cmp[k]);
-        free(a);
-        free(b);
+    restart_case("rs", "", 1);
+    restart_case("rs", "", 3);
+}
+
+/* N = 600 (a PCG-sized system) on both solver paths, interrupted in the preparation and in the
+ * main phase: PCG's warm start and fallback counter are in the checkpoint */
+static void test_restart_bitwise_n600(void **st)
+{
+    (void)st;
+    const char *solvers[] = {"pcg", "cholmod"};
+    for (int k = 0; k < 2; k++) {
+        char extra[256];
+        snprintf(extra, sizeof extra, "--set n_particles=600 --set H=30 --set solver=%s", solvers[k]);
+        restart_case("rs600", extra, 1);
+        restart_case("rs600", extra, 3);
     }
-    H5Fclose(fa);
-    H5Fclose(fb);
+}
+
+/* SIGTERM: the step ends, a checkpoint is written, exit 143 naming the restart; the file is
+ * readable with the status; the restarted run equals the uninterrupted one. A second SIGINT
+ * exits at once (130). */
+static void test_signals(void **st)
+{
+    (void)st;
+    setup_dir();
+    write_file(DIR "/sg.ini", wall_cfg);
+    const char *common = "--set n_particles=600 --set H=30 --set solver=pcg --set strain_end=0.05";
+    char args[1024], e[512], first[256];
+    snprintf(args, sizeof args, "run " DIR "/sg.ini --set output=" DIR "/sg_a.h5 %s", common);
+    assert_int_equal(run(args, e, sizeof e), 0);
+    system("rm -rf " DIR "/sg_b.h5 " DIR "/sg_b.h5.d");
+    char cmd[2048];
+    /* started in the background, stopped 2 s in (mid-run: the run takes several seconds) */
+    snprintf(cmd, sizeof cmd, "OMP_NUM_THREADS=1 " BIN " run " DIR "/sg.ini --set output=" DIR
+             "/sg_b.h5 %s >/dev/null 2>" DIR "/sg_err.txt & p=$!; sleep 2; kill -TERM $p; wait $p", common);
+    int stt = system(cmd);
+    assert_int_equal(WEXITSTATUS(stt), 143);
+    FILE *fe = fopen(DIR "/sg_err.txt", "r");
+    assert_non_null(fe);
+    char line[1024] = "";
+    if (!fgets(line, sizeof line, fe)) line[0] = '\0';
+    fclose(fe);
+    if (!strstr(line, "SIGTERM") || !strstr(line, "--restart " DIR "/sg_b.h5")) fail_msg("message: %s", line);
+    hid_t f = H5Fopen(DIR "/sg_b.h5", H5F_ACC_RDONLY, H5P_DEFAULT);
+    assert_true(f >= 0);
+    H5Fclose(f);
+    int rc = run("run --restart " DIR "/sg_b.h5", e, sizeof e);
+    if (rc) fail_msg("restart exit %d: %s", rc, e);
+    int bad = compare_files(DIR "/sg_a.h5", DIR "/sg_b.h5", first, sizeof first);
+    if (bad) fail_msg("%d datasets differ after SIGTERM + restart, first %s", bad, first);
+    /* two SIGINTs: the second one does not wait for the checkpoint */
+    system("rm -rf " DIR "/sg_c.h5 " DIR "/sg_c.h5.d");
+    snprintf(cmd, sizeof cmd, "OMP_NUM_THREADS=1 " BIN " run " DIR "/sg.ini --set output=" DIR
+             "/sg_c.h5 %s >/dev/null 2>&1 & p=$!; sleep 1; kill -INT $p; kill -INT $p; wait $p", common);
+    stt = system(cmd);
+    assert_int_equal(WEXITSTATUS(stt), 130);
+}
+
+/* the soak test, short: 5 random kills (SIGKILL / SIGTERM), every file readable after each, every
+ * finished run bit for bit the uninterrupted one (tools/soak.sh; the long soak: README) */
+static void test_soak_short(void **st)
+{
+    (void)st;
+    assert_int_equal(system("DIR=" DIR "/soak sh tools/soak.sh 5 11 > " DIR "/soak.log 2>&1"), 0);
 }
 
 /* bad input: exit status 2, one line naming the key or file, no output file */
@@ -279,6 +388,9 @@ int main(void)
         cmocka_unit_test(test_wall_run_layout),
         cmocka_unit_test(test_le_run_layout),
         cmocka_unit_test(test_restart_bitwise),
+        cmocka_unit_test(test_restart_bitwise_n600),
+        cmocka_unit_test(test_signals),
+        cmocka_unit_test(test_soak_short),
         cmocka_unit_test(test_bad_input),
         cmocka_unit_test(test_numerical_failure),
         cmocka_unit_test(test_readme_params_current),

@@ -1,4 +1,4 @@
-#include "sim/state.h"
+#include "core/state.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -17,20 +17,19 @@ int sj_particles_alloc(sj_particles *p, int n)
 {
     memset(p, 0, sizeof *p);
     p->n = n;
-    double **d[] = {&p->x, &p->y, &p->a, &p->theta, &p->vx, &p->vy, &p->w, &p->dxa, &p->dya};
-    for (size_t k = 0; k < sizeof d / sizeof d[0]; k++)
-        if (!(*d[k] = zalloc((size_t)n, sizeof(double)))) return -1;
-    if (!(p->kind = zalloc((size_t)n, 1)) || !(p->id = zalloc((size_t)n, sizeof(int)))) return -1;
+#define SJ_X(name, type, tag, persist) \
+    if (!(p->name = zalloc((size_t)n, sizeof(type)))) return -1;
+    SJ_PARTICLE_FIELDS(SJ_X)
+#undef SJ_X
     for (int k = 0; k < n; k++) p->id[k] = k;
     return 0;
 }
 
 void sj_particles_free(sj_particles *p)
 {
-    double *d[] = {p->x, p->y, p->a, p->theta, p->vx, p->vy, p->w, p->dxa, p->dya};
-    for (size_t k = 0; k < sizeof d / sizeof d[0]; k++) free(d[k]);
-    free(p->kind);
-    free(p->id);
+#define SJ_X(name, type, tag, persist) free(p->name);
+    SJ_PARTICLE_FIELDS(SJ_X)
+#undef SJ_X
     memset(p, 0, sizeof *p);
 }
 
@@ -64,10 +63,14 @@ int sj_pairs_reserve_topo(sj_pairs *pl, int cap, int n)
     const size_t newcap = (size_t)grown(pl->cap, cap);
     const size_t keep = (size_t)(pl->np < pl->cap ? pl->np : pl->cap);
     if (regrow((void **)&pl->i, keep, newcap, sizeof(int)) ||
-        regrow((void **)&pl->j, keep, newcap, sizeof(int)) ||
-        regrow((void **)&pl->xi, keep, newcap, sizeof(double)) ||
-        regrow((void **)&pl->contact, keep, newcap, 1))
+        regrow((void **)&pl->j, keep, newcap, sizeof(int)))
         return -1;
+#define SJ_X(name, type, tag, width, orient, cls)                                                \
+    if (SJ_PAIR_HISTORY_##cls && regrow((void **)&pl->name, keep * (width), newcap * (width),   \
+                                        sizeof(type)))                                           \
+        return -1;
+    SJ_PAIR_FIELDS(SJ_X)
+#undef SJ_X
     pl->cap = (int)newcap;
     return 0;
 }
@@ -77,9 +80,12 @@ int sj_pairs_reserve_geom(sj_pairs *pl, int cap)
     if (cap <= pl->gcap) return 0;
     const size_t newcap = (size_t)grown(pl->gcap, cap);
     const size_t keep = (size_t)(pl->np < pl->gcap ? pl->np : pl->gcap);
-    double **dv[] = {&pl->nx, &pl->ny, &pl->dist, &pl->h, &pl->dvx_inf};
-    for (size_t k = 0; k < sizeof dv / sizeof dv[0]; k++)
-        if (regrow((void **)dv[k], keep, newcap, sizeof(double))) return -1;
+#define SJ_X(name, type, tag, width, orient, cls)                                                \
+    if (!SJ_PAIR_HISTORY_##cls && regrow((void **)&pl->name, keep * (width), newcap * (width),  \
+                                         sizeof(type)))                                          \
+        return -1;
+    SJ_PAIR_FIELDS(SJ_X)
+#undef SJ_X
     pl->gcap = (int)newcap;
     return 0;
 }
@@ -91,7 +97,9 @@ int sj_pairs_reserve(sj_pairs *pl, int cap, int n)
 
 void sj_pairs_free(sj_pairs *pl)
 {
-    free(pl->i); free(pl->j); free(pl->xi); free(pl->contact);
-    free(pl->nx); free(pl->ny); free(pl->dist); free(pl->h); free(pl->dvx_inf); free(pl->start);
+    free(pl->i); free(pl->j); free(pl->start);
+#define SJ_X(name, type, tag, width, orient, cls) free(pl->name);
+    SJ_PAIR_FIELDS(SJ_X)
+#undef SJ_X
     memset(pl, 0, sizeof *pl);
 }

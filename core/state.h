@@ -33,25 +33,57 @@ typedef struct sj_box {
     double vy_top;      /* top-wall vertical speed of the last solve */
 } sj_box;
 
+/* The state described once (X-macro tables, in the style of io/params.def). From these tables
+ * come the struct members below, allocation and release (core/state.c), the Morton-reorder
+ * gathers (sim/reorder.c), the history carry-over of a pair-list rebuild (kernels/cells.c) and
+ * the checkpoint (sim/checkpoint.c), so a persistent field cannot be left out of any of them.
+ *
+ * SJ_PARTICLE_FIELDS(X): X(name, C type, tag, persist), one value per particle.
+ *   tag      f64 / i32 / u8: element type (the typed gathers and checkpoint readers)
+ *   persist  1: part of the state a bit-for-bit restart needs (every particle field is: the
+ *            velocities of the last solve are re-solved before use, but they are the frame
+ *            content and cost 3 doubles per particle)
+ * SJ_PAIR_FIELDS(X): X(name, C type, tag, width, orient, class), width values per pair.
+ *   orient   even: unchanged when the pair is turned round (i <-> j); odd: negated
+ *   class    history: persistent, in the topology arrays (capacity cap), carried over from the
+ *                     previous list by a rebuild, in the checkpoint;
+ *            geom:    geometry of the current step (capacity gcap), recomputed by
+ *                     sj_sim_geometry before every use, not in the checkpoint
+ * The pair ends i, j and the CSR row starts are the topology itself (not in the table). */
+#define SJ_PARTICLE_FIELDS(X)                                                                   \
+    X(x, double, f64, 1) X(y, double, f64, 1) X(a, double, f64, 1) X(theta, double, f64, 1)     \
+    X(vx, double, f64, 1) X(vy, double, f64, 1) X(w, double, f64, 1)                             \
+    X(dxa, double, f64, 1) X(dya, double, f64, 1) X(kind, unsigned char, u8, 1) X(id, int, i32, 1)
+#define SJ_PAIR_FIELDS(X)                                                                       \
+    X(xi, double, f64, 1, even, history) X(contact, unsigned char, u8, 1, even, history)         \
+    X(nx, double, f64, 1, odd, geom) X(ny, double, f64, 1, odd, geom)                           \
+    X(dist, double, f64, 1, even, geom) X(h, double, f64, 1, even, geom)                        \
+    X(dvx_inf, double, f64, 1, odd, geom)
+
 typedef struct sj_particles {
     int n, n_mob;
-    double *x, *y, *a, *theta;
-    double *vx, *vy, *w;
-    double *dxa, *dya;
-    unsigned char *kind;
-    int *id;
+#define SJ_X(name, type, tag, persist) type *name;
+    SJ_PARTICLE_FIELDS(SJ_X)
+#undef SJ_X
 } sj_particles;
 
 typedef struct sj_pairs {
-    int np, cap;      /* pairs; capacity of the topology arrays i, j, xi, contact */
+    int np, cap;      /* pairs; capacity of the topology arrays (i, j and the history fields) */
     int *i, *j;
-    double *xi;
-    unsigned char *contact;
-    double *nx, *ny, *dist, *h, *dvx_inf;  /* per-step geometry: gcap >= np entries */
+#define SJ_X(name, type, tag, width, orient, cls) type *name;
+    SJ_PAIR_FIELDS(SJ_X)
+#undef SJ_X
     int gcap;         /* capacity of the geometry arrays (0 in a pair-list build scratch) */
     int *start;       /* n + 1 entries */
     int n_start;      /* allocated length of start */
 } sj_pairs;
+
+/* The class and orientation words as constants, for X bodies: SJ_PAIR_HISTORY_##cls is 1 for a
+ * history field, SJ_PAIR_SIGN_##orient the factor of turning the pair round. */
+#define SJ_PAIR_HISTORY_history 1
+#define SJ_PAIR_HISTORY_geom 0
+#define SJ_PAIR_SIGN_even 1
+#define SJ_PAIR_SIGN_odd (-1)
 
 int sj_particles_alloc(sj_particles *p, int n);
 void sj_particles_free(sj_particles *p);

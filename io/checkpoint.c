@@ -1,0 +1,93 @@
+/* Checkpoint files (see io/checkpoint.h). */
+#include "io/checkpoint.h"
+
+#include <stdio.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "io/store.h"
+
+int sj_ckpt_begin(sj_ckpt *c, const char *dst)
+{
+    memset(c, 0, sizeof *c);
+    snprintf(c->dst, sizeof c->dst, "%s", dst);
+    snprintf(c->tmp, sizeof c->tmp, "%s.tmp", dst);
+    char err[64];
+    return sj_h5_create(&c->f, c->tmp, err, sizeof err);
+}
+
+int sj_ckpt_end(sj_ckpt *c)
+{
+    int rc = c->failed || H5Fclose(c->f.file) < 0;
+    c->f.file = -1;
+    if (rc || sj_file_commit(c->tmp, c->dst)) {
+        unlink(c->tmp);
+        return -1;
+    }
+    return 0;
+}
+
+void sj_ckpt_put(sj_ckpt *c, const char *name, double v)
+{
+    hid_t g = H5Gopen2(c->f.file, "/", H5P_DEFAULT);
+    if (g < 0 || sj_h5_attr_double(g, name, v)) c->failed = 1;
+    if (g >= 0) H5Gclose(g);
+}
+
+static void put(sj_ckpt *c, const char *name, hid_t type, const void *v, size_t n)
+{
+    char path[160];
+    snprintf(path, sizeof path, "/%s", name);
+    hsize_t d = n;
+    hid_t sp = H5Screate_simple(1, &d, NULL);
+    hid_t ds = H5Dcreate2(c->f.file, path, type, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    if (ds < 0 || (n && H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) < 0)) c->failed = 1;
+    if (ds >= 0) H5Dclose(ds);
+    H5Sclose(sp);
+}
+
+void sj_ckpt_put_f64(sj_ckpt *c, const char *n, const double *v, size_t k) { put(c, n, H5T_NATIVE_DOUBLE, v, k); }
+void sj_ckpt_put_i32(sj_ckpt *c, const char *n, const int *v, size_t k) { put(c, n, H5T_NATIVE_INT, v, k); }
+void sj_ckpt_put_u8(sj_ckpt *c, const char *n, const unsigned char *v, size_t k) { put(c, n, H5T_NATIVE_UCHAR, v, k); }
+void sj_ckpt_put_i64(sj_ckpt *c, const char *n, const long long *v, size_t k) { put(c, n, H5T_NATIVE_LLONG, v, k); }
+void sj_ckpt_put_u64(sj_ckpt *c, const char *n, const uint64_t *v, size_t k) { put(c, n, H5T_NATIVE_UINT64, v, k); }
+
+int sj_ckpt_open(sj_ckpt *c, const char *path)
+{
+    memset(c, 0, sizeof *c);
+    snprintf(c->dst, sizeof c->dst, "%s", path);
+    char err[64];
+    return sj_h5_open_ro(&c->f, path, err, sizeof err);
+}
+
+void sj_ckpt_close(sj_ckpt *c)
+{
+    if (c->f.file >= 0) sj_h5_close(&c->f);
+}
+
+int sj_ckpt_get(sj_ckpt *c, const char *name, double *v) { return sj_h5_read_attr_double(&c->f, "/", name, v); }
+
+long long sj_ckpt_len(sj_ckpt *c, const char *name)
+{
+    char path[160];
+    snprintf(path, sizeof path, "/%s", name);
+    return sj_h5_dataset_size(&c->f, path);
+}
+
+static int get(sj_ckpt *c, const char *name, hid_t type, void *v, size_t n)
+{
+    char path[160];
+    snprintf(path, sizeof path, "/%s", name);
+    if (sj_h5_dataset_size(&c->f, path) != (long long)n) return -1;
+    if (!n) return 0;
+    hid_t d = H5Dopen2(c->f.file, path, H5P_DEFAULT);
+    herr_t st = d < 0 ? -1 : H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v);
+    if (d >= 0) H5Dclose(d);
+    return st < 0 ? -1 : 0;
+}
+
+int sj_ckpt_get_f64(sj_ckpt *c, const char *n, double *v, size_t k) { return get(c, n, H5T_NATIVE_DOUBLE, v, k); }
+int sj_ckpt_get_i32(sj_ckpt *c, const char *n, int *v, size_t k) { return get(c, n, H5T_NATIVE_INT, v, k); }
+int sj_ckpt_get_u8(sj_ckpt *c, const char *n, unsigned char *v, size_t k) { return get(c, n, H5T_NATIVE_UCHAR, v, k); }
+int sj_ckpt_get_i64(sj_ckpt *c, const char *n, long long *v, size_t k) { return get(c, n, H5T_NATIVE_LLONG, v, k); }
+int sj_ckpt_get_u64(sj_ckpt *c, const char *n, uint64_t *v, size_t k) { return get(c, n, H5T_NATIVE_UINT64, v, k); }

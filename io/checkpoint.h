@@ -1,0 +1,46 @@
+/* Checkpoint files: one HDF5 file of named scalars and arrays, written under a temporary name,
+ * fsync'd and renamed over the previous checkpoint (io/store.h sj_file_commit), so a kill at any
+ * instant leaves either the old or the new checkpoint, whole. The content (what a bit-for-bit
+ * restart needs) is the caller's: sim/checkpoint.c writes the DEM state from the tables of
+ * core/state.h, sim/run.c adds the protocol's counters and the run file's segment table.
+ *
+ *   scalars   attributes of "/" (double, exact for the integers of a run: |v| < 2^53)
+ *   arrays    datasets "/NAME", typed by the suffix of the call: f64, i32, u8, i64, u64
+ * Library code: 0 / -1, never exits.
+ */
+#ifndef SJ_CHECKPOINT_H
+#define SJ_CHECKPOINT_H
+#include <stddef.h>
+#include <stdint.h>
+
+#include "io/h5.h"
+
+typedef struct sj_ckpt {
+    sj_h5 f;
+    char dst[1100], tmp[1120];
+    int failed;      /* a write failed: sj_ckpt_end discards the file */
+} sj_ckpt;
+
+int sj_ckpt_begin(sj_ckpt *c, const char *dst);
+int sj_ckpt_end(sj_ckpt *c);   /* close, fsync, rename over dst; 0 or -1 */
+
+void sj_ckpt_put(sj_ckpt *c, const char *name, double v);
+void sj_ckpt_put_f64(sj_ckpt *c, const char *name, const double *v, size_t n);
+void sj_ckpt_put_i32(sj_ckpt *c, const char *name, const int *v, size_t n);
+void sj_ckpt_put_u8(sj_ckpt *c, const char *name, const unsigned char *v, size_t n);
+void sj_ckpt_put_i64(sj_ckpt *c, const char *name, const long long *v, size_t n);
+void sj_ckpt_put_u64(sj_ckpt *c, const char *name, const uint64_t *v, size_t n);
+
+/* Reading: sj_ckpt_open fills c->f (read-only); every getter returns 0, or -1 when the entry is
+ * missing or its length is not n. */
+int sj_ckpt_open(sj_ckpt *c, const char *path);
+void sj_ckpt_close(sj_ckpt *c);
+int sj_ckpt_get(sj_ckpt *c, const char *name, double *v);
+long long sj_ckpt_len(sj_ckpt *c, const char *name);
+int sj_ckpt_get_f64(sj_ckpt *c, const char *name, double *v, size_t n);
+int sj_ckpt_get_i32(sj_ckpt *c, const char *name, int *v, size_t n);
+int sj_ckpt_get_u8(sj_ckpt *c, const char *name, unsigned char *v, size_t n);
+int sj_ckpt_get_i64(sj_ckpt *c, const char *name, long long *v, size_t n);
+int sj_ckpt_get_u64(sj_ckpt *c, const char *name, uint64_t *v, size_t n);
+
+#endif

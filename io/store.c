@@ -1,0 +1,481 @@
+/* Crash-safe run file: sealed segments, a static part in memory, atomic publication (see
+ * io/store.h). */
+#include "io/store.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+/* ---------------------------------------------------------------- files */
+
+static int fsync_path(const char *path, int dir)
+{
+    int fd = open(path, O_RDONLY | (dir ? O_DIRECTORY : 0));
+    if (fd < 0) return -1;
+    int rc = fsync(fd);
+    close(fd);
+    return rc ? -1 : 0;
+}
+
+int sj_file_commit(const char *tmp, const char *dst)
+{
+    if (fsync_path(tmp, 0) || rename(tmp, dst)) return -1;
+    char d[1100];
+    snprintf(d, sizeof d, "%s", dst);
+    char *slash = strrchr(d, '/');
+    if (slash) *slash = '\0';
+    else snprintf(d, sizeof d, ".");
+    return fsync_path(d, 1);
+}
+
+/* Name of segment s (0-based) inside the directory, and its path. */
+static void seg_name(int s, char *buf, size_t len) { snprintf(buf, len, "%06d.h5", s + 1); }
+static void seg_path(const sj_store *st, int s, char *buf, size_t len)
+{
+    char nm[32];
+    seg_name(s, nm, sizeof nm);
+    snprintf(buf, len, "%s/%s", st->dir, nm);
+}
+
+/* Remove from dir every segment numbered above nseg and every temporary file (keep == 1), or
+ * every file (keep == 0). */
+static void clean_dir(const char *dir, int nseg, int keep)
+{
+    DIR *d = opendir(dir);
+    if (!d) return;
+    struct dirent *e;
+    char p[1400];
+    while ((e = readdir(d))) {
+        if (e->d_name[0] == '.') continue;
+        int num = 0;
+        size_t l = strlen(e->d_name);
+        int is_seg = l == 9 && sscanf(e->d_name, "%6d.h5", &num) == 1;
+        int is_tmp = l > 4 && strcmp(e->d_name + l - 4, ".tmp") == 0;
+        if (!keep || is_tmp || (is_seg && num > nseg)) {
+            snprintf(p, sizeof p, "%s/%s", dir, e->d_name);
+            unlink(p);
+        }
+    }
+    closedir(d);
+}
+
+/* ---------------------------------------------------------------- static part */
+
+static hid_t core_fapl(void)
+{
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    H5Pset_fapl_core(fapl, 1 << 20, 0); /* in memory, no backing store */
+    return fapl;
+}
+
+static int static_create(sj_store *st)
+{
+    hid_t fapl = core_fapl();
+    char nm[1200];
+    snprintf(nm, sizeof nm, "%s.static", st->path);
+    st->stat.file = H5Fcreate(nm, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+    H5Pclose(fapl);
+    snprintf(st->stat.path, sizeof st->stat.path, "%s", st->path);
+    return st->stat.file < 0 ? -1 : sj_h5_h5md(&st->stat);
+}
+
+static int static_open_image(sj_store *st, const void *image, size_t len)
+{
+    hid_t fapl = core_fapl();
+    H5Pset_file_image(fapl, (void *)image, len);
+    char nm[1200];
+    snprintf(nm, sizeof nm, "%s.static", st->path);
+    st->stat.file = H5Fopen(nm, H5F_ACC_RDWR, fapl);
+    H5Pclose(fapl);
+    snprintf(st->stat.path, sizeof st->stat.path, "%s", st->path);
+    return st->stat.file < 0 ? -1 : 0;
+}
+
+sj_h5 *sj_store_static(sj_store *st) { return &st->stat; }
+
+int sj_store_static_image(sj_store *st, void **image, size_t *len)
+{
+    *image = NULL;
+    if (H5Fflush(st->stat.file, H5F_SCOPE_LOCAL) < 0) return -1;
+    ssize_t n = H5Fget_file_image(st->stat.file, NULL, 0);
+    if (n <= 0 || !(*image = malloc((size_t)n))) return -1;
+    if (H5Fget_file_image(st->stat.file, *image, (size_t)n) != n) {
+        free(*image);
+        *image = NULL;
+        return -1;
+    }
+    *len = (size_t)n;
+    return 0;
+}
+
+/* Write the static image to path (a new file). */
+static int write_image(sj_store *st, const char *path)
+{
+    void *img;
+    size_t len;
+    if (sj_store_static_image(st, &img, &len)) return -1;
+    FILE *f = fopen(path, "wb");
+    int rc = !f || fwrite(img, 1, len, f) != len;
+    if (f && fclose(f)) rc = 1;
+    free(img);
+    return rc ? -1 : 0;
+}
+
+/* ---------------------------------------------------------------- set-up */
+
+static void set_paths(sj_store *st, const char *path)
+{
+    memset(st, 0, sizeof *st);
+    st->stat.file = -1;
+    snprintf(st->path, sizeof st->path, "%s", path);
+    snprintf(st->dir, sizeof st->dir, "%s.d", path);
+}
+
+int sj_store_create(sj_store *st, const char *path, char *err, size_t errlen)
+{
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    set_paths(st, path);
+    if (mkdir(st->dir, 0777) && errno != EEXIST) {
+        snprintf(err, errlen, "%s: cannot create the segment directory (%s)", st->dir, strerror(errno));
+        return -1;
+    }
+    clean_dir(st->dir, 0, 0);
+    if (static_create(st)) {
+        snprintf(err, errlen, "%s: cannot create the in-memory HDF5 file", path);
+        return -1;
+    }
+    return 0;
+}
+
+int sj_store_resume(sj_store *st, const char *path, const void *image, size_t len, int nseg,
+                    int width, const long long *seg_rows, char *err, size_t errlen)
+{
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    set_paths(st, path);
+    char p[1200];
+    for (int s = 0; s < nseg; s++) {
+        seg_path(st, s, p, sizeof p);
+        if (access(p, R_OK)) {
+            snprintf(err, errlen, "%s: segment missing, cannot restart", p);
+            return -1;
+        }
+    }
+    clean_dir(st->dir, nseg, 1);
+    if (static_open_image(st, image, len)) {
+        snprintf(err, errlen, "%s: the checkpoint's static part does not open", path);
+        return -1;
+    }
+    st->nseg = st->capseg = nseg;
+    st->seg_rows = malloc(((size_t)nseg * width + 1) * sizeof(long long));
+    if (!st->seg_rows) return -1;
+    if (nseg) memcpy(st->seg_rows, seg_rows, (size_t)nseg * width * sizeof(long long));
+    st->width = width;
+    return 0;
+}
+
+int sj_store_check_resume(const sj_store *st, int nser_ckpt, char *err, size_t errlen)
+{
+    if (st->nser == nser_ckpt && (st->width == 0 || st->width == nser_ckpt)) return 0;
+    snprintf(err, errlen, "%s: the checkpoint has %d series, this build writes %d", st->path,
+             nser_ckpt, st->nser);
+    return -1;
+}
+
+void sj_store_free(sj_store *st)
+{
+    for (int k = 0; k < st->nser; k++) {
+        free(st->ser[k].bstep);
+        free(st->ser[k].btime);
+        free(st->ser[k].bvalue);
+    }
+    free(st->ser);
+    free(st->seg_rows);
+    if (st->stat.file >= 0) H5Fclose(st->stat.file);
+    memset(st, 0, sizeof *st);
+    st->stat.file = -1;
+}
+
+/* ---------------------------------------------------------------- series */
+
+int sj_store_series_add(sj_store *st, const char *path, int nextra, const hsize_t *extra,
+                        const char *unit)
+{
+    /* on resume the table's width is the checkpoint's: the series come back in their order */
+    if (nextra > 3 || (st->width && st->nser >= st->width)) return -1;
+    if (st->nser == st->cap_ser) {
+        int cap = st->cap_ser + 16;
+        sj_store_series *q = realloc(st->ser, (size_t)cap * sizeof *q);
+        if (!q) return -1;
+        st->ser = q;
+        st->cap_ser = cap;
+    }
+    sj_store_series *s = &st->ser[st->nser];
+    memset(s, 0, sizeof *s);
+    snprintf(s->path, sizeof s->path, "%s", path);
+    snprintf(s->unit, sizeof s->unit, "%s", unit ? unit : "");
+    s->rank = 1 + nextra;
+    s->row = 1;
+    for (int k = 0; k < nextra; k++) {
+        s->dims[k + 1] = extra[k];
+        s->row *= (size_t)extra[k];
+    }
+    int k = st->nser++;
+    for (int g = 0; g < st->nseg; g++) s->n_sealed += st->seg_rows[(size_t)g * st->width + k];
+    return k;
+}
+
+int sj_store_append(sj_store *st, int k, long long step, double time, const double *v)
+{
+    sj_store_series *s = &st->ser[k];
+    if (s->nbuf == s->capbuf) {
+        long long cap = 2 * s->capbuf + 16;
+        long long *a = realloc(s->bstep, (size_t)cap * sizeof(long long));
+        if (!a) return -1;
+        s->bstep = a;
+        double *b = realloc(s->btime, (size_t)cap * sizeof(double));
+        if (!b) return -1;
+        s->btime = b;
+        double *c = realloc(s->bvalue, (size_t)cap * s->row * sizeof(double));
+        if (!c) return -1;
+        s->bvalue = c;
+        s->capbuf = cap;
+    }
+    s->bstep[s->nbuf] = step;
+    s->btime[s->nbuf] = time;
+    memcpy(s->bvalue + (size_t)s->nbuf * s->row, v, s->row * sizeof(double));
+    s->nbuf++;
+    return 0;
+}
+
+long long sj_store_rows(const sj_store *st, int k) { return st->ser[k].n_sealed + st->ser[k].nbuf; }
+
+/* ---------------------------------------------------------------- writing */
+
+static hid_t lcpl_parents(void)
+{
+    hid_t l = H5Pcreate(H5P_LINK_CREATE);
+    H5Pset_create_intermediate_group(l, 1);
+    return l;
+}
+
+/* A fixed dataset path of type/rank/dims holding v. */
+static int write_fixed(hid_t file, const char *path, hid_t type, int rank, const hsize_t *dims,
+                       const void *v)
+{
+    hid_t sp = H5Screate_simple(rank, dims, NULL), l = lcpl_parents();
+    hid_t d = H5Dcreate2(file, path, type, sp, l, H5P_DEFAULT, H5P_DEFAULT);
+    int rc = d < 0 || H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) < 0;
+    if (d >= 0) H5Dclose(d);
+    H5Pclose(l);
+    H5Sclose(sp);
+    return rc ? -1 : 0;
+}
+
+int sj_store_seal(sj_store *st, char *err, size_t errlen)
+{
+    long long any = 0;
+    for (int k = 0; k < st->nser; k++) any += st->ser[k].nbuf;
+    if (!any) return 0;
+    if (!st->width) st->width = st->nser;
+    if (st->nseg == st->capseg || !st->seg_rows) {
+        int cap = 2 * st->capseg + 8;
+        long long *q = realloc(st->seg_rows, (size_t)cap * st->width * sizeof(long long));
+        if (!q) return -1;
+        st->seg_rows = q;
+        st->capseg = cap;
+    }
+    char dst[1200], tmp[1300], p[400];
+    seg_path(st, st->nseg, dst, sizeof dst);
+    snprintf(tmp, sizeof tmp, "%s.tmp", dst);
+    hid_t f = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    int rc = f < 0;
+    for (int k = 0; !rc && k < st->nser; k++) {
+        sj_store_series *s = &st->ser[k];
+        if (!s->nbuf) continue;
+        hsize_t d[4] = {(hsize_t)s->nbuf, s->dims[1], s->dims[2], s->dims[3]}, n = d[0];
+        snprintf(p, sizeof p, "%s/step", s->path);
+        rc |= write_fixed(f, p, H5T_NATIVE_LLONG, 1, &n, s->bstep);
+        snprintf(p, sizeof p, "%s/time", s->path);
+        rc |= write_fixed(f, p, H5T_NATIVE_DOUBLE, 1, &n, s->btime);
+        snprintf(p, sizeof p, "%s/value", s->path);
+        rc |= write_fixed(f, p, H5T_NATIVE_DOUBLE, s->rank, d, s->bvalue);
+    }
+    if (f >= 0 && H5Fclose(f) < 0) rc = 1;
+    if (rc || sj_file_commit(tmp, dst)) {
+        snprintf(err, errlen, "%s: cannot write the segment", dst);
+        unlink(tmp);
+        return -1;
+    }
+    long long *row = st->seg_rows + (size_t)st->nseg * st->width;
+    for (int k = 0; k < st->width; k++) row[k] = k < st->nser ? st->ser[k].nbuf : 0;
+    for (int k = 0; k < st->nser; k++) {
+        st->ser[k].n_sealed += st->ser[k].nbuf;
+        st->ser[k].nbuf = 0;
+    }
+    st->nseg++;
+    return 0;
+}
+
+/* A virtual dataset over the sealed segments: series k, member ("step", "time", "value"). */
+static int vds_create(sj_store *st, hid_t file, int k, const char *member, hid_t type, int rank)
+{
+    const sj_store_series *s = &st->ser[k];
+    hsize_t tot[4] = {(hsize_t)s->n_sealed, s->dims[1], s->dims[2], s->dims[3]};
+    char dpath[400], src[64], rel[1200];
+    snprintf(dpath, sizeof dpath, "%s/%s", s->path, member);
+    const char *base = strrchr(st->dir, '/');
+    base = base ? base + 1 : st->dir;
+    hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE), vsp = H5Screate_simple(rank, tot, NULL);
+    hsize_t off = 0;
+    int rc = 0;
+    for (int g = 0; g < st->nseg && !rc; g++) {
+        long long r = st->seg_rows[(size_t)g * st->width + k];
+        if (r <= 0) continue;
+        hsize_t sd[4] = {(hsize_t)r, tot[1], tot[2], tot[3]}, start[4] = {off, 0, 0, 0};
+        hid_t ssp = H5Screate_simple(rank, sd, NULL);
+        H5Sselect_hyperslab(vsp, H5S_SELECT_SET, start, NULL, sd, NULL);
+        seg_name(g, src, sizeof src);
+        snprintf(rel, sizeof rel, "%s/%s", base, src); /* relative to the run file's directory */
+        rc = H5Pset_virtual(dcpl, vsp, rel, dpath, ssp) < 0;
+        H5Sclose(ssp);
+        off += (hsize_t)r;
+    }
+    H5Sselect_all(vsp);
+    hid_t l = lcpl_parents();
+    hid_t d = rc ? -1 : H5Dcreate2(file, dpath, type, vsp, l, dcpl, H5P_DEFAULT);
+    if (d >= 0) {
+        if (strcmp(member, "time") == 0) sj_h5_attr_str(d, "unit", "t0");
+        if (strcmp(member, "value") == 0 && s->unit[0]) sj_h5_attr_str(d, "unit", s->unit);
+        H5Dclose(d);
+    }
+    H5Pclose(l);
+    H5Sclose(vsp);
+    H5Pclose(dcpl);
+    return d < 0 ? -1 : 0;
+}
+
+int sj_store_publish(sj_store *st, char *err, size_t errlen)
+{
+    char tmp[1100];
+    snprintf(tmp, sizeof tmp, "%s.tmp", st->path);
+    int rc = write_image(st, tmp);
+    hid_t f = rc ? -1 : H5Fopen(tmp, H5F_ACC_RDWR, H5P_DEFAULT);
+    rc |= f < 0;
+    sj_h5 h = {f, ""};
+    snprintf(h.path, sizeof h.path, "%s", st->path);
+    for (int k = 0; !rc && k < st->nser; k++) {
+        sj_store_series *s = &st->ser[k];
+        if (s->n_sealed == 0) {
+            sj_h5_series e;
+            rc = sj_h5_series_create(&h, s->path, s->rank - 1, s->dims + 1, s->unit, &e);
+            sj_h5_series_close(&e);
+        } else {
+            rc = vds_create(st, f, k, "step", H5T_NATIVE_LLONG, 1) ||
+                 vds_create(st, f, k, "time", H5T_NATIVE_DOUBLE, 1) ||
+                 vds_create(st, f, k, "value", H5T_NATIVE_DOUBLE, s->rank);
+        }
+    }
+    if (f >= 0 && H5Fclose(f) < 0) rc = 1;
+    if (rc || sj_file_commit(tmp, st->path)) {
+        snprintf(err, errlen, "%s: cannot publish the run file", st->path);
+        unlink(tmp);
+        return -1;
+    }
+    return 0;
+}
+
+/* Copy member of series k from segment file g (rows r at offset off) into d. */
+static int copy_rows(hid_t seg, const char *path, const char *member, hid_t d, hid_t type,
+                     int rank, const hsize_t *dims, hsize_t off, size_t row, size_t esz)
+{
+    char p[400];
+    snprintf(p, sizeof p, "%s/%s", path, member);
+    void *buf = malloc((size_t)dims[0] * row * esz + 1);
+    hid_t sd = H5Dopen2(seg, p, H5P_DEFAULT);
+    int rc = !buf || sd < 0 || H5Dread(sd, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0;
+    if (!rc) {
+        hid_t fs = H5Dget_space(d), ms = H5Screate_simple(rank, dims, NULL);
+        hsize_t start[4] = {off, 0, 0, 0};
+        H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, dims, NULL);
+        rc = H5Dwrite(d, type, ms, fs, H5P_DEFAULT, buf) < 0;
+        H5Sclose(ms);
+        H5Sclose(fs);
+    }
+    if (sd >= 0) H5Dclose(sd);
+    free(buf);
+    return rc ? -1 : 0;
+}
+
+int sj_store_finish_begin(sj_store *st, sj_h5 *out, char *err, size_t errlen)
+{
+    if (sj_store_seal(st, err, errlen)) return -1;
+    char tmp[1100];
+    snprintf(tmp, sizeof tmp, "%s.tmp", st->path);
+    memset(out, 0, sizeof *out);
+    int rc = write_image(st, tmp);
+    out->file = rc ? -1 : H5Fopen(tmp, H5F_ACC_RDWR, H5P_DEFAULT);
+    snprintf(out->path, sizeof out->path, "%s", st->path);
+    rc |= out->file < 0;
+    sj_h5_series *es = calloc((size_t)st->nser + 1, sizeof *es);
+    rc |= !es;
+    for (int k = 0; !rc && k < st->nser; k++) {
+        sj_store_series *s = &st->ser[k];
+        rc = sj_h5_series_create(out, s->path, s->rank - 1, s->dims + 1, s->unit, &es[k]);
+        hsize_t tot[4] = {(hsize_t)s->n_sealed, s->dims[1], s->dims[2], s->dims[3]};
+        rc = rc || H5Dset_extent(es[k].step, tot) < 0 || H5Dset_extent(es[k].time, tot) < 0 ||
+             H5Dset_extent(es[k].value, tot) < 0;
+    }
+    hsize_t *off = calloc((size_t)st->nser + 1, sizeof *off);
+    rc |= !off;
+    char p[1200];
+    for (int g = 0; !rc && g < st->nseg; g++) {
+        seg_path(st, g, p, sizeof p);
+        hid_t seg = H5Fopen(p, H5F_ACC_RDONLY, H5P_DEFAULT);
+        rc = seg < 0;
+        for (int k = 0; !rc && k < st->nser; k++) {
+            sj_store_series *s = &st->ser[k];
+            long long r = st->seg_rows[(size_t)g * st->width + k];
+            if (r <= 0) continue;
+            hsize_t d[4] = {(hsize_t)r, s->dims[1], s->dims[2], s->dims[3]};
+            rc = copy_rows(seg, s->path, "step", es[k].step, H5T_NATIVE_LLONG, 1, d, off[k], 1,
+                           sizeof(long long)) ||
+                 copy_rows(seg, s->path, "time", es[k].time, H5T_NATIVE_DOUBLE, 1, d, off[k], 1,
+                           sizeof(double)) ||
+                 copy_rows(seg, s->path, "value", es[k].value, H5T_NATIVE_DOUBLE, s->rank, d,
+                           off[k], s->row, sizeof(double));
+            off[k] += (hsize_t)r;
+        }
+        if (seg >= 0) H5Fclose(seg);
+    }
+    for (int k = 0; es && k < st->nser; k++) sj_h5_series_close(&es[k]);
+    free(es);
+    free(off);
+    if (rc) {
+        snprintf(err, errlen, "%s: cannot write the finished run file", st->path);
+        if (out->file >= 0) H5Fclose(out->file);
+        out->file = -1;
+        unlink(tmp);
+        return -1;
+    }
+    return 0;
+}
+
+int sj_store_finish_end(sj_store *st, sj_h5 *out, char *err, size_t errlen)
+{
+    char tmp[1100];
+    snprintf(tmp, sizeof tmp, "%s.tmp", st->path);
+    int rc = out->file >= 0 && H5Fclose(out->file) < 0;
+    out->file = -1;
+    if (rc || sj_file_commit(tmp, st->path)) {
+        snprintf(err, errlen, "%s: cannot publish the finished run file", st->path);
+        return -1;
+    }
+    clean_dir(st->dir, 0, 0);
+    rmdir(st->dir);
+    return 0;
+}
