@@ -13,9 +13,18 @@ CFLAGS  += -std=c11 -D_DEFAULT_SOURCE -Wall -Wextra -Wno-unused-parameter -fopen
 ifeq ($(TIMERS),1)
 CFLAGS  += -DSJ_TIMERS
 endif
+# `make test SAN=1` (or any target) builds everything, the binary the tests run included, with
+# AddressSanitizer + UndefinedBehaviorSanitizer into build/; the next plain `make` rebuilds
+# without them (the flags stamp below). Run-time options: tools/san.env.
+SAN     ?= 0
+ifeq ($(SAN),1)
+OPT     := -O1
+CFLAGS  += -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+LDSAN   := -fsanitize=address,undefined
+endif
 # ISA flags go on the SIMD kernel files only: the binary stays portable, dispatch picks at run time.
 SIMD_FLAGS := -mavx2 -mfma
-LDLIBS  := $(shell pkg-config --libs hdf5 2>/dev/null) -lcholmod -linih -lopenblas -lm -fopenmp
+LDLIBS  := $(shell pkg-config --libs hdf5 2>/dev/null) -lcholmod -linih -lopenblas -lm -fopenmp $(LDSAN)
 GIT_HASH := $(shell git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)$(shell git diff --quiet 2>/dev/null || echo -dirty)
 PROV    := -DSJ_GIT_HASH='"$(GIT_HASH)"' -DSJ_CFLAGS='"$(strip $(OPT) -fopenmp)"'
 
@@ -28,11 +37,17 @@ BENCH_BIN := $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%)
 LIB       := $(BUILD)/libshearjam.a
 BIN       := $(BUILD)/shearjam
 
-.PHONY: all deps demo test bench bench-quick figures steady-sweep readme clean
+# Objects depend on the compile flags: a change of flags (SAN, OPT, CFLAGS) rebuilds everything.
+FLAGS_STAMP := $(BUILD)/.flags
+$(shell mkdir -p $(BUILD); echo '$(CFLAGS) $(LDLIBS)' | cmp -s - $(FLAGS_STAMP) || echo '$(CFLAGS) $(LDLIBS)' > $(FLAGS_STAMP))
+
+.PHONY: all deps demo test bench bench-quick figures fuzz steady-sweep readme clean
 all: $(BIN) $(TEST_BIN) $(BENCH_BIN)
 
 deps:
 	@sh tools/deps.sh
+
+$(LIB_OBJ) $(BUILD)/sim/main.o $(TEST_BIN) $(BENCH_BIN): $(FLAGS_STAMP)
 
 $(BUILD)/%_avx2.o: %_avx2.c
 	@mkdir -p $(dir $@)
@@ -67,7 +82,7 @@ demo: deps
 
 test: deps
 	@$(MAKE) --no-print-directory $(BIN) $(TEST_BIN)
-	@OPENBLAS_NUM_THREADS=1 sh tools/run_tests.sh $(TEST_BIN)
+	@$(if $(filter 1,$(SAN)),. tools/san.env &&) OPENBLAS_NUM_THREADS=1 sh tools/run_tests.sh $(TEST_BIN)
 
 bench: deps
 	@$(MAKE) --no-print-directory $(BIN) $(BENCH_BIN)
@@ -87,10 +102,43 @@ steady-sweep: deps
 	@$(MAKE) --no-print-directory $(BIN)
 	@sh tools/steady_sweep.sh
 
+# Fuzzing (README "Fuzzing"): `make fuzz` builds the libFuzzer harnesses of fuzz/ with clang
+# (coverage + ASan + UBSan on the whole library) into build-fuzz/; `make fuzz FUZZ_SECONDS=1800`
+# also runs each for that long on a copy of its corpus (tools/fuzz.sh). `make test` replays the
+# stored corpus (tests/test_fuzz_corpus.c). With -fopenmp=libgomp clang compiles the OpenMP
+# pragmas out: the harnesses run serially, which is what a fuzzer wants.
+FZ        := build-fuzz
+FZ_CFLAGS := -g -O1 -std=c11 -D_DEFAULT_SOURCE -Wall -Wno-unused-parameter -I. -I/usr/include/suitesparse \
+             $(shell pkg-config --cflags hdf5 2>/dev/null) -fopenmp=libgomp \
+             -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer \
+             -Wno-unused-function
+FZ_LIBS   := $(shell pkg-config --libs hdf5 2>/dev/null) -lcholmod -linih -lopenblas -lm -lgomp
+FZ_OBJ    := $(LIB_SRC:%.c=$(FZ)/%.o)
+FZ_BIN    := $(FZ)/fuzz_ini $(FZ)/fuzz_init $(FZ)/fuzz_restart
+FUZZ_SECONDS ?= 0
+$(FZ)/%_avx2.o: %_avx2.c
+	@mkdir -p $(dir $@)
+	clang $(FZ_CFLAGS) -fsanitize=fuzzer-no-link $(SIMD_FLAGS) -c $< -o $@
+$(FZ)/io/provenance.o: io/provenance.c
+	@mkdir -p $(dir $@)
+	clang $(FZ_CFLAGS) -fsanitize=fuzzer-no-link $(PROV) -c $< -o $@
+$(FZ)/%.o: %.c
+	@mkdir -p $(dir $@)
+	clang $(FZ_CFLAGS) -fsanitize=fuzzer-no-link -c $< -o $@
+$(FZ)/libshearjam.a: $(FZ_OBJ)
+	@rm -f $@
+	ar rcs $@ $^
+$(FZ)/fuzz_%: fuzz/fuzz_%.c fuzz/fuzz_common.h $(FZ)/libshearjam.a
+	clang $(FZ_CFLAGS) -DSJ_LIBFUZZER -fsanitize=fuzzer $< $(FZ)/libshearjam.a $(FZ_LIBS) -o $@
+fuzz:
+	@sh tools/deps.sh fuzz
+	@$(MAKE) --no-print-directory $(FZ_BIN)
+	@if [ "$(FUZZ_SECONDS)" -gt 0 ]; then sh tools/fuzz.sh $(FUZZ_SECONDS); fi
+
 readme: $(BIN)
 	sh tools/readme_params.sh $(BIN)
 
 clean:
-	rm -rf $(BUILD)
+	rm -rf $(BUILD) build-fuzz
 
 -include $(LIB_OBJ:.o=.d) $(BUILD)/sim/main.d

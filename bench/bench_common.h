@@ -183,9 +183,7 @@ static inline int bench_case_params(sj_params *prm, const char *geometry, const 
 /* One Euler step with the solver of s->prm. */
 static inline int bench_step(sj_sim *s, char *err, size_t errlen)
 {
-    int rc = sj_sim_solve(s, err, errlen);
-    if (rc) return rc;
-    return sj_sim_advance(s, sj_sim_dt(s, INFINITY), err, errlen);
+    return sj_sim_step(s, INFINITY, NULL, NULL, err, errlen);
 }
 
 /* A frozen sheared state and the previous step's solution at every benchmark delta.

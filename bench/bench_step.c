@@ -9,7 +9,7 @@
  *       that N / B is a square tiling) and P sheared steps with the solver under test
  *     N > B: the exact periodic tiling of the base (bench_common.h)
  *     W untimed steps (the first CHOLMOD analysis, caches), then K timed steps, each
- *       sj_sim_solve + sj_sim_dt + sj_sim_advance (the step of sim/run.c without output)
+ *       sj_sim_step (the step of sim/run.c without its output observer)
  *   reported: median and mean seconds per step, mean strain per step, seconds per unit strain
  *   (timed seconds / timed strain), particle-steps per second (N K / timed seconds), the
  *   solve's share of the step, median PCG iterations, pair-list rebuilds in the timed window
@@ -163,13 +163,12 @@ int main(int argc, char **argv)
     sj_timer_reset(); /* the timed steps only (a TIMERS=1 build; nothing otherwise) */
     for (int k = 0; k < steps && valid; k++) {
         double g0 = s->strain, a = sj_wtime();
-        rc = sj_sim_solve(s, err, sizeof err);
-        if (rc) { valid = 0; break; }
-        double solve_s = s->solve_seconds, resid = s->solve_resid;
-        it[k] = s->solve_iters;
-        rc = sj_sim_advance(s, sj_sim_dt(s, INFINITY), err, sizeof err);
+        rc = sj_sim_step(s, INFINITY, NULL, NULL, err, sizeof err);
         ts[k] = sj_wtime() - a;
         if (rc) { valid = 0; break; }
+        /* the solve's statistics stay in s until the next step */
+        double solve_s = s->solve_seconds, resid = s->solve_resid;
+        it[k] = s->solve_iters;
         if (!(resid < tol) && s->solve_path == (is_pcg ? SJ_PATH_PCG : SJ_PATH_CHOLMOD)) {
             fprintf(stderr, "bench_step: step %d residual %.3g above %.3g\n", k, resid, tol);
             valid = 0;

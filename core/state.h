@@ -24,13 +24,22 @@
 enum { SJ_MOBILE = 0, SJ_WALL_BOT = 1, SJ_WALL_TOP = 2 };
 typedef enum { SJ_GEOM_WALLS = 0, SJ_GEOM_LE = 1 } sj_geom_kind;
 
+/* The box's persistent fields: X(type, name, meaning); members of sj_box and checkpoint entries
+ * (sim/checkpoint.c). The geometry kind is not among them: it follows system.geometry. */
+#define SJ_BOX_FIELDS(X)                                                                        \
+    X(double, lx, "periodic length in x")                                                       \
+    X(double, ly, "Lees-Edwards period in y; unused with walls")                                \
+    X(double, le_shift, "Lees-Edwards image offset in [0, lx)")                                 \
+    X(double, y_bot, "bottom wall centre line (walls)")                                         \
+    X(double, y_top, "top wall centre line (walls)")                                            \
+    X(double, x_top, "accumulated horizontal displacement of the top wall")                     \
+    X(double, vy_top, "top-wall vertical speed of the last solve")
+
 typedef struct sj_box {
     sj_geom_kind kind;
-    double lx, ly;      /* ly: Lees–Edwards period; unused with walls */
-    double le_shift;    /* Lees–Edwards image offset in [0, lx) */
-    double y_bot, y_top; /* wall centre lines (walls) */
-    double x_top;       /* accumulated horizontal displacement of the top wall */
-    double vy_top;      /* top-wall vertical speed of the last solve */
+#define SJ_X(type, name, doc) type name;
+    SJ_BOX_FIELDS(SJ_X)
+#undef SJ_X
 } sj_box;
 
 /* The state described once (X-macro tables, in the style of io/params.def). From these tables

@@ -1,6 +1,7 @@
 /* HDF5 writer (see io/h5.h). */
 #include "io/h5.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -372,6 +373,13 @@ int sj_h5_read_params(sj_h5 *f, sj_params *p, char *err, size_t errlen)
         if (r->type == SJ_PT_STRING) rc = sj_h5_read_attr_str(f, "/parameters", r->key, base, SJ_STR_MAX);
         else {
             rc = sj_h5_read_attr_double(f, "/parameters", r->key, &v);
+            /* an integer parameter must be a whole number of int range before the cast (a
+             * damaged file may hold anything; the ranges are checked by sj_params_check) */
+            if (!rc && r->type == SJ_PT_INT && !(v >= -2147483648.0 && v <= 2147483647.0 && v == floor(v))) {
+                snprintf(err, errlen, "%s: parameter '%s' in /parameters is %g, not an integer", f->path,
+                         r->key, v);
+                return -1;
+            }
             if (!rc && r->type == SJ_PT_INT) *(int *)base = (int)v;
             else if (!rc) *(double *)base = v;
         }

@@ -276,6 +276,18 @@ static int write_fixed(hid_t file, const char *path, hid_t type, int rank, const
     return rc ? -1 : 0;
 }
 
+/* An unwritten contiguous dataset path of type/rank/dims (unit attribute if given). */
+static hid_t create_fixed(hid_t file, const char *path, hid_t type, int rank, const hsize_t *dims,
+                          const char *unit)
+{
+    hid_t sp = H5Screate_simple(rank, dims, NULL), l = lcpl_parents();
+    hid_t d = H5Dcreate2(file, path, type, sp, l, H5P_DEFAULT, H5P_DEFAULT);
+    if (d >= 0 && unit && unit[0]) sj_h5_attr_str(d, "unit", unit);
+    H5Pclose(l);
+    H5Sclose(sp);
+    return d;
+}
+
 int sj_store_seal(sj_store *st, char *err, size_t errlen)
 {
     long long any = 0;
@@ -421,14 +433,20 @@ int sj_store_finish_begin(sj_store *st, sj_h5 *out, char *err, size_t errlen)
     out->file = rc ? -1 : H5Fopen(tmp, H5F_ACC_RDWR, H5P_DEFAULT);
     snprintf(out->path, sizeof out->path, "%s", st->path);
     rc |= out->file < 0;
+    /* contiguous datasets of the final size: a finished file is as small as its data */
     sj_h5_series *es = calloc((size_t)st->nser + 1, sizeof *es);
     rc |= !es;
     for (int k = 0; !rc && k < st->nser; k++) {
         sj_store_series *s = &st->ser[k];
-        rc = sj_h5_series_create(out, s->path, s->rank - 1, s->dims + 1, s->unit, &es[k]);
         hsize_t tot[4] = {(hsize_t)s->n_sealed, s->dims[1], s->dims[2], s->dims[3]};
-        rc = rc || H5Dset_extent(es[k].step, tot) < 0 || H5Dset_extent(es[k].time, tot) < 0 ||
-             H5Dset_extent(es[k].value, tot) < 0;
+        char p[400];
+        snprintf(p, sizeof p, "%s/step", s->path);
+        es[k].step = create_fixed(out->file, p, H5T_NATIVE_LLONG, 1, tot, NULL);
+        snprintf(p, sizeof p, "%s/time", s->path);
+        es[k].time = create_fixed(out->file, p, H5T_NATIVE_DOUBLE, 1, tot, "t0");
+        snprintf(p, sizeof p, "%s/value", s->path);
+        es[k].value = create_fixed(out->file, p, H5T_NATIVE_DOUBLE, s->rank, tot, s->unit);
+        rc = es[k].step < 0 || es[k].time < 0 || es[k].value < 0;
     }
     hsize_t *off = calloc((size_t)st->nser + 1, sizeof *off);
     rc |= !off;

@@ -1,17 +1,25 @@
 /* The DEM state in a checkpoint (see sim/checkpoint.h). */
 #include "sim/checkpoint.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
-/* Scalars of sj_sim carried from step to step: X(name, lvalue). */
+/* The scalars: the box fields and sj_sim's persistent ones (core/state.h, sim/sim.h), by name. */
 #define SJ_SIM_CKPT_SCALARS(X)                                                                   \
-    X(strain, s->strain) X(time, s->time) X(step, s->step) X(step_total, s->step_total)           \
-    X(gdot, s->gdot) X(P_ext, s->P_ext) X(lx, s->box.lx) X(ly, s->box.ly)                          \
-    X(le_shift, s->box.le_shift) X(y_bot, s->box.y_bot) X(y_top, s->box.y_top)                     \
-    X(x_top, s->box.x_top) X(vy_top, s->box.vy_top) X(dgamma_rebuild, s->dgamma_rebuild)           \
-    X(n_rebuild, s->n_rebuild) X(dt, s->dt) X(dt_imp_next, s->dt_imp_next)                         \
-    X(n_fallback, s->n_fallback) X(n_pcg, s->n_pcg) X(n_cholmod, s->n_cholmod)
+    SJ_BOX_FIELDS(CKPT_BOX) SJ_SIM_PERSISTENT(CKPT_SIM)
+#define CKPT_BOX(type, name, doc) X(name, s->box.name)
+#define CKPT_SIM(type, name, doc) X(name, s->name)
+
+/* v is an integer in [lo, hi] (checked before any cast: a damaged checkpoint may hold anything) */
+static int int_in(double v, double lo, double hi) { return v >= lo && v <= hi && v == floor(v); }
+
+/* Scalar v fits lvalue lv: any finite value for a floating-point field, a whole number within the
+ * type's range (and below 2^53, where doubles are exact) for an integer one. */
+#define FITS(lv, v)                                                                              \
+    (isfinite(v) && ((__typeof__(lv))0.5 != 0 ||                                                \
+                     int_in(v, sizeof(lv) < 8 ? -2147483648.0 : -9007199254740992.0,            \
+                            sizeof(lv) < 8 ? 2147483647.0 : 9007199254740992.0)))
 
 static int n_dof(const sj_sim *s) { return 3 * s->p.n_mob + (s->box.kind == SJ_GEOM_WALLS ? 1 : 0); }
 
@@ -48,10 +56,18 @@ int sj_sim_ckpt_read(sj_ckpt *c, sj_sim *s, char *err, size_t errlen)
         miss = "n";
         goto missing;
     }
+    /* sizes first (at most 2^26 particles and 2^28 pairs, n_mob <= n), and the arrays must hold
+     * them, before anything is allocated */
+    if (!int_in(vn, 1, 67108864.0) || !int_in(vm, 0, vn) || !int_in(vp, 0, 268435456.0) ||
+        sj_ckpt_len(c, "particle_x") != (long long)vn || sj_ckpt_len(c, "pair_i") != (long long)vp) {
+        snprintf(err, errlen, "%s: checkpoint sizes n = %g, n_mob = %g, np = %g out of range", c->dst,
+                 vn, vm, vp);
+        return SJ_ERR_INPUT;
+    }
     const int n = (int)vn, np = (int)vp;
     s->box.kind = strcmp(s->prm.geometry, "walls") == 0 ? SJ_GEOM_WALLS : SJ_GEOM_LE;
 #define X(name, lv)                                                                              \
-    if (sj_ckpt_get(c, #name, &v)) { miss = #name; goto missing; }                               \
+    if (sj_ckpt_get(c, #name, &v) || !FITS(lv, v)) { miss = #name; goto missing; }               \
     lv = (__typeof__(lv))v;
     SJ_SIM_CKPT_SCALARS(X)
 #undef X
@@ -64,6 +80,14 @@ int sj_sim_ckpt_read(sj_ckpt *c, sj_sim *s, char *err, size_t errlen)
     }
     SJ_PARTICLE_FIELDS(SJ_X)
 #undef SJ_X
+    for (int k = 0; k < n; k++)
+        if (s->p.kind[k] > SJ_WALL_TOP || (k < s->p.n_mob) != (s->p.kind[k] == SJ_MOBILE) ||
+            s->p.id[k] < 0 || s->p.id[k] >= n || !(s->p.a[k] > 0.0) || !isfinite(s->p.x[k]) ||
+            !isfinite(s->p.y[k])) {
+            snprintf(err, errlen, "%s: checkpoint particle %d is invalid (kind %d, id %d, radius %g)",
+                     c->dst, k, s->p.kind[k], s->p.id[k], s->p.a[k]);
+            return SJ_ERR_INPUT;
+        }
     if (sj_pairs_reserve(&s->pl, np, n)) return SJ_ERR_NOMEM;
     s->pl.np = np;
     if (sj_ckpt_get_i32(c, "pair_i", s->pl.i, (size_t)np) ||
@@ -100,6 +124,7 @@ int sj_sim_ckpt_read(sj_ckpt *c, sj_sim *s, char *err, size_t errlen)
     s->pattern_dirty = 1;
     return SJ_OK;
 missing:
-    snprintf(err, errlen, "%s: checkpoint entry '%s' missing or of the wrong size", c->dst, miss);
+    snprintf(err, errlen, "%s: checkpoint entry '%s' missing, of the wrong size or out of range",
+             c->dst, miss);
     return SJ_ERR_INPUT;
 }

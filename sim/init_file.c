@@ -378,6 +378,14 @@ static int check_geometry(conf *c, int walls, char *err, size_t errlen)
             snprintf(err, errlen, "%s: y = %.17g outside the box [0, ly = %.17g]", at, y, c->ly);
             return SJ_ERR_INPUT;
         }
+        /* the periodic images must not interact with each other: a disc at most a quarter of
+         * l_x (and of l_y, Lees-Edwards; half the gap, walls) across (fuzz/corpus/init) */
+        double amax = 0.25 * (walls ? fmin(c->lx, 2.0 * c->ly) : fmin(c->lx, c->ly));
+        if (!(c->a[k] <= amax)) {
+            snprintf(err, errlen, "%s: radius %.17g is too large for the box (lx = %.17g, ly = %.17g: "
+                     "at most %.17g)", at, c->a[k], c->lx, c->ly, amax);
+            return SJ_ERR_INPUT;
+        }
         if (!walls) continue;
         if (c->kind[k] == SJ_WALL_BOT) {
             if (fabs(y) > tol) {

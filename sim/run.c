@@ -349,10 +349,12 @@ static int restore(run_ctx *c, const char *file, char **sets, int n_sets, char *
     rc = SJ_ERR_INPUT;
     double v, nseg, width, nser;
 #define X(name, lv)                                                                              \
-    if (sj_ckpt_get(&k, "run_" #name, &v)) goto missing;                                         \
+    if (sj_ckpt_get(&k, "run_" #name, &v) || !(v >= 0 && v <= 1e15 && v == floor(v)))          \
+        goto missing;                                                                            \
     lv = (__typeof__(lv))v;
     RUN_CKPT_SCALARS(X)
 #undef X
+    if (c->phase > 1 || sj_ckpt_len(&k, "prep_strain") != c->n_prep) goto missing;
     c->cap_prep = c->n_prep + 64;
     c->prep_g = malloc((size_t)c->cap_prep * sizeof(double));
     c->prep_phi = malloc((size_t)c->cap_prep * sizeof(double));
@@ -364,14 +366,21 @@ static int restore(run_ctx *c, const char *file, char **sets, int n_sets, char *
         sj_ckpt_get(&k, "store_nseg", &nseg) || sj_ckpt_get(&k, "store_width", &width) ||
         sj_ckpt_get(&k, "store_nser", &nser))
         goto missing;
+    /* the segment table: whole counts, at most 10^6 segments of 10^4 series */
+    if (!(nseg >= 0 && nseg <= 1e6 && nseg == floor(nseg)) || !(nser >= 0 && nser <= 1e4 && nser == floor(nser)) ||
+        !(width == 0 || width == nser))
+        goto missing;
     long long ns = sj_ckpt_len(&k, "store_static");
     size_t nrows = (size_t)nseg * (size_t)width;
+    if (ns <= 0 || ns > (1LL << 31) || sj_ckpt_len(&k, "store_seg_rows") != (long long)nrows) goto missing;
     img = malloc((size_t)(ns > 0 ? ns : 1));
     rows = malloc((nrows + 1) * sizeof(long long));
     if (!img || !rows) { rc = SJ_ERR_NOMEM; goto out; }
     if (ns <= 0 || sj_ckpt_get_u8(&k, "store_static", img, (size_t)ns) ||
         sj_ckpt_get_i64(&k, "store_seg_rows", rows, nrows))
         goto missing;
+    for (size_t q = 0; q < nrows; q++)
+        if (rows[q] < 0 || rows[q] > (1LL << 40)) goto missing;
     if (sj_store_resume(&c->st, file, img, (size_t)ns, (int)nseg, (int)width, rows, err, errlen))
         goto out;
     c->f = sj_store_static(&c->st);
@@ -386,6 +395,23 @@ out:
     free(img);
     free(rows);
     sj_ckpt_close(&k);
+    return rc;
+}
+
+int sj_run_restore_check(const char *file, char *err, size_t errlen)
+{
+    run_ctx *c = calloc(1, sizeof *c);
+    if (!c) return SJ_ERR_NOMEM;
+    sj_run_opts o = {NULL, file, 0, 1};
+    c->opts = &o;
+    c->st.stat.file = -1;
+    int rc = restore(c, file, NULL, 0, err, errlen);
+    sj_store_free(&c->st);
+    free(c->prep_g);
+    free(c->prep_phi);
+    free(c->prep_pb);
+    sj_sim_free(&c->sim);
+    free(c);
     return rc;
 }
 

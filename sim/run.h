@@ -36,6 +36,11 @@ typedef struct sj_run_opts {
 
 enum { SJ_RUN_ABORTED = 10, SJ_RUN_SIGNAL = 11 };
 
+/* Load the checkpoint of run file `file` as --restart would, then release it (the restart
+ * reader's fuzz harness, fuzz/fuzz_restart.c). Note: like a restart it removes the segments in
+ * file.d that the checkpoint does not list. Returns SJ_OK or an SJ_ERR_* (message in err). */
+int sj_run_restore_check(const char *file, char *err, size_t errlen);
+
 /* The signal (SIGINT / SIGTERM) that stopped the last sj_run with SJ_RUN_SIGNAL. */
 int sj_run_signal(void);
 

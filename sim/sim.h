@@ -28,31 +28,51 @@
 #include "solver/pcg.h"
 #include "solver/resistance.h"
 
+/* The persistent scalars of a run, X(type, name, meaning): members of sj_sim below and the
+ * checkpoint's scalar entries (sim/checkpoint.c), from this one list. Together with the box,
+ * the particle and pair tables (core/state.h), the RNG and the warm start x, they are the state
+ * a bit-for-bit restart needs. */
+#define SJ_SIM_PERSISTENT(X)                                                                    \
+    X(double, gdot, "imposed shear rate (1/t0)")                                                \
+    X(double, P_ext, "imposed pressure (walls), F_u / a")                                       \
+    X(double, strain, "strain of the current phase")                                            \
+    X(double, time, "time of the current phase (t0)")                                           \
+    X(long long, step, "steps of the current phase")                                            \
+    X(long long, step_total, "all steps of the run")                                            \
+    X(double, dgamma_rebuild, "strain since the last pair-list rebuild")                        \
+    X(double, dt_imp_next, "step the next solve's implicit spring blocks use (sj_sim_dt; 0: none yet)") \
+    X(double, dt, "the last step taken (the dt observable of the next output)")                 \
+    X(int, n_rebuild, "pair-list rebuilds so far")                                              \
+    X(long, n_fallback, "PCG failures answered by the CHOLMOD solve (counted, in outputs)")     \
+    X(long, n_pcg, "solves by PCG")                                                             \
+    X(long, n_cholmod, "solves by CHOLMOD")
+
 typedef struct sj_sim {
+    /* ---- persistent state (sim/checkpoint.c writes all of it) */
     sj_params prm;
     sj_box box;
     sj_particles p;
     sj_pairs pl;
+#define SJ_X(type, name, doc) type name;
+    SJ_SIM_PERSISTENT(SJ_X)
+#undef SJ_X
+    uint64_t rng[4];      /* xoshiro256** state (packing) */
+    double *x;            /* solution vector [n_dof]: the PCG warm start of the next solve */
+    int cap_dof;
+
+    /* ---- solver contexts and derived constants (rebuilt on demand) */
+    sj_contact_params cp;
     sj_cells cells;
     sj_resistance res;      /* assembled R + CHOLMOD (reference path) */
     sj_op op;               /* matrix-free R (fast path) */
     sj_bjacobi3 *bj;        /* its 3x3 block-Jacobi preconditioner */
     sj_pcg_work *pw;
+    sj_reorder_work reo;    /* Morton reordering scratch (sim/reorder.c) */
+    int pattern_dirty;      /* pair list rebuilt: the solver must re-analyse */
+
+    /* ---- per-step work arrays */
     double *blocks;         /* 9 per mobile particle: diagonal blocks of R */
     int cap_blocks;
-    sj_contact_params cp;
-    sj_reorder_work reo;  /* Morton reordering scratch (sim/reorder.c) */
-
-    double gdot;          /* imposed shear rate (1/t0) */
-    double P_ext;         /* imposed pressure (walls), F_u / a */
-    double strain, time;  /* strain and time of the current phase */
-    long long step;       /* steps of the current phase */
-    long long step_total; /* all steps of the run */
-    double dgamma_rebuild; /* strain since the last pair-list rebuild */
-    int pattern_dirty;    /* pair list rebuilt: the solver must re-analyse */
-    uint64_t rng[4];      /* xoshiro256** state (packing; carried in checkpoints) */
-
-    /* per-step work arrays */
     double *fs;           /* spring force/torque per particle [3 n] */
     double *pf;           /* total pair force on i per pair [2 np] (springs + lub + dashpot) */
     double *pfs;          /* spring force on i per pair [2 np] */
@@ -63,21 +83,13 @@ typedef struct sj_sim {
     double *tbuf;         /* per-thread accumulation buffers (see sim.c) */
     size_t cap_tbuf, tbuf_len;
     int tbuf_threads;
-    double *x;            /* solution vector [n_dof] (warm start for iterative paths) */
     double *b;            /* right-hand side [n_dof] */
-    int cap_dof;
 
-    double dt_imp_next;   /* step the next solve's implicit spring blocks use (sj_sim_dt; 0: none yet) */
-
-    /* last step */
-    double dt;
+    /* ---- the last solve (recomputed by every solve) */
     double dt_imp;        /* step of this solve's implicit spring blocks (0: explicit springs) */
-    int n_rebuild;
     double solve_seconds;
     int solve_iters;
     int solve_path;       /* SJ_PATH_* of the last solve */
-    long n_fallback;      /* PCG failures answered by the CHOLMOD solve (counted, in outputs) */
-    long n_pcg, n_cholmod;
     double solve_resid;   /* ||b - A x|| / ||b|| of the last solve */
     double wall_force_y;  /* total vertical force on the top wall after the solve (walls) */
 } sj_sim;

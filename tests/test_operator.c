@@ -188,19 +188,37 @@ static void test_wall_formulations_agree(void **st)
 }
 
 /* after each solve the total vertical force on the top wall balances P_ext l_x */
+/* step observer: the top wall is balanced and the solve converged */
+static int wall_balanced(void *ctx, sj_sim *s, double *dt_cap)
+{
+    (void)ctx;
+    (void)dt_cap;
+    assert_true(fabs(s->wall_force_y) <= 1e-9 * s->P_ext * s->box.lx);
+    assert_true(s->solve_resid < 1e-10);
+    return 0;
+}
+
 static void test_top_wall_force_balance(void **st)
 {
     (void)st;
     sj_sim *s = make_sim("walls", 200, 18, 0.78, 0.75, 1.0);
     compress_some(s, 0.005);
     char err[512];
-    for (int k = 0; k < 5; k++) {
-        assert_int_equal(sj_sim_solve(s, err, sizeof err), SJ_OK);
-        assert_true(fabs(s->wall_force_y) <= 1e-9 * s->P_ext * s->box.lx);
-        assert_true(s->solve_resid < 1e-10);
-        assert_int_equal(sj_sim_advance(s, sj_sim_dt(s, INFINITY), err, sizeof err), SJ_OK);
-    }
+    for (int k = 0; k < 5; k++) assert_int_equal(sj_sim_step(s, INFINITY, wall_balanced, NULL, err, sizeof err), SJ_OK);
     free_sim(s);
+}
+
+/* step observer: the solved state's profiles P (dipoles) and P_force_balance agree */
+static int profiles_agree(void *ctx, sj_sim *s, double *dt_cap)
+{
+    sj_meas *m = ctx;
+    (void)dt_cap;
+    sj_measure(s, m);
+    double pmax = 0;
+    for (int k = 0; k < m->n_bins; k++) pmax = fmax(pmax, fabs(m->prof.P[k]));
+    for (int k = 0; k < m->n_bins; k++)
+        assert_true(fabs(m->prof.P[k] - m->prof.P_force_balance[k]) <= 1e-8 * pmax);
+    return 0;
 }
 
 /* P(y) from pair dipoles (Irving–Kirkwood) equals P(y) from force balance, in any state */
@@ -213,15 +231,8 @@ static void test_pressure_profiles_agree(void **st)
     char err[512];
     sj_meas m;
     sj_meas_alloc(&m, 10);
-    for (int step = 0; step < 3; step++) {
-        assert_int_equal(sj_sim_solve(s, err, sizeof err), SJ_OK);
-        sj_measure(s, &m);
-        double pmax = 0;
-        for (int k = 0; k < m.n_bins; k++) pmax = fmax(pmax, fabs(m.prof.P[k]));
-        for (int k = 0; k < m.n_bins; k++)
-            assert_true(fabs(m.prof.P[k] - m.prof.P_force_balance[k]) <= 1e-8 * pmax);
-        assert_int_equal(sj_sim_advance(s, sj_sim_dt(s, INFINITY), err, sizeof err), SJ_OK);
-    }
+    for (int step = 0; step < 3; step++)
+        assert_int_equal(sj_sim_step(s, INFINITY, profiles_agree, &m, err, sizeof err), SJ_OK);
     sj_meas_free(&m);
     free_sim(s);
 }

@@ -37,13 +37,20 @@ static sj_sim *make(const char *geometry, const char *solver, int n)
     return s;
 }
 
+/* step observer: the smallest reduced gap of the solved state into *(double *)ctx */
+static int min_gap(void *ctx, sj_sim *s, double *dt_cap)
+{
+    double *h = ctx;
+    (void)dt_cap;
+    for (int q = 0; q < s->pl.np; q++) *h = fmin(*h, s->pl.h[q]);
+    return 0;
+}
+
 static void steps(sj_sim *s, int n)
 {
     char err[512];
-    for (int k = 0; k < n; k++) {
-        if (sj_sim_solve(s, err, sizeof err)) fail_msg("solve: %s", err);
-        if (sj_sim_advance(s, sj_sim_dt(s, INFINITY), err, sizeof err)) fail_msg("advance: %s", err);
-    }
+    for (int k = 0; k < n; k++)
+        if (sj_sim_step(s, INFINITY, NULL, NULL, err, sizeof err)) fail_msg("step: %s", err);
     if (sj_sim_solve(s, err, sizeof err)) fail_msg("solve: %s", err);
 }
 
@@ -153,11 +160,8 @@ static void test_implicit_springs(void **st)
         double sum = 0.0;
         hmin[imp] = 0.0;
         for (int k = 0; k < n_steps; k++) {
-            if (sj_sim_solve(s, err, sizeof err)) fail_msg("solve: %s", err);
-            double dt = sj_sim_dt(s, INFINITY);
-            if (k > 0) sum += dt;
-            for (int q = 0; q < s->pl.np; q++) hmin[imp] = fmin(hmin[imp], s->pl.h[q]);
-            if (sj_sim_advance(s, dt, err, sizeof err)) fail_msg("advance: %s", err);
+            if (sj_sim_step(s, INFINITY, min_gap, &hmin[imp], err, sizeof err)) fail_msg("step: %s", err);
+            if (k > 0) sum += s->dt; /* the step just taken */
         }
         if (sj_sim_solve(s, err, sizeof err)) fail_msg("solve: %s", err);
         assert_true(imp ? s->dt_imp > 0.0 : s->dt_imp == 0.0);

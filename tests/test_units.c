@@ -76,6 +76,28 @@ static void test_conversions_round_trip(void **st)
     assert_true(fabs(su.P_ext - 0.75 * su.P_rep) <= 1e-15);
 }
 
+/* step observer: frictional fraction and phi_bulk of the solved states from strain `next` on,
+ * every `every` */
+typedef struct avg_ctx {
+    sj_meas m;
+    double next, every, sum, sphi;
+    int n;
+} avg_ctx;
+
+static int average_from(void *ctx, sj_sim *s, double *dt_cap)
+{
+    avg_ctx *a = ctx;
+    (void)dt_cap;
+    if (s->strain >= a->next) {
+        sj_measure(s, &a->m);
+        a->sum += a->m.frictional_fraction;
+        a->sphi += a->m.phi_bulk;
+        a->n++;
+        a->next += a->every;
+    }
+    return 0;
+}
+
 /* Mean frictional fraction of a short steady walls run (N = 150, H = 24 a), averaged over the
  * outputs in the second half of the strain window. kn = 40 max(P_hat, 1), kt = kn / 4 as in
  * tools/steady_sweep.sh. */
@@ -94,27 +116,16 @@ static double steady_fraction(double P_hat, double J, double strain, double *phi
     sj_sim *s = calloc(1, sizeof *s);
     char err[512];
     if (sj_sim_init(s, &p, err, sizeof err)) fail_msg("init: %s", err);
-    sj_meas m;
-    sj_meas_alloc(&m, 8);
-    double sum = 0, sphi = 0, next = 0.5 * strain;
-    int n = 0;
-    while (s->strain < strain) {
-        if (sj_sim_solve(s, err, sizeof err)) fail_msg("solve: %s", err);
-        if (s->strain >= next) {
-            sj_measure(s, &m);
-            sum += m.frictional_fraction;
-            sphi += m.phi_bulk;
-            n++;
-            next += 0.02 * strain;
-        }
-        if (sj_sim_advance(s, sj_sim_dt(s, INFINITY), err, sizeof err)) fail_msg("advance: %s", err);
-    }
-    sj_meas_free(&m);
+    avg_ctx a = {.next = 0.5 * strain, .every = 0.02 * strain};
+    sj_meas_alloc(&a.m, 8);
+    while (s->strain < strain)
+        if (sj_sim_step(s, INFINITY, average_from, &a, err, sizeof err)) fail_msg("step: %s", err);
+    sj_meas_free(&a.m);
     sj_sim_free(s);
     free(s);
-    assert_true(n > 10);
-    *phi_bulk = sphi / n;
-    return sum / n;
+    assert_true(a.n > 10);
+    *phi_bulk = a.sphi / a.n;
+    return a.sum / a.n;
 }
 
 static void test_walls_frictionless_075(void **st)

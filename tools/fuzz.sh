@@ -1,0 +1,36 @@
+#!/bin/sh
+# Run the three libFuzzer harnesses (build-fuzz/fuzz_{ini,init,restart}, `make fuzz`) side by
+# side for SECONDS each, one process per harness, and print each one's executions, coverage,
+# corpus growth and findings.
+#   tools/fuzz.sh SECONDS [HARNESS...]     (default: ini init restart)
+# New inputs go to build-fuzz/corpus/NAME (the stored seeds in fuzz/corpus/NAME are read, never
+# written); a crash, leak, timeout or sanitizer report leaves build-fuzz/artifacts/NAME-*, to be
+# fixed and then added to fuzz/corpus/NAME so that `make test` replays it. Logs:
+# build-fuzz/NAME.log. Exit 1 if any harness found something.
+# Leaks inside libhdf5 (it leaks on some damaged files it fails to open) are suppressed
+# (tools/lsan.supp); the harnesses check instead that no HDF5 object the code opened stays open.
+set -u
+SECONDS_EACH=${1:?usage: tools/fuzz.sh SECONDS [HARNESS...]}
+shift
+NAMES=${*:-ini init restart}
+FZ=build-fuzz
+mkdir -p "$FZ/artifacts" "$FZ/scratch"
+pids=""
+for n in $NAMES; do
+  mkdir -p "$FZ/corpus/$n"
+  LSAN_OPTIONS="suppressions=$(pwd)/tools/lsan.supp:print_suppressions=0" \
+  SJ_FUZZ_DIR="$FZ/scratch" OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 \
+    "$FZ/fuzz_$n" -max_total_time="$SECONDS_EACH" -timeout=20 -rss_limit_mb=2048 \
+      -malloc_limit_mb=1024 -print_final_stats=1 -artifact_prefix="$FZ/artifacts/$n-" \
+      "$FZ/corpus/$n" "fuzz/corpus/$n" > "$FZ/$n.log" 2>&1 &
+  pids="$pids $!"
+done
+status=0
+for p in $pids; do wait "$p" || status=1; done
+for n in $NAMES; do
+  execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$FZ/$n.log" | tail -n 1)
+  cov=$(grep -o 'cov: [0-9]*' "$FZ/$n.log" | tail -n 1)
+  found=$(ls "$FZ/artifacts" | grep -c "^$n-" || true)
+  echo "fuzz_$n: ${execs:-?} executions in $SECONDS_EACH s, ${cov:-cov ?}, corpus $(ls "$FZ/corpus/$n" | wc -l) new + $(ls "fuzz/corpus/$n" | wc -l) stored inputs, $found findings"
+done
+exit $status
