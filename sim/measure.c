@@ -156,5 +156,6 @@ void sj_measure(const sj_sim *s, sj_meas *m)
     m->solver_iterations = s->solve_iters;
     m->solver_residual = s->solve_resid;
     m->solver_fallbacks = (double)s->n_fallback;
+    m->solver_fallback_reason = s->fallback_reason;
     m->solve_seconds = s->solve_seconds;
 }

@@ -32,6 +32,7 @@
     X(solver_iterations, "1", "solver iterations (0 for CHOLMOD)")                             \
     X(solver_residual, "1", "relative residual of the solve")                                  \
     X(solver_fallbacks, "1", "PCG failures answered by CHOLMOD so far in the run")              \
+    X(solver_fallback_reason, "1", "why this step's PCG fell back to CHOLMOD: 0 none, 1-6 the PCG reason (maxit, indefinite A, indefinite M, NaN, breakdown, bad argument), 10 out of memory in the set-up, 11 operator set-up refused, 12 preconditioner block not positive definite") \
     X(solve_seconds, "s", "wall-clock seconds of the solve")
 
 /* Profiles: X(name, unit). */

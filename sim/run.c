@@ -74,6 +74,7 @@ typedef struct run_ctx {
     double t_start, t_progress, t_ckpt;
     int n_ckpt_strain;         /* strain-triggered checkpoints written by this process */
     int io_failed;             /* a store write failed inside the step observer */
+    unsigned fb_seen;          /* fallback reasons already reported on stderr (bit per reason) */
     const sj_run_opts *opts;
     int transient;
 } run_ctx;
@@ -495,6 +496,13 @@ static int observe(void *vc, sj_sim *s, double *dt_cap)
     const sj_params *p = &s->prm;
     int main_phase = c->phase == 1;
     double target = main_phase ? p->strain_end : p->prep_strain_max;
+    /* a PCG fallback is named once per reason (all are counted and named in the outputs) */
+    if (s->fallback_reason && s->fallback_reason < 32 && !(c->fb_seen & (1u << s->fallback_reason))) {
+        c->fb_seen |= 1u << s->fallback_reason;
+        fprintf(stderr, "shearjam: step %lld (strain %.6g): PCG fell back to CHOLMOD: %s (reason %d; "
+                "every fallback is in /observables/solver_fallbacks and solver_fallback_reason)\n",
+                s->step, s->strain, sj_fallback_name(s->fallback_reason), s->fallback_reason);
+    }
     double next = next_output(c);
     if (near(s->strain, next)) {
         sj_measure(s, &c->meas);

@@ -753,9 +753,8 @@ static int pcg_setup(sj_sim *s, int wall_dof)
     sj_particles *p = &s->p;
     int nm = p->n_mob, nd = 3 * nm + wall_dof;
     /* the step's gap functions (gap_functions), also used by the right-hand side */
-    if (sj_op_build_gap(&s->op, p, &s->pl, s->ig, s->L, s->prm.delta, s->prm.h_cut, wall_dof) !=
-        SJ_OP_OK)
-        return 1;
+    int orc = sj_op_build_gap(&s->op, p, &s->pl, s->ig, s->L, s->prm.delta, s->prm.h_cut, wall_dof);
+    if (orc != SJ_OP_OK) return orc == SJ_OP_ENOMEM ? SJ_FB_SETUP_NOMEM : SJ_FB_SETUP_OPERATOR;
     if (s->dt_imp > 0.0) { /* the implicit spring blocks of the contacts (pair_stiff) */
         const sj_pairs *pl = &s->pl;
         int nc = 0;
@@ -763,7 +762,7 @@ static int pcg_setup(sj_sim *s, int wall_dof)
         int *ci = malloc((size_t)(nc + 1) * 2 * sizeof(int));
         double *cn = malloc((size_t)(nc + 1) * 2 * sizeof(double));
         sj_lub_coef *cc = malloc((size_t)(nc + 1) * sizeof(sj_lub_coef));
-        int bad = !ci || !cn || !cc;
+        int bad = !ci || !cn || !cc ? SJ_FB_SETUP_NOMEM : 0;
         if (!bad) {
             int e = 0;
             for (int q = 0; q < pl->np; q++) {
@@ -775,16 +774,17 @@ static int pcg_setup(sj_sim *s, int wall_dof)
                 cn[nc + 1 + e] = pl->ny[q];
                 e++;
             }
-            bad = sj_op_set_stiffness(&s->op, e, ci, ci + nc + 1, cn, cn + nc + 1, cc) != SJ_OP_OK;
+            orc = sj_op_set_stiffness(&s->op, e, ci, ci + nc + 1, cn, cn + nc + 1, cc);
+            if (orc != SJ_OP_OK) bad = orc == SJ_OP_ENOMEM ? SJ_FB_SETUP_NOMEM : SJ_FB_SETUP_OPERATOR;
         }
         free(ci); free(cn); free(cc);
-        if (bad) return 1;
+        if (bad) return bad;
     }
     if (s->cap_blocks < 9 * nm) {
         free(s->blocks);
         s->blocks = malloc((size_t)9 * nm * sizeof(double));
         s->cap_blocks = s->blocks ? 9 * nm : 0;
-        if (!s->blocks) return 1;
+        if (!s->blocks) return SJ_FB_SETUP_NOMEM;
     }
     double wdiag = 0.0;
     sj_op_diag_blocks(&s->op, s->blocks, &wdiag);
@@ -796,18 +796,37 @@ static int pcg_setup(sj_sim *s, int wall_dof)
         sj_pcg_work_free(&s->pw);
         s->pw = sj_pcg_work_alloc(nd);
     }
-    return !s->bj || !s->pw || sj_bjacobi3_build(s->bj, s->blocks, wdiag) != SJ_BJ_OK;
+    if (!s->bj || !s->pw) return SJ_FB_SETUP_NOMEM;
+    return sj_bjacobi3_build(s->bj, s->blocks, wdiag) == SJ_BJ_OK ? 0 : SJ_FB_SETUP_PRECOND;
+}
+
+const char *sj_fallback_name(int reason)
+{
+    switch (reason) {
+    case SJ_FB_NONE: return "none";
+    case SJ_PCG_MAXIT: return "PCG reached pcg_maxit";
+    case SJ_PCG_INDEFINITE_A: return "PCG: operator not positive definite";
+    case SJ_PCG_INDEFINITE_M: return "PCG: preconditioner not positive definite";
+    case SJ_PCG_NAN: return "PCG: NaN/Inf";
+    case SJ_PCG_BREAKDOWN: return "PCG breakdown (attainable accuracy above pcg_tol)";
+    case SJ_PCG_BADARG: return "PCG: bad argument";
+    case SJ_FB_SETUP_NOMEM: return "out of memory in the PCG set-up";
+    case SJ_FB_SETUP_OPERATOR: return "the matrix-free operator refused the pair data";
+    case SJ_FB_SETUP_PRECOND: return "a block-Jacobi block is not positive definite";
+    default: return "unknown";
+    }
 }
 
 /* Fast path: matrix-free R, 3x3 block-Jacobi PCG warm-started from the previous step's solution
- * (s->x). Returns SJ_OK, or 1 when PCG did not converge (the caller falls back to CHOLMOD). */
+ * (s->x). Returns SJ_OK, or the SJ_FB_* reason when PCG did not deliver (the caller falls back
+ * to CHOLMOD and records it). */
 static int solve_pcg(sj_sim *s)
 {
     int nm = s->p.n_mob, wall_dof = s->box.kind == SJ_GEOM_WALLS ? 1 : 0, nd = 3 * nm + wall_dof;
     SJ_TIMER_START(pcg_setup);
     int bad = pcg_setup(s, wall_dof);
     SJ_TIMER_STOP(pcg_setup);
-    if (bad) return 1;
+    if (bad) return bad;
     sj_pcg_opts o = sj_pcg_defaults();
     o.tol = s->prm.pcg_tol;
     o.maxit = s->prm.pcg_maxit;
@@ -818,7 +837,7 @@ static int solve_pcg(sj_sim *s)
     s->solve_resid = r.relres;
     if (why != SJ_PCG_CONVERGED) {
         memset(s->x, 0, (size_t)nd * sizeof(double)); /* no warm start from a failed solve */
-        return 1;
+        return (int)why;
     }
     s->solve_path = SJ_PATH_PCG;
     s->n_pcg++;
@@ -858,11 +877,15 @@ int sj_sim_solve(sj_sim *s, char *err, size_t errlen)
     int pcg = strcmp(s->prm.solver, "pcg") == 0 ||
               (strcmp(s->prm.solver, "auto") == 0 && nd >= SJ_AUTO_PCG_MIN_DOF);
     rc = 1;
+    s->fallback_reason = SJ_FB_NONE;
     if (pcg) {
         SJ_TIMER_START(solve_pcg);
         rc = solve_pcg(s);
         SJ_TIMER_STOP(solve_pcg);
-        if (rc) s->n_fallback++; /* counted in the outputs (solver_fallbacks) */
+        if (rc) { /* counted and named in the outputs (solver_fallbacks, solver_fallback_reason) */
+            s->n_fallback++;
+            s->fallback_reason = rc;
+        }
     }
     if (rc) {
         SJ_TIMER_START(solve_cholmod);

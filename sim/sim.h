@@ -92,9 +92,22 @@ typedef struct sj_sim {
     int solve_path;       /* SJ_PATH_* of the last solve */
     double solve_resid;   /* ||b - A x|| / ||b|| of the last solve */
     double wall_force_y;  /* total vertical force on the top wall after the solve (walls) */
+    int fallback_reason;  /* SJ_FB_* of this solve (0: PCG converged, or not tried) */
 } sj_sim;
 
 enum { SJ_PATH_CHOLMOD = 0, SJ_PATH_PCG = 1 };
+
+/* Why the last solve's PCG attempt fell back to CHOLMOD (s->fallback_reason, the observable
+ * solver_fallback_reason; 0: no fallback): 1-6 the PCG reason (solver/pcg.h sj_pcg_reason:
+ * maxit, indefinite A, indefinite M, NaN, breakdown, bad argument), or a set-up failure. */
+enum {
+    SJ_FB_NONE = 0,
+    SJ_FB_SETUP_NOMEM = 10,   /* out of memory building the operator or the preconditioner */
+    SJ_FB_SETUP_OPERATOR = 11, /* the operator refused the pair data (radii, arguments) */
+    SJ_FB_SETUP_PRECOND = 12  /* a 3x3 diagonal block is not positive definite */
+};
+/* A short name of a fallback reason, for messages. */
+const char *sj_fallback_name(int reason);
 
 /* Status codes of the sim layer (main maps them to exit statuses). */
 enum { SJ_OK = 0, SJ_ERR_INPUT = 2, SJ_ERR_NUMERIC = 3, SJ_ERR_IO = 4, SJ_ERR_NOMEM = 5 };

@@ -369,6 +369,34 @@ static void test_numerical_failure(void **st)
     assert_non_null(strstr(buf, "failed"));
 }
 
+/* a PCG that cannot converge (pcg_maxit = 3) falls back to CHOLMOD: the run succeeds, stderr
+ * names the reason once, and every output row carries the count and the reason (1: maxit) */
+static void test_fallback_reported(void **st)
+{
+    (void)st;
+    char e[1024];
+    int rc = run_config("fb", wall_cfg, "--set solver=pcg --set pcg_maxit=3", e, sizeof e);
+    if (rc) fail_msg("exit %d: %s", rc, e);
+    assert_non_null(strstr(e, "fell back to CHOLMOD"));
+    assert_non_null(strstr(e, "pcg_maxit"));
+    hid_t f = H5Fopen(DIR "/fb.h5", H5F_ACC_RDONLY, H5P_DEFAULT);
+    long long n = dsize(f, "/observables/solver_fallback_reason/value");
+    assert_true(n >= 3);
+    size_t m = n > 0 ? (size_t)n : 1;
+    double *r = malloc(m * sizeof(double)), *c = malloc(m * sizeof(double));
+    hid_t d = H5Dopen2(f, "/observables/solver_fallback_reason/value", H5P_DEFAULT);
+    H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, r);
+    H5Dclose(d);
+    d = H5Dopen2(f, "/observables/solver_fallbacks/value", H5P_DEFAULT);
+    H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, c);
+    H5Dclose(d);
+    H5Fclose(f);
+    for (long long k = 0; k < n; k++) assert_true(r[k] == 1.0);
+    assert_true(c[n - 1] >= (double)n);
+    free(r);
+    free(c);
+}
+
 /* the README's config-key table is the one the parameter table generates */
 static void test_readme_params_current(void **st)
 {
@@ -393,6 +421,7 @@ int main(void)
         cmocka_unit_test(test_soak_short),
         cmocka_unit_test(test_bad_input),
         cmocka_unit_test(test_numerical_failure),
+        cmocka_unit_test(test_fallback_reported),
         cmocka_unit_test(test_readme_params_current),
     };
     return cmocka_run_group_tests_name("run", tests, NULL, NULL);
