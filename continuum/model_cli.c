@@ -10,10 +10,72 @@
 #include <time.h>
 
 #include "io/h5.h"
+#include "io/observables.h"
 #include "io/units.h"
 
 #define SJ_MODEL_LIST_MAX 256
-#define SJ_PROFILE_NAMES 5
+
+/* The model's rows of the observable table (io/observables.h), in table order. */
+#define NAME_(name, unit, help) #name,
+#define UNIT_(name, unit, help) unit,
+static const char *mobs_name[] = {SJ_OBS_TABLE(SJ_OBS_MODEL_ROW, NAME_)};
+static const char *mobs_unit[] = {SJ_OBS_TABLE(SJ_OBS_MODEL_ROW, UNIT_)};
+static const char *mprof_name[] = {SJ_PROF_TABLE(SJ_OBS_MODEL_ROW, NAME_)};
+static const char *mprof_unit[] = {SJ_PROF_TABLE(SJ_OBS_MODEL_ROW, UNIT_)};
+#undef NAME_
+#undef UNIT_
+enum { N_MOBS = sizeof mobs_name / sizeof *mobs_name, SJ_PROFILE_NAMES = sizeof mprof_name / sizeof *mprof_name };
+
+/* The value of scalar row `name` (NAN: a row the table gives the model that it does not compute,
+ * an error caught by model_rows_ok). */
+static double model_scalar(const sj_model_obs *o, const char *name)
+{
+    if (!strcmp(name, "strain")) return o->strain;
+    if (!strcmp(name, "wall_position")) return o->wall;
+    if (!strcmp(name, "phi")) return o->phi_mean;
+    if (!strcmp(name, "P_bottom")) return o->P_bottom;
+    if (!strcmp(name, "tau")) return o->tau;
+    return NAN;
+}
+
+/* The argument slot of sj_model_profiles (y, P, phi, v, frictional fraction) of profile `name`. */
+static int model_profile_slot(const char *name)
+{
+    const char *slots[5] = {"y_centre", "P", "phi", "v", "frictional_fraction"};
+    for (int k = 0; k < 5; k++)
+        if (!strcmp(name, slots[k])) return k;
+    return -1;
+}
+
+/* Every row the table marks as the model's has a value here. */
+static int model_rows_ok(void)
+{
+    sj_model_obs o = {0};
+    for (int k = 0; k < N_MOBS; k++)
+        if (isnan(model_scalar(&o, mobs_name[k]))) {
+            fprintf(stderr, "shearjam: model: observable '%s' (io/observables.h) has no model value\n",
+                    mobs_name[k]);
+            return 0;
+        }
+    for (int k = 0; k < SJ_PROFILE_NAMES; k++)
+        if (model_profile_slot(mprof_name[k]) < 0) {
+            fprintf(stderr, "shearjam: model: profile '%s' (io/observables.h) has no model value\n",
+                    mprof_name[k]);
+            return 0;
+        }
+    return 1;
+}
+
+/* The profiles of m in table order: arr[k] of n values each, from the 5 slots of
+ * sj_model_profiles (slot scratch: 5 n values). */
+static void model_profiles_ordered(const sj_model *m, double *slot, double **arr)
+{
+    int n = sj_model_nodes(m);
+    double *s[5];
+    for (int k = 0; k < 5; k++) s[k] = slot + (size_t)k * (size_t)n;
+    sj_model_profiles(m, s[0], s[1], s[2], s[3], s[4]);
+    for (int k = 0; k < SJ_PROFILE_NAMES; k++) arr[k] = s[model_profile_slot(mprof_name[k])];
+}
 
 static const char *usage =
     "usage: shearjam model CONFIG.ini [--set key=value]... [--sweep H|Jf]";
@@ -120,17 +182,13 @@ static int write_profile_set(sj_h5 *f, const char *group, const sj_model *m, dou
 {
     int n = sj_model_nodes(m);
     hsize_t dims[1] = {(hsize_t)n};
-    static const char *names[SJ_PROFILE_NAMES] = {"y_centre", "P", "phi", "v",
-                                                  "frictional_fraction"};
-    static const char *units[SJ_PROFILE_NAMES] = {"a", "F_u/a", "1", "a/t0", "1"};
     double *arr[SJ_PROFILE_NAMES];
-    for (int k = 0; k < SJ_PROFILE_NAMES; k++) arr[k] = buf + (size_t)k * (size_t)n;
-    sj_model_profiles(m, arr[0], arr[1], arr[2], arr[3], arr[4]);
+    model_profiles_ordered(m, buf, arr);
     char path[512];
     int rc = 0;
     for (int k = 0; k < SJ_PROFILE_NAMES; k++) {
-        snprintf(path, sizeof path, "%s/%s", group, names[k]);
-        rc |= sj_h5_write_array(f, path, arr[k], 1, dims, units[k]);
+        snprintf(path, sizeof path, "%s/%s", group, mprof_name[k]);
+        rc |= sj_h5_write_array(f, path, arr[k], 1, dims, mprof_unit[k]);
     }
     return rc;
 }
@@ -174,7 +232,7 @@ static int output_strains(const sj_params *p, double **out)
 }
 
 typedef struct series_set {
-    sj_h5_series scalar[5];
+    sj_h5_series scalar[N_MOBS];
     sj_h5_series prof[SJ_PROFILE_NAMES];
 } series_set;
 
@@ -184,13 +242,13 @@ static int append_output(series_set *ss, const sj_model *m, double *buf)
     sj_model_observe(m, &o);
     long long steps;
     sj_model_stats(m, &steps, NULL, NULL, NULL);
-    double sc[5] = {o.strain, o.wall, o.phi_mean, o.P_bottom, o.tau};
     int rc = 0;
-    for (int k = 0; k < 5; k++) rc |= sj_h5_series_append(&ss->scalar[k], steps, o.time, &sc[k]);
-    int n = sj_model_nodes(m);
+    for (int k = 0; k < N_MOBS; k++) {
+        double v = model_scalar(&o, mobs_name[k]);
+        rc |= sj_h5_series_append(&ss->scalar[k], steps, o.time, &v);
+    }
     double *arr[SJ_PROFILE_NAMES];
-    for (int k = 0; k < SJ_PROFILE_NAMES; k++) arr[k] = buf + (size_t)k * (size_t)n;
-    sj_model_profiles(m, arr[0], arr[1], arr[2], arr[3], arr[4]);
+    model_profiles_ordered(m, buf, arr);
     for (int k = 0; k < SJ_PROFILE_NAMES; k++)
         rc |= sj_h5_series_append(&ss->prof[k], steps, o.time, arr[k]);
     return rc;
@@ -209,7 +267,7 @@ static int run_transient(const sj_params *p, const char *cmdline)
     double *strains = NULL;
     int nout = output_strains(p, &strains);
     int n = sj_model_nodes(m);
-    double *buf = malloc((size_t)SJ_PROFILE_NAMES * (size_t)n * sizeof *buf);
+    double *buf = malloc((size_t)5 * (size_t)n * sizeof *buf);
     if (nout < 0 || !buf) {
         fprintf(stderr, "shearjam: model: out of memory\n");
         free(buf);
@@ -235,20 +293,15 @@ static int run_transient(const sj_params *p, const char *cmdline)
     }
     int rc = write_root_attrs(&f, p, cmdline);
     series_set ss;
-    static const char *snames[5] = {"strain", "wall_position", "phi", "P_bottom", "tau"};
-    static const char *sunits[5] = {"1", "a", "1", "F_u/a", "F_u/a"};
-    static const char *pnames[SJ_PROFILE_NAMES] = {"y_centre", "P", "phi", "v",
-                                                   "frictional_fraction"};
-    static const char *punits[SJ_PROFILE_NAMES] = {"a", "F_u/a", "1", "a/t0", "1"};
     char path[256];
-    for (int k = 0; k < 5; k++) {
-        snprintf(path, sizeof path, "/observables/%s", snames[k]);
-        rc |= sj_h5_series_create(&f, path, 0, NULL, sunits[k], &ss.scalar[k]);
+    for (int k = 0; k < N_MOBS; k++) {
+        snprintf(path, sizeof path, "/observables/%s", mobs_name[k]);
+        rc |= sj_h5_series_create(&f, path, 0, NULL, mobs_unit[k], &ss.scalar[k]);
     }
     hsize_t extra[1] = {(hsize_t)n};
     for (int k = 0; k < SJ_PROFILE_NAMES; k++) {
-        snprintf(path, sizeof path, "/observables/profiles/%s", pnames[k]);
-        rc |= sj_h5_series_create(&f, path, 1, extra, punits[k], &ss.prof[k]);
+        snprintf(path, sizeof path, "/observables/profiles/%s", mprof_name[k]);
+        rc |= sj_h5_series_create(&f, path, 1, extra, mprof_unit[k], &ss.prof[k]);
     }
     sj_model_obs o0;
     sj_model_observe(m, &o0);
@@ -287,7 +340,7 @@ static int run_transient(const sj_params *p, const char *cmdline)
     } else {
         rc = 1;
     }
-    for (int k = 0; k < 5; k++) sj_h5_series_close(&ss.scalar[k]);
+    for (int k = 0; k < N_MOBS; k++) sj_h5_series_close(&ss.scalar[k]);
     for (int k = 0; k < SJ_PROFILE_NAMES; k++) sj_h5_series_close(&ss.prof[k]);
     sj_h5_close(&f);
     if (rc != 0 && st == SJ_MODEL_OK)
@@ -360,7 +413,7 @@ static int run_sweep(const sj_params *p, const char *cmdline, int by_jf, const d
                 sj_model_observe(m, &o);
                 Pb[k] = o.P_bottom;
                 int n = sj_model_nodes(m);
-                double *buf = malloc((size_t)SJ_PROFILE_NAMES * (size_t)n * sizeof *buf);
+                double *buf = malloc((size_t)5 * (size_t)n * sizeof *buf);
                 char path[256];
                 snprintf(path, sizeof path, "/sweep/%s/%d", branch[b], k);
                 if (!buf) rc = 1;
@@ -412,6 +465,7 @@ int sj_model_main(int argc, char **argv)
     const char *sets[256];
     int nsets = 0;
     char err[768];
+    if (!model_rows_ok()) return 1;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {

@@ -9,7 +9,7 @@ int sj_meas_alloc(sj_meas *m, int n_bins)
 {
     memset(m, 0, sizeof *m);
     m->n_bins = n_bins;
-#define SJ_X(name, unit) if (!(m->prof.name = calloc((size_t)n_bins, sizeof(double)))) return -1;
+#define SJ_X(name, unit, help) if (!(m->prof.name = calloc((size_t)n_bins, sizeof(double)))) return -1;
     SJ_PROFILES(SJ_X)
 #undef SJ_X
     return 0;
@@ -17,7 +17,7 @@ int sj_meas_alloc(sj_meas *m, int n_bins)
 
 void sj_meas_free(sj_meas *m)
 {
-#define SJ_X(name, unit) free(m->prof.name);
+#define SJ_X(name, unit, help) free(m->prof.name);
     SJ_PROFILES(SJ_X)
 #undef SJ_X
     memset(m, 0, sizeof *m);

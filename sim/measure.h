@@ -10,39 +10,13 @@
  */
 #ifndef SJ_MEASURE_H
 #define SJ_MEASURE_H
+#include "io/observables.h"
 #include "sim/sim.h"
 
-/* Scalar observables: X(name, unit, help). Field names of struct sj_meas. */
-#define SJ_OBSERVABLES(X)                                                                      \
-    X(strain, "1", "shear strain of the phase")                                                \
-    X(wall_position, "a", "gap between the wall centre lines H + dH (walls), l_y (Lees-Edwards)") \
-    X(phi, "1", "area fraction of the mobile particles")                                       \
-    X(phi_bulk, "1", "area fraction away from the walls: the slab bulk_margin from each wall line") \
-    X(tau, "F_u/a", "shear stress: top-wall tangential force / l_x (walls), pair sigma_xy (LE)") \
-    X(tau_layer, "F_u/a", "mean pair shear stress sigma_xy over the layer")                    \
-    X(P_bottom, "F_u/a", "particle pressure on the bottom wall (walls), mean P (LE)")          \
-    X(P_mean, "F_u/a", "mean pair particle pressure -sigma_yy over the layer")                 \
-    X(mu, "1", "tau_layer / P_mean")                                                           \
-    X(frictional_fraction, "1", "fraction of contacts with |f_n| > f_rep")                     \
-    X(contacts_per_particle, "1", "contacts per mobile particle (wall contacts count once)")   \
-    X(max_overlap, "1", "largest reduced overlap -h")                                          \
-    X(dt, "t0", "time step of this step")                                                      \
-    X(wall_velocity, "a/t0", "top-wall vertical speed (walls)")                                \
-    X(wall_force_residual, "F_u", "total vertical force on the top wall after the solve")     \
-    X(solver_iterations, "1", "solver iterations (0 for CHOLMOD)")                             \
-    X(solver_residual, "1", "relative residual of the solve")                                  \
-    X(solver_fallbacks, "1", "PCG failures answered by CHOLMOD so far in the run")              \
-    X(solver_fallback_reason, "1", "why this step's PCG fell back to CHOLMOD: 0 none, 1-6 the PCG reason (maxit, indefinite A, indefinite M, NaN, breakdown, bad argument), 10 out of memory in the set-up, 11 operator set-up refused, 12 preconditioner block not positive definite") \
-    X(solve_seconds, "s", "wall-clock seconds of the solve")
-
-/* Profiles: X(name, unit). */
-#define SJ_PROFILES(X)                 \
-    X(y_centre, "a")                   \
-    X(P, "F_u/a")                      \
-    X(P_force_balance, "F_u/a")        \
-    X(sigma_xy, "F_u/a")               \
-    X(phi, "1")                        \
-    X(frictional_fraction, "1")
+/* Scalar observables and profiles of the DEM: X(name, unit, help), the rows of the table in
+ * io/observables.h that the DEM writes (field names of struct sj_meas, in table order). */
+#define SJ_OBSERVABLES(X) SJ_OBS_TABLE(SJ_OBS_DEM_ROW, X)
+#define SJ_PROFILES(X) SJ_PROF_TABLE(SJ_OBS_DEM_ROW, X)
 
 typedef struct sj_meas {
 #define SJ_X(name, unit, help) double name;
@@ -50,7 +24,7 @@ typedef struct sj_meas {
 #undef SJ_X
     int n_bins;
     struct {
-#define SJ_X(name, unit) double *name;
+#define SJ_X(name, unit, help) double *name;
         SJ_PROFILES(SJ_X)
 #undef SJ_X
     } prof;

@@ -24,7 +24,7 @@ enum {
     NOBS
 };
 enum {
-#define SJ_X(name, unit) PROF_##name,
+#define SJ_X(name, unit, help) PROF_##name,
     SJ_PROFILES(SJ_X)
 #undef SJ_X
     NPROF
@@ -40,12 +40,12 @@ static const char *obs_unit[] = {
 #undef SJ_X
 };
 static const char *prof_name[] = {
-#define SJ_X(name, unit) #name,
+#define SJ_X(name, unit, help) #name,
     SJ_PROFILES(SJ_X)
 #undef SJ_X
 };
 static const char *prof_unit[] = {
-#define SJ_X(name, unit) unit,
+#define SJ_X(name, unit, help) unit,
     SJ_PROFILES(SJ_X)
 #undef SJ_X
 };
@@ -117,7 +117,7 @@ static int obs_append(run_ctx *c, const obs_set *o)
     for (int k = 0; k < NOBS; k++)
         if (sj_store_append(&c->st, o->s[k], s->step, s->time, &v[k])) return -1;
     double *pr[] = {
-#define SJ_X(name, unit) m->prof.name,
+#define SJ_X(name, unit, help) m->prof.name,
         SJ_PROFILES(SJ_X)
 #undef SJ_X
     };

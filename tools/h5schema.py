@@ -40,6 +40,8 @@ Command line (mainly for testing):
     h5schema.py smoke DIR                    end-to-end test of every tool (exit 1 on failure)
 """
 import math
+import os
+import re
 import sys
 
 import numpy as np
@@ -53,45 +55,40 @@ except ImportError:  # pragma: no cover - the tools require h5py (tools/deps.sh 
 # Schema: names and units (the checker, tools/check_h5.py, and the plotters use these tables).
 # ---------------------------------------------------------------------------------------------
 
-#: scalar time series of a DEM file: name -> unit written by the synthetic generator
-DEM_SERIES = {
-    "strain": "1",
-    "wall_position": "a",          # top-wall gap H + dH (walls only)
-    "phi": "1",                    # over the gap between the wall centre lines
-    "phi_bulk": "1",               # slab bulk_margin away from each wall line (LE: = phi)
-    "tau": "F_u/a",                # wall shear stress (tangential wall force / l_x)
-    "tau_layer": "F_u/a",          # layer mean of sigma_xy (cross-check of tau, docs/physics.md §7)
-    "P_bottom": "F_u/a",           # P_p in the bottom layer
-    "P_mean": "F_u/a",
-    "mu": "1",
-    "frictional_fraction": "1",
-    "contacts_per_particle": "1",
-    "max_overlap": "1",
-    "dt": "t0",
-    "solver_iterations": "1",
-    "solver_residual": "1",
-}
+#: The observable table of io/observables.h (the one the DEM and the model write from), parsed
+#: from its rows R(X, name, "unit", dem, model, "meaning"): name -> (unit, dem, model, meaning),
+#: dem / model 0 not written, 1 written, 2 written and required of every file of that source.
+_OBS_ROW = re.compile(r'^R\(X, (\w+), "([^"]*)", ([012]), ([012]), "([^"]*)"\)')
+
+
+def _observable_table():
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "io", "observables.h")
+    scalars, profiles, cur = {}, {}, None
+    with open(path, encoding="utf-8") as f:
+        for line in f:
+            if line.startswith("#define SJ_OBS_TABLE"):
+                cur = scalars
+            elif line.startswith("#define SJ_PROF_TABLE"):
+                cur = profiles
+            m = _OBS_ROW.match(line.strip())
+            if m and cur is not None:
+                cur[m.group(1)] = (m.group(2), int(m.group(3)), int(m.group(4)), m.group(5))
+    if not scalars or not profiles:
+        raise RuntimeError(f"{path}: no observable rows parsed")
+    return scalars, profiles
+
+
+OBSERVABLES, PROFILES = _observable_table()
+#: scalar time series of a DEM file: name -> unit
+DEM_SERIES = {k: v[0] for k, v in OBSERVABLES.items() if v[1] >= 1}
 #: names every DEM file must have (wall_position only for walls: WALLS_ONLY_SERIES)
-DEM_REQUIRED_SERIES = [n for n in DEM_SERIES if n != "wall_position"]
+DEM_REQUIRED_SERIES = [k for k, v in OBSERVABLES.items() if v[1] == 2]
 WALLS_ONLY_SERIES = ["wall_position"]
 #: continuum-model files use the same names; these must exist
-MODEL_REQUIRED_SERIES = ["strain", "wall_position", "phi", "P_bottom"]
-
-DEM_PROFILES = {
-    "y_centre": "a",               # bin centres from the bottom wall centre line (they move)
-    "P": "F_u/a",                  # from pair force dipoles
-    "P_force_balance": "F_u/a",    # P_ext + vertical drag above y (docs/physics.md §7)
-    "sigma_xy": "F_u/a",
-    "phi": "1",
-    "frictional_fraction": "1",
-}
-MODEL_PROFILES = {
-    "y_centre": "a",
-    "P": "F_u/a",
-    "phi": "1",
-    "v": "a/t0",
-    "frictional_fraction": "1",
-}
+MODEL_REQUIRED_SERIES = [k for k, v in OBSERVABLES.items() if v[2] == 2]
+#: profiles (/observables/profiles/<name>): name -> unit
+DEM_PROFILES = {k: v[0] for k, v in PROFILES.items() if v[1] >= 1}
+MODEL_PROFILES = {k: v[0] for k, v in PROFILES.items() if v[2] >= 1}
 
 #: particle elements: name -> (trailing value shape after [n_frames, N], unit)
 PARTICLE_SERIES = {
