@@ -1,7 +1,11 @@
 #!/bin/sh
 # One job of a job list (tools/jobs.sh): run CMD with its output in PREFIX.log, and mark success
 # with PREFIX.done. A job whose PREFIX.done exists is skipped (re-running a list resumes it);
-# REDO=1 runs it again. Exit status: CMD's.
+# REDO=1 runs it again. A DEM run (CMD = BIN run ... --set output=OUT.h5) that was interrupted
+# (killed, or stopped by SIGTERM / SIGINT, e.g. by a Slurm time limit or GNU parallel) and left
+# its checkpoint OUT.h5.d/checkpoint.h5 is continued with `BIN run --restart OUT.h5` instead
+# of starting again (README "Crash safety and restart"); the log then holds both attempts.
+# Exit status: CMD's.
 #   tools/run_job.sh PREFIX CMD [ARG...]
 set -u
 if [ $# -lt 2 ]; then echo "usage: tools/run_job.sh PREFIX CMD [ARG...]" >&2; exit 2; fi
@@ -11,9 +15,31 @@ if [ -f "$prefix.done" ] && [ "${REDO:-0}" = 0 ]; then
 fi
 mkdir -p "$(dirname "$prefix")"
 rm -f "$prefix.done"
+# the run's output file, when CMD is a shearjam run
+out=""
+if [ "${2:-}" = run ]; then
+  for a in "$@"; do
+    case "$a" in output=*|output.output=*) out=${a#*=} ;; esac
+  done
+fi
 start=$(date +%s)
-"$@" > "$prefix.log" 2>&1
-rc=$?
+# The job runs in the background and this wrapper waits for it: SIGTERM / SIGINT sent to the
+# wrapper alone are passed on, and the wrapper outlives the run's last checkpoint either way.
+if [ -n "$out" ] && [ -f "$out.d/checkpoint.h5" ] && [ "${REDO:-0}" = 0 ]; then
+  echo "resume $(basename "$prefix") from $out.d/checkpoint.h5"
+  echo "# resumed from the checkpoint: $1 run --restart $out" >> "$prefix.log"
+  "$1" run --restart "$out" >> "$prefix.log" 2>&1 &
+else
+  "$@" > "$prefix.log" 2>&1 &
+fi
+child=$!
+trap 'kill -TERM "$child" 2>/dev/null' TERM
+trap 'kill -INT "$child" 2>/dev/null' INT
+while :; do
+  wait "$child"; rc=$?
+  kill -0 "$child" 2>/dev/null || break # wait returned for a signal: the child still runs
+done
+trap - TERM INT
 if [ $rc -eq 0 ]; then
   echo "$(( $(date +%s) - start )) s" > "$prefix.done"
   echo "done $(basename "$prefix") ($(( $(date +%s) - start )) s)"
