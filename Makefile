@@ -108,7 +108,7 @@ steady-sweep: deps
 # stored corpus (tests/test_fuzz_corpus.c). With -fopenmp=libgomp clang compiles the OpenMP
 # pragmas out: the harnesses run serially, which is what a fuzzer wants.
 FZ        := build-fuzz
-FZ_CFLAGS := -g -O1 -std=c11 -D_DEFAULT_SOURCE -Wall -Wno-unused-parameter -I. -I/usr/include/suitesparse \
+FZ_CFLAGS := -g -O1 -std=c11 -D_DEFAULT_SOURCE -Wall -Wno-unused-parameter -MMD -MP -I. -I/usr/include/suitesparse \
              $(shell pkg-config --cflags hdf5 2>/dev/null) -fopenmp=libgomp \
              -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer \
              -Wno-unused-function
@@ -141,4 +141,4 @@ readme: $(BIN)
 clean:
 	rm -rf $(BUILD) build-fuzz
 
--include $(LIB_OBJ:.o=.d) $(BUILD)/sim/main.d
+-include $(LIB_OBJ:.o=.d) $(BUILD)/sim/main.d $(wildcard $(FZ_OBJ:.o=.d) $(FZ_BIN:=.d))

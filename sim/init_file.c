@@ -204,8 +204,15 @@ static int read_row(hid_t file, const conf *c, const char *path, long long row, 
     hsize_t dims[4] = {0, 0, 0, 0};
     hid_t d = open_dset(file, c, path, &rank, dims, err, errlen);
     if (d < 0) return SJ_ERR_INPUT;
+    /* the product of the dims, without wrapping round (a damaged file may declare any dims: a
+     * product that wraps to `want` would let HDF5 read far past `out`) */
     hsize_t per = 1;
-    for (int k = row >= 0 ? 1 : 0; k < rank; k++) per *= dims[k];
+    int huge = 0;
+    for (int k = row >= 0 ? 1 : 0; k < rank; k++) {
+        if (dims[k] > ((hsize_t)1 << 31) || per > ((hsize_t)1 << 40) / (dims[k] ? dims[k] : 1)) huge = 1;
+        else per *= dims[k];
+    }
+    if (huge) per = 0;
     if (rank != want_rank || per != want || (row >= 0 && (hsize_t)row >= dims[0])) {
         if (row >= 0 && rank == want_rank && per == want)
             snprintf(err, errlen, "%s: dataset %s has %llu frames, frame %lld requested", c->path,

@@ -350,7 +350,8 @@ static int restore(run_ctx *c, const char *file, char **sets, int n_sets, char *
     rc = SJ_ERR_INPUT;
     double v, nseg, width, nser;
 #define X(name, lv)                                                                              \
-    if (sj_ckpt_get(&k, "run_" #name, &v) || !(v >= 0 && v <= 1e15 && v == floor(v)))          \
+    if (sj_ckpt_get(&k, "run_" #name, &v) || !(v >= 0 && v == floor(v)) ||                      \
+        v > (sizeof(lv) < 8 ? 2147483647.0 : 1e15))                                              \
         goto missing;                                                                            \
     lv = (__typeof__(lv))v;
     RUN_CKPT_SCALARS(X)

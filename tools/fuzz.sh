@@ -9,6 +9,9 @@
 # build-fuzz/NAME.log. Exit 1 if any harness found something.
 # Leaks inside libhdf5 (it leaks on some damaged files it fails to open) are suppressed
 # (tools/lsan.supp); the harnesses check instead that no HDF5 object the code opened stays open.
+# An allocation above 2 GiB fails (returns NULL) instead of ending the run: HDF5 asks for sizes
+# read from a damaged file (seen: 377 GB in H5C_protect) and then reports the failure, which
+# shearjam turns into an input error.
 set -u
 SECONDS_EACH=${1:?usage: tools/fuzz.sh SECONDS [HARNESS...]}
 shift
@@ -19,9 +22,10 @@ pids=""
 for n in $NAMES; do
   mkdir -p "$FZ/corpus/$n"
   LSAN_OPTIONS="suppressions=$(pwd)/tools/lsan.supp:print_suppressions=0" \
+  ASAN_OPTIONS="allocator_may_return_null=1:max_allocation_size_mb=2048" \
   SJ_FUZZ_DIR="$FZ/scratch" OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 \
     "$FZ/fuzz_$n" -max_total_time="$SECONDS_EACH" -timeout=20 -rss_limit_mb=2048 \
-      -malloc_limit_mb=1024 -print_final_stats=1 -artifact_prefix="$FZ/artifacts/$n-" \
+      -malloc_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$FZ/artifacts/$n-" \
       "$FZ/corpus/$n" "fuzz/corpus/$n" > "$FZ/$n.log" 2>&1 &
   pids="$pids $!"
 done
