@@ -12,7 +12,7 @@
  *       periodic copy of the base one (tile_err < 1e-8)
  *     per delta = 1e-2, 1e-3, 1e-4 on the same frozen state:
  *       CHOLMOD simplicial and supernodal (pattern marked dirty before each repeat, so every
- *         repeat analyses): analyze / factorize / solve seconds (s->res.t_*), the whole
+ *         repeat analyses): analyze / factorize / solve seconds (s->sol.res.t_*), the whole
  *         sj_sim_solve call, nnz(L), factorisation GFLOP/s (CHOLMOD's flop count / t_factor),
  *         relative residual; VALID when the residual is < 1e-8
  *       PCG (s->prm.solver = "pcg"), cold (x = 0) and warm (x = the previous step's solution):
@@ -92,18 +92,18 @@ static int bench_cholmod(ctx *c, sj_sim *s, const char *mode, const char *tag, c
     snprintf(s->prm.solver, sizeof s->prm.solver, "cholmod");
     snprintf(s->prm.cholmod_mode, sizeof s->prm.cholmod_mode, "%s", mode);
     for (int r = 0; r < R; r++) {
-        s->pattern_dirty = 1; /* re-analyse (and apply the mode) every repeat */
+        s->sol.pattern_dirty = 1; /* re-analyse (and apply the mode) every repeat */
         double t0 = sj_wtime();
         int rc = sj_sim_solve(s, err, errlen);
         tc[r] = sj_wtime() - t0;
         if (rc) return rc;
-        ta[r] = s->res.t_analyze;
-        tf[r] = s->res.t_factor;
-        ts[r] = s->res.t_solve;
+        ta[r] = s->sol.res.t_analyze;
+        tf[r] = s->sol.res.t_factor;
+        ts[r] = s->sol.res.t_solve;
         resid = fmax(resid, s->solve_resid);
     }
-    double lnz = s->res.cm.lnz, fl = s->res.cm.fl;
-    int ord = s->res.cm.method[s->res.cm.selected].ordering;
+    double lnz = s->sol.res.cm.lnz, fl = s->sol.res.cm.fl;
+    int ord = s->sol.res.cm.method[s->sol.res.cm.selected].ordering;
     char label[64];
     snprintf(label, sizeof label, "%s d=%.0e %s", tag, s->prm.delta,
              strcmp(mode, "simplicial") ? "super" : "simpl");
@@ -164,7 +164,7 @@ static double assembled_residual(const sj_sim *s, const double *b, const double 
     int nd = nd_of(s);
     double *y = malloc((size_t)nd * sizeof(double));
     if (!y) return NAN;
-    sj_res_apply(&s->res, x, y);
+    sj_res_apply(&s->sol.res, x, y);
     double rr = 0.0, bb = 0.0;
     for (int k = 0; k < nd; k++) {
         rr += (b[k] - y[k]) * (b[k] - y[k]);
@@ -193,8 +193,8 @@ static void time_apply(sj_op *op, const double *x, double *y, double *med, doubl
     if (mn) *mn = t[0];
 }
 
-/* Operator row of one state and delta; s was just solved by CHOLMOD at this delta (s->res and
- * s->b current, x_ch its solution). xprev: the warm start; do_pcg: also run PCG from here
+/* Operator row of one state and delta; s was just solved by CHOLMOD at this delta (s->sol.res and
+ * s->w.b current, x_ch its solution). xprev: the warm start; do_pcg: also run PCG from here
  * (when sj_sim_solve's PCG path is missing), else those columns are NaN. */
 static int bench_operator(ctx *c, sj_sim *s, const char *tag, const double *x_ch,
                           const double *xprev, int do_pcg)
@@ -227,7 +227,7 @@ static int bench_operator(ctx *c, sj_sim *s, const char *tag, const double *x_ch
         sj_rng_seed(st, 777);
         for (int k = 0; k < nd; k++) xr[k] = 2.0 * sj_rng_uniform(st) - 1.0;
         sj_op_apply(&op, xr, y1);
-        sj_res_apply(&s->res, xr, y2);
+        sj_res_apply(&s->sol.res, xr, y2);
         double op_err = bench_rel_maxdiff(y1, y2, nd);
         double bytes = (double)sj_op_bytes_per_apply(&op);
         double ta1, ta2 = NAN, ta2min = NAN;
@@ -250,18 +250,18 @@ static int bench_operator(ctx *c, sj_sim *s, const char *tag, const double *x_ch
                 if (warm) memcpy(xs, xprev, (size_t)nd * sizeof(double));
                 else memset(xs, 0, (size_t)nd * sizeof(double));
                 double a = sj_wtime();
-                sj_pcg_solve(&o, nd, sj_op_apply, &op, sj_bjacobi3_apply, P, s->b, xs, &pr, w);
+                sj_pcg_solve(&o, nd, sj_op_apply, &op, sj_bjacobi3_apply, P, s->w.b, xs, &pr, w);
                 tt[r] = sj_wtime() - a;
             }
             conv &= pr.reason == SJ_PCG_CONVERGED;
             it[warm] = pr.iterations;
             ts[warm] = bench_median(tt, R);
             vd[warm] = bench_rel_maxdiff(xs, x_ch, nd);
-            sj_res_apply(&s->res, xs, y2);
+            sj_res_apply(&s->sol.res, xs, y2);
             double rr = 0.0, bb = 0.0;
             for (int k = 0; k < nd; k++) {
-                rr += (s->b[k] - y2[k]) * (s->b[k] - y2[k]);
-                bb += s->b[k] * s->b[k];
+                rr += (s->w.b[k] - y2[k]) * (s->w.b[k] - y2[k]);
+                bb += s->w.b[k] * s->w.b[k];
             }
             res[warm] = sqrt(rr / bb);
         }
@@ -317,7 +317,7 @@ static int bench_state(ctx *c, sj_sim *s, const char *geo, const char *reg, doub
             return rc;
         if ((rc = bench_cholmod(c, s, "supernodal", tag, err, errlen))) return rc;
         memcpy(xch, s->x, (size_t)nd * sizeof(double));
-        memcpy(bch, s->b, (size_t)nd * sizeof(double));
+        memcpy(bch, s->w.b, (size_t)nd * sizeof(double));
         sj_measure(s, &mch);
 
         pcg_res pr[2];
@@ -335,14 +335,14 @@ static int bench_state(ctx *c, sj_sim *s, const char *geo, const char *reg, doub
         double res[2] = {NAN, NAN};
         if (pr[0].status == 0 || pr[1].status == 0) {
             /* residuals against the assembled matrix: one more, untimed, CHOLMOD assembly of
-             * this state (the PCG path need not keep s->res current) */
+             * this state (the PCG path need not keep s->sol.res current) */
             snprintf(s->prm.solver, sizeof s->prm.solver, "cholmod");
             if ((rc = sj_sim_solve(s, err, errlen))) return rc;
             for (int w = 0; w < 2; w++)
                 if (pr[w].status == 0) res[w] = assembled_residual(s, bch, xpc[w]);
         }
 #if BENCH_HAVE_OP
-        /* s->res and s->b are those of the CHOLMOD path here; PCG is driven from the bench only
+        /* s->sol.res and s->w.b are those of the CHOLMOD path here; PCG is driven from the bench only
          * when sj_sim_solve has no PCG path */
         if ((rc = bench_operator(c, s, tag, xch, xprev[d], pr[0].status != 0))) return rc;
 #endif

@@ -121,7 +121,7 @@ int sj_sim_ckpt_read(sj_ckpt *c, sj_sim *s, char *err, size_t errlen)
         miss = "warm_start";
         goto missing;
     }
-    s->pattern_dirty = 1;
+    s->sol.pattern_dirty = 1;
     return SJ_OK;
 missing:
     snprintf(err, errlen, "%s: checkpoint entry '%s' missing, of the wrong size or out of range",

@@ -78,7 +78,7 @@ void sj_measure(const sj_sim *s, sj_meas *m)
     for (int q = 0; q < pl->np; q++) {
         int i = pl->i[q], j = pl->j[q];
         double rx = pl->dist[q] * pl->nx[q], ry = pl->dist[q] * pl->ny[q];
-        double fx = s->pf[2 * q], fy = s->pf[2 * q + 1];
+        double fx = s->w.pf[2 * q], fy = s->w.pf[2 * q + 1];
         double cyy = ry * fy, cxy = 0.5 * (rx * fy + ry * fx);
         syy += cyy;
         sxy += cxy;
@@ -90,7 +90,7 @@ void sj_measure(const sj_sim *s, sj_meas *m)
             hmin = fmin(hmin, pl->h[q]);
             nc++;
             nc_wall += p->kind[j] != SJ_MOBILE;
-            int fr = s->pst[q] == SJ_CT_STICK || s->pst[q] == SJ_CT_SLIDE;
+            int fr = s->w.pst[q] == SJ_CT_STICK || s->w.pst[q] == SJ_CT_SLIDE;
             nfric += fr;
             double ym = p->y[i] + 0.5 * ry;
             spread(ncont, nb, y0, bw, !walls, ym, ym, 1.0);

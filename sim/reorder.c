@@ -149,10 +149,10 @@ int sj_sim_reorder_ws(sj_sim *s, sj_reorder_work *w)
 #define SJ_X(name, type, tag, persist) gather_##tag(p->name, perm, nm, w->buf);
     SJ_PARTICLE_FIELDS(SJ_X)
 #undef SJ_X
-    if (s->fs) gather_d(s->fs, perm, nm, 3, tmp);
+    if (s->w.fs) gather_d(s->w.fs, perm, nm, 3, tmp);
     /* solution / rhs: 3 per mobile particle, the top-wall entry 3 n_mob stays in place */
     if (s->x && s->cap_dof >= 3 * nm) gather_d(s->x, perm, nm, 3, tmp);
-    if (s->b && s->cap_dof >= 3 * nm) gather_d(s->b, perm, nm, 3, tmp);
+    if (s->w.b && s->cap_dof >= 3 * nm) gather_d(s->w.b, perm, nm, 3, tmp);
 
     /* ---- per pair: new ends, orientation, counting sort by the new i */
     if (np > 0) {
@@ -193,13 +193,13 @@ int sj_sim_reorder_ws(sj_sim *s, sj_reorder_work *w)
         gather_pair_##tag(pl->name, order, flip, np, width, SJ_PAIR_SIGN_##orient < 0, w->buf);
         SJ_PAIR_FIELDS(SJ_X)
 #undef SJ_X
-        if (s->cap_pair >= np) { /* the sim's per-pair work arrays of the current list */
-            if (s->pf) gather_pair_f64(s->pf, order, flip, np, 2, 1, tmp);
-            if (s->pfs) gather_pair_f64(s->pfs, order, flip, np, 2, 1, tmp);
-            if (s->pst) gather_u8(s->pst, order, np, w->buf);
+        if (s->w.cap_pair >= np) { /* the sim's per-pair work arrays of the current list */
+            if (s->w.pf) gather_pair_f64(s->w.pf, order, flip, np, 2, 1, tmp);
+            if (s->w.pfs) gather_pair_f64(s->w.pfs, order, flip, np, 2, 1, tmp);
+            if (s->w.pst) gather_u8(s->w.pst, order, np, w->buf);
         }
     }
-    s->pattern_dirty = 1;
+    s->sol.pattern_dirty = 1;
     w->seconds = omp_get_wtime() - t0;
     return SJ_OK;
 }

@@ -6,8 +6,8 @@
  *
  *   per particle, gathered through perm (new k <- old perm[k]):
  *     p.x y a theta vx vy w dxa dya kind id      (id is the stable original id: it moves too)
- *     s->fs [3 n]       (if allocated)
- *     s->x, s->b [3 per mobile, + the top-wall entry 3 n_mob which stays last] (if allocated)
+ *     s->w.fs [3 n]       (if allocated)
+ *     s->x, s->w.b [3 per mobile, + the top-wall entry 3 n_mob which stays last] (if allocated)
  *   per pair, old pair q = (i, j) becomes (inv[i], inv[j]); when inv[i] > inv[j] the pair is
  *   turned round (i <-> j) and every oriented quantity flips:
  *     nx, ny (unit vector i -> j)     -> -nx, -ny
@@ -22,7 +22,7 @@
  *   then the pairs are re-sorted by (i, j) (counting sort on i, insertion sort of the short
  *   rows on j) and start[] is rebuilt, so the list is again the CSR that sj_pairlist_build
  *   expects as its "previous list" (history carry-over) and sj_res_pattern expects as input.
- *   s->pattern_dirty = 1: the sparsity pattern and CHOLMOD's analysis refer to the old order.
+ *   s->sol.pattern_dirty = 1: the sparsity pattern and CHOLMOD's analysis refer to the old order.
  *
  * Pair-wall pairs keep i mobile (walls stay at [n_mob, n), above every mobile index), so only
  * mobile-mobile pairs can be turned round.
@@ -53,7 +53,7 @@ typedef struct sj_reorder_work {
 /* sj_sim_reorder — put the mobile particles in Morton order and remap everything that refers
  * to particle indices (see the block at the top of this file).
  *
- * Inputs:  s   a sim after sj_sim_init (s->x, s->fs, s->pf... may still be unallocated: they
+ * Inputs:  s   a sim after sj_sim_init (s->x, s->w.fs, s->w.pf... may still be unallocated: they
  *              are permuted only when present); s->pl any valid CSR list over s->p.n (empty is
  *              fine), typically the list about to be replaced by sj_pairlist_build
  * Output:  s   the same physical state in the new memory order; pattern_dirty = 1 (left as it

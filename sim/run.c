@@ -197,7 +197,7 @@ static int snapshot(run_ctx *c)
     rc |= sj_store_append(so, c->fr[FR_ang], st, t, buf);
     /* 0 no contact, 1 contacts all frictionless, 2 at least one frictional contact */
     for (int q = 0; q < s->pl.np; q++) {
-        int v = s->pst[q] == SJ_CT_NONE ? 0 : (s->pst[q] == SJ_CT_FRICTIONLESS ? 1 : 2);
+        int v = s->w.pst[q] == SJ_CT_NONE ? 0 : (s->w.pst[q] == SJ_CT_FRICTIONLESS ? 1 : 2);
         int i = id[s->pl.i[q]], j = id[s->pl.j[q]];
         fr[i] = fmax(fr[i], v);
         fr[j] = fmax(fr[j], v);
@@ -721,16 +721,16 @@ static int write_solve_pairs(run_ctx *c)
             double sg = flip ? -1.0 : 1.0;
             ii[r] = flip ? id[pl->j[q]] : id[pl->i[q]];
             jj[r] = flip ? id[pl->i[q]] : id[pl->j[q]];
-            st[r] = s->pst[q];
+            st[r] = s->w.pst[q];
             h[r] = pl->h[q];
             dist[r] = pl->dist[q];
             nrm[2 * r] = sg * pl->nx[q];
             nrm[2 * r + 1] = sg * pl->ny[q];
             /* the force on the listed i: on the memory j it is minus the force on memory i */
-            ft[2 * r] = sg * s->pf[2 * q];
-            ft[2 * r + 1] = sg * s->pf[2 * q + 1];
-            fs[2 * r] = sg * s->pfs[2 * q];
-            fs[2 * r + 1] = sg * s->pfs[2 * q + 1];
+            ft[2 * r] = sg * s->w.pf[2 * q];
+            ft[2 * r + 1] = sg * s->w.pf[2 * q + 1];
+            fs[2 * r] = sg * s->w.pfs[2 * q];
+            fs[2 * r + 1] = sg * s->w.pfs[2 * q + 1];
         }
         for (int r = 1; r < m; r++) { /* rows of equal i are contiguous: sort them on j */
             int k = r;
@@ -789,7 +789,7 @@ static int write_solve_stress(run_ctx *c)
     double A = sj_sim_area(s), sc[4] = {0}, sl[4] = {0}, sd[4] = {0}, sp[4] = {0}, sg[4] = {0};
     for (int q = 0; q < pl->np; q++) {
         double r[2] = {pl->dist[q] * pl->nx[q], pl->dist[q] * pl->ny[q]};
-        const double *ft = s->pf + 2 * q, *fs = s->pfs + 2 * q;
+        const double *ft = s->w.pf + 2 * q, *fs = s->w.pfs + 2 * q;
         double *hyd = pl->h[q] > 0.0 ? sl : sd;
         for (int a = 0; a < 2; a++)
             for (int b = 0; b < 2; b++) {

@@ -87,7 +87,7 @@ static int relax_overlaps(sj_sim *s, double tol, int maxit)
     if (!fx || !fy) { free(fx); free(fy); return -1; }
     double worst = 0.0;
     for (int it = 0; it < maxit; it++) {
-        if (it % 10 == 0 && sj_pairlist_build(&s->cells, p, &s->box, 0.0, 0.6, &s->pl)) {
+        if (it % 10 == 0 && sj_pairlist_build(&s->sol.cells, p, &s->box, 0.0, 0.6, &s->pl)) {
             free(fx); free(fy); return -1;
         }
         memset(fx, 0, (size_t)nm * sizeof(double));
@@ -230,17 +230,17 @@ static int insert_random(sj_sim *s, double c, char *err, size_t errlen)
 static int grow_arrays(sj_sim *s)
 {
     int np = s->pl.np;
-    if (np > s->cap_pair) {
+    if (np > s->w.cap_pair) {
         int cap = np + np / 8 + 64; /* lists grow slowly: 12 % slack */
-        free(s->pf); free(s->pfs); free(s->pst); free(s->pimp); free(s->ig); free(s->L);
-        s->pf = malloc((size_t)cap * 2 * sizeof(double));
-        s->pfs = malloc((size_t)cap * 2 * sizeof(double));
-        s->pst = malloc((size_t)cap);
-        s->pimp = malloc((size_t)cap);
-        s->ig = malloc((size_t)cap * sizeof(double));
-        s->L = malloc((size_t)cap * sizeof(double));
-        if (!s->pf || !s->pfs || !s->pst || !s->pimp || !s->ig || !s->L) return -1;
-        s->cap_pair = cap;
+        free(s->w.pf); free(s->w.pfs); free(s->w.pst); free(s->w.pimp); free(s->w.ig); free(s->w.L);
+        s->w.pf = malloc((size_t)cap * 2 * sizeof(double));
+        s->w.pfs = malloc((size_t)cap * 2 * sizeof(double));
+        s->w.pst = malloc((size_t)cap);
+        s->w.pimp = malloc((size_t)cap);
+        s->w.ig = malloc((size_t)cap * sizeof(double));
+        s->w.L = malloc((size_t)cap * sizeof(double));
+        if (!s->w.pf || !s->w.pfs || !s->w.pst || !s->w.pimp || !s->w.ig || !s->w.L) return -1;
+        s->w.cap_pair = cap;
     }
     return 0;
 }
@@ -377,15 +377,15 @@ void sj_sim_free(sj_sim *s)
 {
     sj_particles_free(&s->p);
     sj_pairs_free(&s->pl);
-    sj_cells_free(&s->cells);
-    sj_res_free(&s->res);
-    sj_reorder_work_free(&s->reo);
-    sj_op_free(&s->op);
-    sj_bjacobi3_free(&s->bj);
-    sj_pcg_work_free(&s->pw);
-    free(s->blocks);
-    free(s->fs); free(s->pf); free(s->pfs); free(s->pst); free(s->pimp); free(s->x); free(s->b); free(s->tbuf);
-    free(s->ig); free(s->L);
+    sj_cells_free(&s->sol.cells);
+    sj_res_free(&s->sol.res);
+    sj_reorder_work_free(&s->sol.reo);
+    sj_op_free(&s->sol.op);
+    sj_bjacobi3_free(&s->sol.bj);
+    sj_pcg_work_free(&s->sol.pw);
+    free(s->w.blocks);
+    free(s->w.fs); free(s->w.pf); free(s->w.pfs); free(s->w.pst); free(s->w.pimp); free(s->x); free(s->w.b); free(s->w.tbuf);
+    free(s->w.ig); free(s->w.L);
     memset(s, 0, sizeof *s);
 }
 
@@ -403,13 +403,13 @@ int sj_sim_update_pairs(sj_sim *s, int force)
     }
     /* memory order along a Morton curve before the list is rebuilt (the reorder remaps the old
      * list, whose history the rebuild then carries over) */
-    if (s->prm.reorder && sj_sim_reorder_ws(s, &s->reo) == SJ_ERR_NOMEM) return -1;
-    if (sj_pairlist_build(&s->cells, p, &s->box, s->prm.h_cut, s->prm.skin, &s->pl)) return -1;
+    if (s->prm.reorder && sj_sim_reorder_ws(s, &s->sol.reo) == SJ_ERR_NOMEM) return -1;
+    if (sj_pairlist_build(&s->sol.cells, p, &s->box, s->prm.h_cut, s->prm.skin, &s->pl)) return -1;
     memset(p->dxa, 0, (size_t)p->n * sizeof(double));
     memset(p->dya, 0, (size_t)p->n * sizeof(double));
     s->dgamma_rebuild = 0.0;
     s->n_rebuild++;
-    s->pattern_dirty = 1;
+    s->sol.pattern_dirty = 1;
     return grow_arrays(s);
 }
 
@@ -454,14 +454,14 @@ static void pair_coef(const sj_sim *s, int q, sj_lub_coef *c)
     sj_lub_coef_ref(s->p.a[i], s->p.a[j], s->pl.h[q], s->prm.delta, c);
 }
 
-/* The same from the size-class prefactors and this step's gap functions s->ig, s->L (computed
+/* The same from the size-class prefactors and this step's gap functions s->w.ig, s->w.L (computed
  * once per step by the dispatched pairs_gap kernel; equal to pair_coef to rounding). */
 static void pair_coef_gap(const sj_sim *s, int q, sj_lub_coef *c)
 {
     int i = s->pl.i[q], j = s->pl.j[q];
     sj_lub_class k;
     sj_lub_class_ref(s->p.a[i], s->p.a[j], &k);
-    double ig = s->ig[q], L = s->L[q];
+    double ig = s->w.ig[q], L = s->w.L[q];
     *c = (sj_lub_coef){k.xa * ig, k.ya * L, k.b1 * L, k.b2 * L, k.c1 * L, k.c2 * L, k.c12 * L};
 }
 
@@ -483,7 +483,7 @@ static void pair_hydro(const sj_sim *s, int q, const double *vi, const double *v
         fj[a] -= rj[a];
     }
     sj_lub_strain_class_ref(s->p.a[i], s->p.a[j], &k);
-    sj_lub_strain_apply_ref(&k, s->ig[q], s->L[q], s->pl.nx[q], s->pl.ny[q], 0.0, 0.5 * s->gdot,
+    sj_lub_strain_apply_ref(&k, s->w.ig[q], s->w.L[q], s->pl.nx[q], s->pl.ny[q], 0.0, 0.5 * s->gdot,
                             fi, fj);
 }
 
@@ -492,14 +492,14 @@ static void pair_hydro(const sj_sim *s, int q, const double *vi, const double *v
  * list has the mobile particle at i. */
 static int pair_stiff(const sj_sim *s, int q, sj_lub_coef *c)
 {
-    if (!s->pimp[q]) return 0;
-    sj_contact_stiffness(&s->cp, s->p.a[s->pl.i[q]], s->p.a[s->pl.j[q]], s->pst[q], s->dt_imp, c);
+    if (!s->w.pimp[q]) return 0;
+    sj_contact_stiffness(&s->cp, s->p.a[s->pl.i[q]], s->p.a[s->pl.j[q]], s->w.pst[q], s->dt_imp, c);
     return 1;
 }
 
 static double spring_dt_bound(const sj_sim *s, int q);
 
-/* Which contacts carry an implicit block this solve (s->pimp, after springs): with the implicit
+/* Which contacts carry an implicit block this solve (s->w.pimp, after springs): with the implicit
  * springs on (s->dt_imp > 0), those whose explicit update would not be safe at the step the
  * blocks are built for, dt_imp > spring_cfl * 2 zeta / k (spring_dt_bound; spring_cfl = 0:
  * every contact). The others stay explicit, and add no stiffness to the solve. */
@@ -509,7 +509,7 @@ static void implicit_contacts(sj_sim *s)
     const double cfl = s->prm.spring_cfl;
 #pragma omp parallel for schedule(static)
     for (int q = 0; q < pl->np; q++)
-        s->pimp[q] = s->dt_imp > 0.0 && s->pst[q] != SJ_CT_NONE &&
+        s->w.pimp[q] = s->dt_imp > 0.0 && s->w.pst[q] != SJ_CT_NONE &&
                      (cfl <= 0.0 || s->dt_imp > cfl * spring_dt_bound(s, q));
 }
 
@@ -535,18 +535,18 @@ static void gap_functions(sj_sim *s)
     {
         int nt = omp_get_num_threads(), t = omp_get_thread_num();
         int q0 = (int)((long)pl->np * t / nt), q1 = (int)((long)pl->np * (t + 1) / nt);
-        K->pairs_gap(q1 - q0, pl->h + q0, s->prm.delta, s->prm.h_cut, s->ig + q0, s->L + q0);
+        K->pairs_gap(q1 - q0, pl->h + q0, s->prm.delta, s->prm.h_cut, s->w.ig + q0, s->w.L + q0);
     }
 }
 
 static int ensure_dof(sj_sim *s, int n)
 {
     if (n <= s->cap_dof) return 0;
-    free(s->x); free(s->b);
+    free(s->x); free(s->w.b);
     s->x = calloc((size_t)n, sizeof(double));
-    s->b = calloc((size_t)n, sizeof(double));
+    s->w.b = calloc((size_t)n, sizeof(double));
     s->cap_dof = n;
-    return (s->x && s->b) ? 0 : -1;
+    return (s->x && s->w.b) ? 0 : -1;
 }
 
 int sj_sim_reserve_dof(sj_sim *s, int n) { return ensure_dof(s, n) ? SJ_ERR_NOMEM : SJ_OK; }
@@ -559,32 +559,32 @@ static int ensure_tbuf(sj_sim *s, size_t len)
 {
     int T = omp_get_max_threads();
     size_t need = (size_t)T * len;
-    if (need > s->cap_tbuf) {
-        free(s->tbuf);
-        s->tbuf = malloc(need * sizeof(double));
-        s->cap_tbuf = s->tbuf ? need : 0;
-        if (!s->tbuf) return -1;
+    if (need > s->w.cap_tbuf) {
+        free(s->w.tbuf);
+        s->w.tbuf = malloc(need * sizeof(double));
+        s->w.cap_tbuf = s->w.tbuf ? need : 0;
+        if (!s->w.tbuf) return -1;
     }
-    s->tbuf_len = len;
-    s->tbuf_threads = T;
+    s->w.tbuf_len = len;
+    s->w.tbuf_threads = T;
     return 0;
 }
 
 static double *thread_buffer(sj_sim *s)
 {
-    double *f = s->tbuf + (size_t)omp_get_thread_num() * s->tbuf_len;
-    memset(f, 0, s->tbuf_len * sizeof(double));
+    double *f = s->w.tbuf + (size_t)omp_get_thread_num() * s->w.tbuf_len;
+    memset(f, 0, s->w.tbuf_len * sizeof(double));
     return f;
 }
 
 /* out[k] (+)= sum over the threads of the region that filled the buffers, in thread order. */
 static void sum_thread_buffers(const sj_sim *s, int nthreads, double *out, int add)
 {
-    size_t len = s->tbuf_len;
+    size_t len = s->w.tbuf_len;
 #pragma omp parallel for schedule(static)
     for (size_t k = 0; k < len; k++) {
         double v = add ? out[k] : 0.0;
-        for (int t = 0; t < nthreads; t++) v += s->tbuf[(size_t)t * len + k];
+        for (int t = 0; t < nthreads; t++) v += s->w.tbuf[(size_t)t * len + k];
         out[k] = v;
     }
 }
@@ -612,14 +612,14 @@ static int springs(sj_sim *s)
         for (int b0 = q0; b0 < q1; b0 += BLK) {
             int m = q1 - b0 < BLK ? q1 - b0 : BLK;
             K->pairs_spring(m, pl->i + b0, pl->j + b0, p->a, pl->h + b0, pl->nx + b0, pl->ny + b0,
-                            pl->xi + b0, &s->cp, s->pst + b0, bfi, btj);
+                            pl->xi + b0, &s->cp, s->w.pst + b0, bfi, btj);
             for (int r = 0; r < m; r++) {
                 int q = b0 + r, i = pl->i[q], j = pl->j[q];
                 const double *fi = bfi + 3 * r;
-                pl->contact[q] = s->pst[q] != SJ_CT_NONE;
-                s->pfs[2 * q] = fi[0];
-                s->pfs[2 * q + 1] = fi[1];
-                if (s->pst[q] == SJ_CT_NONE) continue;
+                pl->contact[q] = s->w.pst[q] != SJ_CT_NONE;
+                s->w.pfs[2 * q] = fi[0];
+                s->w.pfs[2 * q + 1] = fi[1];
+                if (s->w.pst[q] == SJ_CT_NONE) continue;
                 for (int c = 0; c < 3; c++) f[3 * i + c] += fi[c];
                 f[3 * j] -= fi[0];
                 f[3 * j + 1] -= fi[1];
@@ -627,7 +627,7 @@ static int springs(sj_sim *s)
             }
         }
     }
-    sum_thread_buffers(s, used, s->fs, 0);
+    sum_thread_buffers(s, used, s->w.fs, 0);
     return SJ_OK;
 }
 
@@ -640,12 +640,12 @@ static int build_rhs(sj_sim *s)
     const sj_particles *p = &s->p;
     const sj_pairs *pl = &s->pl;
     int nm = p->n_mob, walls = s->box.kind == SJ_GEOM_WALLS, nd = 3 * nm + walls;
-    double *b = s->b;
-    for (int k = 0; k < 3 * nm; k++) b[k] = s->fs[k];
+    double *b = s->w.b;
+    for (int k = 0; k < 3 * nm; k++) b[k] = s->w.fs[k];
     if (walls) {
         b[3 * nm] = -s->P_ext * s->box.lx;
         for (int k = nm; k < p->n; k++)
-            if (p->kind[k] == SJ_WALL_TOP) b[3 * nm] += s->fs[3 * k + 1];
+            if (p->kind[k] == SJ_WALL_TOP) b[3 * nm] += s->w.fs[3 * k + 1];
     }
     if (ensure_tbuf(s, (size_t)nd)) return SJ_ERR_NOMEM;
     int used = 1;
@@ -686,19 +686,19 @@ static int solve_cholmod(sj_sim *s, char *err, size_t errlen)
     sj_particles *p = &s->p;
     sj_pairs *pl = &s->pl;
     int nm = p->n_mob, walls = s->box.kind == SJ_GEOM_WALLS, wall_dof = walls ? 1 : 0;
-    if (s->pattern_dirty || s->res.n_dof != 3 * nm + wall_dof) {
-        sj_res_set_mode(&s->res, s->prm.cholmod_mode);
-        if (sj_res_pattern(&s->res, p, pl, wall_dof)) return SJ_ERR_NOMEM;
-        s->pattern_dirty = 0;
+    if (s->sol.pattern_dirty || s->sol.res.n_dof != 3 * nm + wall_dof) {
+        sj_res_set_mode(&s->sol.res, s->prm.cholmod_mode);
+        if (sj_res_pattern(&s->sol.res, p, pl, wall_dof)) return SJ_ERR_NOMEM;
+        s->sol.pattern_dirty = 0;
     }
-    int nd = s->res.n_dof;
-    sj_res_zero(&s->res);
+    int nd = s->sol.res.n_dof;
+    sj_res_zero(&s->sol.res);
     for (int k = 0; k < nm; k++) {
         double D[9] = {p->a[k], 0, 0, 0, p->a[k], 0, 0, 0, (4.0 / 3.0) * p->a[k] * p->a[k] * p->a[k]};
-        sj_res_add_diag(&s->res, k, D);
+        sj_res_add_diag(&s->sol.res, k, D);
     }
     for (int k = nm; k < p->n; k++) /* Stokes drag of the permeable top wall */
-        if (walls && p->kind[k] == SJ_WALL_TOP) sj_res_add_wall_diag(&s->res, p->a[k]);
+        if (walls && p->kind[k] == SJ_WALL_TOP) sj_res_add_wall_diag(&s->sol.res, p->a[k]);
     for (int q = 0; q < pl->np; q++) {
         if (pl->h[q] >= s->prm.h_cut) continue;
         sj_lub_coef c, cs;
@@ -709,14 +709,14 @@ static int solve_cholmod(sj_sim *s, char *err, size_t errlen)
             c.c1 += cs.c1; c.c2 += cs.c2; c.c12 += cs.c12;
         }
         sj_lub_pair_matrix_ref(&c, pl->nx[q], pl->ny[q], M);
-        sj_res_add_pair(&s->res, q, pl->i[q], pl->j[q], p->kind[pl->j[q]], M);
+        sj_res_add_pair(&s->sol.res, q, pl->i[q], pl->j[q], p->kind[pl->j[q]], M);
     }
-    int rc = sj_res_factor_solve(&s->res, s->b, s->x, walls && strcmp(s->prm.wall_solve, "schur") == 0);
+    int rc = sj_res_factor_solve(&s->sol.res, s->w.b, s->x, walls && strcmp(s->prm.wall_solve, "schur") == 0);
     s->solve_iters = 0;
     s->solve_path = SJ_PATH_CHOLMOD;
     s->n_cholmod++;
     if (rc == -1) {
-        int d = s->res.not_posdef_dof, part = d / 3;
+        int d = s->sol.res.not_posdef_dof, part = d / 3;
         snprintf(err, errlen, "step %lld, strain %.6g: resistance matrix not positive definite "
                  "(CHOLMOD) at unknown %d (%s)", s->step, s->strain, d,
                  part < nm ? "particle" : "top wall");
@@ -728,17 +728,17 @@ static int solve_cholmod(sj_sim *s, char *err, size_t errlen)
     }
     if (rc) {
         snprintf(err, errlen, "step %lld, strain %.6g: CHOLMOD failed (status %d)", s->step,
-                 s->strain, s->res.cm.status);
+                 s->strain, s->sol.res.cm.status);
         return SJ_ERR_NUMERIC;
     }
     /* residual of the returned solution */
     double *y = malloc((size_t)nd * sizeof(double));
     if (!y) return SJ_ERR_NOMEM;
-    sj_res_apply(&s->res, s->x, y);
+    sj_res_apply(&s->sol.res, s->x, y);
     double rr = 0.0, bb = 0.0;
     for (int k = 0; k < nd; k++) {
-        rr += (s->b[k] - y[k]) * (s->b[k] - y[k]);
-        bb += s->b[k] * s->b[k];
+        rr += (s->w.b[k] - y[k]) * (s->w.b[k] - y[k]);
+        bb += s->w.b[k] * s->w.b[k];
     }
     free(y);
     s->solve_resid = bb > 0 ? sqrt(rr / bb) : sqrt(rr);
@@ -753,12 +753,12 @@ static int pcg_setup(sj_sim *s, int wall_dof)
     sj_particles *p = &s->p;
     int nm = p->n_mob, nd = 3 * nm + wall_dof;
     /* the step's gap functions (gap_functions), also used by the right-hand side */
-    int orc = sj_op_build_gap(&s->op, p, &s->pl, s->ig, s->L, s->prm.delta, s->prm.h_cut, wall_dof);
+    int orc = sj_op_build_gap(&s->sol.op, p, &s->pl, s->w.ig, s->w.L, s->prm.delta, s->prm.h_cut, wall_dof);
     if (orc != SJ_OP_OK) return orc == SJ_OP_ENOMEM ? SJ_FB_SETUP_NOMEM : SJ_FB_SETUP_OPERATOR;
     if (s->dt_imp > 0.0) { /* the implicit spring blocks of the contacts (pair_stiff) */
         const sj_pairs *pl = &s->pl;
         int nc = 0;
-        for (int q = 0; q < pl->np; q++) nc += s->pimp[q];
+        for (int q = 0; q < pl->np; q++) nc += s->w.pimp[q];
         int *ci = malloc((size_t)(nc + 1) * 2 * sizeof(int));
         double *cn = malloc((size_t)(nc + 1) * 2 * sizeof(double));
         sj_lub_coef *cc = malloc((size_t)(nc + 1) * sizeof(sj_lub_coef));
@@ -774,30 +774,30 @@ static int pcg_setup(sj_sim *s, int wall_dof)
                 cn[nc + 1 + e] = pl->ny[q];
                 e++;
             }
-            orc = sj_op_set_stiffness(&s->op, e, ci, ci + nc + 1, cn, cn + nc + 1, cc);
+            orc = sj_op_set_stiffness(&s->sol.op, e, ci, ci + nc + 1, cn, cn + nc + 1, cc);
             if (orc != SJ_OP_OK) bad = orc == SJ_OP_ENOMEM ? SJ_FB_SETUP_NOMEM : SJ_FB_SETUP_OPERATOR;
         }
         free(ci); free(cn); free(cc);
         if (bad) return bad;
     }
-    if (s->cap_blocks < 9 * nm) {
-        free(s->blocks);
-        s->blocks = malloc((size_t)9 * nm * sizeof(double));
-        s->cap_blocks = s->blocks ? 9 * nm : 0;
-        if (!s->blocks) return SJ_FB_SETUP_NOMEM;
+    if (s->w.cap_blocks < 9 * nm) {
+        free(s->w.blocks);
+        s->w.blocks = malloc((size_t)9 * nm * sizeof(double));
+        s->w.cap_blocks = s->w.blocks ? 9 * nm : 0;
+        if (!s->w.blocks) return SJ_FB_SETUP_NOMEM;
     }
     double wdiag = 0.0;
-    sj_op_diag_blocks(&s->op, s->blocks, &wdiag);
-    if (!s->bj || s->bj->nb != nm || s->bj->tail != wall_dof) {
-        sj_bjacobi3_free(&s->bj);
-        s->bj = sj_bjacobi3_alloc(nm, wall_dof);
+    sj_op_diag_blocks(&s->sol.op, s->w.blocks, &wdiag);
+    if (!s->sol.bj || s->sol.bj->nb != nm || s->sol.bj->tail != wall_dof) {
+        sj_bjacobi3_free(&s->sol.bj);
+        s->sol.bj = sj_bjacobi3_alloc(nm, wall_dof);
     }
-    if (!s->pw || s->pw->n < nd) {
-        sj_pcg_work_free(&s->pw);
-        s->pw = sj_pcg_work_alloc(nd);
+    if (!s->sol.pw || s->sol.pw->n < nd) {
+        sj_pcg_work_free(&s->sol.pw);
+        s->sol.pw = sj_pcg_work_alloc(nd);
     }
-    if (!s->bj || !s->pw) return SJ_FB_SETUP_NOMEM;
-    return sj_bjacobi3_build(s->bj, s->blocks, wdiag) == SJ_BJ_OK ? 0 : SJ_FB_SETUP_PRECOND;
+    if (!s->sol.bj || !s->sol.pw) return SJ_FB_SETUP_NOMEM;
+    return sj_bjacobi3_build(s->sol.bj, s->w.blocks, wdiag) == SJ_BJ_OK ? 0 : SJ_FB_SETUP_PRECOND;
 }
 
 const char *sj_fallback_name(int reason)
@@ -831,8 +831,8 @@ static int solve_pcg(sj_sim *s)
     o.tol = s->prm.pcg_tol;
     o.maxit = s->prm.pcg_maxit;
     sj_pcg_result r;
-    sj_pcg_reason why = sj_pcg_solve(&o, nd, sj_op_apply, &s->op, sj_bjacobi3_apply, s->bj, s->b,
-                                     s->x, &r, s->pw);
+    sj_pcg_reason why = sj_pcg_solve(&o, nd, sj_op_apply, &s->sol.op, sj_bjacobi3_apply, s->sol.bj, s->w.b,
+                                     s->x, &r, s->sol.pw);
     s->solve_iters = r.iterations;
     s->solve_resid = r.relres;
     if (why != SJ_PCG_CONVERGED) {
@@ -855,8 +855,8 @@ int sj_sim_solve(sj_sim *s, char *err, size_t errlen)
     sj_particles *p = &s->p;
     sj_pairs *pl = &s->pl;
     int nm = p->n_mob, walls = s->box.kind == SJ_GEOM_WALLS;
-    if (!s->fs) s->fs = malloc((size_t)3 * p->n * sizeof(double));
-    if (!s->fs || grow_arrays(s)) return SJ_ERR_NOMEM;
+    if (!s->w.fs) s->w.fs = malloc((size_t)3 * p->n * sizeof(double));
+    if (!s->w.fs || grow_arrays(s)) return SJ_ERR_NOMEM;
     /* the implicit spring blocks of this solve use the step the last one allowed (sj_sim_dt) */
     s->dt_imp = s->prm.spring_implicit ? s->dt_imp_next : 0.0;
     SJ_TIMER_START(step_geometry);
@@ -922,7 +922,7 @@ int sj_sim_solve(sj_sim *s, char *err, size_t errlen)
 #pragma omp parallel for schedule(static)
     for (int q = 0; q < pl->np; q++) {
         int i = pl->i[q], j = pl->j[q];
-        double fx = s->pfs[2 * q], fy = s->pfs[2 * q + 1];
+        double fx = s->w.pfs[2 * q], fy = s->w.pfs[2 * q + 1];
         if (pl->h[q] < s->prm.h_cut) {
             double fi[3] = {0, 0, 0}, fj[3] = {0, 0, 0}, vj[3];
             const double vi[3] = {s->x[3 * i], s->x[3 * i + 1], s->x[3 * i + 2]};
@@ -942,14 +942,14 @@ int sj_sim_solve(sj_sim *s, char *err, size_t errlen)
             fx += fi[0];
             fy += fi[1];
         }
-        s->pf[2 * q] = fx;
-        s->pf[2 * q + 1] = fy;
+        s->w.pf[2 * q] = fx;
+        s->w.pf[2 * q + 1] = fy;
     }
     /* the top-wall balance after the solve: pressure, pair forces and the wall's drag */
     double fwall = walls ? -s->P_ext * s->box.lx : 0.0;
     if (walls) {
         for (int q = 0; q < pl->np; q++)
-            if (p->kind[pl->j[q]] == SJ_WALL_TOP) fwall -= s->pf[2 * q + 1];
+            if (p->kind[pl->j[q]] == SJ_WALL_TOP) fwall -= s->w.pf[2 * q + 1];
         for (int k = nm; k < p->n; k++)
             if (p->kind[k] == SJ_WALL_TOP) fwall -= p->a[k] * vy_top;
     }
@@ -974,7 +974,7 @@ static double spring_dt_bound(const sj_sim *s, int q)
     sj_lub_coef c;
     pair_coef_gap(s, q, &c);
     double dt = c.xa * (ai + aj) / s->prm.kn;
-    if (s->pst[q] == SJ_CT_STICK || s->pst[q] == SJ_CT_SLIDE) {
+    if (s->w.pst[q] == SJ_CT_STICK || s->w.pst[q] == SJ_CT_SLIDE) {
         double Ci = c.c1 + (4.0 / 3.0) * ai * ai * ai;
         double Cj = s->p.kind[j] == SJ_MOBILE ? c.c2 + (4.0 / 3.0) * aj * aj * aj
                                               : INFINITY; /* walls do not rotate */
@@ -1035,7 +1035,7 @@ int sj_sim_advance(sj_sim *s, double dt, char *err, size_t errlen)
         if (pl->h[q] < hmin) { hmin = pl->h[q]; qmin = q; }
 #pragma omp parallel for schedule(static)
     for (int q = 0; q < pl->np; q++) {
-        if (s->pst[q] == SJ_CT_NONE || s->pst[q] == SJ_CT_FRICTIONLESS) continue;
+        if (s->w.pst[q] == SJ_CT_NONE || s->w.pst[q] == SJ_CT_FRICTIONLESS) continue;
         int i = pl->i[q], j = pl->j[q];
         double vi[3] = {p->vx[i], p->vy[i], p->w[i]};
         double vj[3] = {p->vx[j] + pl->dvx_inf[q], p->vy[j], p->w[j]};

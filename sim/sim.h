@@ -28,6 +28,34 @@
 #include "solver/pcg.h"
 #include "solver/resistance.h"
 
+/* Solver contexts of a run (rebuilt on demand from the state; not in the checkpoint). */
+typedef struct sj_sim_solvers {
+    sj_cells cells;         /* cell list of the pair-list builds */
+    sj_resistance res;      /* assembled R + CHOLMOD (reference path) */
+    sj_op op;               /* matrix-free R (fast path) */
+    sj_bjacobi3 *bj;        /* its 3x3 block-Jacobi preconditioner */
+    sj_pcg_work *pw;
+    sj_reorder_work reo;    /* Morton reordering scratch (sim/reorder.c) */
+    int pattern_dirty;      /* pair list rebuilt: the solver must re-analyse */
+} sj_sim_solvers;
+
+/* Per-step work arrays (recomputed every step from the state; not in the checkpoint). */
+typedef struct sj_sim_work {
+    double *blocks;       /* 9 per mobile particle: diagonal blocks of R */
+    int cap_blocks;
+    double *fs;           /* spring force/torque per particle [3 n] */
+    double *pf;           /* total pair force on i per pair [2 np] (springs + lub + dashpot) */
+    double *pfs;          /* spring force on i per pair [2 np] */
+    unsigned char *pst;   /* SJ_CT_* state per pair */
+    unsigned char *pimp;  /* 1: the pair's implicit spring block is in this solve (sim.c) */
+    double *ig, *L;       /* per pair 1/g and log(1/g), g = max(h,0) + delta (0 beyond h_cut) */
+    int cap_pair;
+    double *tbuf;         /* per-thread accumulation buffers (see sim.c) */
+    size_t cap_tbuf, tbuf_len;
+    int tbuf_threads;
+    double *b;            /* right-hand side [n_dof] */
+} sj_sim_work;
+
 /* The persistent scalars of a run, X(type, name, meaning): members of sj_sim below and the
  * checkpoint's scalar entries (sim/checkpoint.c), from this one list. Together with the box,
  * the particle and pair tables (core/state.h), the RNG and the warm start x, they are the state
@@ -60,30 +88,9 @@ typedef struct sj_sim {
     double *x;            /* solution vector [n_dof]: the PCG warm start of the next solve */
     int cap_dof;
 
-    /* ---- solver contexts and derived constants (rebuilt on demand) */
-    sj_contact_params cp;
-    sj_cells cells;
-    sj_resistance res;      /* assembled R + CHOLMOD (reference path) */
-    sj_op op;               /* matrix-free R (fast path) */
-    sj_bjacobi3 *bj;        /* its 3x3 block-Jacobi preconditioner */
-    sj_pcg_work *pw;
-    sj_reorder_work reo;    /* Morton reordering scratch (sim/reorder.c) */
-    int pattern_dirty;      /* pair list rebuilt: the solver must re-analyse */
-
-    /* ---- per-step work arrays */
-    double *blocks;         /* 9 per mobile particle: diagonal blocks of R */
-    int cap_blocks;
-    double *fs;           /* spring force/torque per particle [3 n] */
-    double *pf;           /* total pair force on i per pair [2 np] (springs + lub + dashpot) */
-    double *pfs;          /* spring force on i per pair [2 np] */
-    unsigned char *pst;   /* SJ_CT_* state per pair */
-    unsigned char *pimp;  /* 1: the pair's implicit spring block is in this solve (sim.c) */
-    double *ig, *L;       /* per pair 1/g and log(1/g), g = max(h,0) + delta (0 beyond h_cut) */
-    int cap_pair;
-    double *tbuf;         /* per-thread accumulation buffers (see sim.c) */
-    size_t cap_tbuf, tbuf_len;
-    int tbuf_threads;
-    double *b;            /* right-hand side [n_dof] */
+    sj_contact_params cp;   /* derived from prm (kn, kt, mu_p, f_rep) */
+    sj_sim_solvers sol;     /* solver contexts: rebuilt on demand, not persistent */
+    sj_sim_work w;          /* per-step work arrays: recomputed every step */
 
     /* ---- the last solve (recomputed by every solve) */
     double dt_imp;        /* step of this solve's implicit spring blocks (0: explicit springs) */

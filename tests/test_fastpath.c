@@ -82,13 +82,13 @@ static void morton_reorder(sj_sim *s)
     free(perm); free(tmp); free(itmp);
 }
 
-/* A frozen state after sj_sim_solve (which assembles s->res and solves s->x = R^-1 s->b);
+/* A frozen state after sj_sim_solve (which assembles s->sol.res and solves s->x = R^-1 s->w.b);
  * Morton-ordered unless the random insertion order is asked for (random = 1). */
 static sj_sim *make_state_order(int kind, int n, int random)
 {
     sj_params p;
     sj_params_defaults(&p);
-    snprintf(p.solver, sizeof p.solver, "cholmod"); /* these tests read the assembled s->res */
+    snprintf(p.solver, sizeof p.solver, "cholmod"); /* these tests read the assembled s->sol.res */
     int le = kind != ST_WALLS && kind != ST_WALLS_CONTACT;
     snprintf(p.geometry, sizeof p.geometry, "%s", le ? "lees_edwards" : "walls");
     if (le) snprintf(p.mode, sizeof p.mode, "steady");
@@ -119,7 +119,7 @@ static void build(sj_op *op, const sj_sim *s)
 {
     assert_int_equal(sj_op_build(op, &s->p, &s->pl, s->prm.delta, s->prm.h_cut, wall_dof_of(s)),
                      SJ_OP_OK);
-    assert_int_equal(op->n_dof, s->res.n_dof);
+    assert_int_equal(op->n_dof, s->sol.res.n_dof);
 }
 
 /* ---- the operator equals the assembled matrix --------------------------------------------- */
@@ -145,7 +145,7 @@ static void ref_matches_assembled(int kind)
     double worst = 0.0;
     for (int rep = 0; rep < 4; rep++) {
         vrand(nd, x, &rs);
-        sj_res_apply(&s->res, x, ya);
+        sj_res_apply(&s->sol.res, x, ya);
         sj_op_apply_ref(&op, x, yo);
         worst = fmax(worst, rel_diff(nd, yo, ya));
     }
@@ -302,7 +302,7 @@ static void test_diag_blocks_match_assembled(void **st)
         sj_sim *s = make_state(kinds[c], 200);
         sj_op op = {0};
         build(&op, s);
-        const sj_resistance *r = &s->res;
+        const sj_resistance *r = &s->sol.res;
         int nm = op.n_mob;
         double *B = vec(9 * nm), wd = -1.0;
         assert_int_equal(sj_op_diag_blocks(&op, B, &wd), SJ_OP_OK);
@@ -404,7 +404,7 @@ static void pcg_recovers_cholmod(int kind)
     o.tol = 1e-12;
     o.maxit = 20000;
     sj_pcg_result res;
-    assert_int_equal(sj_pcg_solve(&o, nd, sj_op_apply, &op, sj_bjacobi3_apply, P, s->b, x, &res, w),
+    assert_int_equal(sj_pcg_solve(&o, nd, sj_op_apply, &op, sj_bjacobi3_apply, P, s->w.b, x, &res, w),
                      SJ_PCG_CONVERGED);
     double e = rel_diff(nd, x, s->x);
     print_message("  %s: PCG %d iterations, |x - x_cholmod| / |x_cholmod| = %.2e\n", st_name[kind],

@@ -15,7 +15,7 @@ static sj_sim *make_sim(const char *geometry, int n, double H, double phi, doubl
 {
     sj_params p;
     sj_params_defaults(&p);
-    snprintf(p.solver, sizeof p.solver, "cholmod"); /* these tests read the assembled s->res */
+    snprintf(p.solver, sizeof p.solver, "cholmod"); /* these tests read the assembled s->sol.res */
     snprintf(p.geometry, sizeof p.geometry, "%s", geometry);
     if (strcmp(geometry, "lees_edwards") == 0) snprintf(p.mode, sizeof p.mode, "steady");
     p.n_particles = n;
@@ -89,13 +89,13 @@ static void assembled_equals_dense(const char *geom)
     assert_int_equal(sj_sim_solve(s, err, sizeof err), SJ_OK);
     int nd;
     double *R = dense_R(s, &nd);
-    assert_int_equal(nd, s->res.n_dof);
+    assert_int_equal(nd, s->sol.res.n_dof);
     double *e = calloc((size_t)nd, sizeof(double)), *y = malloc((size_t)nd * sizeof(double));
     double rmax = 0.0, dmax = 0.0;
     for (int k = 0; k < nd * nd; k++) rmax = fmax(rmax, fabs(R[k]));
     for (int c = 0; c < nd; c++) {
         e[c] = 1.0;
-        sj_res_apply(&s->res, e, y);
+        sj_res_apply(&s->sol.res, e, y);
         e[c] = 0.0;
         for (int r = 0; r < nd; r++) dmax = fmax(dmax, fabs(y[r] - R[r * nd + c]));
     }
@@ -115,7 +115,7 @@ static void test_operator_symmetric_positive(void **st)
     compress_some(s, 0.01);
     char err[512];
     assert_int_equal(sj_sim_solve(s, err, sizeof err), SJ_OK);
-    int nd = s->res.n_dof;
+    int nd = s->sol.res.n_dof;
     double *x = malloc(nd * sizeof(double)), *y = malloc(nd * sizeof(double));
     double *Rx = malloc(nd * sizeof(double)), *Ry = malloc(nd * sizeof(double));
     uint64_t rng[4];
@@ -124,8 +124,8 @@ static void test_operator_symmetric_positive(void **st)
     for (int k = 0; k < s->p.n_mob; k++) amin = fmin(amin, s->p.a[k]);
     for (int t = 0; t < 20; t++) {
         for (int k = 0; k < nd; k++) { x[k] = sj_rng_uniform(rng) - 0.5; y[k] = sj_rng_uniform(rng) - 0.5; }
-        sj_res_apply(&s->res, x, Rx);
-        sj_res_apply(&s->res, y, Ry);
+        sj_res_apply(&s->sol.res, x, Rx);
+        sj_res_apply(&s->sol.res, y, Ry);
         double xRy = 0, yRx = 0, xRx = 0, xx = 0;
         for (int k = 0; k < nd; k++) { xRy += x[k] * Ry[k]; yRx += y[k] * Rx[k]; xRx += x[k] * Rx[k]; xx += x[k] * x[k]; }
         assert_true(fabs(xRy - yRx) <= 1e-12 * (fabs(xRy) + 1e-30) * 10 + 1e-12);
@@ -172,7 +172,7 @@ static void test_wall_formulations_agree(void **st)
     char err[512];
     snprintf(s->prm.wall_solve, SJ_STR_MAX, "augmented");
     assert_int_equal(sj_sim_solve(s, err, sizeof err), SJ_OK);
-    int nd = s->res.n_dof;
+    int nd = s->sol.res.n_dof;
     double *xa = malloc(nd * sizeof(double));
     memcpy(xa, s->x, nd * sizeof(double));
     snprintf(s->prm.wall_solve, SJ_STR_MAX, "schur");
@@ -261,12 +261,12 @@ static void test_power_balance(void **st)
         for (int c = 0; c < ncomp; c++) {
             diss += zeta[c] * v[c] * (v[c] - vinf[c]);
         }
-        for (int c = 0; c < 3; c++) pin += v[c] * s->fs[3 * k + c];
+        for (int c = 0; c < 3; c++) pin += v[c] * s->w.fs[3 * k + c];
     }
     double fdrive_x = 0.0;
     for (int q = 0; q < s->pl.np; q++) {
         int i = s->pl.i[q], j = s->pl.j[q];
-        if (p->kind[j] == SJ_WALL_TOP) fdrive_x += s->pf[2 * q]; /* = -(force on the wall) */
+        if (p->kind[j] == SJ_WALL_TOP) fdrive_x += s->w.pf[2 * q]; /* = -(force on the wall) */
         if (s->pl.h[q] >= s->prm.h_cut) continue;
         sj_lub_coef c;
         double M[36];
@@ -375,7 +375,7 @@ static void test_isolated_pair_strain_coupling(void **st)
             }
             double sc = 0;
             for (int c = 0; c < 6; c++) sc = fmax(sc, fabs(want[c]));
-            const double *bI = s->b + 3 * I, *bJ = s->b + 3 * J;
+            const double *bI = s->w.b + 3 * I, *bJ = s->w.b + 3 * J;
             for (int c = 0; c < 3; c++) {
                 if (fabs(bI[c] - want[c]) > 1e-12 * sc || fabs(bJ[c] - want[3 + c]) > 1e-12 * sc)
                     fail_msg("orientation %d h %g component %d: rhs (%.17g, %.17g) want (%.17g, "

@@ -178,7 +178,7 @@ static void frozen_check(const char *geom, int n, double H, double phi)
     solve_ok(B);
     assert_true(reorder_ok(B, &w) > n / 2); /* the insertion order is far from Morton */
     assert_true(w.n_flipped > B->pl.np / 10);
-    assert_int_equal(B->pattern_dirty, 1);
+    assert_int_equal(B->sol.pattern_dirty, 1);
 
     /* the remapped geometry and pair forces are those of the new order: recompute and compare */
     int np = B->pl.np;
@@ -188,13 +188,13 @@ static void frozen_check(const char *geom, int n, double H, double phi)
     memcpy(keep + 2 * np, B->pl.dist, np * sizeof(double));
     memcpy(keep + 3 * np, B->pl.h, np * sizeof(double));
     memcpy(keep + 4 * np, B->pl.dvx_inf, np * sizeof(double));
-    memcpy(keep + 5 * np, B->pf, 2 * np * sizeof(double));
-    memcpy(keep + 7 * np, B->pfs, 2 * np * sizeof(double));
+    memcpy(keep + 5 * np, B->w.pf, 2 * np * sizeof(double));
+    memcpy(keep + 7 * np, B->w.pfs, 2 * np * sizeof(double));
     unsigned char *pst = malloc((size_t)np);
-    memcpy(pst, B->pst, (size_t)np);
+    memcpy(pst, B->w.pst, (size_t)np);
     double *fs = malloc((size_t)3 * B->p.n * sizeof(double));
-    memcpy(fs, B->fs, (size_t)3 * B->p.n * sizeof(double));
-    double fmax_ = absmax(B->pf, 2 * np);
+    memcpy(fs, B->w.fs, (size_t)3 * B->p.n * sizeof(double));
+    double fmax_ = absmax(B->w.pf, 2 * np);
 
     sj_meas ma, mb;
     assert_int_equal(sj_meas_alloc(&ma, 6), 0);
@@ -210,14 +210,14 @@ static void frozen_check(const char *geom, int n, double H, double phi)
         near(keep[2 * np + q], B->pl.dist[q], 1e-13, 1.0, "dist", q);
         near(keep[3 * np + q], B->pl.h[q], 1e-12, 1.0, "h", q);
         near(keep[4 * np + q], B->pl.dvx_inf[q], 1e-13, fabs(B->gdot) * 100.0, "dvx_inf", q);
-        near(keep[5 * np + 2 * q], B->pf[2 * q], 1e-10, fmax_, "pf x", q);
-        near(keep[5 * np + 2 * q + 1], B->pf[2 * q + 1], 1e-10, fmax_, "pf y", q);
-        near(keep[7 * np + 2 * q], B->pfs[2 * q], 1e-12, fmax_, "pfs x", q);
-        near(keep[7 * np + 2 * q + 1], B->pfs[2 * q + 1], 1e-12, fmax_, "pfs y", q);
-        assert_int_equal(pst[q], B->pst[q]);
+        near(keep[5 * np + 2 * q], B->w.pf[2 * q], 1e-10, fmax_, "pf x", q);
+        near(keep[5 * np + 2 * q + 1], B->w.pf[2 * q + 1], 1e-10, fmax_, "pf y", q);
+        near(keep[7 * np + 2 * q], B->w.pfs[2 * q], 1e-12, fmax_, "pfs x", q);
+        near(keep[7 * np + 2 * q + 1], B->w.pfs[2 * q + 1], 1e-12, fmax_, "pfs y", q);
+        assert_int_equal(pst[q], B->w.pst[q]);
         n_img += B->pl.dvx_inf[q] != 0.0;
     }
-    for (int k = 0; k < 3 * B->p.n; k++) near(fs[k], B->fs[k], 1e-12, 1.0, "fs", k);
+    for (int k = 0; k < 3 * B->p.n; k++) near(fs[k], B->w.fs[k], 1e-12, 1.0, "fs", k);
     if (strcmp(geom, "lees_edwards") == 0) assert_true(n_img > 0); /* images across y present */
 
     /* velocities per id, and the spring history per id pair (after the critical-load rule) */
@@ -307,7 +307,7 @@ static void trajectory_check(const char *geom, int n, double H, double phi)
     sj_reorder_work w;
     memset(&w, 0, sizeof w);
     /* A: forced rebuild at step 10, memory never reordered.
-     * B: reordered before the first solve (s->x, s->fs not yet allocated), reorder + rebuild at
+     * B: reordered before the first solve (s->x, s->w.fs not yet allocated), reorder + rebuild at
      *    10, a plain reorder at 20 (these two move few particles: the order is nearly Morton).
      * C: insertion order until a plain reorder of the live list at step 5, rebuild at 10. */
     assert_true(reorder_ok(B, &w) > n / 2);
@@ -337,7 +337,7 @@ static void test_every_array(void **state)
     frozen_state(s);
     solve_ok(s);
     sj_particles *p = &s->p;
-    int n = p->n, nm = p->n_mob, nd = s->res.n_dof;
+    int n = p->n, nm = p->n_mob, nd = s->sol.res.n_dof;
     /* give every per-particle array distinct values per id */
     for (int k = 0; k < n; k++) {
         p->theta[k] = 0.1 * k;
@@ -354,7 +354,7 @@ static void test_every_array(void **state)
     memcpy(old.id, p->id, (size_t)n * sizeof(int));
     double *x0 = malloc((size_t)nd * sizeof(double)), *fs0 = malloc((size_t)3 * n * sizeof(double));
     memcpy(x0, s->x, (size_t)nd * sizeof(double));
-    memcpy(fs0, s->fs, (size_t)3 * n * sizeof(double));
+    memcpy(fs0, s->w.fs, (size_t)3 * n * sizeof(double));
 
     int *perm = malloc((size_t)n * sizeof(int));
     double amax = 0.0;
@@ -369,7 +369,7 @@ static void test_every_array(void **state)
         assert_int_equal(p->id[k], o);
         for (int c = 0; c < 9; c++) assert_true(src[c][k] == dst[c][o]);
         assert_int_equal(p->kind[k], old.kind[o]);
-        for (int c = 0; c < 3; c++) assert_true(s->fs[3 * k + c] == fs0[3 * o + c]);
+        for (int c = 0; c < 3; c++) assert_true(s->w.fs[3 * k + c] == fs0[3 * o + c]);
         if (k < nm)
             for (int c = 0; c < 3; c++) assert_true(s->x[3 * k + c] == x0[3 * o + c]);
         if (k >= nm) assert_int_equal(p->id[k], k); /* walls keep their indices */

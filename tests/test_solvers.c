@@ -76,7 +76,7 @@ static double max_pos_diff(const sj_sim *a, const sj_sim *b)
 static void count_states(const sj_sim *s, int n[4])
 {
     n[0] = n[1] = n[2] = n[3] = 0;
-    for (int q = 0; q < s->pl.np; q++) n[s->pst[q]]++;
+    for (int q = 0; q < s->pl.np; q++) n[s->w.pst[q]]++;
 }
 
 static void compare_paths(const char *geom)
@@ -90,7 +90,7 @@ static void compare_paths(const char *geom)
      * Lees-Edwards on sticking frictional ones (their tangential blocks) */
     int nst[4], nimp = 0;
     count_states(b, nst);
-    for (int q = 0; q < b->pl.np; q++) nimp += b->pimp[q];
+    for (int q = 0; q < b->pl.np; q++) nimp += b->w.pimp[q];
     print_message("%s: %d contacts, %d with implicit blocks\n", geom,
                   nst[SJ_CT_FRICTIONLESS] + nst[SJ_CT_STICK] + nst[SJ_CT_SLIDE], nimp);
     assert_true(a->dt_imp > 0.0 && b->dt_imp > 0.0 && nimp > 0);
