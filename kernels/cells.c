@@ -83,12 +83,6 @@ static double largest_radius(const sj_particles *p)
     return am;
 }
 
-static inline int imod(int q, int m)
-{
-    int r = q % m;
-    return r < 0 ? r + m : r;
-}
-
 /* Grid of cells of side >= rc_s; the number of cells is capped at O(n) (a dilute system gets
  * larger cells, which the per-particle search intervals handle unchanged). */
 static void grid_setup(sj_cells *c, const sj_particles *p, const sj_box *b, double rc_s)
@@ -182,15 +176,13 @@ enum { MAX_CAND = 32 };
 static inline int add_interval(const sj_cells *c, int row, double centre, double rc_s,
                                int dedupe, int *cand, int nc)
 {
-    int lo = (int)floor((centre - rc_s) / c->cw);
-    int hi = (int)floor((centre + rc_s) / c->cw);
-    int all = hi - lo + 1 >= c->ncx;
-    if (all) {
-        lo = 0;
-        hi = c->ncx - 1;
-    }
-    int cx = all ? 0 : imod(lo, c->ncx);
-    for (int q = lo; q <= hi; q++) {
+    /* cell indices in double first: a degenerate box (fuzz/corpus/init) must not overflow int */
+    double flo = floor((centre - rc_s) / c->cw), fhi = floor((centre + rc_s) / c->cw);
+    int all = !(fhi - flo + 1.0 < (double)c->ncx); /* NaN: the whole row */
+    int count = all ? c->ncx : (int)(fhi - flo) + 1;
+    int cx = all ? 0 : (int)(flo - (double)c->ncx * floor(flo / (double)c->ncx));
+    if (cx < 0 || cx >= c->ncx) cx = 0; /* rounding of a huge flo */
+    for (int q = 0; q < count; q++) {
         int cc = row * c->ncx + cx;
         if (++cx == c->ncx) cx = 0;
         int dup = 0;
@@ -215,8 +207,10 @@ static int candidate_cells(const sj_cells *c, const sj_box *b, double xi, double
         }
         return nc;
     }
-    int rlo = (int)floor((yi - c->y0 - rc_s) / c->ch);
-    int rhi = (int)floor((yi - c->y0 + rc_s) / c->ch);
+    /* rows in double, clamped to [-ncy, 2 ncy) before the cast (degenerate boxes) */
+    double frlo = fmax(-(double)c->ncy, floor((yi - c->y0 - rc_s) / c->ch));
+    double frhi = fmin(2.0 * c->ncy - 1.0, floor((yi - c->y0 + rc_s) / c->ch));
+    int rlo = frlo == frlo ? (int)frlo : 0, rhi = frhi == frhi ? (int)frhi : -1;
     if (b->kind == SJ_GEOM_LE) {
         /* ncy >= 3 and ch >= rc_s: rhi - rlo <= 2, the wrapped rows are distinct */
         for (int r = rlo; r <= rhi; r++) {
