@@ -106,9 +106,12 @@ int sj_sim_ckpt_read(sj_ckpt *c, sj_sim *s, char *err, size_t errlen)
     /* CSR offsets of the restored list */
     memset(s->pl.start, 0, (size_t)(n + 1) * sizeof(int));
     for (int q = 0; q < np; q++) {
-        if (s->pl.i[q] < 0 || s->pl.i[q] >= n || s->pl.j[q] < 0 || s->pl.j[q] >= n) {
-            snprintf(err, errlen, "%s: pair %d refers to particle %d / %d of %d", c->dst, q,
-                     s->pl.i[q], s->pl.j[q], n);
+        /* the list a rebuild carries history from: i < j, sorted by (i, j) */
+        if (s->pl.i[q] < 0 || s->pl.i[q] >= s->pl.j[q] || s->pl.j[q] >= n ||
+            (q > 0 && (s->pl.i[q] < s->pl.i[q - 1] ||
+                       (s->pl.i[q] == s->pl.i[q - 1] && s->pl.j[q] <= s->pl.j[q - 1])))) {
+            snprintf(err, errlen, "%s: pair %d (%d, %d) of %d particles is out of order or range",
+                     c->dst, q, s->pl.i[q], s->pl.j[q], n);
             return SJ_ERR_INPUT;
         }
         s->pl.start[s->pl.i[q] + 1]++;
