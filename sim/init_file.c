@@ -204,6 +204,21 @@ static int read_row(hid_t file, const conf *c, const char *path, long long row, 
     hsize_t dims[4] = {0, 0, 0, 0};
     hid_t d = open_dset(file, c, path, &rank, dims, err, errlen);
     if (d < 0) return SJ_ERR_INPUT;
+    /* the stored type must be an IEEE float (32 / 64 bit) or an integer of at most 64 bits: HDF5
+     * converts exotic float layouts in software, slowly and with large buffers (fuzz/corpus/init) */
+    hid_t ft = H5Dget_type(d);
+    int ok_type = H5Tget_class(ft) == H5T_INTEGER ? H5Tget_size(ft) <= 8
+                  : H5Tget_class(ft) == H5T_FLOAT
+                      ? H5Tequal(ft, H5T_IEEE_F64LE) > 0 || H5Tequal(ft, H5T_IEEE_F64BE) > 0 ||
+                            H5Tequal(ft, H5T_IEEE_F32LE) > 0 || H5Tequal(ft, H5T_IEEE_F32BE) > 0
+                      : 0;
+    H5Tclose(ft);
+    if (!ok_type) {
+        snprintf(err, errlen, "%s: dataset %s: stored type is not a 32/64-bit IEEE float or an "
+                 "integer", c->path, path);
+        H5Dclose(d);
+        return SJ_ERR_INPUT;
+    }
     /* the product of the dims, without wrapping round (a damaged file may declare any dims: a
      * product that wraps to `want` would let HDF5 read far past `out`) */
     hsize_t per = 1;
