@@ -250,6 +250,10 @@ static void test_restart_bitwise_n600(void **st)
 /* SIGTERM: the step ends, a checkpoint is written, exit 143 naming the restart; the file is
  * readable with the status; the restarted run equals the uninterrupted one. A second SIGINT
  * exits at once (130). */
+/* shell: wait (at most 60 s) until run NAME has sealed its first segment */
+#define WAIT_SEGMENT(name)                                                                       \
+    "for i in $(seq 3000); do [ -f " DIR "/" name ".h5.d/000001.h5 ] && break; sleep 0.02; done; "
+
 static void test_signals(void **st)
 {
     (void)st;
@@ -261,9 +265,11 @@ static void test_signals(void **st)
     assert_int_equal(run(args, e, sizeof e), 0);
     system("rm -rf " DIR "/sg_b.h5 " DIR "/sg_b.h5.d");
     char cmd[2048];
-    /* started in the background, stopped 2 s in (mid-run: the run takes several seconds) */
+    /* started in the background and stopped once its first strain checkpoint (the segment
+     * 000001.h5, at 0.005 of the 0.06 strain) exists: mid-run whatever the machine's speed */
     snprintf(cmd, sizeof cmd, "OMP_NUM_THREADS=1 " BIN " run " DIR "/sg.ini --set output=" DIR
-             "/sg_b.h5 %s >/dev/null 2>" DIR "/sg_err.txt & p=$!; sleep 2; kill -TERM $p; wait $p", common);
+             "/sg_b.h5 %s >/dev/null 2>" DIR "/sg_err.txt & p=$!; " WAIT_SEGMENT("sg_b")
+             "kill -TERM $p; wait $p", common);
     int stt = system(cmd);
     assert_int_equal(WEXITSTATUS(stt), 143);
     FILE *fe = fopen(DIR "/sg_err.txt", "r");
@@ -282,7 +288,8 @@ static void test_signals(void **st)
     /* two SIGINTs: the second one does not wait for the checkpoint */
     system("rm -rf " DIR "/sg_c.h5 " DIR "/sg_c.h5.d");
     snprintf(cmd, sizeof cmd, "OMP_NUM_THREADS=1 " BIN " run " DIR "/sg.ini --set output=" DIR
-             "/sg_c.h5 %s >/dev/null 2>&1 & p=$!; sleep 1; kill -INT $p; kill -INT $p; wait $p", common);
+             "/sg_c.h5 %s >/dev/null 2>&1 & p=$!; " WAIT_SEGMENT("sg_c") "kill -INT $p; kill -INT $p; "
+             "wait $p", common);
     stt = system(cmd);
     assert_int_equal(WEXITSTATUS(stt), 130);
 }
