@@ -24,6 +24,7 @@
 #include "fuzz/fuzz_common.h"
 #include "io/h5.h"
 #include "io/params.h"
+#include "io/store.h"
 #include "sim/run.h"
 #include "sim/sim.h"
 
@@ -197,7 +198,7 @@ int sj_fuzz_restart(const uint8_t *data, size_t size)
         if (access(from, R_OK) == 0 && copy_file(from, to)) return 0;
     }
     snprintf(from, sizeof from, "%s/checkpoint.h5", fz_base);
-    snprintf(ckpt, sizeof ckpt, "%s/checkpoint.h5", dir);
+    sj_store_checkpoint_path(run_file, ckpt, sizeof ckpt);
     if (copy_file(from, ckpt)) return 0;
     hid_t f = H5Fopen(ckpt, H5F_ACC_RDWR, H5P_DEFAULT);
     if (f < 0) return 0;

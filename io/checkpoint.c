@@ -39,11 +39,7 @@ static void put(sj_ckpt *c, const char *name, hid_t type, const void *v, size_t 
     char path[160];
     snprintf(path, sizeof path, "/%s", name);
     hsize_t d = n;
-    hid_t sp = H5Screate_simple(1, &d, NULL);
-    hid_t ds = H5Dcreate2(c->f.file, path, type, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-    if (ds < 0 || (n && H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) < 0)) c->failed = 1;
-    if (ds >= 0) H5Dclose(ds);
-    H5Sclose(sp);
+    if (sj_h5_write_typed(&c->f, path, type, 1, &d, v, NULL)) c->failed = 1;
 }
 
 void sj_ckpt_put_f64(sj_ckpt *c, const char *n, const double *v, size_t k) { put(c, n, H5T_NATIVE_DOUBLE, v, k); }
@@ -78,12 +74,7 @@ static int get(sj_ckpt *c, const char *name, hid_t type, void *v, size_t n)
 {
     char path[160];
     snprintf(path, sizeof path, "/%s", name);
-    if (sj_h5_dataset_size(&c->f, path) != (long long)n) return -1;
-    if (!n) return 0;
-    hid_t d = H5Dopen2(c->f.file, path, H5P_DEFAULT);
-    herr_t st = d < 0 ? -1 : H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v);
-    if (d >= 0) H5Dclose(d);
-    return st < 0 ? -1 : 0;
+    return sj_h5_read_typed(&c->f, path, type, v, n);
 }
 
 int sj_ckpt_get_f64(sj_ckpt *c, const char *n, double *v, size_t k) { return get(c, n, H5T_NATIVE_DOUBLE, v, k); }

@@ -31,6 +31,13 @@ void sj_ckpt_put_u8(sj_ckpt *c, const char *name, const unsigned char *v, size_t
 void sj_ckpt_put_i64(sj_ckpt *c, const char *name, const long long *v, size_t n);
 void sj_ckpt_put_u64(sj_ckpt *c, const char *name, const uint64_t *v, size_t n);
 
+/* v is a whole number in [lo, hi]: the check of every integer read back from a checkpoint, made
+ * before any cast (a damaged checkpoint may hold anything; NaN fails). */
+static inline int sj_ckpt_whole(double v, double lo, double hi)
+{
+    return v >= lo && v <= hi && v == __builtin_floor(v);
+}
+
 /* Reading: sj_ckpt_open fills c->f (read-only); every getter returns 0, or -1 when the entry is
  * missing or its length is not n. */
 int sj_ckpt_open(sj_ckpt *c, const char *path);

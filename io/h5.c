@@ -126,32 +126,37 @@ static hid_t create_dataset(sj_h5 *f, const char *path, hid_t type, hid_t space,
     return d;
 }
 
+hid_t sj_h5_create_typed(sj_h5 *f, const char *path, hid_t type, int rank, const hsize_t *dims,
+                         const char *unit)
+{
+    hid_t sp = H5Screate_simple(rank, dims, NULL);
+    hid_t d = create_dataset(f, path, type, sp, H5P_DEFAULT);
+    if (d >= 0 && unit && unit[0]) sj_h5_attr_str(d, "unit", unit);
+    H5Sclose(sp);
+    return d;
+}
+
+int sj_h5_write_typed(sj_h5 *f, const char *path, hid_t type, int rank, const hsize_t *dims,
+                      const void *v, const char *unit)
+{
+    hid_t d = sj_h5_create_typed(f, path, type, rank, dims, unit);
+    if (d < 0) return -1;
+    hssize_t n = 1;
+    for (int k = 0; k < rank; k++) n *= (hssize_t)dims[k];
+    int rc = n > 0 && H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) < 0 ? -1 : 0;
+    H5Dclose(d);
+    return rc;
+}
+
 int sj_h5_write_array(sj_h5 *f, const char *path, const double *v, int rank, const hsize_t *dims,
                       const char *unit)
 {
-    hid_t sp = H5Screate_simple(rank, dims, NULL);
-    hid_t d = create_dataset(f, path, H5T_NATIVE_DOUBLE, sp, H5P_DEFAULT);
-    int rc = -1;
-    if (d >= 0) {
-        rc = H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) < 0 ? -1 : 0;
-        if (unit) sj_h5_attr_str(d, "unit", unit);
-        H5Dclose(d);
-    }
-    H5Sclose(sp);
-    return rc;
+    return sj_h5_write_typed(f, path, H5T_NATIVE_DOUBLE, rank, dims, v, unit);
 }
 
 int sj_h5_write_int_array(sj_h5 *f, const char *path, const int *v, int rank, const hsize_t *dims)
 {
-    hid_t sp = H5Screate_simple(rank, dims, NULL);
-    hid_t d = create_dataset(f, path, H5T_NATIVE_INT, sp, H5P_DEFAULT);
-    int rc = -1;
-    if (d >= 0) {
-        rc = H5Dwrite(d, H5T_NATIVE_INT, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) < 0 ? -1 : 0;
-        H5Dclose(d);
-    }
-    H5Sclose(sp);
-    return rc;
+    return sj_h5_write_typed(f, path, H5T_NATIVE_INT, rank, dims, v, NULL);
 }
 
 int sj_h5_write_params(sj_h5 *f, const sj_params *p, const char *cmdline)
@@ -315,23 +320,24 @@ long long sj_h5_dataset_size(sj_h5 *f, const char *path)
     return n;
 }
 
-static int read_typed(sj_h5 *f, const char *path, hid_t type, void *v, size_t n)
+int sj_h5_read_typed(sj_h5 *f, const char *path, hid_t type, void *v, size_t n)
 {
     if (sj_h5_dataset_size(f, path) != (long long)n) return -1;
+    if (!n) return 0;
     hid_t d = H5Dopen2(f->file, path, H5P_DEFAULT);
-    herr_t st = H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v);
-    H5Dclose(d);
+    herr_t st = d < 0 ? -1 : H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v);
+    if (d >= 0) H5Dclose(d);
     return st < 0 ? -1 : 0;
 }
 
 int sj_h5_read_doubles(sj_h5 *f, const char *path, double *v, size_t n)
 {
-    return read_typed(f, path, H5T_NATIVE_DOUBLE, v, n);
+    return sj_h5_read_typed(f, path, H5T_NATIVE_DOUBLE, v, n);
 }
 
 int sj_h5_read_ints(sj_h5 *f, const char *path, int *v, size_t n)
 {
-    return read_typed(f, path, H5T_NATIVE_INT, v, n);
+    return sj_h5_read_typed(f, path, H5T_NATIVE_INT, v, n);
 }
 
 int sj_h5_read_attr_double(sj_h5 *f, const char *obj, const char *name, double *v)

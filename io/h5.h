@@ -42,6 +42,13 @@ int sj_h5_attr_double(hid_t loc, const char *name, double v);
 int sj_h5_attr_int(hid_t loc, const char *name, long long v);
 int sj_h5_attr_doubles(hid_t loc, const char *name, const double *v, size_t n);
 
+/* A fixed dataset of any HDF5 type at path (parents created; an existing one replaced), with
+ * attribute "unit" when unit is non-empty: sj_h5_create_typed leaves it unwritten and returns it
+ * open (caller closes), sj_h5_write_typed writes v (rank 1..4; nothing for zero elements). */
+hid_t sj_h5_create_typed(sj_h5 *f, const char *path, hid_t type, int rank, const hsize_t *dims,
+                         const char *unit);
+int sj_h5_write_typed(sj_h5 *f, const char *path, hid_t type, int rank, const hsize_t *dims,
+                      const void *v, const char *unit);
 /* Write a fixed double dataset (rank 1..4) at path (parents created) with attribute "unit". */
 int sj_h5_write_array(sj_h5 *f, const char *path, const double *v, int rank, const hsize_t *dims,
                       const char *unit);
@@ -74,7 +81,9 @@ void sj_prov_date(char *buf, size_t len);
 /* ---- reading (restart) ---- */
 /* Open read-only. */
 int sj_h5_open_ro(sj_h5 *f, const char *path, char *err, size_t errlen);
-/* Read a whole double / int / int64 dataset of exactly n elements. Returns 0 or -1. */
+/* Read a whole dataset of exactly n elements as type (sj_h5_read_typed), or as double / int.
+ * Returns 0 or -1. */
+int sj_h5_read_typed(sj_h5 *f, const char *path, hid_t type, void *v, size_t n);
 int sj_h5_read_doubles(sj_h5 *f, const char *path, double *v, size_t n);
 int sj_h5_read_ints(sj_h5 *f, const char *path, int *v, size_t n);
 /* Number of elements of a dataset, or -1. */

@@ -113,20 +113,25 @@ int sj_store_static_image(sj_store *st, void **image, size_t *len)
     return 0;
 }
 
-/* Write the static image to path (a new file). */
-static int write_image(sj_store *st, const char *path)
+/* Write the static image to path (a new file): image (len bytes) when the caller has it, else
+ * taken from the static part here. */
+static int write_image(sj_store *st, const char *path, const void *image, size_t len)
 {
-    void *img;
-    size_t len;
-    if (sj_store_static_image(st, &img, &len)) return -1;
+    void *own = NULL;
+    if (!image && sj_store_static_image(st, &own, &len)) return -1;
     FILE *f = fopen(path, "wb");
-    int rc = !f || fwrite(img, 1, len, f) != len;
+    int rc = !f || fwrite(image ? image : own, 1, len, f) != len;
     if (f && fclose(f)) rc = 1;
-    free(img);
+    free(own);
     return rc ? -1 : 0;
 }
 
 /* ---------------------------------------------------------------- set-up */
+
+void sj_store_checkpoint_path(const char *path, char *buf, size_t len)
+{
+    snprintf(buf, len, "%s.d/checkpoint.h5", path);
+}
 
 static void set_paths(sj_store *st, const char *path)
 {
@@ -263,31 +268,6 @@ static hid_t lcpl_parents(void)
     return l;
 }
 
-/* A fixed dataset path of type/rank/dims holding v. */
-static int write_fixed(hid_t file, const char *path, hid_t type, int rank, const hsize_t *dims,
-                       const void *v)
-{
-    hid_t sp = H5Screate_simple(rank, dims, NULL), l = lcpl_parents();
-    hid_t d = H5Dcreate2(file, path, type, sp, l, H5P_DEFAULT, H5P_DEFAULT);
-    int rc = d < 0 || H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) < 0;
-    if (d >= 0) H5Dclose(d);
-    H5Pclose(l);
-    H5Sclose(sp);
-    return rc ? -1 : 0;
-}
-
-/* An unwritten contiguous dataset path of type/rank/dims (unit attribute if given). */
-static hid_t create_fixed(hid_t file, const char *path, hid_t type, int rank, const hsize_t *dims,
-                          const char *unit)
-{
-    hid_t sp = H5Screate_simple(rank, dims, NULL), l = lcpl_parents();
-    hid_t d = H5Dcreate2(file, path, type, sp, l, H5P_DEFAULT, H5P_DEFAULT);
-    if (d >= 0 && unit && unit[0]) sj_h5_attr_str(d, "unit", unit);
-    H5Pclose(l);
-    H5Sclose(sp);
-    return d;
-}
-
 int sj_store_seal(sj_store *st, char *err, size_t errlen)
 {
     long long any = 0;
@@ -305,17 +285,18 @@ int sj_store_seal(sj_store *st, char *err, size_t errlen)
     seg_path(st, st->nseg, dst, sizeof dst);
     snprintf(tmp, sizeof tmp, "%s.tmp", dst);
     hid_t f = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    sj_h5 h = {f, ""};
     int rc = f < 0;
     for (int k = 0; !rc && k < st->nser; k++) {
         sj_store_series *s = &st->ser[k];
         if (!s->nbuf) continue;
         hsize_t d[4] = {(hsize_t)s->nbuf, s->dims[1], s->dims[2], s->dims[3]}, n = d[0];
         snprintf(p, sizeof p, "%s/step", s->path);
-        rc |= write_fixed(f, p, H5T_NATIVE_LLONG, 1, &n, s->bstep);
+        rc |= sj_h5_write_typed(&h, p, H5T_NATIVE_LLONG, 1, &n, s->bstep, NULL);
         snprintf(p, sizeof p, "%s/time", s->path);
-        rc |= write_fixed(f, p, H5T_NATIVE_DOUBLE, 1, &n, s->btime);
+        rc |= sj_h5_write_typed(&h, p, H5T_NATIVE_DOUBLE, 1, &n, s->btime, NULL);
         snprintf(p, sizeof p, "%s/value", s->path);
-        rc |= write_fixed(f, p, H5T_NATIVE_DOUBLE, s->rank, d, s->bvalue);
+        rc |= sj_h5_write_typed(&h, p, H5T_NATIVE_DOUBLE, s->rank, d, s->bvalue, NULL);
     }
     if (f >= 0 && H5Fclose(f) < 0) rc = 1;
     if (rc || sj_file_commit(tmp, dst)) {
@@ -371,11 +352,11 @@ static int vds_create(sj_store *st, hid_t file, int k, const char *member, hid_t
     return d < 0 ? -1 : 0;
 }
 
-int sj_store_publish(sj_store *st, char *err, size_t errlen)
+int sj_store_publish(sj_store *st, const void *image, size_t len, char *err, size_t errlen)
 {
     char tmp[1100];
     snprintf(tmp, sizeof tmp, "%s.tmp", st->path);
-    int rc = write_image(st, tmp);
+    int rc = write_image(st, tmp, image, len);
     hid_t f = rc ? -1 : H5Fopen(tmp, H5F_ACC_RDWR, H5P_DEFAULT);
     rc |= f < 0;
     sj_h5 h = {f, ""};
@@ -429,7 +410,7 @@ int sj_store_finish_begin(sj_store *st, sj_h5 *out, char *err, size_t errlen)
     char tmp[1100];
     snprintf(tmp, sizeof tmp, "%s.tmp", st->path);
     memset(out, 0, sizeof *out);
-    int rc = write_image(st, tmp);
+    int rc = write_image(st, tmp, NULL, 0);
     out->file = rc ? -1 : H5Fopen(tmp, H5F_ACC_RDWR, H5P_DEFAULT);
     snprintf(out->path, sizeof out->path, "%s", st->path);
     rc |= out->file < 0;
@@ -441,11 +422,11 @@ int sj_store_finish_begin(sj_store *st, sj_h5 *out, char *err, size_t errlen)
         hsize_t tot[4] = {(hsize_t)s->n_sealed, s->dims[1], s->dims[2], s->dims[3]};
         char p[400];
         snprintf(p, sizeof p, "%s/step", s->path);
-        es[k].step = create_fixed(out->file, p, H5T_NATIVE_LLONG, 1, tot, NULL);
+        es[k].step = sj_h5_create_typed(out, p, H5T_NATIVE_LLONG, 1, tot, NULL);
         snprintf(p, sizeof p, "%s/time", s->path);
-        es[k].time = create_fixed(out->file, p, H5T_NATIVE_DOUBLE, 1, tot, "t0");
+        es[k].time = sj_h5_create_typed(out, p, H5T_NATIVE_DOUBLE, 1, tot, "t0");
         snprintf(p, sizeof p, "%s/value", s->path);
-        es[k].value = create_fixed(out->file, p, H5T_NATIVE_DOUBLE, s->rank, tot, s->unit);
+        es[k].value = sj_h5_create_typed(out, p, H5T_NATIVE_DOUBLE, s->rank, tot, s->unit);
         rc = es[k].step < 0 || es[k].time < 0 || es[k].value < 0;
     }
     hsize_t *off = calloc((size_t)st->nser + 1, sizeof *off);

@@ -80,13 +80,18 @@ long long sj_store_rows(const sj_store *st, int k);
 
 /* Write the buffered rows as the next segment (nothing when no row is buffered). */
 int sj_store_seal(sj_store *st, char *err, size_t errlen);
-/* Publish the run file: static part + virtual series over the sealed segments. */
-int sj_store_publish(sj_store *st, char *err, size_t errlen);
+/* Publish the run file: static part + virtual series over the sealed segments. image, len: the
+ * static part's current image if the caller already took it (sj_store_static_image, e.g. for
+ * the checkpoint), else NULL, 0. */
+int sj_store_publish(sj_store *st, const void *image, size_t len, char *err, size_t errlen);
 /* Finish: seal, then write the self-contained run file under a temporary name and open it in
  * *out for the caller's last attributes; sj_store_finish_end closes, publishes it and removes
  * the segment directory. */
 int sj_store_finish_begin(sj_store *st, sj_h5 *out, char *err, size_t errlen);
 int sj_store_finish_end(sj_store *st, sj_h5 *out, char *err, size_t errlen);
+
+/* The checkpoint's path for run file path: path.d/checkpoint.h5 (the store's directory). */
+void sj_store_checkpoint_path(const char *path, char *buf, size_t len);
 
 /* Atomic file helpers (also for the checkpoint): fsync a closed file by path, rename it over
  * dst and fsync dst's directory. 0 or -1. */

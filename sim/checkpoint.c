@@ -11,15 +11,12 @@
 #define CKPT_BOX(type, name, doc) X(name, s->box.name)
 #define CKPT_SIM(type, name, doc) X(name, s->name)
 
-/* v is an integer in [lo, hi] (checked before any cast: a damaged checkpoint may hold anything) */
-static int int_in(double v, double lo, double hi) { return v >= lo && v <= hi && v == floor(v); }
-
 /* Scalar v fits lvalue lv: any finite value for a floating-point field, a whole number within the
  * type's range (and below 2^53, where doubles are exact) for an integer one. */
 #define FITS(lv, v)                                                                              \
     (isfinite(v) && ((__typeof__(lv))0.5 != 0 ||                                                \
-                     int_in(v, sizeof(lv) < 8 ? -2147483648.0 : -9007199254740992.0,            \
-                            sizeof(lv) < 8 ? 2147483647.0 : 9007199254740992.0)))
+                     sj_ckpt_whole(v, sizeof(lv) < 8 ? -2147483648.0 : -9007199254740992.0,     \
+                                   sizeof(lv) < 8 ? 2147483647.0 : 9007199254740992.0)))
 
 static int n_dof(const sj_sim *s) { return 3 * s->p.n_mob + (s->box.kind == SJ_GEOM_WALLS ? 1 : 0); }
 
@@ -58,7 +55,8 @@ int sj_sim_ckpt_read(sj_ckpt *c, sj_sim *s, char *err, size_t errlen)
     }
     /* sizes first (at most 2^26 particles and 2^28 pairs, n_mob <= n), and the arrays must hold
      * them, before anything is allocated */
-    if (!int_in(vn, 1, 67108864.0) || !int_in(vm, 0, vn) || !int_in(vp, 0, 268435456.0) ||
+    if (!sj_ckpt_whole(vn, 1, 67108864.0) || !sj_ckpt_whole(vm, 0, vn) ||
+        !sj_ckpt_whole(vp, 0, 268435456.0) ||
         sj_ckpt_len(c, "particle_x") != (long long)vn || sj_ckpt_len(c, "pair_i") != (long long)vp) {
         snprintf(err, errlen, "%s: checkpoint sizes n = %g, n_mob = %g, np = %g out of range", c->dst,
                  vn, vm, vp);

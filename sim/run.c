@@ -266,11 +266,6 @@ static void set_status(run_ctx *c, const char *status)
 
 /* ---------------------------------------------------------------- checkpoint */
 
-static void ckpt_path(const char *run_file, char *buf, size_t len)
-{
-    snprintf(buf, len, "%s.d/checkpoint.h5", run_file);
-}
-
 /* The protocol's counters: X(name, lvalue). */
 #define RUN_CKPT_SCALARS(X)                                                                      \
     X(phase, c->phase) X(k_out, c->k_out) X(k_snap, c->k_snap) X(k_ckpt, c->k_ckpt)               \
@@ -285,7 +280,7 @@ static int checkpoint(run_ctx *c, char *err, size_t errlen)
     sj_sim *s = &c->sim;
     if (sj_store_seal(&c->st, err, errlen)) return SJ_ERR_IO;
     char path[1200];
-    ckpt_path(c->st.path, path, sizeof path);
+    sj_store_checkpoint_path(c->st.path, path, sizeof path);
     sj_ckpt k;
     if (sj_ckpt_begin(&k, path)) {
         snprintf(err, errlen, "%s: cannot create the checkpoint", path);
@@ -303,18 +298,19 @@ static int checkpoint(run_ctx *c, char *err, size_t errlen)
     sj_ckpt_put(&k, "store_width", c->st.width);
     sj_ckpt_put(&k, "store_nser", c->st.nser);
     sj_ckpt_put_i64(&k, "store_seg_rows", c->st.seg_rows, (size_t)c->st.nseg * c->st.width);
-    void *img;
-    size_t len;
+    /* the static part's image, once: into the checkpoint and into the published run file */
+    void *img = NULL;
+    size_t len = 0;
     if (sj_store_static_image(&c->st, &img, &len)) k.failed = 1;
-    else {
-        sj_ckpt_put_u8(&k, "store_static", img, len);
-        free(img);
-    }
+    else sj_ckpt_put_u8(&k, "store_static", img, len);
     if (sj_ckpt_end(&k)) {
+        free(img);
         snprintf(err, errlen, "%s: checkpoint write failed at step %lld", path, s->step);
         return SJ_ERR_IO;
     }
-    if (sj_store_publish(&c->st, err, errlen)) return SJ_ERR_IO;
+    int prc = sj_store_publish(&c->st, img, len, err, errlen);
+    free(img);
+    if (prc) return SJ_ERR_IO;
     write_xdmf(c);
     c->t_ckpt = omp_get_wtime();
     return SJ_OK;
@@ -326,7 +322,7 @@ static int restore(run_ctx *c, const char *file, char **sets, int n_sets, char *
 {
     sj_sim *s = &c->sim;
     char path[1200];
-    ckpt_path(file, path, sizeof path);
+    sj_store_checkpoint_path(file, path, sizeof path);
     sj_ckpt k;
     if (access(path, R_OK) || sj_ckpt_open(&k, path)) {
         snprintf(err, errlen, "%s: no checkpoint %s (a finished run has none)", file, path);
@@ -350,8 +346,8 @@ static int restore(run_ctx *c, const char *file, char **sets, int n_sets, char *
     rc = SJ_ERR_INPUT;
     double v, nseg, width, nser;
 #define X(name, lv)                                                                              \
-    if (sj_ckpt_get(&k, "run_" #name, &v) || !(v >= 0 && v == floor(v)) ||                      \
-        v > (sizeof(lv) < 8 ? 2147483647.0 : 1e15))                                              \
+    if (sj_ckpt_get(&k, "run_" #name, &v) ||                                                     \
+        !sj_ckpt_whole(v, 0, sizeof(lv) < 8 ? 2147483647.0 : 1e15))                             \
         goto missing;                                                                            \
     lv = (__typeof__(lv))v;
     RUN_CKPT_SCALARS(X)
@@ -369,8 +365,7 @@ static int restore(run_ctx *c, const char *file, char **sets, int n_sets, char *
         sj_ckpt_get(&k, "store_nser", &nser))
         goto missing;
     /* the segment table: whole counts, at most 10^6 segments of 10^4 series */
-    if (!(nseg >= 0 && nseg <= 1e6 && nseg == floor(nseg)) || !(nser >= 0 && nser <= 1e4 && nser == floor(nser)) ||
-        !(width == 0 || width == nser))
+    if (!sj_ckpt_whole(nseg, 0, 1e6) || !sj_ckpt_whole(nser, 0, 1e4) || !(width == 0 || width == nser))
         goto missing;
     long long ns = sj_ckpt_len(&k, "store_static");
     size_t nrows = (size_t)nseg * (size_t)width;
@@ -985,7 +980,7 @@ done:
         char st[600], e2[256];
         snprintf(st, sizeof st, "failed: %s", err);
         set_status(c, st);
-        if (!sj_store_seal(&c->st, e2, sizeof e2) && !sj_store_publish(&c->st, e2, sizeof e2))
+        if (!sj_store_seal(&c->st, e2, sizeof e2) && !sj_store_publish(&c->st, NULL, 0, e2, sizeof e2))
             write_xdmf(c);
     }
     if (rc == SJ_RUN_SIGNAL)
