@@ -181,9 +181,9 @@ static inline int bench_case_params(sj_params *prm, const char *geometry, const 
 /* ---------------------------------------------------------------- preparation */
 
 /* One Euler step with the solver of s->prm. */
-static inline int bench_step(sj_sim *s, char *err, size_t errlen)
+static inline int bench_step(sj_sim *s, sj_status *st)
 {
-    return sj_sim_step(s, INFINITY, NULL, NULL, err, errlen);
+    return sj_sim_step(s, INFINITY, NULL, NULL, st);
 }
 
 /* A frozen sheared state and the previous step's solution at every benchmark delta.
@@ -191,13 +191,13 @@ static inline int bench_step(sj_sim *s, char *err, size_t errlen)
  *   one at delta bench_deltas[d] (CHOLMOD), for the warm starts of bench_solve; NULL: skipped.
  * The last step is one without a pair-list rebuild, so xprev and the frozen state share the
  * particle order. The state is left solved at BENCH_PREP_DELTA; prm.delta is restored. */
-static inline int bench_prepare(sj_sim *s, const sj_params *prm, int steps, double **xprev, char *err,
-                         size_t errlen)
+static inline int bench_prepare(sj_sim *s, const sj_params *prm, int steps, double **xprev,
+                                sj_status *st)
 {
-    int rc = sj_sim_init(s, prm, err, errlen);
+    int rc = sj_sim_init(s, prm, st);
     if (rc) return rc;
     for (int k = 0; k < steps; k++)
-        if ((rc = bench_step(s, err, errlen))) return rc;
+        if ((rc = bench_step(s, st))) return rc;
     for (int tries = 0; tries < 50; tries++) {
         char solver[SJ_STR_MAX];
         snprintf(solver, sizeof solver, "%s", s->prm.solver);
@@ -205,7 +205,7 @@ static inline int bench_prepare(sj_sim *s, const sj_params *prm, int steps, doub
             snprintf(s->prm.solver, sizeof s->prm.solver, "cholmod");
             for (int d = 0; d < BENCH_NDELTA; d++) {
                 s->prm.delta = bench_deltas[d];
-                if ((rc = sj_sim_solve(s, err, errlen))) return rc;
+                if ((rc = sj_sim_solve(s, st))) return rc;
                 int nd = 3 * s->p.n_mob + (s->box.kind == SJ_GEOM_WALLS);
                 free(xprev[d]);
                 xprev[d] = malloc((size_t)nd * sizeof(double));
@@ -216,11 +216,10 @@ static inline int bench_prepare(sj_sim *s, const sj_params *prm, int steps, doub
             snprintf(s->prm.solver, sizeof s->prm.solver, "%s", solver);
         }
         int nreb = s->n_rebuild;
-        if ((rc = bench_step(s, err, errlen))) return rc;
-        if (s->n_rebuild == nreb) return sj_sim_solve(s, err, errlen);
+        if ((rc = bench_step(s, st))) return rc;
+        if (s->n_rebuild == nreb) return sj_sim_solve(s, st);
     }
-    snprintf(err, errlen, "bench_prepare: every step rebuilt the pair list");
-    return SJ_ERR_NUMERIC;
+    return sj_fail(st, SJ_ERR_NUMERIC, "bench_prepare: every step rebuilt the pair list");
 }
 
 /* ---------------------------------------------------------------- tiling */
@@ -247,15 +246,13 @@ static inline int bench_find_pair(const sj_pairs *pl, int i, int j)
 /* Build big as the (mx, my) tiling of base (walls: my must be 1). The base must be in a
  * solved state (pair list current). Fills what sj_sim_init fills (parameters, contact
  * parameters, RNG, box, rates, particles) and builds the pair list as sj_sim_init does, then
- * copies the contact history. Returns SJ_OK or an SJ_ERR_* with a message in err. */
-static inline int bench_tile(const sj_sim *base, int mx, int my, sj_sim *big, char *err, size_t errlen)
+ * copies the contact history. Returns SJ_OK or an SJ_ERR_* (st). */
+static inline int bench_tile(const sj_sim *base, int mx, int my, sj_sim *big, sj_status *st)
 {
     memset(big, 0, sizeof *big);
     int walls = base->box.kind == SJ_GEOM_WALLS;
-    if (mx < 1 || my < 1 || (walls && my != 1)) {
-        snprintf(err, errlen, "bench_tile: bad tiling %d x %d", mx, my);
-        return SJ_ERR_INPUT;
-    }
+    if (mx < 1 || my < 1 || (walls && my != 1))
+        return sj_fail(st, SJ_ERR_INPUT, "bench_tile: bad tiling %d x %d", mx, my);
     const sj_particles *bp = &base->p;
     int nm = bp->n_mob, nw = bp->n - nm, T = mx * my;
     big->prm = base->prm;
@@ -272,7 +269,8 @@ static inline int bench_tile(const sj_sim *base, int mx, int my, sj_sim *big, ch
         big->box.ly = my * base->box.ly;
         big->box.le_shift = fmod(my * base->box.le_shift, big->box.lx);
     }
-    if (sj_particles_alloc(&big->p, T * bp->n)) return SJ_ERR_NOMEM;
+    int rc = sj_particles_alloc(&big->p, T * bp->n, st);
+    if (rc) return rc;
     sj_particles *p = &big->p;
     p->n_mob = T * nm;
     for (int t = 0; t < T; t++) {
@@ -291,7 +289,7 @@ static inline int bench_tile(const sj_sim *base, int mx, int my, sj_sim *big, ch
             p->id[k] = k;
         }
     }
-    if (sj_sim_update_pairs(big, 1)) return SJ_ERR_NOMEM;
+    if ((rc = sj_sim_update_pairs(big, 1, st))) return rc;
     /* contact history: pair (I, J) is a copy of the base pair of their base indices */
     sj_pairs *pl = &big->pl;
     long missing = 0;
@@ -313,10 +311,9 @@ static inline int bench_tile(const sj_sim *base, int mx, int my, sj_sim *big, ch
         pl->xi[q] = base->pl.xi[o]; /* xi is symmetric in (i, j): contact.h */
         pl->contact[q] = base->pl.contact[o];
     }
-    if (missing) {
-        snprintf(err, errlen, "bench_tile: %ld tiled contacts have no base pair", missing);
-        return SJ_ERR_NUMERIC;
-    }
+    if (missing)
+        return sj_fail(st, SJ_ERR_NUMERIC, "bench_tile: %ld tiled contacts have no base pair",
+                       missing);
     return SJ_OK;
 }
 

@@ -442,14 +442,14 @@ static void run_row(sj_report *rep, void *ctx, int nparticles, const krow *k, in
     o.reps = reps;
     o.min_batch_s = 5e-3;
     sj_stats t, bw;
-    if (sj_repeat(k->fn, ctx, &o, NULL, NULL, &t)) t.median = NAN;
+    if (sj_repeat(k->fn, ctx, &o, NULL, NULL, &t, NULL)) t.median = NAN;
     size_t ws = bytes < 192 ? 192 : (size_t)bytes;
-    if (sj_probe_triad(ws, 1, reps, &bw)) bw.median = NAN;
+    if (sj_probe_triad(ws, 1, reps, &bw, NULL)) bw.median = NAN;
     double gbs = bytes / t.median * 1e-9;
     double vals[9] = {N, npairs, t.median * 1e9 / npairs, k->bytes_pair, gbs, bw.median,
                       gbs / bw.median,
                       k->flops_pair > 0 ? k->flops_pair * npairs / t.median * 1e-9 : NAN, k->err};
-    sj_report_row(rep, label, vals, valid ? "VALID" : "INVALID");
+    sj_report_row(rep, label, vals, valid ? "VALID" : "INVALID", NULL);
 }
 
 static void na_row(sj_report *rep, const char *name, int N, int npairs)
@@ -457,7 +457,7 @@ static void na_row(sj_report *rep, const char *name, int N, int npairs)
     char label[64];
     snprintf(label, sizeof label, "%s N=%d", name, N);
     double vals[9] = {N, npairs, NAN, NAN, NAN, NAN, NAN, NAN, NAN};
-    sj_report_row(rep, label, vals, "n/a");
+    sj_report_row(rep, label, vals, "n/a", NULL);
 }
 
 int main(int argc, char **argv)
@@ -489,11 +489,11 @@ int main(int argc, char **argv)
     sj_params prm;
     bench_case_params(&prm, "lees_edwards", "frictional", n0);
     sj_sim base;
-    char err[512];
+    sj_status st = SJ_STATUS_INIT;
     double t0 = sj_wtime();
-    int rc = bench_prepare(&base, &prm, quick ? 60 : 200, NULL, err, sizeof err);
+    int rc = bench_prepare(&base, &prm, quick ? 60 : 200, NULL, &st);
     if (rc) {
-        fprintf(stderr, "bench_kernels: preparing the state failed: %s\n", err);
+        fprintf(stderr, "bench_kernels: preparing the state failed: %s\n", st.msg);
         return 1;
     }
     printf("# state: Lees-Edwards frictional N=%d phi=%.3f strain %.4f after %lld steps "
@@ -501,7 +501,7 @@ int main(int argc, char **argv)
            n0, sj_sim_phi(&base), base.strain, base.step, sj_wtime() - t0);
     sj_stats fma;
     sj_probe_isa isa;
-    if (sj_probe_fma(SJ_PROBE_AUTO, 3, &fma, &isa) == 0)
+    if (sj_probe_fma(SJ_PROBE_AUTO, 3, &fma, &isa, NULL) == 0)
         printf("# FMA peak one core (%s): %.1f GFLOP/s\n", isa == SJ_PROBE_AVX2 ? "avx2" : "ref",
                fma.median);
 
@@ -519,8 +519,8 @@ int main(int argc, char **argv)
         bench_tiling_of(T, 0, &mx, &my);
         sj_sim big, *s = &base;
         if (T > 1) {
-            if ((rc = bench_tile(&base, mx, my, &big, err, sizeof err))) {
-                fprintf(stderr, "bench_kernels: %s\n", err);
+            if ((rc = bench_tile(&base, mx, my, &big, &st))) {
+                fprintf(stderr, "bench_kernels: %s\n", st.msg);
                 return 1;
             }
             sj_sim_geometry(&big);
@@ -642,7 +642,7 @@ int main(int argc, char **argv)
     printf("# op_pairs rows n/a: the matrix-free operator (solver/operator.h, kernels/dispatch.h "
            "table) is not in this build; no SIMD twins to compare yet\n");
 #endif
-    if (sj_report_append_json(rep, json)) fprintf(stderr, "bench_kernels: cannot write %s\n", json);
+    if (sj_report_append_json(rep, json, NULL)) fprintf(stderr, "bench_kernels: cannot write %s\n", json);
     else printf("# appended to %s\n", json);
     sj_report_free(&rep);
     sj_sim_free(&base);

@@ -84,8 +84,7 @@ static const char *short_geo(const char *g) { return strcmp(g, "walls") ? "LE" :
 static const char *short_reg(const char *r) { return strcmp(r, "frictional") ? "fl" : "fr"; }
 
 /* CHOLMOD at one delta and mode, R repeats. Leaves s solved by CHOLMOD. */
-static int bench_cholmod(ctx *c, sj_sim *s, const char *mode, const char *tag, char *err,
-                         size_t errlen)
+static int bench_cholmod(ctx *c, sj_sim *s, const char *mode, const char *tag, sj_status *st)
 {
     int R = reps_of(c, s);
     double ta[16], tf[16], ts[16], tc[16], resid = 0.0;
@@ -94,7 +93,7 @@ static int bench_cholmod(ctx *c, sj_sim *s, const char *mode, const char *tag, c
     for (int r = 0; r < R; r++) {
         s->sol.pattern_dirty = 1; /* re-analyse (and apply the mode) every repeat */
         double t0 = sj_wtime();
-        int rc = sj_sim_solve(s, err, errlen);
+        int rc = sj_sim_solve(s, st);
         tc[r] = sj_wtime() - t0;
         if (rc) return rc;
         ta[r] = s->sol.res.t_analyze;
@@ -112,7 +111,7 @@ static int bench_cholmod(ctx *c, sj_sim *s, const char *mode, const char *tag, c
                        bench_median(tc, R), lnz * 1e-6, fl / fmed * 1e-9, ord, resid};
     int valid = isfinite(resid) && resid < 1e-8;
     c->all_valid &= valid;
-    sj_report_row(c->ch, label, vals, valid ? "VALID" : "INVALID");
+    sj_report_row(c->ch, label, vals, valid ? "VALID" : "INVALID", NULL);
     return SJ_OK;
 }
 
@@ -125,7 +124,7 @@ typedef struct pcg_res {
 
 /* PCG with a cold (x = 0) or warm (x = xprev) start, R repeats; the last solution in x_out. */
 static int run_pcg(ctx *c, sj_sim *s, int warm, const double *xprev, double *x_out, pcg_res *pr,
-                   char *err, size_t errlen)
+                   sj_status *st)
 {
     int R = reps_of(c, s), nd = nd_of(s);
     double it[16], ts[16], tc[16];
@@ -136,10 +135,10 @@ static int run_pcg(ctx *c, sj_sim *s, int warm, const double *xprev, double *x_o
         if (warm) memcpy(s->x, xprev, (size_t)nd * sizeof(double));
         else memset(s->x, 0, (size_t)nd * sizeof(double));
         double t0 = sj_wtime();
-        int rc = sj_sim_solve(s, err, errlen);
+        int rc = sj_sim_solve(s, st);
         tc[r] = sj_wtime() - t0;
         if (rc) {
-            fprintf(stderr, "bench_solve: PCG solve failed: %s\n", err);
+            fprintf(stderr, "bench_solve: PCG solve failed: %s\n", st->msg);
             pr->status = 2;
             return SJ_OK;
         }
@@ -212,16 +211,16 @@ static int bench_operator(ctx *c, sj_sim *s, const char *tag, const double *x_ch
     if (!y1 || !y2 || !xr || !xs || !blocks || !P || !w) return SJ_ERR_NOMEM;
     int T0 = omp_get_max_threads();
     double t0 = sj_wtime(), wdiag = 0.0;
-    int rc = sj_op_build(&op, &s->p, &s->pl, s->prm.delta, s->prm.h_cut, wall);
-    if (rc == SJ_OP_OK) rc = sj_op_diag_blocks(&op, blocks, &wdiag);
-    int bj = rc == SJ_OP_OK ? sj_bjacobi3_build(P, blocks, wdiag) : SJ_BJ_BADARG;
+    int rc = sj_op_build(&op, &s->p, &s->pl, s->prm.delta, s->prm.h_cut, wall, NULL);
+    if (rc == SJ_OK) rc = sj_op_diag_blocks(&op, blocks, &wdiag, NULL);
+    int bj = rc == SJ_OK ? sj_bjacobi3_build(P, blocks, wdiag, NULL) : SJ_ERR_INPUT;
     double setup = sj_wtime() - t0;
     double vals[16];
     for (int k = 0; k < 16; k++) vals[k] = NAN;
     vals[0] = nm;
     vals[1] = s->prm.delta;
     const char *status = "INVALID";
-    if (rc == SJ_OP_OK && bj == SJ_BJ_OK) {
+    if (rc == SJ_OK && bj == SJ_OK) {
         /* the operator against the assembled matrix of the same state and delta */
         uint64_t st[4];
         sj_rng_seed(st, 777);
@@ -233,10 +232,10 @@ static int bench_operator(ctx *c, sj_sim *s, const char *tag, const double *x_ch
         double ta1, ta2 = NAN, ta2min = NAN;
         time_apply(&op, xr, y1, &ta1, NULL);
         omp_set_num_threads(2);
-        if (sj_op_set_threads(&op, 2) == SJ_OP_OK) time_apply(&op, xr, y1, &ta2, &ta2min);
+        if (sj_op_set_threads(&op, 2, NULL) == SJ_OK) time_apply(&op, xr, y1, &ta2, &ta2min);
         int n_bnd2 = op.n_bnd; /* pairs computed twice with 2 partitions */
         omp_set_num_threads(T0);
-        sj_op_set_threads(&op, T0);
+        sj_op_set_threads(&op, T0, NULL);
         /* PCG, cold and warm, on the CHOLMOD path's right-hand side */
         sj_pcg_opts o = sj_pcg_defaults();
         o.tol = s->prm.pcg_tol;
@@ -275,7 +274,7 @@ static int bench_operator(ctx *c, sj_sim *s, const char *tag, const double *x_ch
         fprintf(stderr, "bench_solve: %s: operator build failed (%d / %d)\n", label, rc, bj);
     }
     c->all_valid &= !strcmp(status, "VALID");
-    sj_report_row(c->op, label, vals, status);
+    sj_report_row(c->op, label, vals, status, NULL);
     sj_op_free(&op);
     sj_bjacobi3_free(&P);
     sj_pcg_work_free(&w);
@@ -287,15 +286,15 @@ static int bench_operator(ctx *c, sj_sim *s, const char *tag, const double *x_ch
 /* One frozen state: its description row, then CHOLMOD and PCG rows per delta.
  * xprev[d]: the previous step's solution at bench_deltas[d] (warm starts). */
 static int bench_state(ctx *c, sj_sim *s, const char *geo, const char *reg, double tile_err,
-                       double **xprev, char *err, size_t errlen)
+                       double **xprev, sj_status *st)
 {
     const opts *o = c->o;
     int nd = nd_of(s), nm = s->p.n_mob, rc;
     char tag[48];
     snprintf(tag, sizeof tag, "%s %s N=%d", short_geo(geo), short_reg(reg), nm);
     sj_meas m0, mch, mpc;
-    if (sj_meas_alloc(&m0, s->prm.n_bins) || sj_meas_alloc(&mch, s->prm.n_bins) ||
-        sj_meas_alloc(&mpc, s->prm.n_bins))
+    if (sj_meas_alloc(&m0, s->prm.n_bins, NULL) || sj_meas_alloc(&mch, s->prm.n_bins, NULL) ||
+        sj_meas_alloc(&mpc, s->prm.n_bins, NULL))
         return SJ_ERR_NOMEM;
     sj_measure(s, &m0);
     int nlub = 0;
@@ -304,7 +303,7 @@ static int bench_state(ctx *c, sj_sim *s, const char *geo, const char *reg, doub
     int tvalid = isfinite(tile_err) && tile_err < 1e-8;
     double sv[9] = {nm, nd, s->pl.np, nlub, m0.contacts_per_particle, m0.frictional_fraction,
                     s->strain, model_mb, tile_err};
-    sj_report_row(c->st, tag, sv, tvalid ? "VALID" : "INVALID");
+    sj_report_row(c->st, tag, sv, tvalid ? "VALID" : "INVALID", NULL);
     c->all_valid &= tvalid;
 
     double *xch = malloc((size_t)nd * sizeof(double)), *bch = malloc((size_t)nd * sizeof(double));
@@ -313,9 +312,9 @@ static int bench_state(ctx *c, sj_sim *s, const char *geo, const char *reg, doub
     double delta0 = s->prm.delta;
     for (int d = 0; d < BENCH_NDELTA; d++) {
         s->prm.delta = bench_deltas[d];
-        if (nm <= o->simplicial_max && (rc = bench_cholmod(c, s, "simplicial", tag, err, errlen)))
+        if (nm <= o->simplicial_max && (rc = bench_cholmod(c, s, "simplicial", tag, st)))
             return rc;
-        if ((rc = bench_cholmod(c, s, "supernodal", tag, err, errlen))) return rc;
+        if ((rc = bench_cholmod(c, s, "supernodal", tag, st))) return rc;
         memcpy(xch, s->x, (size_t)nd * sizeof(double));
         memcpy(bch, s->w.b, (size_t)nd * sizeof(double));
         sj_measure(s, &mch);
@@ -324,7 +323,7 @@ static int bench_state(ctx *c, sj_sim *s, const char *geo, const char *reg, doub
         double dv[2] = {NAN, NAN}, dtau[2] = {NAN, NAN}, dP[2] = {NAN, NAN};
         for (int w = 0; w < 2; w++) {
             if (c->pcg_absent) { pr[w].status = 1; continue; }
-            if ((rc = run_pcg(c, s, w, xprev[d], xpc[w], &pr[w], err, errlen))) return rc;
+            if ((rc = run_pcg(c, s, w, xprev[d], xpc[w], &pr[w], st))) return rc;
             if (pr[w].status == 1) { c->pcg_absent = 1; continue; }
             if (pr[w].status) continue;
             sj_measure(s, &mpc);
@@ -337,7 +336,7 @@ static int bench_state(ctx *c, sj_sim *s, const char *geo, const char *reg, doub
             /* residuals against the assembled matrix: one more, untimed, CHOLMOD assembly of
              * this state (the PCG path need not keep s->sol.res current) */
             snprintf(s->prm.solver, sizeof s->prm.solver, "cholmod");
-            if ((rc = sj_sim_solve(s, err, errlen))) return rc;
+            if ((rc = sj_sim_solve(s, st))) return rc;
             for (int w = 0; w < 2; w++)
                 if (pr[w].status == 0) res[w] = assembled_residual(s, bch, xpc[w]);
         }
@@ -361,7 +360,7 @@ static int bench_state(ctx *c, sj_sim *s, const char *geo, const char *reg, doub
             double vals[11] = {nm, s->prm.delta, m ? pr[w].iters : NAN, m ? pr[w].solve_s : NAN,
                                m ? pr[w].call_s : NAN, m ? model_mb : NAN, dv[w], dtau[w], dP[w],
                                res[w], m ? (double)pr[w].fallbacks : NAN};
-            sj_report_row(c->pc, label, vals, status);
+            sj_report_row(c->pc, label, vals, status, NULL);
         }
     }
     s->prm.delta = delta0;
@@ -372,7 +371,7 @@ static int bench_state(ctx *c, sj_sim *s, const char *geo, const char *reg, doub
 }
 
 /* One case: prepare the base, then every requested N (base or tiling). */
-static int bench_case(ctx *c, const char *geo, const char *reg, char *err, size_t errlen)
+static int bench_case(ctx *c, const char *geo, const char *reg, sj_status *st)
 {
     const opts *o = c->o;
     const int n0 = 2000;
@@ -381,7 +380,7 @@ static int bench_case(ctx *c, const char *geo, const char *reg, char *err, size_
     sj_sim base;
     double *xprev[BENCH_NDELTA] = {NULL, NULL, NULL};
     double t0 = sj_wtime();
-    int rc = bench_prepare(&base, &prm, o->prep_steps, xprev, err, errlen);
+    int rc = bench_prepare(&base, &prm, o->prep_steps, xprev, st);
     if (rc) return rc;
     int walls = base.box.kind == SJ_GEOM_WALLS, nwb = base.p.n - base.p.n_mob;
     printf("# %s %s: base N=%d sheared %lld steps to strain %.4f (phi %.4f) in %.1f s\n", geo,
@@ -397,12 +396,12 @@ static int bench_case(ctx *c, const char *geo, const char *reg, char *err, size_
             continue;
         }
         if (T == 1) {
-            if ((rc = bench_state(c, &base, geo, reg, 0.0, xprev, err, errlen))) return rc;
+            if ((rc = bench_state(c, &base, geo, reg, 0.0, xprev, st))) return rc;
             continue;
         }
         bench_tiling_of(T, walls, &mx, &my);
         sj_sim big;
-        if ((rc = bench_tile(&base, mx, my, &big, err, errlen))) return rc;
+        if ((rc = bench_tile(&base, mx, my, &big, st))) return rc;
         double *xt[BENCH_NDELTA];
         for (int d = 0; d < BENCH_NDELTA; d++)
             if (!(xt[d] = bench_tile_vector(&big, base.p.n_mob, nwb, xprev[d]))) return SJ_ERR_NOMEM;
@@ -412,12 +411,12 @@ static int bench_case(ctx *c, const char *geo, const char *reg, char *err, size_
         snprintf(big.prm.solver, sizeof big.prm.solver, "cholmod");
         big.prm.delta = BENCH_PREP_DELTA;
         t0 = sj_wtime();
-        if ((rc = sj_sim_solve(&big, err, errlen))) return rc;
+        if ((rc = sj_sim_solve(&big, st))) return rc;
         double terr = bench_rel_maxdiff(big.x, xref, nd_of(&big));
         printf("# %s %s: N=%d = %d x %d tiling, first solve %.1f s, tiling error %.2e\n", geo,
                reg, N, mx, my, sj_wtime() - t0, terr);
         fflush(stdout);
-        rc = bench_state(c, &big, geo, reg, terr, xt, err, errlen);
+        rc = bench_state(c, &big, geo, reg, terr, xt, st);
         for (int d = 0; d < BENCH_NDELTA; d++) free(xt[d]);
         free(xref);
         sj_sim_free(&big);
@@ -478,15 +477,15 @@ int main(int argc, char **argv)
     c.op = sj_report_new("solve_op", 16, ocol);
     if (!c.st || !c.ch || !c.pc || !c.op) return 1;
     const char *geos[2] = {"lees_edwards", "walls"}, *regs[2] = {"frictionless", "frictional"};
-    char err[512];
+    sj_status st = SJ_STATUS_INIT;
     int failed = 0;
     for (int g = 0; g < 2; g++)
         for (int r = 0; r < 2; r++) {
             if (o.geometry && strcmp(o.geometry, geos[g])) continue;
             if (o.regime && strcmp(o.regime, regs[r])) continue;
-            int rc = bench_case(&c, geos[g], regs[r], err, sizeof err);
+            int rc = bench_case(&c, geos[g], regs[r], &st);
             if (rc) {
-                fprintf(stderr, "bench_solve: %s %s: %s\n", geos[g], regs[r], err);
+                fprintf(stderr, "bench_solve: %s %s: %s\n", geos[g], regs[r], st.msg);
                 failed = 1;
             }
         }
@@ -513,10 +512,10 @@ int main(int argc, char **argv)
     printf("# PCG: pcg_tol = %g (relative residual, the parameter default), pcg_maxit = %d; "
            "model_MB_apply: the lean operator's byte model, not a measurement\n", dflt.pcg_tol,
            dflt.pcg_maxit);
-    int wr = sj_report_append_json(c.st, o.json) | sj_report_append_json(c.ch, o.json) |
-             sj_report_append_json(c.pc, o.json);
+    int wr = sj_report_append_json(c.st, o.json, NULL) | sj_report_append_json(c.ch, o.json, NULL) |
+             sj_report_append_json(c.pc, o.json, NULL);
 #if BENCH_HAVE_OP
-    wr |= sj_report_append_json(c.op, o.json);
+    wr |= sj_report_append_json(c.op, o.json, NULL);
 #endif
     if (wr) fprintf(stderr, "bench_solve: cannot write %s\n", o.json);
     else printf("# appended to %s\n", o.json);

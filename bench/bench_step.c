@@ -90,7 +90,8 @@ int main(int argc, char **argv)
                             "base_N"};
     sj_report *rep = sj_report_new("step", 16, cols);
     if (!rep) return 1;
-    char label[64], err[512];
+    char label[64];
+    sj_status st = SJ_STATUS_INIT;
     snprintf(label, sizeof label, "%s %s %s N=%d T=%d", strcmp(geo, "walls") ? "LE" : "walls",
              strcmp(reg, "frictional") ? "fl" : "fr", solver, N, threads);
 
@@ -104,32 +105,32 @@ int main(int argc, char **argv)
     double tol = is_pcg ? 10.0 * prm.pcg_tol : 1e-8;
     sj_sim base, big, *s = &base;
     double t0 = sj_wtime();
-    int rc = sj_sim_init(&base, &prm, err, sizeof err);
+    int rc = sj_sim_init(&base, &prm, &st);
     if (rc) {
-        fprintf(stderr, "bench_step: %s\n", err);
+        fprintf(stderr, "bench_step: %s\n", st.msg);
         return 1;
     }
     /* capability: does "pcg" reach the PCG path? */
-    if ((rc = sj_sim_solve(&base, err, sizeof err))) {
-        fprintf(stderr, "bench_step: %s\n", err);
+    if ((rc = sj_sim_solve(&base, &st))) {
+        fprintf(stderr, "bench_step: %s\n", st.msg);
         return 1;
     }
     if (is_pcg && base.solve_path != SJ_PATH_PCG && base.n_fallback == 0) {
         double vals[16];
         for (int k = 0; k < 16; k++) vals[k] = NAN;
         vals[0] = N; vals[1] = threads; vals[15] = base_n;
-        sj_report_row(rep, label, vals, "n/a");
+        sj_report_row(rep, label, vals, "n/a", NULL);
         sj_report_print(rep, stdout);
         printf("# n/a: sj_sim_solve answered solver = pcg with the CHOLMOD path (the "
                "matrix-free PCG path is not in this build)\n");
-        if (sj_report_append_json(rep, json)) fprintf(stderr, "bench_step: cannot write %s\n", json);
+        if (sj_report_append_json(rep, json, NULL)) fprintf(stderr, "bench_step: cannot write %s\n", json);
         sj_report_free(&rep);
         sj_sim_free(&base);
         return 0;
     }
     for (int k = 0; k < prep; k++)
-        if ((rc = bench_step(&base, err, sizeof err))) {
-            fprintf(stderr, "bench_step: preparation: %s\n", err);
+        if ((rc = bench_step(&base, &st))) {
+            fprintf(stderr, "bench_step: preparation: %s\n", st.msg);
             return 1;
         }
     if (N != base_n) {
@@ -139,8 +140,8 @@ int main(int argc, char **argv)
             return 2;
         }
         bench_tiling_of(T, base.box.kind == SJ_GEOM_WALLS, &mx, &my);
-        if ((rc = bench_tile(&base, mx, my, &big, err, sizeof err))) {
-            fprintf(stderr, "bench_step: %s\n", err);
+        if ((rc = bench_tile(&base, mx, my, &big, &st))) {
+            fprintf(stderr, "bench_step: %s\n", st.msg);
             return 1;
         }
         sj_sim_free(&base);
@@ -153,7 +154,7 @@ int main(int argc, char **argv)
 
     int valid = 1;
     for (int k = 0; k < warm && valid; k++)
-        if ((rc = bench_step(s, err, sizeof err))) valid = 0;
+        if ((rc = bench_step(s, &st))) valid = 0;
     double *ts = malloc((size_t)steps * sizeof(double)), *it = malloc((size_t)steps * sizeof(double));
     if (!ts || !it) return 1;
     double tsum = 0.0, gsum = 0.0, solve_sum = 0.0;
@@ -163,7 +164,7 @@ int main(int argc, char **argv)
     sj_timer_reset(); /* the timed steps only (a TIMERS=1 build; nothing otherwise) */
     for (int k = 0; k < steps && valid; k++) {
         double g0 = s->strain, a = sj_wtime();
-        rc = sj_sim_step(s, INFINITY, NULL, NULL, err, sizeof err);
+        rc = sj_sim_step(s, INFINITY, NULL, NULL, &st);
         ts[k] = sj_wtime() - a;
         if (rc) { valid = 0; break; }
         /* the solve's statistics stay in s until the next step */
@@ -178,15 +179,15 @@ int main(int argc, char **argv)
         solve_sum += solve_s;
         done++;
     }
-    if (!valid) fprintf(stderr, "bench_step: %s\n", err);
+    if (!valid) fprintf(stderr, "bench_step: %s\n", st.msg);
     sj_timer_report(stdout);
     long fallbacks = s->n_fallback - fb0;
     int rebuilds = s->n_rebuild - nreb0;
     /* stresses of the final state (an untimed solve of it) */
     sj_meas m;
     double tau = NAN, P = NAN;
-    if (valid && sj_meas_alloc(&m, s->prm.n_bins) == 0) {
-        if (sj_sim_solve(s, err, sizeof err) == 0) {
+    if (valid && sj_meas_alloc(&m, s->prm.n_bins, NULL) == 0) {
+        if (sj_sim_solve(s, &st) == 0) {
             sj_measure(s, &m);
             tau = m.tau_layer;
             P = m.P_mean;
@@ -200,9 +201,9 @@ int main(int argc, char **argv)
                        gsum > 0 ? tsum / gsum : NAN, tsum > 0 ? (double)N * done / tsum : NAN,
                        tsum > 0 ? solve_sum / tsum : NAN, itm, rebuilds, bench_vmhwm_mb(), tau,
                        P, (double)fallbacks, base_n};
-    sj_report_row(rep, label, vals, !valid ? "INVALID" : (fallbacks ? "VALID+FB" : "VALID"));
+    sj_report_row(rep, label, vals, !valid ? "INVALID" : (fallbacks ? "VALID+FB" : "VALID"), NULL);
     sj_report_print(rep, stdout);
-    if (sj_report_append_json(rep, json)) fprintf(stderr, "bench_step: cannot write %s\n", json);
+    if (sj_report_append_json(rep, json, NULL)) fprintf(stderr, "bench_step: cannot write %s\n", json);
     else printf("# appended to %s\n", json);
     sj_report_free(&rep);
     free(ts);

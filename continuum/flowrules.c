@@ -98,11 +98,15 @@ static double lsq_at(size_t n, const double *J, const double *y, double e, doubl
 }
 
 int sj_flowrule_fit_power(size_t n, const double *J, const double *y, double e_lo, double e_hi,
-                          double *c0, double *c1, double *e, double *rms)
+                          double *c0, double *c1, double *e, double *rms, sj_status *st)
 {
-    if (n < 3 || !(e_lo < e_hi)) return -1;
+    if (n < 3 || !(e_lo < e_hi))
+        return sj_fail(st, SJ_ERR_INPUT, "power-law fit: %zu points (need 3) on [%g, %g]", n, e_lo,
+                       e_hi);
     for (size_t k = 0; k < n; k++)
-        if (!(J[k] > 0.0) || !isfinite(y[k])) return -1;
+        if (!(J[k] > 0.0) || !isfinite(y[k]))
+            return sj_fail(st, SJ_ERR_INPUT, "power-law fit: point %zu has J = %g, y = %g", k, J[k],
+                           y[k]);
     /* Golden-section search on e: the residual of the inner linear problem is unimodal for data
      * of this form in practice; a coarse scan first guards against a poor bracket. */
     const int nscan = 40;
@@ -134,7 +138,8 @@ int sj_flowrule_fit_power(size_t n, const double *J, const double *y, double e_l
     }
     *e = 0.5 * (lo + hi);
     double r = lsq_at(n, J, y, *e, c0, c1);
-    if (!isfinite(r) || !isfinite(*c0) || !isfinite(*c1)) return -1;
+    if (!isfinite(r) || !isfinite(*c0) || !isfinite(*c1))
+        return sj_fail(st, SJ_ERR_NUMERIC, "power-law fit: degenerate data (no finite fit)");
     if (rms) *rms = sqrt(r / (double)n);
-    return 0;
+    return SJ_OK;
 }

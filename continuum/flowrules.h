@@ -67,9 +67,10 @@ double sj_flowrule_mu_st(const sj_flowrule *fr, double J, double P_hat);
 /* sj_flowrule_fit_power — least-squares fit of y = c0 + c1 J^e to n >= 3 points (J > 0).
  * For a phi branch (phi = phi_J - k J^beta) the result is c0 = phi_J, c1 = -k, e = beta; for a mu
  * branch c0 = mu_J, c1 = C, e = alpha. For each e the problem is linear in (c0, c1); e is found by
- * golden-section search of the residual on [e_lo, e_hi] (e.g. 0.05, 2). Returns 0, or -1 for bad
- * input (n < 3, J <= 0, e_lo >= e_hi, degenerate data). *rms (may be NULL): rms residual. */
+ * golden-section search of the residual on [e_lo, e_hi] (e.g. 0.05, 2). Returns SJ_OK, or in st
+ * SJ_ERR_INPUT (n < 3, J <= 0, e_lo >= e_hi) or SJ_ERR_NUMERIC (degenerate data). *rms (may be
+ * NULL): rms residual. */
 int sj_flowrule_fit_power(size_t n, const double *J, const double *y, double e_lo, double e_hi,
-                          double *c0, double *c1, double *e, double *rms);
+                          double *c0, double *c1, double *e, double *rms, sj_status *st);
 
 #endif

@@ -401,35 +401,29 @@ void sj_model_setup_from_params(const sj_params *p, sj_model_setup *su)
     }
 }
 
-sj_model *sj_model_create(const sj_model_setup *su, char *err, size_t errlen)
+int sj_model_create(sj_model **out, const sj_model_setup *su, sj_status *st)
 {
+    *out = NULL;
     if (!(su->H > 0.0) || !(su->P_ext > 0.0) || !(su->P_rep > 0.0) || !(su->J_i > 0.0) ||
-        !(su->J_f > 0.0) || !(su->gamma0 > 0.0) || !(su->rtol > 0.0) || !(su->newton_tol > 0.0)) {
-        snprintf(err, errlen, "model: H, P_ext, P_rep, J_i, J_f, gamma0, rtol and newton_tol must "
-                              "be > 0 (H = %g, P_ext = %g, J_i = %g, J_f = %g, gamma0 = %g)",
-                 su->H, su->P_ext, su->J_i, su->J_f, su->gamma0);
-        return NULL;
-    }
-    if (su->n_nodes < 3) {
-        snprintf(err, errlen, "model: n_nodes = %d, need at least 3", su->n_nodes);
-        return NULL;
-    }
+        !(su->J_f > 0.0) || !(su->gamma0 > 0.0) || !(su->rtol > 0.0) || !(su->newton_tol > 0.0))
+        return sj_fail(st, SJ_ERR_INPUT, "model: H, P_ext, P_rep, J_i, J_f, gamma0, rtol and "
+                       "newton_tol must be > 0 (H = %g, P_ext = %g, J_i = %g, J_f = %g, gamma0 = "
+                       "%g)", su->H, su->P_ext, su->J_i, su->J_f, su->gamma0);
+    if (su->n_nodes < 3)
+        return sj_fail(st, SJ_ERR_INPUT, "model: n_nodes = %d, need at least 3", su->n_nodes);
     double phi = su->phi_init > 0.0
                      ? su->phi_init
                      : sj_flowrule_phi_st(&su->fr, su->J_i, su->P_ext / su->P_rep);
-    if (!(phi > 0.0 && phi < 1.0)) {
-        snprintf(err, errlen, "model: initial phi = %g is outside (0, 1) (phi_st(J_i = %g, "
-                              "P_hat = %g))", phi, su->J_i, su->P_ext / su->P_rep);
-        return NULL;
-    }
+    if (!(phi > 0.0 && phi < 1.0))
+        return sj_fail(st, SJ_ERR_INPUT, "model: initial phi = %g is outside (0, 1) (phi_st(J_i = "
+                       "%g, P_hat = %g))", phi, su->J_i, su->P_ext / su->P_rep);
     sj_model *m = calloc(1, sizeof *m);
     int n = su->n_nodes;
     enum { NARR = 24 };
     double *blk = m ? malloc((size_t)NARR * (size_t)n * sizeof *blk) : NULL;
     if (!blk) {
         free(m);
-        snprintf(err, errlen, "model: out of memory for %d nodes", n);
-        return NULL;
+        return sj_fail(st, SJ_ERR_NOMEM, "model: out of memory for %d nodes", n);
     }
     m->su = *su;
     m->su.phi_init = phi;
@@ -452,7 +446,8 @@ sj_model *sj_model_create(const sj_model_setup *su, char *err, size_t errlen)
     }
     m->wall = su->H;
     m->dt_next = 1e-5 * su->gamma0 / m->gdot;
-    return m;
+    *out = m;
+    return SJ_OK;
 }
 
 void sj_model_free(sj_model **m)

@@ -122,9 +122,9 @@ void sj_model_setup_from_params(const sj_params *p, sj_model_setup *su);
 
 /* sj_model_create — allocate a layer in the prepared steady state: uniform phi (phi_init or
  * phi_st(J_i, P̂_ext)), P = P_ext, strain 0, shear rate gdot_f = J_f P_ext / eta0 from now on.
- * Returns NULL with a message in err for bad input (H, P_ext, P_rep, J, gamma0 <= 0, n_nodes < 3,
- * phi outside (0, 1)) or no memory. */
-sj_model *sj_model_create(const sj_model_setup *su, char *err, size_t errlen);
+ * *out is the new layer; returns SJ_OK, or SJ_ERR_INPUT (H, P_ext, P_rep, J, gamma0 <= 0,
+ * n_nodes < 3, phi outside (0, 1)) or SJ_ERR_NOMEM in st (*out then NULL). */
+int sj_model_create(sj_model **out, const sj_model_setup *su, sj_status *st);
 
 /* sj_model_free — release and NULL *m. */
 void sj_model_free(sj_model **m);
@@ -170,8 +170,11 @@ double sj_model_P_constant_volume(const sj_flowrule *fr, double phi, double sigm
  * a transient from the step J_i -> J_f to protocol.strain_end (outputs at strain 0⁺, at
  * protocol.out_log_per_decade log-spaced strains from protocol.out_log_start and every
  * protocol.out_dgamma), or an H / J_f sweep of the 0⁺ solve for both branches (layout above).
- * Returns 0; 2 for bad input (one line "shearjam: ..." on stderr, no output file created);
- * 1 for a failed solve or write. */
+ * The output goes through io/store.h like a DEM run's and appears whole at the end. Returns the
+ * exit status (core/status.h sj_exit_status): 0; 2 for bad input; 3 for a solve that failed;
+ * 4 for a failed write; 5 out of memory. A failure prints one line "shearjam: ..." on stderr and
+ * leaves no output file (a sweep whose cases partly failed keeps the file, NaN where a case
+ * failed, and exits 3). */
 int sj_model_main(int argc, char **argv);
 
 #endif

@@ -8,8 +8,10 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "io/h5.h"
+#include "io/store.h"
 #include "io/observables.h"
 #include "io/units.h"
 
@@ -47,23 +49,20 @@ static int model_profile_slot(const char *name)
     return -1;
 }
 
-/* Every row the table marks as the model's has a value here. */
-static int model_rows_ok(void)
+/* Every row the table marks as the model's has a value here (SJ_ERR_LIMIT: a build whose table
+ * and model disagree). */
+static int model_rows_ok(sj_status *st)
 {
     sj_model_obs o = {0};
     for (int k = 0; k < N_MOBS; k++)
-        if (isnan(model_scalar(&o, mobs_name[k]))) {
-            fprintf(stderr, "shearjam: model: observable '%s' (io/observables.h) has no model value\n",
-                    mobs_name[k]);
-            return 0;
-        }
+        if (isnan(model_scalar(&o, mobs_name[k])))
+            return sj_fail(st, SJ_ERR_LIMIT, "model: observable '%s' (io/observables.h) has no "
+                           "model value", mobs_name[k]);
     for (int k = 0; k < SJ_PROFILE_NAMES; k++)
-        if (model_profile_slot(mprof_name[k]) < 0) {
-            fprintf(stderr, "shearjam: model: profile '%s' (io/observables.h) has no model value\n",
-                    mprof_name[k]);
-            return 0;
-        }
-    return 1;
+        if (model_profile_slot(mprof_name[k]) < 0)
+            return sj_fail(st, SJ_ERR_LIMIT, "model: profile '%s' (io/observables.h) has no model "
+                           "value", mprof_name[k]);
+    return SJ_OK;
 }
 
 /* The profiles of m in table order: arr[k] of n values each, from the 5 slots of
@@ -87,62 +86,64 @@ static double wall_seconds(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
-/* Parse a comma-separated list of positive numbers ("25,50,100"). Returns the count, or -1 with
- * a message naming the key. */
-static int parse_list(const char *key, const char *text, double *out, int max, char *err,
-                      size_t errlen)
+/* Parse a comma-separated list of positive numbers ("25,50,100") into out[0..*n). Returns
+ * SJ_OK, or SJ_ERR_INPUT with a message naming the key. */
+static int parse_list(const char *key, const char *text, double *out, int max, int *n,
+                      sj_status *st)
 {
-    int n = 0;
+    *n = 0;
     const char *p = text;
     while (*p) {
         while (*p == ' ' || *p == '\t') p++;
         char *end = NULL;
         double v = strtod(p, &end);
-        if (end == p || !isfinite(v) || !(v > 0.0)) {
-            snprintf(err, errlen, "key '%s' = '%s': entries must be positive numbers separated "
-                                  "by commas", key, text);
-            return -1;
-        }
-        if (n == max) {
-            snprintf(err, errlen, "key '%s': more than %d entries", key, max);
-            return -1;
-        }
-        out[n++] = v;
+        if (end == p || !isfinite(v) || !(v > 0.0))
+            return sj_fail(st, SJ_ERR_INPUT, "key '%s' = '%s': entries must be positive numbers "
+                           "separated by commas", key, text);
+        if (*n == max) return sj_fail(st, SJ_ERR_INPUT, "key '%s': more than %d entries", key, max);
+        out[(*n)++] = v;
         p = end;
         while (*p == ' ' || *p == '\t') p++;
         if (*p == ',') p++;
-        else if (*p) {
-            snprintf(err, errlen, "key '%s' = '%s': unexpected '%c'", key, text, *p);
-            return -1;
-        }
+        else if (*p)
+            return sj_fail(st, SJ_ERR_INPUT, "key '%s' = '%s': unexpected '%c'", key, text, *p);
     }
-    if (n == 0) snprintf(err, errlen, "key '%s' is an empty list", key);
-    return n > 0 ? n : -1;
+    return *n > 0 ? SJ_OK : sj_fail(st, SJ_ERR_INPUT, "key '%s' is an empty list", key);
 }
 
 /* Model-specific cross checks on top of the table ranges and sj_params_check. */
-static int check_model(const sj_params *p, char *err, size_t errlen)
+static int check_model(const sj_params *p, sj_status *st)
 {
-    if (p->n_nodes == 1 || p->n_nodes == 2) {
-        snprintf(err, errlen, "key 'n_nodes' = %d: need 0 (from dy) or at least 3", p->n_nodes);
-        return 2;
-    }
-    if (p->n_nodes == 0 && p->H / p->dy > 1e8) {
-        snprintf(err, errlen, "key 'dy' = %g: H / dy = %g nodes is too many", p->dy, p->H / p->dy);
-        return 2;
-    }
+    if (p->n_nodes == 1 || p->n_nodes == 2)
+        return sj_fail(st, SJ_ERR_INPUT, "key 'n_nodes' = %d: need 0 (from dy) or at least 3",
+                       p->n_nodes);
+    if (p->n_nodes == 0 && p->H / p->dy > 1e8)
+        return sj_fail(st, SJ_ERR_INPUT, "key 'dy' = %g: H / dy = %g nodes is too many", p->dy,
+                       p->H / p->dy);
     sj_flowrule fr;
     sj_flowrule_from_params(p, &fr);
     double phi_i = sj_flowrule_phi_st(&fr, p->J_i, p->P_hat);
-    if (!(phi_i > 0.0 && phi_i < 1.0)) {
-        snprintf(err, errlen, "key 'J_i' = %g: initial phi_st(J_i, P_hat) = %g is not in (0, 1)",
-                 p->J_i, phi_i);
-        return 2;
-    }
-    return 0;
+    if (!(phi_i > 0.0 && phi_i < 1.0))
+        return sj_fail(st, SJ_ERR_INPUT, "key 'J_i' = %g: initial phi_st(J_i, P_hat) = %g is not "
+                       "in (0, 1)", p->J_i, phi_i);
+    return SJ_OK;
 }
 
-/* ---- HDF5 helpers ----------------------------------------------------------------------- */
+/* Why a model solve stopped (continuum/model.h sj_model_status), in words. */
+static const char *model_reason(sj_model_status r)
+{
+    switch (r) {
+    case SJ_MODEL_OK: return "converged";
+    case SJ_MODEL_NEWTON_MAXIT: return "Newton did not converge (also after continuation)";
+    case SJ_MODEL_NAN: return "non-finite residual or pressure";
+    case SJ_MODEL_LAPACK: return "singular tridiagonal Jacobian (dgtsv)";
+    case SJ_MODEL_STEP_TOO_SMALL: return "time step below its floor";
+    case SJ_MODEL_BAD_INPUT: return "bad input";
+    default: return "unknown";
+    }
+}
+
+/* ---- output: the crash-safe run file of io/store.h ---------------------------------------- */
 
 /* Create the missing parent directories of path (like mkdir -p of its dirname); errors are left
  * to the file creation that follows, which reports them. */
@@ -158,37 +159,44 @@ static void make_parents(const char *path)
     }
 }
 
-static int create_output(sj_h5 *f, const char *path)
+/* The output file through the same store as the DEM's (io/store.h): its static part gets the
+ * root attributes and the parameter echo; the file appears, whole, at sj_store_finish_end. */
+static int create_output(sj_store *sto, const sj_params *p, const char *cmdline, sj_status *st)
 {
-    char err[512];
-    make_parents(path);
-    if (sj_h5_create(f, path, err, sizeof err) != 0) {
-        fprintf(stderr, "shearjam: %s\n", err);
-        return -1;
-    }
-    return 0;
-}
-
-static int write_root_attrs(sj_h5 *f, const sj_params *p, const char *cmdline)
-{
+    make_parents(p->output);
+    int rc = sj_store_create(sto, p->output, st);
+    if (rc) return rc;
+    sj_h5 *f = sj_store_static(sto);
     hid_t root = H5Gopen2(f->file, "/", H5P_DEFAULT);
-    if (root < 0) return -1;
-    int rc = sj_h5_attr_str(root, "source", "model");
-    H5Gclose(root);
-    return rc | sj_h5_write_params(f, p, cmdline);
+    rc = root < 0 ? SJ_ERR_IO : sj_h5_attr_str(root, "source", "model");
+    if (root >= 0) H5Gclose(root);
+    if (rc) return sj_fail(st, rc, "%s: cannot write the root attributes", p->output);
+    return sj_h5_write_params(f, p, cmdline, st);
 }
 
-static int write_profile_set(sj_h5 *f, const char *group, const sj_model *m, double *buf)
+/* Release the store. A model output is published once, whole, by sj_store_finish_end (which
+ * removes the segment directory); after a failure before that no file is left: the empty
+ * segment directory goes too. */
+static void discard_output(sj_store *sto)
+{
+    char dir[sizeof sto->dir];
+    snprintf(dir, sizeof dir, "%s", sto->dir);
+    sj_store_free(sto);
+    if (dir[0]) rmdir(dir);
+}
+
+static int write_profile_set(sj_h5 *f, const char *group, const sj_model *m, double *buf,
+                             sj_status *st)
 {
     int n = sj_model_nodes(m);
     hsize_t dims[1] = {(hsize_t)n};
     double *arr[SJ_PROFILE_NAMES];
     model_profiles_ordered(m, buf, arr);
     char path[512];
-    int rc = 0;
-    for (int k = 0; k < SJ_PROFILE_NAMES; k++) {
+    int rc = SJ_OK;
+    for (int k = 0; !rc && k < SJ_PROFILE_NAMES; k++) {
         snprintf(path, sizeof path, "%s/%s", group, mprof_name[k]);
-        rc |= sj_h5_write_array(f, path, arr[k], 1, dims, mprof_unit[k]);
+        rc = sj_h5_write_array(f, path, arr[k], 1, dims, mprof_unit[k], st);
     }
     return rc;
 }
@@ -202,15 +210,16 @@ static int cmp_double(const void *a, const void *b)
 }
 
 /* Output strains after 0⁺: log-spaced from out_log_start (out_log_per_decade per decade), every
- * out_dgamma, and strain_end; sorted, duplicates within 1e-9 relative merged. Caller frees. */
-static int output_strains(const sj_params *p, double **out)
+ * out_dgamma, and strain_end; sorted, duplicates within 1e-9 relative merged. *out (caller
+ * frees) holds *n strains. */
+static int output_strains(const sj_params *p, double **out, int *n_out, sj_status *st)
 {
     double end = p->strain_end;
     int cap = 16;
     for (double g = p->out_log_start; g <= end; g *= pow(10.0, 1.0 / p->out_log_per_decade)) cap++;
     cap += (int)fmin(1e7, floor(end / p->out_dgamma)) + 1;
     double *v = malloc((size_t)cap * sizeof *v);
-    if (!v) return -1;
+    if (!v) return sj_fail(st, SJ_ERR_NOMEM, "model: out of memory for %d output strains", cap);
     int n = 0;
     for (int k = 0;; k++) {
         double g = p->out_log_start * pow(10.0, (double)k / p->out_log_per_decade);
@@ -228,99 +237,98 @@ static int output_strains(const sj_params *p, double **out)
     for (int k = 0; k < n; k++)
         if (u == 0 || v[k] > v[u - 1] * (1.0 + 1e-9)) v[u++] = v[k];
     *out = v;
-    return u;
+    *n_out = u;
+    return SJ_OK;
 }
 
+/* The store's series of the model's observables and profiles (table order). */
 typedef struct series_set {
-    sj_h5_series scalar[N_MOBS];
-    sj_h5_series prof[SJ_PROFILE_NAMES];
+    int scalar[N_MOBS];
+    int prof[SJ_PROFILE_NAMES];
 } series_set;
 
-static int append_output(series_set *ss, const sj_model *m, double *buf)
+static int register_series(sj_store *sto, series_set *ss, int n, sj_status *st)
+{
+    char path[256];
+    int rc = SJ_OK;
+    for (int k = 0; !rc && k < N_MOBS; k++) {
+        snprintf(path, sizeof path, "/observables/%s", mobs_name[k]);
+        rc = sj_store_series_add(sto, path, 0, NULL, mobs_unit[k], &ss->scalar[k], st);
+    }
+    hsize_t extra[1] = {(hsize_t)n};
+    for (int k = 0; !rc && k < SJ_PROFILE_NAMES; k++) {
+        snprintf(path, sizeof path, "/observables/profiles/%s", mprof_name[k]);
+        rc = sj_store_series_add(sto, path, 1, extra, mprof_unit[k], &ss->prof[k], st);
+    }
+    return rc;
+}
+
+static int append_output(sj_store *sto, const series_set *ss, const sj_model *m, double *buf,
+                         sj_status *st)
 {
     sj_model_obs o;
     sj_model_observe(m, &o);
     long long steps;
     sj_model_stats(m, &steps, NULL, NULL, NULL);
-    int rc = 0;
-    for (int k = 0; k < N_MOBS; k++) {
+    int rc = SJ_OK;
+    for (int k = 0; !rc && k < N_MOBS; k++) {
         double v = model_scalar(&o, mobs_name[k]);
-        rc |= sj_h5_series_append(&ss->scalar[k], steps, o.time, &v);
+        rc = sj_store_append(sto, ss->scalar[k], steps, o.time, &v, st);
     }
     double *arr[SJ_PROFILE_NAMES];
     model_profiles_ordered(m, buf, arr);
-    for (int k = 0; k < SJ_PROFILE_NAMES; k++)
-        rc |= sj_h5_series_append(&ss->prof[k], steps, o.time, arr[k]);
+    for (int k = 0; !rc && k < SJ_PROFILE_NAMES; k++)
+        rc = sj_store_append(sto, ss->prof[k], steps, o.time, arr[k], st);
     return rc;
 }
 
-static int run_transient(const sj_params *p, const char *cmdline)
+static int run_transient(const sj_params *p, const char *cmdline, sj_status *st)
 {
-    char err[512];
     sj_model_setup su;
     sj_model_setup_from_params(p, &su);
-    sj_model *m = sj_model_create(&su, err, sizeof err);
-    if (!m) {
-        fprintf(stderr, "shearjam: %s\n", err);
-        return 2;
-    }
-    double *strains = NULL;
-    int nout = output_strains(p, &strains);
-    int n = sj_model_nodes(m);
-    double *buf = malloc((size_t)5 * (size_t)n * sizeof *buf);
-    if (nout < 0 || !buf) {
-        fprintf(stderr, "shearjam: model: out of memory\n");
-        free(buf);
-        free(strains);
-        sj_model_free(&m);
-        return 1;
+    sj_model *m;
+    int rc = sj_model_create(&m, &su, st);
+    if (rc) return rc;
+    double *strains = NULL, *buf = NULL;
+    int nout = 0, n = sj_model_nodes(m);
+    sj_store sto;
+    memset(&sto, 0, sizeof sto);
+    sto.stat.file = -1;
+    if ((rc = output_strains(p, &strains, &nout, st))) goto out;
+    if (!(buf = malloc((size_t)5 * (size_t)n * sizeof *buf))) {
+        rc = sj_fail(st, SJ_ERR_NOMEM, "model: out of memory for the profiles of %d nodes", n);
+        goto out;
     }
     double t0 = wall_seconds();
-    sj_model_status st = sj_model_solve_instant(m);
-    if (st != SJ_MODEL_OK) {
-        fprintf(stderr, "shearjam: model: the 0+ pressure solve failed (reason %d)\n", (int)st);
-        free(buf);
-        free(strains);
-        sj_model_free(&m);
-        return 1;
+    sj_model_status why = sj_model_solve_instant(m);
+    if (why != SJ_MODEL_OK) {
+        rc = sj_fail(st, SJ_ERR_NUMERIC, "model: the 0+ pressure solve failed: %s (reason %d)",
+                     model_reason(why), (int)why);
+        goto out;
     }
-    sj_h5 f;
-    if (create_output(&f, p->output) != 0) {
-        free(buf);
-        free(strains);
-        sj_model_free(&m);
-        return 1;
-    }
-    int rc = write_root_attrs(&f, p, cmdline);
     series_set ss;
-    char path[256];
-    for (int k = 0; k < N_MOBS; k++) {
-        snprintf(path, sizeof path, "/observables/%s", mobs_name[k]);
-        rc |= sj_h5_series_create(&f, path, 0, NULL, mobs_unit[k], &ss.scalar[k]);
-    }
-    hsize_t extra[1] = {(hsize_t)n};
-    for (int k = 0; k < SJ_PROFILE_NAMES; k++) {
-        snprintf(path, sizeof path, "/observables/profiles/%s", mprof_name[k]);
-        rc |= sj_h5_series_create(&f, path, 1, extra, mprof_unit[k], &ss.prof[k]);
-    }
+    if ((rc = create_output(&sto, p, cmdline, st)) || (rc = register_series(&sto, &ss, n, st)))
+        goto out;
     sj_model_obs o0;
     sj_model_observe(m, &o0);
-    rc |= append_output(&ss, m, buf);
-    for (int k = 0; k < nout && rc == 0; k++) {
-        st = sj_model_advance(m, strains[k]);
-        if (st != SJ_MODEL_OK) {
-            fprintf(stderr, "shearjam: model: transient stopped at strain %g (reason %d)\n",
-                    strains[k], (int)st);
-            rc = 1;
+    rc = append_output(&sto, &ss, m, buf, st);
+    for (int k = 0; k < nout && !rc; k++) {
+        why = sj_model_advance(m, strains[k]);
+        if (why != SJ_MODEL_OK) {
+            rc = sj_fail(st, SJ_ERR_NUMERIC, "model: transient stopped at strain %g: %s (reason "
+                         "%d)", strains[k], model_reason(why), (int)why);
             break;
         }
-        rc |= append_output(&ss, m, buf);
+        rc = append_output(&sto, &ss, m, buf, st);
     }
+    if (rc) goto out;
     double elapsed = wall_seconds() - t0;
     long long steps, rej, newton, cont;
     sj_model_stats(m, &steps, &rej, &newton, &cont);
     sj_model_obs o;
     sj_model_observe(m, &o);
+    sj_h5 f;
+    if ((rc = sj_store_finish_begin(&sto, &f, st))) goto out;
     hid_t g = sj_h5_group(&f, "/observables");
     if (g >= 0) {
         sj_h5_attr_str(g, "source", "model");
@@ -338,35 +346,76 @@ static int run_transient(const sj_params *p, const char *cmdline)
         sj_h5_attr_double(g, "wall_seconds", elapsed);
         H5Gclose(g);
     } else {
-        rc = 1;
+        rc = sj_fail(st, SJ_ERR_IO, "%s: cannot write /observables", p->output);
     }
-    for (int k = 0; k < N_MOBS; k++) sj_h5_series_close(&ss.scalar[k]);
-    for (int k = 0; k < SJ_PROFILE_NAMES; k++) sj_h5_series_close(&ss.prof[k]);
-    sj_h5_close(&f);
-    if (rc != 0 && st == SJ_MODEL_OK)
-        fprintf(stderr, "shearjam: %s: HDF5 write failed\n", p->output);
-    if (p->progress)
+    int rc2 = sj_store_finish_end(&sto, &f, st);
+    if (!rc) rc = rc2;
+    if (!rc && p->progress)
         fprintf(stderr, "model: H = %g, P_b(0+) = %.6g P_rep, strain %g in %lld steps (%lld "
                         "rejected, %lld Newton), %.3f s -> %s\n",
                 su.H, o0.P_bottom / su.P_rep, o.strain, steps, rej, newton, elapsed, p->output);
+out:
+    discard_output(&sto);
     free(buf);
     free(strains);
     sj_model_free(&m);
-    return rc ? 1 : 0;
+    return rc;
 }
 
 /* ---- sweeps ----------------------------------------------------------------------------- */
 
-static int run_sweep(const sj_params *p, const char *cmdline, int by_jf, const double *Hs, int nH,
-                     const double *Jfs, int nJ)
+/* One 0⁺ solve of the sweep: H, J_f, branch of q; its profiles and attributes in group path
+ * of f, *Pb its P_bottom(0⁺) (NAN if the solve failed: then SJ_ERR_NUMERIC in st). */
+static int sweep_case(sj_h5 *f, const sj_params *q, const char *path, double *Pb, sj_status *st)
 {
-    char err[512];
-    sj_h5 f;
-    if (create_output(&f, p->output) != 0) return 1;
-    int rc = write_root_attrs(&f, p, cmdline), failed = 0;
-    hid_t g = sj_h5_group(&f, "/sweep");
-    if (g < 0) rc = 1;
-    else {
+    sj_model_setup su;
+    sj_model_setup_from_params(q, &su);
+    sj_model *m;
+    *Pb = NAN;
+    int rc = sj_model_create(&m, &su, st);
+    if (rc) return rc;
+    sj_model_status why = sj_model_solve_instant(m);
+    if (why != SJ_MODEL_OK) {
+        sj_model_free(&m);
+        return sj_fail(st, SJ_ERR_NUMERIC, "model sweep: %s H = %g J_f = %g failed: %s",
+                       q->frictionless ? "frictionless" : "frictional", q->H, q->J_f,
+                       model_reason(why));
+    }
+    sj_model_obs o;
+    sj_model_observe(m, &o);
+    *Pb = o.P_bottom;
+    int n = sj_model_nodes(m);
+    double *buf = malloc((size_t)5 * (size_t)n * sizeof *buf);
+    rc = buf ? write_profile_set(f, path, m, buf, st)
+             : sj_fail(st, SJ_ERR_NOMEM, "model: out of memory for %d nodes", n);
+    hid_t gk = rc ? -1 : sj_h5_group(f, path);
+    if (!rc && gk < 0) rc = sj_fail(st, SJ_ERR_IO, "%s: cannot create %s", f->path, path);
+    if (gk >= 0) {
+        sj_h5_attr_double(gk, "H", q->H);
+        sj_h5_attr_double(gk, "J_f", q->J_f);
+        sj_h5_attr_double(gk, "P_bottom_0plus", o.P_bottom);
+        sj_h5_attr_int(gk, "n_nodes", n);
+        H5Gclose(gk);
+    }
+    free(buf);
+    sj_model_free(&m);
+    return rc;
+}
+
+static int run_sweep(const sj_params *p, const char *cmdline, int by_jf, const double *Hs, int nH,
+                     const double *Jfs, int nJ, sj_status *st)
+{
+    sj_store sto;
+    memset(&sto, 0, sizeof sto);
+    sto.stat.file = -1;
+    double *Pb = malloc((size_t)nH * (size_t)nJ * sizeof *Pb);
+    double *Pcv = malloc((size_t)nJ * sizeof *Pcv);
+    int rc = !Pb || !Pcv ? sj_fail(st, SJ_ERR_NOMEM, "model: out of memory for the sweep") : SJ_OK;
+    if (!rc) rc = create_output(&sto, p, cmdline, st);
+    sj_h5 *f = sj_store_static(&sto);
+    hid_t g = rc ? -1 : sj_h5_group(f, "/sweep");
+    if (!rc && g < 0) rc = sj_fail(st, SJ_ERR_IO, "%s: cannot create /sweep", p->output);
+    if (g >= 0) {
         sj_h5_attr_str(g, "kind", by_jf ? "J_f" : "H");
         sj_h5_attr_str(g, "source", "model");
         sj_h5_attr_double(g, "P_hat", p->P_hat);
@@ -376,64 +425,37 @@ static int run_sweep(const sj_params *p, const char *cmdline, int by_jf, const d
         H5Gclose(g);
     }
     hsize_t dH[1] = {(hsize_t)nH}, dJ[1] = {(hsize_t)nJ}, dHJ[2] = {(hsize_t)nH, (hsize_t)nJ};
-    rc |= sj_h5_write_array(&f, "/sweep/H", Hs, 1, dH, "a");
-    rc |= sj_h5_write_array(&f, "/sweep/J_f", Jfs, 1, dJ, "1");
-    double *Pb = malloc((size_t)nH * (size_t)nJ * sizeof *Pb);
-    double *Pcv = malloc((size_t)nJ * sizeof *Pcv);
-    if (!Pb || !Pcv) {
-        free(Pb);
-        free(Pcv);
-        sj_h5_close(&f);
-        fprintf(stderr, "shearjam: model: out of memory\n");
-        return 1;
-    }
+    if (!rc) rc = sj_h5_write_array(f, "/sweep/H", Hs, 1, dH, "a", st);
+    if (!rc) rc = sj_h5_write_array(f, "/sweep/J_f", Jfs, 1, dJ, "1", st);
+    /* a case that does not converge is reported, its P_bottom left NaN, the others still run;
+     * the command then fails with the first such case */
+    sj_status failed = SJ_STATUS_INIT;
     static const char *branch[2] = {"frictional", "frictionless"};
-    for (int b = 0; b < 2 && rc == 0; b++) {
+    for (int b = 0; b < 2 && !rc; b++) {
         double t0 = wall_seconds();
-        for (int iH = 0; iH < nH; iH++) {
-            for (int iJ = 0; iJ < nJ; iJ++) {
+        for (int iH = 0; iH < nH && !rc; iH++)
+            for (int iJ = 0; iJ < nJ && !rc; iJ++) {
                 int k = iH * nJ + iJ;
                 sj_params q = *p;
                 q.H = Hs[iH];
                 q.J_f = Jfs[iJ];
                 q.frictionless = b;
-                sj_model_setup su;
-                sj_model_setup_from_params(&q, &su);
-                sj_model *m = sj_model_create(&su, err, sizeof err);
-                sj_model_status st = m ? sj_model_solve_instant(m) : SJ_MODEL_BAD_INPUT;
-                Pb[k] = NAN;
-                if (st != SJ_MODEL_OK) {
-                    fprintf(stderr, "shearjam: model sweep: %s H = %g J_f = %g failed (%s)\n",
-                            branch[b], Hs[iH], Jfs[iJ], m ? "no convergence" : err);
-                    failed = 1;
-                    sj_model_free(&m);
-                    continue;
-                }
-                sj_model_obs o;
-                sj_model_observe(m, &o);
-                Pb[k] = o.P_bottom;
-                int n = sj_model_nodes(m);
-                double *buf = malloc((size_t)5 * (size_t)n * sizeof *buf);
                 char path[256];
                 snprintf(path, sizeof path, "/sweep/%s/%d", branch[b], k);
-                if (!buf) rc = 1;
-                else rc |= write_profile_set(&f, path, m, buf);
-                hid_t gk = sj_h5_group(&f, path);
-                if (gk >= 0) {
-                    sj_h5_attr_double(gk, "H", Hs[iH]);
-                    sj_h5_attr_double(gk, "J_f", Jfs[iJ]);
-                    sj_h5_attr_double(gk, "P_bottom_0plus", o.P_bottom);
-                    sj_h5_attr_int(gk, "n_nodes", n);
-                    H5Gclose(gk);
+                sj_status one = SJ_STATUS_INIT;
+                int r = sweep_case(f, &q, path, &Pb[k], &one);
+                if (r == SJ_ERR_NUMERIC) {
+                    fprintf(stderr, "shearjam: %s\n", one.msg);
+                    if (!failed.code) failed = one;
+                } else if (r) {
+                    *st = one;
+                    rc = r;
                 }
-                free(buf);
-                sj_model_free(&m);
             }
-        }
         char path[256];
         snprintf(path, sizeof path, "/sweep/%s/P_bottom_0plus", branch[b]);
-        rc |= sj_h5_write_array(&f, path, Pb, by_jf ? 2 : 1, by_jf ? dHJ : dH, "F_u/a");
-        if (by_jf) {
+        if (!rc) rc = sj_h5_write_array(f, path, Pb, by_jf ? 2 : 1, by_jf ? dHJ : dH, "F_u/a", st);
+        if (!rc && by_jf) {
             sj_flowrule fr;
             sj_flowrule_from_params(p, &fr);
             fr.frictionless = b;
@@ -444,124 +466,111 @@ static int run_sweep(const sj_params *p, const char *cmdline, int by_jf, const d
                 Pcv[iJ] = sj_model_P_constant_volume(&fr, phi_i, Jfs[iJ] * P_ext,
                                                      sj_units_P_rep(p->f_rep), P_ext);
             snprintf(path, sizeof path, "/sweep/%s/P_constant_volume", branch[b]);
-            rc |= sj_h5_write_array(&f, path, Pcv, 1, dJ, "F_u/a");
+            rc = sj_h5_write_array(f, path, Pcv, 1, dJ, "F_u/a", st);
         }
         if (p->progress)
             fprintf(stderr, "model sweep: %s done (%d cases, %.2f s)\n", branch[b], nH * nJ,
                     wall_seconds() - t0);
     }
-    sj_h5_close(&f);
-    if (rc) fprintf(stderr, "shearjam: %s: HDF5 write failed\n", p->output);
+    if (!rc) { /* the file, with the failed cases' NaN: what did converge is kept */
+        sj_h5 out;
+        rc = sj_store_finish_begin(&sto, &out, st);
+        if (!rc) rc = sj_store_finish_end(&sto, &out, st);
+    }
+    if (!rc && failed.code) {
+        *st = failed;
+        rc = failed.code;
+    }
+    discard_output(&sto);
     free(Pb);
     free(Pcv);
-    return (rc || failed) ? 1 : 0;
+    return rc;
 }
 
 /* ---- entry point ------------------------------------------------------------------------ */
 
-int sj_model_main(int argc, char **argv)
+/* The command with its status: arguments, parameters, checks, then the run or the sweep. */
+static int model_command(int argc, char **argv, sj_status *st)
 {
     const char *cfg = NULL, *sweep = NULL;
     const char *sets[256];
     int nsets = 0;
-    char err[768];
-    if (!model_rows_ok()) return 1;
+    int rc = model_rows_ok(st);
+    if (rc) return rc;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
             printf("%s\n", usage);
             sj_params_help(stdout);
-            return 0;
+            return SJ_STOPPED;
         } else if (strcmp(a, "--set") == 0 || strcmp(a, "--sweep") == 0) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "shearjam: model: option %s needs a value (%s)\n", a, usage);
-                return 2;
-            }
+            if (i + 1 >= argc)
+                return sj_fail(st, SJ_ERR_INPUT, "model: option %s needs a value (%s)", a, usage);
             if (a[2] == 's' && a[3] == 'e') {
-                if (nsets == 256) {
-                    fprintf(stderr, "shearjam: model: too many --set options\n");
-                    return 2;
-                }
+                if (nsets == 256) return sj_fail(st, SJ_ERR_INPUT, "model: too many --set options");
                 sets[nsets++] = argv[++i];
             } else {
                 sweep = argv[++i];
             }
         } else if (strncmp(a, "--set=", 6) == 0) {
-            if (nsets == 256) {
-                fprintf(stderr, "shearjam: model: too many --set options\n");
-                return 2;
-            }
+            if (nsets == 256) return sj_fail(st, SJ_ERR_INPUT, "model: too many --set options");
             sets[nsets++] = a + 6;
         } else if (strncmp(a, "--sweep=", 8) == 0) {
             sweep = a + 8;
         } else if (a[0] == '-' && a[1] != '\0') {
-            fprintf(stderr, "shearjam: model: unknown option '%s' (%s)\n", a, usage);
-            return 2;
+            return sj_fail(st, SJ_ERR_INPUT, "model: unknown option '%s' (%s)", a, usage);
         } else if (!cfg) {
             cfg = a;
         } else {
-            fprintf(stderr, "shearjam: model: unexpected argument '%s' (%s)\n", a, usage);
-            return 2;
+            return sj_fail(st, SJ_ERR_INPUT, "model: unexpected argument '%s' (%s)", a, usage);
         }
     }
-    if (!cfg) {
-        fprintf(stderr, "shearjam: model: missing CONFIG.ini (%s)\n", usage);
-        return 2;
-    }
+    if (!cfg) return sj_fail(st, SJ_ERR_INPUT, "model: missing CONFIG.ini (%s)", usage);
     int by_jf = 0;
     if (sweep) {
         if (strcmp(sweep, "H") == 0) by_jf = 0;
         else if (strcmp(sweep, "Jf") == 0 || strcmp(sweep, "J_f") == 0) by_jf = 1;
-        else {
-            fprintf(stderr, "shearjam: model: --sweep '%s': expected H or Jf\n", sweep);
-            return 2;
-        }
+        else return sj_fail(st, SJ_ERR_INPUT, "model: --sweep '%s': expected H or Jf", sweep);
     }
     sj_params p;
     sj_params_defaults(&p);
-    if (sj_params_load_ini(&p, cfg, err, sizeof err) != 0) {
-        fprintf(stderr, "shearjam: %s\n", err);
-        return 2;
-    }
-    for (int k = 0; k < nsets; k++)
-        if (sj_params_set(&p, sets[k], err, sizeof err) != 0) {
-            fprintf(stderr, "shearjam: %s\n", err);
-            return 2;
-        }
+    rc = sj_params_load_ini(&p, cfg, st);
+    for (int k = 0; !rc && k < nsets; k++) rc = sj_params_set(&p, sets[k], st);
+    if (rc) return rc;
     /* model.flowrules: the fitted flow rules on top of CONFIG; --set still wins, so the sets are
      * applied again after the file */
     if (p.flowrules[0]) {
         char fr[SJ_STR_MAX];
         snprintf(fr, sizeof fr, "%s", p.flowrules);
-        if (sj_params_load_ini(&p, fr, err, sizeof err) != 0) {
-            fprintf(stderr, "shearjam: key 'flowrules': %s\n", err);
-            return 2;
-        }
-        for (int k = 0; k < nsets; k++) sj_params_set(&p, sets[k], err, sizeof err);
+        if ((rc = sj_params_load_ini(&p, fr, st))) return sj_status_wrap(st, rc, "key 'flowrules'");
+        for (int k = 0; k < nsets; k++) sj_params_set(&p, sets[k], NULL);
         snprintf(p.flowrules, sizeof p.flowrules, "%s", fr);
     }
-    if (sj_params_check(&p, err, sizeof err) != 0 || check_model(&p, err, sizeof err) != 0) {
-        fprintf(stderr, "shearjam: %s: %s\n", cfg, err);
-        return 2;
-    }
+    if ((rc = sj_params_check(&p, st)) || (rc = check_model(&p, st)))
+        return sj_status_wrap(st, rc, "%s", cfg);
     double Hs[SJ_MODEL_LIST_MAX], Jfs[SJ_MODEL_LIST_MAX];
     int nH = 1, nJ = 1;
     Hs[0] = p.H;
     Jfs[0] = p.J_f;
     if (sweep) {
-        nH = parse_list(by_jf ? "sweep_H_J_f" : "sweep_H", by_jf ? p.sweep_H_J_f : p.sweep_H, Hs,
-                        SJ_MODEL_LIST_MAX, err, sizeof err);
-        if (nH > 0 && by_jf)
-            nJ = parse_list("sweep_J_f", p.sweep_J_f, Jfs, SJ_MODEL_LIST_MAX, err, sizeof err);
-        if (nH < 0 || nJ < 0) {
-            fprintf(stderr, "shearjam: %s: %s\n", cfg, err);
-            return 2;
-        }
+        rc = parse_list(by_jf ? "sweep_H_J_f" : "sweep_H", by_jf ? p.sweep_H_J_f : p.sweep_H, Hs,
+                        SJ_MODEL_LIST_MAX, &nH, st);
+        if (!rc && by_jf) rc = parse_list("sweep_J_f", p.sweep_J_f, Jfs, SJ_MODEL_LIST_MAX, &nJ, st);
+        if (rc) return sj_status_wrap(st, rc, "%s", cfg);
     }
     char cmdline[4096];
     size_t len = (size_t)snprintf(cmdline, sizeof cmdline, "shearjam");
     for (int i = 0; i < argc && len < sizeof cmdline; i++)
         len += (size_t)snprintf(cmdline + len, sizeof cmdline - len, " %s", argv[i]);
-    if (!sweep) return run_transient(&p, cmdline);
-    return run_sweep(&p, cmdline, by_jf, Hs, nH, Jfs, nJ);
+    if (!sweep) return run_transient(&p, cmdline, st);
+    return run_sweep(&p, cmdline, by_jf, Hs, nH, Jfs, nJ, st);
+}
+
+int sj_model_main(int argc, char **argv)
+{
+    sj_status st = SJ_STATUS_INIT;
+    int rc = model_command(argc, argv, &st);
+    if (rc == SJ_STOPPED) return 0; /* --help */
+    if (rc) sj_status_print(stderr, &st);
+    return sj_exit_status(rc);
 }

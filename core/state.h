@@ -21,6 +21,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "core/status.h"
+
 enum { SJ_MOBILE = 0, SJ_WALL_BOT = 1, SJ_WALL_TOP = 2 };
 typedef enum { SJ_GEOM_WALLS = 0, SJ_GEOM_LE = 1 } sj_geom_kind;
 
@@ -94,18 +96,19 @@ typedef struct sj_pairs {
 #define SJ_PAIR_SIGN_even 1
 #define SJ_PAIR_SIGN_odd (-1)
 
-int sj_particles_alloc(sj_particles *p, int n);
+/* Returns SJ_OK or SJ_ERR_NOMEM (in st; *p then partly allocated: sj_particles_free it). */
+int sj_particles_alloc(sj_particles *p, int n, sj_status *st);
 void sj_particles_free(sj_particles *p);
 /* sj_pairs_reserve -- capacity >= cap for every pair array (topology and geometry) and n + 1
  * row starts; the first np entries are kept. A capacity that must grow grows to at least 1.25x
  * (a list filled one pair at a time reallocates O(log n) times); from zero it is cap exactly.
  * sj_pairs_reserve_topo grows only i, j, xi, contact and start (a list under construction,
  * whose geometry lives elsewhere: kernels/cells.c); sj_pairs_reserve_geom grows only the
- * geometry arrays to gcap >= cap. Return 0, or -1 when out of memory (the list stays usable,
+ * geometry arrays to gcap >= cap. Return SJ_OK, or SJ_ERR_NOMEM in st (the list stays usable,
  * its contents kept). */
-int sj_pairs_reserve(sj_pairs *pl, int cap, int n);
-int sj_pairs_reserve_topo(sj_pairs *pl, int cap, int n);
-int sj_pairs_reserve_geom(sj_pairs *pl, int cap);
+int sj_pairs_reserve(sj_pairs *pl, int cap, int n, sj_status *st);
+int sj_pairs_reserve_topo(sj_pairs *pl, int cap, int n, sj_status *st);
+int sj_pairs_reserve_geom(sj_pairs *pl, int cap, sj_status *st);
 void sj_pairs_free(sj_pairs *pl);
 
 /* Minimum-image separation r_j - r_i (and the affine velocity offset of j's image relative to

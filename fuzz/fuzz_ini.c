@@ -10,11 +10,12 @@
 
 int sj_fuzz_ini(const uint8_t *data, size_t size)
 {
-    char path[512], err[1024];
+    char path[512];
+    sj_status st = SJ_STATUS_INIT;
     if (sj_fuzz_write(path, sizeof path, "ini", data, size)) return 0;
     sj_params p;
     sj_params_defaults(&p);
-    if (sj_params_load_ini(&p, path, err, sizeof err) == 0) sj_params_check(&p, err, sizeof err);
+    if (sj_params_load_ini(&p, path, &st) == 0) sj_params_check(&p, &st);
     unlink(path);
     /* the --set path: one assignment per line (at most 4 KiB each) */
     char line[4096];
@@ -25,7 +26,7 @@ int sj_fuzz_ini(const uint8_t *data, size_t size)
         memcpy(line, data + k, e - k);
         line[e - k] = '\0';
         sj_params_defaults(&p);
-        sj_params_set(&p, line, err, sizeof err);
+        sj_params_set(&p, line, &st);
         k = e + 1;
     }
     return 0;

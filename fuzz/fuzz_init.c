@@ -13,7 +13,8 @@
 int sj_fuzz_init(const uint8_t *data, size_t size)
 {
     if (size < 1) return 0;
-    char path[200], err[1024];
+    char path[200];
+    sj_status st = SJ_STATUS_INIT;
     if (sj_fuzz_write(path, sizeof path, "init", data + 1, size - 1)) return 0;
     sj_params p;
     sj_params_defaults(&p);
@@ -23,7 +24,7 @@ int sj_fuzz_init(const uint8_t *data, size_t size)
     p.init_frame = frames[(data[0] >> 1) & 3];
     snprintf(p.init, sizeof p.init, "%s", path);
     sj_sim s;
-    sj_sim_init_from_file(&s, &p, err, sizeof err);
+    sj_sim_init_from_file(&s, &p, &st);
     sj_sim_free(&s);
     unlink(path);
     sj_fuzz_no_open_hdf5("fuzz_init");

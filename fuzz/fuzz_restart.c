@@ -51,16 +51,16 @@ static int sj_fuzz_restart_base(void)
     snprintf(out, sizeof out, "%s/sj_fuzz_%ld_base.h5", dir && *dir ? dir : "/tmp", (long)getpid());
     sj_params p;
     sj_params_defaults(&p);
-    char err[1024];
+    sj_status st = SJ_STATUS_INIT;
     const char *sets[] = {"geometry=walls", "n_particles=20", "H=10", "mode=transient", "J_i=1e-3",
                           "J_f=0.1", "P_hat=0.75", "prep_strain_min=0.004", "prep_strain_max=0.01",
                           "prep_window=0.002", "strain_end=0.01", "out_dgamma=0.002",
                           "snap_dgamma=0.004", "checkpoint_dgamma=0.003", "n_bins=4", "progress=0"};
     for (size_t k = 0; k < sizeof sets / sizeof sets[0]; k++)
-        if (sj_params_set(&p, sets[k], err, sizeof err)) return -1;
+        if (sj_params_set(&p, sets[k], &st)) return -1;
     snprintf(p.output, sizeof p.output, "%s", out);
     sj_run_opts o = {NULL, NULL, 1, 1};
-    if (sj_run(&p, &o, NULL, 0, err, sizeof err) != SJ_RUN_ABORTED) return -1;
+    if (sj_run(&p, &o, NULL, 0, &st) != SJ_STOP_ABORTED) return -1;
     snprintf(fz_base, sizeof fz_base, "%s.d", out);
     return 0;
 }
@@ -183,7 +183,8 @@ int sj_fuzz_restart(const uint8_t *data, size_t size)
         fprintf(stderr, "fuzz_restart: cannot make the base checkpoint\n");
         abort();
     }
-    char run_file[512], dir[560], ckpt[600], err[1024];
+    char run_file[512], dir[560], ckpt[600];
+    sj_status st = SJ_STATUS_INIT;
     const char *base = getenv("SJ_FUZZ_DIR");
     snprintf(run_file, sizeof run_file, "%s/sj_fuzz_%ld_restart.h5", base && *base ? base : "/tmp",
              (long)getpid());
@@ -210,9 +211,9 @@ int sj_fuzz_restart(const uint8_t *data, size_t size)
     int nparam = H5Oget_info_by_name(f, "/parameters", &pi, H5P_DEFAULT) >= 0 ? (int)pi.num_attrs : 0;
     for (size_t k = 0; k + 10 <= size && k < 10 * 32; k += 10) fz_edit(f, &l, data + k, nparam);
     H5Fclose(f);
-    int rc = sj_run_restore_check(run_file, err, sizeof err);
+    int rc = sj_run_restore_check(run_file, &st);
     if (size < 10 && rc != SJ_OK) { /* no edit: the base checkpoint itself must load */
-        fprintf(stderr, "fuzz_restart: the unedited checkpoint does not load: %s\n", err);
+        fprintf(stderr, "fuzz_restart: the unedited checkpoint does not load: %s\n", st.msg);
         abort();
     }
     unlink(ckpt);

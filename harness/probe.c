@@ -37,18 +37,19 @@ static double *alloc_doubles(long n)
     return aligned_alloc(64, bytes);
 }
 
-int sj_probe_triad(size_t ws_bytes, int nthreads, int reps, sj_stats *gbs)
+int sj_probe_triad(size_t ws_bytes, int nthreads, int reps, sj_stats *gbs, sj_status *st)
 {
-    if (!gbs || reps < 1 || ws_bytes < 3 * 8 * sizeof(double)) return -1;
+    if (!gbs || reps < 1 || ws_bytes < 3 * 8 * sizeof(double))
+        return sj_fail(st, SJ_ERR_INPUT, "triad: %d repetitions of %zu bytes", reps, ws_bytes);
     triad T = {.n = (long)(ws_bytes / (3 * sizeof(double))),
                .nt = nthreads > 0 ? nthreads : omp_get_max_threads()};
     T.a = alloc_doubles(T.n);
     T.b = alloc_doubles(T.n);
     T.c = alloc_doubles(T.n);
     double *g = malloc((size_t)reps * sizeof *g);
-    int rc = 0;
+    int rc = SJ_OK;
     if (!T.a || !T.b || !T.c || !g) {
-        rc = -1;
+        rc = sj_fail(st, SJ_ERR_NOMEM, "triad: out of memory for %zu bytes", ws_bytes);
         goto out;
     }
     /* first touch with the triad's own static schedule: pages and lines land with their thread */
@@ -67,10 +68,10 @@ int sj_probe_triad(size_t ws_bytes, int nthreads, int reps, sj_stats *gbs)
     while (triad_run(&T, passes, s) < 1e-2 && passes < (1L << 30)) passes *= 2;
     const double bytes = 3.0 * sizeof(double) * (double)T.n * (double)passes;
     for (int r = 0; r < reps; r++) g[r] = bytes / triad_run(&T, passes, s) * 1e-9;
-    for (long i = 0; i < T.n; i += 1 + T.n / 4096)
-        if (T.a[i] != T.b[i] + s * T.c[i]) rc = -2;
-    if (T.a[T.n - 1] != T.b[T.n - 1] + s * T.c[T.n - 1]) rc = -2;
-    if (rc == 0 && sj_stats_of(g, reps, gbs) != 0) rc = -1;
+    int bad = T.a[T.n - 1] != T.b[T.n - 1] + s * T.c[T.n - 1];
+    for (long i = 0; i < T.n; i += 1 + T.n / 4096) bad |= T.a[i] != T.b[i] + s * T.c[i];
+    rc = bad ? sj_fail(st, SJ_ERR_NUMERIC, "triad: validation failed (a != b + s c)")
+             : sj_stats_of(g, reps, gbs, st);
 out:
     free(T.a);
     free(T.b);
@@ -96,16 +97,18 @@ double sj_probe_fma_kernel_ref(long iters)
 
 int sj_probe_have_avx2(void) { return sj_cpu_has_avx2_fma(); }
 
-int sj_probe_fma(sj_probe_isa isa, int reps, sj_stats *gflops, sj_probe_isa *used)
+int sj_probe_fma(sj_probe_isa isa, int reps, sj_stats *gflops, sj_probe_isa *used, sj_status *st)
 {
-    if (!gflops || reps < 1) return -1;
+    if (!gflops || reps < 1) return sj_fail(st, SJ_ERR_INPUT, "fma probe: %d repetitions", reps);
     if (isa == SJ_PROBE_AUTO) isa = sj_probe_have_avx2() ? SJ_PROBE_AVX2 : SJ_PROBE_REF;
-    if (isa == SJ_PROBE_AVX2 && !sj_probe_have_avx2()) return -1;
-    if (isa != SJ_PROBE_REF && isa != SJ_PROBE_AVX2) return -1;
+    if (isa == SJ_PROBE_AVX2 && !sj_probe_have_avx2())
+        return sj_fail(st, SJ_ERR_INPUT, "fma probe: AVX2 + FMA requested, the CPU has none");
+    if (isa != SJ_PROBE_REF && isa != SJ_PROBE_AVX2)
+        return sj_fail(st, SJ_ERR_INPUT, "fma probe: unknown ISA %d", (int)isa);
     double (*kern)(long) = isa == SJ_PROBE_AVX2 ? sj_probe_fma_kernel_avx2 : sj_probe_fma_kernel_ref;
     const double chains = isa == SJ_PROBE_AVX2 ? SJ_PROBE_CHAINS_AVX2 : SJ_PROBE_CHAINS_REF;
     double *g = malloc((size_t)reps * sizeof *g);
-    if (!g) return -1;
+    if (!g) return sj_fail(st, SJ_ERR_NOMEM, "fma probe: out of memory");
     volatile double sink = 0.0; /* the kernels' results are used */
     long iters = 1024;
     double t;
@@ -122,7 +125,8 @@ int sj_probe_fma(sj_probe_isa isa, int reps, sj_stats *gflops, sj_probe_isa *use
         t = sj_wtime() - t0;
         g[r] = 2.0 * chains * (double)iters / t * 1e-9;
     }
-    int rc = isfinite(sink) ? sj_stats_of(g, reps, gflops) : -1;
+    int rc = isfinite(sink) ? sj_stats_of(g, reps, gflops, st)
+                            : sj_fail(st, SJ_ERR_NUMERIC, "fma probe: the chains are not finite");
     if (used) *used = isa;
     free(g);
     return rc;

@@ -29,16 +29,18 @@ typedef enum sj_probe_isa { SJ_PROBE_AUTO = 0, SJ_PROBE_REF = 1, SJ_PROBE_AVX2 =
 
 /* sj_probe_triad -- bandwidth of the triad over a working set of ws_bytes (>= 192) on nthreads
  * threads (<= 0: omp_get_max_threads()). gbs receives min/median/max GB/s (1e9 bytes/s) of reps
- * samples (>= 1). Returns 0; -1 for bad arguments or out of memory; -2 if validation failed. */
-int sj_probe_triad(size_t ws_bytes, int nthreads, int reps, sj_stats *gbs);
+ * samples (>= 1). Returns SJ_OK; in st SJ_ERR_INPUT (bad arguments), SJ_ERR_NOMEM, or
+ * SJ_ERR_NUMERIC if validation failed. */
+int sj_probe_triad(size_t ws_bytes, int nthreads, int reps, sj_stats *gbs, sj_status *st);
 
 /* sj_probe_have_avx2 -- 1 when the CPU and OS support AVX2 and FMA. */
 int sj_probe_have_avx2(void);
 
 /* sj_probe_fma -- floating-point peak of one core, GFLOP/s statistics over reps samples.
  * isa: SJ_PROBE_AUTO picks avx2 when available, else ref; *used (may be NULL) says which ran.
- * Returns 0; -1 for bad arguments or avx2 requested on a CPU without it. */
-int sj_probe_fma(sj_probe_isa isa, int reps, sj_stats *gflops, sj_probe_isa *used);
+ * Returns SJ_OK; SJ_ERR_INPUT (st) for bad arguments or avx2 requested on a CPU without it. */
+int sj_probe_fma(sj_probe_isa isa, int reps, sj_stats *gflops, sj_probe_isa *used,
+                 sj_status *st);
 
 /* Kernels (for the benchmark harness only): run iters rounds of the accumulator update and
  * return a value depending on every chain, so the loop cannot be removed. flops per round:

@@ -1,6 +1,7 @@
 /* Benchmark report (see harness/report.h). */
 #include "harness/report.h"
 
+#include <errno.h>
 #include <math.h>
 #include <omp.h>
 #include <stdlib.h>
@@ -89,9 +90,11 @@ void sj_report_free(sj_report **r)
     *r = NULL;
 }
 
-int sj_report_row(sj_report *r, const char *label, const double *vals, const char *status)
+int sj_report_row(sj_report *r, const char *label, const double *vals, const char *status,
+                  sj_status *st)
 {
-    if (!r || (r->ncols > 0 && !vals)) return -1;
+    if (!r || (r->ncols > 0 && !vals))
+        return sj_fail(st, SJ_ERR_INPUT, "report row '%s': no report or no values", label);
     if (r->nrows == r->cap) {
         int cap = r->cap ? 2 * r->cap : 16;
         void *l = realloc(r->labels, (size_t)cap * sizeof *r->labels);
@@ -101,14 +104,15 @@ int sj_report_row(sj_report *r, const char *label, const double *vals, const cha
         void *v = realloc(r->vals, (size_t)cap * (size_t)(r->ncols > 0 ? r->ncols : 1) *
                                        sizeof *r->vals);
         if (v) r->vals = v;
-        if (!l || !s || !v) return -1;
+        if (!l || !s || !v) return sj_fail(st, SJ_ERR_NOMEM, "report: out of memory for %d rows",
+                                           cap);
         r->cap = cap;
     }
     copy_str(r->labels[r->nrows], LABEL, label);
     copy_str(r->status[r->nrows], STATUS, status);
     for (int c = 0; c < r->ncols; c++) r->vals[(size_t)r->nrows * r->ncols + c] = vals[c];
     r->nrows++;
-    return 0;
+    return SJ_OK;
 }
 
 void sj_report_print(const sj_report *r, FILE *f)
@@ -146,11 +150,11 @@ static void json_kv_str(FILE *f, const char *k, const char *v)
     json_str(f, v);
 }
 
-int sj_report_append_json(const sj_report *r, const char *path)
+int sj_report_append_json(const sj_report *r, const char *path, sj_status *st)
 {
-    if (!r || !path) return -1;
+    if (!r || !path) return sj_fail(st, SJ_ERR_INPUT, "report: no report or no path");
     FILE *f = fopen(path, "a");
-    if (!f) return -1;
+    if (!f) return sj_fail(st, SJ_ERR_IO, "%s: cannot append (%s)", path, strerror(errno));
     const sj_machine *m = &r->m;
     for (int i = 0; i < r->nrows; i++) {
         fputs("{\"bench\":", f);

@@ -14,6 +14,8 @@
 #define SJ_REPORT_H
 #include <stdio.h>
 
+#include "core/status.h"
+
 typedef struct sj_machine {
     char host[128];
     char cpu[128];
@@ -35,14 +37,16 @@ typedef struct sj_report sj_report;
 sj_report *sj_report_new(const char *bench, int ncols, const char *const *cols);
 void sj_report_free(sj_report **r);
 
-/* sj_report_row -- add a row: label (<= 63 chars), ncols values, status (NULL: ""). 0 / -1. */
-int sj_report_row(sj_report *r, const char *label, const double *vals, const char *status);
+/* sj_report_row -- add a row: label (<= 63 chars), ncols values, status (NULL: ""). SJ_OK, or
+ * SJ_ERR_INPUT / SJ_ERR_NOMEM (st). */
+int sj_report_row(sj_report *r, const char *label, const double *vals, const char *status,
+                  sj_status *st);
 
 /* sj_report_print -- the table with a machine header line. */
 void sj_report_print(const sj_report *r, FILE *f);
 
 /* sj_report_append_json -- append one JSON line per row to path (created if absent).
- * Returns 0, or -1 if the file cannot be written. */
-int sj_report_append_json(const sj_report *r, const char *path);
+ * Returns SJ_OK, or SJ_ERR_IO (st) if the file cannot be written. */
+int sj_report_append_json(const sj_report *r, const char *path, sj_status *st);
 
 #endif

@@ -10,6 +10,7 @@
  */
 #ifndef SJ_STATS_H
 #define SJ_STATS_H
+#include "core/status.h"
 
 typedef void (*sj_bench_fn)(void *ctx);
 
@@ -28,15 +29,15 @@ typedef struct sj_repeat_opts {
 /* sj_repeat_defaults -- warmup 2, reps 5, inner calibrated to >= 2 ms per sample. */
 sj_repeat_opts sj_repeat_defaults(void);
 
-/* sj_stats_of -- statistics of x[0..n-1] (n >= 1); x is not modified. Returns 0, or -1 for
- * n < 1, a NULL pointer, or out of memory (a sorted copy is made). NaN samples make every
- * field NaN. */
-int sj_stats_of(const double *x, int n, sj_stats *out);
+/* sj_stats_of -- statistics of x[0..n-1] (n >= 1); x is not modified. Returns SJ_OK, or in st
+ * SJ_ERR_INPUT (n < 1, a NULL pointer) or SJ_ERR_NOMEM (a sorted copy is made). NaN samples make
+ * every field NaN. */
+int sj_stats_of(const double *x, int n, sj_stats *out, sj_status *st);
 
 /* sj_repeat -- time fn(ctx) as above. samples: NULL, or room for opts->reps seconds-per-call
- * values (sample order). *inner_used (may be NULL) receives the calls per sample. Returns 0, or
- * -1 on bad arguments / out of memory. */
+ * values (sample order). *inner_used (may be NULL) receives the calls per sample. Returns SJ_OK,
+ * or SJ_ERR_INPUT / SJ_ERR_NOMEM (st). */
 int sj_repeat(sj_bench_fn fn, void *ctx, const sj_repeat_opts *opts, double *samples,
-              int *inner_used, sj_stats *out);
+              int *inner_used, sj_stats *out, sj_status *st);
 
 #endif

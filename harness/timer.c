@@ -1,6 +1,8 @@
 /* Named timers (see harness/timer.h). */
 #include "harness/timer.h"
 
+#include "core/status.h"
+
 #include <omp.h>
 #include <string.h>
 #include <time.h>
@@ -65,10 +67,10 @@ void sj_timer_stop_id(int id)
 int sj_timer_get(const char *name, long *calls, double *seconds)
 {
     int id = name ? find(name) : -1;
-    if (id < 0) return -1;
+    if (id < 0) return SJ_ERR_INPUT;
     if (calls) *calls = registry[id].calls;
     if (seconds) *seconds = registry[id].total;
-    return 0;
+    return SJ_OK;
 }
 
 void sj_timer_reset(void)

@@ -30,7 +30,8 @@ int sj_timer_id(const char *name);
 void sj_timer_start_id(int id);
 void sj_timer_stop_id(int id);
 
-/* sj_timer_get -- calls and total seconds of the named timer. Returns 0, or -1 if unknown. */
+/* sj_timer_get -- calls and total seconds of the named timer. Returns SJ_OK, or SJ_ERR_INPUT if
+ * it is unknown. */
 int sj_timer_get(const char *name, long *calls, double *seconds);
 /* sj_timer_reset -- zero every count and total (names stay registered). */
 void sj_timer_reset(void);

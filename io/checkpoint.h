@@ -6,7 +6,7 @@
  *
  *   scalars   attributes of "/" (double, exact for the integers of a run: |v| < 2^53)
  *   arrays    datasets "/NAME", typed by the suffix of the call: f64, i32, u8, i64, u64
- * Library code: 0 / -1, never exits.
+ * Library code: returns an sj_code (core/status.h), never exits.
  */
 #ifndef SJ_CHECKPOINT_H
 #define SJ_CHECKPOINT_H
@@ -19,10 +19,14 @@ typedef struct sj_ckpt {
     sj_h5 f;
     char dst[1100], tmp[1120];
     int failed;      /* a write failed: sj_ckpt_end discards the file */
+    char bad[64];    /* the first entry that failed */
 } sj_ckpt;
 
-int sj_ckpt_begin(sj_ckpt *c, const char *dst);
-int sj_ckpt_end(sj_ckpt *c);   /* close, fsync, rename over dst; 0 or -1 */
+/* Start dst's replacement (dst.tmp). SJ_OK or SJ_ERR_IO. */
+int sj_ckpt_begin(sj_ckpt *c, const char *dst, sj_status *st);
+/* Close, fsync, rename over dst. SJ_OK, or SJ_ERR_IO naming the first entry that failed (the
+ * puts record failures; the temporary file is then removed and dst left as it was). */
+int sj_ckpt_end(sj_ckpt *c, sj_status *st);
 
 void sj_ckpt_put(sj_ckpt *c, const char *name, double v);
 void sj_ckpt_put_f64(sj_ckpt *c, const char *name, const double *v, size_t n);
@@ -38,9 +42,10 @@ static inline int sj_ckpt_whole(double v, double lo, double hi)
     return v >= lo && v <= hi && v == __builtin_floor(v);
 }
 
-/* Reading: sj_ckpt_open fills c->f (read-only); every getter returns 0, or -1 when the entry is
- * missing or its length is not n. */
-int sj_ckpt_open(sj_ckpt *c, const char *path);
+/* Reading: sj_ckpt_open fills c->f (read-only; SJ_ERR_INPUT if it does not open); every getter
+ * returns SJ_OK, or SJ_ERR_INPUT when the entry is missing or its length is not n (the caller
+ * names the entry in its message); sj_ckpt_len is an array's length, -1 when it is missing. */
+int sj_ckpt_open(sj_ckpt *c, const char *path, sj_status *st);
 void sj_ckpt_close(sj_ckpt *c);
 int sj_ckpt_get(sj_ckpt *c, const char *name, double *v);
 long long sj_ckpt_len(sj_ckpt *c, const char *name);

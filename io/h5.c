@@ -7,22 +7,20 @@
 
 static void quiet(void) { H5Eset_auto2(H5E_DEFAULT, NULL, NULL); }
 
-int sj_h5_create(sj_h5 *f, const char *path, char *err, size_t errlen)
+int sj_h5_create(sj_h5 *f, const char *path, sj_status *st)
 {
     quiet();
     memset(f, 0, sizeof *f);
     f->file = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-    if (f->file < 0) {
-        snprintf(err, errlen, "%s: cannot create HDF5 output file", path);
-        return -1;
-    }
+    if (f->file < 0) return sj_fail(st, SJ_ERR_IO, "%s: cannot create HDF5 output file", path);
     snprintf(f->path, sizeof f->path, "%s", path);
-    return sj_h5_h5md(f);
+    return sj_h5_h5md(f, st);
 }
 
-int sj_h5_h5md(sj_h5 *f)
+int sj_h5_h5md(sj_h5 *f, sj_status *st)
 {
     hid_t g = sj_h5_group(f, "/h5md");
+    if (g < 0) return sj_fail(st, SJ_ERR_IO, "%s: cannot create group /h5md", f->path);
     int version[2] = {1, 1};
     hid_t sp = H5Screate_simple(1, (hsize_t[]){2}, NULL);
     hid_t a = H5Acreate2(g, "version", H5T_NATIVE_INT, sp, H5P_DEFAULT, H5P_DEFAULT);
@@ -37,20 +35,7 @@ int sj_h5_h5md(sj_h5 *f)
     sj_h5_attr_str(cr, "version", sj_prov_git());
     H5Gclose(cr);
     H5Gclose(g);
-    return 0;
-}
-
-int sj_h5_open_rw(sj_h5 *f, const char *path, char *err, size_t errlen)
-{
-    quiet();
-    memset(f, 0, sizeof *f);
-    f->file = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
-    if (f->file < 0) {
-        snprintf(err, errlen, "%s: cannot open HDF5 file for writing", path);
-        return -1;
-    }
-    snprintf(f->path, sizeof f->path, "%s", path);
-    return 0;
+    return SJ_OK;
 }
 
 void sj_h5_close(sj_h5 *f)
@@ -74,10 +59,10 @@ static int attr_write(hid_t loc, const char *name, hid_t type, hid_t space, cons
 {
     if (H5Aexists(loc, name) > 0) H5Adelete(loc, name);
     hid_t a = H5Acreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
-    if (a < 0) return -1;
-    herr_t st = H5Awrite(a, type, v);
+    if (a < 0) return SJ_ERR_IO;
+    herr_t rc = H5Awrite(a, type, v);
     H5Aclose(a);
-    return st < 0 ? -1 : 0;
+    return rc < 0 ? SJ_ERR_IO : SJ_OK;
 }
 
 int sj_h5_attr_str(hid_t loc, const char *name, const char *v)
@@ -137,32 +122,33 @@ hid_t sj_h5_create_typed(sj_h5 *f, const char *path, hid_t type, int rank, const
 }
 
 int sj_h5_write_typed(sj_h5 *f, const char *path, hid_t type, int rank, const hsize_t *dims,
-                      const void *v, const char *unit)
+                      const void *v, const char *unit, sj_status *st)
 {
     hid_t d = sj_h5_create_typed(f, path, type, rank, dims, unit);
-    if (d < 0) return -1;
+    if (d < 0) return sj_fail(st, SJ_ERR_IO, "%s: cannot create dataset %s", f->path, path);
     hssize_t n = 1;
     for (int k = 0; k < rank; k++) n *= (hssize_t)dims[k];
-    int rc = n > 0 && H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) < 0 ? -1 : 0;
+    const int bad = n > 0 && H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) < 0;
     H5Dclose(d);
-    return rc;
+    return bad ? sj_fail(st, SJ_ERR_IO, "%s: cannot write dataset %s", f->path, path) : SJ_OK;
 }
 
 int sj_h5_write_array(sj_h5 *f, const char *path, const double *v, int rank, const hsize_t *dims,
-                      const char *unit)
+                      const char *unit, sj_status *st)
 {
-    return sj_h5_write_typed(f, path, H5T_NATIVE_DOUBLE, rank, dims, v, unit);
+    return sj_h5_write_typed(f, path, H5T_NATIVE_DOUBLE, rank, dims, v, unit, st);
 }
 
-int sj_h5_write_int_array(sj_h5 *f, const char *path, const int *v, int rank, const hsize_t *dims)
+int sj_h5_write_int_array(sj_h5 *f, const char *path, const int *v, int rank, const hsize_t *dims,
+                          sj_status *st)
 {
-    return sj_h5_write_typed(f, path, H5T_NATIVE_INT, rank, dims, v, NULL);
+    return sj_h5_write_typed(f, path, H5T_NATIVE_INT, rank, dims, v, NULL, st);
 }
 
-int sj_h5_write_params(sj_h5 *f, const sj_params *p, const char *cmdline)
+int sj_h5_write_params(sj_h5 *f, const sj_params *p, const char *cmdline, sj_status *st)
 {
     hid_t g = sj_h5_group(f, "/parameters");
-    if (g < 0) return -1;
+    if (g < 0) return sj_fail(st, SJ_ERR_IO, "%s: cannot create group /parameters", f->path);
     char buf[SJ_STR_MAX + 32];
     for (int k = 0; k < sj_params_count(); k++) {
         const sj_param_info *r = sj_params_row(k);
@@ -174,6 +160,7 @@ int sj_h5_write_params(sj_h5 *f, const sj_params *p, const char *cmdline)
     }
     H5Gclose(g);
     hid_t pv = sj_h5_group(f, "/provenance");
+    if (pv < 0) return sj_fail(st, SJ_ERR_IO, "%s: cannot create group /provenance", f->path);
     sj_h5_attr_str(pv, "git", sj_prov_git());
     sj_h5_attr_str(pv, "compiler", sj_prov_compiler());
     sj_h5_attr_str(pv, "flags", sj_prov_flags());
@@ -190,7 +177,7 @@ int sj_h5_write_params(sj_h5 *f, const sj_params *p, const char *cmdline)
     sj_h5_attr_str(pv, "units", "length a (small radius), force F_u, time t0 = 6 pi eta0 a^2 / F_u, "
                                 "stress F_u/a; P_rep = f_rep / (6 pi a), J = eta0 gdot a / P");
     H5Gclose(pv);
-    return 0;
+    return SJ_OK;
 }
 
 static hid_t create_ext(sj_h5 *f, const char *path, hid_t type, int rank, const hsize_t *dims)
@@ -216,7 +203,7 @@ static hid_t create_ext(sj_h5 *f, const char *path, hid_t type, int rank, const 
 }
 
 int sj_h5_series_create(sj_h5 *f, const char *path, int nextra, const hsize_t *extra,
-                        const char *unit, sj_h5_series *s)
+                        const char *unit, sj_h5_series *s, sj_status *st)
 {
     char p[1200];
     memset(s, 0, sizeof *s);
@@ -229,60 +216,38 @@ int sj_h5_series_create(sj_h5 *f, const char *path, int nextra, const hsize_t *e
     s->time = create_ext(f, p, H5T_NATIVE_DOUBLE, 1, &one);
     snprintf(p, sizeof p, "%s/value", path);
     s->value = create_ext(f, p, H5T_NATIVE_DOUBLE, s->rank, s->dims);
-    if (s->step < 0 || s->time < 0 || s->value < 0) return -1;
+    if (s->step < 0 || s->time < 0 || s->value < 0)
+        return sj_fail(st, SJ_ERR_IO, "%s: cannot create the series %s", f->path, path);
     sj_h5_attr_str(s->time, "unit", "t0");
     if (unit) sj_h5_attr_str(s->value, "unit", unit);
-    return 0;
-}
-
-int sj_h5_series_open(sj_h5 *f, const char *path, sj_h5_series *s)
-{
-    char p[1200];
-    memset(s, 0, sizeof *s);
-    snprintf(p, sizeof p, "%s/step", path);
-    s->step = H5Dopen2(f->file, p, H5P_DEFAULT);
-    snprintf(p, sizeof p, "%s/time", path);
-    s->time = H5Dopen2(f->file, p, H5P_DEFAULT);
-    snprintf(p, sizeof p, "%s/value", path);
-    s->value = H5Dopen2(f->file, p, H5P_DEFAULT);
-    if (s->step < 0 || s->time < 0 || s->value < 0) return -1;
-    hid_t sp = H5Dget_space(s->value);
-    s->rank = H5Sget_simple_extent_ndims(sp);
-    H5Sget_simple_extent_dims(sp, s->dims, NULL);
-    H5Sclose(sp);
-    return 0;
+    return SJ_OK;
 }
 
 static int append_rows(hid_t d, hid_t type, int rank, const hsize_t *dims_after, const void *v)
 {
-    if (H5Dset_extent(d, dims_after) < 0) return -1;
+    if (H5Dset_extent(d, dims_after) < 0) return SJ_ERR_IO;
     hid_t fs = H5Dget_space(d);
     hsize_t start[4] = {dims_after[0] - 1, 0, 0, 0}, count[4];
     count[0] = 1;
     for (int k = 1; k < rank; k++) count[k] = dims_after[k];
     H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, count, NULL);
     hid_t ms = H5Screate_simple(rank, count, NULL);
-    herr_t st = H5Dwrite(d, type, ms, fs, H5P_DEFAULT, v);
+    herr_t rc = H5Dwrite(d, type, ms, fs, H5P_DEFAULT, v);
     H5Sclose(ms);
     H5Sclose(fs);
-    return st < 0 ? -1 : 0;
+    return rc < 0 ? SJ_ERR_IO : SJ_OK;
 }
 
-int sj_h5_series_append(sj_h5_series *s, long long step, double time, const double *v)
+int sj_h5_series_append(sj_h5_series *s, long long step, double time, const double *v,
+                        sj_status *st)
 {
     s->dims[0] += 1;
     hsize_t n = s->dims[0];
-    if (append_rows(s->step, H5T_NATIVE_LLONG, 1, &n, &step) < 0) return -1;
-    if (append_rows(s->time, H5T_NATIVE_DOUBLE, 1, &n, &time) < 0) return -1;
-    return append_rows(s->value, H5T_NATIVE_DOUBLE, s->rank, s->dims, v);
-}
-
-int sj_h5_series_truncate(sj_h5_series *s, hsize_t n)
-{
-    if (n > s->dims[0]) return -1;
-    s->dims[0] = n;
-    if (H5Dset_extent(s->step, &n) < 0 || H5Dset_extent(s->time, &n) < 0) return -1;
-    return H5Dset_extent(s->value, s->dims) < 0 ? -1 : 0;
+    if (append_rows(s->step, H5T_NATIVE_LLONG, 1, &n, &step) ||
+        append_rows(s->time, H5T_NATIVE_DOUBLE, 1, &n, &time) ||
+        append_rows(s->value, H5T_NATIVE_DOUBLE, s->rank, s->dims, v))
+        return sj_fail(st, SJ_ERR_IO, "cannot append row %llu to a series", (unsigned long long)n);
+    return SJ_OK;
 }
 
 void sj_h5_series_close(sj_h5_series *s)
@@ -295,80 +260,86 @@ void sj_h5_series_close(sj_h5_series *s)
 
 /* ---------------------------------------------------------------- reading */
 
-int sj_h5_open_ro(sj_h5 *f, const char *path, char *err, size_t errlen)
+int sj_h5_open_ro(sj_h5 *f, const char *path, sj_status *st)
 {
     quiet();
     memset(f, 0, sizeof *f);
     f->file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
-    if (f->file < 0) {
-        snprintf(err, errlen, "%s: cannot open HDF5 file", path);
-        return -1;
-    }
+    if (f->file < 0) return sj_fail(st, SJ_ERR_INPUT, "%s: cannot open HDF5 file", path);
     snprintf(f->path, sizeof f->path, "%s", path);
-    return 0;
+    return SJ_OK;
 }
 
-long long sj_h5_dataset_size(sj_h5 *f, const char *path)
+int sj_h5_dataset_size(sj_h5 *f, const char *path, long long *n, sj_status *st)
 {
-    if (H5Lexists(f->file, path, H5P_DEFAULT) <= 0) return -1;
+    *n = -1;
+    if (H5Lexists(f->file, path, H5P_DEFAULT) <= 0)
+        return sj_fail(st, SJ_ERR_INPUT, "%s: dataset %s missing", f->path, path);
     hid_t d = H5Dopen2(f->file, path, H5P_DEFAULT);
-    if (d < 0) return -1;
+    if (d < 0) return sj_fail(st, SJ_ERR_INPUT, "%s: %s is not a readable dataset", f->path, path);
     hid_t sp = H5Dget_space(d);
-    long long n = (long long)H5Sget_simple_extent_npoints(sp);
+    *n = (long long)H5Sget_simple_extent_npoints(sp);
     H5Sclose(sp);
     H5Dclose(d);
-    return n;
+    return SJ_OK;
 }
 
-int sj_h5_read_typed(sj_h5 *f, const char *path, hid_t type, void *v, size_t n)
+int sj_h5_read_typed(sj_h5 *f, const char *path, hid_t type, void *v, size_t n, sj_status *st)
 {
-    if (sj_h5_dataset_size(f, path) != (long long)n) return -1;
-    if (!n) return 0;
+    long long have;
+    int rc = sj_h5_dataset_size(f, path, &have, st);
+    if (rc) return rc;
+    if (have != (long long)n)
+        return sj_fail(st, SJ_ERR_INPUT, "%s: dataset %s has %lld elements, expected %zu", f->path,
+                       path, have, n);
+    if (!n) return SJ_OK;
     hid_t d = H5Dopen2(f->file, path, H5P_DEFAULT);
-    herr_t st = d < 0 ? -1 : H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v);
+    herr_t r = d < 0 ? -1 : H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v);
     if (d >= 0) H5Dclose(d);
-    return st < 0 ? -1 : 0;
+    return r < 0 ? sj_fail(st, SJ_ERR_INPUT, "%s: cannot read dataset %s", f->path, path) : SJ_OK;
 }
 
-int sj_h5_read_doubles(sj_h5 *f, const char *path, double *v, size_t n)
+int sj_h5_read_doubles(sj_h5 *f, const char *path, double *v, size_t n, sj_status *st)
 {
-    return sj_h5_read_typed(f, path, H5T_NATIVE_DOUBLE, v, n);
+    return sj_h5_read_typed(f, path, H5T_NATIVE_DOUBLE, v, n, st);
 }
 
-int sj_h5_read_ints(sj_h5 *f, const char *path, int *v, size_t n)
+int sj_h5_read_attr_double(sj_h5 *f, const char *obj, const char *name, double *v, sj_status *st)
 {
-    return sj_h5_read_typed(f, path, H5T_NATIVE_INT, v, n);
-}
-
-int sj_h5_read_attr_double(sj_h5 *f, const char *obj, const char *name, double *v)
-{
-    if (H5Aexists_by_name(f->file, obj, name, H5P_DEFAULT) <= 0) return -1;
+    if (H5Aexists_by_name(f->file, obj, name, H5P_DEFAULT) <= 0)
+        return sj_fail(st, SJ_ERR_INPUT, "%s: attribute '%s' missing from %s", f->path, name, obj);
     hid_t a = H5Aopen_by_name(f->file, obj, name, H5P_DEFAULT, H5P_DEFAULT);
-    herr_t st = H5Aread(a, H5T_NATIVE_DOUBLE, v);
-    H5Aclose(a);
-    return st < 0 ? -1 : 0;
+    herr_t r = a < 0 ? -1 : H5Aread(a, H5T_NATIVE_DOUBLE, v);
+    if (a >= 0) H5Aclose(a);
+    return r < 0 ? sj_fail(st, SJ_ERR_INPUT, "%s: attribute '%s' of %s is not a number", f->path,
+                           name, obj)
+                 : SJ_OK;
 }
 
-int sj_h5_read_attr_str(sj_h5 *f, const char *obj, const char *name, char *buf, size_t len)
+int sj_h5_read_attr_str(sj_h5 *f, const char *obj, const char *name, char *buf, size_t len,
+                        sj_status *st)
 {
-    if (H5Aexists_by_name(f->file, obj, name, H5P_DEFAULT) <= 0) return -1;
+    if (H5Aexists_by_name(f->file, obj, name, H5P_DEFAULT) <= 0)
+        return sj_fail(st, SJ_ERR_INPUT, "%s: attribute '%s' missing from %s", f->path, name, obj);
     hid_t a = H5Aopen_by_name(f->file, obj, name, H5P_DEFAULT, H5P_DEFAULT);
     hid_t t = H5Aget_type(a);
     size_t sz = H5Tget_size(t);
-    int rc = -1;
+    int bad = 1;
     if (sz < len) {
         hid_t mt = H5Tcopy(H5T_C_S1);
         H5Tset_size(mt, sz);
-        rc = H5Aread(a, mt, buf) < 0 ? -1 : 0;
+        bad = H5Aread(a, mt, buf) < 0;
         buf[sz] = '\0';
         H5Tclose(mt);
     }
     H5Tclose(t);
     H5Aclose(a);
-    return rc;
+    return bad ? sj_fail(st, SJ_ERR_INPUT, "%s: attribute '%s' of %s is not a string of fewer "
+                         "than %zu bytes", f->path, name, obj, len)
+               : SJ_OK;
 }
 
-int sj_h5_read_params(sj_h5 *f, sj_params *p, char *err, size_t errlen)
+int sj_h5_read_params(sj_h5 *f, sj_params *p, sj_status *st)
 {
     sj_params_defaults(p);
     for (int k = 0; k < sj_params_count(); k++) {
@@ -376,23 +347,19 @@ int sj_h5_read_params(sj_h5 *f, sj_params *p, char *err, size_t errlen)
         char *base = (char *)p + r->offset;
         double v;
         int rc;
-        if (r->type == SJ_PT_STRING) rc = sj_h5_read_attr_str(f, "/parameters", r->key, base, SJ_STR_MAX);
+        if (r->type == SJ_PT_STRING)
+            rc = sj_h5_read_attr_str(f, "/parameters", r->key, base, SJ_STR_MAX, st);
         else {
-            rc = sj_h5_read_attr_double(f, "/parameters", r->key, &v);
+            rc = sj_h5_read_attr_double(f, "/parameters", r->key, &v, st);
             /* an integer parameter must be a whole number of int range before the cast (a
              * damaged file may hold anything; the ranges are checked by sj_params_check) */
-            if (!rc && r->type == SJ_PT_INT && !(v >= -2147483648.0 && v <= 2147483647.0 && v == floor(v))) {
-                snprintf(err, errlen, "%s: parameter '%s' in /parameters is %g, not an integer", f->path,
-                         r->key, v);
-                return -1;
-            }
+            if (!rc && r->type == SJ_PT_INT && !(v >= -2147483648.0 && v <= 2147483647.0 && v == floor(v)))
+                return sj_fail(st, SJ_ERR_INPUT, "%s: parameter '%s' in /parameters is %g, not an "
+                               "integer", f->path, r->key, v);
             if (!rc && r->type == SJ_PT_INT) *(int *)base = (int)v;
             else if (!rc) *(double *)base = v;
         }
-        if (rc) {
-            snprintf(err, errlen, "%s: parameter '%s' missing from /parameters", f->path, r->key);
-            return -1;
-        }
+        if (rc) return rc;
     }
-    return 0;
+    return SJ_OK;
 }

@@ -6,13 +6,16 @@
  *   /provenance           git hash, compiler, flags, host, date, command line
  *   /particles/all/...    particle snapshots (sim/output.c)
  *   /observables/...      time series and profiles
- * Library code: returns 0 / -1 and never exits.
+ * Library code: returns an sj_code (core/status.h) and never exits. File-level calls take an
+ * sj_status for the message; the attribute writers over an open handle return SJ_ERR_IO only
+ * (the caller knows the file).
  */
 #ifndef SJ_H5_H
 #define SJ_H5_H
 #include <hdf5.h>
 #include <stddef.h>
 
+#include "core/status.h"
 #include "io/params.h"
 
 typedef struct sj_h5 {
@@ -27,14 +30,13 @@ typedef struct sj_h5_series {
 } sj_h5_series;
 
 /* Create (truncate) path with the /h5md metadata. */
-int sj_h5_create(sj_h5 *f, const char *path, char *err, size_t errlen);
+int sj_h5_create(sj_h5 *f, const char *path, sj_status *st);
 /* The /h5md metadata of an open file (sj_h5_create writes it). */
-int sj_h5_h5md(sj_h5 *f);
-/* Open an existing file read-write (restart appends to it). */
-int sj_h5_open_rw(sj_h5 *f, const char *path, char *err, size_t errlen);
+int sj_h5_h5md(sj_h5 *f, sj_status *st);
 void sj_h5_close(sj_h5 *f);
 
-/* Open group at path, creating it and its parents; caller closes with H5Gclose. */
+/* Open group at path, creating it and its parents; caller closes with H5Gclose. A negative
+ * handle on failure (HDF5's convention for handles). */
 hid_t sj_h5_group(sj_h5 *f, const char *path);
 
 int sj_h5_attr_str(hid_t loc, const char *name, const char *v);
@@ -48,25 +50,23 @@ int sj_h5_attr_doubles(hid_t loc, const char *name, const double *v, size_t n);
 hid_t sj_h5_create_typed(sj_h5 *f, const char *path, hid_t type, int rank, const hsize_t *dims,
                          const char *unit);
 int sj_h5_write_typed(sj_h5 *f, const char *path, hid_t type, int rank, const hsize_t *dims,
-                      const void *v, const char *unit);
+                      const void *v, const char *unit, sj_status *st);
 /* Write a fixed double dataset (rank 1..4) at path (parents created) with attribute "unit". */
 int sj_h5_write_array(sj_h5 *f, const char *path, const double *v, int rank, const hsize_t *dims,
-                      const char *unit);
-int sj_h5_write_int_array(sj_h5 *f, const char *path, const int *v, int rank, const hsize_t *dims);
+                      const char *unit, sj_status *st);
+int sj_h5_write_int_array(sj_h5 *f, const char *path, const int *v, int rank, const hsize_t *dims,
+                          sj_status *st);
 
 /* Echo all parameters into /parameters and provenance into /provenance. cmdline may be NULL. */
-int sj_h5_write_params(sj_h5 *f, const sj_params *p, const char *cmdline);
+int sj_h5_write_params(sj_h5 *f, const sj_params *p, const char *cmdline, sj_status *st);
 
 /* Appendable series in group path: datasets step (int64), time (unit "t0"), value (double,
  * shape [n, extra...], attribute "unit"). nextra = 0 for a scalar series. */
 int sj_h5_series_create(sj_h5 *f, const char *path, int nextra, const hsize_t *extra,
-                        const char *unit, sj_h5_series *s);
-/* Re-open an existing series for appending (restart). */
-int sj_h5_series_open(sj_h5 *f, const char *path, sj_h5_series *s);
+                        const char *unit, sj_h5_series *s, sj_status *st);
 /* Append one entry: v holds prod(extra) doubles. */
-int sj_h5_series_append(sj_h5_series *s, long long step, double time, const double *v);
-/* Truncate a series to its first n entries (restart from a checkpoint). */
-int sj_h5_series_truncate(sj_h5_series *s, hsize_t n);
+int sj_h5_series_append(sj_h5_series *s, long long step, double time, const double *v,
+                        sj_status *st);
 void sj_h5_series_close(sj_h5_series *s);
 
 /* Provenance strings (io/provenance.c). */
@@ -76,20 +76,20 @@ const char *sj_prov_flags(void);
 void sj_prov_host(char *buf, size_t len);
 void sj_prov_date(char *buf, size_t len);
 
-#endif
-
 /* ---- reading (restart) ---- */
-/* Open read-only. */
-int sj_h5_open_ro(sj_h5 *f, const char *path, char *err, size_t errlen);
-/* Read a whole dataset of exactly n elements as type (sj_h5_read_typed), or as double / int.
- * Returns 0 or -1. */
-int sj_h5_read_typed(sj_h5 *f, const char *path, hid_t type, void *v, size_t n);
-int sj_h5_read_doubles(sj_h5 *f, const char *path, double *v, size_t n);
-int sj_h5_read_ints(sj_h5 *f, const char *path, int *v, size_t n);
-/* Number of elements of a dataset, or -1. */
-long long sj_h5_dataset_size(sj_h5 *f, const char *path);
-/* Read attribute of the object at path into a double / string; 0 or -1. */
-int sj_h5_read_attr_double(sj_h5 *f, const char *obj, const char *name, double *v);
-int sj_h5_read_attr_str(sj_h5 *f, const char *obj, const char *name, char *buf, size_t len);
-/* Load every /parameters attribute of the file into p (table order); 0 or -1 (message). */
-int sj_h5_read_params(sj_h5 *f, sj_params *p, char *err, size_t errlen);
+/* Open read-only (SJ_ERR_INPUT: the file is the user's input). */
+int sj_h5_open_ro(sj_h5 *f, const char *path, sj_status *st);
+/* Read a whole dataset of exactly n elements as type (sj_h5_read_typed), or as double.
+ * Returns SJ_OK or SJ_ERR_INPUT (missing, another size, unreadable: st names file and path). */
+int sj_h5_read_typed(sj_h5 *f, const char *path, hid_t type, void *v, size_t n, sj_status *st);
+int sj_h5_read_doubles(sj_h5 *f, const char *path, double *v, size_t n, sj_status *st);
+/* *n = the number of elements of a dataset; SJ_ERR_INPUT (and *n = -1) if there is none. */
+int sj_h5_dataset_size(sj_h5 *f, const char *path, long long *n, sj_status *st);
+/* Read attribute name of the object obj into a double / a string of fewer than len bytes. */
+int sj_h5_read_attr_double(sj_h5 *f, const char *obj, const char *name, double *v, sj_status *st);
+int sj_h5_read_attr_str(sj_h5 *f, const char *obj, const char *name, char *buf, size_t len,
+                        sj_status *st);
+/* Load every /parameters attribute of the file into p (table order). */
+int sj_h5_read_params(sj_h5 *f, sj_params *p, sj_status *st);
+
+#endif

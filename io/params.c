@@ -61,20 +61,17 @@ static int in_choices(const char *choices, const char *v)
 
 /* Parse and range-check one value into p. where: "file:line" or "--set" for messages. */
 static int assign(sj_params *p, const sj_param_info *r, const char *value, const char *where,
-                  char *err, size_t errlen)
+                  sj_status *st)
 {
     char *base = (char *)p + r->offset;
     while (*value == ' ' || *value == '\t') value++;
     if (r->type == SJ_PT_STRING) {
-        if (*r->choices && !in_choices(r->choices, value)) {
-            snprintf(err, errlen, "%s: key '%s': '%s' is not one of %s", where, r->key, value,
-                     r->choices);
-            return 2;
-        }
-        if (strlen(value) >= SJ_STR_MAX || *value == '\0') {
-            snprintf(err, errlen, "%s: key '%s': empty or too long value", where, r->key);
-            return 2;
-        }
+        if (*r->choices && !in_choices(r->choices, value))
+            return sj_fail(st, SJ_ERR_INPUT, "%s: key '%s': '%s' is not one of %s", where, r->key,
+                           value, r->choices);
+        if (strlen(value) >= SJ_STR_MAX || *value == '\0')
+            return sj_fail(st, SJ_ERR_INPUT, "%s: key '%s': empty or too long value", where,
+                           r->key);
         snprintf(base, SJ_STR_MAX, "%s", value);
         return 0;
     }
@@ -82,17 +79,13 @@ static int assign(sj_params *p, const sj_param_info *r, const char *value, const
     errno = 0;
     double v = (r->type == SJ_PT_INT) ? (double)strtoll(value, &end, 10) : strtod(value, &end);
     while (end && (*end == ' ' || *end == '\t')) end++;
-    if (end == value || !end || *end != '\0' || errno == ERANGE || !isfinite(v)) {
-        snprintf(err, errlen, "%s: key '%s': malformed %s value '%s'", where, r->key,
-                 r->type == SJ_PT_INT ? "integer" : "number", value);
-        return 2;
-    }
+    if (end == value || !end || *end != '\0' || errno == ERANGE || !isfinite(v))
+        return sj_fail(st, SJ_ERR_INPUT, "%s: key '%s': malformed %s value '%s'", where, r->key,
+                       r->type == SJ_PT_INT ? "integer" : "number", value);
     int lo_open = r->bounds[0] == '(', hi_open = r->bounds[1] == ')';
-    if ((lo_open ? v <= r->lo : v < r->lo) || (hi_open ? v >= r->hi : v > r->hi)) {
-        snprintf(err, errlen, "%s: key '%s' = %s is out of range %c%g, %g%c", where, r->key, value,
-                 r->bounds[0], r->lo, r->hi, r->bounds[1]);
-        return 2;
-    }
+    if ((lo_open ? v <= r->lo : v < r->lo) || (hi_open ? v >= r->hi : v > r->hi))
+        return sj_fail(st, SJ_ERR_INPUT, "%s: key '%s' = %s is out of range %c%g, %g%c", where,
+                       r->key, value, r->bounds[0], r->lo, r->hi, r->bounds[1]);
     if (r->type == SJ_PT_INT) *(int *)base = (int)v;
     else *(double *)base = v;
     return 0;
@@ -101,9 +94,7 @@ static int assign(sj_params *p, const sj_param_info *r, const char *value, const
 typedef struct {
     sj_params *p;
     const char *path;
-    char *err;
-    size_t errlen;
-    int status;
+    sj_status *st;  /* the first entry's failure, its message starting "path: " */
 } ini_ctx;
 
 /* Debian's inih passes no line number to the handler; ini_parse_file returns the line of the
@@ -111,55 +102,44 @@ typedef struct {
 static int on_ini_entry(void *user, const char *section, const char *name, const char *value)
 {
     ini_ctx *c = user;
-    if (c->status) return 0;
+    if (c->st->code) return 0;
     const char *where = c->path;
     const sj_param_info *r = find_row(section, name);
     if (!r) {
         const sj_param_info *other = find_row(NULL, name);
         if (other)
-            snprintf(c->err, c->errlen, "%s: key '%s' belongs in section [%s], not [%s]", where,
-                     name, other->section, section);
+            sj_fail(c->st, SJ_ERR_INPUT, "%s: key '%s' belongs in section [%s], not [%s]", where,
+                    name, other->section, section);
         else
-            snprintf(c->err, c->errlen, "%s: unknown key '%s' in section [%s]", where, name,
-                     section);
-        c->status = 2;
+            sj_fail(c->st, SJ_ERR_INPUT, "%s: unknown key '%s' in section [%s]", where, name,
+                    section);
         return 0;
     }
-    c->status = assign(c->p, r, value, where, c->err, c->errlen);
-    return c->status ? 0 : 1;
+    return assign(c->p, r, value, where, c->st) ? 0 : 1;
 }
 
-int sj_params_load_ini(sj_params *p, const char *path, char *err, size_t errlen)
+int sj_params_load_ini(sj_params *p, const char *path, sj_status *st)
 {
     FILE *f = fopen(path, "r");
-    if (!f) {
-        snprintf(err, errlen, "%s: cannot open config file: %s", path, strerror(errno));
-        return 2;
-    }
-    char msg[768] = "";
-    ini_ctx c = {p, path, msg, sizeof msg, 0};
+    if (!f) return sj_fail(st, SJ_ERR_INPUT, "%s: cannot open config file: %s", path,
+                           strerror(errno));
+    sj_status entry = SJ_STATUS_INIT;
+    ini_ctx c = {p, path, &entry};
     int rc = ini_parse_file(f, on_ini_entry, &c);
     fclose(f);
-    if (c.status) {
-        /* msg starts with "path: "; insert the line number after the path */
-        snprintf(err, errlen, "%s:%d:%s", path, rc, msg + strlen(path) + 1);
-        return c.status;
-    }
-    if (rc != 0) {
-        snprintf(err, errlen, "%s:%d: malformed line (expected [section] or key = value)", path,
-                 rc);
-        return 2;
-    }
-    return 0;
+    if (entry.code) /* the message starts with "path: "; the line number goes after the path */
+        return sj_fail(st, entry.code, "%s:%d:%s", path, rc, entry.msg + strlen(path) + 1);
+    if (rc != 0)
+        return sj_fail(st, SJ_ERR_INPUT, "%s:%d: malformed line (expected [section] or key = "
+                       "value)", path, rc);
+    return SJ_OK;
 }
 
-int sj_params_set(sj_params *p, const char *assignment, char *err, size_t errlen)
+int sj_params_set(sj_params *p, const char *assignment, sj_status *st)
 {
     const char *eq = strchr(assignment, '=');
-    if (!eq || eq == assignment) {
-        snprintf(err, errlen, "--set '%s': expected key=value", assignment);
-        return 2;
-    }
+    if (!eq || eq == assignment)
+        return sj_fail(st, SJ_ERR_INPUT, "--set '%s': expected key=value", assignment);
     char key[128];
     size_t klen = (size_t)(eq - assignment);
     if (klen >= sizeof key) klen = sizeof key - 1;
@@ -170,37 +150,27 @@ int sj_params_set(sj_params *p, const char *assignment, char *err, size_t errlen
     if (dot) {
         *dot = '\0';
         r = find_row(key, dot + 1);
-        if (!r) {
-            snprintf(err, errlen, "--set: unknown key '%s.%s'", key, dot + 1);
-            return 2;
-        }
+        if (!r)
+            return sj_fail(st, SJ_ERR_INPUT, "--set: unknown key '%s.%s'", key, dot + 1);
     } else {
         r = find_row(NULL, key);
-        if (!r) {
-            snprintf(err, errlen, "--set: unknown key '%s'", key);
-            return 2;
-        }
+        if (!r)
+            return sj_fail(st, SJ_ERR_INPUT, "--set: unknown key '%s'", key);
     }
-    return assign(p, r, eq + 1, "--set", err, errlen);
+    return assign(p, r, eq + 1, "--set", st);
 }
 
-int sj_params_check(const sj_params *p, char *err, size_t errlen)
+int sj_params_check(const sj_params *p, sj_status *st)
 {
-    if (strcmp(p->geometry, "lees_edwards") == 0 && strcmp(p->mode, "transient") == 0) {
-        snprintf(err, errlen, "key 'mode': geometry = lees_edwards runs at fixed volume and "
-                              "needs mode = steady (or solve)");
-        return 2;
-    }
-    if (p->prep_strain_min > p->prep_strain_max) {
-        snprintf(err, errlen, "key 'prep_strain_min' = %g exceeds prep_strain_max = %g",
-                 p->prep_strain_min, p->prep_strain_max);
-        return 2;
-    }
-    if (p->phi_insert >= p->phi && strcmp(p->geometry, "walls") == 0) {
-        snprintf(err, errlen, "key 'phi_insert' = %g must be below phi = %g", p->phi_insert,
-                 p->phi);
-        return 2;
-    }
+    if (strcmp(p->geometry, "lees_edwards") == 0 && strcmp(p->mode, "transient") == 0)
+        return sj_fail(st, SJ_ERR_INPUT, "key 'mode': geometry = lees_edwards runs at fixed "
+                       "volume and needs mode = steady (or solve)");
+    if (p->prep_strain_min > p->prep_strain_max)
+        return sj_fail(st, SJ_ERR_INPUT, "key 'prep_strain_min' = %g exceeds prep_strain_max = %g",
+                       p->prep_strain_min, p->prep_strain_max);
+    if (p->phi_insert >= p->phi && strcmp(p->geometry, "walls") == 0)
+        return sj_fail(st, SJ_ERR_INPUT, "key 'phi_insert' = %g must be below phi = %g",
+                       p->phi_insert, p->phi);
     return 0;
 }
 

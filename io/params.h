@@ -11,6 +11,8 @@
 #define SJ_PARAMS_H
 #include <stdio.h>
 
+#include "core/status.h"
+
 #define SJ_STR_MAX 256
 
 typedef struct sj_params {
@@ -39,13 +41,13 @@ void sj_params_defaults(sj_params *p);
 /* Load an INI file into p (on top of what p holds). Returns 0, or 2 with a one-line message in
  * err (naming the file, line and key) for a missing file, unknown section/key, malformed or
  * out-of-range value. */
-int sj_params_load_ini(sj_params *p, const char *path, char *err, size_t errlen);
+int sj_params_load_ini(sj_params *p, const char *path, sj_status *st);
 
 /* Apply one "key=value" or "section.key=value" override. Returns 0 or 2 (message in err). */
-int sj_params_set(sj_params *p, const char *assignment, char *err, size_t errlen);
+int sj_params_set(sj_params *p, const char *assignment, sj_status *st);
 
 /* Cross-parameter checks after all values are in. Returns 0 or 2 (message in err). */
-int sj_params_check(const sj_params *p, char *err, size_t errlen);
+int sj_params_check(const sj_params *p, sj_status *st);
 
 /* Print the --help table of all keys. */
 void sj_params_help(FILE *out);

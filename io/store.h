@@ -19,7 +19,7 @@
  * The static part lives in an in-memory HDF5 file (core driver) that the caller writes with the
  * io/h5.h helpers; its image goes into every published file and into the checkpoint, from which
  * sj_store_resume rebuilds the store. Series rows are buffered in memory until sj_store_seal.
- * Library code: returns 0 / -1 with a message in err, never exits.
+ * Library code: returns an sj_code with the message in an sj_status (core/status.h), never exits.
  */
 #ifndef SJ_STORE_H
 #define SJ_STORE_H
@@ -53,48 +53,52 @@ typedef struct sj_store {
 
 /* New run: the segment directory path.d is created (emptied if it exists), the static part gets
  * the /h5md metadata. Nothing is published until the first sj_store_publish. */
-int sj_store_create(sj_store *st, const char *path, char *err, size_t errlen);
+int sj_store_create(sj_store *sto, const char *path, sj_status *st);
 /* Continue a run from its checkpoint: the static part from image (len bytes, as
  * sj_store_static_image gave), nseg sealed segments with their rows (nseg x width, row-major;
  * the store's width field at the checkpoint).
  * Segments above nseg and temporary files in path.d are removed. The caller then registers the
  * same series in the same order (sj_store_series) and checks sj_store_check_resume. */
-int sj_store_resume(sj_store *st, const char *path, const void *image, size_t len, int nseg,
-                    int width, const long long *seg_rows, char *err, size_t errlen);
-/* After re-registering the series on resume: 0 if they match the checkpoint's count, else -1. */
-int sj_store_check_resume(const sj_store *st, int nser_ckpt, char *err, size_t errlen);
-void sj_store_free(sj_store *st);
+int sj_store_resume(sj_store *sto, const char *path, const void *image, size_t len, int nseg,
+                    int width, const long long *seg_rows, sj_status *st);
+/* After re-registering the series on resume: SJ_OK if they match the checkpoint's count, else
+ * SJ_ERR_INPUT. */
+int sj_store_check_resume(const sj_store *sto, int nser_ckpt, sj_status *st);
+void sj_store_free(sj_store *sto);
 
 /* The static part, for the io/h5.h writers (groups, attributes, fixed arrays). */
-sj_h5 *sj_store_static(sj_store *st);
+sj_h5 *sj_store_static(sj_store *sto);
 /* Its file image (malloc'd, caller frees), for the checkpoint. */
-int sj_store_static_image(sj_store *st, void **image, size_t *len);
+int sj_store_static_image(sj_store *sto, void **image, size_t *len, sj_status *st);
 
-/* Register a series at path (nextra extra dims; unit of value). Returns its index, or -1 (out of
- * memory, or called after the first seal: the series are fixed once segments exist). */
-int sj_store_series_add(sj_store *st, const char *path, int nextra, const hsize_t *extra,
-                        const char *unit);
-int sj_store_append(sj_store *st, int k, long long step, double time, const double *v);
+/* Register a series at path (nextra <= 3 extra dims; unit of value); *index is its number.
+ * SJ_ERR_INPUT after the first seal or on resume beyond the checkpoint's series (the series are
+ * fixed once segments exist), SJ_ERR_NOMEM. */
+int sj_store_series_add(sj_store *sto, const char *path, int nextra, const hsize_t *extra,
+                        const char *unit, int *index, sj_status *st);
+/* Buffer one row of series k (v: its row of doubles). SJ_OK or SJ_ERR_NOMEM. */
+int sj_store_append(sj_store *sto, int k, long long step, double time, const double *v,
+                    sj_status *st);
 /* Rows of series k (sealed + buffered). */
-long long sj_store_rows(const sj_store *st, int k);
+long long sj_store_rows(const sj_store *sto, int k);
 
 /* Write the buffered rows as the next segment (nothing when no row is buffered). */
-int sj_store_seal(sj_store *st, char *err, size_t errlen);
+int sj_store_seal(sj_store *sto, sj_status *st);
 /* Publish the run file: static part + virtual series over the sealed segments. image, len: the
  * static part's current image if the caller already took it (sj_store_static_image, e.g. for
  * the checkpoint), else NULL, 0. */
-int sj_store_publish(sj_store *st, const void *image, size_t len, char *err, size_t errlen);
+int sj_store_publish(sj_store *sto, const void *image, size_t len, sj_status *st);
 /* Finish: seal, then write the self-contained run file under a temporary name and open it in
  * *out for the caller's last attributes; sj_store_finish_end closes, publishes it and removes
  * the segment directory. */
-int sj_store_finish_begin(sj_store *st, sj_h5 *out, char *err, size_t errlen);
-int sj_store_finish_end(sj_store *st, sj_h5 *out, char *err, size_t errlen);
+int sj_store_finish_begin(sj_store *sto, sj_h5 *out, sj_status *st);
+int sj_store_finish_end(sj_store *sto, sj_h5 *out, sj_status *st);
 
 /* The checkpoint's path for run file path: path.d/checkpoint.h5 (the store's directory). */
 void sj_store_checkpoint_path(const char *path, char *buf, size_t len);
 
 /* Atomic file helpers (also for the checkpoint): fsync a closed file by path, rename it over
- * dst and fsync dst's directory. 0 or -1. */
-int sj_file_commit(const char *tmp, const char *dst);
+ * dst and fsync dst's directory. SJ_OK or SJ_ERR_IO. */
+int sj_file_commit(const char *tmp, const char *dst, sj_status *st);
 
 #endif

@@ -124,20 +124,20 @@ static int grid_reserve(sj_cells *c, int n)
 {
     if (c->ncell + 1 > c->cap_head) {
         int *h = realloc(c->head, (size_t)(c->ncell + 1) * sizeof(int));
-        if (!h) return -1;
+        if (!h) return SJ_ERR_NOMEM;
         c->head = h;
         c->cap_head = c->ncell + 1;
     }
     if (n > c->cap_part) {
         int *q = realloc(c->next, (size_t)n * sizeof(int));
-        if (!q) return -1;
+        if (!q) return SJ_ERR_NOMEM;
         c->next = q;
         q = realloc(c->cell_of, (size_t)n * sizeof(int));
-        if (!q) return -1;
+        if (!q) return SJ_ERR_NOMEM;
         c->cell_of = q;
         c->cap_part = n;
     }
-    return 0;
+    return SJ_OK;
 }
 
 static inline int cell_x(const sj_cells *c, double lx, double x)
@@ -267,24 +267,26 @@ static void swap_topology(sj_pairs *a, sj_pairs *b)
  * Output:  pl   the new list, sorted by (i, j), start[] with n + 1 entries; xi, contact carried
  *               over or zero; nx, ny, dist, h, dvx_inf allocated (capacity >= np), not filled.
  *               The old list's topology arrays move into c->scratch for the next build.
- * Errors:  -1 on allocation failure (pl is then left as it was).
+ * Errors:  SJ_ERR_NOMEM in st (pl is then left as it was).
  */
 int sj_pairlist_build(sj_cells *c, const sj_particles *p, const sj_box *b, double h_cut,
-                      double skin, sj_pairs *pl)
+                      double skin, sj_pairs *pl, sj_status *st)
 {
     const int n = p->n;
+    int rc;
     const double fac = 1.0 + 0.5 * h_cut;
     const double rc_s = search_radius(p, b, h_cut, skin);
     sj_pairs *nw = &c->scratch;
 
     grid_setup(c, p, b, rc_s);
-    if (grid_reserve(c, n)) return -1;
+    if (grid_reserve(c, n))
+        return sj_fail(st, SJ_ERR_NOMEM, "out of memory for the cell grid of %d particles", n);
     grid_fill(c, p, b);
     /* topology only (the geometry arrays stay with *pl); lists change little between
      * rebuilds, so the previous one sizes the next; a first build guesses 3 pairs per
      * particle (2.9 in a phi = 0.78 packing with the default h_cut and skin) and grows */
     const int want = pl->np > 0 ? list_capacity(pl->np) : 3 * n + 64;
-    if (sj_pairs_reserve_topo(nw, want, n)) return -1;
+    if ((rc = sj_pairs_reserve_topo(nw, want, n, st))) return rc;
 
     const double *restrict x = p->x, *restrict y = p->y, *restrict a = p->a;
     const unsigned char *restrict kind = p->kind;
@@ -301,7 +303,7 @@ int sj_pairlist_build(sj_cells *c, const sj_particles *p, const sj_box *b, doubl
         for (int q = 0; q < nc; q++) bound += head[cand[q] + 1] - head[cand[q]];
         if (np + bound > nw->cap) {
             nw->np = np;
-            if (sj_pairs_reserve_topo(nw, np + bound, n)) return -1;
+            if ((rc = sj_pairs_reserve_topo(nw, np + bound, n, st))) return rc;
         }
         int *restrict out = nw->j;
         const double xi = x[i], yi = y[i], ai = a[i];
@@ -332,23 +334,24 @@ int sj_pairlist_build(sj_cells *c, const sj_particles *p, const sj_box *b, doubl
     }
     nw->np = np;
     /* geometry for the new pairs first, so that a failure leaves *pl as it was */
-    if (sj_pairs_reserve_geom(pl, list_capacity(np))) return -1;
+    if ((rc = sj_pairs_reserve_geom(pl, list_capacity(np), st))) return rc;
     swap_topology(nw, pl);
-    return 0;
+    return SJ_OK;
 }
 
 /* sj_pairlist_build_ref — brute-force O(n^2) twin of sj_pairlist_build (tests, oracle).
  * Same inputs, outputs and errors; allocates a fresh list and frees the old one. */
 int sj_pairlist_build_ref(const sj_particles *p, const sj_box *b, double h_cut, double skin,
-                          sj_pairs *pl)
+                          sj_pairs *pl, sj_status *st)
 {
     const int n = p->n;
+    int rc;
     const double fac = 1.0 + 0.5 * h_cut;
     sj_pairs nw;
     memset(&nw, 0, sizeof nw);
-    if (sj_pairs_reserve(&nw, 16, n)) {
+    if ((rc = sj_pairs_reserve(&nw, 16, n, st))) {
         sj_pairs_free(&nw);
-        return -1;
+        return rc;
     }
     const int use_old = old_list_usable(pl, n);
     int np = 0;
@@ -361,9 +364,9 @@ int sj_pairlist_build_ref(const sj_particles *p, const sj_box *b, double h_cut, 
                 continue;
             if (np + 1 > nw.cap) {
                 nw.np = np;
-                if (sj_pairs_reserve(&nw, np + 1, n)) {
+                if ((rc = sj_pairs_reserve(&nw, np + 1, n, st))) {
                     sj_pairs_free(&nw);
-                    return -1;
+                    return rc;
                 }
             }
             nw.i[np] = i;
@@ -376,7 +379,7 @@ int sj_pairlist_build_ref(const sj_particles *p, const sj_box *b, double h_cut, 
     nw.np = np;
     sj_pairs_free(pl);
     *pl = nw;
-    return 0;
+    return SJ_OK;
 }
 
 void sj_cells_free(sj_cells *c)
@@ -421,16 +424,19 @@ static int morton_cmp(const void *pa, const void *pb)
  * Output:  perm[k] (k < n) = old index of the particle that goes to place k: the mobile
  *          particles [0, n_mob) sorted by Morton key of their cell (ties by index), walls fixed
  *          (perm[k] = k for k >= n_mob).
- * Errors:  -1 on allocation failure or cell <= 0; perm is then the identity.
+ * Errors:  SJ_ERR_NOMEM, or SJ_ERR_INPUT for cell <= 0 (in st); perm is then the identity.
  */
-int sj_cells_morton_order(const sj_particles *p, const sj_box *b, double cell, int *perm)
+int sj_cells_morton_order(const sj_particles *p, const sj_box *b, double cell, int *perm,
+                          sj_status *st)
 {
     const int n = p->n, nm = p->n_mob;
     for (int k = 0; k < n; k++) perm[k] = k;
-    if (nm <= 1) return 0;
-    if (!(cell > 0.0)) return -1;
+    if (nm <= 1) return SJ_OK;
+    if (!(cell > 0.0))
+        return sj_fail(st, SJ_ERR_INPUT, "Morton order: cell size %g is not positive", cell);
     morton_key *keys = malloc((size_t)nm * sizeof *keys);
-    if (!keys) return -1;
+    if (!keys) return sj_fail(st, SJ_ERR_NOMEM, "out of memory for the Morton keys of %d particles",
+                              nm);
     double y0 = 0.0;
     if (b->kind != SJ_GEOM_LE) {
         y0 = p->y[0];
@@ -449,5 +455,5 @@ int sj_cells_morton_order(const sj_particles *p, const sj_box *b, double cell, i
     qsort(keys, (size_t)nm, sizeof *keys, morton_cmp);
     for (int k = 0; k < nm; k++) perm[k] = keys[k].idx;
     free(keys);
-    return 0;
+    return SJ_OK;
 }

@@ -23,20 +23,22 @@ typedef struct sj_cells {
     sj_pairs scratch;        /* new list under construction, swapped in */
 } sj_cells;
 
-/* Build pl from the particles. Returns 0, or -1 on allocation failure. */
+/* Build pl from the particles. Returns SJ_OK, or SJ_ERR_NOMEM in st (pl unchanged). */
 int sj_pairlist_build(sj_cells *c, const sj_particles *p, const sj_box *b, double h_cut,
-                      double skin, sj_pairs *pl);
+                      double skin, sj_pairs *pl, sj_status *st);
 
 /* Brute-force O(n^2) twin, for tests: same list, same order, same history carry-over. */
 int sj_pairlist_build_ref(const sj_particles *p, const sj_box *b, double h_cut, double skin,
-                          sj_pairs *pl);
+                          sj_pairs *pl, sj_status *st);
 
 /* Z-order (Morton) permutation of the mobile particles for cache locality: perm[k] (k < n) is
  * the old index of the particle that goes to place k; mobile particles [0, n_mob) sorted along a
- * Z curve of cells of side `cell`, walls fixed (perm[k] = k, k >= n_mob). Returns 0, or -1 on
- * allocation failure or cell <= 0 (perm is then the identity). A caller that applies it must
- * also remap (or rebuild, losing history) the pair list: pair indices refer to the old order. */
-int sj_cells_morton_order(const sj_particles *p, const sj_box *b, double cell, int *perm);
+ * Z curve of cells of side `cell`, walls fixed (perm[k] = k, k >= n_mob). Returns SJ_OK, or
+ * SJ_ERR_NOMEM / SJ_ERR_INPUT (cell <= 0) in st (perm is then the identity). A caller that
+ * applies it must also remap (or rebuild, losing history) the pair list: pair indices refer to
+ * the old order. */
+int sj_cells_morton_order(const sj_particles *p, const sj_box *b, double cell, int *perm,
+                          sj_status *st);
 
 void sj_cells_free(sj_cells *c);
 

@@ -45,7 +45,7 @@ void sj_sim_ckpt_write(sj_ckpt *c, const sj_sim *s)
     if (s->x && s->cap_dof >= nd) sj_ckpt_put_f64(c, "warm_start", s->x, (size_t)nd);
 }
 
-int sj_sim_ckpt_read(sj_ckpt *c, sj_sim *s, char *err, size_t errlen)
+int sj_sim_ckpt_read(sj_ckpt *c, sj_sim *s, sj_status *st)
 {
     double v, vn, vm, vp;
     const char *miss = NULL;
@@ -58,9 +58,8 @@ int sj_sim_ckpt_read(sj_ckpt *c, sj_sim *s, char *err, size_t errlen)
     if (!sj_ckpt_whole(vn, 1, 67108864.0) || !sj_ckpt_whole(vm, 0, vn) ||
         !sj_ckpt_whole(vp, 0, 268435456.0) ||
         sj_ckpt_len(c, "particle_x") != (long long)vn || sj_ckpt_len(c, "pair_i") != (long long)vp) {
-        snprintf(err, errlen, "%s: checkpoint sizes n = %g, n_mob = %g, np = %g out of range", c->dst,
-                 vn, vm, vp);
-        return SJ_ERR_INPUT;
+        return sj_fail(st, SJ_ERR_INPUT, "%s: checkpoint sizes n = %g, n_mob = %g, np = %g out of "
+                       "range", c->dst, vn, vm, vp);
     }
     const int n = (int)vn, np = (int)vp;
     s->box.kind = strcmp(s->prm.geometry, "walls") == 0 ? SJ_GEOM_WALLS : SJ_GEOM_LE;
@@ -69,7 +68,8 @@ int sj_sim_ckpt_read(sj_ckpt *c, sj_sim *s, char *err, size_t errlen)
     lv = (__typeof__(lv))v;
     SJ_SIM_CKPT_SCALARS(X)
 #undef X
-    if (sj_particles_alloc(&s->p, n)) return SJ_ERR_NOMEM;
+    int rc = sj_particles_alloc(&s->p, n, st);
+    if (rc) return rc;
     s->p.n_mob = (int)vm;
 #define SJ_X(name, type, tag, persist)                                                           \
     if (persist && sj_ckpt_get_##tag(c, "particle_" #name, s->p.name, (size_t)n)) {             \
@@ -82,11 +82,10 @@ int sj_sim_ckpt_read(sj_ckpt *c, sj_sim *s, char *err, size_t errlen)
         if (s->p.kind[k] > SJ_WALL_TOP || (k < s->p.n_mob) != (s->p.kind[k] == SJ_MOBILE) ||
             s->p.id[k] < 0 || s->p.id[k] >= n || !(s->p.a[k] > 0.0) || !isfinite(s->p.x[k]) ||
             !isfinite(s->p.y[k])) {
-            snprintf(err, errlen, "%s: checkpoint particle %d is invalid (kind %d, id %d, radius %g)",
-                     c->dst, k, s->p.kind[k], s->p.id[k], s->p.a[k]);
-            return SJ_ERR_INPUT;
+            return sj_fail(st, SJ_ERR_INPUT, "%s: checkpoint particle %d is invalid (kind %d, id "
+                           "%d, radius %g)", c->dst, k, s->p.kind[k], s->p.id[k], s->p.a[k]);
         }
-    if (sj_pairs_reserve(&s->pl, np, n)) return SJ_ERR_NOMEM;
+    if ((rc = sj_pairs_reserve(&s->pl, np, n, st))) return rc;
     s->pl.np = np;
     if (sj_ckpt_get_i32(c, "pair_i", s->pl.i, (size_t)np) ||
         sj_ckpt_get_i32(c, "pair_j", s->pl.j, (size_t)np)) {
@@ -108,16 +107,15 @@ int sj_sim_ckpt_read(sj_ckpt *c, sj_sim *s, char *err, size_t errlen)
         if (s->pl.i[q] < 0 || s->pl.i[q] >= s->pl.j[q] || s->pl.j[q] >= n ||
             (q > 0 && (s->pl.i[q] < s->pl.i[q - 1] ||
                        (s->pl.i[q] == s->pl.i[q - 1] && s->pl.j[q] <= s->pl.j[q - 1])))) {
-            snprintf(err, errlen, "%s: pair %d (%d, %d) of %d particles is out of order or range",
-                     c->dst, q, s->pl.i[q], s->pl.j[q], n);
-            return SJ_ERR_INPUT;
+            return sj_fail(st, SJ_ERR_INPUT, "%s: pair %d (%d, %d) of %d particles is out of "
+                           "order or range", c->dst, q, s->pl.i[q], s->pl.j[q], n);
         }
         s->pl.start[s->pl.i[q] + 1]++;
     }
     for (int k = 0; k < n; k++) s->pl.start[k + 1] += s->pl.start[k];
     if (sj_ckpt_get_u64(c, "rng", s->rng, 4)) { miss = "rng"; goto missing; }
     int nd = n_dof(s);
-    if (sj_sim_reserve_dof(s, nd)) return SJ_ERR_NOMEM;
+    if ((rc = sj_sim_reserve_dof(s, nd, st))) return rc;
     if (sj_ckpt_len(c, "warm_start") == nd && sj_ckpt_get_f64(c, "warm_start", s->x, (size_t)nd)) {
         miss = "warm_start";
         goto missing;
@@ -125,7 +123,6 @@ int sj_sim_ckpt_read(sj_ckpt *c, sj_sim *s, char *err, size_t errlen)
     s->sol.pattern_dirty = 1;
     return SJ_OK;
 missing:
-    snprintf(err, errlen, "%s: checkpoint entry '%s' missing, of the wrong size or out of range",
-             c->dst, miss);
-    return SJ_ERR_INPUT;
+    return sj_fail(st, SJ_ERR_INPUT, "%s: checkpoint entry '%s' missing, of the wrong size or out "
+                   "of range", c->dst, miss);
 }

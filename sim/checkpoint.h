@@ -14,7 +14,7 @@
 
 void sj_sim_ckpt_write(sj_ckpt *c, const sj_sim *s);
 /* s: zeroed, with s->prm set (the checkpoint's parameters); returns SJ_OK, SJ_ERR_NOMEM or
- * SJ_ERR_INPUT (entry missing: message in err). */
-int sj_sim_ckpt_read(sj_ckpt *c, sj_sim *s, char *err, size_t errlen);
+ * SJ_ERR_INPUT (an entry missing, of the wrong size or out of range: st names it). */
+int sj_sim_ckpt_read(sj_ckpt *c, sj_sim *s, sj_status *st);
 
 #endif

@@ -43,7 +43,7 @@ static int conf_reserve(conf *c, int n, int lines)
     if (k) c->kind = k;
     int *l = NULL;
     if (lines && (l = realloc(c->line, (size_t)cap * sizeof *l))) c->line = l;
-    if (!x || !y || !a || !k || (lines && !l)) return -1;
+    if (!x || !y || !a || !k || (lines && !l)) return SJ_ERR_NOMEM;
     c->cap = cap;
     return 0;
 }
@@ -60,30 +60,25 @@ static void where(const conf *c, int k, char *buf, size_t len)
 /* ---------------------------------------------------------------- text files */
 
 /* One number of column col at line ln; 0, or 2 with the message. */
-static int parse_num(const conf *c, int ln, int col, const char *tok, double *v, char *err,
-                     size_t errlen)
+static int parse_num(const conf *c, int ln, int col, const char *tok, double *v, sj_status *st)
 {
     char *end = NULL;
     errno = 0;
     *v = strtod(tok, &end);
-    if (end == tok || *end != '\0') {
-        snprintf(err, errlen, "%s:%d: column %d '%s' is not a number", c->path, ln, col, tok);
-        return SJ_ERR_INPUT;
-    }
-    if (!isfinite(*v) || errno == ERANGE) {
-        snprintf(err, errlen, "%s:%d: column %d '%s' is not a finite number", c->path, ln, col, tok);
-        return SJ_ERR_INPUT;
-    }
+    if (end == tok || *end != '\0')
+        return sj_fail(st, SJ_ERR_INPUT, "%s:%d: column %d '%s' is not a number", c->path, ln, col,
+                       tok);
+    if (!isfinite(*v) || errno == ERANGE)
+        return sj_fail(st, SJ_ERR_INPUT, "%s:%d: column %d '%s' is not a finite number", c->path,
+                       ln, col, tok);
     return SJ_OK;
 }
 
-static int read_text(conf *c, char *err, size_t errlen)
+static int read_text(conf *c, sj_status *st)
 {
     FILE *f = fopen(c->path, "r");
-    if (!f) {
-        snprintf(err, errlen, "%s: cannot open init file: %s", c->path, strerror(errno));
-        return SJ_ERR_INPUT;
-    }
+    if (!f)
+        return sj_fail(st, SJ_ERR_INPUT, "%s: cannot open init file: %s", c->path, strerror(errno));
     char *buf = NULL;
     size_t cap = 0;
     int ln = 0, rc = SJ_OK, have_header = 0;
@@ -100,18 +95,16 @@ static int read_text(conf *c, char *err, size_t errlen)
         double v[4];
         if (!have_header) {
             if (nt < 2 || nt > 3) {
-                snprintf(err, errlen, "%s:%d: header needs 'lx ly [le_shift]', found %d columns",
-                         c->path, ln, nt);
-                rc = SJ_ERR_INPUT;
+                rc = sj_fail(st, SJ_ERR_INPUT, "%s:%d: header needs 'lx ly [le_shift]', found %d "
+                             "columns", c->path, ln, nt);
                 break;
             }
             for (int k = 0; k < nt && rc == SJ_OK; k++)
-                rc = parse_num(c, ln, k + 1, tok[k], &v[k], err, errlen);
+                rc = parse_num(c, ln, k + 1, tok[k], &v[k], st);
             if (rc) break;
             if (v[0] <= 0.0 || v[1] <= 0.0) {
-                snprintf(err, errlen, "%s:%d: box lx = %g, ly = %g must be positive", c->path, ln,
-                         v[0], v[1]);
-                rc = SJ_ERR_INPUT;
+                rc = sj_fail(st, SJ_ERR_INPUT, "%s:%d: box lx = %g, ly = %g must be positive",
+                             c->path, ln, v[0], v[1]);
                 break;
             }
             c->lx = v[0];
@@ -123,28 +116,25 @@ static int read_text(conf *c, char *err, size_t errlen)
             continue;
         }
         if (nt < 3 || nt > 4) {
-            snprintf(err, errlen, "%s:%d: particle line needs 'x y radius [kind]', found %s "
-                     "columns", c->path, ln, nt > 4 ? "more than 4" : (nt == 1 ? "1" : "2"));
-            rc = SJ_ERR_INPUT;
+            rc = sj_fail(st, SJ_ERR_INPUT, "%s:%d: particle line needs 'x y radius [kind]', found "
+                         "%s columns", c->path, ln, nt > 4 ? "more than 4" : (nt == 1 ? "1" : "2"));
             break;
         }
         for (int k = 0; k < 3 && rc == SJ_OK; k++)
-            rc = parse_num(c, ln, k + 1, tok[k], &v[k], err, errlen);
+            rc = parse_num(c, ln, k + 1, tok[k], &v[k], st);
         if (rc) break;
         long kind = 0;
         if (nt == 4) {
             char *end = NULL;
             kind = strtol(tok[3], &end, 10);
             if (end == tok[3] || *end != '\0' || kind < 0 || kind > 2) {
-                snprintf(err, errlen, "%s:%d: column 4 (kind) '%s' is not 0 (mobile), 1 (bottom "
-                         "wall) or 2 (top wall)", c->path, ln, tok[3]);
-                rc = SJ_ERR_INPUT;
+                rc = sj_fail(st, SJ_ERR_INPUT, "%s:%d: column 4 (kind) '%s' is not 0 (mobile), 1 "
+                             "(bottom wall) or 2 (top wall)", c->path, ln, tok[3]);
                 break;
             }
         }
         if (v[2] <= 0.0) {
-            snprintf(err, errlen, "%s:%d: radius %g must be positive", c->path, ln, v[2]);
-            rc = SJ_ERR_INPUT;
+            rc = sj_fail(st, SJ_ERR_INPUT, "%s:%d: radius %g must be positive", c->path, ln, v[2]);
             break;
         }
         if (c->n == INT32_MAX || conf_reserve(c, c->n + 1, 1)) { rc = SJ_ERR_NOMEM; break; }
@@ -156,19 +146,19 @@ static int read_text(conf *c, char *err, size_t errlen)
         c->n++;
     }
     if (rc == SJ_OK && ferror(f)) {
-        snprintf(err, errlen, "%s: read error after line %d", c->path, ln);
-        rc = SJ_ERR_INPUT;
+        rc = sj_fail(st, SJ_ERR_INPUT, "%s: read error after line %d", c->path, ln);
     }
     free(buf);
     fclose(f);
-    if (rc == SJ_ERR_NOMEM) snprintf(err, errlen, "%s: out of memory reading the init file", c->path);
+    if (rc == SJ_ERR_NOMEM) sj_fail(st, SJ_ERR_NOMEM, "%s: out of memory reading the init file",
+                                    c->path);
     if (rc == SJ_OK && !have_header) {
-        snprintf(err, errlen, "%s: no header line 'lx ly [le_shift]' (empty init file)", c->path);
-        rc = SJ_ERR_INPUT;
+        rc = sj_fail(st, SJ_ERR_INPUT, "%s: no header line 'lx ly [le_shift]' (empty init file)",
+                     c->path);
     }
     if (rc == SJ_OK && c->n == 0) {
-        snprintf(err, errlen, "%s:%d: no particle lines after the header", c->path, c->header_line);
-        rc = SJ_ERR_INPUT;
+        rc = sj_fail(st, SJ_ERR_INPUT, "%s:%d: no particle lines after the header", c->path,
+                     c->header_line);
     }
     return rc;
 }
@@ -177,14 +167,15 @@ static int read_text(conf *c, char *err, size_t errlen)
 
 /* Open dataset path with its rank and dims; < 0 (message) when missing or not a dataset. */
 static hid_t open_dset(hid_t file, const conf *c, const char *path, int *rank, hsize_t *dims,
-                       char *err, size_t errlen)
+                       sj_status *st)
 {
     hid_t d = -1;
     if (H5Lexists(file, "/particles", H5P_DEFAULT) > 0 &&
         H5Lexists(file, "/particles/all", H5P_DEFAULT) > 0 && H5Lexists(file, path, H5P_DEFAULT) > 0)
         d = H5Dopen2(file, path, H5P_DEFAULT);
     if (d < 0) {
-        snprintf(err, errlen, "%s: dataset %s missing (not a shearjam particle file?)", c->path, path);
+        sj_fail(st, SJ_ERR_INPUT, "%s: dataset %s missing (not a shearjam particle file?)", c->path,
+                path);
         return -1;
     }
     hid_t sp = H5Dget_space(d);
@@ -198,11 +189,11 @@ static hid_t open_dset(hid_t file, const conf *c, const char *path, int *rank, h
 /* Read row `row` of dataset path (shape [n_rows, tail...]) as doubles, or the whole dataset
  * when row < 0 (shape tail). want: elements expected per row. 0, or 2 with the message. */
 static int read_row(hid_t file, const conf *c, const char *path, long long row, int want_rank,
-                    hsize_t want, hid_t memtype, void *out, char *err, size_t errlen)
+                    hsize_t want, hid_t memtype, void *out, sj_status *st)
 {
     int rank;
     hsize_t dims[4] = {0, 0, 0, 0};
-    hid_t d = open_dset(file, c, path, &rank, dims, err, errlen);
+    hid_t d = open_dset(file, c, path, &rank, dims, st);
     if (d < 0) return SJ_ERR_INPUT;
     /* the stored type must be an IEEE float (32 / 64 bit) or an integer of at most 64 bits: HDF5
      * converts exotic float layouts in software, slowly and with large buffers (fuzz/corpus/init) */
@@ -214,8 +205,8 @@ static int read_row(hid_t file, const conf *c, const char *path, long long row, 
                       : 0;
     H5Tclose(ft);
     if (!ok_type) {
-        snprintf(err, errlen, "%s: dataset %s: stored type is not a 32/64-bit IEEE float or an "
-                 "integer", c->path, path);
+        sj_fail(st, SJ_ERR_INPUT, "%s: dataset %s: stored type is not a 32/64-bit IEEE float or "
+                "an integer", c->path, path);
         H5Dclose(d);
         return SJ_ERR_INPUT;
     }
@@ -230,67 +221,62 @@ static int read_row(hid_t file, const conf *c, const char *path, long long row, 
     if (huge) per = 0;
     if (rank != want_rank || per != want || (row >= 0 && (hsize_t)row >= dims[0])) {
         if (row >= 0 && rank == want_rank && per == want)
-            snprintf(err, errlen, "%s: dataset %s has %llu frames, frame %lld requested", c->path,
-                     path, (unsigned long long)dims[0], row);
+            sj_fail(st, SJ_ERR_INPUT, "%s: dataset %s has %llu frames, frame %lld requested",
+                    c->path, path, (unsigned long long)dims[0], row);
         else
-            snprintf(err, errlen, "%s: dataset %s: rank %d with %llu values per frame, expected "
-                     "rank %d with %llu (N = %d particles)", c->path, path, rank,
-                     (unsigned long long)per, want_rank, (unsigned long long)want, c->n);
+            sj_fail(st, SJ_ERR_INPUT, "%s: dataset %s: rank %d with %llu values per frame, "
+                    "expected rank %d with %llu (N = %d particles)", c->path, path, rank,
+                    (unsigned long long)per, want_rank, (unsigned long long)want, c->n);
         H5Dclose(d);
         return SJ_ERR_INPUT;
     }
-    herr_t st;
+    herr_t hr;
     if (row >= 0) {
         hsize_t start[4] = {(hsize_t)row, 0, 0, 0}, count[4] = {1, dims[1], dims[2], dims[3]};
         hid_t fs = H5Dget_space(d);
         H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, count, NULL);
         hid_t ms = H5Screate_simple(1, &per, NULL);
-        st = H5Dread(d, memtype, ms, fs, H5P_DEFAULT, out);
+        hr = H5Dread(d, memtype, ms, fs, H5P_DEFAULT, out);
         H5Sclose(ms);
         H5Sclose(fs);
     } else {
-        st = H5Dread(d, memtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, out);
+        hr = H5Dread(d, memtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, out);
     }
     H5Dclose(d);
-    if (st < 0) {
-        snprintf(err, errlen, "%s: dataset %s: read failed", c->path, path);
-        return SJ_ERR_INPUT;
-    }
+    if (hr < 0)
+        return sj_fail(st, SJ_ERR_INPUT, "%s: dataset %s: read failed", c->path, path);
     return SJ_OK;
 }
 
-static int finite_all(const conf *c, const char *path, const double *v, int n, int per, char *err,
-                      size_t errlen)
+static int finite_all(const conf *c, const char *path, const double *v, int n, int per, sj_status *st)
 {
     for (int k = 0; k < n * per; k++)
-        if (!isfinite(v[k])) {
-            snprintf(err, errlen, "%s: dataset %s, frame %lld: non-finite value at particle id %d",
-                     c->path, path, c->frame, k / per);
-            return SJ_ERR_INPUT;
-        }
+        if (!isfinite(v[k]))
+            return sj_fail(st, SJ_ERR_INPUT, "%s: dataset %s, frame %lld: non-finite value at "
+                           "particle id %d", c->path, path, c->frame, k / per);
     return SJ_OK;
 }
 
-static int read_h5(conf *c, long long frame_req, int walls, char *err, size_t errlen)
+static int read_h5(conf *c, long long frame_req, int walls, sj_status *st)
 {
     sj_h5 f;
-    if (sj_h5_open_ro(&f, c->path, err, errlen)) return SJ_ERR_INPUT;
+    if (sj_h5_open_ro(&f, c->path, st)) return SJ_ERR_INPUT;
     const char *P = "/particles/all/position/value";
     int rank, rc = SJ_OK;
     hsize_t dims[4] = {0, 0, 0, 0};
-    hid_t d = open_dset(f.file, c, P, &rank, dims, err, errlen);
+    hid_t d = open_dset(f.file, c, P, &rank, dims, st);
     if (d < 0) { sj_h5_close(&f); return SJ_ERR_INPUT; }
     H5Dclose(d);
     if (rank != 3 || dims[2] != 2 || dims[1] < 1 || dims[1] > INT32_MAX) {
-        snprintf(err, errlen, "%s: dataset %s must be [n_frames, N, 2]", c->path, P);
+        sj_fail(st, SJ_ERR_INPUT, "%s: dataset %s must be [n_frames, N, 2]", c->path, P);
         sj_h5_close(&f);
         return SJ_ERR_INPUT;
     }
     long long nf = (long long)dims[0];
     c->frame = frame_req < 0 ? nf + frame_req : frame_req;
     if (c->frame < 0 || c->frame >= nf) {
-        snprintf(err, errlen, "%s: init_frame = %lld is out of range: dataset %s has %lld frames",
-                 c->path, frame_req, P, nf);
+        sj_fail(st, SJ_ERR_INPUT, "%s: init_frame = %lld is out of range: dataset %s has %lld "
+                "frames", c->path, frame_req, P, nf);
         sj_h5_close(&f);
         return SJ_ERR_INPUT;
     }
@@ -299,58 +285,50 @@ static int read_h5(conf *c, long long frame_req, int walls, char *err, size_t er
     if (!xy || conf_reserve(c, n, 0)) {
         free(xy);
         sj_h5_close(&f);
-        snprintf(err, errlen, "%s: out of memory reading the init file", c->path);
-        return SJ_ERR_NOMEM;
+        return sj_fail(st, SJ_ERR_NOMEM, "%s: out of memory reading the init file", c->path);
     }
     c->n = n;
     const char *R = "/particles/all/radius", *K = "/particles/all/kind";
     const char *E = "/particles/all/box/edges/value", *W = "/particles/all/box/wall_top/value";
     const char *S = "/particles/all/box/le_shift/value";
     double edges[2] = {0, 0}, wtop = 0.0, shift = 0.0;
-    rc = read_row(f.file, c, P, c->frame, 3, (hsize_t)2 * n, H5T_NATIVE_DOUBLE, xy, err, errlen);
-    if (!rc) rc = finite_all(c, P, xy, n, 2, err, errlen);
-    if (!rc) rc = read_row(f.file, c, R, -1, 1, (hsize_t)n, H5T_NATIVE_DOUBLE, c->a, err, errlen);
-    if (!rc) rc = read_row(f.file, c, K, -1, 1, (hsize_t)n, H5T_NATIVE_INT, c->kind, err, errlen);
-    if (!rc) rc = read_row(f.file, c, E, c->frame, 2, 2, H5T_NATIVE_DOUBLE, edges, err, errlen);
-    if (!rc && walls) rc = read_row(f.file, c, W, c->frame, 1, 1, H5T_NATIVE_DOUBLE, &wtop, err, errlen);
-    if (!rc && !walls) rc = read_row(f.file, c, S, c->frame, 1, 1, H5T_NATIVE_DOUBLE, &shift, err, errlen);
+    rc = read_row(f.file, c, P, c->frame, 3, (hsize_t)2 * n, H5T_NATIVE_DOUBLE, xy, st);
+    if (!rc) rc = finite_all(c, P, xy, n, 2, st);
+    if (!rc) rc = read_row(f.file, c, R, -1, 1, (hsize_t)n, H5T_NATIVE_DOUBLE, c->a, st);
+    if (!rc) rc = read_row(f.file, c, K, -1, 1, (hsize_t)n, H5T_NATIVE_INT, c->kind, st);
+    if (!rc) rc = read_row(f.file, c, E, c->frame, 2, 2, H5T_NATIVE_DOUBLE, edges, st);
+    if (!rc && walls) rc = read_row(f.file, c, W, c->frame, 1, 1, H5T_NATIVE_DOUBLE, &wtop, st);
+    if (!rc && !walls) rc = read_row(f.file, c, S, c->frame, 1, 1, H5T_NATIVE_DOUBLE, &shift, st);
     sj_h5_close(&f);
     for (int k = 0; !rc && k < n; k++) {
         c->x[k] = xy[2 * k];
         c->y[k] = xy[2 * k + 1];
         if (!(c->a[k] > 0.0) || !isfinite(c->a[k])) {
-            snprintf(err, errlen, "%s: dataset %s: particle id %d has radius %g (must be positive "
-                     "and finite)", c->path, R, k, c->a[k]);
-            rc = SJ_ERR_INPUT;
+            rc = sj_fail(st, SJ_ERR_INPUT, "%s: dataset %s: particle id %d has radius %g (must be "
+                         "positive and finite)", c->path, R, k, c->a[k]);
         } else if (c->kind[k] < 0 || c->kind[k] > 2) {
-            snprintf(err, errlen, "%s: dataset %s: particle id %d has kind %d (not 0, 1 or 2)",
-                     c->path, K, k, c->kind[k]);
-            rc = SJ_ERR_INPUT;
+            rc = sj_fail(st, SJ_ERR_INPUT, "%s: dataset %s: particle id %d has kind %d (not 0, 1 "
+                         "or 2)", c->path, K, k, c->kind[k]);
         }
     }
     free(xy);
     if (rc) return rc;
-    if (!isfinite(edges[0]) || !isfinite(edges[1]) || !(edges[0] > 0.0) || !(edges[1] > 0.0)) {
-        snprintf(err, errlen, "%s: dataset %s, frame %lld: box edges %g, %g must be positive", c->path,
-                 E, c->frame, edges[0], edges[1]);
-        return SJ_ERR_INPUT;
-    }
+    if (!isfinite(edges[0]) || !isfinite(edges[1]) || !(edges[0] > 0.0) || !(edges[1] > 0.0))
+        return sj_fail(st, SJ_ERR_INPUT, "%s: dataset %s, frame %lld: box edges %g, %g must be "
+                       "positive", c->path, E, c->frame, edges[0], edges[1]);
     c->lx = edges[0];
     c->ly = edges[1];
     if (walls) {
         /* the bottom wall line is y = 0 (sim/sim.c), so the gap is the top wall's height */
-        if (!isfinite(wtop) || fabs(wtop - edges[1]) > 1e-9 * edges[1]) {
-            snprintf(err, errlen, "%s: dataset %s, frame %lld: top wall at %g, but the gap in %s is "
-                     "%g (the bottom wall line must be y = 0)", c->path, W, c->frame, wtop, E,
-                     edges[1]);
-            return SJ_ERR_INPUT;
-        }
+        if (!isfinite(wtop) || fabs(wtop - edges[1]) > 1e-9 * edges[1])
+            return sj_fail(st, SJ_ERR_INPUT, "%s: dataset %s, frame %lld: top wall at %g, but the "
+                           "gap in %s is %g (the bottom wall line must be y = 0)", c->path, W,
+                           c->frame, wtop, E, edges[1]);
         c->ly = wtop;
     } else {
-        if (!isfinite(shift)) {
-            snprintf(err, errlen, "%s: dataset %s, frame %lld: non-finite offset", c->path, S, c->frame);
-            return SJ_ERR_INPUT;
-        }
+        if (!isfinite(shift))
+            return sj_fail(st, SJ_ERR_INPUT, "%s: dataset %s, frame %lld: non-finite offset",
+                           c->path, S, c->frame);
         c->le_shift = shift;
     }
     return SJ_OK;
@@ -359,84 +337,71 @@ static int read_h5(conf *c, long long frame_req, int walls, char *err, size_t er
 /* ---------------------------------------------------------------- checks and set-up */
 
 /* Geometry checks of a configuration read (both formats); snaps wall rows onto their lines. */
-static int check_geometry(conf *c, int walls, char *err, size_t errlen)
+static int check_geometry(conf *c, int walls, sj_status *st)
 {
     char at[1200];
     const char *what = c->line ? "" : " (dataset /particles/all/kind)";
     int nk[3] = {0, 0, 0};
     for (int k = 0; k < c->n; k++) nk[c->kind[k]]++;
-    if (nk[SJ_MOBILE] == 0) {
-        snprintf(err, errlen, "%s: no mobile (kind 0) particles%s", c->path, what);
-        return SJ_ERR_INPUT;
-    }
-    if (walls && (nk[SJ_WALL_BOT] == 0 || nk[SJ_WALL_TOP] == 0)) {
-        snprintf(err, errlen, "%s: geometry = walls needs bottom-wall (kind 1) and top-wall (kind 2) "
-                 "particles; the file has %d and %d%s", c->path, nk[1], nk[2], what);
-        return SJ_ERR_INPUT;
-    }
+    if (nk[SJ_MOBILE] == 0)
+        return sj_fail(st, SJ_ERR_INPUT, "%s: no mobile (kind 0) particles%s", c->path, what);
+    if (walls && (nk[SJ_WALL_BOT] == 0 || nk[SJ_WALL_TOP] == 0))
+        return sj_fail(st, SJ_ERR_INPUT, "%s: geometry = walls needs bottom-wall (kind 1) and "
+                       "top-wall (kind 2) particles; the file has %d and %d%s", c->path, nk[1],
+                       nk[2], what);
     if (!walls && (nk[SJ_WALL_BOT] || nk[SJ_WALL_TOP])) {
         for (int k = 0; k < c->n; k++)
             if (c->kind[k] != SJ_MOBILE) {
                 where(c, k, at, sizeof at);
-                snprintf(err, errlen, "%s: wall particle (kind %d) in a geometry = lees_edwards "
-                         "configuration%s", at, c->kind[k], what);
-                return SJ_ERR_INPUT;
+                return sj_fail(st, SJ_ERR_INPUT, "%s: wall particle (kind %d) in a geometry = "
+                               "lees_edwards configuration%s", at, c->kind[k], what);
             }
     }
-    if (walls && c->shift_given && c->le_shift != 0.0) {
-        snprintf(err, errlen, "%s:%d: le_shift = %g given for geometry = walls (must be absent or 0)",
-                 c->path, c->header_line, c->le_shift);
-        return SJ_ERR_INPUT;
-    }
+    if (walls && c->shift_given && c->le_shift != 0.0)
+        return sj_fail(st, SJ_ERR_INPUT, "%s:%d: le_shift = %g given for geometry = walls (must "
+                       "be absent or 0)", c->path, c->header_line, c->le_shift);
     double tol = 1e-9 * c->ly;
     for (int k = 0; k < c->n; k++) {
         double x = c->x[k], y = c->y[k];
         where(c, k, at, sizeof at);
-        if (!(x >= 0.0 && x <= c->lx)) {
-            snprintf(err, errlen, "%s: x = %.17g outside the box [0, lx = %.17g]", at, x, c->lx);
-            return SJ_ERR_INPUT;
-        }
-        if (!walls && !(y >= 0.0 && y <= c->ly)) {
-            snprintf(err, errlen, "%s: y = %.17g outside the box [0, ly = %.17g]", at, y, c->ly);
-            return SJ_ERR_INPUT;
-        }
+        if (!(x >= 0.0 && x <= c->lx))
+            return sj_fail(st, SJ_ERR_INPUT, "%s: x = %.17g outside the box [0, lx = %.17g]", at, x,
+                           c->lx);
+        if (!walls && !(y >= 0.0 && y <= c->ly))
+            return sj_fail(st, SJ_ERR_INPUT, "%s: y = %.17g outside the box [0, ly = %.17g]", at, y,
+                           c->ly);
         /* the periodic images must not interact with each other: a disc at most a quarter of
          * l_x (and of l_y, Lees-Edwards; half the gap, walls) across (fuzz/corpus/init) */
         double amax = 0.25 * (walls ? fmin(c->lx, 2.0 * c->ly) : fmin(c->lx, c->ly));
-        if (!(c->a[k] <= amax)) {
-            snprintf(err, errlen, "%s: radius %.17g is too large for the box (lx = %.17g, ly = %.17g: "
-                     "at most %.17g)", at, c->a[k], c->lx, c->ly, amax);
-            return SJ_ERR_INPUT;
-        }
+        if (!(c->a[k] <= amax))
+            return sj_fail(st, SJ_ERR_INPUT, "%s: radius %.17g is too large for the box (lx = "
+                           "%.17g, ly = %.17g: at most %.17g)", at, c->a[k], c->lx, c->ly, amax);
         if (!walls) continue;
         if (c->kind[k] == SJ_WALL_BOT) {
-            if (fabs(y) > tol) {
-                snprintf(err, errlen, "%s: bottom-wall particle at y = %.17g, off the bottom wall "
-                         "line y = 0", at, y);
-                return SJ_ERR_INPUT;
-            }
+            if (fabs(y) > tol)
+                return sj_fail(st, SJ_ERR_INPUT, "%s: bottom-wall particle at y = %.17g, off the "
+                               "bottom wall line y = 0", at, y);
             c->y[k] = 0.0;
         } else if (c->kind[k] == SJ_WALL_TOP) {
-            if (fabs(y - c->ly) > tol) {
-                snprintf(err, errlen, "%s: top-wall particle at y = %.17g, off the top wall line "
-                         "y = ly = %.17g (the gap between the wall centre lines)", at, y, c->ly);
-                return SJ_ERR_INPUT;
-            }
+            if (fabs(y - c->ly) > tol)
+                return sj_fail(st, SJ_ERR_INPUT, "%s: top-wall particle at y = %.17g, off the top "
+                               "wall line y = ly = %.17g (the gap between the wall centre lines)",
+                               at, y, c->ly);
             c->y[k] = c->ly;
         } else if (!(y > 0.0 && y < c->ly)) {
-            snprintf(err, errlen, "%s: mobile particle at y = %.17g is %s the %s wall (walls at y = 0 "
-                     "and y = %.17g)", at, y, y <= 0.0 ? "below" : "above", y <= 0.0 ? "bottom" : "top",
-                     c->ly);
-            return SJ_ERR_INPUT;
+            return sj_fail(st, SJ_ERR_INPUT, "%s: mobile particle at y = %.17g is %s the %s wall "
+                           "(walls at y = 0 and y = %.17g)", at, y, y <= 0.0 ? "below" : "above",
+                           y <= 0.0 ? "bottom" : "top", c->ly);
         }
     }
     return SJ_OK;
 }
 
 /* Particles into *s: mobile first (file order), then the walls (file order); id = file index. */
-static int fill(sj_sim *s, const conf *c)
+static int fill(sj_sim *s, const conf *c, sj_status *st)
 {
-    if (sj_particles_alloc(&s->p, c->n)) return SJ_ERR_NOMEM;
+    int rc = sj_particles_alloc(&s->p, c->n, st);
+    if (rc) return rc;
     int m = 0;
     for (int pass = 0; pass < 2; pass++)
         for (int k = 0; k < c->n; k++) {
@@ -455,7 +420,7 @@ static int fill(sj_sim *s, const conf *c)
 }
 
 /* The largest reduced overlap over the pair list (every overlapping mobile pair is listed). */
-static int check_overlaps(sj_sim *s, const conf *c, char *err, size_t errlen)
+static int check_overlaps(sj_sim *s, const conf *c, sj_status *st)
 {
     sj_sim_geometry(s);
     int qmin = -1;
@@ -468,15 +433,13 @@ static int check_overlaps(sj_sim *s, const conf *c, char *err, size_t errlen)
     char at[1200];
     where(c, a, at, sizeof at);
     if (c->line)
-        snprintf(err, errlen, "%s: particle overlaps the one of line %d by -h = %.4g > overlap_max "
-                 "= %g", at, c->line[b], -hmin, s->prm.overlap_max);
-    else
-        snprintf(err, errlen, "%s overlaps particle id %d by -h = %.4g > overlap_max = %g", at, b,
-                 -hmin, s->prm.overlap_max);
-    return SJ_ERR_INPUT;
+        return sj_fail(st, SJ_ERR_INPUT, "%s: particle overlaps the one of line %d by -h = %.4g > "
+                       "overlap_max = %g", at, c->line[b], -hmin, s->prm.overlap_max);
+    return sj_fail(st, SJ_ERR_INPUT, "%s overlaps particle id %d by -h = %.4g > overlap_max = %g",
+                   at, b, -hmin, s->prm.overlap_max);
 }
 
-int sj_sim_init_from_file(sj_sim *s, const sj_params *prm, char *err, size_t errlen)
+int sj_sim_init_from_file(sj_sim *s, const sj_params *prm, sj_status *st)
 {
     memset(s, 0, sizeof *s);
     s->prm = *prm;
@@ -484,25 +447,22 @@ int sj_sim_init_from_file(sj_sim *s, const sj_params *prm, char *err, size_t err
     sj_rng_seed(s->rng, (uint64_t)prm->seed);
     int walls = strcmp(prm->geometry, "walls") == 0;
     s->box.kind = walls ? SJ_GEOM_WALLS : SJ_GEOM_LE;
-    if (prm->tile > 1) {
-        snprintf(err, errlen, "key 'tile' = %d: tiling does not apply to a configuration read "
-                 "from init = %s", prm->tile, prm->init);
-        return SJ_ERR_INPUT;
-    }
+    if (prm->tile > 1)
+        return sj_fail(st, SJ_ERR_INPUT, "key 'tile' = %d: tiling does not apply to a "
+                       "configuration read from init = %s", prm->tile, prm->init);
     conf c;
     memset(&c, 0, sizeof c);
     c.path = prm->init;
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     FILE *probe = fopen(prm->init, "rb");
-    if (!probe) {
-        snprintf(err, errlen, "%s: cannot open init file: %s", prm->init, strerror(errno));
-        return SJ_ERR_INPUT;
-    }
+    if (!probe)
+        return sj_fail(st, SJ_ERR_INPUT, "%s: cannot open init file: %s", prm->init,
+                       strerror(errno));
     fclose(probe);
-    int rc = H5Fis_hdf5(prm->init) > 0 ? read_h5(&c, prm->init_frame, walls, err, errlen)
-                                       : read_text(&c, err, errlen);
-    if (!rc) rc = check_geometry(&c, walls, err, errlen);
-    if (!rc) rc = fill(s, &c);
+    int rc = H5Fis_hdf5(prm->init) > 0 ? read_h5(&c, prm->init_frame, walls, st)
+                                       : read_text(&c, st);
+    if (!rc) rc = check_geometry(&c, walls, st);
+    if (!rc) rc = fill(s, &c, st);
     if (!rc) {
         s->box.lx = c.lx;
         if (walls) {
@@ -514,10 +474,10 @@ int sj_sim_init_from_file(sj_sim *s, const sj_params *prm, char *err, size_t err
         }
         sj_sim_set_initial_rate(s);
         s->prm.n_particles = s->p.n_mob;
-        if (sj_sim_update_pairs(s, 1)) rc = SJ_ERR_NOMEM;
+        rc = sj_sim_update_pairs(s, 1, st);
     }
-    if (rc == SJ_ERR_NOMEM) snprintf(err, errlen, "%s: out of memory setting up the configuration", prm->init);
-    if (!rc) rc = check_overlaps(s, &c, err, errlen);
+    if (rc == SJ_ERR_NOMEM) sj_status_wrap(st, rc, "%s: setting up the configuration", prm->init);
+    if (!rc) rc = check_overlaps(s, &c, st);
     conf_free(&c);
     return rc;
 }

@@ -51,6 +51,6 @@
  *          range, an overlap beyond overlap_max, tile > 1; SJ_ERR_NOMEM. On error *s holds what
  *          was allocated (release with sj_sim_free). Never prints, never exits.
  */
-int sj_sim_init_from_file(sj_sim *s, const sj_params *prm, char *err, size_t errlen);
+int sj_sim_init_from_file(sj_sim *s, const sj_params *prm, sj_status *st);
 
 #endif

@@ -32,7 +32,7 @@ static void usage(FILE *out)
 
 static int cmd_run(int argc, char **argv)
 {
-    char err[1024] = "";
+    sj_status st = SJ_STATUS_INIT;
     const char *config = NULL, *restart = NULL;
     char **sets = calloc((size_t)argc, sizeof(char *));
     int nsets = 0, abort_ck = 0;
@@ -64,28 +64,28 @@ static int cmd_run(int argc, char **argv)
     sj_params_defaults(&prm);
     int rc = 0;
     if (!restart) {
-        rc = sj_params_load_ini(&prm, config, err, sizeof err);
-        for (int k = 0; !rc && k < nsets; k++) rc = sj_params_set(&prm, sets[k], err, sizeof err);
-        if (!rc) rc = sj_params_check(&prm, err, sizeof err);
+        rc = sj_params_load_ini(&prm, config, &st);
+        for (int k = 0; !rc && k < nsets; k++) rc = sj_params_set(&prm, sets[k], &st);
+        if (!rc) rc = sj_params_check(&prm, &st);
         if (rc) {
-            fprintf(stderr, "shearjam: %s\n", err);
+            sj_status_print(stderr, &st);
             free(sets);
-            return 2;
+            return sj_exit_status(rc);
         }
     }
     sj_run_opts o = {cmdline, restart, abort_ck, 0};
-    rc = sj_run(&prm, &o, restart ? sets : NULL, restart ? nsets : 0, err, sizeof err);
+    rc = sj_run(&prm, &o, restart ? sets : NULL, restart ? nsets : 0, &st);
     free(sets);
-    if (rc == SJ_RUN_ABORTED) {
+    if (rc == SJ_STOP_ABORTED) {
         fprintf(stderr, "shearjam: stopped after checkpoint %d (--abort-after-checkpoint)\n", abort_ck);
         return 0;
     }
-    if (rc == SJ_RUN_SIGNAL) { /* 128 + signal: 130 SIGINT, 143 SIGTERM */
-        fprintf(stderr, "shearjam: %s\n", err);
+    if (rc == SJ_STOP_SIGNAL) { /* 128 + signal: 130 SIGINT, 143 SIGTERM */
+        sj_status_print(stderr, &st);
         return 128 + sj_run_signal();
     }
-    if (rc) fprintf(stderr, "shearjam: %s\n", err);
-    return rc;
+    if (rc) sj_status_print(stderr, &st);
+    return sj_exit_status(rc);
 }
 
 int main(int argc, char **argv)

@@ -5,14 +5,17 @@
 #include <stdlib.h>
 #include <string.h>
 
-int sj_meas_alloc(sj_meas *m, int n_bins)
+int sj_meas_alloc(sj_meas *m, int n_bins, sj_status *st)
 {
     memset(m, 0, sizeof *m);
     m->n_bins = n_bins;
-#define SJ_X(name, unit, help) if (!(m->prof.name = calloc((size_t)n_bins, sizeof(double)))) return -1;
+#define SJ_X(name, unit, help)                                                                  \
+    if (!(m->prof.name = calloc((size_t)n_bins, sizeof(double))))                               \
+        return sj_fail(st, SJ_ERR_NOMEM, "out of memory for the profile %s of %d bins", #name, \
+                       n_bins);
     SJ_PROFILES(SJ_X)
 #undef SJ_X
-    return 0;
+    return SJ_OK;
 }
 
 void sj_meas_free(sj_meas *m)

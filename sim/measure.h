@@ -30,7 +30,8 @@ typedef struct sj_meas {
     } prof;
 } sj_meas;
 
-int sj_meas_alloc(sj_meas *m, int n_bins);
+/* Profile arrays of n_bins bins. SJ_OK or SJ_ERR_NOMEM (st). */
+int sj_meas_alloc(sj_meas *m, int n_bins, sj_status *st);
 void sj_meas_free(sj_meas *m);
 
 /* Measure the state of the last sj_sim_solve. */

@@ -30,7 +30,7 @@ static int work_reserve(sj_reorder_work *w, int n, int np)
         w->perm = malloc((size_t)n * sizeof(int));
         w->inv = malloc((size_t)n * sizeof(int));
         w->cap_n = (w->perm && w->inv) ? n : 0;
-        if (!w->cap_n) return -1;
+        if (!w->cap_n) return SJ_ERR_NOMEM;
     }
     if (np > w->cap_np) {
         int cap = np + np / 4 + 64;
@@ -38,7 +38,7 @@ static int work_reserve(sj_reorder_work *w, int n, int np)
         w->order = malloc((size_t)cap * sizeof(int));
         w->flip = malloc((size_t)cap);
         w->cap_np = (w->order && w->flip) ? cap : 0;
-        if (!w->cap_np) return -1;
+        if (!w->cap_np) return SJ_ERR_NOMEM;
     }
     size_t need = (size_t)(n > np ? n : np) * sizeof(double);
     if (need < 64) need = 64;
@@ -46,9 +46,9 @@ static int work_reserve(sj_reorder_work *w, int n, int np)
         free(w->buf);
         w->buf = malloc(need + need / 4);
         w->cap_buf = w->buf ? need + need / 4 : 0;
-        if (!w->buf) return -1;
+        if (!w->buf) return SJ_ERR_NOMEM;
     }
-    return 0;
+    return SJ_OK;
 }
 
 /* v[k] <- v[perm[k]] for k < m, blocks of `stride` doubles. One component at a time: a
@@ -119,15 +119,19 @@ static int list_ok(const sj_pairs *pl, int n)
     return ok;
 }
 
-int sj_sim_reorder_ws(sj_sim *s, sj_reorder_work *w)
+int sj_sim_reorder_ws(sj_sim *s, sj_reorder_work *w, sj_status *st)
 {
     double t0 = omp_get_wtime();
     sj_particles *p = &s->p;
     sj_pairs *pl = &s->pl;
     const int n = p->n, nm = p->n_mob, np = pl->np;
     w->n_moved = w->n_flipped = 0;
-    if (!list_ok(pl, n)) return SJ_ERR_INPUT;
-    if (work_reserve(w, n, np)) return SJ_ERR_NOMEM;
+    if (!list_ok(pl, n))
+        return sj_fail(st, SJ_ERR_INPUT, "reorder: the pair list is not a CSR list over %d "
+                       "particles", n);
+    if (work_reserve(w, n, np))
+        return sj_fail(st, SJ_ERR_NOMEM, "out of memory for the reorder scratch (%d particles, %d "
+                       "pairs)", n, np);
 
     /* Z-curve cells of the largest list distance (docs/physics.md §6): a cell holds a few particles, and
      * the neighbours of a particle lie in its own or an adjacent cell. */
@@ -136,7 +140,8 @@ int sj_sim_reorder_ws(sj_sim *s, sj_reorder_work *w)
     double cell = 2.0 * amax * (1.0 + 0.5 * s->prm.h_cut) + s->prm.skin;
     if (!(cell > 0.0)) cell = 1.0;
     int *perm = w->perm, *inv = w->inv;
-    if (sj_cells_morton_order(p, &s->box, cell, perm)) return SJ_ERR_NOMEM;
+    int rc = sj_cells_morton_order(p, &s->box, cell, perm, st);
+    if (rc) return rc;
     for (int k = 0; k < n; k++) inv[perm[k]] = k;
     for (int k = 0; k < nm; k++) w->n_moved += perm[k] != k;
     if (w->n_moved == 0) { /* already in order: nothing moves, nothing to re-analyse */
@@ -204,11 +209,11 @@ int sj_sim_reorder_ws(sj_sim *s, sj_reorder_work *w)
     return SJ_OK;
 }
 
-int sj_sim_reorder(sj_sim *s)
+int sj_sim_reorder(sj_sim *s, sj_status *st)
 {
     sj_reorder_work w;
     memset(&w, 0, sizeof w);
-    int rc = sj_sim_reorder_ws(s, &w);
+    int rc = sj_sim_reorder_ws(s, &w, st);
     sj_reorder_work_free(&w);
     return rc;
 }

@@ -30,6 +30,7 @@
 #ifndef SJ_REORDER_H
 #define SJ_REORDER_H
 #include <stddef.h>
+#include "core/status.h"
 
 /* Only the tag: sim/sim.h may embed an sj_reorder_work in sj_sim without a circular include. */
 struct sj_sim;
@@ -58,18 +59,18 @@ typedef struct sj_reorder_work {
  *              fine), typically the list about to be replaced by sj_pairlist_build
  * Output:  s   the same physical state in the new memory order; pattern_dirty = 1 (left as it
  *              was when the particles are already in Morton order: then nothing changes)
- * Errors:  SJ_ERR_NOMEM (the state is then unchanged: all scratch is allocated first),
+ * Errors:  in st: SJ_ERR_NOMEM (the state is then unchanged: all scratch is allocated first),
  *          SJ_ERR_INPUT if the pair list is not a CSR over s->p.n (state unchanged).
  * Allocates its scratch per call (reordering happens only at pair-list rebuilds). The fresh
  * pages cost about as much as the reorder itself (1 thread, 2-core VM: 7 vs 3 ms at N = 2e4,
  * 60 vs 32 ms at N = 2e5), so a caller that reorders at every rebuild should keep an
  * sj_reorder_work and call sj_sim_reorder_ws. */
-int sj_sim_reorder(struct sj_sim *s);
+int sj_sim_reorder(struct sj_sim *s, sj_status *st);
 
 /* sj_sim_reorder_ws — as sj_sim_reorder, with the scratch in *w (grown as needed, kept).
  * Allocation-free once w has grown to the system size, except for the key array that
  * sj_cells_morton_order allocates internally. Fills w->n_moved, n_flipped, seconds. */
-int sj_sim_reorder_ws(struct sj_sim *s, sj_reorder_work *w);
+int sj_sim_reorder_ws(struct sj_sim *s, sj_reorder_work *w, sj_status *st);
 
 void sj_reorder_work_free(sj_reorder_work *w);
 

@@ -61,7 +61,7 @@ enum { FR_pos, FR_vel, FR_ang, FR_fric, FR_edges, FR_wtop, FR_shift, NFRAME };
 typedef struct run_ctx {
     sj_sim sim;
     sj_meas meas;
-    sj_store st;
+    sj_store store;
     sj_h5 *f;                  /* the static part of the run file (io/store.h) */
     obs_set main, prep;
     int fr[NFRAME];            /* store series of the particle frames */
@@ -73,7 +73,6 @@ typedef struct run_ctx {
     long n_prep, cap_prep;
     double t_start, t_progress, t_ckpt;
     int n_ckpt_strain;         /* strain-triggered checkpoints written by this process */
-    int io_failed;             /* a store write failed inside the step observer */
     unsigned fb_seen;          /* fallback reasons already reported on stderr (bit per reason) */
     const sj_run_opts *opts;
     int transient;
@@ -94,40 +93,42 @@ int sj_run_signal(void) { return stop_signal; }
 
 /* ---------------------------------------------------------------- output sets */
 
-static int obs_register(run_ctx *c, const char *grp, obs_set *o)
+static int obs_register(run_ctx *c, const char *grp, obs_set *o, sj_status *st)
 {
     char path[256];
     hsize_t d = (hsize_t)c->sim.prm.n_bins;
-    for (int k = 0; k < NOBS; k++) {
+    int rc = SJ_OK;
+    for (int k = 0; !rc && k < NOBS; k++) {
         snprintf(path, sizeof path, "%s/%s", grp, obs_name[k]);
-        if ((o->s[k] = sj_store_series_add(&c->st, path, 0, NULL, obs_unit[k])) < 0) return -1;
+        rc = sj_store_series_add(&c->store, path, 0, NULL, obs_unit[k], &o->s[k], st);
     }
-    for (int k = 0; k < NPROF; k++) {
+    for (int k = 0; !rc && k < NPROF; k++) {
         snprintf(path, sizeof path, "%s/profiles/%s", grp, prof_name[k]);
-        if ((o->p[k] = sj_store_series_add(&c->st, path, 1, &d, prof_unit[k])) < 0) return -1;
+        rc = sj_store_series_add(&c->store, path, 1, &d, prof_unit[k], &o->p[k], st);
     }
-    return 0;
+    return rc;
 }
 
-static int obs_append(run_ctx *c, const obs_set *o)
+static int obs_append(run_ctx *c, const obs_set *o, sj_status *st)
 {
     const sj_sim *s = &c->sim;
     const sj_meas *m = &c->meas;
     const double *v = &m->strain; /* the observables are the leading doubles of sj_meas */
-    for (int k = 0; k < NOBS; k++)
-        if (sj_store_append(&c->st, o->s[k], s->step, s->time, &v[k])) return -1;
+    int rc = SJ_OK;
+    for (int k = 0; !rc && k < NOBS; k++)
+        rc = sj_store_append(&c->store, o->s[k], s->step, s->time, &v[k], st);
     double *pr[] = {
 #define SJ_X(name, unit, help) m->prof.name,
         SJ_PROFILES(SJ_X)
 #undef SJ_X
     };
-    for (int k = 0; k < NPROF; k++)
-        if (sj_store_append(&c->st, o->p[k], s->step, s->time, pr[k])) return -1;
-    return 0;
+    for (int k = 0; !rc && k < NPROF; k++)
+        rc = sj_store_append(&c->store, o->p[k], s->step, s->time, pr[k], st);
+    return rc;
 }
 
 /* Every series of the run, in a fixed order (a restart registers them again the same way). */
-static int register_series(run_ctx *c)
+static int register_series(run_ctx *c, sj_status *st)
 {
     hsize_t n = (hsize_t)c->sim.p.n, d2[2] = {n, 2}, two = 2;
     struct { const char *path; int nx; const hsize_t *ex; const char *unit; } fr[NFRAME] = {
@@ -135,18 +136,18 @@ static int register_series(run_ctx *c)
         {"/particles/all/angle", 1, &n, "rad"},        {"/particles/all/frictional", 1, &n, "1"},
         {"/particles/all/box/edges", 1, &two, "a"},    {"/particles/all/box/wall_top", 0, NULL, "a"},
         {"/particles/all/box/le_shift", 0, NULL, "a"}};
-    if (obs_register(c, "/observables", &c->main)) return -1;
-    if (c->transient && obs_register(c, "/observables/prep", &c->prep)) return -1;
-    for (int k = 0; k < NFRAME; k++)
-        if ((c->fr[k] = sj_store_series_add(&c->st, fr[k].path, fr[k].nx, fr[k].ex, fr[k].unit)) < 0)
-            return -1;
-    return 0;
+    int rc = obs_register(c, "/observables", &c->main, st);
+    if (!rc && c->transient) rc = obs_register(c, "/observables/prep", &c->prep, st);
+    for (int k = 0; !rc && k < NFRAME; k++)
+        rc = sj_store_series_add(&c->store, fr[k].path, fr[k].nx, fr[k].ex, fr[k].unit, &c->fr[k],
+                                 st);
+    return rc;
 }
 
 /* ---------------------------------------------------------------- particles (H5MD) */
 
 /* The fixed particle data of the static part (radius, kind, id in id order; box attributes). */
-static int particles_static(run_ctx *c)
+static int particles_static(run_ctx *c, sj_status *st)
 {
     sj_sim *s = &c->sim;
     int n = s->p.n;
@@ -154,47 +155,54 @@ static int particles_static(run_ctx *c)
     hsize_t dn = (hsize_t)n;
     double *rad = malloc((size_t)n * sizeof(double));
     int *kind = malloc((size_t)n * sizeof(int)), *ids = malloc((size_t)n * sizeof(int));
-    if (!rad || !kind || !ids) { free(rad); free(kind); free(ids); return -1; }
+    if (!rad || !kind || !ids) {
+        free(rad); free(kind); free(ids);
+        return sj_fail(st, SJ_ERR_NOMEM, "out of memory for the particle table of %d particles", n);
+    }
     for (int k = 0; k < n; k++) {
         int id = s->p.id[k];
         rad[id] = s->p.a[k];
         kind[id] = s->p.kind[k];
         ids[id] = id;
     }
-    int rc = sj_h5_write_array(c->f, "/particles/all/radius", rad, 1, &dn, "a") ||
-             sj_h5_write_int_array(c->f, "/particles/all/kind", kind, 1, &dn) ||
-             sj_h5_write_int_array(c->f, "/particles/all/id", ids, 1, &dn);
+    int rc = sj_h5_write_array(c->f, "/particles/all/radius", rad, 1, &dn, "a", st);
+    if (!rc) rc = sj_h5_write_int_array(c->f, "/particles/all/kind", kind, 1, &dn, st);
+    if (!rc) rc = sj_h5_write_int_array(c->f, "/particles/all/id", ids, 1, &dn, st);
     free(rad);
     free(kind);
     free(ids);
+    if (rc) return rc;
     hid_t g = sj_h5_group(c->f, "/particles/all/box");
-    if (g < 0) return -1;
+    if (g < 0) return sj_fail(st, SJ_ERR_IO, "%s: cannot create /particles/all/box", c->f->path);
     sj_h5_attr_int(g, "dimension", 2);
     sj_h5_attr_str(g, "boundary", s->box.kind == SJ_GEOM_WALLS ? "periodic,none" : "periodic,periodic");
     sj_h5_attr_str(g, "geometry", s->prm.geometry);
     H5Gclose(g);
-    return rc ? -1 : 0;
+    return SJ_OK;
 }
 
-static int snapshot(run_ctx *c)
+static int snapshot(run_ctx *c, sj_status *st)
 {
     sj_sim *s = &c->sim;
     int n = s->p.n;
     /* calloc: gcc cannot see that the id permutation fills buf (-Wmaybe-uninitialized) */
     double *buf = calloc((size_t)2 * n, sizeof(double)), *fr = calloc((size_t)n, sizeof(double));
-    if (!buf || !fr) { free(buf); free(fr); return -1; }
-    long long st = s->step;
+    if (!buf || !fr) {
+        free(buf); free(fr);
+        return sj_fail(st, SJ_ERR_NOMEM, "out of memory for a frame of %d particles", n);
+    }
+    long long step = s->step;
     double t = s->time;
-    int rc = 0;
-    sj_store *so = &c->st;
+    int rc = SJ_OK;
+    sj_store *so = &c->store;
     /* frames are written in id order (H5MD: row k is particle id k in every frame) */
     const int *id = s->p.id;
     for (int k = 0; k < n; k++) { buf[2 * id[k]] = s->p.x[k]; buf[2 * id[k] + 1] = s->p.y[k]; }
-    rc |= sj_store_append(so, c->fr[FR_pos], st, t, buf);
+    if (!rc) rc = sj_store_append(so, c->fr[FR_pos], step, t, buf, st);
     for (int k = 0; k < n; k++) { buf[2 * id[k]] = s->p.vx[k]; buf[2 * id[k] + 1] = s->p.vy[k]; }
-    rc |= sj_store_append(so, c->fr[FR_vel], st, t, buf);
+    if (!rc) rc = sj_store_append(so, c->fr[FR_vel], step, t, buf, st);
     for (int k = 0; k < n; k++) buf[id[k]] = s->p.theta[k];
-    rc |= sj_store_append(so, c->fr[FR_ang], st, t, buf);
+    if (!rc) rc = sj_store_append(so, c->fr[FR_ang], step, t, buf, st);
     /* 0 no contact, 1 contacts all frictionless, 2 at least one frictional contact */
     for (int q = 0; q < s->pl.np; q++) {
         int v = s->w.pst[q] == SJ_CT_NONE ? 0 : (s->w.pst[q] == SJ_CT_FRICTIONLESS ? 1 : 2);
@@ -202,15 +210,15 @@ static int snapshot(run_ctx *c)
         fr[i] = fmax(fr[i], v);
         fr[j] = fmax(fr[j], v);
     }
-    rc |= sj_store_append(so, c->fr[FR_fric], st, t, fr);
+    if (!rc) rc = sj_store_append(so, c->fr[FR_fric], step, t, fr, st);
     double e[2] = {s->box.lx, sj_sim_gap(s)};
-    rc |= sj_store_append(so, c->fr[FR_edges], st, t, e);
-    rc |= sj_store_append(so, c->fr[FR_wtop], st, t, &s->box.y_top);
-    rc |= sj_store_append(so, c->fr[FR_shift], st, t, &s->box.le_shift);
+    if (!rc) rc = sj_store_append(so, c->fr[FR_edges], step, t, e, st);
+    if (!rc) rc = sj_store_append(so, c->fr[FR_wtop], step, t, &s->box.y_top, st);
+    if (!rc) rc = sj_store_append(so, c->fr[FR_shift], step, t, &s->box.le_shift, st);
     free(buf);
     free(fr);
     c->k_snap++;
-    return rc ? -1 : 0;
+    return rc;
 }
 
 /* XDMF sidecar so ParaView opens the particle frames (Polyvertex + attributes); replaced
@@ -218,16 +226,16 @@ static int snapshot(run_ctx *c)
 static void write_xdmf(const run_ctx *c)
 {
     char path[1100], tmp[1120];
-    snprintf(path, sizeof path, "%s", c->st.path);
+    snprintf(path, sizeof path, "%s", c->store.path);
     char *dot = strrchr(path, '.');
     if (dot && strcmp(dot, ".h5") == 0) strcpy(dot, ".xdmf");
     else strcat(path, ".xdmf");
     snprintf(tmp, sizeof tmp, "%s.tmp", path);
     FILE *x = fopen(tmp, "w");
     if (!x) return;
-    const char *h5 = strrchr(c->st.path, '/');
-    h5 = h5 ? h5 + 1 : c->st.path;
-    long nf = (long)sj_store_rows(&c->st, c->fr[FR_pos]);
+    const char *h5 = strrchr(c->store.path, '/');
+    h5 = h5 ? h5 + 1 : c->store.path;
+    long nf = (long)sj_store_rows(&c->store, c->fr[FR_pos]);
     int n = c->sim.p.n;
     fprintf(x, "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
                "  <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n");
@@ -252,8 +260,8 @@ static void write_xdmf(const run_ctx *c)
                    "    </Attribute>\n   </Grid>\n", n, h5);
     }
     fprintf(x, "  </Grid>\n </Domain>\n</Xdmf>\n");
-    if (fclose(x) == 0) sj_file_commit(tmp, path);
-    else unlink(tmp);
+    /* best effort: the XDMF is a viewer's convenience, rebuilt at every commit */
+    if (fclose(x) || sj_file_commit(tmp, path, NULL)) unlink(tmp);
 }
 
 static void set_status(run_ctx *c, const char *status)
@@ -275,18 +283,16 @@ static void set_status(run_ctx *c, const char *status)
  * with the segment table and the static part to OUT.h5.d/checkpoint.h5 (temporary name, fsync,
  * rename), then publish the run file and its XDMF. A kill between any two of these leaves the
  * previous checkpoint or this one, and a readable run file. */
-static int checkpoint(run_ctx *c, char *err, size_t errlen)
+static int checkpoint(run_ctx *c, sj_status *st)
 {
     sj_sim *s = &c->sim;
-    if (sj_store_seal(&c->st, err, errlen)) return SJ_ERR_IO;
+    int rc = sj_store_seal(&c->store, st);
+    if (rc) return rc;
     char path[1200];
-    sj_store_checkpoint_path(c->st.path, path, sizeof path);
+    sj_store_checkpoint_path(c->store.path, path, sizeof path);
     sj_ckpt k;
-    if (sj_ckpt_begin(&k, path)) {
-        snprintf(err, errlen, "%s: cannot create the checkpoint", path);
-        return SJ_ERR_IO;
-    }
-    sj_h5_write_params(&k.f, &s->prm, c->opts->cmdline);
+    if ((rc = sj_ckpt_begin(&k, path, st))) return rc;
+    if (sj_h5_write_params(&k.f, &s->prm, c->opts->cmdline, NULL)) k.failed = 1;
     sj_sim_ckpt_write(&k, s);
 #define X(name, lv) sj_ckpt_put(&k, "run_" #name, (double)(lv));
     RUN_CKPT_SCALARS(X)
@@ -294,23 +300,22 @@ static int checkpoint(run_ctx *c, char *err, size_t errlen)
     sj_ckpt_put_f64(&k, "prep_strain", c->prep_g, (size_t)c->n_prep);
     sj_ckpt_put_f64(&k, "prep_phi_bulk", c->prep_phi, (size_t)c->n_prep);
     sj_ckpt_put_f64(&k, "prep_pb", c->prep_pb, (size_t)c->n_prep);
-    sj_ckpt_put(&k, "store_nseg", c->st.nseg);
-    sj_ckpt_put(&k, "store_width", c->st.width);
-    sj_ckpt_put(&k, "store_nser", c->st.nser);
-    sj_ckpt_put_i64(&k, "store_seg_rows", c->st.seg_rows, (size_t)c->st.nseg * c->st.width);
+    sj_ckpt_put(&k, "store_nseg", c->store.nseg);
+    sj_ckpt_put(&k, "store_width", c->store.width);
+    sj_ckpt_put(&k, "store_nser", c->store.nser);
+    sj_ckpt_put_i64(&k, "store_seg_rows", c->store.seg_rows, (size_t)c->store.nseg * c->store.width);
     /* the static part's image, once: into the checkpoint and into the published run file */
     void *img = NULL;
     size_t len = 0;
-    if (sj_store_static_image(&c->st, &img, &len)) k.failed = 1;
+    if (sj_store_static_image(&c->store, &img, &len, NULL)) k.failed = 1;
     else sj_ckpt_put_u8(&k, "store_static", img, len);
-    if (sj_ckpt_end(&k)) {
+    if ((rc = sj_ckpt_end(&k, st))) {
         free(img);
-        snprintf(err, errlen, "%s: checkpoint write failed at step %lld", path, s->step);
-        return SJ_ERR_IO;
+        return sj_status_wrap(st, rc, "checkpoint at step %lld", s->step);
     }
-    int prc = sj_store_publish(&c->st, img, len, err, errlen);
+    rc = sj_store_publish(&c->store, img, len, st);
     free(img);
-    if (prc) return SJ_ERR_IO;
+    if (rc) return rc;
     write_xdmf(c);
     c->t_ckpt = omp_get_wtime();
     return SJ_OK;
@@ -318,32 +323,30 @@ static int checkpoint(run_ctx *c, char *err, size_t errlen)
 
 /* Continue from OUT.h5.d/checkpoint.h5: parameters (with the --set overrides), state, counters,
  * the run file's segments and static part. */
-static int restore(run_ctx *c, const char *file, char **sets, int n_sets, char *err, size_t errlen)
+static int restore(run_ctx *c, const char *file, char **sets, int n_sets, sj_status *st)
 {
     sj_sim *s = &c->sim;
     char path[1200];
     sj_store_checkpoint_path(file, path, sizeof path);
     sj_ckpt k;
-    if (access(path, R_OK) || sj_ckpt_open(&k, path)) {
-        snprintf(err, errlen, "%s: no checkpoint %s (a finished run has none)", file, path);
-        return SJ_ERR_INPUT;
-    }
-    int rc = SJ_ERR_INPUT;
+    if (access(path, R_OK))
+        return sj_fail(st, SJ_ERR_INPUT, "%s: no checkpoint %s (a finished run has none)", file,
+                       path);
+    int rc = sj_ckpt_open(&k, path, st);
+    if (rc) return rc;
     void *img = NULL;
     long long *rows = NULL;
     sj_params prm;
-    if (sj_h5_read_params(&k.f, &prm, err, errlen)) goto out;
+    if ((rc = sj_h5_read_params(&k.f, &prm, st))) goto out;
     for (int q = 0; q < n_sets; q++)
-        if ((rc = sj_params_set(&prm, sets[q], err, errlen))) goto out;
-    rc = SJ_ERR_INPUT;
-    if (sj_params_check(&prm, err, errlen)) goto out;
+        if ((rc = sj_params_set(&prm, sets[q], st))) goto out;
+    if ((rc = sj_params_check(&prm, st))) goto out;
     /* the run continues into the file it was writing, wherever it was started from */
     snprintf(prm.output, sizeof prm.output, "%s", file);
     memset(s, 0, sizeof *s);
     s->prm = prm;
     s->cp = (sj_contact_params){prm.kn, prm.kt, prm.mu_p, prm.f_rep};
-    if ((rc = sj_sim_ckpt_read(&k, s, err, errlen))) goto out;
-    rc = SJ_ERR_INPUT;
+    if ((rc = sj_sim_ckpt_read(&k, s, st))) goto out;
     double v, nseg, width, nser;
 #define X(name, lv)                                                                              \
     if (sj_ckpt_get(&k, "run_" #name, &v) ||                                                     \
@@ -357,7 +360,10 @@ static int restore(run_ctx *c, const char *file, char **sets, int n_sets, char *
     c->prep_g = malloc((size_t)c->cap_prep * sizeof(double));
     c->prep_phi = malloc((size_t)c->cap_prep * sizeof(double));
     c->prep_pb = malloc((size_t)c->cap_prep * sizeof(double));
-    if (!c->prep_g || !c->prep_phi || !c->prep_pb) { rc = SJ_ERR_NOMEM; goto out; }
+    if (!c->prep_g || !c->prep_phi || !c->prep_pb) {
+        rc = sj_fail(st, SJ_ERR_NOMEM, "out of memory for the preparation series");
+        goto out;
+    }
     if (sj_ckpt_get_f64(&k, "prep_strain", c->prep_g, (size_t)c->n_prep) ||
         sj_ckpt_get_f64(&k, "prep_phi_bulk", c->prep_phi, (size_t)c->n_prep) ||
         sj_ckpt_get_f64(&k, "prep_pb", c->prep_pb, (size_t)c->n_prep) ||
@@ -372,22 +378,24 @@ static int restore(run_ctx *c, const char *file, char **sets, int n_sets, char *
     if (ns <= 0 || ns > (1LL << 31) || sj_ckpt_len(&k, "store_seg_rows") != (long long)nrows) goto missing;
     img = malloc((size_t)(ns > 0 ? ns : 1));
     rows = malloc((nrows + 1) * sizeof(long long));
-    if (!img || !rows) { rc = SJ_ERR_NOMEM; goto out; }
+    if (!img || !rows) {
+        rc = sj_fail(st, SJ_ERR_NOMEM, "out of memory for the checkpoint's segment table");
+        goto out;
+    }
     if (ns <= 0 || sj_ckpt_get_u8(&k, "store_static", img, (size_t)ns) ||
         sj_ckpt_get_i64(&k, "store_seg_rows", rows, nrows))
         goto missing;
     for (size_t q = 0; q < nrows; q++)
         if (rows[q] < 0 || rows[q] > (1LL << 40)) goto missing;
-    if (sj_store_resume(&c->st, file, img, (size_t)ns, (int)nseg, (int)width, rows, err, errlen))
+    if ((rc = sj_store_resume(&c->store, file, img, (size_t)ns, (int)nseg, (int)width, rows, st)))
         goto out;
-    c->f = sj_store_static(&c->st);
+    c->f = sj_store_static(&c->store);
     c->transient = strcmp(prm.mode, "transient") == 0;
-    if (register_series(c) || sj_store_check_resume(&c->st, (int)nser, err, errlen)) goto out;
-    rc = SJ_OK;
+    if ((rc = register_series(c, st))) goto out;
+    rc = sj_store_check_resume(&c->store, (int)nser, st);
     goto out;
 missing:
-    snprintf(err, errlen, "%s: incomplete checkpoint", path);
-    rc = SJ_ERR_INPUT;
+    rc = sj_fail(st, SJ_ERR_INPUT, "%s: incomplete checkpoint", path);
 out:
     free(img);
     free(rows);
@@ -395,15 +403,15 @@ out:
     return rc;
 }
 
-int sj_run_restore_check(const char *file, char *err, size_t errlen)
+int sj_run_restore_check(const char *file, sj_status *st)
 {
     run_ctx *c = calloc(1, sizeof *c);
-    if (!c) return SJ_ERR_NOMEM;
+    if (!c) return sj_fail(st, SJ_ERR_NOMEM, "out of memory");
     sj_run_opts o = {NULL, file, 0, 1};
     c->opts = &o;
-    c->st.stat.file = -1;
-    int rc = restore(c, file, NULL, 0, err, errlen);
-    sj_store_free(&c->st);
+    c->store.stat.file = -1;
+    int rc = restore(c, file, NULL, 0, st);
+    sj_store_free(&c->store);
     free(c->prep_g);
     free(c->prep_phi);
     free(c->prep_pb);
@@ -414,12 +422,14 @@ int sj_run_restore_check(const char *file, char *err, size_t errlen)
 
 /* ---------------------------------------------------------------- schedule and progress */
 
-static int build_schedule(run_ctx *c)
+static int build_schedule(run_ctx *c, sj_status *st)
 {
     const sj_params *p = &c->sim.prm;
     long cap = (long)(p->strain_end / p->out_dgamma) + 8 + 20L * p->out_log_per_decade;
     c->sched = malloc((size_t)cap * sizeof(double));
-    if (!c->sched) return -1;
+    if (!c->sched)
+        return sj_fail(st, SJ_ERR_NOMEM, "out of memory for an output schedule of %ld strains",
+                       cap);
     long n = 0;
     c->sched[n++] = 0.0;
     double g = 0.0;
@@ -437,7 +447,7 @@ static int build_schedule(run_ctx *c)
     }
     if (c->sched[n - 1] < p->strain_end * (1.0 - 1e-12)) c->sched[n++] = p->strain_end;
     c->nsched = n;
-    return 0;
+    return SJ_OK;
 }
 
 static void progress(run_ctx *c, double target, int force)
@@ -486,7 +496,7 @@ static double next_output(const run_ctx *c)
 
 /* The step observer (sj_sim_step): outputs of the solved state, the end of the phase, and the
  * step cap that lands on the next output or snapshot strain. */
-static int observe(void *vc, sj_sim *s, double *dt_cap)
+static int observe(void *vc, sj_sim *s, double *dt_cap, sj_status *st)
 {
     run_ctx *c = vc;
     const sj_params *p = &s->prm;
@@ -495,14 +505,16 @@ static int observe(void *vc, sj_sim *s, double *dt_cap)
     /* a PCG fallback is named once per reason (all are counted and named in the outputs) */
     if (s->fallback_reason && s->fallback_reason < 32 && !(c->fb_seen & (1u << s->fallback_reason))) {
         c->fb_seen |= 1u << s->fallback_reason;
-        fprintf(stderr, "shearjam: step %lld (strain %.6g): PCG fell back to CHOLMOD: %s (reason %d; "
-                "every fallback is in /observables/solver_fallbacks and solver_fallback_reason)\n",
-                s->step, s->strain, sj_fallback_name(s->fallback_reason), s->fallback_reason);
+        fprintf(stderr, "shearjam: step %lld (strain %.6g): PCG fell back to CHOLMOD: %s (reason %d: "
+                "%s; every fallback is in /observables/solver_fallbacks and "
+                "solver_fallback_reason)\n", s->step, s->strain,
+                sj_fallback_name(s->fallback_reason), s->fallback_reason, s->fallback_detail.msg);
     }
     double next = next_output(c);
+    int rc;
     if (near(s->strain, next)) {
         sj_measure(s, &c->meas);
-        if (obs_append(c, main_phase ? &c->main : &c->prep)) goto io;
+        if ((rc = obs_append(c, main_phase ? &c->main : &c->prep, st))) goto io;
         if (main_phase) c->k_out++;
         else {
             c->k_prep_out++;
@@ -514,42 +526,39 @@ static int observe(void *vc, sj_sim *s, double *dt_cap)
                 if (f) c->prep_phi = f;
                 double *b = realloc(c->prep_pb, (size_t)c->cap_prep * sizeof(double));
                 if (b) c->prep_pb = b;
-                if (!g || !f || !b) return SJ_ERR_NOMEM;
+                if (!g || !f || !b)
+                    return sj_fail(st, SJ_ERR_NOMEM, "out of memory for %ld preparation rows",
+                                   c->cap_prep);
             }
             c->prep_g[c->n_prep] = s->strain;
             c->prep_phi[c->n_prep] = c->meas.phi_bulk;
             c->prep_pb[c->n_prep++] = s->P_ext > 0.0 ? c->meas.P_bottom / s->P_ext : 1.0;
-            if (prep_steady(c)) return 1;
+            if (prep_steady(c)) return SJ_STOPPED;
         }
         next = next_output(c);
     }
     if (main_phase && near(s->strain, c->k_snap * p->snap_dgamma))
-        if (snapshot(c)) goto io;
-    if (near(s->strain, target)) return 1;
+        if ((rc = snapshot(c, st))) goto io;
+    if (near(s->strain, target)) return SJ_STOPPED;
     double cap = (isfinite(next) && s->gdot > 0) ? (next - s->strain) / s->gdot : INFINITY;
     if (main_phase) {
         double gs = c->k_snap * p->snap_dgamma;
         if (gs > s->strain && s->gdot > 0) cap = fmin(cap, (gs - s->strain) / s->gdot);
     }
     *dt_cap = fmin(*dt_cap, cap > 0 ? cap : INFINITY);
-    return 0;
+    return SJ_OK;
 io:
-    c->io_failed = 1;
-    return SJ_ERR_IO;
+    return sj_status_wrap(st, rc, "%s: output at step %lld", c->store.path, s->step);
 }
 
-static int run_phase(run_ctx *c, char *err, size_t errlen)
+static int run_phase(run_ctx *c, sj_status *st)
 {
     sj_sim *s = &c->sim;
     const sj_params *p = &s->prm;
     double target = c->phase == 1 ? p->strain_end : p->prep_strain_max;
     for (;;) {
-        int rc = sj_sim_step(s, INFINITY, observe, c, err, errlen);
-        if (rc == SJ_STEP_STOPPED) break;
-        if (rc == SJ_ERR_IO && c->io_failed) {
-            snprintf(err, errlen, "%s: output failed at step %lld", c->st.path, s->step);
-            return rc;
-        }
+        int rc = sj_sim_step(s, INFINITY, observe, c, st);
+        if (rc == SJ_STOPPED) break;
         if (rc) return rc;
         /* checkpoints: every checkpoint_dgamma of strain, every checkpoint_seconds of wall time,
          * and on SIGINT / SIGTERM (then the run stops) */
@@ -562,16 +571,16 @@ static int run_phase(run_ctx *c, char *err, size_t errlen)
                 c->n_ckpt_strain++;
             }
             if (stop_signal) {
-                char st[128];
-                snprintf(st, sizeof st, "interrupted by %s after a checkpoint",
+                char why[128];
+                snprintf(why, sizeof why, "interrupted by %s after a checkpoint",
                          stop_signal == SIGINT ? "SIGINT" : "SIGTERM");
-                set_status(c, st);
+                set_status(c, why);
             }
-            if ((rc = checkpoint(c, err, errlen))) return rc;
-            if (stop_signal) return SJ_RUN_SIGNAL;
+            if ((rc = checkpoint(c, st))) return rc;
+            if (stop_signal) return SJ_STOP_SIGNAL;
             if (by_strain && c->opts->abort_after_checkpoint > 0 &&
                 c->n_ckpt_strain >= c->opts->abort_after_checkpoint)
-                return SJ_RUN_ABORTED;
+                return SJ_STOP_ABORTED;
         }
         progress(c, target, 0);
     }
@@ -583,18 +592,18 @@ static int run_phase(run_ctx *c, char *err, size_t errlen)
 static void steady_averages(run_ctx *c, sj_h5 *f)
 {
     const sj_params *p = &c->sim.prm;
-    long n = (long)sj_store_rows(&c->st, c->main.s[OBS_strain]);
+    long n = (long)sj_store_rows(&c->store, c->main.s[OBS_strain]);
     if (n < 1) return;
     double *g = malloc((size_t)n * sizeof(double)), *v = malloc((size_t)n * sizeof(double));
     if (!g || !v) { free(g); free(v); return; }
-    sj_h5_read_doubles(f, "/observables/strain/value", g, (size_t)n);
+    sj_h5_read_doubles(f, "/observables/strain/value", g, (size_t)n, NULL);
     hid_t grp = sj_h5_group(f, "/observables/steady");
     const char *names[] = {"phi", "phi_bulk", "mu", "tau", "tau_layer", "P_mean", "P_bottom", "frictional_fraction",
                            "contacts_per_particle"};
     for (size_t k = 0; k < sizeof names / sizeof names[0]; k++) {
         char path[128];
         snprintf(path, sizeof path, "/observables/%s/value", names[k]);
-        sj_h5_read_doubles(f, path, v, (size_t)n);
+        sj_h5_read_doubles(f, path, v, (size_t)n, NULL);
         double sum = 0, sum2 = 0;
         long m = 0;
         for (long i = 0; i < n; i++)
@@ -614,28 +623,30 @@ static void steady_averages(run_ctx *c, sj_h5 *f)
 /* ---------------------------------------------------------------- mode = solve */
 
 /* An int dataset [n] with a unit attribute (sj_h5_write_int_array writes none). */
-static int write_ints_unit(sj_h5 *f, const char *path, const int *v, hsize_t n, const char *unit)
+static int write_ints_unit(sj_h5 *f, const char *path, const int *v, hsize_t n, const char *unit,
+                           sj_status *st)
 {
-    if (sj_h5_write_int_array(f, path, v, 1, &n)) return -1;
+    int rc = sj_h5_write_int_array(f, path, v, 1, &n, st);
+    if (rc) return rc;
     hid_t d = H5Dopen2(f->file, path, H5P_DEFAULT);
-    if (d < 0) return -1;
-    int rc = sj_h5_attr_str(d, "unit", unit);
-    H5Dclose(d);
-    return rc;
+    rc = d < 0 ? SJ_ERR_IO : sj_h5_attr_str(d, "unit", unit);
+    if (d >= 0) H5Dclose(d);
+    return rc ? sj_fail(st, rc, "%s: cannot write the unit of %s", f->path, path) : SJ_OK;
 }
 
 /* A [2, 2] stress dataset with its unit and definition. */
-static int write_stress(sj_h5 *f, const char *name, const double sg[4], const char *definition)
+static int write_stress(sj_h5 *f, const char *name, const double sg[4], const char *definition,
+                        sj_status *st)
 {
     char path[128];
     snprintf(path, sizeof path, "/solve/stress/%s", name);
     hsize_t d2[2] = {2, 2};
-    if (sj_h5_write_array(f, path, sg, 2, d2, "F_u/a")) return -1;
+    int rc = sj_h5_write_array(f, path, sg, 2, d2, "F_u/a", st);
+    if (rc) return rc;
     hid_t d = H5Dopen2(f->file, path, H5P_DEFAULT);
-    if (d < 0) return -1;
-    int rc = sj_h5_attr_str(d, "definition", definition);
-    H5Dclose(d);
-    return rc;
+    rc = d < 0 ? SJ_ERR_IO : sj_h5_attr_str(d, "definition", definition);
+    if (d >= 0) H5Dclose(d);
+    return rc ? sj_fail(st, rc, "%s: cannot write the definition of %s", f->path, path) : SJ_OK;
 }
 
 /* Non-affine velocity V' = V - V_inf (2 per particle) and spin w - w_inf of memory particle k:
@@ -658,33 +669,33 @@ static void nonaffine(const sj_sim *s, int k, double *u, double *w)
 }
 
 /* /particles/all/nonaffine_velocity, nonaffine_omega: one H5MD frame each, in id order. */
-static int write_nonaffine(run_ctx *c)
+static int write_nonaffine(run_ctx *c, sj_status *st)
 {
     sj_sim *s = &c->sim;
     int n = s->p.n;
     hsize_t d2[2] = {(hsize_t)n, 2}, d1 = (hsize_t)n;
     sj_h5_series sv, sw;
     double *u = malloc((size_t)2 * n * sizeof(double)), *w = malloc((size_t)n * sizeof(double));
-    int rc = !u || !w;
+    int rc = !u || !w ? sj_fail(st, SJ_ERR_NOMEM, "out of memory for %d velocities", n) : SJ_OK;
     for (int k = 0; !rc && k < n; k++) nonaffine(s, k, u + 2 * s->p.id[k], w + s->p.id[k]);
     if (!rc) {
-        rc = sj_h5_series_create(c->f, "/particles/all/nonaffine_velocity", 2, d2, "a/t0", &sv) ||
-             sj_h5_series_append(&sv, s->step, s->time, u);
+        rc = sj_h5_series_create(c->f, "/particles/all/nonaffine_velocity", 2, d2, "a/t0", &sv, st);
+        if (!rc) rc = sj_h5_series_append(&sv, s->step, s->time, u, st);
         sj_h5_series_close(&sv);
     }
     if (!rc) {
-        rc = sj_h5_series_create(c->f, "/particles/all/nonaffine_omega", 1, &d1, "1/t0", &sw) ||
-             sj_h5_series_append(&sw, s->step, s->time, w);
+        rc = sj_h5_series_create(c->f, "/particles/all/nonaffine_omega", 1, &d1, "1/t0", &sw, st);
+        if (!rc) rc = sj_h5_series_append(&sw, s->step, s->time, w, st);
         sj_h5_series_close(&sw);
     }
     free(u);
     free(w);
-    return rc ? -1 : 0;
+    return rc;
 }
 
 /* /solve/pairs: every interacting pair (h < h_cut), ordered by (id_i, id_j) with id_i < id_j;
  * the normal points from i to j and the forces act on i (on j: minus them). */
-static int write_solve_pairs(run_ctx *c)
+static int write_solve_pairs(run_ctx *c, sj_status *st)
 {
     sj_sim *s = &c->sim;
     const sj_pairs *pl = &s->pl;
@@ -693,11 +704,13 @@ static int write_solve_pairs(run_ctx *c)
     for (int q = 0; q < pl->np; q++) m += pl->h[q] < s->prm.h_cut;
     size_t cnt = (size_t)(m ? m : 1);
     int *ord = malloc(cnt * sizeof(int)), *ii = malloc(cnt * sizeof(int)), *jj = malloc(cnt * sizeof(int));
-    int *st = malloc(cnt * sizeof(int)), *key_start = calloc((size_t)s->p.n + 1, sizeof(int));
+    int *cst = malloc(cnt * sizeof(int)), *key_start = calloc((size_t)s->p.n + 1, sizeof(int));
     double *h = malloc(cnt * sizeof(double)), *dist = malloc(cnt * sizeof(double));
     double *nrm = malloc(2 * cnt * sizeof(double)), *ft = malloc(2 * cnt * sizeof(double));
     double *fs = malloc(2 * cnt * sizeof(double));
-    int rc = !ord || !ii || !jj || !st || !key_start || !h || !dist || !nrm || !ft || !fs;
+    int rc = SJ_OK;
+    if (!ord || !ii || !jj || !cst || !key_start || !h || !dist || !nrm || !ft || !fs)
+        rc = sj_fail(st, SJ_ERR_NOMEM, "out of memory for the table of %d pairs", m);
     if (!rc) {
         /* counting sort on the smaller id, then insertion sort of each (short) row on the other */
         for (int q = 0; q < pl->np; q++) {
@@ -716,7 +729,7 @@ static int write_solve_pairs(run_ctx *c)
             double sg = flip ? -1.0 : 1.0;
             ii[r] = flip ? id[pl->j[q]] : id[pl->i[q]];
             jj[r] = flip ? id[pl->i[q]] : id[pl->j[q]];
-            st[r] = s->w.pst[q];
+            cst[r] = s->w.pst[q];
             h[r] = pl->h[q];
             dist[r] = pl->dist[q];
             nrm[2 * r] = sg * pl->nx[q];
@@ -731,7 +744,7 @@ static int write_solve_pairs(run_ctx *c)
             int k = r;
             while (k > 0 && ii[k - 1] == ii[k] && jj[k - 1] > jj[k]) {
 #define SWAP(T, A, x, y) do { T t_ = A[x]; A[x] = A[y]; A[y] = t_; } while (0)
-                SWAP(int, ii, k, k - 1); SWAP(int, jj, k, k - 1); SWAP(int, st, k, k - 1);
+                SWAP(int, ii, k, k - 1); SWAP(int, jj, k, k - 1); SWAP(int, cst, k, k - 1);
                 SWAP(double, h, k, k - 1); SWAP(double, dist, k, k - 1);
                 for (int e = 0; e < 2; e++) {
                     SWAP(double, nrm, 2 * k + e, 2 * k - 2 + e);
@@ -744,16 +757,16 @@ static int write_solve_pairs(run_ctx *c)
         }
         hsize_t n1 = (hsize_t)m, d2[2] = {(hsize_t)m, 2};
         sj_h5 *f = c->f;
-        rc = write_ints_unit(f, "/solve/pairs/i", ii, n1, "1") ||
-             write_ints_unit(f, "/solve/pairs/j", jj, n1, "1") ||
-             write_ints_unit(f, "/solve/pairs/contact_state", st, n1, "1") ||
-             sj_h5_write_array(f, "/solve/pairs/h", h, 1, &n1, "1") ||
-             sj_h5_write_array(f, "/solve/pairs/dist", dist, 1, &n1, "a") ||
-             sj_h5_write_array(f, "/solve/pairs/normal", nrm, 2, d2, "1") ||
-             sj_h5_write_array(f, "/solve/pairs/force_total", ft, 2, d2, "F_u") ||
-             sj_h5_write_array(f, "/solve/pairs/force_spring", fs, 2, d2, "F_u");
-        hid_t g = sj_h5_group(f, "/solve/pairs");
-        rc |= g < 0;
+        rc = write_ints_unit(f, "/solve/pairs/i", ii, n1, "1", st);
+        if (!rc) rc = write_ints_unit(f, "/solve/pairs/j", jj, n1, "1", st);
+        if (!rc) rc = write_ints_unit(f, "/solve/pairs/contact_state", cst, n1, "1", st);
+        if (!rc) rc = sj_h5_write_array(f, "/solve/pairs/h", h, 1, &n1, "1", st);
+        if (!rc) rc = sj_h5_write_array(f, "/solve/pairs/dist", dist, 1, &n1, "a", st);
+        if (!rc) rc = sj_h5_write_array(f, "/solve/pairs/normal", nrm, 2, d2, "1", st);
+        if (!rc) rc = sj_h5_write_array(f, "/solve/pairs/force_total", ft, 2, d2, "F_u", st);
+        if (!rc) rc = sj_h5_write_array(f, "/solve/pairs/force_spring", fs, 2, d2, "F_u", st);
+        hid_t g = rc ? -1 : sj_h5_group(f, "/solve/pairs");
+        if (!rc && g < 0) rc = sj_fail(st, SJ_ERR_IO, "%s: cannot create /solve/pairs", f->path);
         if (g >= 0) {
             sj_h5_attr_str(g, "description",
                            "interacting pairs (h < h_cut) by (i, j), ids, i < j; normal n from i to "
@@ -764,9 +777,9 @@ static int write_solve_pairs(run_ctx *c)
             H5Gclose(g);
         }
     }
-    free(ord); free(ii); free(jj); free(st); free(key_start);
+    free(ord); free(ii); free(jj); free(cst); free(key_start);
     free(h); free(dist); free(nrm); free(ft); free(fs);
-    return rc ? -1 : 0;
+    return rc;
 }
 
 /* /solve/stress: the 2x2 stress tensors sigma[a][b] (row a: component of r, column b: of f), per
@@ -776,7 +789,7 @@ static int write_solve_pairs(run_ctx *c)
  * over every particle (V' = nonaffine_velocity: zero for the bottom wall, (0, v_y) for the top
  * wall), r_ref the box centre (l_x / 2, gap / 2). The rotational drag (a torque) is not in it.
  * (docs/physics.md §7) */
-static int write_solve_stress(run_ctx *c)
+static int write_solve_stress(run_ctx *c, sj_status *st)
 {
     const sj_sim *s = &c->sim;
     const sj_pairs *pl = &s->pl;
@@ -802,39 +815,46 @@ static int write_solve_stress(run_ctx *c)
     }
     for (int k = 0; k < 4; k++) sp[k] = sc[k] + sl[k] + sd[k];
     sj_h5 *f = (sj_h5 *)c->f;
-    int rc = write_stress(f, "contact", sc, "(1/A) sum_pairs r (x) f_spring (Cundall-Strack springs)") ||
-             write_stress(f, "lubrication", sl, "(1/A) sum_{pairs, h > 0} r (x) (f_total - f_spring)") ||
-             write_stress(f, "dashpot", sd, "(1/A) sum_{pairs, h <= 0} r (x) (f_total - f_spring)") ||
-             write_stress(f, "pairs", sp, "contact + lubrication + dashpot = (1/A) sum_pairs r (x) f_total") ||
-             write_stress(f, "drag", sg, "-(1/A) sum_k (r_k - r_ref) (x) F_drag,k, F_drag,k = -a_k (v_k - "
-                                         "v_inf,k), r_ref = box centre");
+    int rc = write_stress(f, "contact", sc, "(1/A) sum_pairs r (x) f_spring (Cundall-Strack springs)", st);
+    if (!rc)
+        rc = write_stress(f, "lubrication", sl, "(1/A) sum_{pairs, h > 0} r (x) (f_total - f_spring)", st);
+    if (!rc)
+        rc = write_stress(f, "dashpot", sd, "(1/A) sum_{pairs, h <= 0} r (x) (f_total - f_spring)", st);
+    if (!rc)
+        rc = write_stress(f, "pairs", sp, "contact + lubrication + dashpot = (1/A) sum_pairs r (x) "
+                          "f_total", st);
+    if (!rc)
+        rc = write_stress(f, "drag", sg, "-(1/A) sum_k (r_k - r_ref) (x) F_drag,k, F_drag,k = -a_k "
+                          "(v_k - v_inf,k), r_ref = box centre", st);
+    if (rc) return rc;
     hid_t g = sj_h5_group(f, "/solve/stress");
-    if (g < 0) return -1;
+    if (g < 0) return sj_fail(st, SJ_ERR_IO, "%s: cannot create /solve/stress", f->path);
     sj_h5_attr_str(g, "convention", "sigma[a][b] = (1/A) sum r_a f_b, r = r_j - r_i, f the force on i "
                                     "(sim/measure.h); P = -sigma_yy, tau = (sigma_xy + sigma_yx) / 2");
     sj_h5_attr_double(g, "area", A);
     sj_h5_attr_doubles(g, "r_ref", ref, 2);
     H5Gclose(g);
-    return rc ? -1 : 0;
+    return SJ_OK;
 }
 
 /* mode = solve: one resistance solve of the initial configuration (packing or init) at the
  * steady rate (walls: J at P_hat, Lees–Edwards: rate), written as one row of /observables, one
  * particle frame with the non-affine velocities, the pair table, the stress split and the
  * solver statistics (/solve); docs/physics.md §5, §8. */
-static int run_solve_mode(run_ctx *c, char *err, size_t errlen)
+static int run_solve_mode(run_ctx *c, sj_status *st)
 {
     sj_sim *s = &c->sim;
     const sj_params *p = &s->prm;
     /* the rate is the steady one already: sj_sim_set_initial_rate at set-up */
-    int rc = sj_sim_solve(s, err, errlen);
+    int rc = sj_sim_solve(s, st);
     if (rc) return rc;
     sj_measure(s, &c->meas);
-    if (obs_append(c, &c->main) || snapshot(c) || write_nonaffine(c) ||
-        write_solve_pairs(c) || write_solve_stress(c))
-        goto io;
+    if ((rc = obs_append(c, &c->main, st)) || (rc = snapshot(c, st)) ||
+        (rc = write_nonaffine(c, st)) || (rc = write_solve_pairs(c, st)) ||
+        (rc = write_solve_stress(c, st)))
+        return sj_status_wrap(st, rc, "mode = solve");
     hid_t g = sj_h5_group(c->f, "/solve");
-    if (g < 0) goto io;
+    if (g < 0) return sj_fail(st, SJ_ERR_IO, "%s: cannot create /solve", c->f->path);
     sj_h5_attr_str(g, "solver", p->solver);
     sj_h5_attr_str(g, "solver_path", s->solve_path == SJ_PATH_PCG ? "pcg" : "cholmod");
     sj_h5_attr_int(g, "solver_iterations", s->solve_iters);
@@ -853,27 +873,23 @@ static int run_solve_mode(run_ctx *c, char *err, size_t errlen)
                s->solve_iters, s->solve_resid, s->solve_seconds, s->n_fallback, s->gdot,
                c->meas.tau, c->meas.P_mean);
     return SJ_OK;
-io:
-    snprintf(err, errlen, "%s: HDF5 write failed (mode = solve)", c->f->path);
-    return SJ_ERR_IO;
 }
-
 
 /* The first values of P_bottom in the finished file: the 0+ response after the step. */
 static void p_bottom_0plus(run_ctx *c, sj_h5 *f)
 {
-    if (sj_store_rows(&c->st, c->main.s[OBS_P_bottom]) < 2) return;
+    if (sj_store_rows(&c->store, c->main.s[OBS_P_bottom]) < 2) return;
     double v2[2];
     hid_t d = H5Dopen2(f->file, "/observables/P_bottom/value", H5P_DEFAULT);
     if (d < 0) return;
     hid_t fs = H5Dget_space(d);
     H5Sselect_hyperslab(fs, H5S_SELECT_SET, (hsize_t[]){0}, NULL, (hsize_t[]){2}, NULL);
     hid_t ms = H5Screate_simple(1, (hsize_t[]){2}, NULL);
-    herr_t st = H5Dread(d, H5T_NATIVE_DOUBLE, ms, fs, H5P_DEFAULT, v2);
+    herr_t hr = H5Dread(d, H5T_NATIVE_DOUBLE, ms, fs, H5P_DEFAULT, v2);
     H5Sclose(ms);
     H5Sclose(fs);
     H5Dclose(d);
-    if (st < 0) return;
+    if (hr < 0) return;
     hid_t g = sj_h5_group(f, "/observables");
     sj_h5_attr_double(g, "P_bottom_0plus", v2[1]);
     H5Gclose(g);
@@ -883,31 +899,29 @@ static void p_bottom_0plus(run_ctx *c, sj_h5 *f)
 }
 
 /* A new run: the packing (or system.init), the static part of the run file, the series. */
-static int setup_new(run_ctx *c, const sj_params *prm_in, char *err, size_t errlen)
+static int setup_new(run_ctx *c, const sj_params *prm_in, sj_status *st)
 {
     sj_sim *s = &c->sim;
-    int rc = sj_sim_init(s, prm_in, err, errlen);
+    int rc = sj_sim_init(s, prm_in, st);
     if (rc) return rc;
     if (prm_in->init[0] && !c->opts->quiet)
         printf("init: %s: %d mobile and %d wall particles (system.n_particles ignored)\n",
                prm_in->init, s->p.n_mob, s->p.n - s->p.n_mob);
-    if (sj_store_create(&c->st, prm_in->output, err, errlen)) return SJ_ERR_IO;
-    c->f = sj_store_static(&c->st);
+    if ((rc = sj_store_create(&c->store, prm_in->output, st))) return rc;
+    c->f = sj_store_static(&c->store);
     const sj_params *p = &s->prm;
     c->transient = strcmp(p->mode, "transient") == 0;
-    sj_h5_write_params(c->f, p, c->opts->cmdline); /* s->prm: n_particles of an init file */
+    /* s->prm: n_particles of an init file */
+    if ((rc = sj_h5_write_params(c->f, p, c->opts->cmdline, st))) return rc;
     hid_t g = sj_h5_group(c->f, "/observables");
-    if (g < 0) return SJ_ERR_IO;
+    if (g < 0) return sj_fail(st, SJ_ERR_IO, "%s: cannot create /observables", p->output);
     sj_h5_attr_str(g, "source", "dem");
     /* the stress scales of docs/physics.md §2, for the plotting tools */
     sj_h5_attr_double(g, "P_rep", sj_units_P_rep(p->f_rep));
     sj_h5_attr_double(g, "P_ext", s->P_ext);
     sj_h5_attr_str(g, "status", "running");
     H5Gclose(g);
-    if (particles_static(c) || register_series(c)) {
-        snprintf(err, errlen, "%s: cannot create output datasets", p->output);
-        return SJ_ERR_IO;
-    }
+    if ((rc = particles_static(c, st)) || (rc = register_series(c, st))) return rc;
     c->phase = c->transient ? 0 : 1;
     c->k_ckpt = 1;
     c->k_prep_out = (long)floor(s->strain / p->out_dgamma + 1e-9);
@@ -930,13 +944,12 @@ static void start_main_phase(run_ctx *c)
     c->k_ckpt = 1;
 }
 
-int sj_run(const sj_params *prm_in, const sj_run_opts *o, char **sets, int n_sets, char *err,
-           size_t errlen)
+int sj_run(const sj_params *prm_in, const sj_run_opts *o, char **sets, int n_sets, sj_status *st)
 {
     run_ctx *c = calloc(1, sizeof *c);
-    if (!c) return SJ_ERR_NOMEM;
+    if (!c) return sj_fail(st, SJ_ERR_NOMEM, "out of memory");
     c->opts = o;
-    c->st.stat.file = -1;
+    c->store.stat.file = -1;
     sj_sim *s = &c->sim;
     stop_signal = 0;
     struct sigaction sa, old_int, old_term;
@@ -946,53 +959,53 @@ int sj_run(const sj_params *prm_in, const sj_run_opts *o, char **sets, int n_set
     sigaction(SIGINT, &sa, &old_int);
     sigaction(SIGTERM, &sa, &old_term);
     int live = 0; /* the run file exists and its store is complete */
-    int rc = o->restart ? restore(c, o->restart, sets, n_sets, err, errlen)
-                        : setup_new(c, prm_in, err, errlen);
+    int rc = o->restart ? restore(c, o->restart, sets, n_sets, st)
+                        : setup_new(c, prm_in, st);
     if (rc) goto done;
     live = 1;
     if (o->restart) set_status(c, "running");
     const sj_params *p = &s->prm;
     int solve = strcmp(p->mode, "solve") == 0;
-    if (sj_meas_alloc(&c->meas, p->n_bins) || build_schedule(c)) { rc = SJ_ERR_NOMEM; goto done; }
+    if ((rc = sj_meas_alloc(&c->meas, p->n_bins, st)) || (rc = build_schedule(c, st))) goto done;
     if (p->threads > 0) omp_set_num_threads(p->threads);
     c->t_start = c->t_ckpt = omp_get_wtime();
     /* a first checkpoint at once: the packing is restartable, the run file exists */
-    if (!o->restart && !solve && (rc = checkpoint(c, err, errlen))) goto done;
+    if (!o->restart && !solve && (rc = checkpoint(c, st))) goto done;
     if (!solve && c->transient && c->phase == 0) {
-        if ((rc = run_phase(c, err, errlen))) goto done;
+        if ((rc = run_phase(c, st))) goto done;
         start_main_phase(c);
     }
-    rc = solve ? run_solve_mode(c, err, errlen) : run_phase(c, err, errlen);
+    rc = solve ? run_solve_mode(c, st) : run_phase(c, st);
     if (rc) goto done;
     /* finished: one self-contained file */
     set_status(c, "complete");
     sj_h5 out;
-    if (sj_store_finish_begin(&c->st, &out, err, errlen)) { rc = SJ_ERR_IO; goto done; }
+    if ((rc = sj_store_finish_begin(&c->store, &out, st))) goto done;
     if (!solve && !c->transient) steady_averages(c, &out);
     else if (c->transient) p_bottom_0plus(c, &out);
-    if (sj_store_finish_end(&c->st, &out, err, errlen)) { rc = SJ_ERR_IO; goto done; }
+    if ((rc = sj_store_finish_end(&c->store, &out, st))) goto done;
     write_xdmf(c);
     live = 0;
 done:
-    if (live && rc != SJ_RUN_ABORTED && rc != SJ_RUN_SIGNAL) {
+    if (live && rc != SJ_STOP_ABORTED && rc != SJ_STOP_SIGNAL) {
         /* a failure: what was measured up to it is published with the reason (the checkpoint
          * stays the last good one: its segment table does not list this last segment) */
-        char st[600], e2[256];
-        snprintf(st, sizeof st, "failed: %s", err);
-        set_status(c, st);
-        if (!sj_store_seal(&c->st, e2, sizeof e2) && !sj_store_publish(&c->st, NULL, 0, e2, sizeof e2))
+        char why[sizeof st->msg + 16];
+        snprintf(why, sizeof why, "failed: %s", st ? st->msg : sj_code_name(rc));
+        set_status(c, why);
+        if (!sj_store_seal(&c->store, NULL) && !sj_store_publish(&c->store, NULL, 0, NULL))
             write_xdmf(c);
     }
-    if (rc == SJ_RUN_SIGNAL)
-        snprintf(err, errlen, "%s at step %lld (strain %.6g, %s phase): checkpoint written; continue "
-                 "with: shearjam run --restart %s", stop_signal == SIGINT ? "SIGINT" : "SIGTERM",
-                 s->step, s->strain, c->phase ? "main" : "preparation", c->st.path);
+    if (rc == SJ_STOP_SIGNAL)
+        sj_fail(st, rc, "%s at step %lld (strain %.6g, %s phase): checkpoint written; continue "
+                "with: shearjam run --restart %s", stop_signal == SIGINT ? "SIGINT" : "SIGTERM",
+                s->step, s->strain, c->phase ? "main" : "preparation", c->store.path);
     if (!o->quiet && rc == SJ_OK)
         printf("done: %lld steps, %d list rebuilds, %.2f s wall, output %s\n", s->step_total,
                s->n_rebuild, omp_get_wtime() - c->t_start, s->prm.output);
     sigaction(SIGINT, &old_int, NULL);
     sigaction(SIGTERM, &old_term, NULL);
-    sj_store_free(&c->st);
+    sj_store_free(&c->store);
     sj_meas_free(&c->meas);
     free(c->sched);
     free(c->prep_g);

@@ -24,31 +24,29 @@
 #define SJ_RUN_H
 #include <stddef.h>
 
+#include "core/status.h"
 #include "io/params.h"
 
 typedef struct sj_run_opts {
     const char *cmdline;          /* echoed into /provenance */
     const char *restart;          /* NULL, or the file to continue */
-    int abort_after_checkpoint;   /* K > 0: stop (status SJ_RUN_ABORTED) right after the K-th
+    int abort_after_checkpoint;   /* K > 0: stop (status SJ_STOP_ABORTED) right after the K-th
                                      strain-triggered checkpoint: an interrupted run, for tests */
     int quiet;                    /* no summary on stdout */
 } sj_run_opts;
 
-enum { SJ_RUN_ABORTED = 10, SJ_RUN_SIGNAL = 11 };
-
 /* Load the checkpoint of run file `file` as --restart would, then release it (the restart
  * reader's fuzz harness, fuzz/fuzz_restart.c). Note: like a restart it removes the segments in
- * file.d that the checkpoint does not list. Returns SJ_OK or an SJ_ERR_* (message in err). */
-int sj_run_restore_check(const char *file, char *err, size_t errlen);
+ * file.d that the checkpoint does not list. Returns SJ_OK or an SJ_ERR_* (st). */
+int sj_run_restore_check(const char *file, sj_status *st);
 
-/* The signal (SIGINT / SIGTERM) that stopped the last sj_run with SJ_RUN_SIGNAL. */
+/* The signal (SIGINT / SIGTERM) that stopped the last sj_run with SJ_STOP_SIGNAL. */
 int sj_run_signal(void);
 
 /* Run the protocol of prm (ignored with o->restart, whose file holds the parameters; overrides
  * in `sets` (n_sets "key=value") are applied on top of the file's parameters). Returns SJ_OK,
- * SJ_ERR_* (message in err), SJ_RUN_ABORTED, or SJ_RUN_SIGNAL (a checkpoint was written; err
+ * SJ_ERR_* (st), SJ_STOP_ABORTED, or SJ_STOP_SIGNAL (a checkpoint was written; st's message
  * holds the restart command). */
-int sj_run(const sj_params *prm, const sj_run_opts *o, char **sets, int n_sets, char *err,
-           size_t errlen);
+int sj_run(const sj_params *prm, const sj_run_opts *o, char **sets, int n_sets, sj_status *st);
 
 #endif

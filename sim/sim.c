@@ -77,18 +77,22 @@ static double list_distance_max(const sj_sim *s)
 
 /* ---------------------------------------------------------------- packing */
 
-/* Push apart overlapping discs (walls fixed) until the largest overlap / a < tol.
- * Overdamped steepest descent on the harmonic overlap energy; pairs from the cell list. */
-static int relax_overlaps(sj_sim *s, double tol, int maxit)
+/* Push apart overlapping discs (walls fixed) until the largest overlap / a < tol (*done = 1)
+ * or maxit sweeps (*done = 0). Overdamped steepest descent on the harmonic overlap energy; pairs
+ * from the cell list. Returns SJ_OK or SJ_ERR_NOMEM. */
+static int relax_overlaps(sj_sim *s, double tol, int maxit, int *done, sj_status *st)
 {
     sj_particles *p = &s->p;
-    int nm = p->n_mob;
+    int nm = p->n_mob, rc = SJ_OK;
     double *fx = calloc((size_t)nm, sizeof(double)), *fy = calloc((size_t)nm, sizeof(double));
-    if (!fx || !fy) { free(fx); free(fy); return -1; }
+    if (!fx || !fy) {
+        free(fx); free(fy);
+        return sj_fail(st, SJ_ERR_NOMEM, "out of memory relaxing a packing of %d particles", nm);
+    }
     double worst = 0.0;
     for (int it = 0; it < maxit; it++) {
-        if (it % 10 == 0 && sj_pairlist_build(&s->sol.cells, p, &s->box, 0.0, 0.6, &s->pl)) {
-            free(fx); free(fy); return -1;
+        if (it % 10 == 0 && (rc = sj_pairlist_build(&s->sol.cells, p, &s->box, 0.0, 0.6, &s->pl, st))) {
+            free(fx); free(fy); return rc;
         }
         memset(fx, 0, (size_t)nm * sizeof(double));
         memset(fy, 0, (size_t)nm * sizeof(double));
@@ -122,7 +126,8 @@ static int relax_overlaps(sj_sim *s, double tol, int maxit)
     }
     free(fx);
     free(fy);
-    return worst < tol ? 0 : 1;
+    *done = worst < tol;
+    return SJ_OK;
 }
 
 /* A row of touching bidisperse wall discs along y = yline, spanning lx exactly. */
@@ -149,7 +154,7 @@ static void place_wall_row(sj_sim *s, int first, int count, double yline, int ki
 }
 
 /* Random sequential insertion of the mobile discs at radii scaled by c (grid hashing). */
-static int insert_random(sj_sim *s, double c, char *err, size_t errlen)
+static int insert_random(sj_sim *s, double c, sj_status *st)
 {
     sj_particles *p = &s->p;
     int nm = p->n_mob;
@@ -163,10 +168,12 @@ static int insert_random(sj_sim *s, double c, char *err, size_t errlen)
     int ncx = (int)fmax(1.0, floor(s->box.lx / cell)), ncy = (int)fmax(1.0, floor((yhi - ylo) / cell));
     double cw = s->box.lx / ncx, ch = (yhi - ylo) / ncy;
     int *head = malloc((size_t)ncx * ncy * sizeof(int)), *next = malloc((size_t)p->n * sizeof(int));
-    if (!head || !next) { free(head); free(next); return SJ_ERR_NOMEM; }
-    for (int k = 0; k < ncx * ncy; k++) head[k] = -1;
     double *r = malloc((size_t)p->n * sizeof(double));
-    if (!r) { free(head); free(next); return SJ_ERR_NOMEM; }
+    if (!head || !next || !r) {
+        free(head); free(next); free(r);
+        return sj_fail(st, SJ_ERR_NOMEM, "out of memory inserting %d particles", nm);
+    }
+    for (int k = 0; k < ncx * ncy; k++) head[k] = -1;
     for (int k = 0; k < p->n; k++) r[k] = (k < nm) ? c * p->a[k] : p->a[k];
 #define CELL_OF(xx, yy) (((int)fmin(ncy - 1, fmax(0, floor(((yy) - ylo) / ch)))) * ncx + \
                          ((int)fmin(ncx - 1, fmax(0, floor((xx) / cw)))))
@@ -181,10 +188,9 @@ static int insert_random(sj_sim *s, double c, char *err, size_t errlen)
         int placed = 0;
         while (!placed) {
             if (++tries > tries_max) {
-                snprintf(err, errlen, "key 'phi_insert': random insertion of %d particles failed "
-                         "(placed %d); lower phi_insert", nm, k);
                 free(head); free(next); free(r);
-                return SJ_ERR_INPUT;
+                return sj_fail(st, SJ_ERR_INPUT, "key 'phi_insert': random insertion of %d "
+                               "particles failed (placed %d); lower phi_insert", nm, k);
             }
             double x = sj_rng_uniform(s->rng) * s->box.lx, y;
             if (s->box.kind == SJ_GEOM_WALLS) /* clear of the wall rows (radius <= awall) */
@@ -227,7 +233,7 @@ static int insert_random(sj_sim *s, double c, char *err, size_t errlen)
     return SJ_OK;
 }
 
-static int grow_arrays(sj_sim *s)
+static int grow_arrays(sj_sim *s, sj_status *st)
 {
     int np = s->pl.np;
     if (np > s->w.cap_pair) {
@@ -239,28 +245,29 @@ static int grow_arrays(sj_sim *s)
         s->w.pimp = malloc((size_t)cap);
         s->w.ig = malloc((size_t)cap * sizeof(double));
         s->w.L = malloc((size_t)cap * sizeof(double));
-        if (!s->w.pf || !s->w.pfs || !s->w.pst || !s->w.pimp || !s->w.ig || !s->w.L) return -1;
+        if (!s->w.pf || !s->w.pfs || !s->w.pst || !s->w.pimp || !s->w.ig || !s->w.L) {
+            s->w.cap_pair = 0;
+            return sj_fail(st, SJ_ERR_NOMEM, "out of memory for the work arrays of %d pairs", np);
+        }
         s->w.cap_pair = cap;
     }
-    return 0;
+    return SJ_OK;
 }
 
 /* Lees–Edwards tiling: pack n / tile^2 particles, then repeat the (periodic, unsheared) box
  * tile x tile times. The copies are exact periodic images, so the tiled state is as valid as the
  * base one; it makes the N = 1e5..1e6 benchmark states cheap to build. */
-static int init_tiled(sj_sim *s, const sj_params *prm, char *err, size_t errlen)
+static int init_tiled(sj_sim *s, const sj_params *prm, sj_status *st)
 {
     int t = prm->tile, t2 = t * t;
-    if (prm->n_particles % t2 != 0) {
-        snprintf(err, errlen, "key 'tile' = %d: n_particles = %d is not a multiple of tile^2", t,
-                 prm->n_particles);
-        return SJ_ERR_INPUT;
-    }
+    if (prm->n_particles % t2 != 0)
+        return sj_fail(st, SJ_ERR_INPUT, "key 'tile' = %d: n_particles = %d is not a multiple of "
+                       "tile^2", t, prm->n_particles);
     sj_params base = *prm;
     base.tile = 1;
     base.n_particles = prm->n_particles / t2;
     sj_sim b;
-    int rc = sj_sim_init(&b, &base, err, errlen);
+    int rc = sj_sim_init(&b, &base, st);
     if (rc) { sj_sim_free(&b); return rc; }
     memset(s, 0, sizeof *s);
     s->prm = *prm;
@@ -272,7 +279,7 @@ static int init_tiled(sj_sim *s, const sj_params *prm, char *err, size_t errlen)
     s->box.lx = t * b.box.lx;
     s->box.ly = t * b.box.ly;
     int nb = b.p.n;
-    if (sj_particles_alloc(&s->p, nb * t2)) { sj_sim_free(&b); return SJ_ERR_NOMEM; }
+    if ((rc = sj_particles_alloc(&s->p, nb * t2, st))) { sj_sim_free(&b); return rc; }
     s->p.n_mob = nb * t2;
     for (int ty = 0; ty < t; ty++)
         for (int tx = 0; tx < t; tx++)
@@ -284,20 +291,18 @@ static int init_tiled(sj_sim *s, const sj_params *prm, char *err, size_t errlen)
                 s->p.kind[m] = SJ_MOBILE;
             }
     sj_sim_free(&b);
-    if (sj_sim_update_pairs(s, 1)) return SJ_ERR_NOMEM;
-    return SJ_OK;
+    return sj_sim_update_pairs(s, 1, st);
 }
 
-int sj_sim_init(sj_sim *s, const sj_params *prm, char *err, size_t errlen)
+int sj_sim_init(sj_sim *s, const sj_params *prm, sj_status *st)
 {
     /* system.init: a given configuration replaces the packing generator (sim/init_file.h) */
-    if (prm->init[0]) return sj_sim_init_from_file(s, prm, err, errlen);
+    if (prm->init[0]) return sj_sim_init_from_file(s, prm, st);
     if (prm->tile > 1) {
-        if (strcmp(prm->geometry, "lees_edwards") != 0) {
-            snprintf(err, errlen, "key 'tile' = %d: tiling needs geometry = lees_edwards", prm->tile);
-            return SJ_ERR_INPUT;
-        }
-        return init_tiled(s, prm, err, errlen);
+        if (strcmp(prm->geometry, "lees_edwards") != 0)
+            return sj_fail(st, SJ_ERR_INPUT, "key 'tile' = %d: tiling needs geometry = "
+                           "lees_edwards", prm->tile);
+        return init_tiled(s, prm, st);
     }
     memset(s, 0, sizeof *s);
     s->prm = *prm;
@@ -315,15 +320,12 @@ int sj_sim_init(sj_sim *s, const sj_params *prm, char *err, size_t errlen)
         /* l_x from the fill fraction in the space left between the wall rows */
         double awall = 0.5 * (as + al);
         s->box.lx = ap / (prm->phi * (prm->H - 2.0 * awall));
-        if (prm->H <= 4.0 * al) {
-            snprintf(err, errlen, "key 'H' = %g: the gap must exceed 4 large radii", prm->H);
-            return SJ_ERR_INPUT;
-        }
-        if (s->box.lx < 4.0 * al) {
-            snprintf(err, errlen, "key 'H' = %g is too large for n_particles = %d: l_x = %.3g < "
-                     "4 large radii", prm->H, nm, s->box.lx);
-            return SJ_ERR_INPUT;
-        }
+        if (prm->H <= 4.0 * al)
+            return sj_fail(st, SJ_ERR_INPUT, "key 'H' = %g: the gap must exceed 4 large radii",
+                           prm->H);
+        if (s->box.lx < 4.0 * al)
+            return sj_fail(st, SJ_ERR_INPUT, "key 'H' = %g is too large for n_particles = %d: l_x "
+                           "= %.3g < 4 large radii", prm->H, nm, s->box.lx);
         s->box.y_bot = 0.0;
         s->box.y_top = prm->H;
         nw = 2 * wall_row_count(s->box.lx, as, al);
@@ -332,7 +334,8 @@ int sj_sim_init(sj_sim *s, const sj_params *prm, char *err, size_t errlen)
         s->box.ly = prm->aspect * s->box.lx;
     }
     sj_sim_set_initial_rate(s);
-    if (sj_particles_alloc(&s->p, nm + nw)) return SJ_ERR_NOMEM;
+    int rc = sj_particles_alloc(&s->p, nm + nw, st);
+    if (rc) return rc;
     s->p.n_mob = nm;
     for (int k = 0; k < nm; k++) s->p.a[k] = (k < nl) ? al : as;
     for (int k = nm - 1; k > 0; k--) { /* shuffle the sizes */
@@ -347,30 +350,27 @@ int sj_sim_init(sj_sim *s, const sj_params *prm, char *err, size_t errlen)
      * up to 40 000 final relaxation sweeps: walls fills pack up to phi = 0.81, near the flow-rule
      * phi of a preparation; the loop stops as soon as the overlaps are below tolerance) */
     double c0 = sqrt(prm->phi_insert / prm->phi);
-    int rc = insert_random(s, c0, err, errlen);
-    if (rc) return rc;
+    if ((rc = insert_random(s, c0, st))) return rc;
     double *a_full = malloc((size_t)nm * sizeof(double));
-    if (!a_full) return SJ_ERR_NOMEM;
+    if (!a_full) return sj_fail(st, SJ_ERR_NOMEM, "out of memory for %d radii", nm);
     memcpy(a_full, s->p.a, (size_t)nm * sizeof(double));
     int stages = 24;
-    for (int st = 0; st <= stages; st++) {
-        double c = st == stages ? 1.0 : c0 * pow(1.0 / c0, (double)st / stages); /* exact radii */
+    for (int stage = 0; stage <= stages; stage++) {
+        double c = stage == stages ? 1.0 : c0 * pow(1.0 / c0, (double)stage / stages); /* exact radii */
         for (int k = 0; k < nm; k++) s->p.a[k] = c * a_full[k];
-        int last = st == stages;
-        rc = relax_overlaps(s, last ? 1e-3 : 2e-2, last ? 40000 : 400);
-        if (rc < 0) { free(a_full); return SJ_ERR_NOMEM; }
-        if (last && rc > 0) {
+        int last = stage == stages, done = 0;
+        rc = relax_overlaps(s, last ? 1e-3 : 2e-2, last ? 40000 : 400, &done, st);
+        if (rc) { free(a_full); return rc; }
+        if (last && !done) {
             free(a_full);
-            snprintf(err, errlen, "key 'phi' = %g: cannot build an overlap-free packing at this "
-                     "area fraction", prm->phi);
-            return SJ_ERR_INPUT;
+            return sj_fail(st, SJ_ERR_INPUT, "key 'phi' = %g: cannot build an overlap-free "
+                           "packing at this area fraction", prm->phi);
         }
     }
     free(a_full);
     /* the real pair list; its history starts empty */
     s->pl.np = 0;
-    if (sj_sim_update_pairs(s, 1)) return SJ_ERR_NOMEM;
-    return SJ_OK;
+    return sj_sim_update_pairs(s, 1, st);
 }
 
 void sj_sim_free(sj_sim *s)
@@ -391,7 +391,7 @@ void sj_sim_free(sj_sim *s)
 
 /* ---------------------------------------------------------------- pair list */
 
-int sj_sim_update_pairs(sj_sim *s, int force)
+int sj_sim_update_pairs(sj_sim *s, int force, sj_status *st)
 {
     sj_particles *p = &s->p;
     if (!force) {
@@ -399,18 +399,21 @@ int sj_sim_update_pairs(sj_sim *s, int force)
         for (int k = 0; k < p->n; k++)
             dmax2 = fmax(dmax2, p->dxa[k] * p->dxa[k] + p->dya[k] * p->dya[k]);
         /* any pair within the list distance r has moved apart by at most 2 max|d'| + dgamma r */
-        if (2.0 * sqrt(dmax2) + s->dgamma_rebuild * list_distance_max(s) < s->prm.skin) return 0;
+        if (2.0 * sqrt(dmax2) + s->dgamma_rebuild * list_distance_max(s) < s->prm.skin) return SJ_OK;
     }
     /* memory order along a Morton curve before the list is rebuilt (the reorder remaps the old
      * list, whose history the rebuild then carries over) */
-    if (s->prm.reorder && sj_sim_reorder_ws(s, &s->sol.reo) == SJ_ERR_NOMEM) return -1;
-    if (sj_pairlist_build(&s->sol.cells, p, &s->box, s->prm.h_cut, s->prm.skin, &s->pl)) return -1;
+    int rc = s->prm.reorder ? sj_sim_reorder_ws(s, &s->sol.reo, st) : SJ_OK;
+    if (rc == SJ_ERR_NOMEM) return rc;
+    if (rc) sj_status_clear(st); /* a list that is not CSR is not reordered; the rebuild makes one */
+    if ((rc = sj_pairlist_build(&s->sol.cells, p, &s->box, s->prm.h_cut, s->prm.skin, &s->pl, st)))
+        return rc;
     memset(p->dxa, 0, (size_t)p->n * sizeof(double));
     memset(p->dya, 0, (size_t)p->n * sizeof(double));
     s->dgamma_rebuild = 0.0;
     s->n_rebuild++;
     s->sol.pattern_dirty = 1;
-    return grow_arrays(s);
+    return grow_arrays(s, st);
 }
 
 void sj_sim_geometry(sj_sim *s)
@@ -539,23 +542,26 @@ static void gap_functions(sj_sim *s)
     }
 }
 
-static int ensure_dof(sj_sim *s, int n)
+int sj_sim_reserve_dof(sj_sim *s, int n, sj_status *st)
 {
-    if (n <= s->cap_dof) return 0;
+    if (n <= s->cap_dof) return SJ_OK;
     free(s->x); free(s->w.b);
     s->x = calloc((size_t)n, sizeof(double));
     s->w.b = calloc((size_t)n, sizeof(double));
-    s->cap_dof = n;
-    return (s->x && s->w.b) ? 0 : -1;
+    s->cap_dof = (s->x && s->w.b) ? n : 0;
+    if (!s->cap_dof) {
+        free(s->x); free(s->w.b);
+        s->x = s->w.b = NULL;
+        return sj_fail(st, SJ_ERR_NOMEM, "out of memory for %d unknowns", n);
+    }
+    return SJ_OK;
 }
-
-int sj_sim_reserve_dof(sj_sim *s, int n) { return ensure_dof(s, n) ? SJ_ERR_NOMEM : SJ_OK; }
 
 /* Per-thread accumulation buffers (docs/style.md practice 13): thread t owns tbuf[t * len ...]; pair
  * loops run with a static schedule, each thread adds its pairs' contributions to its buffer, and
  * sum_thread_buffers adds the buffers in thread order. The result is bitwise reproducible for a
  * fixed thread count. Returns the buffer of this thread (zeroed), called inside the region. */
-static int ensure_tbuf(sj_sim *s, size_t len)
+static int ensure_tbuf(sj_sim *s, size_t len, sj_status *st)
 {
     int T = omp_get_max_threads();
     size_t need = (size_t)T * len;
@@ -563,11 +569,13 @@ static int ensure_tbuf(sj_sim *s, size_t len)
         free(s->w.tbuf);
         s->w.tbuf = malloc(need * sizeof(double));
         s->w.cap_tbuf = s->w.tbuf ? need : 0;
-        if (!s->w.tbuf) return -1;
+        if (!s->w.tbuf)
+            return sj_fail(st, SJ_ERR_NOMEM, "out of memory for %d thread buffers of %zu values", T,
+                           len);
     }
     s->w.tbuf_len = len;
     s->w.tbuf_threads = T;
-    return 0;
+    return SJ_OK;
 }
 
 static double *thread_buffer(sj_sim *s)
@@ -591,11 +599,12 @@ static void sum_thread_buffers(const sj_sim *s, int nthreads, double *out, int a
 
 /* Contact springs with the critical-load rule (updates xi), spring force per particle fs[3 n]
  * and per pair (force on i, pfs). */
-static int springs(sj_sim *s)
+static int springs(sj_sim *s, sj_status *st)
 {
     sj_particles *p = &s->p;
     sj_pairs *pl = &s->pl;
-    if (ensure_tbuf(s, (size_t)3 * p->n)) return SJ_ERR_NOMEM;
+    int rc = ensure_tbuf(s, (size_t)3 * p->n, st);
+    if (rc) return rc;
     int used = 1;
     const sj_kernels *K = sj_dispatch();
 #pragma omp parallel
@@ -635,7 +644,7 @@ static int springs(sj_sim *s)
  * (docs/physics.md §5): the springs, the pair resistances acting on the walls' known non-affine
  * motion V_0 (pair_v0_wall: zero for mobile partners), the SM3 strain coupling, and the imposed
  * pressure on the top-wall unknown. */
-static int build_rhs(sj_sim *s)
+static int build_rhs(sj_sim *s, sj_status *st)
 {
     const sj_particles *p = &s->p;
     const sj_pairs *pl = &s->pl;
@@ -647,7 +656,8 @@ static int build_rhs(sj_sim *s)
         for (int k = nm; k < p->n; k++)
             if (p->kind[k] == SJ_WALL_TOP) b[3 * nm] += s->w.fs[3 * k + 1];
     }
-    if (ensure_tbuf(s, (size_t)nd)) return SJ_ERR_NOMEM;
+    int rc = ensure_tbuf(s, (size_t)nd, st);
+    if (rc) return rc;
     int used = 1;
 #pragma omp parallel
     {
@@ -681,14 +691,15 @@ static int build_rhs(sj_sim *s)
 }
 
 /* Reference path: assemble R on the fixed pattern and solve with CHOLMOD. */
-static int solve_cholmod(sj_sim *s, char *err, size_t errlen)
+static int solve_cholmod(sj_sim *s, sj_status *st)
 {
     sj_particles *p = &s->p;
     sj_pairs *pl = &s->pl;
     int nm = p->n_mob, walls = s->box.kind == SJ_GEOM_WALLS, wall_dof = walls ? 1 : 0;
     if (s->sol.pattern_dirty || s->sol.res.n_dof != 3 * nm + wall_dof) {
         sj_res_set_mode(&s->sol.res, s->prm.cholmod_mode);
-        if (sj_res_pattern(&s->sol.res, p, pl, wall_dof)) return SJ_ERR_NOMEM;
+        int rc = sj_res_pattern(&s->sol.res, p, pl, wall_dof, st);
+        if (rc) return rc;
         s->sol.pattern_dirty = 0;
     }
     int nd = s->sol.res.n_dof;
@@ -711,29 +722,26 @@ static int solve_cholmod(sj_sim *s, char *err, size_t errlen)
         sj_lub_pair_matrix_ref(&c, pl->nx[q], pl->ny[q], M);
         sj_res_add_pair(&s->sol.res, q, pl->i[q], pl->j[q], p->kind[pl->j[q]], M);
     }
-    int rc = sj_res_factor_solve(&s->sol.res, s->w.b, s->x, walls && strcmp(s->prm.wall_solve, "schur") == 0);
+    const int schur = walls && strcmp(s->prm.wall_solve, "schur") == 0;
+    int rc = sj_res_factor_solve(&s->sol.res, s->w.b, s->x, schur, st);
     s->solve_iters = 0;
     s->solve_path = SJ_PATH_CHOLMOD;
     s->n_cholmod++;
-    if (rc == -1) {
-        int d = s->sol.res.not_posdef_dof, part = d / 3;
-        snprintf(err, errlen, "step %lld, strain %.6g: resistance matrix not positive definite "
-                 "(CHOLMOD) at unknown %d (%s)", s->step, s->strain, d,
-                 part < nm ? "particle" : "top wall");
-        if (part < nm) {
-            size_t l = strlen(err);
-            snprintf(err + l, errlen - l, " id %d", p->id[part]);
-        }
-        return SJ_ERR_NUMERIC;
-    }
     if (rc) {
-        snprintf(err, errlen, "step %lld, strain %.6g: CHOLMOD failed (status %d)", s->step,
-                 s->strain, s->sol.res.cm.status);
-        return SJ_ERR_NUMERIC;
+        const int d = s->sol.res.not_posdef_dof, part = d / 3;
+        if (!st) return rc;
+        if (d >= 0 && part < nm) {
+            size_t l = strlen(st->msg);
+            snprintf(st->msg + l, sizeof st->msg - l, " (particle id %d)", p->id[part]);
+        } else if (d >= 0) {
+            size_t l = strlen(st->msg);
+            snprintf(st->msg + l, sizeof st->msg - l, " (top wall)");
+        }
+        return sj_status_wrap(st, rc, "step %lld, strain %.6g", s->step, s->strain);
     }
     /* residual of the returned solution */
     double *y = malloc((size_t)nd * sizeof(double));
-    if (!y) return SJ_ERR_NOMEM;
+    if (!y) return sj_fail(st, SJ_ERR_NOMEM, "out of memory for a residual of %d unknowns", nd);
     sj_res_apply(&s->sol.res, s->x, y);
     double rr = 0.0, bb = 0.0;
     for (int k = 0; k < nd; k++) {
@@ -745,16 +753,24 @@ static int solve_cholmod(sj_sim *s, char *err, size_t errlen)
     return SJ_OK;
 }
 
+/* The fallback reason of a failed set-up step. */
+static int setup_reason(int code)
+{
+    return code == SJ_ERR_NOMEM ? SJ_FB_SETUP_NOMEM : SJ_FB_SETUP_OPERATOR;
+}
+
 /* The operator, its diagonal blocks and the block-Jacobi inverses of the current geometry, and
- * the PCG work vectors. Returns 0, or 1 when one of them cannot be built (no memory, more radii
- * than the operator handles, a diagonal block not SPD). */
-static int pcg_setup(sj_sim *s, int wall_dof)
+ * the PCG work vectors. Returns 0, or the SJ_FB_SETUP_* reason when one of them cannot be built
+ * (no memory, more radii than the operator handles, a diagonal block not SPD), with the detail
+ * in st. */
+static int pcg_setup(sj_sim *s, int wall_dof, sj_status *st)
 {
     sj_particles *p = &s->p;
     int nm = p->n_mob, nd = 3 * nm + wall_dof;
     /* the step's gap functions (gap_functions), also used by the right-hand side */
-    int orc = sj_op_build_gap(&s->sol.op, p, &s->pl, s->w.ig, s->w.L, s->prm.delta, s->prm.h_cut, wall_dof);
-    if (orc != SJ_OP_OK) return orc == SJ_OP_ENOMEM ? SJ_FB_SETUP_NOMEM : SJ_FB_SETUP_OPERATOR;
+    int orc = sj_op_build_gap(&s->sol.op, p, &s->pl, s->w.ig, s->w.L, s->prm.delta, s->prm.h_cut,
+                              wall_dof, st);
+    if (orc) return setup_reason(orc);
     if (s->dt_imp > 0.0) { /* the implicit spring blocks of the contacts (pair_stiff) */
         const sj_pairs *pl = &s->pl;
         int nc = 0;
@@ -762,7 +778,10 @@ static int pcg_setup(sj_sim *s, int wall_dof)
         int *ci = malloc((size_t)(nc + 1) * 2 * sizeof(int));
         double *cn = malloc((size_t)(nc + 1) * 2 * sizeof(double));
         sj_lub_coef *cc = malloc((size_t)(nc + 1) * sizeof(sj_lub_coef));
-        int bad = !ci || !cn || !cc ? SJ_FB_SETUP_NOMEM : 0;
+        int bad = 0;
+        if (!ci || !cn || !cc)
+            bad = setup_reason(sj_fail(st, SJ_ERR_NOMEM, "out of memory for %d implicit contact "
+                                       "blocks", nc));
         if (!bad) {
             int e = 0;
             for (int q = 0; q < pl->np; q++) {
@@ -774,8 +793,8 @@ static int pcg_setup(sj_sim *s, int wall_dof)
                 cn[nc + 1 + e] = pl->ny[q];
                 e++;
             }
-            orc = sj_op_set_stiffness(&s->sol.op, e, ci, ci + nc + 1, cn, cn + nc + 1, cc);
-            if (orc != SJ_OP_OK) bad = orc == SJ_OP_ENOMEM ? SJ_FB_SETUP_NOMEM : SJ_FB_SETUP_OPERATOR;
+            orc = sj_op_set_stiffness(&s->sol.op, e, ci, ci + nc + 1, cn, cn + nc + 1, cc, st);
+            if (orc) bad = setup_reason(orc);
         }
         free(ci); free(cn); free(cc);
         if (bad) return bad;
@@ -784,10 +803,12 @@ static int pcg_setup(sj_sim *s, int wall_dof)
         free(s->w.blocks);
         s->w.blocks = malloc((size_t)9 * nm * sizeof(double));
         s->w.cap_blocks = s->w.blocks ? 9 * nm : 0;
-        if (!s->w.blocks) return SJ_FB_SETUP_NOMEM;
+        if (!s->w.blocks)
+            return setup_reason(sj_fail(st, SJ_ERR_NOMEM, "out of memory for %d diagonal blocks",
+                                        nm));
     }
     double wdiag = 0.0;
-    sj_op_diag_blocks(&s->sol.op, s->w.blocks, &wdiag);
+    if ((orc = sj_op_diag_blocks(&s->sol.op, s->w.blocks, &wdiag, st))) return setup_reason(orc);
     if (!s->sol.bj || s->sol.bj->nb != nm || s->sol.bj->tail != wall_dof) {
         sj_bjacobi3_free(&s->sol.bj);
         s->sol.bj = sj_bjacobi3_alloc(nm, wall_dof);
@@ -796,8 +817,10 @@ static int pcg_setup(sj_sim *s, int wall_dof)
         sj_pcg_work_free(&s->sol.pw);
         s->sol.pw = sj_pcg_work_alloc(nd);
     }
-    if (!s->sol.bj || !s->sol.pw) return SJ_FB_SETUP_NOMEM;
-    return sj_bjacobi3_build(s->sol.bj, s->w.blocks, wdiag) == SJ_BJ_OK ? 0 : SJ_FB_SETUP_PRECOND;
+    if (!s->sol.bj || !s->sol.pw)
+        return setup_reason(sj_fail(st, SJ_ERR_NOMEM, "out of memory for the preconditioner and "
+                                    "PCG vectors (%d unknowns)", nd));
+    return sj_bjacobi3_build(s->sol.bj, s->w.blocks, wdiag, st) ? SJ_FB_SETUP_PRECOND : 0;
 }
 
 const char *sj_fallback_name(int reason)
@@ -824,7 +847,8 @@ static int solve_pcg(sj_sim *s)
 {
     int nm = s->p.n_mob, wall_dof = s->box.kind == SJ_GEOM_WALLS ? 1 : 0, nd = 3 * nm + wall_dof;
     SJ_TIMER_START(pcg_setup);
-    int bad = pcg_setup(s, wall_dof);
+    sj_status_clear(&s->fallback_detail);
+    int bad = pcg_setup(s, wall_dof, &s->fallback_detail);
     SJ_TIMER_STOP(pcg_setup);
     if (bad) return bad;
     sj_pcg_opts o = sj_pcg_defaults();
@@ -837,6 +861,8 @@ static int solve_pcg(sj_sim *s)
     s->solve_resid = r.relres;
     if (why != SJ_PCG_CONVERGED) {
         memset(s->x, 0, (size_t)nd * sizeof(double)); /* no warm start from a failed solve */
+        sj_fail(&s->fallback_detail, SJ_ERR_NUMERIC, "%s after %d iterations, relative residual "
+                "%.3g (pcg_tol %g)", sj_pcg_reason_str(why), r.iterations, r.relres, o.tol);
         return (int)why;
     }
     s->solve_path = SJ_PATH_PCG;
@@ -850,13 +876,15 @@ static int solve_pcg(sj_sim *s)
  * N = 600 and CHOLMOD 1.5x at N = 300. */
 #define SJ_AUTO_PCG_MIN_DOF 1800
 
-int sj_sim_solve(sj_sim *s, char *err, size_t errlen)
+int sj_sim_solve(sj_sim *s, sj_status *st)
 {
     sj_particles *p = &s->p;
     sj_pairs *pl = &s->pl;
     int nm = p->n_mob, walls = s->box.kind == SJ_GEOM_WALLS;
-    if (!s->w.fs) s->w.fs = malloc((size_t)3 * p->n * sizeof(double));
-    if (!s->w.fs || grow_arrays(s)) return SJ_ERR_NOMEM;
+    if (!s->w.fs && !(s->w.fs = malloc((size_t)3 * p->n * sizeof(double))))
+        return sj_fail(st, SJ_ERR_NOMEM, "out of memory for the forces of %d particles", p->n);
+    int rc = grow_arrays(s, st);
+    if (rc) return rc;
     /* the implicit spring blocks of this solve use the step the last one allowed (sj_sim_dt) */
     s->dt_imp = s->prm.spring_implicit ? s->dt_imp_next : 0.0;
     SJ_TIMER_START(step_geometry);
@@ -864,15 +892,16 @@ int sj_sim_solve(sj_sim *s, char *err, size_t errlen)
     gap_functions(s);
     SJ_TIMER_STOP(step_geometry);
     SJ_TIMER_START(step_springs);
-    int rc = springs(s);
+    rc = springs(s, st);
     if (!rc) implicit_contacts(s);
     SJ_TIMER_STOP(step_springs);
     if (rc) return rc;
     int nd = 3 * nm + (walls ? 1 : 0);
     SJ_TIMER_START(step_rhs);
-    rc = ensure_dof(s, nd) || build_rhs(s);
+    rc = sj_sim_reserve_dof(s, nd, st);
+    if (!rc) rc = build_rhs(s, st);
     SJ_TIMER_STOP(step_rhs);
-    if (rc) return SJ_ERR_NOMEM;
+    if (rc) return rc;
     double t0 = omp_get_wtime();
     int pcg = strcmp(s->prm.solver, "pcg") == 0 ||
               (strcmp(s->prm.solver, "auto") == 0 && nd >= SJ_AUTO_PCG_MIN_DOF);
@@ -889,18 +918,16 @@ int sj_sim_solve(sj_sim *s, char *err, size_t errlen)
     }
     if (rc) {
         SJ_TIMER_START(solve_cholmod);
-        rc = solve_cholmod(s, err, errlen);
+        rc = solve_cholmod(s, st);
         SJ_TIMER_STOP(solve_cholmod);
     }
     s->solve_seconds = omp_get_wtime() - t0;
     if (rc) return rc;
     for (int k = 0; k < nd; k++)
-        if (!isfinite(s->x[k])) {
-            snprintf(err, errlen, "step %lld, strain %.6g: NaN/Inf velocity of %s %d", s->step,
-                     s->strain, k / 3 < nm ? "particle id" : "the top wall",
-                     k / 3 < nm ? p->id[k / 3] : 0);
-            return SJ_ERR_NUMERIC;
-        }
+        if (!isfinite(s->x[k]))
+            return sj_fail(st, SJ_ERR_NUMERIC, "step %lld, strain %.6g: NaN/Inf velocity of %s %d",
+                           s->step, s->strain, k / 3 < nm ? "particle id" : "the top wall",
+                           k / 3 < nm ? p->id[k / 3] : 0);
 
     /* lab-frame velocities */
     SJ_TIMER_START(step_forces);
@@ -1023,7 +1050,7 @@ double sj_sim_dt(sj_sim *s, double dt_cap)
     return fmin(dt, dt_cap);
 }
 
-int sj_sim_advance(sj_sim *s, double dt, char *err, size_t errlen)
+int sj_sim_advance(sj_sim *s, double dt, sj_status *st)
 {
     sj_particles *p = &s->p;
     sj_pairs *pl = &s->pl;
@@ -1041,12 +1068,11 @@ int sj_sim_advance(sj_sim *s, double dt, char *err, size_t errlen)
         double vj[3] = {p->vx[j] + pl->dvx_inf[q], p->vy[j], p->w[j]};
         pl->xi[q] += dt * sj_contact_vt(pl->nx[q], pl->ny[q], p->a[i], p->a[j], vi, vj);
     }
-    if (-hmin > s->prm.overlap_max) {
-        snprintf(err, errlen, "step %lld, strain %.6g: runaway overlap h = %.4g between particles "
-                 "id %d and id %d (overlap_max = %g; raise kn or lower disp_max)", s->step,
-                 s->strain, hmin, p->id[pl->i[qmin]], p->id[pl->j[qmin]], s->prm.overlap_max);
-        return SJ_ERR_NUMERIC;
-    }
+    if (-hmin > s->prm.overlap_max)
+        return sj_fail(st, SJ_ERR_NUMERIC, "step %lld, strain %.6g: runaway overlap h = %.4g "
+                       "between particles id %d and id %d (overlap_max = %g; raise kn or lower "
+                       "disp_max)", s->step, s->strain, hmin, p->id[pl->i[qmin]],
+                       p->id[pl->j[qmin]], s->prm.overlap_max);
 #pragma omp parallel for schedule(static)
     for (int k = 0; k < nm; k++) {
         p->x[k] += p->vx[k] * dt;
@@ -1082,7 +1108,7 @@ int sj_sim_advance(sj_sim *s, double dt, char *err, size_t errlen)
     s->step++;
     s->step_total++;
     SJ_TIMER_START(step_pairs);
-    int rc = sj_sim_update_pairs(s, 0);
+    int rc = sj_sim_update_pairs(s, 0, st);
     SJ_TIMER_STOP(step_pairs);
-    return rc ? SJ_ERR_NOMEM : SJ_OK;
+    return rc;
 }

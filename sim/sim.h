@@ -100,6 +100,7 @@ typedef struct sj_sim {
     double solve_resid;   /* ||b - A x|| / ||b|| of the last solve */
     double wall_force_y;  /* total vertical force on the top wall after the solve (walls) */
     int fallback_reason;  /* SJ_FB_* of this solve (0: PCG converged, or not tried) */
+    sj_status fallback_detail; /* why, in words (which block, how many iterations, ...) */
 } sj_sim;
 
 enum { SJ_PATH_CHOLMOD = 0, SJ_PATH_PCG = 1 };
@@ -116,12 +117,11 @@ enum {
 /* A short name of a fallback reason, for messages. */
 const char *sj_fallback_name(int reason);
 
-/* Status codes of the sim layer (main maps them to exit statuses). */
-enum { SJ_OK = 0, SJ_ERR_INPUT = 2, SJ_ERR_NUMERIC = 3, SJ_ERR_IO = 4, SJ_ERR_NOMEM = 5 };
+/* Every fallible function below returns an sj_code and fills its sj_status (core/status.h). */
 
 /* Set up the system from the parameters: box, walls, random packing (seeded), compaction of the
- * radii to the target area fraction. Returns SJ_OK or an SJ_ERR_* with a message in err. */
-int sj_sim_init(sj_sim *s, const sj_params *prm, char *err, size_t errlen);
+ * radii to the target area fraction. Returns SJ_OK or an SJ_ERR_* (st). */
+int sj_sim_init(sj_sim *s, const sj_params *prm, sj_status *st);
 void sj_sim_free(sj_sim *s);
 
 /* Shear rate and pressure of the first phase of the run's mode (docs/physics.md §8), the one rule
@@ -137,31 +137,30 @@ void sj_sim_set_J(sj_sim *s, double J);
  *   sj_sim_solve; observe(ctx, s, &dt_cap) if given (the solved state: forces, velocities;
  *   measurements and outputs go here; it may lower *dt_cap, e.g. to land on an output strain);
  *   dt = sj_sim_dt(s, dt_cap) (dt_cap <= 0 or INFINITY: no cap); sj_sim_advance(s, dt).
- * observe returns 0 (go on), 1 (stop: the step ends solved but not moved) or an SJ_ERR_* code
- * (returned as is). Returns SJ_OK (moved), SJ_STEP_STOPPED, or an SJ_ERR_* (message in err). */
-typedef int (*sj_step_observer)(void *ctx, sj_sim *s, double *dt_cap);
-enum { SJ_STEP_STOPPED = 1 };
-int sj_sim_step(sj_sim *s, double dt_cap, sj_step_observer observe, void *ctx, char *err,
-                size_t errlen);
+ * observe returns SJ_OK (go on), SJ_STOPPED (stop: the step ends solved but not moved) or an
+ * SJ_ERR_* it recorded in st (returned as is). Returns SJ_OK (moved), SJ_STOPPED, or an SJ_ERR_*
+ * (st). */
+typedef int (*sj_step_observer)(void *ctx, sj_sim *s, double *dt_cap, sj_status *st);
+int sj_sim_step(sj_sim *s, double dt_cap, sj_step_observer observe, void *ctx, sj_status *st);
 
 /* Forces, solve and velocities of the current configuration (no motion). Used by the step and
- * by the tests on frozen states. Returns SJ_OK or SJ_ERR_NUMERIC (message in err). */
-int sj_sim_solve(sj_sim *s, char *err, size_t errlen);
+ * by the tests on frozen states. Returns SJ_OK, SJ_ERR_NUMERIC or SJ_ERR_NOMEM (st). */
+int sj_sim_solve(sj_sim *s, sj_status *st);
 
 /* Time step from the docs/physics.md §6 rule for the velocities of the last solve, capped by dt_cap. */
 double sj_sim_dt(sj_sim *s, double dt_cap);
 
 /* Euler update by dt of positions, springs, walls, strain, time (after sj_sim_solve). */
-int sj_sim_advance(sj_sim *s, double dt, char *err, size_t errlen);
+int sj_sim_advance(sj_sim *s, double dt, sj_status *st);
 
 /* Rebuild the pair list if needed (or if force); sets pattern_dirty. */
-int sj_sim_update_pairs(sj_sim *s, int force);
+int sj_sim_update_pairs(sj_sim *s, int force, sj_status *st);
 
 /* Geometry of every listed pair (n, dist, h, image velocity offset). */
 void sj_sim_geometry(sj_sim *s);
 
 /* Room for n unknowns in the solution / right-hand side (s->x, s->b; zeroed when they grow). */
-int sj_sim_reserve_dof(sj_sim *s, int n);
+int sj_sim_reserve_dof(sj_sim *s, int n, sj_status *st);
 
 /* Area of the layer / box used for stresses. */
 double sj_sim_area(const sj_sim *s);

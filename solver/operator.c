@@ -91,7 +91,7 @@ static void free_pairs(sj_op *op)
 
 static int grow_pairs(sj_op *op, int need)
 {
-    if (need <= op->cap && op->i) return 0;
+    if (need <= op->cap && op->i) return SJ_OK;
     free_pairs(op);
     int cap = need + need / 4 + 64;
     size_t c = (size_t)cap;
@@ -104,15 +104,15 @@ static int grow_pairs(sj_op *op, int need)
     op->cls = alloc64(c);
     if (!op->i || !op->j || !op->nx || !op->ny || !op->ginv || !op->L || !op->cls) {
         free_pairs(op);
-        return -1;
+        return SJ_ERR_NOMEM;
     }
     op->cap = cap;
-    return 0;
+    return SJ_OK;
 }
 
 static int grow_mob(sj_op *op, int nm, int n)
 {
-    if (nm <= op->cap_mob && n <= op->cap_part && op->drag) return 0;
+    if (nm <= op->cap_mob && n <= op->cap_part && op->drag) return SJ_OK;
     free(op->drag); free(op->rowp); free(op->fill); free(op->rcls);
     int cm = nm + nm / 4 + 16, cp = n + n / 4 + 16;
     op->drag = alloc64((size_t)3 * cm * sizeof(double));
@@ -123,11 +123,11 @@ static int grow_mob(sj_op *op, int nm, int n)
         free(op->drag); free(op->rowp); free(op->fill); free(op->rcls);
         op->drag = NULL; op->rowp = NULL; op->fill = NULL; op->rcls = NULL;
         op->cap_mob = op->cap_part = 0;
-        return -1;
+        return SJ_ERR_NOMEM;
     }
     op->cap_mob = cm;
     op->cap_part = cp;
-    return 0;
+    return SJ_OK;
 }
 
 /* ---- partition ------------------------------------------------------------------------------ */
@@ -176,7 +176,7 @@ static int partition(sj_op *op)
         op->bnd = malloc((size_t)cap * sizeof(int32_t));
         if (!op->bnd) {
             op->cap_bnd = 0;
-            return -1;
+            return SJ_ERR_NOMEM;
         }
         op->cap_bnd = cap;
     }
@@ -186,14 +186,20 @@ static int partition(sj_op *op)
     for (int t = 0; t < nt; t++)
         for (int p = op->rowp[op->prow[t]]; p < op->rowp[op->prow[t + 1]]; p++)
             if (op->j[p] >= op->prow[t + 1]) op->bnd[fill[owner(op, t + 1, op->j[p])]++] = p;
-    return 0;
+    return SJ_OK;
 }
 
-int sj_op_set_threads(sj_op *op, int nt)
+static int nomem(sj_status *st, const sj_op *op)
+{
+    return sj_fail(st, SJ_ERR_NOMEM, "out of memory for the resistance operator (%d particles)",
+                   op->n_mob);
+}
+
+int sj_op_set_threads(sj_op *op, int nt, sj_status *st)
 {
     op->nt_req = nt > 0 ? nt : 0;
-    if (!op->rowp) return SJ_OP_OK; /* not built yet: used at the first build */
-    return partition(op) ? SJ_OP_ENOMEM : SJ_OP_OK;
+    if (!op->rowp) return SJ_OK; /* not built yet: used at the first build */
+    return partition(op) ? nomem(st, op) : SJ_OK;
 }
 
 /* ---- build ---------------------------------------------------------------------------------- */
@@ -242,34 +248,43 @@ static void put_pair(sj_op *op, int p, int q, int i, int j, int c, double sg, co
 }
 
 int sj_op_build(sj_op *op, const sj_particles *p, const sj_pairs *pl, double delta,
-                double h_cut, int wall_dof)
+                double h_cut, int wall_dof, sj_status *st)
 {
-    return sj_op_build_gap(op, p, pl, NULL, NULL, delta, h_cut, wall_dof);
+    return sj_op_build_gap(op, p, pl, NULL, NULL, delta, h_cut, wall_dof, st);
+}
+
+static int too_many(sj_status *st, const char *what, int max)
+{
+    return sj_fail(st, SJ_ERR_LIMIT, "the resistance operator holds at most %d distinct %s "
+                   "(SJ_OP_MAX_RADII, SJ_OPK_MAX_CLASS in solver/operator.h, kernels/dispatch.h)",
+                   max, what);
 }
 
 int sj_op_build_gap(sj_op *op, const sj_particles *p, const sj_pairs *pl, const double *gig,
-                    const double *gL, double delta, double h_cut, int wall_dof)
+                    const double *gL, double delta, double h_cut, int wall_dof, sj_status *st)
 {
-    if ((gig == NULL) != (gL == NULL)) return SJ_OP_EBADARG;
+    if ((gig == NULL) != (gL == NULL))
+        return sj_fail(st, SJ_ERR_INPUT, "sj_op_build_gap: gig and gL must both be given or both "
+                       "NULL");
     if (!op || !p || !pl || !(delta > 0.0) || p->n_mob < 0 || p->n_mob > p->n)
-        return SJ_OP_EBADARG;
+        return sj_fail(st, SJ_ERR_INPUT, "sj_op_build: bad argument (delta = %g)", delta);
     sj_dispatch_init();
     const int nm = p->n_mob;
     op->n_mob = nm;
     op->wall_dof = wall_dof ? 1 : 0;
     op->n_dof = 3 * nm + op->wall_dof;
     if (op->par_min == 0) op->par_min = SJ_OP_PAR_MIN;
-    if (grow_mob(op, nm, p->n)) return SJ_OP_ENOMEM;
+    if (grow_mob(op, nm, p->n)) return nomem(st, op);
     if (!op->ktab) {
         op->ktab = alloc64((size_t)SJ_OPK_NCOEF * SJ_OPK_MAX_CLASS * sizeof(double));
-        if (!op->ktab) return SJ_OP_ENOMEM;
+        if (!op->ktab) return nomem(st, op);
     }
     memset(op->ktab, 0, (size_t)SJ_OPK_NCOEF * SJ_OPK_MAX_CLASS * sizeof(double));
 
     op->n_rad = 0;
     for (int k = 0; k < p->n; k++) {
         int r = radius_index(op, p->a[k]);
-        if (r < 0) return SJ_OP_ERADII;
+        if (r < 0) return too_many(st, "radii", SJ_OP_MAX_RADII);
         op->rcls[k] = (uint8_t)r;
     }
     op->drag_top = 0.0;
@@ -295,7 +310,7 @@ int sj_op_build_gap(sj_op *op, const sj_particles *p, const sj_pairs *pl, const 
     }
     for (int r = 0; r < nm; r++) rowp[r + 1] += rowp[r];
     const int np = rowp[nm];
-    if (grow_pairs(op, np + nw)) return SJ_OP_ENOMEM;
+    if (grow_pairs(op, np + nw)) return nomem(st, op);
     op->np = np;
     op->nw = nw;
     op->nc = 0; /* a new geometry: the implicit spring blocks are set again (sj_op_set_stiffness) */
@@ -315,7 +330,7 @@ int sj_op_build_gap(sj_op *op, const sj_particles *p, const sj_pairs *pl, const 
         double sg = 1.0;
         if (a > b) { int t = a; a = b; b = t; sg = -1.0; }
         int c = class_of(op, map, op->rcls[a], op->rcls[b]);
-        if (c < 0) return SJ_OP_ERADII;
+        if (c < 0) return too_many(st, "pair classes", SJ_OPK_MAX_CLASS);
         put_pair(op, fill[a]++, q, a, b, c, sg, pl, p->a[a], p->a[b], delta, gig, gL);
     }
     op->n_cls_mm = op->n_cls;
@@ -331,11 +346,11 @@ int sj_op_build_gap(sj_op *op, const sj_particles *p, const sj_pairs *pl, const 
         if (!ma) { int t = a; a = b; b = t; sg = -1.0; }
         int top = p->kind[b] == SJ_WALL_TOP && op->wall_dof;
         int c = class_of(op, map, op->rcls[a], op->rcls[b]);
-        if (c < 0) return SJ_OP_ERADII;
+        if (c < 0) return too_many(st, "pair classes", SJ_OPK_MAX_CLASS);
         put_pair(op, w++, q, a, top ? -2 : -1, c, sg, pl, p->a[a], p->a[b], delta, gig, gL);
         op->n_top += top;
     }
-    return partition(op) ? SJ_OP_ENOMEM : SJ_OP_OK;
+    return partition(op) ? nomem(st, op) : SJ_OK;
 }
 
 void sj_op_set_prefetch(sj_op *op, int mode) { op->pf_mode = mode > 0 ? 1 : (mode < 0 ? -1 : 0); }
@@ -379,9 +394,10 @@ static void apply_walls(const sj_op *op, const double *x, double *y)
 }
 
 int sj_op_set_stiffness(sj_op *op, int nc, const int *i, const int *j, const double *nx,
-                        const double *ny, const sj_lub_coef *c)
+                        const double *ny, const sj_lub_coef *c, sj_status *st)
 {
-    if (!op || nc < 0 || (nc > 0 && (!i || !j || !nx || !ny || !c))) return SJ_OP_EBADARG;
+    if (!op || nc < 0 || (nc > 0 && (!i || !j || !nx || !ny || !c)))
+        return sj_fail(st, SJ_ERR_INPUT, "sj_op_set_stiffness: bad argument (nc = %d)", nc);
     if (nc > op->cap_c) {
         free(op->ci); free(op->cj); free(op->cnx); free(op->cny); free(op->ccoef);
         op->ci = malloc((size_t)nc * sizeof(int32_t));
@@ -392,14 +408,16 @@ int sj_op_set_stiffness(sj_op *op, int nc, const int *i, const int *j, const dou
         op->cap_c = nc;
         if (!op->ci || !op->cj || !op->cnx || !op->cny || !op->ccoef) {
             op->cap_c = op->nc = 0;
-            return SJ_OP_ENOMEM;
+            return nomem(st, op);
         }
     }
     for (int e = 0; e < nc; e++) {
         if (i[e] < 0 || i[e] >= op->n_mob || j[e] < -2 || j[e] >= op->n_mob ||
             (j[e] == -2 && !op->wall_dof)) {
             op->nc = 0;
-            return SJ_OP_EBADARG;
+            return sj_fail(st, SJ_ERR_INPUT, "sj_op_set_stiffness: contact %d joins %d to %d "
+                           "(mobile: < %d%s)", e, i[e], j[e], op->n_mob,
+                           op->wall_dof ? ", -1, -2" : ", -1");
         }
         op->ci[e] = i[e];
         op->cj[e] = j[e];
@@ -408,7 +426,7 @@ int sj_op_set_stiffness(sj_op *op, int nc, const int *i, const int *j, const dou
         op->ccoef[e] = c[e];
     }
     op->nc = nc;
-    return SJ_OP_OK;
+    return SJ_OK;
 }
 
 /* One block of the readable form, y += M (x_i, x_j) with M from coefficients c: j >= 0 a mobile
@@ -539,9 +557,10 @@ static void add_diag(const sj_lub_coef *c, double nx, double ny, int i, int j, d
     }
 }
 
-int sj_op_diag_blocks(const sj_op *op, double *blocks9, double *wall_diag)
+int sj_op_diag_blocks(const sj_op *op, double *blocks9, double *wall_diag, sj_status *st)
 {
-    if (!op || (!blocks9 && op->n_mob > 0)) return SJ_OP_EBADARG;
+    if (!op || (!blocks9 && op->n_mob > 0))
+        return sj_fail(st, SJ_ERR_INPUT, "sj_op_diag_blocks: no operator or no block array");
     const int nm = op->n_mob;
     memset(blocks9, 0, (size_t)9 * nm * sizeof(double));
     for (int k = 0; k < nm; k++) {
@@ -558,7 +577,7 @@ int sj_op_diag_blocks(const sj_op *op, double *blocks9, double *wall_diag)
     for (int e = 0; e < op->nc; e++)
         add_diag(&op->ccoef[e], op->cnx[e], op->cny[e], op->ci[e], op->cj[e], blocks9, &wd);
     if (wall_diag) *wall_diag = op->wall_dof ? wd : 0.0;
-    return SJ_OP_OK;
+    return SJ_OK;
 }
 
 size_t sj_op_bytes_per_apply(const sj_op *op)
@@ -570,36 +589,4 @@ size_t sj_op_bytes_per_apply(const sj_op *op)
     b += op->wall_dof ? 2 * sizeof(double) : 0;
     b += (size_t)op->n_cls * SJ_OPK_NCOEF * sizeof(double);
     return b;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double u = *(const double *)a, v = *(const double *)b;
-    return (u > v) - (u < v);
-}
-
-double sj_op_time_apply(sj_op *op, int reps)
-{
-    if (!op || reps < 1 || op->n_dof < 1) return -1.0;
-    size_t n = (size_t)op->n_dof;
-    double *x = alloc64(n * sizeof(double)), *y = alloc64(n * sizeof(double));
-    double *t = malloc((size_t)reps * sizeof(double));
-    if (!x || !y || !t) { free(x); free(y); free(t); return -1.0; }
-    uint64_t st = 12345;
-    for (size_t e = 0; e < n; e++) { /* splitmix64 */
-        uint64_t z = (st += 0x9e3779b97f4a7c15ULL);
-        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-        z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-        x[e] = (double)((z ^ (z >> 31)) >> 11) * 0x1.0p-53 - 0.5;
-    }
-    sj_op_apply(op, x, y);
-    for (int r = 0; r < reps; r++) {
-        double t0 = omp_get_wtime();
-        sj_op_apply(op, x, y);
-        t[r] = omp_get_wtime() - t0;
-    }
-    qsort(t, (size_t)reps, sizeof(double), cmp_double);
-    double med = reps % 2 ? t[reps / 2] : 0.5 * (t[reps / 2 - 1] + t[reps / 2]);
-    free(x); free(y); free(t);
-    return med;
 }

@@ -90,8 +90,6 @@
 /* Below this many mobile-mobile pairs the apply runs on one thread (fork/join costs more). */
 #define SJ_OP_PAR_MIN 1024
 
-enum { SJ_OP_OK = 0, SJ_OP_ENOMEM = -1, SJ_OP_ERADII = -2, SJ_OP_EBADARG = -3 };
-
 typedef struct sj_op {
     int n_mob, n_dof, wall_dof;
     int np, nw, n_top;          /* mobile-mobile pairs, wall pairs, of which top-wall (-2) */
@@ -129,22 +127,22 @@ typedef struct sj_op {
  *   p, pl     particles and pair list after sj_sim_geometry (nx, ny, dist, h current)
  *   delta     lubrication regularisation (> 0), h_cut the cutoff: pairs with h < h_cut enter
  *   wall_dof  1: top-wall pairs couple to the unknown x[3 n_mob]; 0: walls are fixed
- * Returns SJ_OP_OK, SJ_OP_ENOMEM, SJ_OP_ERADII (more than SJ_OP_MAX_RADII distinct radii or
- * SJ_OPK_MAX_CLASS classes; op unusable) or SJ_OP_EBADARG. Pairs may be in any order and
- * orientation; a pair of two wall particles is ignored. Serial; O(n + pairs). */
+ * Returns SJ_OK, or in st SJ_ERR_NOMEM, SJ_ERR_LIMIT (more than SJ_OP_MAX_RADII distinct radii
+ * or SJ_OPK_MAX_CLASS classes; op unusable) or SJ_ERR_INPUT (bad argument). Pairs may be in
+ * any order and orientation; a pair of two wall particles is ignored. Serial; O(n + pairs). */
 int sj_op_build(sj_op *op, const sj_particles *p, const sj_pairs *pl, double delta,
-                double h_cut, int wall_dof);
+                double h_cut, int wall_dof, sj_status *st);
 
 /* sj_op_build_gap -- the same with the gap functions of the step already at hand: gig[q] = 1/g
  * and gL[q] = log(1/g) of list pair q (kernels/pairs.h sj_pairs_gap, as sim/sim.c computes them
  * once per step for the right-hand side), so the build does not take a logarithm per pair again.
- * Both NULL: computed here with libm (sj_op_build). One NULL and not the other: SJ_OP_EBADARG. */
+ * Both NULL: computed here with libm (sj_op_build). One NULL and not the other: SJ_ERR_INPUT. */
 int sj_op_build_gap(sj_op *op, const sj_particles *p, const sj_pairs *pl, const double *gig,
-                    const double *gL, double delta, double h_cut, int wall_dof);
+                    const double *gL, double delta, double h_cut, int wall_dof, sj_status *st);
 
 /* sj_op_set_threads -- partition the rows for nt threads (nt <= 0: omp_get_max_threads(),
- * capped at SJ_OP_MAX_THREADS), now and at later builds. Returns SJ_OP_OK or SJ_OP_ENOMEM. */
-int sj_op_set_threads(sj_op *op, int nt);
+ * capped at SJ_OP_MAX_THREADS), now and at later builds. Returns SJ_OK or SJ_ERR_NOMEM (st). */
+int sj_op_set_threads(sj_op *op, int nt, sj_status *st);
 
 /* sj_op_set_prefetch -- mode 0: prefetch from SJ_OP_PREFETCH_MIN particles on (the default);
  * 1: always; -1: never (benchmarks, tests: the result is the same bit for bit). */
@@ -156,11 +154,11 @@ void sj_op_set_prefetch(sj_op *op, int mode);
  * particle, -2 a top-wall particle with the wall unknown), unit vector (nx[e], ny[e]) from i to
  * j, block coefficients c[e] (the lubrication block structure). Copied; nc = 0 removes them.
  * Call after sj_op_build (a build clears the set). Returns
- * SJ_OP_OK, SJ_OP_ENOMEM or SJ_OP_EBADARG (an index out of range, or -2 without the wall
- * unknown). The blocks are applied serially in list order after the pair stream (a few per
+ * SJ_OK, or SJ_ERR_NOMEM / SJ_ERR_INPUT (an index out of range, or -2 without the wall
+ * unknown) in st. The blocks are applied serially in list order after the pair stream (a few per
  * particle: contacts only), so the apply stays bitwise the same for every thread count. */
 int sj_op_set_stiffness(sj_op *op, int nc, const int *i, const int *j, const double *nx,
-                        const double *ny, const sj_lub_coef *c);
+                        const double *ny, const sj_lub_coef *c, sj_status *st);
 /* sj_op_apply -- y = R x (sj_apply_fn signature: ctx is the sj_op); n_dof entries; x and y
  * must not alias. OpenMP inside (call from serial code); kernels from sj_dispatch(). */
 void sj_op_apply(void *op, const double *x, double *y);
@@ -174,16 +172,11 @@ void sj_op_apply_ref(void *op, const double *x, double *y);
 
 /* sj_op_diag_blocks -- the diagonal 3x3 blocks of R (drag + the i or j block of every pair),
  * row-major, 9 per mobile particle, and *wall_diag = R[3 n_mob][3 n_mob] (0 without the wall
- * unknown; wall_diag may be NULL). For sj_bjacobi3_build. Returns SJ_OP_OK or SJ_OP_EBADARG. */
-int sj_op_diag_blocks(const sj_op *op, double *blocks9, double *wall_diag);
+ * unknown; wall_diag may be NULL). For sj_bjacobi3_build. Returns SJ_OK or SJ_ERR_INPUT (st). */
+int sj_op_diag_blocks(const sj_op *op, double *blocks9, double *wall_diag, sj_status *st);
 
 /* sj_op_bytes_per_apply -- bytes one apply moves under the byte model above. */
 size_t sj_op_bytes_per_apply(const sj_op *op);
-
-/* sj_op_time_apply -- median wall time in seconds of one sj_op_apply over reps (>= 1) timed
- * applies, after one warm-up, on a fixed pseudo-random x. Returns -1 on bad input or no
- * memory. For benchmarks (allocates). */
-double sj_op_time_apply(sj_op *op, int reps);
 
 /* sj_op_free -- release the buffers and zero *op. */
 void sj_op_free(sj_op *op);

@@ -420,25 +420,26 @@ void sj_bjacobi3_free(sj_bjacobi3 **P)
 }
 
 /* Invert one SPD 3x3 block B (row-major) into packed symmetric inv[6] via B = L L^T,
- * B^-1 = L^-T L^-1. Returns SJ_BJ_OK / SJ_BJ_NOT_SYMMETRIC / SJ_BJ_NOT_SPD. */
+ * B^-1 = L^-T L^-1. Returns INV3_OK, INV3_ASYM or INV3_NOT_PD. */
+enum { INV3_OK = 0, INV3_ASYM, INV3_NOT_PD };
 static int inv3_spd(const double *B, double *inv)
 {
     double scale = fmax(fabs(B[0]), fmax(fabs(B[4]), fabs(B[8])));
     double asym = fmax(fabs(B[1] - B[3]), fmax(fabs(B[2] - B[6]), fabs(B[5] - B[7])));
-    if (!isfinite(scale) || !isfinite(asym)) return SJ_BJ_NOT_SPD;
-    if (asym > 1e-10 * scale) return SJ_BJ_NOT_SYMMETRIC;
+    if (!isfinite(scale) || !isfinite(asym)) return INV3_NOT_PD;
+    if (asym > 1e-10 * scale) return INV3_ASYM;
     /* Cholesky of the symmetric part (lower triangle, averaged: asymmetry is at rounding level) */
     double b10 = 0.5 * (B[3] + B[1]), b20 = 0.5 * (B[6] + B[2]), b21 = 0.5 * (B[7] + B[5]);
     double d0 = B[0];
-    if (!(d0 > 0.0) || !isfinite(d0)) return SJ_BJ_NOT_SPD;
+    if (!(d0 > 0.0) || !isfinite(d0)) return INV3_NOT_PD;
     double l00 = sqrt(d0);
     double l10 = b10 / l00, l20 = b20 / l00;
     double d1 = B[4] - l10 * l10;
-    if (!(d1 > 0.0) || !isfinite(d1)) return SJ_BJ_NOT_SPD;
+    if (!(d1 > 0.0) || !isfinite(d1)) return INV3_NOT_PD;
     double l11 = sqrt(d1);
     double l21 = (b21 - l20 * l10) / l11;
     double d2 = B[8] - l20 * l20 - l21 * l21;
-    if (!(d2 > 0.0) || !isfinite(d2)) return SJ_BJ_NOT_SPD;
+    if (!(d2 > 0.0) || !isfinite(d2)) return INV3_NOT_PD;
     double l22 = sqrt(d2);
     /* W = L^-1 (lower triangular) */
     double w00 = 1.0 / l00, w11 = 1.0 / l11, w22 = 1.0 / l22;
@@ -452,34 +453,39 @@ static int inv3_spd(const double *B, double *inv)
     inv[3] = w11 * w11 + w21 * w21;
     inv[4] = w21 * w22;
     inv[5] = w22 * w22;
-    return SJ_BJ_OK;
+    return INV3_OK;
 }
 
-int sj_bjacobi3_build(sj_bjacobi3 *P, const double *blocks, double tail_diag)
+int sj_bjacobi3_build(sj_bjacobi3 *P, const double *blocks, double tail_diag, sj_status *st)
 {
-    if (!P || (!blocks && P->nb > 0)) return SJ_BJ_BADARG;
+    if (!P || (!blocks && P->nb > 0))
+        return sj_fail(st, SJ_ERR_INPUT, "sj_bjacobi3_build: no preconditioner or no blocks");
     P->bad_block = -1;
     const int nb = P->nb;
     int first_bad = nb + 1;
 #pragma omp parallel for schedule(static) if (3 * nb >= SJ_PCG_PAR_MIN) \
     num_threads(par_threads()) reduction(min : first_bad)
     for (int k = 0; k < nb; k++) {
-        if (inv3_spd(blocks + 9 * (size_t)k, P->inv + 6 * (size_t)k) != SJ_BJ_OK && k < first_bad)
+        if (inv3_spd(blocks + 9 * (size_t)k, P->inv + 6 * (size_t)k) != INV3_OK && k < first_bad)
             first_bad = k;
     }
     if (first_bad <= nb - 1) {
         double scratch[6];
         P->bad_block = first_bad;
-        return inv3_spd(blocks + 9 * (size_t)first_bad, scratch);
+        const int why = inv3_spd(blocks + 9 * (size_t)first_bad, scratch);
+        return sj_fail(st, SJ_ERR_NUMERIC, "3x3 diagonal block %d of %d is %s", first_bad, nb,
+                       why == INV3_ASYM ? "not symmetric (|B_ij - B_ji| > 1e-10 max|B_kk|)"
+                                        : "not positive definite (or not finite)");
     }
     if (P->tail) {
         if (!(tail_diag > 0.0) || !isfinite(tail_diag)) {
             P->bad_block = nb;
-            return SJ_BJ_NOT_SPD;
+            return sj_fail(st, SJ_ERR_NUMERIC, "trailing diagonal entry %g of the preconditioner "
+                           "is not positive", tail_diag);
         }
         P->tail_inv = 1.0 / tail_diag;
     }
-    return SJ_BJ_OK;
+    return SJ_OK;
 }
 
 void sj_bjacobi3_apply(void *ctx, const double *restrict r, double *restrict z)
@@ -545,15 +551,18 @@ static double csr_get(const sj_csr *A, int i, int j)
     return 0.0;
 }
 
-int sj_csr_diag_blocks3(const sj_csr *A, int nb, double *blocks, double *tail_diag)
+int sj_csr_diag_blocks3(const sj_csr *A, int nb, double *blocks, double *tail_diag,
+                        sj_status *st)
 {
-    if (!A || nb < 0 || (A->n != 3 * nb && A->n != 3 * nb + 1)) return -1;
+    if (!A || nb < 0 || (A->n != 3 * nb && A->n != 3 * nb + 1))
+        return sj_fail(st, SJ_ERR_INPUT, "sj_csr_diag_blocks3: %d blocks do not fit a matrix of "
+                       "order %d", nb, A ? A->n : -1);
     for (int k = 0; k < nb; k++)
         for (int a = 0; a < 3; a++)
             for (int c = 0; c < 3; c++)
                 blocks[9 * (size_t)k + 3 * a + c] = csr_get(A, 3 * k + a, 3 * k + c);
     if (tail_diag) *tail_diag = A->n == 3 * nb + 1 ? csr_get(A, 3 * nb, 3 * nb) : 0.0;
-    return 0;
+    return SJ_OK;
 }
 
 double sj_csr_symmetry_error(const sj_csr *A)

@@ -34,6 +34,7 @@
 #ifndef SJ_PCG_H
 #define SJ_PCG_H
 #include <stddef.h>
+#include "core/status.h"
 
 /* y = Op x for vectors of the length the operator was built for; x and y never alias. */
 typedef void (*sj_apply_fn)(void *ctx, const double *x, double *y);
@@ -133,13 +134,6 @@ typedef struct sj_bjacobi3 {
     int bad_block; /* after a failed build: first failing block (nb = the tail), else -1 */
 } sj_bjacobi3;
 
-enum {
-    SJ_BJ_OK = 0,
-    SJ_BJ_NOT_SYMMETRIC = -1, /* |B_ij - B_ji| > 1e-10 max|B_kk| */
-    SJ_BJ_NOT_SPD = -2,       /* a Cholesky pivot <= 0 or not finite (or tail diagonal <= 0) */
-    SJ_BJ_BADARG = -3
-};
-
 /* sj_bjacobi3_alloc -- storage for nb blocks and an optional (tail = 1) trailing scalar.
  * NULL when out of memory or nb < 0. Free with sj_bjacobi3_free (NULLs the pointer). */
 sj_bjacobi3 *sj_bjacobi3_alloc(int nb, int tail);
@@ -148,9 +142,11 @@ void sj_bjacobi3_free(sj_bjacobi3 **P);
 /* sj_bjacobi3_build -- invert the diagonal blocks.
  *   blocks    9 nb doubles: block k row-major at blocks + 9 k
  *   tail_diag the trailing diagonal entry (ignored when P->tail == 0)
- * Returns SJ_BJ_OK, or SJ_BJ_NOT_SYMMETRIC / SJ_BJ_NOT_SPD with P->bad_block set to the first
- * failing block (P->nb for the tail); P must not be applied after a failure. No allocation. */
-int sj_bjacobi3_build(sj_bjacobi3 *P, const double *blocks, double tail_diag);
+ * Returns SJ_OK, or SJ_ERR_NUMERIC (a block not symmetric, |B_ij - B_ji| > 1e-10 max|B_kk|, or
+ * not positive definite: a Cholesky pivot <= 0 or not finite; the tail diagonal <= 0; st says
+ * which) with P->bad_block set to the first failing block (P->nb for the tail), or SJ_ERR_INPUT;
+ * P must not be applied after a failure. No allocation. */
+int sj_bjacobi3_build(sj_bjacobi3 *P, const double *blocks, double tail_diag, sj_status *st);
 
 /* sj_bjacobi3_apply -- z = M r with M the block-diagonal inverse; ctx is the sj_bjacobi3. */
 void sj_bjacobi3_apply(void *ctx, const double *r, double *z);
@@ -173,8 +169,9 @@ void sj_csr_apply(void *ctx, const double *x, double *y);
 
 /* sj_csr_diag_blocks3 -- copy the nb diagonal 3x3 blocks (row-major, 9 per block; missing
  * entries are 0) into blocks and, when tail_diag != NULL, A[3 nb][3 nb] into *tail_diag.
- * Requires n == 3 nb or n == 3 nb + 1. Returns 0, or -1 on a size mismatch. */
-int sj_csr_diag_blocks3(const sj_csr *A, int nb, double *blocks, double *tail_diag);
+ * Requires n == 3 nb or n == 3 nb + 1. Returns SJ_OK, or SJ_ERR_INPUT (st) on a size mismatch. */
+int sj_csr_diag_blocks3(const sj_csr *A, int nb, double *blocks, double *tail_diag,
+                        sj_status *st);
 
 /* sj_csr_symmetry_error -- max_ij |A_ij - A_ji| / max_ij |A_ij| (0 for a symmetric matrix);
  * entries missing on one side count as 0. For tests; O(nnz log(row length)). */

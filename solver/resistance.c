@@ -7,13 +7,19 @@
 
 static int grow_int(int **a, int *cap, int need)
 {
-    if (need <= *cap) return 0;
+    if (need <= *cap) return SJ_OK;
     int nc = need + need / 2 + 16;
     int *q = realloc(*a, (size_t)nc * sizeof(int));
-    if (!q) return -1;
+    if (!q) return SJ_ERR_NOMEM;
     *a = q;
     *cap = nc;
-    return 0;
+    return SJ_OK;
+}
+
+static int nomem(sj_status *st, const sj_resistance *r)
+{
+    return sj_fail(st, SJ_ERR_NOMEM, "out of memory for the resistance matrix (%d unknowns)",
+                   r->n_dof);
 }
 
 static void start_cholmod(sj_resistance *r)
@@ -36,7 +42,8 @@ void sj_res_set_mode(sj_resistance *r, const char *mode)
     r->mode_auto = strcmp(mode, "auto") == 0;
 }
 
-int sj_res_pattern(sj_resistance *r, const sj_particles *p, const sj_pairs *pl, int wall_dof)
+int sj_res_pattern(sj_resistance *r, const sj_particles *p, const sj_pairs *pl, int wall_dof,
+                   sj_status *st)
 {
     start_cholmod(r);
     int nm = p->n_mob;
@@ -50,7 +57,7 @@ int sj_res_pattern(sj_resistance *r, const sj_particles *p, const sj_pairs *pl, 
     int cap_mob = r->cap_mob, cap_mob2 = r->cap_mob, cap_col = r->cap_col, cap_pair = r->cap_pair;
     if (grow_int(&r->nlow, &cap_mob, nm) || grow_int(&r->top_rank, &cap_mob2, nm) ||
         grow_int(&r->colp, &cap_col, r->n_dof + 1) || grow_int(&r->pair_slot, &cap_pair, pl->np))
-        return -1;
+        return nomem(st, r);
     r->cap_mob = cap_mob < cap_mob2 ? cap_mob : cap_mob2;
     r->cap_col = cap_col;
     r->cap_pair = cap_pair;
@@ -84,16 +91,16 @@ int sj_res_pattern(sj_resistance *r, const sj_particles *p, const sj_pairs *pl, 
     r->colp[r->n_dof] = nnz;
     r->nnz = nnz;
     int cap_nnz = r->cap_nnz;
-    if (grow_int(&r->rowi, &cap_nnz, nnz)) return -1;
+    if (grow_int(&r->rowi, &cap_nnz, nnz)) return nomem(st, r);
     if (cap_nnz != r->cap_nnz) {
         double *v = realloc(r->val, (size_t)cap_nnz * sizeof(double));
-        if (!v) return -1;
+        if (!v) return nomem(st, r);
         r->val = v;
         r->cap_nnz = cap_nnz;
     }
     /* row indices: lower neighbours per column, then the diagonal rows */
     int *fill = calloc((size_t)nm + 1, sizeof(int));
-    if (!fill) return -1;
+    if (!fill) return nomem(st, r);
     for (int q = 0; q < pl->np; q++) {
         int i = pl->i[q], j = pl->j[q];
         if (i >= nm) continue;
@@ -133,7 +140,7 @@ int sj_res_pattern(sj_resistance *r, const sj_particles *p, const sj_pairs *pl, 
         r->Abb.nzmax = (size_t)r->colp[3 * nm];
     }
     r->need_analyze = 1;
-    return 0;
+    return SJ_OK;
 }
 
 void sj_res_zero(sj_resistance *r) { memset(r->val, 0, (size_t)r->nnz * sizeof(double)); }
@@ -188,13 +195,19 @@ void sj_res_apply(const sj_resistance *r, const double *x, double *y)
     }
 }
 
-static int factor(sj_resistance *r, cholmod_sparse *A, cholmod_factor **L)
+static int cholmod_failed(sj_status *st, const sj_resistance *r, const char *what)
+{
+    return sj_fail(st, r->cm.status == CHOLMOD_OUT_OF_MEMORY ? SJ_ERR_NOMEM : SJ_ERR_NUMERIC,
+                   "CHOLMOD %s failed (status %d, %d unknowns)", what, r->cm.status, r->n_dof);
+}
+
+static int factor(sj_resistance *r, cholmod_sparse *A, cholmod_factor **L, sj_status *st)
 {
     double t0 = omp_get_wtime();
     if (r->need_analyze || !*L) {
         if (*L) cholmod_free_factor(L, &r->cm);
         *L = cholmod_analyze(A, &r->cm);
-        if (!*L) return -2;
+        if (!*L) return cholmod_failed(st, r, "analysis");
         r->n_analyze++;
     }
     double t1 = omp_get_wtime();
@@ -207,13 +220,14 @@ static int factor(sj_resistance *r, cholmod_sparse *A, cholmod_factor **L)
         size_t m = (*L)->minor;
         const int *perm = (*L)->Perm;
         r->not_posdef_dof = (perm && m < (*L)->n) ? perm[m] : (int)m;
-        return -1;
+        return sj_fail(st, SJ_ERR_NUMERIC, "resistance matrix not positive definite (CHOLMOD) at "
+                       "unknown %d", r->not_posdef_dof);
     }
-    return r->cm.status < 0 ? -2 : 0;
+    return r->cm.status < 0 ? cholmod_failed(st, r, "factorisation") : SJ_OK;
 }
 
 static int solve_with(sj_resistance *r, cholmod_factor *L, int n, int nrhs, const double *b,
-                      double *x)
+                      double *x, sj_status *st)
 {
     double t0 = omp_get_wtime();
     cholmod_dense B;
@@ -226,34 +240,34 @@ static int solve_with(sj_resistance *r, cholmod_factor *L, int n, int nrhs, cons
     B.xtype = CHOLMOD_REAL;
     B.dtype = CHOLMOD_DOUBLE;
     cholmod_dense *X = cholmod_solve(CHOLMOD_A, L, &B, &r->cm);
-    if (!X) return -2;
+    if (!X) return cholmod_failed(st, r, "solve");
     memcpy(x, X->x, (size_t)n * nrhs * sizeof(double));
     cholmod_free_dense(&X, &r->cm);
     r->t_solve = omp_get_wtime() - t0;
-    return 0;
+    return SJ_OK;
 }
 
-int sj_res_factor_solve(sj_resistance *r, const double *b, double *x, int schur)
+int sj_res_factor_solve(sj_resistance *r, const double *b, double *x, int schur, sj_status *st)
 {
     r->not_posdef_dof = -1;
     int rc;
     if (!schur || !r->wall_dof) {
-        rc = factor(r, &r->A, &r->L);
+        rc = factor(r, &r->A, &r->L, st);
         r->need_analyze = 0;
         if (rc) return rc;
-        return solve_with(r, r->L, r->n_dof, 1, b, x);
+        return solve_with(r, r->L, r->n_dof, 1, b, x, st);
     }
     /* SM3: V' = R_bb^-1 (b_b - c v_y) with c the top-wall column; two right-hand sides */
     int nb = 3 * r->n_mob;
-    rc = factor(r, &r->Abb, &r->Lbb);
+    rc = factor(r, &r->Abb, &r->Lbb, st);
     r->need_analyze = 0;
     if (rc) return rc;
     double *rhs = calloc((size_t)2 * nb, sizeof(double)), *z = malloc((size_t)2 * nb * sizeof(double));
-    if (!rhs || !z) { free(rhs); free(z); return -2; }
+    if (!rhs || !z) { free(rhs); free(z); return nomem(st, r); }
     memcpy(rhs, b, (size_t)nb * sizeof(double));
     int c0 = r->colp[nb];
     for (int k = c0; k < r->nnz - 1; k++) rhs[nb + r->rowi[k]] = r->val[k];
-    rc = solve_with(r, r->Lbb, nb, 2, rhs, z);
+    rc = solve_with(r, r->Lbb, nb, 2, rhs, z, st);
     if (!rc) {
         double cz1 = 0.0, cz2 = 0.0;
         for (int k = c0; k < r->nnz - 1; k++) {

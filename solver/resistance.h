@@ -40,8 +40,9 @@ typedef struct sj_resistance {
 } sj_resistance;
 
 /* Build the pattern from the pair list (pairs must be sorted by (i, j), mobile particles first).
- * wall_dof = 1 adds the top-wall unknown. Returns 0 or -1 (no memory). */
-int sj_res_pattern(sj_resistance *r, const sj_particles *p, const sj_pairs *pl, int wall_dof);
+ * wall_dof = 1 adds the top-wall unknown. Returns SJ_OK or SJ_ERR_NOMEM (st). */
+int sj_res_pattern(sj_resistance *r, const sj_particles *p, const sj_pairs *pl, int wall_dof,
+                   sj_status *st);
 
 /* CHOLMOD factorisation kind: "auto", "simplicial" or "supernodal" (parameter cholmod_mode).
  * Debian's CHOLMOD runs parts of the supernodal factorisation on a fixed 4 OpenMP threads; on 2
@@ -68,9 +69,9 @@ void sj_res_apply(const sj_resistance *r, const double *x, double *y);
 
 /* Factorise (analysing first when the pattern changed) and solve R x = b with CHOLMOD.
  * schur = 1 (walls only): factor the mobile block alone and get v_y from the SM3 Schur formula
- * with two right-hand sides. Returns 0, or -1 with r->not_posdef_dof set (not positive
- * definite) or -2 (other CHOLMOD failure). */
-int sj_res_factor_solve(sj_resistance *r, const double *b, double *x, int schur);
+ * with two right-hand sides. Returns SJ_OK, or in st SJ_ERR_NUMERIC (not positive definite:
+ * r->not_posdef_dof is the unknown, else -1 for another CHOLMOD failure) or SJ_ERR_NOMEM. */
+int sj_res_factor_solve(sj_resistance *r, const double *b, double *x, int schur, sj_status *st);
 
 void sj_res_free(sj_resistance *r);
 

@@ -43,7 +43,7 @@ static double rc_max(void) { return 2.0 * A_L * (1.0 + 0.5 * H_CUT) + SKIN; }
 static void make_le(sj_particles *p, sj_box *b, int n, double phi, double aspect, double shift_frac,
                     uint64_t seed)
 {
-    assert_int_equal(sj_particles_alloc(p, n), 0);
+    assert_int_equal(sj_particles_alloc(p, n, NULL), 0);
     p->n_mob = n;
     double area = 0.0;
     for (int k = 0; k < n; k++) {
@@ -66,7 +66,7 @@ static void make_le(sj_particles *p, sj_box *b, int n, double phi, double aspect
 static void make_walls(sj_particles *p, sj_box *b, int n_mob, double lx, double H, uint64_t seed)
 {
     int nw = (int)(lx / (2.0 * A_S));
-    assert_int_equal(sj_particles_alloc(p, n_mob + 2 * nw), 0);
+    assert_int_equal(sj_particles_alloc(p, n_mob + 2 * nw, NULL), 0);
     p->n_mob = n_mob;
     memset(b, 0, sizeof *b);
     b->kind = SJ_GEOM_WALLS;
@@ -179,8 +179,8 @@ static void check_config(const sj_particles *p, const sj_box *b, int indep)
     sj_pairs fast, ref;
     memset(&fast, 0, sizeof fast);
     memset(&ref, 0, sizeof ref);
-    assert_int_equal(sj_pairlist_build(&c, p, b, H_CUT, SKIN, &fast), 0);
-    assert_int_equal(sj_pairlist_build_ref(p, b, H_CUT, SKIN, &ref), 0);
+    assert_int_equal(sj_pairlist_build(&c, p, b, H_CUT, SKIN, &fast, NULL), 0);
+    assert_int_equal(sj_pairlist_build_ref(p, b, H_CUT, SKIN, &ref, NULL), 0);
     assert_list_structure(&fast, p);
     assert_lists_equal(&fast, &ref, p->n);
     if (indep) assert_matches_all_images(&fast, p, b);
@@ -202,7 +202,7 @@ static void test_walls_box_matches_ref(void **state)
     memset(&c, 0, sizeof c);
     sj_pairs pl;
     memset(&pl, 0, sizeof pl);
-    assert_int_equal(sj_pairlist_build(&c, &p, &b, H_CUT, SKIN, &pl), 0);
+    assert_int_equal(sj_pairlist_build(&c, &p, &b, H_CUT, SKIN, &pl, NULL), 0);
     int wall_mob = 0;
     for (int k = 0; k < pl.np; k++) wall_mob += p.kind[pl.i[k]] != 0 || p.kind[pl.j[k]] != 0;
     assert_true(wall_mob > 20);
@@ -245,7 +245,7 @@ static void test_small_boxes_match_ref(void **state)
                 sj_box b;
                 double lx = sizes[ix] * rc, ly = sizes[iy] * rc;
                 int n = 4 + (int)(1.2 * lx * ly / (SJ_PI * 1.0));
-                assert_int_equal(sj_particles_alloc(&p, n), 0);
+                assert_int_equal(sj_particles_alloc(&p, n, NULL), 0);
                 p.n_mob = n;
                 memset(&b, 0, sizeof b);
                 b.kind = SJ_GEOM_LE;
@@ -261,7 +261,7 @@ static void test_small_boxes_match_ref(void **state)
                 check_config(&p, &b, lx > 2.0 * rc && ly > 2.0 * rc);
                 sj_pairs pl;
                 memset(&pl, 0, sizeof pl);
-                assert_int_equal(sj_pairlist_build_ref(&p, &b, H_CUT, SKIN, &pl), 0);
+                assert_int_equal(sj_pairlist_build_ref(&p, &b, H_CUT, SKIN, &pl, NULL), 0);
                 n_pairs += pl.np;
                 sj_pairs_free(&pl);
                 sj_particles_free(&p);
@@ -285,7 +285,7 @@ static void test_le_image_sign(void **state)
 {
     (void)state;
     sj_particles p;
-    assert_int_equal(sj_particles_alloc(&p, 3), 0);
+    assert_int_equal(sj_particles_alloc(&p, 3, NULL), 0);
     p.n_mob = 3;
     sj_box b = {.kind = SJ_GEOM_LE, .lx = 20.0, .ly = 20.0, .le_shift = 5.0};
     const double xs[] = {7.0, 2.2, 11.8}, ys[] = {19.5, 0.3, 0.3};
@@ -298,7 +298,7 @@ static void test_le_image_sign(void **state)
     memset(&c, 0, sizeof c);
     sj_pairs pl;
     memset(&pl, 0, sizeof pl);
-    assert_int_equal(sj_pairlist_build(&c, &p, &b, H_CUT, SKIN, &pl), 0);
+    assert_int_equal(sj_pairlist_build(&c, &p, &b, H_CUT, SKIN, &pl, NULL), 0);
     assert_int_equal(pl.np, 1);
     assert_int_equal(pl.i[0], 0);
     assert_int_equal(pl.j[0], 1);
@@ -314,7 +314,7 @@ static void test_wall_wall_excluded(void **state)
 {
     (void)state;
     sj_particles p;
-    assert_int_equal(sj_particles_alloc(&p, 3), 0);
+    assert_int_equal(sj_particles_alloc(&p, 3, NULL), 0);
     p.n_mob = 1;
     sj_box b = {.kind = SJ_GEOM_WALLS, .lx = 20.0, .y_bot = 0.0, .y_top = 10.0};
     const double xs[] = {2.0, 1.0, 3.0}, ys[] = {1.5, 0.0, 0.0};
@@ -328,14 +328,14 @@ static void test_wall_wall_excluded(void **state)
     memset(&c, 0, sizeof c);
     sj_pairs pl;
     memset(&pl, 0, sizeof pl);
-    assert_int_equal(sj_pairlist_build(&c, &p, &b, H_CUT, SKIN, &pl), 0);
+    assert_int_equal(sj_pairlist_build(&c, &p, &b, H_CUT, SKIN, &pl, NULL), 0);
     assert_int_equal(pl.np, 2);
     assert_int_equal(pl.j[0], 1);
     assert_int_equal(pl.j[1], 2);
     /* periodic x: a mobile particle at x = 19.5 sees the wall particle at x = 1 across lx */
     p.x[0] = 19.5;
     p.y[0] = 1.0;
-    assert_int_equal(sj_pairlist_build(&c, &p, &b, H_CUT, SKIN, &pl), 0);
+    assert_int_equal(sj_pairlist_build(&c, &p, &b, H_CUT, SKIN, &pl, NULL), 0);
     assert_int_equal(pl.np, 1);
     assert_int_equal(pl.j[0], 1);
     sj_pairs_free(&pl);
@@ -348,7 +348,7 @@ static double code_of(int i, int j) { return 1.0 + i * 100003.0 + j; }
 static void copy_pairs(sj_pairs *dst, const sj_pairs *src, int n)
 {
     memset(dst, 0, sizeof *dst);
-    assert_int_equal(sj_pairs_reserve(dst, src->np, n), 0);
+    assert_int_equal(sj_pairs_reserve(dst, src->np, n, NULL), 0);
     dst->np = src->np;
     memcpy(dst->start, src->start, (size_t)(n + 1) * sizeof(int));
     memcpy(dst->i, src->i, (size_t)src->np * sizeof(int));
@@ -366,7 +366,7 @@ static void history_case(sj_particles *p, const sj_box *b, uint64_t seed)
     memset(&c, 0, sizeof c);
     sj_pairs pl;
     memset(&pl, 0, sizeof pl);
-    assert_int_equal(sj_pairlist_build(&c, p, b, H_CUT, SKIN, &pl), 0);
+    assert_int_equal(sj_pairlist_build(&c, p, b, H_CUT, SKIN, &pl, NULL), 0);
     for (int k = 0; k < pl.np; k++) {
         pl.xi[k] = k % 3 ? 0.0 : code_of(pl.i[k], pl.j[k]);
         pl.contact[k] = k % 5 == 0;
@@ -380,8 +380,8 @@ static void history_case(sj_particles *p, const sj_box *b, uint64_t seed)
         p->x[k] -= b->lx * floor(p->x[k] / b->lx);
         if (b->kind == SJ_GEOM_LE) p->y[k] -= b->ly * floor(p->y[k] / b->ly);
     }
-    assert_int_equal(sj_pairlist_build(&c, p, b, H_CUT, SKIN, &pl), 0);
-    assert_int_equal(sj_pairlist_build_ref(p, b, H_CUT, SKIN, &pl_ref), 0);
+    assert_int_equal(sj_pairlist_build(&c, p, b, H_CUT, SKIN, &pl, NULL), 0);
+    assert_int_equal(sj_pairlist_build_ref(p, b, H_CUT, SKIN, &pl_ref, NULL), 0);
     assert_lists_equal(&pl, &pl_ref, n);
     int carried = 0, fresh = 0;
     for (int k = 0; k < pl.np; k++) {
@@ -435,14 +435,14 @@ static void test_rebuild_reuses_buffers(void **state)
     memset(&c, 0, sizeof c);
     sj_pairs pl;
     memset(&pl, 0, sizeof pl);
-    assert_int_equal(sj_pairlist_build(&c, &p, &b, H_CUT, SKIN, &pl), 0);
+    assert_int_equal(sj_pairlist_build(&c, &p, &b, H_CUT, SKIN, &pl, NULL), 0);
     for (int k = 0; k < pl.np; k++) pl.xi[k] = code_of(pl.i[k], pl.j[k]);
     const int np1 = pl.np;
-    assert_int_equal(sj_pairlist_build(&c, &p, &b, H_CUT, SKIN, &pl), 0);
+    assert_int_equal(sj_pairlist_build(&c, &p, &b, H_CUT, SKIN, &pl, NULL), 0);
     const void *i2 = pl.i, *xi2 = pl.xi, *s2 = pl.start, *nx2 = pl.nx, *h2 = c.head;
-    assert_int_equal(sj_pairlist_build(&c, &p, &b, H_CUT, SKIN, &pl), 0);
+    assert_int_equal(sj_pairlist_build(&c, &p, &b, H_CUT, SKIN, &pl, NULL), 0);
     assert_ptr_not_equal(pl.i, i2);
-    assert_int_equal(sj_pairlist_build(&c, &p, &b, H_CUT, SKIN, &pl), 0);
+    assert_int_equal(sj_pairlist_build(&c, &p, &b, H_CUT, SKIN, &pl, NULL), 0);
     assert_ptr_equal(pl.i, i2);
     assert_ptr_equal(pl.xi, xi2);
     assert_ptr_equal(pl.start, s2);
@@ -464,7 +464,7 @@ static void cutoff_case(sj_box *b, double lx, double ly, uint64_t seed)
     const int npair = 600;
     const double rc = rc_max();
     sj_particles p;
-    assert_int_equal(sj_particles_alloc(&p, 2 * npair), 0);
+    assert_int_equal(sj_particles_alloc(&p, 2 * npair, NULL), 0);
     p.n_mob = 2 * npair;
     for (int q = 0; q < npair; q++) {
         double th = 2.0 * SJ_PI * urand(&seed), d = rc * (q % 2 ? 1.0 + 1e-10 : 1.0 - 1e-10);
@@ -481,7 +481,7 @@ static void cutoff_case(sj_box *b, double lx, double ly, uint64_t seed)
     memset(&c, 0, sizeof c);
     sj_pairs pl;
     memset(&pl, 0, sizeof pl);
-    assert_int_equal(sj_pairlist_build(&c, &p, b, H_CUT, SKIN, &pl), 0);
+    assert_int_equal(sj_pairlist_build(&c, &p, b, H_CUT, SKIN, &pl, NULL), 0);
     for (int q = 0; q < npair; q++)
         assert_int_equal(find_pair(&pl, 2 * q, 2 * q + 1) >= 0, q % 2 == 0);
     check_config(&p, b, 0);
@@ -514,7 +514,7 @@ static void edge_case(const sj_box *b, double xi, double yi, double xj, double y
     const int nf = 40;
     for (int swap = 0; swap < 2; swap++) {
         sj_particles p;
-        assert_int_equal(sj_particles_alloc(&p, nf + 2), 0);
+        assert_int_equal(sj_particles_alloc(&p, nf + 2, NULL), 0);
         p.n_mob = nf + 2;
         for (int k = 0; k < nf + 2; k++) {
             p.a[k] = A_S;
@@ -528,7 +528,7 @@ static void edge_case(const sj_box *b, double xi, double yi, double xj, double y
         memset(&c, 0, sizeof c);
         sj_pairs pl;
         memset(&pl, 0, sizeof pl);
-        assert_int_equal(sj_pairlist_build(&c, &p, b, H_CUT, SKIN, &pl), 0);
+        assert_int_equal(sj_pairlist_build(&c, &p, b, H_CUT, SKIN, &pl, NULL), 0);
         assert_int_equal(c.ncx, 10);
         assert_true(find_pair(&pl, 0, 1) >= 0);
         check_config(&p, b, 0);
@@ -566,14 +566,14 @@ static void test_empty_and_single(void **state)
     sj_pairs pl;
     memset(&pl, 0, sizeof pl);
     for (int n = 0; n <= 1; n++) {
-        assert_int_equal(sj_particles_alloc(&p, n), 0);
+        assert_int_equal(sj_particles_alloc(&p, n, NULL), 0);
         p.n_mob = n;
         if (n) p.a[0] = 1.0;
-        assert_int_equal(sj_pairlist_build(&c, &p, &b, H_CUT, SKIN, &pl), 0);
+        assert_int_equal(sj_pairlist_build(&c, &p, &b, H_CUT, SKIN, &pl, NULL), 0);
         assert_int_equal(pl.np, 0);
         assert_int_equal(pl.start[0], 0);
         assert_int_equal(pl.start[n], 0);
-        assert_int_equal(sj_pairlist_build_ref(&p, &b, H_CUT, SKIN, &pl), 0);
+        assert_int_equal(sj_pairlist_build_ref(&p, &b, H_CUT, SKIN, &pl, NULL), 0);
         assert_int_equal(pl.np, 0);
         sj_particles_free(&p);
     }
@@ -593,7 +593,7 @@ static void test_morton_order(void **state)
     char *seen = calloc((size_t)p.n, 1);
     assert_non_null(perm);
     assert_non_null(seen);
-    assert_int_equal(sj_cells_morton_order(&p, &b, rc_max(), perm), 0);
+    assert_int_equal(sj_cells_morton_order(&p, &b, rc_max(), perm, NULL), 0);
     for (int k = 0; k < p.n; k++) {
         assert_true(perm[k] >= 0 && perm[k] < p.n);
         assert_false(seen[perm[k]]);
@@ -609,7 +609,7 @@ static void test_morton_order(void **state)
     assert_true(d_z < 0.1 * d_id);
     assert_true(d_z / (p.n_mob - 1) < 2.0 * rc_max());
     sj_particles q;
-    assert_int_equal(sj_particles_alloc(&q, p.n), 0);
+    assert_int_equal(sj_particles_alloc(&q, p.n, NULL), 0);
     q.n_mob = p.n_mob;
     for (int k = 0; k < p.n; k++) {
         q.x[k] = p.x[perm[k]];
@@ -618,7 +618,7 @@ static void test_morton_order(void **state)
         q.kind[k] = p.kind[perm[k]];
     }
     check_config(&q, &b, 0);
-    assert_int_equal(sj_cells_morton_order(&p, &b, 0.0, perm), -1);
+    assert_int_equal(sj_cells_morton_order(&p, &b, 0.0, perm, NULL), SJ_ERR_INPUT);
     for (int k = 0; k < p.n; k++) assert_int_equal(perm[k], k);
     sj_particles_free(&q);
     free(perm);

@@ -33,9 +33,9 @@ static void check_abs(double got, double want, double atol, const char *what)
     }
 }
 
-static void test_normal_spring(void **st)
+static void test_normal_spring(void **state)
 {
-    (void)st;
+    (void)state;
     double nx = 0.6, ny = -0.8, xi = 0.0, fi[3], fj[3];
     double h = -0.01; /* |kn h| = 20 > f_rep */
     int s = sj_contact_spring_ref(&CP, AI, AJ, h, nx, ny, &xi, fi, fj);
@@ -50,9 +50,9 @@ static void test_normal_spring(void **st)
     check_abs(fj[2], 0.0, 0.0, "no normal torque j");
 }
 
-static void test_no_contact(void **st)
+static void test_no_contact(void **state)
 {
-    (void)st;
+    (void)state;
     double xi = 0.3, fi[3] = {1, 1, 1}, fj[3] = {1, 1, 1};
     int s = sj_contact_spring_ref(&CP, AI, AJ, 1e-9, 1.0, 0.0, &xi, fi, fj);
     assert_int_equal(s, SJ_CT_NONE);
@@ -63,9 +63,9 @@ static void test_no_contact(void **st)
     }
 }
 
-static void test_frictionless_threshold(void **st)
+static void test_frictionless_threshold(void **state)
 {
-    (void)st;
+    (void)state;
     const double hs[] = {0.0, -1e-4, -2.5e-4, -5e-4}; /* |kn h| = 0, 0.2, 0.5, 1 = f_rep */
     for (int k = 0; k < 4; k++) {
         double xi = 0.004, fi[3], fj[3], nx = 0.0, ny = 1.0;
@@ -85,9 +85,9 @@ static void test_frictionless_threshold(void **st)
     check_abs(xi, 1e-7, 0.0, "xi kept just above f_rep");
 }
 
-static void test_stick(void **st)
+static void test_stick(void **state)
 {
-    (void)st;
+    (void)state;
     /* h = -0.005: |kn h| = 10, bound = 0.5 (10 - 1) = 4.5; xi = 0.004: kt xi = 4 < 4.5 */
     double nx = 0.8, ny = 0.6, tx = -0.6, ty = 0.8;
     const double xis[] = {0.004, -0.004, 0.0045 - 1e-12};
@@ -106,9 +106,9 @@ static void test_stick(void **st)
     }
 }
 
-static void test_slide(void **st)
+static void test_slide(void **state)
 {
-    (void)st;
+    (void)state;
     const double xis[] = {0.02, -0.02, 0.0046};
     for (int k = 0; k < 3; k++) {
         double xi = xis[k], fi[3], fj[3], nx = 1.0, ny = 0.0;
@@ -130,9 +130,9 @@ static void test_slide(void **st)
     }
 }
 
-static void test_pair_balance(void **st)
+static void test_pair_balance(void **state)
 {
-    (void)st;
+    (void)state;
     uint64_t z = 99;
     for (int k = 0; k < 100; k++) {
         z = z * 6364136223846793005ULL + 1442695040888963407ULL;
@@ -151,9 +151,9 @@ static void test_pair_balance(void **st)
     }
 }
 
-static void test_vt_kinematics(void **st)
+static void test_vt_kinematics(void **state)
 {
-    (void)st;
+    (void)state;
     double nx = cos(0.4), ny = sin(0.4), tx = -ny, ty = nx;
     double d = AI + AJ; /* touching: h = 0 */
     double xi_ = 1.3, yi_ = -0.7, xj_ = xi_ + d * nx, yj_ = yi_ + d * ny;
@@ -182,9 +182,9 @@ static void test_vt_kinematics(void **st)
               "rigid rotation at overlap: O(h) vt");
 }
 
-static void test_spring_power(void **st)
+static void test_spring_power(void **state)
 {
-    (void)st;
+    (void)state;
     /* With d xi / dt = vt (the integrator's rule), the tangential spring power on the particles
      * f_i.v_i + f_j.v_j + T_i w_i + T_j w_j must be -kt xi vt, for any velocities: this ties the
      * torque signs of sj_contact_spring_ref to sj_contact_vt. */

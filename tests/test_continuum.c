@@ -59,8 +59,9 @@ static int nodes_for(double H, double dy)
 /* P_b(0⁺) of one layer; fails the test if the solve fails. */
 static double pb0(sj_model_setup su)
 {
-    char err[256];
-    sj_model *m = sj_model_create(&su, err, sizeof err);
+    sj_status st = SJ_STATUS_INIT;
+    sj_model *m;
+    if (sj_model_create(&m, &su, &st)) fail_msg("%s", st.msg);
     assert_non_null(m);
     assert_int_equal(sj_model_solve_instant(m), SJ_MODEL_OK);
     sj_model_obs o;
@@ -132,18 +133,21 @@ static void test_flowrule_fit(void **state)
         mu[k] = 0.3 + 0.9 * pow(J[k], 0.55);
     }
     double c0, c1, e, rms;
-    assert_int_equal(sj_flowrule_fit_power(N, J, phi, 0.05, 2.0, &c0, &c1, &e, &rms), 0);
+    assert_int_equal(sj_flowrule_fit_power(N, J, phi, 0.05, 2.0, &c0, &c1, &e, &rms, NULL), 0);
     assert_float_equal(c0, 0.8, 1e-7);
     assert_float_equal(c1, -0.6, 1e-6);
     assert_float_equal(e, 0.45, 1e-6);
     assert_true(rms < 1e-9);
-    assert_int_equal(sj_flowrule_fit_power(N, J, mu, 0.05, 2.0, &c0, &c1, &e, NULL), 0);
+    assert_int_equal(sj_flowrule_fit_power(N, J, mu, 0.05, 2.0, &c0, &c1, &e, NULL, NULL), 0);
     assert_float_equal(c0, 0.3, 1e-7);
     assert_float_equal(c1, 0.9, 1e-6);
     assert_float_equal(e, 0.55, 1e-6);
     J[3] = -1.0;
-    assert_int_equal(sj_flowrule_fit_power(N, J, mu, 0.05, 2.0, &c0, &c1, &e, NULL), -1);
-    assert_int_equal(sj_flowrule_fit_power(2, J, mu, 0.05, 2.0, &c0, &c1, &e, NULL), -1);
+    sj_status st = SJ_STATUS_INIT;
+    assert_int_equal(sj_flowrule_fit_power(N, J, mu, 0.05, 2.0, &c0, &c1, &e, NULL, &st),
+                     SJ_ERR_INPUT);
+    assert_non_null(strstr(st.msg, "point 3"));
+    assert_int_equal(sj_flowrule_fit_power(2, J, mu, 0.05, 2.0, &c0, &c1, &e, NULL, NULL), SJ_ERR_INPUT);
 }
 
 /* ---- instantaneous (0⁺) solve ------------------------------------------------------------ */
@@ -158,8 +162,9 @@ static void test_linear_limit_parabola(void **state)
     su.fr.k0 = su.fr.k1 = 0.0;
     su.fr.phi0 = su.fr.phi1 = 0.80;
     su.phi_init = 0.82;
-    char err[256];
-    sj_model *m = sj_model_create(&su, err, sizeof err);
+    sj_status st = SJ_STATUS_INIT;
+    sj_model *m;
+    if (sj_model_create(&m, &su, &st)) fail_msg("%s", st.msg);
     assert_non_null(m);
     assert_int_equal(sj_model_solve_instant(m), SJ_MODEL_OK);
     int n = sj_model_nodes(m);
@@ -267,8 +272,9 @@ static void test_transient_mass(void **state)
     (void)state;
     sj_model_setup su = fig3_setup(100.0, 401, 0);
     su.P_ext = 0.75;
-    char err[256];
-    sj_model *m = sj_model_create(&su, err, sizeof err);
+    sj_status st = SJ_STATUS_INIT;
+    sj_model *m;
+    if (sj_model_create(&m, &su, &st)) fail_msg("%s", st.msg);
     assert_non_null(m);
     double M = sj_model_mass(m);
     const double strains[] = {1e-3, 1e-2, 0.1, 0.5, 1.0, 2.0, 5.0};
@@ -294,8 +300,9 @@ static void test_transient_relaxes(void **state)
     (void)state;
     sj_model_setup su = fig3_setup(10.0, 81, 0);
     su.P_ext = 0.75;
-    char err[256];
-    sj_model *m = sj_model_create(&su, err, sizeof err);
+    sj_status st = SJ_STATUS_INIT;
+    sj_model *m;
+    if (sj_model_create(&m, &su, &st)) fail_msg("%s", st.msg);
     assert_non_null(m);
     assert_int_equal(sj_model_advance(m, 300.0), SJ_MODEL_OK);
     int n = sj_model_nodes(m);
@@ -322,8 +329,9 @@ static void test_transient_rtol(void **state)
     for (int k = 0; k < 2; k++) {
         sj_model_setup su = fig3_setup(50.0, 201, 0);
         su.rtol = k ? 1e-8 : 1e-6;
-        char err[256];
-        sj_model *m = sj_model_create(&su, err, sizeof err);
+        sj_status st = SJ_STATUS_INIT;
+        sj_model *m;
+        if (sj_model_create(&m, &su, &st)) fail_msg("%s", st.msg);
         assert_non_null(m);
         assert_int_equal(sj_model_advance(m, 1.0), SJ_MODEL_OK);
         sj_model_obs o;

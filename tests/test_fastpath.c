@@ -69,7 +69,7 @@ static void morton_reorder(sj_sim *s)
     double *tmp = malloc((size_t)n * sizeof *tmp);
     int *itmp = malloc((size_t)n * sizeof *itmp);
     assert_true(perm && tmp && itmp);
-    assert_int_equal(sj_cells_morton_order(p, &s->box, 3.0, perm), 0);
+    assert_int_equal(sj_cells_morton_order(p, &s->box, 3.0, perm, NULL), 0);
     double *f[3] = {p->x, p->y, p->a};
     for (int c = 0; c < 3; c++) {
         for (int k = 0; k < nm; k++) tmp[k] = f[c][perm[k]];
@@ -78,7 +78,7 @@ static void morton_reorder(sj_sim *s)
     for (int k = 0; k < nm; k++) itmp[k] = p->id[perm[k]];
     memcpy(p->id, itmp, (size_t)nm * sizeof *itmp);
     s->pl.np = 0;
-    assert_int_equal(sj_sim_update_pairs(s, 1), 0);
+    assert_int_equal(sj_sim_update_pairs(s, 1, NULL), 0);
     free(perm); free(tmp); free(itmp);
 }
 
@@ -98,17 +98,17 @@ static sj_sim *make_state_order(int kind, int n, int random)
     p.seed = 11;
     sj_sim *s = calloc(1, sizeof *s);
     assert_non_null(s);
-    char err[512];
-    if (sj_sim_init(s, &p, err, sizeof err)) fail_msg("init: %s", err);
+    sj_status st = SJ_STATUS_INIT;
+    if (sj_sim_init(s, &p, &st)) fail_msg("init: %s", st.msg);
     if (kind == ST_WALLS_CONTACT || kind == ST_LE_CONTACT) {
         for (int k = 0; k < s->p.n_mob; k++) s->p.a[k] *= 1.01;
-        assert_int_equal(sj_sim_update_pairs(s, 1), 0);
+        assert_int_equal(sj_sim_update_pairs(s, 1, NULL), 0);
     } else if (kind == ST_LE_MANY_CLASSES) { /* 6 mobile radii: 36 classes, the gather path */
         for (int k = 0; k < s->p.n_mob; k++) s->p.a[k] *= 1.0 + 1e-3 * (k % 3);
-        assert_int_equal(sj_sim_update_pairs(s, 1), 0);
+        assert_int_equal(sj_sim_update_pairs(s, 1, NULL), 0);
     }
     if (!random) morton_reorder(s);
-    if (sj_sim_solve(s, err, sizeof err)) fail_msg("solve: %s", err);
+    if (sj_sim_solve(s, &st)) fail_msg("solve: %s", st.msg);
     return s;
 }
 static sj_sim *make_state(int kind, int n) { return make_state_order(kind, n, 0); }
@@ -117,8 +117,8 @@ static int wall_dof_of(const sj_sim *s) { return s->box.kind == SJ_GEOM_WALLS; }
 
 static void build(sj_op *op, const sj_sim *s)
 {
-    assert_int_equal(sj_op_build(op, &s->p, &s->pl, s->prm.delta, s->prm.h_cut, wall_dof_of(s)),
-                     SJ_OP_OK);
+    assert_int_equal(sj_op_build(op, &s->p, &s->pl, s->prm.delta, s->prm.h_cut, wall_dof_of(s), NULL),
+                     SJ_OK);
     assert_int_equal(op->n_dof, s->sol.res.n_dof);
 }
 
@@ -156,25 +156,25 @@ static void ref_matches_assembled(int kind)
     sj_op_free(&op);
     free_state(s);
 }
-static void test_ref_matches_assembled_walls(void **st)
+static void test_ref_matches_assembled_walls(void **state)
 {
-    (void)st;
+    (void)state;
     ref_matches_assembled(ST_WALLS);
 }
-static void test_ref_matches_assembled_le(void **st) { (void)st; ref_matches_assembled(ST_LE); }
-static void test_ref_matches_assembled_walls_contacts(void **st)
+static void test_ref_matches_assembled_le(void **state) { (void)state; ref_matches_assembled(ST_LE); }
+static void test_ref_matches_assembled_walls_contacts(void **state)
 {
-    (void)st;
+    (void)state;
     ref_matches_assembled(ST_WALLS_CONTACT);
 }
-static void test_ref_matches_assembled_le_contacts(void **st)
+static void test_ref_matches_assembled_le_contacts(void **state)
 {
-    (void)st;
+    (void)state;
     ref_matches_assembled(ST_LE_CONTACT);
 }
-static void test_ref_matches_assembled_many_classes(void **st)
+static void test_ref_matches_assembled_many_classes(void **state)
 {
-    (void)st;
+    (void)state;
     ref_matches_assembled(ST_LE_MANY_CLASSES);
 }
 
@@ -203,9 +203,9 @@ static double kernels_vs_ref(const sj_kernels *kern, int kind)
     return worst;
 }
 
-static void test_ref_kernels_match_ref(void **st)
+static void test_ref_kernels_match_ref(void **state)
 {
-    (void)st;
+    (void)state;
     for (int kind = 0; kind < ST_COUNT; kind++) {
         double d = kernels_vs_ref(sj_dispatch_ref(), kind);
         print_message("  ref kernels, %s: rel diff %.2e\n", st_name[kind], d);
@@ -213,9 +213,9 @@ static void test_ref_kernels_match_ref(void **st)
     }
 }
 
-static void test_avx2_matches_ref(void **st)
+static void test_avx2_matches_ref(void **state)
 {
-    (void)st;
+    (void)state;
     const sj_kernels *k = sj_dispatch_avx2();
     if (!k) {
         print_message("  CPU lacks AVX2/FMA: AVX2 kernel not tested\n");
@@ -230,9 +230,9 @@ static void test_avx2_matches_ref(void **st)
 
 /* The software prefetch of the AVX2 pair kernel (on from SJ_OP_PREFETCH_MIN particles) is a
  * hint: forced on for a small state, the apply is the same bit for bit as with it off. */
-static void test_avx2_prefetch_bitwise(void **st)
+static void test_avx2_prefetch_bitwise(void **state)
 {
-    (void)st;
+    (void)state;
     const sj_kernels *k = sj_dispatch_avx2();
     if (!k) {
         print_message("  CPU lacks AVX2/FMA: AVX2 kernel not tested\n");
@@ -259,9 +259,9 @@ static void test_avx2_prefetch_bitwise(void **st)
 
 /* ---- algebra: symmetry and positivity ------------------------------------------------------ */
 
-static void test_symmetric_positive(void **st)
+static void test_symmetric_positive(void **state)
 {
-    (void)st;
+    (void)state;
     const int kinds[2] = {ST_WALLS_CONTACT, ST_LE_CONTACT};
     for (int c = 0; c < 2; c++) {
         sj_sim *s = make_state(kinds[c], 200);
@@ -294,9 +294,9 @@ static void test_symmetric_positive(void **st)
 
 /* ---- block-Jacobi blocks equal the assembled diagonal -------------------------------------- */
 
-static void test_diag_blocks_match_assembled(void **st)
+static void test_diag_blocks_match_assembled(void **state)
 {
-    (void)st;
+    (void)state;
     const int kinds[2] = {ST_WALLS_CONTACT, ST_LE_CONTACT};
     for (int c = 0; c < 2; c++) {
         sj_sim *s = make_state(kinds[c], 200);
@@ -305,7 +305,7 @@ static void test_diag_blocks_match_assembled(void **st)
         const sj_resistance *r = &s->sol.res;
         int nm = op.n_mob;
         double *B = vec(9 * nm), wd = -1.0;
-        assert_int_equal(sj_op_diag_blocks(&op, B, &wd), SJ_OP_OK);
+        assert_int_equal(sj_op_diag_blocks(&op, B, &wd, NULL), SJ_OK);
         double worst = 0.0;
         for (int k = 0; k < nm; k++) {
             double scale = 0.0, d = 0.0;
@@ -349,10 +349,10 @@ static void threads_agree_and_repeat(int random)
     const sj_kernels *tabs[2] = {sj_dispatch_ref(), sj_dispatch_avx2()};
     for (int kt = 0; kt < 2; kt++) {
         if (!tabs[kt]) continue;
-        assert_int_equal(sj_op_set_threads(&op, 1), SJ_OP_OK);
+        assert_int_equal(sj_op_set_threads(&op, 1, NULL), SJ_OK);
         assert_int_equal(op.n_bnd, 0);
         sj_op_apply_with(&op, tabs[kt], x, y1);
-        assert_int_equal(sj_op_set_threads(&op, 2), SJ_OP_OK);
+        assert_int_equal(sj_op_set_threads(&op, 2, NULL), SJ_OK);
         assert_int_equal(op.nt, 2);
         assert_true(op.prow[0] == 0 && op.prow[1] > 0 && op.prow[1] < op.n_mob &&
                     op.prow[2] == op.n_mob);
@@ -368,7 +368,7 @@ static void threads_agree_and_repeat(int random)
             assert_memory_equal(y3, y2, (size_t)nd * sizeof(double));
         }
         /* more partitions than threads: each thread runs several */
-        assert_int_equal(sj_op_set_threads(&op, 5), SJ_OP_OK);
+        assert_int_equal(sj_op_set_threads(&op, 5, NULL), SJ_OK);
         sj_op_apply_with(&op, tabs[kt], x, y3);
         assert_true(rel_diff(nd, y3, y1) <= 1e-12);
     }
@@ -377,9 +377,9 @@ static void threads_agree_and_repeat(int random)
     free_state(s);
 }
 
-static void test_threads_agree_and_repeat(void **st)
+static void test_threads_agree_and_repeat(void **state)
 {
-    (void)st;
+    (void)state;
     threads_agree_and_repeat(0);
     threads_agree_and_repeat(1); /* random order: ~half the pairs cross the boundary */
 }
@@ -393,10 +393,10 @@ static void pcg_recovers_cholmod(int kind)
     build(&op, s);
     int nd = op.n_dof, nm = op.n_mob;
     double *B = vec(9 * nm), wd = 0.0, *x = vec(nd);
-    assert_int_equal(sj_op_diag_blocks(&op, B, &wd), SJ_OP_OK);
+    assert_int_equal(sj_op_diag_blocks(&op, B, &wd, NULL), SJ_OK);
     sj_bjacobi3 *P = sj_bjacobi3_alloc(nm, op.wall_dof);
     assert_non_null(P);
-    assert_int_equal(sj_bjacobi3_build(P, B, wd), SJ_BJ_OK);
+    assert_int_equal(sj_bjacobi3_build(P, B, wd, NULL), SJ_OK);
     sj_pcg_work *w = sj_pcg_work_alloc(nd);
     assert_non_null(w);
     sj_pcg_opts o = sj_pcg_defaults();
@@ -416,22 +416,22 @@ static void pcg_recovers_cholmod(int kind)
     sj_op_free(&op);
     free_state(s);
 }
-static void test_pcg_recovers_cholmod_walls(void **st)
+static void test_pcg_recovers_cholmod_walls(void **state)
 {
-    (void)st;
+    (void)state;
     pcg_recovers_cholmod(ST_WALLS_CONTACT);
 }
-static void test_pcg_recovers_cholmod_le(void **st)
+static void test_pcg_recovers_cholmod_le(void **state)
 {
-    (void)st;
+    (void)state;
     pcg_recovers_cholmod(ST_LE_CONTACT);
 }
 
 /* ---- build: buffer reuse, errors, byte model ---------------------------------------------- */
 
-static void test_build_reuse_and_errors(void **st)
+static void test_build_reuse_and_errors(void **state)
 {
-    (void)st;
+    (void)state;
     sj_sim *a = make_state(ST_LE_CONTACT, 300), *b = make_state(ST_WALLS, 150);
     sj_op fresh = {0}, reused = {0};
     build(&fresh, a);
@@ -451,10 +451,14 @@ static void test_build_reuse_and_errors(void **st)
     assert_int_equal(bytes, expect);
     assert_true((double)bytes / (fresh.np + fresh.nw) < 100.0);
     /* errors: bad delta; more distinct radii than the class table holds */
-    assert_int_equal(sj_op_build(&reused, &a->p, &a->pl, 0.0, 0.5, 0), SJ_OP_EBADARG);
+    sj_status st = SJ_STATUS_INIT;
+    assert_int_equal(sj_op_build(&reused, &a->p, &a->pl, 0.0, 0.5, 0, &st), SJ_ERR_INPUT);
+    assert_non_null(strstr(st.msg, "delta"));
     for (int k = 0; k < a->p.n_mob; k++) a->p.a[k] *= 1.0 + 1e-6 * k;
-    assert_int_equal(sj_op_build(&reused, &a->p, &a->pl, a->prm.delta, a->prm.h_cut, 0),
-                     SJ_OP_ERADII);
+    assert_int_equal(sj_op_build(&reused, &a->p, &a->pl, a->prm.delta, a->prm.h_cut, 0, &st),
+                     SJ_ERR_LIMIT);
+    assert_non_null(strstr(st.msg, "distinct radii"));
+    assert_non_null(strstr(st.file, "solver/operator.c"));
     free(x); free(y1); free(y2);
     sj_op_free(&fresh);
     sj_op_free(&reused);
@@ -464,10 +468,10 @@ static void test_build_reuse_and_errors(void **st)
 }
 
 /* sj_op_build_gap with the step's gap functions (the dispatched batch kernel, as sim/sim.c
- * passes them) gives the operator of sj_op_build (libm logs) to rounding, walls and LE. */
-static void test_build_with_step_gaps(void **st)
+ * passes them) gives the operator of sj_op_build (libm logs, NULL) to rounding, walls and LE. */
+static void test_build_with_step_gaps(void **state)
 {
-    (void)st;
+    (void)state;
     const int kinds[2] = {ST_WALLS_CONTACT, ST_LE_CONTACT};
     for (int u = 0; u < 2; u++) {
         sj_sim *s = make_state(kinds[u], 300);
@@ -477,7 +481,7 @@ static void test_build_with_step_gaps(void **st)
         sj_op a = {0}, b = {0};
         build(&a, s);
         assert_int_equal(sj_op_build_gap(&b, &s->p, pl, ig, L, s->prm.delta, s->prm.h_cut,
-                                         wall_dof_of(s)), SJ_OP_OK);
+                                         wall_dof_of(s), NULL), SJ_OK);
         assert_int_equal(a.np, b.np);
         assert_int_equal(a.nw, b.nw);
         int nd = a.n_dof;
@@ -490,7 +494,7 @@ static void test_build_with_step_gaps(void **st)
         print_message("  %s: step gaps vs libm: rel diff %.2e\n", st_name[kinds[u]], d);
         assert_true(d <= 1e-14);
         assert_int_equal(sj_op_build_gap(&b, &s->p, pl, ig, NULL, s->prm.delta, s->prm.h_cut,
-                                         wall_dof_of(s)), SJ_OP_EBADARG);
+                                         wall_dof_of(s), NULL), SJ_ERR_INPUT);
         free(x); free(ya); free(yb); free(ig); free(L);
         sj_op_free(&a);
         sj_op_free(&b);
@@ -498,9 +502,9 @@ static void test_build_with_step_gaps(void **st)
     }
 }
 
-static void test_dispatch(void **st)
+static void test_dispatch(void **state)
 {
-    (void)st;
+    (void)state;
     sj_dispatch_init();
     const sj_kernels *k1 = sj_dispatch();
     sj_dispatch_init(); /* idempotent */

@@ -55,23 +55,23 @@ static void setup_scratch(void)
     setenv("SJ_FUZZ_DIR", "build/testout/fuzz", 1);
 }
 
-static void test_corpus_ini(void **st)
+static void test_corpus_ini(void **state)
 {
-    (void)st;
+    (void)state;
     setup_scratch();
     assert_true(replay("ini", sj_fuzz_ini) >= 5);
 }
 
-static void test_corpus_init(void **st)
+static void test_corpus_init(void **state)
 {
-    (void)st;
+    (void)state;
     setup_scratch();
     assert_true(replay("init", sj_fuzz_init) >= 4);
 }
 
-static void test_corpus_restart(void **st)
+static void test_corpus_restart(void **state)
 {
-    (void)st;
+    (void)state;
     setup_scratch();
     assert_true(replay("restart", sj_fuzz_restart) >= 2);
 }

@@ -36,20 +36,20 @@ static void test_stats_of(void **state)
 {
     sj_stats s;
     const double odd[5] = {3, 1, 5, 2, 4};
-    assert_int_equal(sj_stats_of(odd, 5, &s), 0);
+    assert_int_equal(sj_stats_of(odd, 5, &s, NULL), 0);
     assert_int_equal(s.n, 5);
     assert_true(s.min == 1 && s.median == 3 && s.max == 5 && s.mean == 3);
     assert_true(odd[0] == 3 && odd[2] == 5); /* input untouched */
     const double even[4] = {4, 1, 3, 2};
-    assert_int_equal(sj_stats_of(even, 4, &s), 0);
+    assert_int_equal(sj_stats_of(even, 4, &s, NULL), 0);
     assert_true(s.median == 2.5);
     const double one[1] = {7};
-    assert_int_equal(sj_stats_of(one, 1, &s), 0);
+    assert_int_equal(sj_stats_of(one, 1, &s, NULL), 0);
     assert_true(s.min == 7 && s.median == 7 && s.max == 7);
     const double bad[3] = {1, NAN, 2};
-    assert_int_equal(sj_stats_of(bad, 3, &s), 0);
+    assert_int_equal(sj_stats_of(bad, 3, &s, NULL), 0);
     assert_true(isnan(s.median));
-    assert_int_equal(sj_stats_of(odd, 0, &s), -1);
+    assert_int_equal(sj_stats_of(odd, 0, &s, NULL), SJ_ERR_INPUT);
 }
 
 typedef struct { long calls; double work_s; } counter;
@@ -69,7 +69,7 @@ static void test_repeat(void **state)
     double samples[7];
     int inner = 0;
     sj_stats s;
-    assert_int_equal(sj_repeat(count_call, &c, &o, samples, &inner, &s), 0);
+    assert_int_equal(sj_repeat(count_call, &c, &o, samples, &inner, &s, NULL), 0);
     assert_int_equal(s.n, 7);
     check_ordered(&s);
     assert_true(inner >= 1);
@@ -81,39 +81,39 @@ static void test_repeat(void **state)
     c.calls = 0;
     o.inner = 3;
     o.warmup = 1;
-    assert_int_equal(sj_repeat(count_call, &c, &o, NULL, &inner, &s), 0);
+    assert_int_equal(sj_repeat(count_call, &c, &o, NULL, &inner, &s, NULL), 0);
     assert_int_equal(inner, 3);
     assert_int_equal(c.calls, 1 + 7 * 3);
     o.reps = 0;
-    assert_int_equal(sj_repeat(count_call, &c, &o, NULL, NULL, &s), -1);
+    assert_int_equal(sj_repeat(count_call, &c, &o, NULL, NULL, &s, NULL), SJ_ERR_INPUT);
 }
 
 static void test_probe_triad(void **state)
 {
     sj_stats g;
-    assert_int_equal(sj_probe_triad(256 * 1024, 1, 3, &g), 0);
+    assert_int_equal(sj_probe_triad(256 * 1024, 1, 3, &g, NULL), 0);
     check_ordered(&g);
     /* GB/s: positive; above 10 TB/s would mean the loop was not executed (noise only slows) */
     assert_true(g.min > 0 && g.max < 1e4);
-    assert_int_equal(sj_probe_triad(1 << 20, 0, 3, &g), 0);
+    assert_int_equal(sj_probe_triad(1 << 20, 0, 3, &g, NULL), 0);
     check_ordered(&g);
     assert_true(g.min > 0);
-    assert_int_equal(sj_probe_triad(16, 1, 3, &g), -1);
-    assert_int_equal(sj_probe_triad(1 << 20, 1, 0, &g), -1);
+    assert_int_equal(sj_probe_triad(16, 1, 3, &g, NULL), SJ_ERR_INPUT);
+    assert_int_equal(sj_probe_triad(1 << 20, 1, 0, &g, NULL), SJ_ERR_INPUT);
 }
 
 static void test_probe_fma(void **state)
 {
     sj_stats g;
     sj_probe_isa used;
-    assert_int_equal(sj_probe_fma(SJ_PROBE_REF, 3, &g, &used), 0);
+    assert_int_equal(sj_probe_fma(SJ_PROBE_REF, 3, &g, &used, NULL), 0);
     assert_int_equal(used, SJ_PROBE_REF);
     check_ordered(&g);
     assert_true(g.min > 0 && g.max < 1e4); /* GFLOP/s of one core: no core does 10 TFLOP/s */
-    assert_int_equal(sj_probe_fma(SJ_PROBE_AUTO, 3, &g, &used), 0);
+    assert_int_equal(sj_probe_fma(SJ_PROBE_AUTO, 3, &g, &used, NULL), 0);
     check_ordered(&g);
     assert_int_equal(used, sj_probe_have_avx2() ? SJ_PROBE_AVX2 : SJ_PROBE_REF);
-    if (!sj_probe_have_avx2()) assert_int_equal(sj_probe_fma(SJ_PROBE_AVX2, 3, &g, NULL), -1);
+    if (!sj_probe_have_avx2()) assert_int_equal(sj_probe_fma(SJ_PROBE_AVX2, 3, &g, NULL, NULL), SJ_ERR_INPUT);
     /* the kernels do the arithmetic they claim: 0 rounds leave the start values */
     double s0 = 0;
     for (int j = 0; j < SJ_PROBE_CHAINS_REF; j++) s0 += 1.0 + 1e-3 * j;
@@ -156,7 +156,7 @@ static void test_timers(void **state)
     sj_timer_stop_id(id);
     assert_int_equal(sj_timer_get("nested", &calls, NULL), 0);
     assert_int_equal(calls, 1);
-    assert_int_equal(sj_timer_get("never_registered", &calls, NULL), -1);
+    assert_int_equal(sj_timer_get("never_registered", &calls, NULL), SJ_ERR_INPUT);
     /* report lists the names */
     FILE *f = tmpfile();
     assert_non_null(f);
@@ -183,9 +183,9 @@ static void test_report(void **state)
     sj_report *r = sj_report_new("unit", 3, cols);
     assert_non_null(r);
     const double v1[3] = {2000, 20.5, 9.25}, v2[3] = {18000, NAN, INFINITY};
-    assert_int_equal(sj_report_row(r, "plain", v1, "VALID"), 0);
-    assert_int_equal(sj_report_row(r, "a \"quoted\" row", v2, "INVALID"), 0);
-    for (int k = 0; k < 40; k++) assert_int_equal(sj_report_row(r, "grow", v1, NULL), 0);
+    assert_int_equal(sj_report_row(r, "plain", v1, "VALID", NULL), 0);
+    assert_int_equal(sj_report_row(r, "a \"quoted\" row", v2, "INVALID", NULL), 0);
+    for (int k = 0; k < 40; k++) assert_int_equal(sj_report_row(r, "grow", v1, NULL, NULL), 0);
 
     FILE *f = tmpfile();
     assert_non_null(f);
@@ -202,8 +202,8 @@ static void test_report(void **state)
     int fd = mkstemp(path);
     assert_true(fd >= 0);
     close(fd);
-    assert_int_equal(sj_report_append_json(r, path), 0);
-    assert_int_equal(sj_report_append_json(r, path), 0); /* appends */
+    assert_int_equal(sj_report_append_json(r, path, NULL), 0);
+    assert_int_equal(sj_report_append_json(r, path, NULL), 0); /* appends */
     f = fopen(path, "r");
     assert_non_null(f);
     char line[4096];
@@ -230,7 +230,7 @@ static void test_report(void **state)
     fclose(f);
     unlink(path);
     assert_int_equal(nlines, 2 * 42);
-    assert_int_equal(sj_report_append_json(r, "/nonexistent-dir/x.jsonl"), -1);
+    assert_int_equal(sj_report_append_json(r, "/nonexistent-dir/x.jsonl", NULL), SJ_ERR_IO);
     sj_report_free(&r);
     assert_null(r);
 }

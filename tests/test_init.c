@@ -211,14 +211,15 @@ static double attr_double(hid_t f, const char *obj, const char *name)
 /* Parameters of cfg (written to DIR/name.ini) with extra "key=value" overrides. */
 static void params_of(const char *name, const char *cfg, const char **sets, int nsets, sj_params *p)
 {
-    char ini[256], err[1024];
+    char ini[256];
+    sj_status st = SJ_STATUS_INIT;
     setup_dir();
     snprintf(ini, sizeof ini, DIR "/%s.ini", name);
     write_file(ini, cfg);
     sj_params_defaults(p);
-    if (sj_params_load_ini(p, ini, err, sizeof err)) fail_msg("%s", err);
+    if (sj_params_load_ini(p, ini, &st)) fail_msg("%s", st.msg);
     for (int k = 0; k < nsets; k++)
-        if (sj_params_set(p, sets[k], err, sizeof err)) fail_msg("%s", err);
+        if (sj_params_set(p, sets[k], &st)) fail_msg("%s", st.msg);
 }
 
 /* max |a - b| / max |ref| over n values */
@@ -326,7 +327,8 @@ static void write_text_frame(hid_t f, long k, int walls, const char *path)
 
 static void roundtrip(const char *name, const char *cfg, int walls)
 {
-    char h5[256], txt[256], fr[64], ini[300], err[1024];
+    char h5[256], txt[256], fr[64], ini[300];
+    sj_status st = SJ_STATUS_INIT;
     run_ok(name, cfg, "");
     snprintf(h5, sizeof h5, DIR "/%s.h5", name);
     snprintf(txt, sizeof txt, DIR "/%s_frame.txt", name);
@@ -346,11 +348,11 @@ static void roundtrip(const char *name, const char *cfg, int walls)
         sj_params p;
         params_of(name, cfg, sets, 3, &p);
         sj_sim s;
-        int rc = sj_sim_init(&s, &p, err, sizeof err);
-        if (rc) fail_msg("init from %s frame %ld: %s", h5, k, err);
+        int rc = sj_sim_init(&s, &p, &st);
+        if (rc) fail_msg("init from %s frame %ld: %s", h5, k, st.msg);
         compare_state(&s, f, k, walls);
-        rc = sj_sim_solve(&s, err, sizeof err);
-        if (rc) fail_msg("solve: %s", err);
+        rc = sj_sim_solve(&s, &st);
+        if (rc) fail_msg("solve: %s", st.msg);
         /* the first solve equals the run's solve at that frame (same positions, no history) */
         double *v = sim_velocities(&s), *vf = NULL;
         size_t per;
@@ -365,12 +367,12 @@ static void roundtrip(const char *name, const char *cfg, int walls)
         sj_params p2;
         params_of(name, cfg, sets2, 1, &p2);
         sj_sim s2;
-        rc = sj_sim_init(&s2, &p2, err, sizeof err);
-        if (rc) fail_msg("init from %s: %s", txt, err);
+        rc = sj_sim_init(&s2, &p2, &st);
+        if (rc) fail_msg("init from %s: %s", txt, st.msg);
         compare_state(&s2, f, k, walls);
         assert_true(s2.gdot == s.gdot && s2.P_ext == s.P_ext);
-        rc = sj_sim_solve(&s2, err, sizeof err);
-        if (rc) fail_msg("solve: %s", err);
+        rc = sj_sim_solve(&s2, &st);
+        if (rc) fail_msg("solve: %s", st.msg);
         double *v2 = sim_velocities(&s2);
         d = rel_diff(v, v2, u, (size_t)2 * n);
         if (d > 1e-12) fail_msg("%s frame %ld: text and HDF5 solves differ by %.3g", name, k, d);
@@ -384,15 +386,15 @@ static void roundtrip(const char *name, const char *cfg, int walls)
     H5Fclose(f);
 }
 
-static void test_roundtrip_walls(void **st)
+static void test_roundtrip_walls(void **state)
 {
-    (void)st;
+    (void)state;
     roundtrip("rt_walls", walls_cfg, 1);
 }
 
-static void test_roundtrip_le(void **st)
+static void test_roundtrip_le(void **state)
 {
-    (void)st;
+    (void)state;
     roundtrip("rt_le", le_cfg, 0);
 }
 
@@ -431,18 +433,18 @@ static void solve_matches_run(const char *name, const char *cfg, int walls)
     H5Fclose(fb);
 }
 
-static void test_solve_matches_run(void **st)
+static void test_solve_matches_run(void **state)
 {
-    (void)st;
+    (void)state;
     solve_matches_run("sm_walls", walls_cfg, 1);
     solve_matches_run("sm_le", le_cfg, 0);
 }
 
 /* CHOLMOD and PCG on the same state agree to 1e-8 of max |v'| (walls from an init file, LE
  * from the random packing) */
-static void test_solve_cholmod_pcg(void **st)
+static void test_solve_cholmod_pcg(void **state)
 {
-    (void)st;
+    (void)state;
     run_ok("cp_src", walls_cfg, "");
     const char *cases[][2] = {
         {"cp_walls_", "--set mode=solve --set init=" DIR "/cp_src.h5"},
@@ -592,11 +594,11 @@ static void check_solve_layout(const char *file, int walls)
     assert_int_equal(system(cmd), 0);
 }
 
-static void test_solve_layout(void **st)
+static void test_solve_layout(void **state)
 {
-    (void)st;
+    (void)state;
     /* the files of the CHOLMOD/PCG test when it ran first, else made here */
-    if (!exists(DIR "/cp_walls_cholmod.h5")) test_solve_cholmod_pcg(st);
+    if (!exists(DIR "/cp_walls_cholmod.h5")) test_solve_cholmod_pcg(state);
     check_solve_layout(DIR "/cp_walls_cholmod.h5", 1);
     check_solve_layout(DIR "/cp_walls_pcg.h5", 1);
     check_solve_layout(DIR "/cp_le_cholmod.h5", 0);
@@ -640,9 +642,9 @@ static void bad_case(const char *cfg, const char *text, const char *extra, const
     if (exists(DIR "/bad.h5")) fail_msg("bad case %d wrote an output file", idx);
 }
 
-static void test_good_text_files(void **st)
+static void test_good_text_files(void **state)
 {
-    (void)st;
+    (void)state;
     char e[1024];
     setup_dir();
     write_file(DIR "/good_walls.txt", walls_txt);
@@ -669,9 +671,9 @@ static void test_good_text_files(void **st)
     assert_int_equal(system("/usr/bin/python3 tools/check_h5.py " DIR "/good_walls.h5 >/dev/null"), 0);
 }
 
-static void test_bad_text_files(void **st)
+static void test_bad_text_files(void **state)
 {
-    (void)st;
+    (void)state;
     setup_dir();
     const char *W = walls_cfg, *L = le_cfg;
     struct { const char *cfg, *text, *want; } cases[] = {
@@ -717,9 +719,9 @@ static void test_bad_text_files(void **st)
     bad_case(L, "10 12\n1 1 1\n", "--set tile=2 --set n_particles=8", "tile", "bad", nc + 2);
 }
 
-static void test_bad_h5_files(void **st)
+static void test_bad_h5_files(void **state)
 {
-    (void)st;
+    (void)state;
     run_ok("bh_src", walls_cfg, "");
     const char *src = DIR "/bh_src.h5";
     /* an HDF5 file without particles */

@@ -68,9 +68,9 @@ static const double PAIRS[5][2] = {
 };
 
 /* (1) ---------------------------------------------------------------------------------------- */
-static void test_coef_formulas(void **st)
+static void test_coef_formulas(void **state)
 {
-    (void)st;
+    (void)state;
     const double hs[] = {0.3, 0.05, 1e-4, 0.0, -0.02};
     for (int p = 0; p < 5; p++) {
         double ai = PAIRS[p][0], aj = PAIRS[p][1], l = aj / ai, m = ai / aj;
@@ -125,9 +125,9 @@ static void swap_blocks(const double *M, double *S)
             S[((r + 3) % 6) * 6 + (q + 3) % 6] = M[r * 6 + q];
 }
 
-static void test_jo_symmetries(void **st)
+static void test_jo_symmetries(void **state)
 {
-    (void)st;
+    (void)state;
     const double lams[] = {1.4, 1 / 1.4, 1.0, 0.37, 2.9};
     for (int p = 0; p < 5; p++) {
         double ai = 0.9, aj = ai * lams[p], as = ai + aj;
@@ -171,9 +171,9 @@ static void test_jo_symmetries(void **st)
 }
 
 /* class helper ------------------------------------------------------------------------------ */
-static void test_class_matches_ref(void **st)
+static void test_class_matches_ref(void **state)
 {
-    (void)st;
+    (void)state;
     const double hs[] = {0.49, 0.1, 1e-3, 1e-5, 0.0, -0.05};
     for (int p = 0; p < 5; p++) {
         sj_lub_class k;
@@ -225,9 +225,9 @@ static double maxabs(const double *v, int n)
 }
 
 /* (3) ---------------------------------------------------------------------------------------- */
-static void test_matrix_symmetric_psd(void **st)
+static void test_matrix_symmetric_psd(void **state)
 {
-    (void)st;
+    (void)state;
     uint64_t rng = 0x9e3779b97f4a7c15ULL;
     for (int trial = 0; trial < 400; trial++) {
         pairgeo g;
@@ -256,9 +256,9 @@ static void test_matrix_symmetric_psd(void **st)
 }
 
 /* (4) ---------------------------------------------------------------------------------------- */
-static void test_apply_equals_matrix(void **st)
+static void test_apply_equals_matrix(void **state)
 {
-    (void)st;
+    (void)state;
     uint64_t rng = 12345;
     for (int trial = 0; trial < 200; trial++) {
         pairgeo g;
@@ -298,9 +298,9 @@ static void rigid_velocities(const pairgeo *g, double Ux, double Uy, double Om, 
  *   Q = ya (ai+aj) (h/2) Omega:  F_i = -Q t, F_j = +Q t,
  *   T_i = b1 (ai+aj) (h/2) Omega,  T_j = b2 (ai+aj) (h/2) Omega,
  * which is O(h) (x log(1/g)), the documented value. */
-static void test_rigid_motion(void **st)
+static void test_rigid_motion(void **state)
 {
-    (void)st;
+    (void)state;
     uint64_t rng = 777;
     for (int trial = 0; trial < 300; trial++) {
         pairgeo g;
@@ -346,9 +346,9 @@ static void test_rigid_motion(void **st)
 }
 
 /* (6) ---------------------------------------------------------------------------------------- */
-static void test_action_reaction(void **st)
+static void test_action_reaction(void **state)
 {
-    (void)st;
+    (void)state;
     uint64_t rng = 4242;
     for (int trial = 0; trial < 200; trial++) {
         pairgeo g;
@@ -372,9 +372,9 @@ static void test_action_reaction(void **st)
     }
 }
 
-static void test_squeeze_sign(void **st)
+static void test_squeeze_sign(void **state)
 {
-    (void)st;
+    (void)state;
     sj_lub_coef c;
     sj_lub_coef_ref(A_S, A_L, 0.02, DELTA, &c);
     double nx = 0.6, ny = 0.8;
@@ -525,9 +525,9 @@ static double strain_mismatch(const double *a, const double *b)
     return sc > 0 ? e / sc : e;
 }
 
-static void test_strain_coupling_cancels(void **st)
+static void test_strain_coupling_cancels(void **state)
 {
-    (void)st;
+    (void)state;
     const double lams[] = {1.4, 1 / 1.4, 1.0};
     uint64_t rng = 2024;
     double worst = 0, worst_wrong = 1e300, worst_lib = 0;

@@ -25,9 +25,9 @@ static sj_sim *make_sim(const char *geometry, int n, double H, double phi, doubl
     p.f_rep = f_rep;
     p.seed = 7;
     sj_sim *s = calloc(1, sizeof *s);
-    char err[512];
-    int rc = sj_sim_init(s, &p, err, sizeof err);
-    if (rc) fail_msg("init: %s", err);
+    sj_status st = SJ_STATUS_INIT;
+    int rc = sj_sim_init(s, &p, &st);
+    if (rc) fail_msg("init: %s", st.msg);
     return s;
 }
 
@@ -37,7 +37,7 @@ static void free_sim(sj_sim *s) { sj_sim_free(s); free(s); }
 static void compress_some(sj_sim *s, double frac)
 {
     for (int k = 0; k < s->p.n_mob; k++) s->p.a[k] *= 1.0 + frac;
-    sj_sim_update_pairs(s, 1);
+    sj_sim_update_pairs(s, 1, NULL);
 }
 
 static void shake_xi(sj_sim *s)
@@ -85,8 +85,8 @@ static void assembled_equals_dense(const char *geom)
 {
     sj_sim *s = make_sim(geom, 120, 14, 0.78, 0.75, 1.0);
     compress_some(s, 0.01);
-    char err[512];
-    assert_int_equal(sj_sim_solve(s, err, sizeof err), SJ_OK);
+    sj_status st = SJ_STATUS_INIT;
+    assert_int_equal(sj_sim_solve(s, &st), SJ_OK);
     int nd;
     double *R = dense_R(s, &nd);
     assert_int_equal(nd, s->sol.res.n_dof);
@@ -104,17 +104,17 @@ static void assembled_equals_dense(const char *geom)
     free_sim(s);
 }
 
-static void test_assembled_matches_dense_walls(void **st) { (void)st; assembled_equals_dense("walls"); }
-static void test_assembled_matches_dense_le(void **st) { (void)st; assembled_equals_dense("lees_edwards"); }
+static void test_assembled_matches_dense_walls(void **state) { (void)state; assembled_equals_dense("walls"); }
+static void test_assembled_matches_dense_le(void **state) { (void)state; assembled_equals_dense("lees_edwards"); }
 
 /* x'Ry = y'Rx, p'Rp > 0 with R's smallest eigen-direction bounded below by the drag */
-static void test_operator_symmetric_positive(void **st)
+static void test_operator_symmetric_positive(void **state)
 {
-    (void)st;
+    (void)state;
     sj_sim *s = make_sim("walls", 150, 16, 0.78, 0.75, 1.0);
     compress_some(s, 0.01);
-    char err[512];
-    assert_int_equal(sj_sim_solve(s, err, sizeof err), SJ_OK);
+    sj_status st = SJ_STATUS_INIT;
+    assert_int_equal(sj_sim_solve(s, &st), SJ_OK);
     int nd = s->sol.res.n_dof;
     double *x = malloc(nd * sizeof(double)), *y = malloc(nd * sizeof(double));
     double *Rx = malloc(nd * sizeof(double)), *Ry = malloc(nd * sizeof(double));
@@ -137,23 +137,23 @@ static void test_operator_symmetric_positive(void **st)
 }
 
 /* a single free particle under a force moves at the Stokes velocity F / a (and T / (4/3 a^3)) */
-static void test_single_particle_stokes(void **st)
+static void test_single_particle_stokes(void **state)
 {
-    (void)st;
+    (void)state;
     sj_resistance r;
     memset(&r, 0, sizeof r);
     sj_particles p;
-    sj_particles_alloc(&p, 1);
+    sj_particles_alloc(&p, 1, NULL);
     p.n_mob = 1;
     sj_pairs pl;
     memset(&pl, 0, sizeof pl);
-    sj_pairs_reserve(&pl, 1, 1);
-    assert_int_equal(sj_res_pattern(&r, &p, &pl, 0), 0);
+    sj_pairs_reserve(&pl, 1, 1, NULL);
+    assert_int_equal(sj_res_pattern(&r, &p, &pl, 0, NULL), 0);
     sj_res_zero(&r);
     double a = 1.4, D[9] = {a, 0, 0, 0, a, 0, 0, 0, 4.0 / 3.0 * a * a * a};
     sj_res_add_diag(&r, 0, D);
     double b[3] = {0.3, -0.7, 0.2}, x[3];
-    assert_int_equal(sj_res_factor_solve(&r, b, x, 0), 0);
+    assert_int_equal(sj_res_factor_solve(&r, b, x, 0, NULL), 0);
     assert_true(fabs(x[0] - 0.3 / a) < 1e-14);
     assert_true(fabs(x[1] + 0.7 / a) < 1e-14);
     assert_true(fabs(x[2] - 0.2 / (4.0 / 3.0 * a * a * a)) < 1e-14);
@@ -163,21 +163,21 @@ static void test_single_particle_stokes(void **st)
 }
 
 /* SM3 Schur formula and the augmented system agree to 1e-10 */
-static void test_wall_formulations_agree(void **st)
+static void test_wall_formulations_agree(void **state)
 {
-    (void)st;
+    (void)state;
     sj_sim *s = make_sim("walls", 200, 18, 0.78, 0.75, 0.05);
     compress_some(s, 0.01);
     shake_xi(s);
-    char err[512];
+    sj_status st = SJ_STATUS_INIT;
     snprintf(s->prm.wall_solve, SJ_STR_MAX, "augmented");
-    assert_int_equal(sj_sim_solve(s, err, sizeof err), SJ_OK);
+    assert_int_equal(sj_sim_solve(s, &st), SJ_OK);
     int nd = s->sol.res.n_dof;
     double *xa = malloc(nd * sizeof(double));
     memcpy(xa, s->x, nd * sizeof(double));
     snprintf(s->prm.wall_solve, SJ_STR_MAX, "schur");
     shake_xi(s);
-    assert_int_equal(sj_sim_solve(s, err, sizeof err), SJ_OK);
+    assert_int_equal(sj_sim_solve(s, &st), SJ_OK);
     double dmax = 0, xmax = 0;
     for (int k = 0; k < nd; k++) { dmax = fmax(dmax, fabs(xa[k] - s->x[k])); xmax = fmax(xmax, fabs(xa[k])); }
     assert_true(xmax > 0);
@@ -189,7 +189,7 @@ static void test_wall_formulations_agree(void **st)
 
 /* after each solve the total vertical force on the top wall balances P_ext l_x */
 /* step observer: the top wall is balanced and the solve converged */
-static int wall_balanced(void *ctx, sj_sim *s, double *dt_cap)
+static int wall_balanced(void *ctx, sj_sim *s, double *dt_cap, sj_status *st)
 {
     (void)ctx;
     (void)dt_cap;
@@ -198,18 +198,18 @@ static int wall_balanced(void *ctx, sj_sim *s, double *dt_cap)
     return 0;
 }
 
-static void test_top_wall_force_balance(void **st)
+static void test_top_wall_force_balance(void **state)
 {
-    (void)st;
+    (void)state;
     sj_sim *s = make_sim("walls", 200, 18, 0.78, 0.75, 1.0);
     compress_some(s, 0.005);
-    char err[512];
-    for (int k = 0; k < 5; k++) assert_int_equal(sj_sim_step(s, INFINITY, wall_balanced, NULL, err, sizeof err), SJ_OK);
+    sj_status st = SJ_STATUS_INIT;
+    for (int k = 0; k < 5; k++) assert_int_equal(sj_sim_step(s, INFINITY, wall_balanced, NULL, &st), SJ_OK);
     free_sim(s);
 }
 
 /* step observer: the solved state's profiles P (dipoles) and P_force_balance agree */
-static int profiles_agree(void *ctx, sj_sim *s, double *dt_cap)
+static int profiles_agree(void *ctx, sj_sim *s, double *dt_cap, sj_status *st)
 {
     sj_meas *m = ctx;
     (void)dt_cap;
@@ -222,17 +222,17 @@ static int profiles_agree(void *ctx, sj_sim *s, double *dt_cap)
 }
 
 /* P(y) from pair dipoles (Irving–Kirkwood) equals P(y) from force balance, in any state */
-static void test_pressure_profiles_agree(void **st)
+static void test_pressure_profiles_agree(void **state)
 {
-    (void)st;
+    (void)state;
     sj_sim *s = make_sim("walls", 240, 20, 0.78, 0.75, 0.2);
     compress_some(s, 0.01);
     shake_xi(s);
-    char err[512];
+    sj_status st = SJ_STATUS_INIT;
     sj_meas m;
-    sj_meas_alloc(&m, 10);
+    sj_meas_alloc(&m, 10, NULL);
     for (int step = 0; step < 3; step++)
-        assert_int_equal(sj_sim_step(s, INFINITY, profiles_agree, &m, err, sizeof err), SJ_OK);
+        assert_int_equal(sj_sim_step(s, INFINITY, profiles_agree, &m, &st), SJ_OK);
     sj_meas_free(&m);
     free_sim(s);
 }
@@ -243,14 +243,14 @@ static void test_pressure_profiles_agree(void **st)
  * (V' = V - V_inf, docs/physics.md §4), each recomputed here from the reference kernels:
  *   F_drive u_top - P_ext l_x v_y + sum V.F_springs
  *       = sum_i zeta_i V.(V - V_inf) + sum_pairs V.(M.V' - R_FE:E_inf)     */
-static void test_power_balance(void **st)
+static void test_power_balance(void **state)
 {
-    (void)st;
+    (void)state;
     sj_sim *s = make_sim("walls", 200, 18, 0.78, 0.75, 0.2);
     compress_some(s, 0.01);
     shake_xi(s);
-    char err[512];
-    assert_int_equal(sj_sim_solve(s, err, sizeof err), SJ_OK);
+    sj_status st = SJ_STATUS_INIT;
+    assert_int_equal(sj_sim_solve(s, &st), SJ_OK);
     const sj_particles *p = &s->p;
     double diss = 0, pin = 0;
     for (int k = 0; k < p->n; k++) {
@@ -300,14 +300,14 @@ static void test_power_balance(void **st)
 }
 
 /* a Lees–Edwards system at rest (gdot = 0, no contacts) does not move */
-static void test_rest_state(void **st)
+static void test_rest_state(void **state)
 {
-    (void)st;
+    (void)state;
     sj_sim *s = make_sim("lees_edwards", 100, 10, 0.6, 0.75, 1.0);
     s->gdot = 0.0;
     s->cp.kn = s->cp.kt = 0.0; /* the packing's residual overlaps would push */
-    char err[512];
-    assert_int_equal(sj_sim_solve(s, err, sizeof err), SJ_OK);
+    sj_status st = SJ_STATUS_INIT;
+    assert_int_equal(sj_sim_solve(s, &st), SJ_OK);
     for (int k = 0; k < 3 * s->p.n_mob; k++) assert_true(fabs(s->x[k]) < 1e-14);
     free_sim(s);
 }
@@ -324,9 +324,9 @@ static void test_rest_state(void **st)
  *   Y^H_11 + Y^H_21 = (4/3) (a_i^3 g2H(lambda) + a_j^3 g5H(1/lambda)) L,  g = h + delta.
  * Checked at h = 0.01, 0.1, 0.4 to 1e-12, and against the hand identities
  * X^G_11 + X^G_21 = (a_i + a_j) X^A_11, Y^G_11 + Y^G_21 = (a_i + a_j) Y^A_11 / 2. */
-static void test_isolated_pair_strain_coupling(void **st)
+static void test_isolated_pair_strain_coupling(void **state)
 {
-    (void)st;
+    (void)state;
     sj_params p;
     sj_params_defaults(&p);
     snprintf(p.geometry, sizeof p.geometry, "lees_edwards");
@@ -340,8 +340,8 @@ static void test_isolated_pair_strain_coupling(void **st)
     for (int o = 0; o < 2; o++) {
         for (int k = 0; k < 3; k++) {
             sj_sim *s = calloc(1, sizeof *s);
-            char err[512];
-            if (sj_sim_init(s, &p, err, sizeof err)) fail_msg("init: %s", err);
+            sj_status st = SJ_STATUS_INIT;
+            if (sj_sim_init(s, &p, &st)) fail_msg("init: %s", st.msg);
             int I = s->p.a[0] < s->p.a[1] ? 0 : 1, J = 1 - I; /* I small, J large */
             assert_true(s->p.a[I] == ai && s->p.a[J] == aj);
             double th = o == 0 ? M_PI / 4 : 0.0, nx = cos(th), ny = sin(th);
@@ -350,8 +350,8 @@ static void test_isolated_pair_strain_coupling(void **st)
             s->p.y[I] = 0.5 * s->box.ly;
             s->p.x[J] = s->p.x[I] + d * nx;
             s->p.y[J] = s->p.y[I] + d * ny;
-            assert_int_equal(sj_sim_update_pairs(s, 1), 0);
-            assert_int_equal(sj_sim_solve(s, err, sizeof err), SJ_OK);
+            assert_int_equal(sj_sim_update_pairs(s, 1, NULL), 0);
+            assert_int_equal(sj_sim_solve(s, &st), SJ_OK);
             assert_int_equal(s->pl.np, 1);
             assert_int_equal(s->pl.i[0], I < J ? I : J);
             double g = hs[k] + s->prm.delta, L = log(1.0 / g), e = 0.5 * s->gdot;

@@ -237,8 +237,8 @@ static bj_setup bj_make(sj_csr *A, int tail)
     assert_non_null(s.P);
     assert_non_null(s.blocks);
     double td = 0;
-    assert_int_equal(sj_csr_diag_blocks3(A, nb, s.blocks, tail ? &td : NULL), 0);
-    assert_int_equal(sj_bjacobi3_build(s.P, s.blocks, td), SJ_BJ_OK);
+    assert_int_equal(sj_csr_diag_blocks3(A, nb, s.blocks, tail ? &td : NULL, NULL), 0);
+    assert_int_equal(sj_bjacobi3_build(s.P, s.blocks, td, NULL), SJ_OK);
     assert_int_equal(s.P->bad_block, -1);
     return s;
 }
@@ -679,7 +679,7 @@ static void check_bj_spd(int tail)
         }
     if (tail) {
         double td;
-        sj_csr_diag_blocks3(A, B.P->nb, B.blocks, &td);
+        sj_csr_diag_blocks3(A, B.P->nb, B.blocks, &td, NULL);
         y[n - 1] = td * x[n - 1];
     }
     sj_bjacobi3_apply(B.P, y, Mx);
@@ -753,6 +753,17 @@ static void test_fused_matches_unfused_tail(void **state) { check_fused_matches(
 static void test_bjacobi_fewer_iterations(void **state) { check_bj_iterations(0); }
 static void test_bjacobi_fewer_iterations_tail(void **state) { check_bj_iterations(1); }
 
+/* A failed build: SJ_ERR_NUMERIC, recorded where it was detected, with the kind in words. */
+static void expect_bj_fail(sj_bjacobi3 *P, const double *blocks, double tail, const char *needle)
+{
+    sj_status st = SJ_STATUS_INIT;
+    assert_int_equal(sj_bjacobi3_build(P, blocks, tail, &st), SJ_ERR_NUMERIC);
+    assert_int_equal(st.code, SJ_ERR_NUMERIC);
+    assert_non_null(strstr(st.file, "solver/pcg.c"));
+    assert_true(st.line > 0);
+    if (!strstr(st.msg, needle)) fail_msg("'%s' does not say '%s'", st.msg, needle);
+}
+
 static void test_bjacobi_failures(void **state)
 {
     const int nb = 10;
@@ -762,34 +773,34 @@ static void test_bjacobi_failures(void **state)
         memcpy(blocks + 9 * k, B, sizeof B);
     }
     sj_bjacobi3 *P = sj_bjacobi3_alloc(nb, 1);
-    assert_int_equal(sj_bjacobi3_build(P, blocks, 1.0), SJ_BJ_OK);
+    assert_int_equal(sj_bjacobi3_build(P, blocks, 1.0, NULL), SJ_OK);
     blocks[9 * 7 + 8] = -2.0; /* block 7: last pivot negative */
     blocks[9 * 9 + 0] = 0.0;  /* block 9: zero first pivot */
-    assert_int_equal(sj_bjacobi3_build(P, blocks, 1.0), SJ_BJ_NOT_SPD);
+    expect_bj_fail(P, blocks, 1.0, "not positive");
     assert_int_equal(P->bad_block, 7);
     blocks[9 * 3 + 1] = 1.5; /* block 3: B01 != B10 */
-    assert_int_equal(sj_bjacobi3_build(P, blocks, 1.0), SJ_BJ_NOT_SYMMETRIC);
+    expect_bj_fail(P, blocks, 1.0, "not symmetric");
     assert_int_equal(P->bad_block, 3);
     blocks[9 * 3 + 1] = 1.0;
     blocks[9 * 7 + 8] = 2.0;
     blocks[9 * 9 + 0] = 4.0;
-    assert_int_equal(sj_bjacobi3_build(P, blocks, 1.0), SJ_BJ_OK);
+    assert_int_equal(sj_bjacobi3_build(P, blocks, 1.0, NULL), SJ_OK);
     blocks[9 * 2 + 4] = 0.25; /* B11 = B01^2 / B00: singular */
-    assert_int_equal(sj_bjacobi3_build(P, blocks, 1.0), SJ_BJ_NOT_SPD);
+    expect_bj_fail(P, blocks, 1.0, "not positive");
     assert_int_equal(P->bad_block, 2);
     blocks[9 * 2 + 4] = 3.0;
-    assert_int_equal(sj_bjacobi3_build(P, blocks, 0.0), SJ_BJ_NOT_SPD); /* the tail */
+    expect_bj_fail(P, blocks, 0.0, "not positive"); /* the tail */
     assert_int_equal(P->bad_block, nb);
-    assert_int_equal(sj_bjacobi3_build(P, blocks, NAN), SJ_BJ_NOT_SPD);
+    expect_bj_fail(P, blocks, NAN, "not positive");
     blocks[5] = NAN;
-    assert_int_equal(sj_bjacobi3_build(P, blocks, 1.0), SJ_BJ_NOT_SPD);
+    expect_bj_fail(P, blocks, 1.0, "not positive");
     assert_int_equal(P->bad_block, 0);
     sj_bjacobi3_free(&P);
     assert_null(P);
     /* inverse of one block against the hand-computed adjugate */
     double B[9] = {4, 1, 0, 1, 3, 0.5, 0, 0.5, 2}, r[3] = {1, 2, 3}, z[3];
     P = sj_bjacobi3_alloc(1, 0);
-    assert_int_equal(sj_bjacobi3_build(P, B, 0), SJ_BJ_OK);
+    assert_int_equal(sj_bjacobi3_build(P, B, 0, NULL), SJ_OK);
     sj_bjacobi3_apply(P, r, z);
     /* det = 4 (6 - 0.25) - 1 (2 - 0) = 21; B^-1 r = adj(B) r / det */
     double adj[9] = {5.75, -2, 0.5, -2, 8, -2, 0.5, -2, 11};

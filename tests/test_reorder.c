@@ -31,9 +31,9 @@ static sj_sim *make_sim(const char *geometry, int n, double H, double phi, doubl
     p.seed = seed;
     p.reorder = 0; /* the tests reorder by hand; D in trajectory_check switches it on */
     sj_sim *s = calloc(1, sizeof *s);
-    char err[512];
-    int rc = sj_sim_init(s, &p, err, sizeof err);
-    if (rc) fail_msg("init: %s", err);
+    sj_status st = SJ_STATUS_INIT;
+    int rc = sj_sim_init(s, &p, &st);
+    if (rc) fail_msg("init: %s", st.msg);
     return s;
 }
 
@@ -48,20 +48,20 @@ static void free_sim(sj_sim *s)
 static void frozen_state(sj_sim *s)
 {
     for (int k = 0; k < s->p.n_mob; k++) s->p.a[k] *= 1.01;
-    assert_int_equal(sj_sim_update_pairs(s, 1), 0);
+    assert_int_equal(sj_sim_update_pairs(s, 1, NULL), 0);
     for (int q = 0; q < s->pl.np; q++) s->pl.xi[q] = 2e-4 * ((q % 7) - 3);
 }
 
 static void solve_ok(sj_sim *s)
 {
-    char err[512];
-    int rc = sj_sim_solve(s, err, sizeof err);
-    if (rc) fail_msg("solve: %s", err);
+    sj_status st = SJ_STATUS_INIT;
+    int rc = sj_sim_solve(s, &st);
+    if (rc) fail_msg("solve: %s", st.msg);
 }
 
 static int reorder_ok(sj_sim *s, sj_reorder_work *w)
 {
-    assert_int_equal(sj_sim_reorder_ws(s, w), SJ_OK);
+    assert_int_equal(sj_sim_reorder_ws(s, w, NULL), SJ_OK);
     return w->n_moved;
 }
 
@@ -197,8 +197,8 @@ static void frozen_check(const char *geom, int n, double H, double phi)
     double fmax_ = absmax(B->w.pf, 2 * np);
 
     sj_meas ma, mb;
-    assert_int_equal(sj_meas_alloc(&ma, 6), 0);
-    assert_int_equal(sj_meas_alloc(&mb, 6), 0);
+    assert_int_equal(sj_meas_alloc(&ma, 6, NULL), 0);
+    assert_int_equal(sj_meas_alloc(&mb, 6, NULL), 0);
     sj_measure(A, &ma);
     solve_ok(B);
     sj_measure(B, &mb);
@@ -253,18 +253,18 @@ static void test_frozen_lees_edwards(void **state) { frozen_check("lees_edwards"
 static int run_steps(sj_sim *s, int n_steps, int rebuild_at, int reorder_rebuild, int plain_at,
                      sj_reorder_work *w)
 {
-    char err[512];
+    sj_status st = SJ_STATUS_INIT;
     int moved = 0;
-    for (int st = 0; st < n_steps; st++) {
-        if (st == rebuild_at) {
+    for (int step = 0; step < n_steps; step++) {
+        if (step == rebuild_at) {
             if (reorder_rebuild) moved += reorder_ok(s, w);
-            assert_int_equal(sj_sim_update_pairs(s, 1), 0);
+            assert_int_equal(sj_sim_update_pairs(s, 1, NULL), 0);
         }
-        if (st == plain_at) moved += reorder_ok(s, w);
+        if (step == plain_at) moved += reorder_ok(s, w);
         solve_ok(s);
         double dt = sj_sim_dt(s, 1e30);
-        int rc = sj_sim_advance(s, dt, err, sizeof err);
-        if (rc) fail_msg("advance: %s", err);
+        int rc = sj_sim_advance(s, dt, &st);
+        if (rc) fail_msg("advance: %s", st.msg);
     }
     return moved;
 }
@@ -345,7 +345,7 @@ static void test_every_array(void **state)
         p->dya[k] = -1e-3 * k;
     }
     sj_particles old;
-    assert_int_equal(sj_particles_alloc(&old, n), 0);
+    assert_int_equal(sj_particles_alloc(&old, n, NULL), 0);
     old.n_mob = nm;
     double *src[] = {p->x, p->y, p->a, p->theta, p->vx, p->vy, p->w, p->dxa, p->dya};
     double *dst[] = {old.x, old.y, old.a, old.theta, old.vx, old.vy, old.w, old.dxa, old.dya};
@@ -360,8 +360,8 @@ static void test_every_array(void **state)
     double amax = 0.0;
     for (int k = 0; k < n; k++) amax = fmax(amax, p->a[k]);
     assert_int_equal(sj_cells_morton_order(p, &s->box,
-                                           2.0 * amax * (1.0 + 0.5 * s->prm.h_cut) + s->prm.skin, perm), 0);
-    assert_int_equal(sj_sim_reorder(s), SJ_OK);
+                                           2.0 * amax * (1.0 + 0.5 * s->prm.h_cut) + s->prm.skin, perm, NULL), 0);
+    assert_int_equal(sj_sim_reorder(s, NULL), SJ_OK);
 
     int *wh = where_of(s);
     for (int k = 0; k < n; k++) {
@@ -383,14 +383,14 @@ static void test_every_array(void **state)
     memcpy(x1, p->x, (size_t)n * sizeof(double));
     sj_reorder_work w;
     memset(&w, 0, sizeof w);
-    assert_int_equal(sj_sim_reorder_ws(s, &w), SJ_OK);
+    assert_int_equal(sj_sim_reorder_ws(s, &w, NULL), SJ_OK);
     assert_int_equal(w.n_moved, 0);
     assert_memory_equal(x1, p->x, (size_t)n * sizeof(double));
 
     /* a broken pair list is refused and the state is left alone */
     int keep = s->pl.start[n];
     s->pl.start[n] = keep + 1;
-    assert_int_equal(sj_sim_reorder(s), SJ_ERR_INPUT);
+    assert_int_equal(sj_sim_reorder(s, NULL), SJ_ERR_INPUT);
     s->pl.start[n] = keep;
     assert_memory_equal(x1, p->x, (size_t)n * sizeof(double));
 
@@ -413,7 +413,7 @@ static void list_check(const char *geom, int n, double H, double phi)
     solve_ok(s); /* critical-load rule: some xi reset, some kept */
     idpair *before = pairs_by_id(s);
     int np0 = s->pl.np;
-    assert_int_equal(sj_sim_reorder(s), SJ_OK);
+    assert_int_equal(sj_sim_reorder(s, NULL), SJ_OK);
     const sj_pairs *pl = &s->pl;
     /* sorted CSR */
     assert_int_equal(pl->start[0], 0);
@@ -427,14 +427,14 @@ static void list_check(const char *geom, int n, double H, double phi)
     /* the brute-force list of the reordered particles, carrying from the remapped one */
     sj_pairs ref;
     memset(&ref, 0, sizeof ref);
-    assert_int_equal(sj_pairs_reserve(&ref, pl->np + 1, s->p.n), 0);
+    assert_int_equal(sj_pairs_reserve(&ref, pl->np + 1, s->p.n, NULL), 0);
     ref.np = pl->np;
     memcpy(ref.i, pl->i, (size_t)pl->np * sizeof(int));
     memcpy(ref.j, pl->j, (size_t)pl->np * sizeof(int));
     memcpy(ref.xi, pl->xi, (size_t)pl->np * sizeof(double));
     memcpy(ref.contact, pl->contact, (size_t)pl->np);
     memcpy(ref.start, pl->start, (size_t)(s->p.n + 1) * sizeof(int));
-    assert_int_equal(sj_pairlist_build_ref(&s->p, &s->box, s->prm.h_cut, s->prm.skin, &ref), 0);
+    assert_int_equal(sj_pairlist_build_ref(&s->p, &s->box, s->prm.h_cut, s->prm.skin, &ref, NULL), 0);
     assert_int_equal(ref.np, pl->np);
     assert_int_equal(np0, pl->np);
     assert_memory_equal(ref.i, pl->i, (size_t)pl->np * sizeof(int));
@@ -454,7 +454,7 @@ static void list_check(const char *geom, int n, double H, double phi)
     }
     assert_true(nz > 0);
     /* the fast rebuild of the lead's call order carries the same history */
-    assert_int_equal(sj_sim_update_pairs(s, 1), 0);
+    assert_int_equal(sj_sim_update_pairs(s, 1, NULL), 0);
     assert_int_equal(s->pl.np, ref.np);
     assert_memory_equal(ref.j, s->pl.j, (size_t)ref.np * sizeof(int));
     assert_memory_equal(ref.xi, s->pl.xi, (size_t)ref.np * sizeof(double));

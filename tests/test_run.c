@@ -118,9 +118,9 @@ static void check_layout(const char *file, int walls)
     }
 }
 
-static void test_wall_run_layout(void **st)
+static void test_wall_run_layout(void **state)
 {
-    (void)st;
+    (void)state;
     char e[512];
     int rc = run_config("wall", wall_cfg, "", e, sizeof e);
     if (rc) fail_msg("exit %d: %s", rc, e);
@@ -128,9 +128,9 @@ static void test_wall_run_layout(void **st)
     assert_true(exists(DIR "/wall.xdmf"));
 }
 
-static void test_le_run_layout(void **st)
+static void test_le_run_layout(void **state)
 {
-    (void)st;
+    (void)state;
     char e[512];
     int rc = run_config("le", le_cfg, "", e, sizeof e);
     if (rc) fail_msg("exit %d: %s", rc, e);
@@ -226,18 +226,18 @@ static void restart_case(const char *name, const char *extra, int K)
     assert_false(exists(args)); /* finished: one self-contained file */
 }
 
-static void test_restart_bitwise(void **st)
+static void test_restart_bitwise(void **state)
 {
-    (void)st;
+    (void)state;
     restart_case("rs", "", 1);
     restart_case("rs", "", 3);
 }
 
 /* N = 600 (a PCG-sized system) on both solver paths, interrupted in the preparation and in the
  * main phase: PCG's warm start and fallback counter are in the checkpoint */
-static void test_restart_bitwise_n600(void **st)
+static void test_restart_bitwise_n600(void **state)
 {
-    (void)st;
+    (void)state;
     const char *solvers[] = {"pcg", "cholmod"};
     for (int k = 0; k < 2; k++) {
         char extra[256];
@@ -254,9 +254,9 @@ static void test_restart_bitwise_n600(void **st)
 #define WAIT_SEGMENT(name)                                                                       \
     "for i in $(seq 3000); do [ -f " DIR "/" name ".h5.d/000001.h5 ] && break; sleep 0.02; done; "
 
-static void test_signals(void **st)
+static void test_signals(void **state)
 {
-    (void)st;
+    (void)state;
     setup_dir();
     write_file(DIR "/sg.ini", wall_cfg);
     const char *common = "--set n_particles=600 --set H=30 --set solver=pcg --set strain_end=0.05";
@@ -296,16 +296,16 @@ static void test_signals(void **st)
 
 /* the soak test, short: 5 random kills (SIGKILL / SIGTERM), every file readable after each, every
  * finished run bit for bit the uninterrupted one (tools/soak.sh; the long soak: README) */
-static void test_soak_short(void **st)
+static void test_soak_short(void **state)
 {
-    (void)st;
+    (void)state;
     assert_int_equal(system("DIR=" DIR "/soak sh tools/soak.sh 5 11 > " DIR "/soak.log 2>&1"), 0);
 }
 
 /* bad input: exit status 2, one line naming the key or file, no output file */
-static void test_bad_input(void **st)
+static void test_bad_input(void **state)
 {
-    (void)st;
+    (void)state;
     setup_dir();
     struct { const char *ini, *set, *word; } cases[] = {
         {"[system]\nbogus = 1\n", "", "bogus"},
@@ -349,9 +349,9 @@ static void test_bad_input(void **st)
 
 /* numerical failure: a soft spring under a high pressure gives a runaway overlap; exit 3, the
  * message names the step, strain and particle ids, and the file records the failure */
-static void test_numerical_failure(void **st)
+static void test_numerical_failure(void **state)
 {
-    (void)st;
+    (void)state;
     char e[1024];
     int rc = run_config("soft", wall_cfg, "--set kn=0.05 --set overlap_max=0.002 --set P_hat=100", e, sizeof e);
     assert_int_equal(rc, 3);
@@ -378,9 +378,9 @@ static void test_numerical_failure(void **st)
 
 /* a PCG that cannot converge (pcg_maxit = 3) falls back to CHOLMOD: the run succeeds, stderr
  * names the reason once, and every output row carries the count and the reason (1: maxit) */
-static void test_fallback_reported(void **st)
+static void test_fallback_reported(void **state)
 {
-    (void)st;
+    (void)state;
     char e[1024];
     int rc = run_config("fb", wall_cfg, "--set solver=pcg --set pcg_maxit=3", e, sizeof e);
     if (rc) fail_msg("exit %d: %s", rc, e);
@@ -405,9 +405,9 @@ static void test_fallback_reported(void **st)
 }
 
 /* the README's config-key table is the one the parameter table generates */
-static void test_readme_params_current(void **st)
+static void test_readme_params_current(void **state)
 {
-    (void)st;
+    (void)state;
     setup_dir();
     assert_int_equal(system("cp README.md " DIR "/README.md && cd " DIR " && sh ../../tools/readme_params.sh "
                             "../../" BIN " && cmp -s README.md ../../README.md"), 0);

@@ -150,9 +150,9 @@ static double rel_err(double got, double want)
 
 /* ---- ref vs scalar ----------------------------------------------------------------------- */
 
-static void test_gap_ref_vs_scalar(void **st)
+static void test_gap_ref_vs_scalar(void **state)
 {
-    (void)st;
+    (void)state;
     const int n = 20001;
     pairset s;
     pairset_make(&s, n, 11, &CPS[0]);
@@ -195,9 +195,9 @@ static void test_gap_ref_vs_scalar(void **st)
     pairset_free(&s);
 }
 
-static void test_spring_ref_vs_scalar(void **st)
+static void test_spring_ref_vs_scalar(void **state)
 {
-    (void)st;
+    (void)state;
     const int n = 20001;
     for (int c = 0; c < 3; c++) {
         const sj_contact_params *cp = &CPS[c];
@@ -258,9 +258,9 @@ static const sj_kernels *avx2_or_skip(void)
     return k;
 }
 
-static void test_gap_avx2(void **st)
+static void test_gap_avx2(void **state)
 {
-    (void)st;
+    (void)state;
     const sj_kernels *k = avx2_or_skip();
     const int sizes[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 4097, 20001};
     double worst = 0.0;
@@ -302,9 +302,9 @@ static void test_gap_avx2(void **st)
     print_message("  gap avx2 vs ref: ig bitwise, L max rel %.2e, chunking-independent\n", worst);
 }
 
-static void test_spring_avx2(void **st)
+static void test_spring_avx2(void **state)
 {
-    (void)st;
+    (void)state;
     const sj_kernels *k = avx2_or_skip();
     const int sizes[] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 4097, 20001};
     double worst = 0.0;
@@ -370,9 +370,9 @@ static void check_log_sweep(const sj_kernels *k, int n, const double *g, double 
     free(ig); free(L);
 }
 
-static void test_vlog_sweep(void **st)
+static void test_vlog_sweep(void **state)
 {
-    (void)st;
+    (void)state;
     const sj_kernels *k = avx2_or_skip();
     const int cap = 400000;
     double *g = malloc((size_t)cap * sizeof(double));
@@ -406,9 +406,9 @@ static void test_vlog_sweep(void **st)
 
 /* ---- dispatch ---------------------------------------------------------------------------- */
 
-static void test_dispatch_entries(void **st)
+static void test_dispatch_entries(void **state)
 {
-    (void)st;
+    (void)state;
     const sj_kernels *r = sj_dispatch_ref(), *v = sj_dispatch_avx2(), *d = sj_dispatch();
     assert_ptr_equal(r->pairs_gap, sj_pairs_gap_ref);
     assert_ptr_equal(r->pairs_spring, sj_pairs_spring_ref);

@@ -32,13 +32,13 @@ static sj_sim *make(const char *geometry, const char *solver, int n)
     p.seed = 11;
     p.pcg_tol = 1e-12;
     sj_sim *s = calloc(1, sizeof *s);
-    char err[512];
-    if (sj_sim_init(s, &p, err, sizeof err)) fail_msg("init: %s", err);
+    sj_status st = SJ_STATUS_INIT;
+    if (sj_sim_init(s, &p, &st)) fail_msg("init: %s", st.msg);
     return s;
 }
 
 /* step observer: the smallest reduced gap of the solved state into *(double *)ctx */
-static int min_gap(void *ctx, sj_sim *s, double *dt_cap)
+static int min_gap(void *ctx, sj_sim *s, double *dt_cap, sj_status *st)
 {
     double *h = ctx;
     (void)dt_cap;
@@ -48,10 +48,10 @@ static int min_gap(void *ctx, sj_sim *s, double *dt_cap)
 
 static void steps(sj_sim *s, int n)
 {
-    char err[512];
+    sj_status st = SJ_STATUS_INIT;
     for (int k = 0; k < n; k++)
-        if (sj_sim_step(s, INFINITY, NULL, NULL, err, sizeof err)) fail_msg("step: %s", err);
-    if (sj_sim_solve(s, err, sizeof err)) fail_msg("solve: %s", err);
+        if (sj_sim_step(s, INFINITY, NULL, NULL, &st)) fail_msg("step: %s", st.msg);
+    if (sj_sim_solve(s, &st)) fail_msg("solve: %s", st.msg);
 }
 
 /* positions by id and the stresses of two runs of the same system */
@@ -102,8 +102,8 @@ static void compare_paths(const char *geom)
     double d = max_pos_diff(a, b);
     if (d > 1e-8) fail_msg("%s: positions differ by %.3g after 60 steps", geom, d);
     sj_meas ma, mb;
-    sj_meas_alloc(&ma, 8);
-    sj_meas_alloc(&mb, 8);
+    sj_meas_alloc(&ma, 8, NULL);
+    sj_meas_alloc(&mb, 8, NULL);
     sj_measure(a, &ma);
     sj_measure(b, &mb);
     double scale = fabs(mb.P_mean) + fabs(mb.tau_layer);
@@ -119,14 +119,14 @@ static void compare_paths(const char *geom)
     sj_sim_free(b); free(b);
 }
 
-static void test_pcg_trajectory_walls(void **st) { (void)st; compare_paths("walls"); }
-static void test_pcg_trajectory_le(void **st) { (void)st; compare_paths("lees_edwards"); }
+static void test_pcg_trajectory_walls(void **state) { (void)state; compare_paths("walls"); }
+static void test_pcg_trajectory_le(void **state) { (void)state; compare_paths("lees_edwards"); }
 
 /* a PCG solve that cannot converge (1 iteration allowed) falls back to CHOLMOD, is counted, and
  * gives the reference answer */
-static void test_fallback_counted(void **st)
+static void test_fallback_counted(void **state)
 {
-    (void)st;
+    (void)state;
     sj_sim *a = make("walls", "pcg", 200), *b = make("walls", "cholmod", 200);
     a->prm.pcg_maxit = 1;
     steps(a, 5);
@@ -135,10 +135,26 @@ static void test_fallback_counted(void **st)
     assert_int_equal(a->solve_path, SJ_PATH_CHOLMOD);
     assert_true(max_pos_diff(a, b) == 0.0);
     sj_meas m;
-    sj_meas_alloc(&m, 4);
+    sj_meas_alloc(&m, 4, NULL);
     sj_measure(a, &m);
     assert_true(m.solver_fallbacks == 6.0);
     sj_meas_free(&m);
+    /* the reason, in the observable's code and in words (the run's stderr line quotes these) */
+    assert_int_equal(a->fallback_reason, SJ_PCG_MAXIT);
+    assert_int_equal(a->fallback_detail.code, SJ_ERR_NUMERIC);
+    if (!strstr(a->fallback_detail.msg, "after 1 iterations"))
+        fail_msg("fallback detail: '%s'", a->fallback_detail.msg);
+    /* a set-up failure is a reason of its own: a 3x3 diagonal block that is not positive
+     * definite (a negative drag: what a broken state would give) */
+    a->prm.pcg_maxit = 1000;
+    a->p.a[5] = -a->p.a[5];
+    sj_status st = SJ_STATUS_INIT;
+    sj_sim_solve(a, &st);
+    assert_int_equal(a->fallback_reason, SJ_FB_SETUP_PRECOND);
+    if (!strstr(a->fallback_detail.msg, "not positive definite"))
+        fail_msg("fallback detail: '%s'", a->fallback_detail.msg);
+    a->p.a[5] = -a->p.a[5];
+    assert_int_equal(a->n_fallback, 7);
     sj_sim_free(a); free(a);
     sj_sim_free(b); free(b);
 }
@@ -147,27 +163,27 @@ static void test_fallback_counted(void **st)
  * slowly (rate 1e-3: slow particles, stiff springs) is where the explicit springs need the
  * spring_cfl cap; the implicit ones run at the displacement-limited step, many times longer,
  * and stay stable with bounded overlaps. */
-static void test_implicit_springs(void **st)
+static void test_implicit_springs(void **state)
 {
-    (void)st;
+    (void)state;
     const int n_steps = 150;
     double mean_dt[2], P[2], hmin[2];
     for (int imp = 0; imp < 2; imp++) {
         sj_sim *s = make("lees_edwards", "cholmod", 300);
         s->prm.spring_implicit = imp;
         s->gdot = 1e-3;
-        char err[512];
+        sj_status st = SJ_STATUS_INIT;
         double sum = 0.0;
         hmin[imp] = 0.0;
         for (int k = 0; k < n_steps; k++) {
-            if (sj_sim_step(s, INFINITY, min_gap, &hmin[imp], err, sizeof err)) fail_msg("step: %s", err);
+            if (sj_sim_step(s, INFINITY, min_gap, &hmin[imp], &st)) fail_msg("step: %s", st.msg);
             if (k > 0) sum += s->dt; /* the step just taken */
         }
-        if (sj_sim_solve(s, err, sizeof err)) fail_msg("solve: %s", err);
+        if (sj_sim_solve(s, &st)) fail_msg("solve: %s", st.msg);
         assert_true(imp ? s->dt_imp > 0.0 : s->dt_imp == 0.0);
         mean_dt[imp] = sum / (n_steps - 1);
         sj_meas m;
-        sj_meas_alloc(&m, 4);
+        sj_meas_alloc(&m, 4, NULL);
         sj_measure(s, &m);
         P[imp] = m.P_mean;
         sj_meas_free(&m);
@@ -182,9 +198,9 @@ static void test_implicit_springs(void **st)
 }
 
 /* full steps on 1 and 2 threads agree to solver precision; 2 threads repeat bit for bit */
-static void test_threads(void **st)
+static void test_threads(void **state)
 {
-    (void)st;
+    (void)state;
     int saved = omp_get_max_threads();
     omp_set_num_threads(1);
     sj_sim *a = make("lees_edwards", "pcg", 400);

@@ -9,17 +9,17 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-static void test_tools_smoke(void **st)
+static void test_tools_smoke(void **state)
 {
-    (void)st;
+    (void)state;
     assert_int_equal(system("mkdir -p build/testout/tools && /usr/bin/python3 tools/h5schema.py smoke "
                             "build/testout/tools > build/testout/tools/smoke.log 2>&1"), 0);
 }
 
 /* real model files (transient and sweep) pass the layout checker */
-static void test_model_files_layout(void **st)
+static void test_model_files_layout(void **state)
 {
-    (void)st;
+    (void)state;
     assert_int_equal(system("mkdir -p build/testout/tools && "
                             "build/shearjam model configs/model_fig2.ini --set output=build/testout/tools/m2.h5 "
                             "--set strain_end=0.5 >/dev/null 2>&1 && "
@@ -30,9 +30,9 @@ static void test_model_files_layout(void **st)
 }
 
 /* real mode = solve files (walls from the packing generator, and Lees–Edwards) pass the checker */
-static void test_solve_files_layout(void **st)
+static void test_solve_files_layout(void **state)
 {
-    (void)st;
+    (void)state;
     assert_int_equal(system("mkdir -p build/testout/tools && "
                             "build/shearjam run configs/demo.ini --set mode=solve --set progress=0 "
                             "--set output=build/testout/tools/solve_w.h5 >/dev/null 2>&1 && "
@@ -46,9 +46,9 @@ static void test_solve_files_layout(void **st)
 /* job lists (tools/jobs.sh, tools/run_job.sh): GNU parallel runs the lines, a failing line is
  * reported by the exit status and does not stop the others, a re-run skips the finished ones and
  * retries the failed one; the Slurm export runs line k as array task k. */
-static void test_job_list(void **st)
+static void test_job_list(void **state)
 {
-    (void)st;
+    (void)state;
     const char *D = "build/testout/tools/jobs";
     char cmd[2048];
     snprintf(cmd, sizeof cmd,

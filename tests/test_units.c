@@ -22,9 +22,9 @@
 #include "sim/measure.h"
 #include "sim/sim.h"
 
-static void test_conversions_round_trip(void **st)
+static void test_conversions_round_trip(void **state)
 {
-    (void)st;
+    (void)state;
     const double f_reps[] = {1.0, 0.01, 37.5};
     const double P_hats[] = {0.2, 0.75, 30.0};
     const double Js[] = {1e-3, 0.1};
@@ -55,9 +55,9 @@ static void test_conversions_round_trip(void **st)
     p.J_i = 1e-3;
     p.f_rep = 2.0;
     sj_sim s;
-    char err[512];
-    int rc = sj_sim_init(&s, &p, err, sizeof err);
-    if (rc) fail_msg("init: %s", err);
+    sj_status st = SJ_STATUS_INIT;
+    int rc = sj_sim_init(&s, &p, &st);
+    if (rc) fail_msg("init: %s", st.msg);
     assert_true(fabs(s.P_ext - sj_units_P(0.75, 2.0)) <= 1e-15);
     assert_true(fabs(s.gdot - 1e-3 * 0.75 * 2.0) <= 1e-15);
     int small = 0, large = 0;
@@ -84,7 +84,7 @@ typedef struct avg_ctx {
     int n;
 } avg_ctx;
 
-static int average_from(void *ctx, sj_sim *s, double *dt_cap)
+static int average_from(void *ctx, sj_sim *s, double *dt_cap, sj_status *st)
 {
     avg_ctx *a = ctx;
     (void)dt_cap;
@@ -114,12 +114,12 @@ static double steady_fraction(double P_hat, double J, double strain, double *phi
     p.kt = p.kn / 4;
     p.seed = 5;
     sj_sim *s = calloc(1, sizeof *s);
-    char err[512];
-    if (sj_sim_init(s, &p, err, sizeof err)) fail_msg("init: %s", err);
+    sj_status st = SJ_STATUS_INIT;
+    if (sj_sim_init(s, &p, &st)) fail_msg("init: %s", st.msg);
     avg_ctx a = {.next = 0.5 * strain, .every = 0.02 * strain};
-    sj_meas_alloc(&a.m, 8);
+    sj_meas_alloc(&a.m, 8, NULL);
     while (s->strain < strain)
-        if (sj_sim_step(s, INFINITY, average_from, &a, err, sizeof err)) fail_msg("step: %s", err);
+        if (sj_sim_step(s, INFINITY, average_from, &a, &st)) fail_msg("step: %s", st.msg);
     sj_meas_free(&a.m);
     sj_sim_free(s);
     free(s);
@@ -128,18 +128,18 @@ static double steady_fraction(double P_hat, double J, double strain, double *phi
     return a.sum / a.n;
 }
 
-static void test_walls_frictionless_075(void **st)
+static void test_walls_frictionless_075(void **state)
 {
-    (void)st;
+    (void)state;
     double phib, f = steady_fraction(0.75, 1e-3, 0.4, &phib);
     print_message("P_hat = 0.75, J = 1e-3: frictional fraction %.4f, phi_bulk %.4f\n", f, phib);
     assert_true(f < 0.01);
     assert_true(phib > 0.7 && phib < 0.9);
 }
 
-static void test_walls_frictional_30(void **st)
+static void test_walls_frictional_30(void **state)
 {
-    (void)st;
+    (void)state;
     double phib, f = steady_fraction(30.0, 1e-2, 0.4, &phib);
     print_message("P_hat = 30, J = 1e-2: frictional fraction %.4f, phi_bulk %.4f\n", f, phib);
     assert_true(f > 0.5);
@@ -149,9 +149,9 @@ static void test_walls_frictional_30(void **st)
  * it is the mean of the two middle layers of a 4-layer phi profile (the same exact disc–slab
  * areas, summed per layer instead of over the slab); with a small margin it is close to phi
  * over the whole gap, and above both ends of the ordered wall layers it is larger than phi. */
-static void test_phi_bulk(void **st)
+static void test_phi_bulk(void **state)
 {
-    (void)st;
+    (void)state;
     sj_params p;
     sj_params_defaults(&p);
     p.n_particles = 300;
@@ -159,11 +159,11 @@ static void test_phi_bulk(void **st)
     p.n_bins = 4;
     p.bulk_margin = 1e6; /* capped at gap / 4 */
     sj_sim s;
-    char err[512];
-    if (sj_sim_init(&s, &p, err, sizeof err)) fail_msg("init: %s", err);
-    if (sj_sim_solve(&s, err, sizeof err)) fail_msg("solve: %s", err);
+    sj_status st = SJ_STATUS_INIT;
+    if (sj_sim_init(&s, &p, &st)) fail_msg("init: %s", st.msg);
+    if (sj_sim_solve(&s, &st)) fail_msg("solve: %s", st.msg);
     sj_meas m;
-    sj_meas_alloc(&m, 4);
+    sj_meas_alloc(&m, 4, NULL);
     sj_measure(&s, &m);
     double mid = 0.5 * (m.prof.phi[1] + m.prof.phi[2]);
     assert_true(fabs(m.phi_bulk - mid) <= 1e-12 * mid);
