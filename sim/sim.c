@@ -382,6 +382,7 @@ void sj_sim_free(sj_sim *s)
     sj_reorder_work_free(&s->sol.reo);
     sj_op_free(&s->sol.op);
     sj_bjacobi3_free(&s->sol.bj);
+    sj_ssor_free(&s->sol.ssor);
     sj_pcg_work_free(&s->sol.pw);
     free(s->w.blocks);
     free(s->w.fs); free(s->w.pf); free(s->w.pfs); free(s->w.pst); free(s->w.pimp); free(s->x); free(s->w.b); free(s->w.tbuf);
@@ -809,6 +810,7 @@ static int pcg_setup(sj_sim *s, int wall_dof, sj_status *st)
     }
     double wdiag = 0.0;
     if ((orc = sj_op_diag_blocks(&s->sol.op, s->w.blocks, &wdiag, st))) return setup_reason(orc);
+    s->w.wdiag = wdiag;
     if (!s->sol.bj || s->sol.bj->nb != nm || s->sol.bj->tail != wall_dof) {
         sj_bjacobi3_free(&s->sol.bj);
         s->sol.bj = sj_bjacobi3_alloc(nm, wall_dof);
@@ -855,8 +857,18 @@ static int solve_pcg(sj_sim *s)
     o.tol = s->prm.pcg_tol;
     o.maxit = s->prm.pcg_maxit;
     sj_pcg_result r;
-    sj_pcg_reason why = sj_pcg_solve(&o, nd, sj_op_apply, &s->sol.op, sj_bjacobi3_apply, s->sol.bj, s->w.b,
-                                     s->x, &r, s->sol.pw);
+    sj_pcg_reason why;
+    if (strcmp(s->prm.solver, "pcg_ssor") == 0) { /* the blocks of this step, then Eisenstat */
+        SJ_TIMER_START(ssor_setup);
+        int rc = sj_ssor_build(&s->sol.ssor, &s->sol.op, s->w.blocks, s->w.wdiag, s->sol.bj,
+                               &s->fallback_detail);
+        SJ_TIMER_STOP(ssor_setup);
+        if (rc) return setup_reason(rc);
+        why = sj_ssor_solve(&s->sol.ssor, &s->sol.op, &o, s->w.b, s->x, &r, s->sol.pw);
+    } else {
+        why = sj_pcg_solve(&o, nd, sj_op_apply, &s->sol.op, sj_bjacobi3_apply, s->sol.bj, s->w.b,
+                           s->x, &r, s->sol.pw);
+    }
     s->solve_iters = r.iterations;
     s->solve_resid = r.relres;
     if (why != SJ_PCG_CONVERGED) {
@@ -903,7 +915,7 @@ int sj_sim_solve(sj_sim *s, sj_status *st)
     SJ_TIMER_STOP(step_rhs);
     if (rc) return rc;
     double t0 = omp_get_wtime();
-    int pcg = strcmp(s->prm.solver, "pcg") == 0 ||
+    int pcg = strcmp(s->prm.solver, "pcg") == 0 || strcmp(s->prm.solver, "pcg_ssor") == 0 ||
               (strcmp(s->prm.solver, "auto") == 0 && nd >= SJ_AUTO_PCG_MIN_DOF);
     rc = 1;
     s->fallback_reason = SJ_FB_NONE;

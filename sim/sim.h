@@ -27,6 +27,7 @@
 #include "solver/operator.h"
 #include "solver/pcg.h"
 #include "solver/resistance.h"
+#include "solver/ssor.h"
 
 /* Solver contexts of a run (rebuilt on demand from the state; not in the checkpoint). */
 typedef struct sj_sim_solvers {
@@ -34,6 +35,7 @@ typedef struct sj_sim_solvers {
     sj_resistance res;      /* assembled R + CHOLMOD (reference path) */
     sj_op op;               /* matrix-free R (fast path) */
     sj_bjacobi3 *bj;        /* its 3x3 block-Jacobi preconditioner */
+    sj_ssor ssor;           /* the stored blocks of solver = pcg_ssor (solver/ssor.h) */
     sj_pcg_work *pw;
     sj_reorder_work reo;    /* Morton reordering scratch (sim/reorder.c) */
     int pattern_dirty;      /* pair list rebuilt: the solver must re-analyse */
@@ -42,6 +44,7 @@ typedef struct sj_sim_solvers {
 /* Per-step work arrays (recomputed every step from the state; not in the checkpoint). */
 typedef struct sj_sim_work {
     double *blocks;       /* 9 per mobile particle: diagonal blocks of R */
+    double wdiag;         /* and its top-wall diagonal entry */
     int cap_blocks;
     double *fs;           /* spring force/torque per particle [3 n] */
     double *pf;           /* total pair force on i per pair [2 np] (springs + lub + dashpot) */

@@ -509,6 +509,8 @@ static void coef_of(const sj_op *op, int p, sj_lub_coef *c)
     c->c12 = k.c12 * op->L[p];
 }
 
+void sj_op_pair_coef(const sj_op *op, int p, sj_lub_coef *c) { coef_of(op, p, c); }
+
 void sj_op_apply_ref(void *opv, const double *x, double *y)
 {
     const sj_op *op = opv;

@@ -175,6 +175,10 @@ void sj_op_apply_ref(void *op, const double *x, double *y);
  * unknown; wall_diag may be NULL). For sj_bjacobi3_build. Returns SJ_OK or SJ_ERR_INPUT (st). */
 int sj_op_diag_blocks(const sj_op *op, double *blocks9, double *wall_diag, sj_status *st);
 
+/* sj_op_pair_coef -- the lubrication (and dashpot) coefficients of stream pair p (0 <= p < np + nw)
+ * from the class table and the stored gap functions, as the apply uses them. */
+void sj_op_pair_coef(const sj_op *op, int p, sj_lub_coef *c);
+
 /* sj_op_bytes_per_apply -- bytes one apply moves under the byte model above. */
 size_t sj_op_bytes_per_apply(const sj_op *op);
 

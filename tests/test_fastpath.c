@@ -21,6 +21,7 @@
 #include "sim/sim.h"
 #include "solver/operator.h"
 #include "solver/pcg.h"
+#include "solver/ssor.h"
 
 /* ---- helpers -------------------------------------------------------------------------------- */
 
@@ -416,6 +417,150 @@ static void pcg_recovers_cholmod(int kind)
     sj_op_free(&op);
     free_state(s);
 }
+/* ---- SSOR and Eisenstat's trick (solver/ssor.h) ------------------------------------------- */
+
+/* The operator of state s with implicit contact blocks on every third listed pair (xa 40, ya 8:
+ * a positive semi-definite block, as a spring's), the top wall included; D, P its diagonal. */
+typedef struct ssor_case {
+    sj_sim *s;
+    sj_op op;
+    double *D, wd;
+    sj_bjacobi3 *P;
+    sj_ssor S;
+} ssor_case;
+
+static void ssor_case_make(ssor_case *c, int kind, int n, int contacts)
+{
+    memset(c, 0, sizeof *c);
+    c->s = make_state(kind, n);
+    build(&c->op, c->s);
+    const sj_sim *s = c->s;
+    const sj_pairs *pl = &s->pl;
+    if (contacts) {
+        int *ci = malloc((size_t)pl->np * 2 * sizeof(int));
+        double *cn = malloc((size_t)pl->np * 2 * sizeof(double));
+        sj_lub_coef *cc = calloc((size_t)pl->np, sizeof *cc);
+        int e = 0;
+        for (int q = 0; q < pl->np; q += 3) {
+            int i = pl->i[q], j = pl->j[q];
+            if (i >= s->p.n_mob) continue;
+            int kj = s->p.kind[j];
+            ci[e] = i;
+            ci[pl->np + e] = kj == SJ_MOBILE ? j : (kj == SJ_WALL_TOP && c->op.wall_dof ? -2 : -1);
+            cn[e] = pl->nx[q];
+            cn[pl->np + e] = pl->ny[q];
+            cc[e].xa = 40.0;
+            cc[e].ya = 8.0;
+            e++;
+        }
+        assert_int_equal(sj_op_set_stiffness(&c->op, e, ci, ci + pl->np, cn, cn + pl->np, cc, NULL),
+                         SJ_OK);
+        free(ci); free(cn); free(cc);
+    }
+    int nm = c->op.n_mob;
+    c->D = vec(9 * nm);
+    assert_int_equal(sj_op_diag_blocks(&c->op, c->D, &c->wd, NULL), SJ_OK);
+    c->P = sj_bjacobi3_alloc(nm, c->op.wall_dof);
+    assert_int_equal(sj_bjacobi3_build(c->P, c->D, c->wd, NULL), SJ_OK);
+    sj_status st = SJ_STATUS_INIT;
+    if (sj_ssor_build(&c->S, &c->op, c->D, c->wd, c->P, &st)) fail_msg("%s", st.msg);
+}
+
+static void ssor_case_free(ssor_case *c)
+{
+    sj_ssor_free(&c->S);
+    sj_bjacobi3_free(&c->P);
+    free(c->D);
+    sj_op_free(&c->op);
+    free_state(c->s);
+}
+
+/* The algebra: the sweeps invert Lt and Lt^T, the stored blocks are those of the operator
+ * (Rh v by Eisenstat equals Lt^-1 (R (Lt^-T v)) with the matrix-free R), and the SSOR
+ * preconditioner is symmetric positive definite. Walls (top-wall unknown) and Lees-Edwards, with
+ * and without implicit contact blocks. */
+static void test_ssor_algebra(void **state)
+{
+    (void)state;
+    const int kinds[2] = {ST_WALLS_CONTACT, ST_LE_CONTACT};
+    for (int u = 0; u < 4; u++) {
+        ssor_case c;
+        ssor_case_make(&c, kinds[u % 2], 300, u / 2);
+        const int nd = c.op.n_dof;
+        double *x = vec(nd), *v = vec(nd), *y = vec(nd), *z = vec(nd), *t = vec(nd);
+        uint64_t rs = 17 + (uint64_t)u;
+        vrand(nd, x, &rs);
+        vrand(nd, v, &rs);
+        sj_ssor_upper_mul(&c.S, x, y);
+        sj_ssor_backward(&c.S, y, z);
+        double e1 = rel_diff(nd, z, x); /* Lt^-T Lt^T x = x */
+        sj_ssor_backward(&c.S, v, t);
+        sj_op_apply(&c.op, t, y);
+        sj_ssor_forward(&c.S, y, z); /* Lt^-1 R Lt^-T v, the long way */
+        sj_ssor_eisenstat_apply(&c.S, v, y);
+        double e2 = rel_diff(nd, y, z);
+        sj_ssor_apply_ref(&c.S, x, y);
+        sj_ssor_apply_ref(&c.S, v, z);
+        double vMx = dot(nd, v, y), xMv = dot(nd, x, z), xMx = dot(nd, x, y);
+        double e3 = fabs(vMx - xMv) / fabs(xMx);
+        print_message("  %s%s: %d blocks; Lt^-T Lt^T %.1e, Eisenstat vs explicit %.1e, "
+                      "M^-1 asymmetry %.1e\n", st_name[kinds[u % 2]], u / 2 ? " + springs" : "",
+                      c.S.np + c.S.nc, e1, e2, e3);
+        assert_true(e1 <= 1e-12);
+        assert_true(e2 <= 1e-11);
+        assert_true(e3 <= 1e-11);
+        assert_true(xMx > 0.0);
+        free(x); free(v); free(y); free(z); free(t);
+        ssor_case_free(&c);
+    }
+}
+
+/* Eisenstat-SSOR CG recovers the CHOLMOD solution in fewer iterations than block-Jacobi, and its
+ * readable twin (plain SSOR as the preconditioner of the matrix-free R) takes the same path. */
+static void ssor_recovers_cholmod(int kind)
+{
+    ssor_case c;
+    ssor_case_make(&c, kind, 300, 0);
+    const int nd = c.op.n_dof;
+    sj_pcg_work *w = sj_pcg_work_alloc(nd);
+    sj_pcg_opts o = sj_pcg_defaults();
+    o.tol = 1e-12;
+    o.maxit = 20000;
+    double *x = vec(nd), *xr = vec(nd), *xb = vec(nd);
+    sj_pcg_result res, rref, rbj;
+    assert_int_equal(sj_ssor_solve(&c.S, &c.op, &o, c.s->w.b, x, &res, w), SJ_PCG_CONVERGED);
+    assert_int_equal(sj_pcg_solve(&o, nd, sj_op_apply, &c.op, sj_ssor_apply_ref, &c.S, c.s->w.b,
+                                  xr, &rref, w), SJ_PCG_CONVERGED);
+    assert_int_equal(sj_pcg_solve(&o, nd, sj_op_apply, &c.op, sj_bjacobi3_apply, c.P, c.s->w.b,
+                                  xb, &rbj, w), SJ_PCG_CONVERGED);
+    double e = rel_diff(nd, x, c.s->x), er = rel_diff(nd, xr, c.s->x);
+    print_message("  %s: Eisenstat-SSOR %d iterations (true residual %.1e), SSOR twin %d, "
+                  "block-Jacobi %d; |x - x_cholmod| / |x_cholmod| = %.1e, twin %.1e\n",
+                  st_name[kind], res.iterations, res.relres, rref.iterations, rbj.iterations, e, er);
+    assert_true(res.relres < o.tol);
+    assert_true(e <= 1e-8 && er <= 1e-8);
+    assert_true(res.iterations < rbj.iterations);
+    assert_true(abs(res.iterations - rref.iterations) <= 3 + rref.iterations / 20);
+    /* a warm start from the solution converges at once */
+    assert_int_equal(sj_ssor_solve(&c.S, &c.op, &o, c.s->w.b, x, &res, w), SJ_PCG_CONVERGED);
+    assert_true(res.iterations <= 2);
+    sj_pcg_work_free(&w);
+    free(x); free(xr); free(xb);
+    ssor_case_free(&c);
+}
+
+static void test_ssor_recovers_cholmod_walls(void **state)
+{
+    (void)state;
+    ssor_recovers_cholmod(ST_WALLS_CONTACT);
+}
+
+static void test_ssor_recovers_cholmod_le(void **state)
+{
+    (void)state;
+    ssor_recovers_cholmod(ST_LE_CONTACT);
+}
+
 static void test_pcg_recovers_cholmod_walls(void **state)
 {
     (void)state;
@@ -538,6 +683,9 @@ int main(void)
         cmocka_unit_test(test_threads_agree_and_repeat),
         cmocka_unit_test(test_pcg_recovers_cholmod_walls),
         cmocka_unit_test(test_pcg_recovers_cholmod_le),
+        cmocka_unit_test(test_ssor_algebra),
+        cmocka_unit_test(test_ssor_recovers_cholmod_walls),
+        cmocka_unit_test(test_ssor_recovers_cholmod_le),
         cmocka_unit_test(test_build_reuse_and_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
