@@ -130,6 +130,7 @@ static int run_pcg(ctx *c, sj_sim *s, int warm, const double *xprev, double *x_o
     double it[16], ts[16], tc[16];
     memset(pr, 0, sizeof *pr);
     snprintf(s->prm.solver, sizeof s->prm.solver, "pcg");
+    s->prm.pcg_force_tol = 0.0; /* this benchmark measures solves at the relative pcg_tol */
     long fb0 = s->n_fallback;
     for (int r = 0; r < R; r++) {
         if (warm) memcpy(s->x, xprev, (size_t)nd * sizeof(double));

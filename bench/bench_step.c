@@ -1,7 +1,8 @@
 /* bench_step -- full time steps: seconds per unit strain, particle-steps per second, peak RSS.
  *
- *   usage: bench_step --n N [--case GEOMETRY:REGIME] [--threads T] [--solver cholmod|pcg]
- *                     [--steps K] [--warm W] [--prep P] [--base B] [--json PATH]
+ *   usage: bench_step --n N [--case GEOMETRY:REGIME] [--threads T]
+ *                     [--solver cholmod|pcg|pcg_ssor] [--steps K] [--warm W] [--prep P]
+ *                     [--base B] [--json PATH] [--set key=value]...
  *
  *   one configuration per process, so that the peak RSS (VmHWM of /proc/self/status, read at
  *   the end) belongs to it; tools/run_bench.sh runs the grid N x threads x solver back to back.
@@ -16,7 +17,8 @@
  *   (each one re-analyses on the CHOLMOD path), peak RSS, and tau_layer / P_mean of the final
  *   state (so run_bench.sh can compare the two solvers' trajectories).
  *   VALID when every step succeeded with finite velocities and the solve residual stayed below
- *   1e-8 (CHOLMOD) or 10 pcg_tol (PCG); VALID+FB when PCG fell back to CHOLMOD on some steps;
+ *   1e-8 (CHOLMOD) or 10 times the PCG tolerance (pcg_force_tol when set: an upper bound of
+ *   the relative one it gives); VALID+FB when PCG fell back to CHOLMOD on some steps;
  *   n/a when solver = pcg is answered by the CHOLMOD path (no PCG path in this build).
  */
 #include <math.h>
@@ -52,6 +54,8 @@ int main(int argc, char **argv)
 {
     int N = 0, threads = 1, steps = 0, warm = -1, prep = -1, base_n = 0;
     const char *cas = "lees_edwards:frictionless", *solver = "cholmod", *json = NULL;
+    const char *sets[16];
+    int nsets = 0;
     for (int k = 1; k < argc; k++) {
         const char *a = argv[k], *v = k + 1 < argc ? argv[k + 1] : NULL;
         if (v && !strcmp(a, "--n")) { N = atoi(v); k++; }
@@ -63,15 +67,16 @@ int main(int argc, char **argv)
         else if (v && !strcmp(a, "--prep")) { prep = atoi(v); k++; }
         else if (v && !strcmp(a, "--base")) { base_n = atoi(v); k++; }
         else if (v && !strcmp(a, "--json")) { json = v; k++; }
+        else if (v && !strcmp(a, "--set") && nsets < 16) { sets[nsets++] = v; k++; }
         else { N = 0; break; }
     }
     char geo[32], reg[32];
     const char *colon = strchr(cas, ':');
     if (N < 2 || threads < 1 || !colon || colon - cas >= (long)sizeof geo ||
-        (strcmp(solver, "cholmod") && strcmp(solver, "pcg"))) {
+        (strcmp(solver, "cholmod") && strcmp(solver, "pcg") && strcmp(solver, "pcg_ssor"))) {
         fprintf(stderr, "usage: %s --n N [--case lees_edwards|walls:frictionless|frictional] "
-                        "[--threads T] [--solver cholmod|pcg] [--steps K] [--warm W] [--prep P] "
-                        "[--base B] [--json PATH]\n", argv[0]);
+                        "[--threads T] [--solver cholmod|pcg|pcg_ssor] [--steps K] [--warm W] "
+                        "[--prep P] [--base B] [--json PATH] [--set key=value]...\n", argv[0]);
         return 2;
     }
     snprintf(geo, sizeof geo, "%.*s", (int)(colon - cas), cas);
@@ -101,8 +106,13 @@ int main(int argc, char **argv)
         return 2;
     }
     snprintf(prm.solver, sizeof prm.solver, "%s", solver);
-    int is_pcg = !strcmp(solver, "pcg");
-    double tol = is_pcg ? 10.0 * prm.pcg_tol : 1e-8;
+    for (int k = 0; k < nsets; k++)
+        if (sj_params_set(&prm, sets[k], &st)) {
+            fprintf(stderr, "bench_step: %s\n", st.msg);
+            return 2;
+        }
+    int is_pcg = strcmp(solver, "cholmod") != 0;
+    double tol = is_pcg ? 10.0 * (prm.pcg_force_tol > 0.0 ? prm.pcg_force_tol : prm.pcg_tol) : 1e-8;
     sj_sim base, big, *s = &base;
     double t0 = sj_wtime();
     int rc = sj_sim_init(&base, &prm, &st);

@@ -740,16 +740,15 @@ static int solve_cholmod(sj_sim *s, sj_status *st)
         }
         return sj_status_wrap(st, rc, "step %lld, strain %.6g", s->step, s->strain);
     }
-    /* residual of the returned solution */
-    double *y = malloc((size_t)nd * sizeof(double));
-    if (!y) return sj_fail(st, SJ_ERR_NOMEM, "out of memory for a residual of %d unknowns", nd);
+    /* residual of the returned solution, in the thread buffer (free between the pair loops) */
+    if ((rc = ensure_tbuf(s, (size_t)nd, st))) return rc;
+    double *y = s->w.tbuf;
     sj_res_apply(&s->sol.res, s->x, y);
     double rr = 0.0, bb = 0.0;
     for (int k = 0; k < nd; k++) {
         rr += (s->w.b[k] - y[k]) * (s->w.b[k] - y[k]);
         bb += s->w.b[k] * s->w.b[k];
     }
-    free(y);
     s->solve_resid = bb > 0 ? sqrt(rr / bb) : sqrt(rr);
     return SJ_OK;
 }
@@ -842,6 +841,22 @@ const char *sj_fallback_name(int reason)
     }
 }
 
+/* The relative tolerance of this solve: pcg_tol, or with pcg_force_tol > 0 the one that stops CG
+ * when the residual force (2-norm, so every component) is below pcg_force_tol times the largest
+ * force on one particle of the right-hand side, max_k |(b_x, b_y)_k| (springs, strain coupling,
+ * the walls' motion; docs/numerics.md "Stopping test"). */
+static double pcg_tolerance(const sj_sim *s, int nd)
+{
+    if (!(s->prm.pcg_force_tol > 0.0)) return s->prm.pcg_tol;
+    const double *b = s->w.b;
+    double fmax2 = 0.0, bb = 0.0;
+    for (int k = 0; k < s->p.n_mob; k++)
+        fmax2 = fmax(fmax2, b[3 * k] * b[3 * k] + b[3 * k + 1] * b[3 * k + 1]);
+    for (int k = 0; k < nd; k++) bb += b[k] * b[k];
+    if (!(bb > 0.0) || !(fmax2 > 0.0)) return s->prm.pcg_tol;
+    return fmin(1.0, s->prm.pcg_force_tol * sqrt(fmax2 / bb));
+}
+
 /* Fast path: matrix-free R, 3x3 block-Jacobi PCG warm-started from the previous step's solution
  * (s->x). Returns SJ_OK, or the SJ_FB_* reason when PCG did not deliver (the caller falls back
  * to CHOLMOD and records it). */
@@ -854,7 +869,7 @@ static int solve_pcg(sj_sim *s)
     SJ_TIMER_STOP(pcg_setup);
     if (bad) return bad;
     sj_pcg_opts o = sj_pcg_defaults();
-    o.tol = s->prm.pcg_tol;
+    o.tol = pcg_tolerance(s, nd);
     o.maxit = s->prm.pcg_maxit;
     sj_pcg_result r;
     sj_pcg_reason why;

@@ -457,7 +457,7 @@ static void test_solve_cholmod_pcg(void **state)
         for (int k = 0; k < 2; k++) {
             char name[64], extra[512], path[256], buf[64];
             snprintf(name, sizeof name, "%s%s", cases[c][0], k ? "pcg" : "cholmod");
-            snprintf(extra, sizeof extra, "%s --set solver=%s --set pcg_tol=1e-13", cases[c][1],
+            snprintf(extra, sizeof extra, "%s --set solver=%s --set pcg_tol=1e-13 --set pcg_force_tol=0", cases[c][1],
                      k ? "pcg" : "cholmod");
             run_ok(name, cfg, extra);
             snprintf(path, sizeof path, DIR "/%s.h5", name);

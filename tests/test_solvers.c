@@ -31,6 +31,7 @@ static sj_sim *make(const char *geometry, const char *solver, int n)
     p.n_particles = n;
     p.seed = 11;
     p.pcg_tol = 1e-12;
+    p.pcg_force_tol = 0.0; /* the relative test: these compare PCG with CHOLMOD closely */
     sj_sim *s = calloc(1, sizeof *s);
     sj_status st = SJ_STATUS_INIT;
     if (sj_sim_init(s, &p, &st)) fail_msg("init: %s", st.msg);

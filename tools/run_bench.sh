@@ -69,7 +69,7 @@ for c in $cases; do
     # 10^6 particles only for the frictionless case (minutes per CHOLMOD step)
     [ "$n" = 1000000 ] && [ "$c" != lees_edwards:frictionless ] && continue
     for t in 1 2; do
-      for s in cholmod pcg; do
+      for s in cholmod pcg pcg_ssor; do
         run "step $c N=$n T=$t $s" $t "$B/bench_step" --case "$c" --n "$n" --threads "$t" \
             --solver "$s" --steps "$k" --warm "$w" --prep "$p"
       done
@@ -184,7 +184,7 @@ if sp:
         v = r["values"]; g, reg, solver, n, t = r["label"].split(" ")
         stat = r["status"]
         c = ref.get((g, reg, n, t, "cholmod"))
-        if solver == "pcg" and stat.startswith("VALID") and c and ok(c["values"].get("tau_end")) and ok(v.get("tau_end")):
+        if solver.startswith("pcg") and stat.startswith("VALID") and c and ok(c["values"].get("tau_end")) and ok(v.get("tau_end")):
             dt = abs(v["tau_end"] - c["values"]["tau_end"]) / abs(c["values"]["tau_end"])
             stat += f" (τ_end vs CHOLMOD {dt:.1e})" if dt > 0 else " (τ_end = CHOLMOD's to 1e-9)"
         P(f"| {g} {reg} | {f(v['N'])} | {f(v['threads'])} | {solver} | {f(v['step_s_mean'])} | "
