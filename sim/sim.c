@@ -881,8 +881,9 @@ static int solve_pcg(sj_sim *s)
         if (rc) return setup_reason(rc);
         why = sj_ssor_solve(&s->sol.ssor, &s->sol.op, &o, s->w.b, s->x, &r, s->sol.pw);
     } else {
-        why = sj_pcg_solve(&o, nd, sj_op_apply, &s->sol.op, sj_bjacobi3_apply, s->sol.bj, s->w.b,
-                           s->x, &r, s->sol.pw);
+        /* one parallel region per CG cycle (solver/pcg_op.h); sj_pcg_solve is its reference */
+        why = sj_pcg_solve_op(&o, &s->sol.op, s->sol.bj, s->w.b, s->x, &r, s->sol.pw);
+        (void)nd;
     }
     s->solve_iters = r.iterations;
     s->solve_resid = r.relres;

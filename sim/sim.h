@@ -26,6 +26,7 @@
 #include "core/state.h"
 #include "solver/operator.h"
 #include "solver/pcg.h"
+#include "solver/pcg_op.h"
 #include "solver/resistance.h"
 #include "solver/ssor.h"
 

@@ -481,6 +481,31 @@ void sj_op_apply_with(const sj_op *op, const sj_kernels *kern, const double *x, 
     apply_stiff(op, x, y);
 }
 
+void sj_op_apply_partition(const sj_op *op, int t, const double *x, double *y)
+{
+    const sj_opk k = view(op, op->n_cls_mm);
+    apply_partition(op, sj_dispatch(), &k, t, x, y);
+}
+
+void sj_op_apply_team(const sj_op *op, const double *x, double *y)
+{
+    const sj_kernels *kern = sj_dispatch();
+    const sj_opk k = view(op, op->n_cls_mm);
+    const int nt = op->nt, nth = omp_get_num_threads(), me = omp_get_thread_num();
+    if (nt > 1 && op->np >= op->par_min && nth > 1) {
+        for (int t = me; t < nt; t += nth) apply_partition(op, kern, &k, t, x, y);
+#pragma omp barrier
+    } else {
+#pragma omp single
+        for (int t = 0; t < nt; t++) apply_partition(op, kern, &k, t, x, y);
+    }
+#pragma omp single
+    {
+        apply_walls(op, x, y);
+        apply_stiff(op, x, y);
+    }
+}
+
 void sj_op_apply(void *op, const double *x, double *y)
 {
     sj_op_apply_with((const sj_op *)op, sj_dispatch(), x, y);

@@ -21,6 +21,7 @@
 #include "sim/sim.h"
 #include "solver/operator.h"
 #include "solver/pcg.h"
+#include "solver/pcg_op.h"
 #include "solver/ssor.h"
 
 /* ---- helpers -------------------------------------------------------------------------------- */
@@ -561,6 +562,53 @@ static void test_ssor_recovers_cholmod_le(void **state)
     ssor_recovers_cholmod(ST_LE_CONTACT);
 }
 
+/* The one-region PCG (solver/pcg_op.h) against the generic sj_pcg_solve on the same operator and
+ * preconditioner: the same stopping rule, the same iterations to within one (the partial sums
+ * are added in another order), solutions within the tolerance; and its own result the same on
+ * 1 and 2 threads up to that summation order, bitwise on a repeat. */
+static void test_pcg_one_region(void **state)
+{
+    (void)state;
+    /* with implicit contact blocks (the apply's serial part), and Lees-Edwards without them:
+     * then the threads' blocks are their partitions' rows (the path with three barriers) */
+    const int kinds[3] = {ST_WALLS_CONTACT, ST_LE_CONTACT, ST_LE_CONTACT};
+    for (int u = 0; u < 3; u++) {
+        ssor_case c;
+        ssor_case_make(&c, kinds[u], 1600, u < 2);
+        const int nd = c.op.n_dof;
+        sj_pcg_work *w = sj_pcg_work_alloc(nd);
+        sj_pcg_opts o = sj_pcg_defaults();
+        o.tol = 1e-10;
+        o.maxit = 20000;
+        double *xg = vec(nd), *x1 = vec(nd), *x2 = vec(nd), *x3 = vec(nd);
+        sj_pcg_result rg, r1, r2, r3;
+        assert_int_equal(sj_pcg_solve(&o, nd, sj_op_apply, &c.op, sj_bjacobi3_apply, c.P,
+                                      c.s->w.b, xg, &rg, w), SJ_PCG_CONVERGED);
+        const int T0 = omp_get_max_threads();
+        omp_set_num_threads(1);
+        assert_int_equal(sj_pcg_solve_op(&o, &c.op, c.P, c.s->w.b, x1, &r1, w), SJ_PCG_CONVERGED);
+        omp_set_num_threads(2);
+        sj_op_set_threads(&c.op, 2, NULL);
+        c.op.par_min = 1; /* force the partitioned apply */
+        assert_int_equal(sj_pcg_solve_op(&o, &c.op, c.P, c.s->w.b, x2, &r2, w), SJ_PCG_CONVERGED);
+        assert_int_equal(sj_pcg_solve_op(&o, &c.op, c.P, c.s->w.b, x3, &r3, w), SJ_PCG_CONVERGED);
+        omp_set_num_threads(T0);
+        print_message("  %s%s: generic %d iterations, one region 1 thread %d, 2 threads %d "
+                      "(true residuals %.1e %.1e %.1e)\n", st_name[kinds[u]],
+                      u < 2 ? " + springs" : "", rg.iterations,
+                      r1.iterations, r2.iterations, rg.relres, r1.relres, r2.relres);
+        assert_true(abs(r1.iterations - rg.iterations) <= 1);
+        assert_true(abs(r2.iterations - rg.iterations) <= 1);
+        assert_true(r1.relres < o.tol && r2.relres < o.tol);
+        double e1 = rel_diff(nd, x1, xg), e2 = rel_diff(nd, x2, xg);
+        assert_true(e1 < 1e-6 && e2 < 1e-6);
+        assert_memory_equal(x2, x3, (size_t)nd * sizeof(double)); /* repeatable */
+        free(xg); free(x1); free(x2); free(x3);
+        sj_pcg_work_free(&w);
+        ssor_case_free(&c);
+    }
+}
+
 static void test_pcg_recovers_cholmod_walls(void **state)
 {
     (void)state;
@@ -684,6 +732,7 @@ int main(void)
         cmocka_unit_test(test_pcg_recovers_cholmod_walls),
         cmocka_unit_test(test_pcg_recovers_cholmod_le),
         cmocka_unit_test(test_ssor_algebra),
+        cmocka_unit_test(test_pcg_one_region),
         cmocka_unit_test(test_ssor_recovers_cholmod_walls),
         cmocka_unit_test(test_ssor_recovers_cholmod_le),
         cmocka_unit_test(test_build_reuse_and_errors),

@@ -1,0 +1,205 @@
+/* One-region block-Jacobi PCG on the matrix-free resistance operator (see solver/pcg_op.h). */
+#include "solver/pcg_op.h"
+
+#include <math.h>
+#include <omp.h>
+#include <string.h>
+
+typedef struct { double v[8]; } padded; /* one cache line per thread: no false sharing */
+
+/* Outcome of a CG cycle. */
+enum { CYC_CONVERGED, CYC_MAXIT, CYC_NAN, CYC_INDEF_A, CYC_INDEF_M };
+
+static double sum_in_order(const padded *part, int nt)
+{
+    double s = 0.0;
+    for (int t = 0; t < nt; t++) s += part[t].v[0];
+    return s;
+}
+
+/* z = B^-1 r for one block, B^-1 packed symmetric (00 01 02 11 12 22). */
+static inline void block_inv(const double *restrict m, const double *restrict r,
+                             double *restrict z)
+{
+    const double r0 = r[0], r1 = r[1], r2 = r[2];
+    z[0] = m[0] * r0 + m[1] * r1 + m[2] * r2;
+    z[1] = m[1] * r0 + m[3] * r1 + m[4] * r2;
+    z[2] = m[2] * r0 + m[4] * r1 + m[5] * r2;
+}
+
+/* CG iterations from (x, r, z, p, rz) until the recurrence residual is below tol or a failure;
+ * one parallel region of nt threads. */
+static int cycle(const sj_pcg_opts *o, const sj_op *op, const sj_bjacobi3 *P, int nt,
+                 double bnorm, double *x, double *r, double *z, double *p, double *q,
+                 double *rz_io, int *it_io, sj_pcg_result *res)
+{
+    padded ppq[SJ_PCG_MAX_THREADS], prr[SJ_PCG_MAX_THREADS], prz[SJ_PCG_MAX_THREADS];
+    const int nb = P->nb, tail = P->tail, n = P->n;
+    const double *restrict inv = P->inv;
+    int why = CYC_CONVERGED;
+#pragma omp parallel num_threads(nt)
+    {
+        const int me = omp_get_thread_num(), nth = omp_get_num_threads();
+        /* own rows: with one partition per thread and nothing serial in the apply, a thread's
+         * vector blocks are its partition's rows, complete after its own part of the apply, so
+         * p.q needs no barrier before it (three barriers per iteration instead of five) */
+        const int own = op->nt == nth && nth > 1 && op->np >= op->par_min && op->nw == 0 &&
+                        op->nc == 0 && !op->wall_dof;
+        const int b0 = own ? op->prow[me] : (int)((long)nb * me / nth);
+        const int b1 = own ? op->prow[me + 1] : (int)((long)nb * (me + 1) / nth);
+        const int last = me == nth - 1; /* owns the tail (the top-wall unknown) */
+        double rz = *rz_io;
+        int it = *it_io, my_why = CYC_CONVERGED;
+        for (;;) {
+            if (own) sj_op_apply_partition(op, me, p, q);
+            else sj_op_apply_team(op, p, q);
+            double a = 0.0;
+            for (size_t e = 3 * (size_t)b0; e < 3 * (size_t)b1; e++) a += p[e] * q[e];
+            if (last && tail) a += p[n - 1] * q[n - 1];
+            ppq[me].v[0] = a;
+#pragma omp barrier
+            const double pq = sum_in_order(ppq, nth);
+            if (!isfinite(pq)) { my_why = CYC_NAN; break; }
+            if (pq <= 0.0) { my_why = CYC_INDEF_A; break; }
+            const double alpha = rz / pq;
+            double arr = 0.0, arz = 0.0;
+            for (int k = b0; k < b1; k++) {
+                const size_t e = 3 * (size_t)k;
+                double rv[3];
+                for (int l = 0; l < 3; l++) {
+                    x[e + l] += alpha * p[e + l];
+                    rv[l] = r[e + l] - alpha * q[e + l];
+                    r[e + l] = rv[l];
+                }
+                block_inv(inv + 6 * (size_t)k, rv, z + e);
+                for (int l = 0; l < 3; l++) {
+                    arr += rv[l] * rv[l];
+                    arz += rv[l] * z[e + l];
+                }
+            }
+            if (last && tail) {
+                x[n - 1] += alpha * p[n - 1];
+                r[n - 1] -= alpha * q[n - 1];
+                z[n - 1] = P->tail_inv * r[n - 1];
+                arr += r[n - 1] * r[n - 1];
+                arz += r[n - 1] * z[n - 1];
+            }
+            prr[me].v[0] = arr;
+            prz[me].v[0] = arz;
+#pragma omp barrier
+            const double rr = sum_in_order(prr, nth), rz_new = sum_in_order(prz, nth);
+            it++;
+            const double rec = sqrt(rr) / bnorm;
+            if (me == 0) {
+                res->iterations = it;
+                res->applies_A++;
+                res->applies_M++;
+                res->relres_rec = rec;
+                if (o->hist && it < o->hist_cap) {
+                    o->hist[it] = rec;
+                    if (it + 1 > res->hist_len) res->hist_len = it + 1;
+                }
+            }
+            if (!isfinite(rr)) { my_why = CYC_NAN; break; }
+            if (rec < o->tol) { my_why = CYC_CONVERGED; break; }
+            if (it >= o->maxit) { my_why = CYC_MAXIT; break; }
+            if (!isfinite(rz_new)) { my_why = CYC_NAN; break; }
+            if (rz_new <= 0.0) { my_why = CYC_INDEF_M; break; }
+            const double beta = rz_new / rz;
+            for (size_t e = 3 * (size_t)b0; e < 3 * (size_t)b1; e++) p[e] = z[e] + beta * p[e];
+            if (last && tail) p[n - 1] = z[n - 1] + beta * p[n - 1];
+            rz = rz_new;
+#pragma omp barrier
+        }
+        /* every thread left at the same point with the same outcome */
+        if (me == 0) {
+            why = my_why;
+            *rz_io = rz;
+            *it_io = it;
+        }
+    }
+    return why;
+}
+
+static double dot(int n, const double *a, const double *b)
+{
+    double s = 0.0;
+    for (int k = 0; k < n; k++) s += a[k] * b[k];
+    return s;
+}
+
+/* r = b - R x into w->r; returns |r| / |b|. */
+static double true_relres(const sj_op *op, const double *b, const double *x, double bnorm,
+                          sj_pcg_work *w, sj_pcg_result *res)
+{
+    const int n = op->n_dof;
+    sj_op_apply((void *)op, x, w->q);
+    res->applies_A++;
+    for (int k = 0; k < n; k++) w->r[k] = b[k] - w->q[k];
+    return sqrt(dot(n, w->r, w->r)) / bnorm;
+}
+
+static sj_pcg_reason finish(sj_pcg_result *res, sj_pcg_reason why)
+{
+    res->reason = why;
+    return why;
+}
+
+sj_pcg_reason sj_pcg_solve_op(const sj_pcg_opts *o, const sj_op *op, const sj_bjacobi3 *P,
+                              const double *b, double *x, sj_pcg_result *res, sj_pcg_work *w)
+{
+    if (!res) return SJ_PCG_BADARG;
+    memset(res, 0, sizeof *res);
+    res->relres = res->relres0 = res->relres_rec = NAN;
+    if (!o || !op || !P || !b || !x || !w || P->n != op->n_dof || w->n < op->n_dof ||
+        !(o->tol > 0.0) || o->maxit < 0)
+        return finish(res, SJ_PCG_BADARG);
+    const int n = op->n_dof;
+    const double bnorm = sqrt(dot(n, b, b));
+    res->bnorm = bnorm;
+    if (!isfinite(bnorm)) return finish(res, SJ_PCG_NAN);
+    if (bnorm == 0.0) {
+        memset(x, 0, (size_t)n * sizeof *x);
+        res->relres = res->relres0 = res->relres_rec = 0.0;
+        if (o->hist && o->hist_cap > 0) { o->hist[0] = 0.0; res->hist_len = 1; }
+        return finish(res, SJ_PCG_CONVERGED);
+    }
+    int nt = omp_get_max_threads();
+    if (nt > SJ_PCG_MAX_THREADS) nt = SJ_PCG_MAX_THREADS;
+    if (n < SJ_PCG_PAR_MIN && op->np < op->par_min) nt = 1;
+    double *r = w->r, *z = w->z, *p = w->p, *q = w->q;
+    int it = 0;
+    for (int entry = 0;; entry++) {
+        const double rel = true_relres(op, b, x, bnorm, w, res);
+        if (!isfinite(rel)) return finish(res, SJ_PCG_NAN);
+        res->relres = rel;
+        if (entry == 0) {
+            res->relres0 = rel;
+            res->relres_rec = rel;
+        }
+        if (o->hist && it < o->hist_cap) {
+            o->hist[it] = rel;
+            if (it + 1 > res->hist_len) res->hist_len = it + 1;
+        }
+        if (rel < o->tol) return finish(res, SJ_PCG_CONVERGED);
+        if (entry > 0) {
+            if (res->restarts >= o->max_restarts) return finish(res, SJ_PCG_BREAKDOWN);
+            res->restarts++;
+        }
+        if (it >= o->maxit) return finish(res, SJ_PCG_MAXIT);
+        sj_bjacobi3_apply((void *)P, r, z);
+        res->applies_M++;
+        double rz = dot(n, r, z);
+        if (!isfinite(rz)) return finish(res, SJ_PCG_NAN);
+        if (rz <= 0.0) return finish(res, SJ_PCG_INDEFINITE_M);
+        memcpy(p, z, (size_t)n * sizeof *p);
+        const int why = cycle(o, op, P, nt, bnorm, x, r, z, p, q, &rz, &it, res);
+        if (why == CYC_CONVERGED) continue; /* -> the true-residual check */
+        if (why == CYC_NAN) return finish(res, SJ_PCG_NAN);
+        res->relres = true_relres(op, b, x, bnorm, w, res);
+        if (!isfinite(res->relres)) return finish(res, SJ_PCG_NAN);
+        if (why == CYC_MAXIT)
+            return finish(res, res->relres < o->tol ? SJ_PCG_CONVERGED : SJ_PCG_MAXIT);
+        return finish(res, why == CYC_INDEF_A ? SJ_PCG_INDEFINITE_A : SJ_PCG_INDEFINITE_M);
+    }
+}
