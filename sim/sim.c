@@ -245,7 +245,9 @@ static int grow_arrays(sj_sim *s, sj_status *st)
         s->w.pimp = malloc((size_t)cap);
         s->w.ig = malloc((size_t)cap * sizeof(double));
         s->w.L = malloc((size_t)cap * sizeof(double));
-        if (!s->w.pf || !s->w.pfs || !s->w.pst || !s->w.pimp || !s->w.ig || !s->w.L) {
+        free(s->w.pcls);
+        s->w.pcls = malloc((size_t)cap);
+        if (!s->w.pf || !s->w.pfs || !s->w.pst || !s->w.pimp || !s->w.ig || !s->w.L || !s->w.pcls) {
             s->w.cap_pair = 0;
             return sj_fail(st, SJ_ERR_NOMEM, "out of memory for the work arrays of %d pairs", np);
         }
@@ -386,7 +388,7 @@ void sj_sim_free(sj_sim *s)
     sj_pcg_work_free(&s->sol.pw);
     free(s->w.blocks);
     free(s->w.fs); free(s->w.pf); free(s->w.pfs); free(s->w.pst); free(s->w.pimp); free(s->x); free(s->w.b); free(s->w.tbuf);
-    free(s->w.ig); free(s->w.L);
+    free(s->w.ig); free(s->w.L); free(s->w.pcls);
     memset(s, 0, sizeof *s);
 }
 
@@ -460,11 +462,56 @@ static void pair_coef(const sj_sim *s, int q, sj_lub_coef *c)
 
 /* The same from the size-class prefactors and this step's gap functions s->w.ig, s->w.L (computed
  * once per step by the dispatched pairs_gap kernel; equal to pair_coef to rounding). */
+/* The radius class of every listed pair (serial; a few classes: bidisperse particles and the
+ * wall radius), with the Jeffrey–Onishi prefactors of each evaluated once. Pairs beyond
+ * SJ_SIM_MAX_CLASS classes are marked SJ_SIM_NO_CLASS and evaluated per pair. */
+static void classify_pairs(sj_sim *s)
+{
+    const sj_pairs *pl = &s->pl;
+    const double *a = s->p.a;
+    s->w.n_cls = 0;
+    int last = -1;
+    for (int q = 0; q < pl->np; q++) {
+        const double ai = a[pl->i[q]], aj = a[pl->j[q]];
+        int c = last;
+        if (c < 0 || s->w.cls_a[c][0] != ai || s->w.cls_a[c][1] != aj) {
+            for (c = 0; c < s->w.n_cls; c++)
+                if (s->w.cls_a[c][0] == ai && s->w.cls_a[c][1] == aj) break;
+            if (c == s->w.n_cls) {
+                if (c == SJ_SIM_MAX_CLASS) {
+                    s->w.pcls[q] = SJ_SIM_NO_CLASS;
+                    continue;
+                }
+                s->w.cls_a[c][0] = ai;
+                s->w.cls_a[c][1] = aj;
+                sj_lub_class_ref(ai, aj, &s->w.cls_lub[c]);
+                sj_lub_strain_class_ref(ai, aj, &s->w.cls_str[c]);
+                s->w.n_cls++;
+            }
+        }
+        s->w.pcls[q] = (unsigned char)c;
+        last = c;
+    }
+}
+
+static void pair_class(const sj_sim *s, int q, sj_lub_class *k)
+{
+    const int c = s->w.pcls[q];
+    if (c != SJ_SIM_NO_CLASS) *k = s->w.cls_lub[c];
+    else sj_lub_class_ref(s->p.a[s->pl.i[q]], s->p.a[s->pl.j[q]], k);
+}
+
+static void pair_strain_class(const sj_sim *s, int q, sj_lub_strain *k)
+{
+    const int c = s->w.pcls[q];
+    if (c != SJ_SIM_NO_CLASS) *k = s->w.cls_str[c];
+    else sj_lub_strain_class_ref(s->p.a[s->pl.i[q]], s->p.a[s->pl.j[q]], k);
+}
+
 static void pair_coef_gap(const sj_sim *s, int q, sj_lub_coef *c)
 {
-    int i = s->pl.i[q], j = s->pl.j[q];
     sj_lub_class k;
-    sj_lub_class_ref(s->p.a[i], s->p.a[j], &k);
+    pair_class(s, q, &k);
     double ig = s->w.ig[q], L = s->w.L[q];
     *c = (sj_lub_coef){k.xa * ig, k.ya * L, k.b1 * L, k.b2 * L, k.c1 * L, k.c2 * L, k.c12 * L};
 }
@@ -476,7 +523,6 @@ static void pair_coef_gap(const sj_sim *s, int q, sj_lub_coef *c)
 static void pair_hydro(const sj_sim *s, int q, const double *vi, const double *vj, double *fi,
                        double *fj)
 {
-    int i = s->pl.i[q], j = s->pl.j[q];
     sj_lub_coef c;
     sj_lub_strain k;
     double ri[3] = {0, 0, 0}, rj[3] = {0, 0, 0};
@@ -486,7 +532,7 @@ static void pair_hydro(const sj_sim *s, int q, const double *vi, const double *v
         fi[a] -= ri[a];
         fj[a] -= rj[a];
     }
-    sj_lub_strain_class_ref(s->p.a[i], s->p.a[j], &k);
+    pair_strain_class(s, q, &k);
     sj_lub_strain_apply_ref(&k, s->w.ig[q], s->w.L[q], s->pl.nx[q], s->pl.ny[q], 0.0, 0.5 * s->gdot,
                             fi, fj);
 }
@@ -918,6 +964,7 @@ int sj_sim_solve(sj_sim *s, sj_status *st)
     SJ_TIMER_START(step_geometry);
     sj_sim_geometry(s);
     gap_functions(s);
+    classify_pairs(s);
     SJ_TIMER_STOP(step_geometry);
     SJ_TIMER_START(step_springs);
     rc = springs(s, st);

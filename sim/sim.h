@@ -43,6 +43,7 @@ typedef struct sj_sim_solvers {
 } sj_sim_solvers;
 
 /* Per-step work arrays (recomputed every step from the state; not in the checkpoint). */
+enum { SJ_SIM_MAX_CLASS = 32, SJ_SIM_NO_CLASS = 255 };
 typedef struct sj_sim_work {
     double *blocks;       /* 9 per mobile particle: diagonal blocks of R */
     double wdiag;         /* and its top-wall diagonal entry */
@@ -53,7 +54,14 @@ typedef struct sj_sim_work {
     unsigned char *pst;   /* SJ_CT_* state per pair */
     unsigned char *pimp;  /* 1: the pair's implicit spring block is in this solve (sim.c) */
     double *ig, *L;       /* per pair 1/g and log(1/g), g = max(h,0) + delta (0 beyond h_cut) */
+    unsigned char *pcls;  /* per pair its radius class below (SJ_SIM_NO_CLASS: beyond the table) */
     int cap_pair;
+    /* the radius classes (a_i, a_j) of the step's pairs with their Jeffrey–Onishi prefactors,
+     * evaluated once per step instead of twice per pair (right-hand side, forces) */
+    int n_cls;
+    double cls_a[SJ_SIM_MAX_CLASS][2];
+    sj_lub_class cls_lub[SJ_SIM_MAX_CLASS];
+    sj_lub_strain cls_str[SJ_SIM_MAX_CLASS];
     double *tbuf;         /* per-thread accumulation buffers (see sim.c) */
     size_t cap_tbuf, tbuf_len;
     int tbuf_threads;
