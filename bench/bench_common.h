@@ -190,7 +190,10 @@ static inline int bench_step(sj_sim *s, sj_status *st)
  *   xprev[d] (n_dof doubles each, allocated here) solves the state one step before the frozen
  *   one at delta bench_deltas[d] (CHOLMOD), for the warm starts of bench_solve; NULL: skipped.
  * The last step is one without a pair-list rebuild, so xprev and the frozen state share the
- * particle order. The state is left solved at BENCH_PREP_DELTA; prm.delta is restored. */
+ * particle order. The state is left solved at BENCH_PREP_DELTA; prm.delta is restored. From the
+ * frozen-state solves on, the implicit spring blocks are off (s->prm.spring_implicit = 0): the
+ * benchmarks compare the matrix-free operator of the pair stream with the assembled R, which
+ * would otherwise hold the contacts' implicit blocks that sj_op_build alone does not. */
 static inline int bench_prepare(sj_sim *s, const sj_params *prm, int steps, double **xprev,
                                 sj_status *st)
 {
@@ -198,6 +201,7 @@ static inline int bench_prepare(sj_sim *s, const sj_params *prm, int steps, doub
     if (rc) return rc;
     for (int k = 0; k < steps; k++)
         if ((rc = bench_step(s, st))) return rc;
+    s->prm.spring_implicit = 0;
     for (int tries = 0; tries < 50; tries++) {
         char solver[SJ_STR_MAX];
         snprintf(solver, sizeof solver, "%s", s->prm.solver);

@@ -4,7 +4,8 @@
 #   sh tools/run_bench.sh quick   (make bench-quick: < 2 minutes on the 2-core CI machine)
 #   sh tools/run_bench.sh full    (make bench: about half an hour, N up to 10^6)
 #
-# Builds nothing (make does). Runs build/bench/bench_{kernels,solve,step}; each appends JSON
+# Builds nothing (make does). Runs build/bench/bench_{kernels,solve,step} and the PCG tolerance
+# study (tools/tol_study.py); each program appends JSON
 # lines (harness/report.h: machine, compiler, flags, git hash, date) to out/bench/results.jsonl,
 # which keeps every run. The summary uses the lines of this run only and goes to
 # out/bench/summary.md and out/bench/summary_<mode>.md (Markdown, with date and machine) and
@@ -76,6 +77,18 @@ for c in $cases; do
     done
   done
 done
+
+# the PCG stopping-tolerance study (docs/numerics.md "Stopping test"): quick, 2 tolerances to
+# strain 0.1; full, every tolerance to strain 1 (about 10 minutes, two runs at a time)
+t0=$(date +%s)
+if [ "$mode" = quick ]; then tol_args="--quick"; else tol_args="--strain 1.0"; fi
+if "$PY" tools/tol_study.py out/bench/tol_study $tol_args --bin "${SJ_BIN:-build/shearjam}" \
+     >> "$LOG" 2>&1; then
+  echo "  tolerance study: ok ($(( $(date +%s) - t0 )) s)"
+else
+  status=1
+  echo "  tolerance study: FAILED ($(( $(date +%s) - t0 )) s)"
+fi
 
 elapsed=$(( $(date +%s) - t_start ))
 "$PY" - "$J" "$first" "$mode" "$elapsed" > "$SUM" <<'EOF'
@@ -241,6 +254,10 @@ P(f"{len(rows)} result rows, {len(bad)} INVALID, {sum(r['status'] == 'n/a' for r
 print("\n".join(out))
 EOF
 [ $? -ne 0 ] && status=1
+if [ -f out/bench/tol_study/tol_study.md ]; then
+  { echo; echo "### PCG stopping tolerance (tools/tol_study.py $tol_args)"; echo;
+    cat out/bench/tol_study/tol_study.md; } >> "$SUM"
+fi
 cp "$SUM" "out/bench/summary_$mode.md"   # the latest run of each mode stays available
 cat "$SUM"
 echo "run_bench ($mode): $(( $(date +%s) - t_start )) s; summary in $SUM"

@@ -30,7 +30,8 @@ CASES = {
     "walls_transient": ("configs/demo.ini", ["P_bottom", "wall_position", "tau"],
                         ["prep_strain_min=0.02", "prep_strain_max=0.02", "prep_window=0.01"]),
 }
-SOLVES = [("cholmod", ["solver=cholmod"]), ("pcg_tol=1e-10", ["solver=pcg", "pcg_tol=1e-10"])]
+SOLVES = [("cholmod", ["solver=cholmod"]),
+          ("pcg_tol=1e-10", ["solver=pcg", "pcg_tol=1e-10", "pcg_force_tol=0"])]
 FORCE_TOLS = [1e-8, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2]
 
 
