@@ -53,6 +53,7 @@
 #if __has_include("solver/operator.h")
 #define BENCH_HAVE_OP 1
 #include "solver/operator.h"
+#include "solver/ssor.h"
 #endif
 #endif
 #ifndef BENCH_HAVE_OP
@@ -66,7 +67,7 @@ typedef struct opts {
 } opts;
 
 typedef struct ctx {
-    sj_report *st, *ch, *pc, *op;
+    sj_report *st, *ch, *pc, *op, *ss;
     const opts *o;
     int pcg_absent;     /* 1 once "pcg" was answered by the CHOLMOD path */
     int all_valid;
@@ -264,6 +265,45 @@ static int bench_operator(ctx *c, sj_sim *s, const char *tag, const double *x_ch
                 bb += s->w.b[k] * s->w.b[k];
             }
             res[warm] = sqrt(rr / bb);
+        }
+        /* the preconditioners side by side at the same tolerance: block-Jacobi (the generic
+         * sj_pcg_solve) and Eisenstat-SSOR (solver/ssor.h), cold and warm, one thread */
+        {
+            sj_ssor S;
+            memset(&S, 0, sizeof S);
+            double sv[11] = {nm, s->prm.delta, NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN};
+            int sok = 0;
+            double a0 = sj_wtime();
+            if (sj_ssor_build(&S, &op, blocks, wdiag, P, NULL) == SJ_OK) {
+                sv[10] = sj_wtime() - a0;
+                sok = 1;
+                for (int warm = 0; warm < 2; warm++) {
+                    double tb[16], tq[16];
+                    sj_pcg_result pb, pq;
+                    for (int r = 0; r < R; r++) {
+                        if (warm) memcpy(xs, xprev, (size_t)nd * sizeof(double));
+                        else memset(xs, 0, (size_t)nd * sizeof(double));
+                        double a = sj_wtime();
+                        sj_pcg_solve(&o, nd, sj_op_apply, &op, sj_bjacobi3_apply, P, s->w.b, xs,
+                                     &pb, w);
+                        tb[r] = sj_wtime() - a;
+                        if (warm) memcpy(xs, xprev, (size_t)nd * sizeof(double));
+                        else memset(xs, 0, (size_t)nd * sizeof(double));
+                        a = sj_wtime();
+                        sj_ssor_solve(&S, &op, &o, s->w.b, xs, &pq, w);
+                        tq[r] = sj_wtime() - a;
+                    }
+                    sok &= pb.reason == SJ_PCG_CONVERGED && pq.reason == SJ_PCG_CONVERGED &&
+                           bench_rel_maxdiff(xs, x_ch, nd) < 1e-6;
+                    sv[2 + 4 * warm] = pb.iterations;
+                    sv[3 + 4 * warm] = bench_median(tb, R);
+                    sv[4 + 4 * warm] = pq.iterations;
+                    sv[5 + 4 * warm] = bench_median(tq, R);
+                }
+            }
+            c->all_valid &= sok;
+            sj_report_row(c->ss, label, sv, sok ? "VALID" : "INVALID", NULL);
+            sj_ssor_free(&S);
         }
         double v2[16] = {nm, s->prm.delta, bytes * 1e-6, ta1 * 1e6, ta2 * 1e6, ta2min * 1e6,
                          bytes / ta1 * 1e-9, op_err, setup, it[0], ts[0], it[1], ts[1],
@@ -476,6 +516,10 @@ int main(int argc, char **argv)
                             "cold_s", "warm_iters", "warm_s", "vel_diff", "resid",
                             "bnd_pairs_2t"};
     c.op = sj_report_new("solve_op", 16, ocol);
+    const char *sscol[11] = {"N", "delta", "bj_cold_it", "bj_cold_s", "ssor_cold_it",
+                             "ssor_cold_s", "bj_warm_it", "bj_warm_s", "ssor_warm_it",
+                             "ssor_warm_s", "ssor_build_s"};
+    c.ss = sj_report_new("solve_ssor", 11, sscol);
     if (!c.st || !c.ch || !c.pc || !c.op) return 1;
     const char *geos[2] = {"lees_edwards", "walls"}, *regs[2] = {"frictionless", "frictional"};
     sj_status st = SJ_STATUS_INIT;
@@ -497,6 +541,10 @@ int main(int argc, char **argv)
            "(--simplicial-max: slower than supernodal from N ~ 10^4 on)\n", o.simplicial_max);
 #if BENCH_HAVE_OP
     sj_report_print(c.op, stdout);
+    sj_report_print(c.ss, stdout);
+    printf("# solve_ssor: block-Jacobi (sj_pcg_solve on the matrix-free operator) and "
+           "Eisenstat-SSOR (sj_ssor_solve; ssor_build_s: its blocks, once) at pcg_tol, cold and "
+           "warm, medians of the repeats, one thread\n");
     printf("# solve_op: the matrix-free operator (dispatch: %s) against the assembled matrix "
            "(op_err), its byte model and apply time (median of 31) on 1 / 2 threads (and the "
            "2-thread minimum: ~8 ms medians are scheduler stalls, the other core busy), PCG "
@@ -516,7 +564,7 @@ int main(int argc, char **argv)
     int wr = sj_report_append_json(c.st, o.json, NULL) | sj_report_append_json(c.ch, o.json, NULL) |
              sj_report_append_json(c.pc, o.json, NULL);
 #if BENCH_HAVE_OP
-    wr |= sj_report_append_json(c.op, o.json, NULL);
+    wr |= sj_report_append_json(c.op, o.json, NULL) | sj_report_append_json(c.ss, o.json, NULL);
 #endif
     if (wr) fprintf(stderr, "bench_solve: cannot write %s\n", o.json);
     else printf("# appended to %s\n", o.json);
@@ -524,5 +572,6 @@ int main(int argc, char **argv)
     sj_report_free(&c.ch);
     sj_report_free(&c.pc);
     sj_report_free(&c.op);
+    sj_report_free(&c.ss);
     return failed || !c.all_valid ? 1 : 0;
 }
