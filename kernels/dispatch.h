@@ -43,6 +43,33 @@ typedef struct sj_opk {
                                  distance ahead in the stream (a hint: results do not change) */
 } sj_opk;
 
+/* Block action of pair p at velocities (xi, xj): F = force on the fluid at i (at j: -F), Ti, Tj
+ * torques; the formula of solver/operator.h, plain C (ISO C: no contraction into fma). */
+static inline void sj_op_pair_action_ref(const sj_opk *k, int p, const double *xi,
+                                         const double *xj, double *Fx, double *Fy, double *Ti,
+                                         double *Tj)
+{
+    const double *kt = k->ktab;
+    const int c = k->cls[p];
+    const double nx = k->nx[p], ny = k->ny[p], L = k->L[p];
+    const double dx = xi[0] - xj[0], dy = xi[1] - xj[1], wi = xi[2], wj = xj[2];
+    const double du = dx * nx + dy * ny;
+    const double q = dx * ny - dy * nx;
+    const double fn = kt[SJ_OPK_XA * SJ_OPK_MAX_CLASS + c] * k->ginv[p] * du;
+    const double Qp = kt[SJ_OPK_YA * SJ_OPK_MAX_CLASS + c] * q +
+                      (kt[SJ_OPK_B1 * SJ_OPK_MAX_CLASS + c] * wi +
+                       kt[SJ_OPK_B2 * SJ_OPK_MAX_CLASS + c] * wj);
+    const double fq = L * Qp;
+    *Fx = fn * nx + fq * ny;
+    *Fy = fn * ny - fq * nx;
+    *Ti = L * (kt[SJ_OPK_B1 * SJ_OPK_MAX_CLASS + c] * q +
+               (kt[SJ_OPK_C1 * SJ_OPK_MAX_CLASS + c] * wi +
+                kt[SJ_OPK_C12 * SJ_OPK_MAX_CLASS + c] * wj));
+    *Tj = L * (kt[SJ_OPK_B2 * SJ_OPK_MAX_CLASS + c] * q +
+               (kt[SJ_OPK_C12 * SJ_OPK_MAX_CLASS + c] * wi +
+                kt[SJ_OPK_C2 * SJ_OPK_MAX_CLASS + c] * wj));
+}
+
 /* sj_op_pairs_* -- y += block action of the pairs p in [p0, p1) on x:
  *   y_i += f_i for every pair; y_j += f_j only where j < jlim (the caller owns rows < jlim;
  *   the j end of the others is added by the owner of j, see solver/operator.h).

@@ -453,12 +453,6 @@ static void pair_v0_wall(const sj_sim *s, int q, double *vj0)
     vj0[2] = 0.5 * s->gdot;
 }
 
-/* Reference coefficients of pair q (the CHOLMOD path assembles with these). */
-static void pair_coef(const sj_sim *s, int q, sj_lub_coef *c)
-{
-    int i = s->pl.i[q], j = s->pl.j[q];
-    sj_lub_coef_ref(s->p.a[i], s->p.a[j], s->pl.h[q], s->prm.delta, c);
-}
 
 /* The same from the size-class prefactors and this step's gap functions s->w.ig, s->w.L (computed
  * once per step by the dispatched pairs_gap kernel; equal to pair_coef to rounding). */
@@ -761,7 +755,7 @@ static int solve_cholmod(sj_sim *s, sj_status *st)
         if (pl->h[q] >= s->prm.h_cut) continue;
         sj_lub_coef c, cs;
         double M[36];
-        pair_coef(s, q, &c);
+        pair_coef_gap(s, q, &c); /* the step's gap functions (gap_functions), as the fast path */
         if (pair_stiff(s, q, &cs)) {
             c.xa += cs.xa; c.ya += cs.ya; c.b1 += cs.b1; c.b2 += cs.b2;
             c.c1 += cs.c1; c.c2 += cs.c2; c.c12 += cs.c12;

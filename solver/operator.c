@@ -9,68 +9,6 @@
 
 #include "kernels/lubrication.h"
 
-/* ---- reference kernels (the dispatch table's portable entries) ----------------------------- */
-
-/* Block action of pair p at velocities (xi, xj): F = force on the fluid at i (at j: -F), Ti, Tj
- * torques; the formula of solver/operator.h, plain C (ISO C: no contraction into fma). */
-static inline void pair_action_ref(const sj_opk *k, int p, const double *xi, const double *xj,
-                                   double *Fx, double *Fy, double *Ti, double *Tj)
-{
-    const double *kt = k->ktab;
-    const int c = k->cls[p];
-    const double nx = k->nx[p], ny = k->ny[p], L = k->L[p];
-    const double dx = xi[0] - xj[0], dy = xi[1] - xj[1], wi = xi[2], wj = xj[2];
-    const double du = dx * nx + dy * ny;
-    const double q = dx * ny - dy * nx;
-    const double fn = kt[SJ_OPK_XA * SJ_OPK_MAX_CLASS + c] * k->ginv[p] * du;
-    const double Qp = kt[SJ_OPK_YA * SJ_OPK_MAX_CLASS + c] * q +
-                      (kt[SJ_OPK_B1 * SJ_OPK_MAX_CLASS + c] * wi +
-                       kt[SJ_OPK_B2 * SJ_OPK_MAX_CLASS + c] * wj);
-    const double fq = L * Qp;
-    *Fx = fn * nx + fq * ny;
-    *Fy = fn * ny - fq * nx;
-    *Ti = L * (kt[SJ_OPK_B1 * SJ_OPK_MAX_CLASS + c] * q +
-               (kt[SJ_OPK_C1 * SJ_OPK_MAX_CLASS + c] * wi +
-                kt[SJ_OPK_C12 * SJ_OPK_MAX_CLASS + c] * wj));
-    *Tj = L * (kt[SJ_OPK_B2 * SJ_OPK_MAX_CLASS + c] * q +
-               (kt[SJ_OPK_C12 * SJ_OPK_MAX_CLASS + c] * wi +
-                kt[SJ_OPK_C2 * SJ_OPK_MAX_CLASS + c] * wj));
-}
-
-void sj_op_pairs_ref(const sj_opk *k, int p0, int p1, int jlim, const double *restrict x,
-                     double *restrict y)
-{
-    for (int p = p0; p < p1; p++) {
-        const int i = k->i[p], j = k->j[p];
-        double Fx, Fy, Ti, Tj;
-        pair_action_ref(k, p, x + 3 * (size_t)i, x + 3 * (size_t)j, &Fx, &Fy, &Ti, &Tj);
-        double *yi = y + 3 * (size_t)i;
-        yi[0] += Fx;
-        yi[1] += Fy;
-        yi[2] += Ti;
-        if (j < jlim) {
-            double *yj = y + 3 * (size_t)j;
-            yj[0] -= Fx;
-            yj[1] -= Fy;
-            yj[2] += Tj;
-        }
-    }
-}
-
-void sj_op_pairs_j_ref(const sj_opk *k, const int32_t *restrict idx, int n,
-                       const double *restrict x, double *restrict y)
-{
-    for (int m = 0; m < n; m++) {
-        const int p = idx[m], i = k->i[p], j = k->j[p];
-        double Fx, Fy, Ti, Tj;
-        pair_action_ref(k, p, x + 3 * (size_t)i, x + 3 * (size_t)j, &Fx, &Fy, &Ti, &Tj);
-        double *yj = y + 3 * (size_t)j;
-        yj[0] -= Fx;
-        yj[1] -= Fy;
-        yj[2] += Tj;
-    }
-}
-
 /* ---- storage -------------------------------------------------------------------------------- */
 
 static void *alloc64(size_t bytes)
@@ -384,7 +322,7 @@ static void apply_walls(const sj_op *op, const double *x, double *y)
         const int i = op->i[p], top = op->j[p] == -2;
         const double xj[3] = {0.0, top ? xw : 0.0, 0.0};
         double Fx, Fy, Ti, Tj;
-        pair_action_ref(&k, p, x + 3 * (size_t)i, xj, &Fx, &Fy, &Ti, &Tj);
+        sj_op_pair_action_ref(&k, p, x + 3 * (size_t)i, xj, &Fx, &Fy, &Ti, &Tj);
         y[3 * i] += Fx;
         y[3 * i + 1] += Fy;
         y[3 * i + 2] += Ti;
