@@ -111,6 +111,14 @@ int sj_pairs_reserve_topo(sj_pairs *pl, int cap, int n, sj_status *st);
 int sj_pairs_reserve_geom(sj_pairs *pl, int cap, sj_status *st);
 void sj_pairs_free(sj_pairs *pl);
 
+/* The list distance of a pair (docs/physics.md §6): a pair is listed while its centre distance
+ * is below (a_i + a_j)(1 + h_cut / 2) + skin. fac = sj_list_fac(h_cut). */
+static inline double sj_list_fac(double h_cut) { return 1.0 + 0.5 * h_cut; }
+static inline double sj_list_distance(double ai, double aj, double fac, double skin)
+{
+    return (ai + aj) * fac + skin;
+}
+
 /* Minimum-image separation r_j - r_i (and the affine velocity offset of j's image relative to
  * i's frame: gdot * (image shift in y), zero for walls). */
 static inline void sj_box_sep(const sj_box *b, double xi, double yi, double xj, double yj,

@@ -46,7 +46,7 @@ static inline int pair_in_list(const sj_box *b, double xi, double yi, double ai,
 {
     double dx, dy, dv;
     sj_box_sep(b, xi, yi, xj, yj, 0.0, &dx, &dy, &dv);
-    double rc = (ai + aj) * fac + skin;
+    double rc = sj_list_distance(ai, aj, fac, skin);
     return dx * dx + dy * dy < rc * rc;
 }
 
@@ -233,7 +233,8 @@ static int candidate_cells(const sj_cells *c, const sj_box *b, double xi, double
  * margin. */
 static double search_radius(const sj_particles *p, const sj_box *b, double h_cut, double skin)
 {
-    double rc = 2.0 * largest_radius(p) * (1.0 + 0.5 * h_cut) + skin;
+    const double am = largest_radius(p);
+    double rc = sj_list_distance(am, am, sj_list_fac(h_cut), skin);
     double scale = rc + b->lx + (b->kind == SJ_GEOM_LE ? b->ly : 0.0);
     return rc + 1e-9 * scale;
 }
@@ -274,7 +275,7 @@ int sj_pairlist_build(sj_cells *c, const sj_particles *p, const sj_box *b, doubl
 {
     const int n = p->n;
     int rc;
-    const double fac = 1.0 + 0.5 * h_cut;
+    const double fac = sj_list_fac(h_cut);
     const double rc_s = search_radius(p, b, h_cut, skin);
     sj_pairs *nw = &c->scratch;
 
@@ -346,7 +347,7 @@ int sj_pairlist_build_ref(const sj_particles *p, const sj_box *b, double h_cut, 
 {
     const int n = p->n;
     int rc;
-    const double fac = 1.0 + 0.5 * h_cut;
+    const double fac = sj_list_fac(h_cut);
     sj_pairs nw;
     memset(&nw, 0, sizeof nw);
     if ((rc = sj_pairs_reserve(&nw, 16, n, st))) {

@@ -61,16 +61,10 @@ double sj_jo_g5H(double lam)
 
 /* ---- coefficients ------------------------------------------------------------------------ */
 
-/* Contact (h <= 0) freezes the lubrication at h = 0: the dashpots of docs/physics.md §4. */
-static inline double lub_gap(double h, double delta)
-{
-    return (h > 0.0 ? h : 0.0) + delta;
-}
-
 void sj_lub_coef_ref(double ai, double aj, double h, double delta, sj_lub_coef *c)
 {
     double lam = aj / ai, inv = ai / aj;
-    double g = lub_gap(h, delta);
+    double g = sj_lub_gap(h, delta);
     double L = log(1.0 / g);
     double as = ai + aj;
     /* 2-2 entries from the 1-1 ones with lambda -> 1/lambda, ai <-> aj (docs/physics.md §4); for X^A, Y^A
@@ -99,7 +93,7 @@ void sj_lub_class_ref(double ai, double aj, sj_lub_class *k)
 
 void sj_lub_coef_from_class(const sj_lub_class *k, double h, double delta, sj_lub_coef *c)
 {
-    double g = lub_gap(h, delta);
+    double g = sj_lub_gap(h, delta);
     double L = log(1.0 / g);
     c->xa = k->xa / g;
     c->ya = k->ya * L;

@@ -46,6 +46,14 @@
 #ifndef SJ_LUBRICATION_H
 #define SJ_LUBRICATION_H
 
+/* The regularised gap g = max(h, 0) + delta of the lubrication functions: a contact (h <= 0)
+ * keeps the lubrication of h = 0, the dashpots of docs/physics.md §4. */
+static inline double sj_lub_gap(double h, double delta) { return (h > 0.0 ? h : 0.0) + delta; }
+
+/* The Stokes drag of a disc of radius a (docs/physics.md §3, units of 6 pi eta0): a on each
+ * translation, (4/3) a^3 on the rotation. */
+static inline double sj_drag_rot(double a) { return (4.0 / 3.0) * a * a * a; }
+
 typedef struct sj_lub_coef {
     double xa, ya, b1, b2, c1, c2, c12;
 } sj_lub_coef;

@@ -4,6 +4,7 @@
 
 #include <math.h>
 #include <stddef.h>
+#include "kernels/lubrication.h"
 
 void sj_pairs_gap_ref(int n, const double *restrict h, double delta, double h_cut,
                       double *restrict ig, double *restrict L)
@@ -17,7 +18,7 @@ void sj_pairs_gap_ref(int n, const double *restrict h, double delta, double h_cu
         }
         /* contact (h <= 0) freezes the lubrication at h = 0: the dashpots (docs/physics.md §4); the same
          * g, 1/g and log(1/g) as sj_lub_coef_ref */
-        double g = (h[p] > 0.0 ? h[p] : 0.0) + delta;
+        double g = sj_lub_gap(h[p], delta);
         double r = 1.0 / g;
         ig[p] = r;
         L[p] = log(r);

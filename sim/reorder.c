@@ -137,7 +137,7 @@ int sj_sim_reorder_ws(sj_sim *s, sj_reorder_work *w, sj_status *st)
      * the neighbours of a particle lie in its own or an adjacent cell. */
     double amax = 0.0;
     for (int k = 0; k < n; k++) amax = fmax(amax, p->a[k]);
-    double cell = 2.0 * amax * (1.0 + 0.5 * s->prm.h_cut) + s->prm.skin;
+    double cell = sj_list_distance(amax, amax, sj_list_fac(s->prm.h_cut), s->prm.skin);
     if (!(cell > 0.0)) cell = 1.0;
     int *perm = w->perm, *inv = w->inv;
     int rc = sj_cells_morton_order(p, &s->box, cell, perm, st);

@@ -72,7 +72,7 @@ static double list_distance_max(const sj_sim *s)
 {
     double amax = 0.0;
     for (int k = 0; k < s->p.n; k++) amax = fmax(amax, s->p.a[k]);
-    return 2.0 * amax * (1.0 + 0.5 * s->prm.h_cut) + s->prm.skin;
+    return sj_list_distance(amax, amax, sj_list_fac(s->prm.h_cut), s->prm.skin);
 }
 
 /* ---------------------------------------------------------------- packing */
@@ -746,7 +746,7 @@ static int solve_cholmod(sj_sim *s, sj_status *st)
     int nd = s->sol.res.n_dof;
     sj_res_zero(&s->sol.res);
     for (int k = 0; k < nm; k++) {
-        double D[9] = {p->a[k], 0, 0, 0, p->a[k], 0, 0, 0, (4.0 / 3.0) * p->a[k] * p->a[k] * p->a[k]};
+        double D[9] = {p->a[k], 0, 0, 0, p->a[k], 0, 0, 0, sj_drag_rot(p->a[k])};
         sj_res_add_diag(&s->sol.res, k, D);
     }
     for (int k = nm; k < p->n; k++) /* Stokes drag of the permeable top wall */
@@ -1071,8 +1071,8 @@ static double spring_dt_bound(const sj_sim *s, int q)
     pair_coef_gap(s, q, &c);
     double dt = c.xa * (ai + aj) / s->prm.kn;
     if (s->w.pst[q] == SJ_CT_STICK || s->w.pst[q] == SJ_CT_SLIDE) {
-        double Ci = c.c1 + (4.0 / 3.0) * ai * ai * ai;
-        double Cj = s->p.kind[j] == SJ_MOBILE ? c.c2 + (4.0 / 3.0) * aj * aj * aj
+        double Ci = c.c1 + sj_drag_rot(ai);
+        double Cj = s->p.kind[j] == SJ_MOBILE ? c.c2 + sj_drag_rot(aj)
                                               : INFINITY; /* walls do not rotate */
         double zt = 1.0 / (1.0 / c.ya + ai * ai / Ci + aj * aj / Cj);
         dt = fmin(dt, 2.0 * zt / s->prm.kt);

@@ -178,7 +178,7 @@ static void put_pair(sj_op *op, int p, int q, int i, int j, int c, double sg, co
         op->L[p] = gL[q];
     } else {
         const double h = pl->h[q];
-        const double g = (h > 0.0 ? h : 0.0) + delta; /* h <= 0: the dashpot, frozen at h = 0 */
+        const double g = sj_lub_gap(h, delta); /* h <= 0: the dashpot, frozen at h = 0 */
         op->ginv[p] = 1.0 / g;
         op->L[p] = log(1.0 / g); /* as sj_lub_coef_ref: the same rounding as the assembled R */
     }
@@ -230,7 +230,7 @@ int sj_op_build_gap(sj_op *op, const sj_particles *p, const sj_pairs *pl, const 
         double a = p->a[k];
         op->drag[3 * k] = a;
         op->drag[3 * k + 1] = a;
-        op->drag[3 * k + 2] = (4.0 / 3.0) * a * a * a;
+        op->drag[3 * k + 2] = sj_drag_rot(a);
     }
     for (int k = nm; k < p->n; k++)
         if (p->kind[k] == SJ_WALL_TOP) op->drag_top += p->a[k]; /* permeable wall's drag */
