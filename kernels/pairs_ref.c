@@ -4,6 +4,7 @@
 
 #include <math.h>
 #include <stddef.h>
+
 #include "kernels/lubrication.h"
 
 void sj_pairs_gap_ref(int n, const double *restrict h, double delta, double h_cut,
