@@ -17,6 +17,20 @@ static double sum_in_order(const padded *part, int nt)
     return s;
 }
 
+/* sum_e a[e] b[e] over [e0, e1) in 8 independent lanes (the chains of one accumulator would
+ * make the loop latency-bound), added in a fixed order. */
+static inline double dot8(const double *restrict a, const double *restrict b, size_t e0,
+                          size_t e1)
+{
+    double acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    size_t e = e0;
+    for (; e + 8 <= e1; e += 8)
+        for (int l = 0; l < 8; l++) acc[l] += a[e + l] * b[e + l];
+    double t = 0.0;
+    for (; e < e1; e++) t += a[e] * b[e];
+    return (((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]))) + t;
+}
+
 /* z = B^-1 r for one block, B^-1 packed symmetric (00 01 02 11 12 22). */
 static inline void block_inv(const double *restrict m, const double *restrict r,
                              double *restrict z)
@@ -53,8 +67,7 @@ static int cycle(const sj_pcg_opts *o, const sj_op *op, const sj_bjacobi3 *P, in
         for (;;) {
             if (own) sj_op_apply_partition(op, me, p, q);
             else sj_op_apply_team(op, p, q);
-            double a = 0.0;
-            for (size_t e = 3 * (size_t)b0; e < 3 * (size_t)b1; e++) a += p[e] * q[e];
+            double a = dot8(p, q, 3 * (size_t)b0, 3 * (size_t)b1);
             if (last && tail) a += p[n - 1] * q[n - 1];
             ppq[me].v[0] = a;
 #pragma omp barrier
@@ -62,7 +75,7 @@ static int cycle(const sj_pcg_opts *o, const sj_op *op, const sj_bjacobi3 *P, in
             if (!isfinite(pq)) { my_why = CYC_NAN; break; }
             if (pq <= 0.0) { my_why = CYC_INDEF_A; break; }
             const double alpha = rz / pq;
-            double arr = 0.0, arz = 0.0;
+            double sr[3] = {0, 0, 0}, sz[3] = {0, 0, 0}; /* one chain per block lane */
             for (int k = b0; k < b1; k++) {
                 const size_t e = 3 * (size_t)k;
                 double rv[3];
@@ -73,10 +86,11 @@ static int cycle(const sj_pcg_opts *o, const sj_op *op, const sj_bjacobi3 *P, in
                 }
                 block_inv(inv + 6 * (size_t)k, rv, z + e);
                 for (int l = 0; l < 3; l++) {
-                    arr += rv[l] * rv[l];
-                    arz += rv[l] * z[e + l];
+                    sr[l] += rv[l] * rv[l];
+                    sz[l] += rv[l] * z[e + l];
                 }
             }
+            double arr = (sr[0] + sr[1]) + sr[2], arz = (sz[0] + sz[1]) + sz[2];
             if (last && tail) {
                 x[n - 1] += alpha * p[n - 1];
                 r[n - 1] -= alpha * q[n - 1];
