@@ -92,6 +92,14 @@ def read_dems(paths, window):
     runs = []
     for p in paths or []:
         try:
+            st = S.run_status(p)
+        except OSError as e:
+            print("fig3.py: skipping %s: %s" % (p, e), file=sys.stderr)
+            continue
+        if st != "complete":  # a run still going (or stopped): only finished runs are points
+            print("fig3.py: skipping %s (status: %s)" % (p, st), file=sys.stderr)
+            continue
+        try:
             r = PM.read_run(p)
         except (OSError, KeyError) as e:
             print("fig3.py: skipping %s: %s" % (p, e), file=sys.stderr)

@@ -301,6 +301,17 @@ def read_series(group, name):
     return Series(np.asarray(step), np.asarray(time, dtype=float), np.asarray(value), unit)
 
 
+def run_status(path):
+    """The /observables status attribute of a DEM run file ("complete", "running",
+    "interrupted by ...", "failed: ..."), "complete" for a file without one (model outputs,
+    older files)."""
+    with h5py.File(path, "r") as f:
+        obs = f.get("observables")
+        if not isinstance(obs, h5py.Group) or "status" not in obs.attrs:
+            return "complete"
+        return as_str(obs.attrs["status"])
+
+
 class Run:
     """Read access to one shearjam output file (DEM or continuum model).
 

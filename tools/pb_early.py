@@ -61,6 +61,10 @@ def main(argv):
         ap.error("need DEM.h5 files and an output PREFIX")
     rows = []
     for f in a.files[:-1]:
+        st = S.run_status(f) if os.path.exists(f) else "missing"
+        if st != "complete":  # a run still going (or stopped): the figures use finished runs
+            print("pb_early: skipping %s (status: %s)" % (f, st), file=sys.stderr)
+            continue
         try:
             rows.append(early(f, a.window, a.smooth))
         except (OSError, ValueError, KeyError) as e:
