@@ -35,7 +35,8 @@ R(X, solver_iterations, "1", 2, 0, "solver iterations (0 for CHOLMOD)") \
 R(X, solver_residual, "1", 2, 0, "relative residual of the solve") \
 R(X, solver_fallbacks, "1", 1, 0, "PCG failures answered by CHOLMOD so far in the run") \
 R(X, solver_fallback_reason, "1", 1, 0, "why this step's PCG fell back to CHOLMOD: 0 none, 1-6 the PCG reason (maxit, indefinite A, indefinite M, NaN, breakdown, bad argument), 10 out of memory in the set-up, 11 operator set-up refused, 12 preconditioner block not positive definite") \
-R(X, solve_seconds, "s", 1, 0, "wall-clock seconds of the solve")
+R(X, solve_seconds, "s", 1, 0, "wall-clock seconds of the solve") \
+R(X, wall_time, "s", 1, 0, "wall-clock seconds of the run up to this output, its restarts added (throughput over a strain window)")
 
 #define SJ_PROF_TABLE(R, X) \
 R(X, y_centre, "a", 2, 2, "layer centres from the bottom wall centre line (they move with the wall)") \

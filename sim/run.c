@@ -72,11 +72,18 @@ typedef struct run_ctx {
     double *prep_g, *prep_phi, *prep_pb; /* preparation: strain, phi_bulk, P_bottom / P_ext */
     long n_prep, cap_prep;
     double t_start, t_progress, t_ckpt;
+    double wall0;              /* wall seconds of the run's earlier processes (restarts) */
+    long long step_progress;   /* step_total and strain at the last progress line */
+    double strain_progress;
+    int tty;                   /* stderr is a terminal: progress rewrites one line */
     int n_ckpt_strain;         /* strain-triggered checkpoints written by this process */
     unsigned fb_seen;          /* fallback reasons already reported on stderr (bit per reason) */
     const sj_run_opts *opts;
     int transient;
 } run_ctx;
+
+/* The wall seconds of the run so far, every process of it. */
+static double wall_seconds(const run_ctx *c) { return c->wall0 + omp_get_wtime() - c->t_start; }
 
 /* ---------------------------------------------------------------- signals */
 
@@ -300,6 +307,7 @@ static int checkpoint(run_ctx *c, sj_status *st)
     sj_ckpt_put_f64(&k, "prep_strain", c->prep_g, (size_t)c->n_prep);
     sj_ckpt_put_f64(&k, "prep_phi_bulk", c->prep_phi, (size_t)c->n_prep);
     sj_ckpt_put_f64(&k, "prep_pb", c->prep_pb, (size_t)c->n_prep);
+    sj_ckpt_put(&k, "run_wall_seconds", wall_seconds(c));
     sj_ckpt_put(&k, "store_nseg", c->store.nseg);
     sj_ckpt_put(&k, "store_width", c->store.width);
     sj_ckpt_put(&k, "store_nser", c->store.nser);
@@ -367,6 +375,7 @@ static int restore(run_ctx *c, const char *file, char **sets, int n_sets, sj_sta
     if (sj_ckpt_get_f64(&k, "prep_strain", c->prep_g, (size_t)c->n_prep) ||
         sj_ckpt_get_f64(&k, "prep_phi_bulk", c->prep_phi, (size_t)c->n_prep) ||
         sj_ckpt_get_f64(&k, "prep_pb", c->prep_pb, (size_t)c->n_prep) ||
+        sj_ckpt_get(&k, "run_wall_seconds", &c->wall0) || !(c->wall0 >= 0.0 && c->wall0 < 1e12) ||
         sj_ckpt_get(&k, "store_nseg", &nseg) || sj_ckpt_get(&k, "store_width", &width) ||
         sj_ckpt_get(&k, "store_nser", &nser))
         goto missing;
@@ -450,19 +459,32 @@ static int build_schedule(run_ctx *c, sj_status *st)
     return SJ_OK;
 }
 
+/* Progress on stderr: on a terminal one line rewritten every 2 s; else (a log file, a batch
+ * job) one newline-terminated line every progress_interval seconds. Rates are over the interval
+ * since the last line; force: a last line now (the end of a phase). */
 static void progress(run_ctx *c, double target, int force)
 {
     if (!c->sim.prm.progress) return;
-    double now = omp_get_wtime();
-    if (!force && now - c->t_progress < 2.0) return;
+    const double now = omp_get_wtime(), every = c->tty ? 2.0 : c->sim.prm.progress_interval;
+    if (!force && now - c->t_progress < every) return;
+    const sj_sim *s = &c->sim;
+    const double dtw = fmax(now - c->t_progress, 1e-9);
+    double dg = s->strain - c->strain_progress;
+    if (dg < 0.0) dg = s->strain; /* the main phase restarted the strain at 0 */
+    const double rate = (double)(s->step_total - c->step_progress) / dtw, grate = dg / dtw;
+    const double eta = grate > 0.0 ? fmax(0.0, target - s->strain) / grate : 0.0;
     c->t_progress = now;
-    sj_sim *s = &c->sim;
-    double el = now - c->t_start, frac = target > 0 ? s->strain / target : 0.0;
-    double eta = frac > 0 ? el * (1.0 - frac) / frac : 0.0;
-    fprintf(stderr, "\r[%s] strain %.4g / %.4g  steps %lld  %.0f steps/s  dt %.3g  ETA %.0f s   ",
-            c->phase ? "main" : "prep", s->strain, target, s->step, s->step / fmax(el, 1e-9), s->dt,
-            eta);
-    if (force) fputc('\n', stderr);
+    c->step_progress = s->step_total;
+    c->strain_progress = s->strain;
+    if (c->tty) {
+        fprintf(stderr, "\r[%s] strain %.4g / %.4g  steps %lld  %.0f steps/s  dt %.3g  ETA %.0f s   ",
+                c->phase ? "main" : "prep", s->strain, target, s->step, rate, s->dt, eta);
+        if (force) fputc('\n', stderr);
+    } else {
+        fprintf(stderr, "[%s] strain %.4g / %.4g  steps %lld  %.0f steps/s  dt %.3g  ETA %.0f s  "
+                "wall %.0f s\n", c->phase ? "main" : "prep", s->strain, target, s->step, rate,
+                s->dt, eta, wall_seconds(c));
+    }
 }
 
 static int near(double a, double b) { return a >= b - 1e-10 * fmax(fabs(b), 1e-4) - 1e-14; }
@@ -514,6 +536,7 @@ static int observe(void *vc, sj_sim *s, double *dt_cap, sj_status *st)
     int rc;
     if (near(s->strain, next)) {
         sj_measure(s, &c->meas);
+        c->meas.wall_time = wall_seconds(c);
         if ((rc = obs_append(c, main_phase ? &c->main : &c->prep, st))) goto io;
         if (main_phase) c->k_out++;
         else {
@@ -849,6 +872,7 @@ static int run_solve_mode(run_ctx *c, sj_status *st)
     int rc = sj_sim_solve(s, st);
     if (rc) return rc;
     sj_measure(s, &c->meas);
+    c->meas.wall_time = wall_seconds(c);
     if ((rc = obs_append(c, &c->main, st)) || (rc = snapshot(c, st)) ||
         (rc = write_nonaffine(c, st)) || (rc = write_solve_pairs(c, st)) ||
         (rc = write_solve_stress(c, st)))
@@ -968,7 +992,10 @@ int sj_run(const sj_params *prm_in, const sj_run_opts *o, char **sets, int n_set
     int solve = strcmp(p->mode, "solve") == 0;
     if ((rc = sj_meas_alloc(&c->meas, p->n_bins, st)) || (rc = build_schedule(c, st))) goto done;
     if (p->threads > 0) omp_set_num_threads(p->threads);
-    c->t_start = c->t_ckpt = omp_get_wtime();
+    c->t_start = c->t_ckpt = c->t_progress = omp_get_wtime();
+    c->step_progress = s->step_total;
+    c->strain_progress = s->strain;
+    c->tty = isatty(fileno(stderr));
     /* a first checkpoint at once: the packing is restartable, the run file exists */
     if (!o->restart && !solve && (rc = checkpoint(c, st))) goto done;
     if (!solve && c->transient && c->phase == 0) {

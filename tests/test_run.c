@@ -140,7 +140,8 @@ static void test_le_run_layout(void **state)
     H5Fclose(f);
 }
 
-/* Every dataset of file a (the wall-clock solve_seconds and /provenance left out) is in file b
+/* Every dataset of file a (the wall-clock solve_seconds and wall_time and /provenance left out)
+ * is in file b
  * with the same size and bytes; returns the number of differences, naming the first in first. */
 typedef struct cmp_ctx {
     hid_t b;
@@ -151,7 +152,8 @@ typedef struct cmp_ctx {
 static herr_t cmp_visit(hid_t a, const char *name, const H5O_info_t *info, void *op)
 {
     cmp_ctx *c = op;
-    if (info->type != H5O_TYPE_DATASET || strstr(name, "solve_seconds") || strstr(name, "provenance"))
+    if (info->type != H5O_TYPE_DATASET || strstr(name, "solve_seconds") ||
+        strstr(name, "wall_time") || strstr(name, "provenance"))
         return 0;
     hid_t da = H5Dopen2(a, name, H5P_DEFAULT);
     hid_t db = H5Lexists(c->b, name, H5P_DEFAULT) > 0 ? H5Dopen2(c->b, name, H5P_DEFAULT) : -1;

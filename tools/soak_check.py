@@ -13,7 +13,7 @@ import sys
 import h5py
 import numpy as np
 
-SKIP = ("solve_seconds", "provenance")
+SKIP = ("solve_seconds", "wall_time", "provenance")
 
 
 def datasets(f):
