@@ -145,20 +145,49 @@ int sj_h5_write_int_array(sj_h5 *f, const char *path, const int *v, int rank, co
     return sj_h5_write_typed(f, path, H5T_NATIVE_INT, rank, dims, v, NULL, st);
 }
 
-int sj_h5_write_params(sj_h5 *f, const sj_params *p, const char *cmdline, sj_status *st)
+int sj_h5_write_param_table(sj_h5 *f, const sj_params *p, sj_status *st)
 {
     hid_t g = sj_h5_group(f, "/parameters");
     if (g < 0) return sj_fail(st, SJ_ERR_IO, "%s: cannot create group /parameters", f->path);
-    char buf[SJ_STR_MAX + 32];
     for (int k = 0; k < sj_params_count(); k++) {
         const sj_param_info *r = sj_params_row(k);
         const char *base = (const char *)p + r->offset;
         if (r->type == SJ_PT_DOUBLE) sj_h5_attr_double(g, r->key, *(const double *)base);
         else if (r->type == SJ_PT_INT) sj_h5_attr_int(g, r->key, *(const int *)base);
         else sj_h5_attr_str(g, r->key, base);
-        (void)buf;
     }
     H5Gclose(g);
+    return SJ_OK;
+}
+
+int sj_h5_add_invocation(sj_h5 *f, const char *kind, const char *cmdline, const char *overrides,
+                         sj_status *st)
+{
+    hid_t g = sj_h5_group(f, "/provenance/invocations");
+    if (g < 0) return sj_fail(st, SJ_ERR_IO, "%s: cannot create /provenance/invocations", f->path);
+    H5G_info_t info;
+    int rc = H5Gget_info(g, &info) < 0 ? SJ_ERR_IO : SJ_OK;
+    H5Gclose(g);
+    if (rc) return sj_fail(st, rc, "%s: cannot read /provenance/invocations", f->path);
+    char path[96], host[256], date[64];
+    snprintf(path, sizeof path, "/provenance/invocations/%03llu", (unsigned long long)info.nlinks + 1);
+    hid_t e = sj_h5_group(f, path);
+    if (e < 0) return sj_fail(st, SJ_ERR_IO, "%s: cannot create %s", f->path, path);
+    sj_prov_host(host, sizeof host);
+    sj_prov_date(date, sizeof date);
+    rc = sj_h5_attr_str(e, "kind", kind) | sj_h5_attr_str(e, "command", cmdline ? cmdline : "") |
+         sj_h5_attr_str(e, "overrides", overrides ? overrides : "") |
+         sj_h5_attr_str(e, "date", date) | sj_h5_attr_str(e, "git", sj_prov_git()) |
+         sj_h5_attr_str(e, "host", host);
+    H5Gclose(e);
+    return rc ? sj_fail(st, SJ_ERR_IO, "%s: cannot write %s", f->path, path) : SJ_OK;
+}
+
+int sj_h5_write_params(sj_h5 *f, const sj_params *p, const char *cmdline, sj_status *st)
+{
+    char buf[SJ_STR_MAX + 32];
+    int rc0 = sj_h5_write_param_table(f, p, st);
+    if (rc0) return rc0;
     hid_t pv = sj_h5_group(f, "/provenance");
     if (pv < 0) return sj_fail(st, SJ_ERR_IO, "%s: cannot create group /provenance", f->path);
     sj_h5_attr_str(pv, "git", sj_prov_git());

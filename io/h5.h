@@ -59,6 +59,12 @@ int sj_h5_write_int_array(sj_h5 *f, const char *path, const int *v, int rank, co
 
 /* Echo all parameters into /parameters and provenance into /provenance. cmdline may be NULL. */
 int sj_h5_write_params(sj_h5 *f, const sj_params *p, const char *cmdline, sj_status *st);
+/* Only the /parameters echo (rewritten: a restart's effective parameters). */
+int sj_h5_write_param_table(sj_h5 *f, const sj_params *p, sj_status *st);
+/* Append /provenance/invocations/NNN (001 the first) with attributes kind ("new", "restart"),
+ * command, overrides (the --set of a restart, space-separated), date, git, host. */
+int sj_h5_add_invocation(sj_h5 *f, const char *kind, const char *cmdline, const char *overrides,
+                         sj_status *st);
 
 /* Appendable series in group path: datasets step (int64), time (unit "t0"), value (double,
  * shape [n, extra...], attribute "unit"). nextra = 0 for a scalar series. */

@@ -329,6 +329,30 @@ static int checkpoint(run_ctx *c, sj_status *st)
     return SJ_OK;
 }
 
+/* Keys a restart may not change: they make the system (its size, geometry, packing) or the
+ * run file's layout and output schedule that the checkpoint's counters index into. strain_end
+ * may grow (the schedule's prefix stays); solver, tolerance, threads, progress, checkpoint
+ * keys and the physics may change (the invocation is recorded in /provenance). */
+static const char *const restart_fixed[] = {
+    "geometry", "n_particles", "H", "phi", "phi_insert", "aspect", "size_ratio", "seed", "init",
+    "init_frame", "tile", "mode", "n_bins", "out_dgamma", "out_log_start", "out_log_per_decade",
+    "snap_dgamma", "output"};
+
+/* The first key of restart_fixed whose value differs between a and b, or NULL. */
+static const char *fixed_changed(const sj_params *a, const sj_params *b)
+{
+    for (size_t q = 0; q < sizeof restart_fixed / sizeof *restart_fixed; q++)
+        for (int k = 0; k < sj_params_count(); k++) {
+            const sj_param_info *r = sj_params_row(k);
+            if (strcmp(r->key, restart_fixed[q])) continue;
+            char va[SJ_STR_MAX + 32], vb[SJ_STR_MAX + 32];
+            sj_params_value_text(a, r, va, sizeof va);
+            sj_params_value_text(b, r, vb, sizeof vb);
+            if (strcmp(va, vb)) return r->key;
+        }
+    return NULL;
+}
+
 /* Continue from OUT.h5.d/checkpoint.h5: parameters (with the --set overrides), state, counters,
  * the run file's segments and static part. */
 static int restore(run_ctx *c, const char *file, char **sets, int n_sets, sj_status *st)
@@ -346,9 +370,21 @@ static int restore(run_ctx *c, const char *file, char **sets, int n_sets, sj_sta
     long long *rows = NULL;
     sj_params prm;
     if ((rc = sj_h5_read_params(&k.f, &prm, st))) goto out;
+    const sj_params prm_ckpt = prm;
     for (int q = 0; q < n_sets; q++)
         if ((rc = sj_params_set(&prm, sets[q], st))) goto out;
     if ((rc = sj_params_check(&prm, st))) goto out;
+    if (prm.strain_end < prm_ckpt.strain_end) {
+        rc = sj_fail(st, SJ_ERR_INPUT, "%s: key 'strain_end' = %g: a restart may extend the run "
+                     "(was %g), not shorten it", file, prm.strain_end, prm_ckpt.strain_end);
+        goto out;
+    }
+    const char *fixed = fixed_changed(&prm_ckpt, &prm);
+    if (fixed) {
+        rc = sj_fail(st, SJ_ERR_INPUT, "%s: key '%s' cannot change at a restart (it defines the "
+                     "system or the run file of the checkpoint)", file, fixed);
+        goto out;
+    }
     /* the run continues into the file it was writing, wherever it was started from */
     snprintf(prm.output, sizeof prm.output, "%s", file);
     memset(s, 0, sizeof *s);
@@ -401,7 +437,15 @@ static int restore(run_ctx *c, const char *file, char **sets, int n_sets, sj_sta
     c->f = sj_store_static(&c->store);
     c->transient = strcmp(prm.mode, "transient") == 0;
     if ((rc = register_series(c, st))) goto out;
-    rc = sj_store_check_resume(&c->store, (int)nser, st);
+    if ((rc = sj_store_check_resume(&c->store, (int)nser, st))) goto out;
+    /* the effective parameters, and this invocation with its overrides */
+    char over[2048] = "";
+    for (int q = 0; q < n_sets; q++) {
+        size_t l = strlen(over);
+        snprintf(over + l, sizeof over - l, "%s%s", q ? " " : "", sets[q]);
+    }
+    if ((rc = sj_h5_write_param_table(c->f, &prm, st))) goto out;
+    rc = sj_h5_add_invocation(c->f, "restart", c->opts->cmdline, over, st);
     goto out;
 missing:
     rc = sj_fail(st, SJ_ERR_INPUT, "%s: incomplete checkpoint", path);
@@ -937,6 +981,7 @@ static int setup_new(run_ctx *c, const sj_params *prm_in, sj_status *st)
     c->transient = strcmp(p->mode, "transient") == 0;
     /* s->prm: n_particles of an init file */
     if ((rc = sj_h5_write_params(c->f, p, c->opts->cmdline, st))) return rc;
+    if ((rc = sj_h5_add_invocation(c->f, "new", c->opts->cmdline, "", st))) return rc;
     hid_t g = sj_h5_group(c->f, "/observables");
     if (g < 0) return sj_fail(st, SJ_ERR_IO, "%s: cannot create /observables", p->output);
     sj_h5_attr_str(g, "source", "dem");

@@ -407,6 +407,72 @@ static void test_fallback_reported(void **state)
 }
 
 /* the README's config-key table is the one the parameter table generates */
+/* A restart records itself: /provenance/invocations gets one group per invocation (kind,
+ * command, overrides), /parameters holds the effective parameters, a longer strain_end is
+ * accepted, and keys that define the system (n_particles) or the file (out_dgamma), or a shorter
+ * strain_end, are refused with exit 2 and leave the checkpoint usable. wall_time never goes
+ * back across the restart. */
+static void test_restart_provenance(void **state)
+{
+    (void)state;
+    setup_dir();
+    char e[512];
+    assert_int_equal(run_config("pv", wall_cfg, "--abort-after-checkpoint", e, sizeof e), 0);
+    assert_int_equal(run("run --restart " DIR "/pv.h5 --set n_particles=99", e, sizeof e), 2);
+    assert_non_null(strstr(e, "'n_particles'"));
+    assert_int_equal(run("run --restart " DIR "/pv.h5 --set out_dgamma=0.003", e, sizeof e), 2);
+    assert_non_null(strstr(e, "'out_dgamma'"));
+    assert_int_equal(run("run --restart " DIR "/pv.h5 --set strain_end=0.011", e, sizeof e), 2);
+    assert_non_null(strstr(e, "'strain_end'"));
+    assert_int_equal(run("run --restart " DIR "/pv.h5 --set strain_end=0.014 --set kn=3000", e,
+                         sizeof e), 0);
+    hid_t f = H5Fopen(DIR "/pv.h5", H5F_ACC_RDONLY, H5P_DEFAULT);
+    assert_true(f >= 0);
+    char buf[512];
+    for (int k = 1; k <= 2; k++) {
+        char g[64];
+        snprintf(g, sizeof g, "/provenance/invocations/%03d", k);
+        assert_true(H5Lexists(f, g, H5P_DEFAULT) > 0);
+        hid_t a = H5Aopen_by_name(f, g, "kind", H5P_DEFAULT, H5P_DEFAULT);
+        hid_t t = H5Aget_type(a);
+        size_t n = H5Tget_size(t);
+        assert_true(n < sizeof buf);
+        H5Aread(a, t, buf);
+        buf[n] = '\0';
+        assert_string_equal(buf, k == 1 ? "new" : "restart");
+        H5Tclose(t);
+        H5Aclose(a);
+    }
+    assert_true(H5Lexists(f, "/provenance/invocations/003", H5P_DEFAULT) <= 0);
+    hid_t a = H5Aopen_by_name(f, "/provenance/invocations/002", "overrides", H5P_DEFAULT,
+                              H5P_DEFAULT);
+    hid_t t = H5Aget_type(a);
+    size_t n = H5Tget_size(t);
+    H5Aread(a, t, buf);
+    buf[n] = '\0';
+    assert_string_equal(buf, "strain_end=0.014 kn=3000");
+    H5Tclose(t);
+    H5Aclose(a);
+    double kn = 0.0, se = 0.0;
+    a = H5Aopen_by_name(f, "/parameters", "kn", H5P_DEFAULT, H5P_DEFAULT);
+    H5Aread(a, H5T_NATIVE_DOUBLE, &kn);
+    H5Aclose(a);
+    a = H5Aopen_by_name(f, "/parameters", "strain_end", H5P_DEFAULT, H5P_DEFAULT);
+    H5Aread(a, H5T_NATIVE_DOUBLE, &se);
+    H5Aclose(a);
+    assert_true(kn == 3000.0 && se == 0.014);
+    long long nw = dsize(f, "/observables/wall_time/value");
+    assert_true(nw > 2);
+    double *w = malloc((size_t)(nw > 0 ? nw : 1) * sizeof *w);
+    assert_non_null(w);
+    hid_t d = H5Dopen2(f, "/observables/wall_time/value", H5P_DEFAULT);
+    H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, w);
+    H5Dclose(d);
+    for (long long k = 1; k < nw; k++) assert_true(w[k] >= w[k - 1]);
+    free(w);
+    H5Fclose(f);
+}
+
 static void test_readme_params_current(void **state)
 {
     (void)state;
@@ -431,6 +497,7 @@ int main(void)
         cmocka_unit_test(test_bad_input),
         cmocka_unit_test(test_numerical_failure),
         cmocka_unit_test(test_fallback_reported),
+        cmocka_unit_test(test_restart_provenance),
         cmocka_unit_test(test_readme_params_current),
     };
     return cmocka_run_group_tests_name("run", tests, NULL, NULL);
