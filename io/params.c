@@ -162,6 +162,13 @@ int sj_params_set(sj_params *p, const char *assignment, sj_status *st)
 
 int sj_params_check(const sj_params *p, sj_status *st)
 {
+    if (strcmp(p->threads, "auto") != 0) {
+        char *end = NULL;
+        long t = strtol(p->threads, &end, 10);
+        if (end == p->threads || *end != '\0' || t < 1 || t > 1024)
+            return sj_fail(st, SJ_ERR_INPUT, "key 'threads' = '%s': auto or a number of threads "
+                           "in [1, 1024]", p->threads);
+    }
     if (strcmp(p->geometry, "lees_edwards") == 0 && strcmp(p->mode, "transient") == 0)
         return sj_fail(st, SJ_ERR_INPUT, "key 'mode': geometry = lees_edwards runs at fixed "
                        "volume and needs mode = steady (or solve)");

@@ -552,6 +552,21 @@ static int prep_steady(const run_ctx *c)
     return fabs(s1 / n1 - s2 / n2) < p->prep_tol * (s1 / n1) && fabs(pb / n1 - 1.0) < p->prep_ptol;
 }
 
+/* threads = auto: below this many mobile particles a second thread is not faster (measured on
+ * the 2-core machine, 2026-12-17, bench_step Lees-Edwards, ms per step 1 / 2 threads: N = 2000
+ * frictionless 2.51 / 2.27, frictional 4.41 / 4.66; N = 5000 9.18 / 7.58 and 15.5 / 12.8). */
+#define SJ_AUTO_THREADS_MIN 5000
+
+/* The thread count of a run: the key's number, or for auto OMP_NUM_THREADS when it is set (a job
+ * script's choice), else 1 below SJ_AUTO_THREADS_MIN mobile particles and all cores above. */
+static int run_threads(const sj_params *p, int n_mob)
+{
+    if (strcmp(p->threads, "auto") != 0) return atoi(p->threads);
+    const char *env = getenv("OMP_NUM_THREADS");
+    if (env && atoi(env) > 0) return atoi(env);
+    return n_mob < SJ_AUTO_THREADS_MIN ? 1 : omp_get_num_procs();
+}
+
 /* ---------------------------------------------------------------- phases */
 
 static double next_output(const run_ctx *c)
@@ -1036,7 +1051,7 @@ int sj_run(const sj_params *prm_in, const sj_run_opts *o, char **sets, int n_set
     const sj_params *p = &s->prm;
     int solve = strcmp(p->mode, "solve") == 0;
     if ((rc = sj_meas_alloc(&c->meas, p->n_bins, st)) || (rc = build_schedule(c, st))) goto done;
-    if (p->threads > 0) omp_set_num_threads(p->threads);
+    omp_set_num_threads(run_threads(p, s->p.n_mob));
     c->t_start = c->t_ckpt = c->t_progress = omp_get_wtime();
     c->step_progress = s->step_total;
     c->strain_progress = s->strain;

@@ -538,7 +538,7 @@ _PARAMS_DEFAULT = dict(
     prep_window=0.5, prep_tol=2e-3, strain_end=2.0, out_log_start=1e-4, out_log_per_decade=8,
     out_dgamma=0.02, snap_dgamma=0.2, checkpoint_dgamma=1.0, n_bins=16, steady_from=0.5,
     bulk_margin=6.0, spring_cfl=0.5, init="", init_frame=-1,
-    output="out/run.h5", progress=1, threads=0, gamma0=0.1, phi0=0.843, k0=0.55, beta0=0.5,
+    output="out/run.h5", progress=1, threads="auto", gamma0=0.1, phi0=0.843, k0=0.55, beta0=0.5,
     phi1=0.809, k1=0.68, beta1=0.44, A=4.5, frictionless=0,
 )
 
