@@ -682,7 +682,10 @@ static void steady_averages(run_ctx *c, sj_h5 *f)
     hid_t grp = sj_h5_group(f, "/observables/steady");
     const char *names[] = {"phi", "phi_bulk", "mu", "tau", "tau_layer", "P_mean", "P_bottom", "frictional_fraction",
                            "contacts_per_particle"};
+    const int walls = c->sim.box.kind == SJ_GEOM_WALLS;
     for (size_t k = 0; k < sizeof names / sizeof names[0]; k++) {
+        /* Lees-Edwards has no walls: no bottom-wall pressure, no wall margin */
+        if (!walls && (!strcmp(names[k], "P_bottom") || !strcmp(names[k], "phi_bulk"))) continue;
         char path[128];
         snprintf(path, sizeof path, "/observables/%s/value", names[k]);
         sj_h5_read_doubles(f, path, v, (size_t)n, NULL);

@@ -119,7 +119,8 @@ SOLVE_ATTRS = ["solver", "solver_path", "solver_iterations", "solver_residual", 
                "solver_fallbacks", "gdot", "P_ext", "wall_velocity"]
 KIND_MOBILE, KIND_BOTTOM, KIND_TOP = 0, 1, 2
 
-#: /observables/steady attributes (and <name>_std) of mode = steady (sim/run.c steady_averages)
+#: /observables/steady attributes (and <name>_std) of mode = steady (sim/run.c steady_averages;
+#: Lees-Edwards runs have no P_bottom and phi_bulk there)
 STEADY_NAMES = ["phi", "phi_bulk", "mu", "tau", "tau_layer", "P_mean", "P_bottom",
                 "frictional_fraction", "contacts_per_particle"]
 
@@ -840,6 +841,8 @@ def make_synthetic(path, kind="walls_transient", seed=1, **over):
             st = obs.create_group("steady")
             sel = obs["strain/value"][()] >= params["steady_from"] * params["strain_end"]
             for name in STEADY_NAMES:
+                if kind == "le_steady" and name in ("P_bottom", "phi_bulk"):
+                    continue  # walls quantities: sim/run.c skips them for Lees-Edwards
                 v = obs[name + "/value"][()][sel]
                 st.attrs[name] = float(v.mean())
                 st.attrs[name + "_std"] = float(v.std())
