@@ -56,7 +56,8 @@ typedef struct obs_set {
 } obs_set;
 
 /* The particle frames (H5MD): X(field, path, extra dims per particle, unit). */
-enum { FR_pos, FR_vel, FR_ang, FR_fric, FR_edges, FR_wtop, FR_shift, NFRAME };
+enum { FR_pos, FR_vel, FR_ang, FR_fric, FR_edges, FR_wtop, FR_shift, FR_omega, FR_nav, FR_naw,
+       NFRAME };
 
 typedef struct run_ctx {
     sj_sim sim;
@@ -142,7 +143,9 @@ static int register_series(run_ctx *c, sj_status *st)
         {"/particles/all/position", 2, d2, "a"},       {"/particles/all/velocity", 2, d2, "a/t0"},
         {"/particles/all/angle", 1, &n, "rad"},        {"/particles/all/frictional", 1, &n, "1"},
         {"/particles/all/box/edges", 1, &two, "a"},    {"/particles/all/box/wall_top", 0, NULL, "a"},
-        {"/particles/all/box/le_shift", 0, NULL, "a"}};
+        {"/particles/all/box/le_shift", 0, NULL, "a"}, {"/particles/all/angular_velocity", 1, &n, "1/t0"},
+        {"/particles/all/nonaffine_velocity", 2, d2, "a/t0"},
+        {"/particles/all/nonaffine_omega", 1, &n, "1/t0"}};
     int rc = obs_register(c, "/observables", &c->main, st);
     if (!rc && c->transient) rc = obs_register(c, "/observables/prep", &c->prep, st);
     for (int k = 0; !rc && k < NFRAME; k++)
@@ -188,6 +191,25 @@ static int particles_static(run_ctx *c, sj_status *st)
     return SJ_OK;
 }
 
+/* Non-affine velocity V' = V - V_inf (2 per particle) and spin w - w_inf of memory particle k:
+ * mobile particles from the solution s->x; walls against their own background, the top wall
+ * translating with gdot y_top, the bottom one at rest, both with w_inf = -gdot/2 (they do not
+ * spin, so w' = gdot/2). */
+static void nonaffine(const sj_sim *s, int k, double *u, double *w)
+{
+    const sj_particles *p = &s->p;
+    if (k < p->n_mob) {
+        u[0] = s->x[3 * k];
+        u[1] = s->x[3 * k + 1];
+        *w = s->x[3 * k + 2];
+        return;
+    }
+    double vinf = p->kind[k] == SJ_WALL_TOP ? s->gdot * s->box.y_top : 0.0;
+    u[0] = p->vx[k] - vinf;
+    u[1] = p->vy[k];
+    *w = p->w[k] + 0.5 * s->gdot;
+}
+
 static int snapshot(run_ctx *c, sj_status *st)
 {
     sj_sim *s = &c->sim;
@@ -210,6 +232,19 @@ static int snapshot(run_ctx *c, sj_status *st)
     if (!rc) rc = sj_store_append(so, c->fr[FR_vel], step, t, buf, st);
     for (int k = 0; k < n; k++) buf[id[k]] = s->p.theta[k];
     if (!rc) rc = sj_store_append(so, c->fr[FR_ang], step, t, buf, st);
+    for (int k = 0; k < n; k++) buf[id[k]] = s->p.w[k];
+    if (!rc) rc = sj_store_append(so, c->fr[FR_omega], step, t, buf, st);
+    /* the non-affine motion V' = V - V_inf, w' = w - w_inf (the unknowns of the solve) */
+    for (int k = 0; k < n; k++) {
+        double w;
+        nonaffine(s, k, buf + 2 * (size_t)id[k], &w);
+    }
+    if (!rc) rc = sj_store_append(so, c->fr[FR_nav], step, t, buf, st);
+    for (int k = 0; k < n; k++) {
+        double u[2];
+        nonaffine(s, k, u, buf + id[k]);
+    }
+    if (!rc) rc = sj_store_append(so, c->fr[FR_naw], step, t, buf, st);
     /* 0 no contact, 1 contacts all frictionless, 2 at least one frictional contact */
     for (int q = 0; q < s->pl.np; q++) {
         int v = s->w.pst[q] == SJ_CT_NONE ? 0 : (s->w.pst[q] == SJ_CT_FRICTIONLESS ? 1 : 2);
@@ -255,8 +290,17 @@ static void write_xdmf(const run_ctx *c)
                    "</DataItem>\n      <DataItem Dimensions=\"%ld %d 2\" NumberType=\"Float\" "
                    "Precision=\"8\" Format=\"HDF\">%s:/particles/all/position/value</DataItem>\n"
                    "     </DataItem>\n    </Geometry>\n", n, k, n, nf, n, h5);
-        const char *attr[] = {"frictional", "angle"};
+        /* 2-vector attributes: lab and non-affine velocity */
+        const char *vec[] = {"velocity", "nonaffine_velocity"};
         for (int a = 0; a < 2; a++)
+            fprintf(x, "    <Attribute Name=\"%s\" Center=\"Node\" AttributeType=\"Vector\">\n"
+                       "     <DataItem ItemType=\"HyperSlab\" Dimensions=\"%d 2\">\n"
+                       "      <DataItem Dimensions=\"3 3\" Format=\"XML\">%ld 0 0 1 1 1 1 %d 2</DataItem>\n"
+                       "      <DataItem Dimensions=\"%ld %d 2\" NumberType=\"Float\" Precision=\"8\" "
+                       "Format=\"HDF\">%s:/particles/all/%s/value</DataItem>\n     </DataItem>\n"
+                       "    </Attribute>\n", vec[a], n, k, n, nf, n, h5, vec[a]);
+        const char *attr[] = {"frictional", "angle", "angular_velocity", "nonaffine_omega"};
+        for (int a = 0; a < 4; a++)
             fprintf(x, "    <Attribute Name=\"%s\" Center=\"Node\">\n     <DataItem ItemType=\"HyperSlab\" "
                        "Dimensions=\"%d\">\n      <DataItem Dimensions=\"3 2\" Format=\"XML\">%ld 0 1 1 1 %d"
                        "</DataItem>\n      <DataItem Dimensions=\"%ld %d\" NumberType=\"Float\" Precision=\"8\" "
@@ -734,49 +778,7 @@ static int write_stress(sj_h5 *f, const char *name, const double sg[4], const ch
     return rc ? sj_fail(st, rc, "%s: cannot write the definition of %s", f->path, path) : SJ_OK;
 }
 
-/* Non-affine velocity V' = V - V_inf (2 per particle) and spin w - w_inf of memory particle k:
- * mobile particles from the solution s->x; walls against their own background, the top wall
- * translating with gdot y_top, the bottom one at rest, both with w_inf = -gdot/2 (they do not
- * spin, so w' = gdot/2). */
-static void nonaffine(const sj_sim *s, int k, double *u, double *w)
-{
-    const sj_particles *p = &s->p;
-    if (k < p->n_mob) {
-        u[0] = s->x[3 * k];
-        u[1] = s->x[3 * k + 1];
-        *w = s->x[3 * k + 2];
-        return;
-    }
-    double vinf = p->kind[k] == SJ_WALL_TOP ? s->gdot * s->box.y_top : 0.0;
-    u[0] = p->vx[k] - vinf;
-    u[1] = p->vy[k];
-    *w = p->w[k] + 0.5 * s->gdot;
-}
 
-/* /particles/all/nonaffine_velocity, nonaffine_omega: one H5MD frame each, in id order. */
-static int write_nonaffine(run_ctx *c, sj_status *st)
-{
-    sj_sim *s = &c->sim;
-    int n = s->p.n;
-    hsize_t d2[2] = {(hsize_t)n, 2}, d1 = (hsize_t)n;
-    sj_h5_series sv, sw;
-    double *u = malloc((size_t)2 * n * sizeof(double)), *w = malloc((size_t)n * sizeof(double));
-    int rc = !u || !w ? sj_fail(st, SJ_ERR_NOMEM, "out of memory for %d velocities", n) : SJ_OK;
-    for (int k = 0; !rc && k < n; k++) nonaffine(s, k, u + 2 * s->p.id[k], w + s->p.id[k]);
-    if (!rc) {
-        rc = sj_h5_series_create(c->f, "/particles/all/nonaffine_velocity", 2, d2, "a/t0", &sv, st);
-        if (!rc) rc = sj_h5_series_append(&sv, s->step, s->time, u, st);
-        sj_h5_series_close(&sv);
-    }
-    if (!rc) {
-        rc = sj_h5_series_create(c->f, "/particles/all/nonaffine_omega", 1, &d1, "1/t0", &sw, st);
-        if (!rc) rc = sj_h5_series_append(&sw, s->step, s->time, w, st);
-        sj_h5_series_close(&sw);
-    }
-    free(u);
-    free(w);
-    return rc;
-}
 
 /* /solve/pairs: every interacting pair (h < h_cut), ordered by (id_i, id_j) with id_i < id_j;
  * the normal points from i to j and the forces act on i (on j: minus them). */
@@ -936,8 +938,7 @@ static int run_solve_mode(run_ctx *c, sj_status *st)
     sj_measure(s, &c->meas);
     c->meas.wall_time = wall_seconds(c);
     if ((rc = obs_append(c, &c->main, st)) || (rc = snapshot(c, st)) ||
-        (rc = write_nonaffine(c, st)) || (rc = write_solve_pairs(c, st)) ||
-        (rc = write_solve_stress(c, st)))
+        (rc = write_solve_pairs(c, st)) || (rc = write_solve_stress(c, st)))
         return sj_status_wrap(st, rc, "mode = solve");
     hid_t g = sj_h5_group(c->f, "/solve");
     if (g < 0) return sj_fail(st, SJ_ERR_IO, "%s: cannot create /solve", c->f->path);
