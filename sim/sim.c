@@ -923,14 +923,13 @@ static int solve_pcg(sj_sim *s)
     } else {
         /* one parallel region per CG cycle (solver/pcg_op.h); sj_pcg_solve is its reference */
         why = sj_pcg_solve_op(&o, &s->sol.op, s->sol.bj, s->w.b, s->x, &r, s->sol.pw);
-        (void)nd;
     }
     s->solve_iters = r.iterations;
     s->solve_resid = r.relres;
     if (why != SJ_PCG_CONVERGED) {
         memset(s->x, 0, (size_t)nd * sizeof(double)); /* no warm start from a failed solve */
         sj_fail(&s->fallback_detail, SJ_ERR_NUMERIC, "%s after %d iterations, relative residual "
-                "%.3g (pcg_tol %g)", sj_pcg_reason_str(why), r.iterations, r.relres, o.tol);
+                "%.3g (tolerance %g)", sj_pcg_reason_str(why), r.iterations, r.relres, o.tol);
         return (int)why;
     }
     s->solve_path = SJ_PATH_PCG;
