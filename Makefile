@@ -41,7 +41,7 @@ BIN       := $(BUILD)/shearjam
 FLAGS_STAMP := $(BUILD)/.flags
 $(shell mkdir -p $(BUILD); echo '$(CFLAGS) $(LDLIBS)' | cmp -s - $(FLAGS_STAMP) || echo '$(CFLAGS) $(LDLIBS)' > $(FLAGS_STAMP))
 
-.PHONY: all deps demo test bench bench-quick figures fuzz steady-sweep readme clean
+.PHONY: all deps demo test bench bench-quick figures fuzz steady-sweep readme clean check-interop
 all: $(BIN) $(TEST_BIN) $(BENCH_BIN)
 
 deps:
@@ -134,6 +134,19 @@ fuzz:
 	@sh tools/deps.sh fuzz
 	@$(MAKE) --no-print-directory $(FZ_BIN)
 	@if [ "$(FUZZ_SECONDS)" -gt 0 ]; then sh tools/fuzz.sh $(FUZZ_SECONDS); fi
+
+# ParaView reads the XDMF sidecar for real (README "Output layout"): a fresh demo-sized run, its
+# XDMF opened with pvpython under xvfb-run, time steps and point arrays checked against the
+# HDF5, one frame rendered to out/interop_paraview.png. Not in `make test` (the package is large).
+check-interop:
+	@sh tools/deps.sh
+	@sh tools/deps.sh interop
+	@$(MAKE) --no-print-directory $(BIN)
+	@mkdir -p out
+	OMP_NUM_THREADS=1 ./$(BIN) run configs/demo.ini --set output=out/interop.h5 \
+	    --set strain_end=0.2 --set progress=0 > /dev/null
+	xvfb-run -a pvpython --force-offscreen-rendering tools/check_paraview.py out/interop.xdmf \
+	    out/interop.h5 out/interop_paraview.png
 
 readme: $(BIN)
 	sh tools/readme_params.sh $(BIN)
