@@ -41,7 +41,8 @@ BIN       := $(BUILD)/shearjam
 FLAGS_STAMP := $(BUILD)/.flags
 $(shell mkdir -p $(BUILD); echo '$(CFLAGS) $(LDLIBS)' | cmp -s - $(FLAGS_STAMP) || echo '$(CFLAGS) $(LDLIBS)' > $(FLAGS_STAMP))
 
-.PHONY: all deps demo test bench bench-quick figures fuzz steady-sweep readme clean check-interop
+.PHONY: all deps demo test bench bench-quick figures fuzz steady-sweep readme clean check-interop \
+        check-slurm
 all: $(BIN) $(TEST_BIN) $(BENCH_BIN)
 
 deps:
@@ -147,6 +148,14 @@ check-interop:
 	    --set strain_end=0.2 --set progress=0 > /dev/null
 	xvfb-run -a pvpython --force-offscreen-rendering tools/check_paraview.py out/interop.xdmf \
 	    out/interop.h5 out/interop_paraview.png
+
+# The job-array path of tools/jobs.sh on a real single-node Slurm started here from Debian's
+# slurm-wlm + munge (tools/check_slurm.sh: two small runs submitted with sbatch and verified).
+check-slurm:
+	@sh tools/deps.sh
+	@sh tools/deps.sh slurm
+	@$(MAKE) --no-print-directory $(BIN)
+	sh tools/check_slurm.sh
 
 readme: $(BIN)
 	sh tools/readme_params.sh $(BIN)

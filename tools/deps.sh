@@ -5,12 +5,14 @@
 #   tools/deps.sh figures  also ffmpeg, which encodes Movie 1 (`make figures`)
 #   tools/deps.sh fuzz     also clang (libFuzzer and its sanitizer runtimes: `make fuzz`)
 #   tools/deps.sh interop  also python3-paraview and xvfb (`make check-interop`; large)
+#   tools/deps.sh slurm    also slurm-wlm and munge (`make check-slurm`)
 set -eu
 PKGS="build-essential pkg-config libsuitesparse-dev libopenblas-dev libhdf5-dev libinih-dev \
 libcmocka-dev python3-matplotlib python3-h5py python3-numpy parallel"
 [ "${1:-}" = figures ] && PKGS="$PKGS ffmpeg"
 [ "${1:-}" = fuzz ] && PKGS="$PKGS clang"
 [ "${1:-}" = interop ] && PKGS="$PKGS python3-paraview xvfb"
+[ "${1:-}" = slurm ] && PKGS="$PKGS slurm-wlm munge"
 missing=""
 for p in $PKGS; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
