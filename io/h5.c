@@ -76,6 +76,17 @@ int sj_h5_attr_str(hid_t loc, const char *name, const char *v)
     return rc;
 }
 
+int sj_h5_attr_strs(hid_t loc, const char *name, const char *const *v, size_t n)
+{
+    hid_t t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, H5T_VARIABLE);
+    hid_t sp = H5Screate_simple(1, (hsize_t[]){(hsize_t)n}, NULL);
+    int rc = attr_write(loc, name, t, sp, v);
+    H5Sclose(sp);
+    H5Tclose(t);
+    return rc;
+}
+
 int sj_h5_attr_double(hid_t loc, const char *name, double v)
 {
     hid_t sp = H5Screate(H5S_SCALAR);

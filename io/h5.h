@@ -40,6 +40,8 @@ void sj_h5_close(sj_h5 *f);
 hid_t sj_h5_group(sj_h5 *f, const char *path);
 
 int sj_h5_attr_str(hid_t loc, const char *name, const char *v);
+/* An array of n strings (variable length), e.g. H5MD's box boundary. */
+int sj_h5_attr_strs(hid_t loc, const char *name, const char *const *v, size_t n);
 int sj_h5_attr_double(hid_t loc, const char *name, double v);
 int sj_h5_attr_int(hid_t loc, const char *name, long long v);
 int sj_h5_attr_doubles(hid_t loc, const char *name, const double *v, size_t n);

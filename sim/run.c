@@ -11,6 +11,7 @@
 
 #include "io/checkpoint.h"
 #include "io/h5.h"
+#include "io/h5md_view.h"
 #include "io/store.h"
 #include "io/units.h"
 #include "sim/checkpoint.h"
@@ -73,6 +74,7 @@ typedef struct run_ctx {
     double *prep_g, *prep_phi, *prep_pb; /* preparation: strain, phi_bulk, P_bottom / P_ext */
     long n_prep, cap_prep;
     double t_start, t_progress, t_ckpt;
+    int view_warned;           /* the H5MD view's failure was reported */
     double wall0;              /* wall seconds of the run's earlier processes (restarts) */
     long long step_progress;   /* step_total and strain at the last progress line */
     double strain_progress;
@@ -185,7 +187,9 @@ static int particles_static(run_ctx *c, sj_status *st)
     hid_t g = sj_h5_group(c->f, "/particles/all/box");
     if (g < 0) return sj_fail(st, SJ_ERR_IO, "%s: cannot create /particles/all/box", c->f->path);
     sj_h5_attr_int(g, "dimension", 2);
-    sj_h5_attr_str(g, "boundary", s->box.kind == SJ_GEOM_WALLS ? "periodic,none" : "periodic,periodic");
+    /* H5MD: one string per dimension (Lees-Edwards: periodic in y with the shifted images) */
+    const char *bnd[2] = {"periodic", s->box.kind == SJ_GEOM_WALLS ? "none" : "periodic"};
+    sj_h5_attr_strs(g, "boundary", bnd, 2);
     sj_h5_attr_str(g, "geometry", s->prm.geometry);
     H5Gclose(g);
     return SJ_OK;
@@ -315,6 +319,19 @@ static void write_xdmf(const run_ctx *c)
     if (fclose(x) || sj_file_commit(tmp, path, NULL)) unlink(tmp);
 }
 
+/* The viewers' files beside the run file, after each publication: the XDMF for ParaView and
+ * the 3D H5MD view for MDAnalysis (io/h5md_view.h). Best effort: a failure is a warning, the
+ * run file itself is already safe. */
+static void write_views(run_ctx *c)
+{
+    write_xdmf(c);
+    sj_status vs = {0};
+    if (sj_h5md_view_write(c->store.path, &vs) && !c->view_warned) {
+        fprintf(stderr, "shearjam: warning: %s (the run goes on)\n", vs.msg);
+        c->view_warned = 1;
+    }
+}
+
 static void set_status(run_ctx *c, const char *status)
 {
     hid_t g = sj_h5_group(c->f, "/observables");
@@ -368,7 +385,7 @@ static int checkpoint(run_ctx *c, sj_status *st)
     rc = sj_store_publish(&c->store, img, len, st);
     free(img);
     if (rc) return rc;
-    write_xdmf(c);
+    write_views(c);
     c->t_ckpt = omp_get_wtime();
     return SJ_OK;
 }
@@ -1075,7 +1092,7 @@ int sj_run(const sj_params *prm_in, const sj_run_opts *o, char **sets, int n_set
     if (!solve && !c->transient) steady_averages(c, &out);
     else if (c->transient) p_bottom_0plus(c, &out);
     if ((rc = sj_store_finish_end(&c->store, &out, st))) goto done;
-    write_xdmf(c);
+    write_views(c);
     live = 0;
 done:
     if (live && rc != SJ_STOP_ABORTED && rc != SJ_STOP_SIGNAL) {
@@ -1085,7 +1102,7 @@ done:
         snprintf(why, sizeof why, "failed: %s", st ? st->msg : sj_code_name(rc));
         set_status(c, why);
         if (!sj_store_seal(&c->store, NULL) && !sj_store_publish(&c->store, NULL, 0, NULL))
-            write_xdmf(c);
+            write_views(c);
     }
     if (rc == SJ_STOP_SIGNAL)
         sj_fail(st, rc, "%s at step %lld (strain %.6g, %s phase): checkpoint written; continue "

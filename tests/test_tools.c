@@ -43,6 +43,36 @@ static void test_solve_files_layout(void **state)
                             "/usr/bin/python3 tools/check_h5.py build/testout/tools/solve_le.h5 >/dev/null"), 0);
 }
 
+/* The 3D H5MD view (io/h5md_view.h) opened by MDAnalysis and checked against the run file
+ * (tools/check_mdanalysis.py): a finished walls transient, a finished Lees–Edwards steady run,
+ * and a steady walls run stopped by SIGTERM whose run file is still virtual over its segments. The
+ * checker runs from the repository root, so the view's relative source name must resolve
+ * against the view's own directory. */
+static void test_mdanalysis_view(void **state)
+{
+    (void)state;
+    const char *D = "build/testout/tools";
+    char cmd[2048];
+    snprintf(cmd, sizeof cmd,
+             "mkdir -p %s && rm -rf %s/mda_* && "
+             "build/shearjam run configs/demo.ini --set progress=0 --set strain_end=0.06 "
+             "--set snap_dgamma=0.02 --set output=%s/mda_w.h5 >/dev/null 2>&1 && "
+             "/usr/bin/python3 tools/check_mdanalysis.py %s/mda_w.h5 > %s/mda.log 2>&1", D, D, D, D, D);
+    assert_int_equal(system(cmd), 0);
+    snprintf(cmd, sizeof cmd,
+             "build/shearjam run configs/demo.ini --set progress=0 --set geometry=lees_edwards "
+             "--set n_particles=200 --set mode=steady --set strain_end=0.05 "
+             "--set snap_dgamma=0.01 --set output=%s/mda_le.h5 >/dev/null 2>&1 && "
+             "/usr/bin/python3 tools/check_mdanalysis.py %s/mda_le.h5 >> %s/mda.log 2>&1", D, D, D);
+    assert_int_equal(system(cmd), 0);
+    snprintf(cmd, sizeof cmd,
+             "timeout --preserve-status -s TERM 3 build/shearjam run configs/demo.ini --set progress=0 --set mode=steady --set strain_end=5 "
+             "--set checkpoint_dgamma=0.01 --set snap_dgamma=0.01 --set output=%s/mda_k.h5 "
+             ">/dev/null 2>&1; test $? = 143 && test -d %s/mda_k.h5.d && "
+             "/usr/bin/python3 tools/check_mdanalysis.py %s/mda_k.h5 >> %s/mda.log 2>&1", D, D, D, D);
+    assert_int_equal(system(cmd), 0);
+}
+
 /* job lists (tools/jobs.sh, tools/run_job.sh): GNU parallel runs the lines, a failing line is
  * reported by the exit status and does not stop the others, a re-run skips the finished ones and
  * retries the failed one; the Slurm export runs line k as array task k. */
@@ -85,6 +115,7 @@ int main(void)
     const struct CMUnitTest tests[] = {cmocka_unit_test(test_tools_smoke),
                                        cmocka_unit_test(test_model_files_layout),
                                        cmocka_unit_test(test_solve_files_layout),
+                                       cmocka_unit_test(test_mdanalysis_view),
                                        cmocka_unit_test(test_job_list)};
     return cmocka_run_group_tests_name("tools", tests, NULL, NULL);
 }

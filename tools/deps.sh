@@ -8,7 +8,7 @@
 #   tools/deps.sh slurm    also slurm-wlm and munge (`make check-slurm`)
 set -eu
 PKGS="build-essential pkg-config libsuitesparse-dev libopenblas-dev libhdf5-dev libinih-dev \
-libcmocka-dev python3-matplotlib python3-h5py python3-numpy parallel"
+libcmocka-dev python3-matplotlib python3-h5py python3-numpy python3-mdanalysis parallel"
 [ "${1:-}" = figures ] && PKGS="$PKGS ffmpeg"
 [ "${1:-}" = fuzz ] && PKGS="$PKGS clang"
 [ "${1:-}" = interop ] && PKGS="$PKGS python3-paraview xvfb"
