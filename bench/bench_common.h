@@ -15,6 +15,9 @@
  *                              kn 2000,  kt 1000   (configs/le_frictionless.ini)
  *   lees_edwards frictional    rate 1, f_rep 1e-4 (f_rep << rate), kn 2e4, kt 1e4
  *                              (configs/le_frictional.ini)
+ *   lees_edwards lfdem_frictionless / lfdem_frictional   LF_DEM's shipped 2D physics: f_rep 100 /
+ *                              0.01, kn 1e4, kt 5e3 scaled with pair size, explicit springs
+ *                              without the spring cap (configs/lfdem_n2000_*.ini)
  *   walls frictionless         P_hat 0.75 (the paper's frictionless preparation; contact forces
  *                              ~ P a << f_rep with P = P_hat f_rep / (6 pi a)), J 1e-2
  *   walls frictional           P_hat 300, J 1e-2, kn 2e4, kt 1e4 (P ~ 16 f_rep / a: nearly
@@ -139,10 +142,13 @@ static inline int bench_parse_list(const char *s, int *v, int cap)
 static inline int bench_case_params(sj_params *prm, const char *geometry, const char *regime, int n)
 {
     sj_params_defaults(prm);
-    int fr;
+    int fr, lfdem = 0;
     if (strcmp(regime, "frictionless") == 0) fr = 0;
     else if (strcmp(regime, "frictional") == 0) fr = 1;
+    else if (strcmp(regime, "lfdem_frictionless") == 0) fr = 0, lfdem = 1;
+    else if (strcmp(regime, "lfdem_frictional") == 0) fr = 1, lfdem = 1;
     else return -1;
+    if (lfdem && strcmp(geometry, "lees_edwards") != 0) return -1;
     prm->n_particles = n;
     prm->phi = 0.78;
     prm->seed = 1;
@@ -161,6 +167,15 @@ static inline int bench_case_params(sj_params *prm, const char *geometry, const 
         prm->aspect = 1.0;
         prm->rate = 1.0;
         prm->f_rep = fr ? 1e-4 : 1e4;
+        if (lfdem) {
+            /* LF_DEM's shipped 2D physics (configs/lfdem_n2000_*.ini, README "From LF_DEM") */
+            prm->f_rep = fr ? 0.01 : 100.0;
+            prm->kn = 1e4;
+            prm->kt = 5e3;
+            snprintf(prm->kn_scaling, sizeof prm->kn_scaling, "pair_size");
+            prm->spring_implicit = 0;
+            prm->spring_cfl = 0.0;
+        }
     } else if (strcmp(geometry, "walls") == 0) {
         snprintf(prm->geometry, sizeof prm->geometry, "walls");
         prm->f_rep = 1.0;

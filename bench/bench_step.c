@@ -74,7 +74,7 @@ int main(int argc, char **argv)
     const char *colon = strchr(cas, ':');
     if (N < 2 || threads < 1 || !colon || colon - cas >= (long)sizeof geo ||
         (strcmp(solver, "cholmod") && strcmp(solver, "pcg") && strcmp(solver, "pcg_ssor"))) {
-        fprintf(stderr, "usage: %s --n N [--case lees_edwards|walls:frictionless|frictional] "
+        fprintf(stderr, "usage: %s --n N [--case lees_edwards|walls:frictionless|frictional, or lees_edwards:lfdem_frictionless|lfdem_frictional] "
                         "[--threads T] [--solver cholmod|pcg|pcg_ssor] [--steps K] [--warm W] "
                         "[--prep P] [--base B] [--json PATH] [--set key=value]...\n", argv[0]);
         return 2;
@@ -97,8 +97,12 @@ int main(int argc, char **argv)
     if (!rep) return 1;
     char label[64];
     sj_status st = SJ_STATUS_INIT;
-    snprintf(label, sizeof label, "%s %s %s N=%d T=%d", strcmp(geo, "walls") ? "LE" : "walls",
-             strcmp(reg, "frictional") ? "fl" : "fr", solver, N, threads);
+    const char *rl = !strcmp(reg, "frictional")           ? "fr"
+                     : !strcmp(reg, "lfdem_frictionless") ? "lfdem-fl"
+                     : !strcmp(reg, "lfdem_frictional")   ? "lfdem-fr"
+                                                          : "fl";
+    snprintf(label, sizeof label, "%s %s %s N=%d T=%d", strcmp(geo, "walls") ? "LE" : "walls", rl,
+             solver, N, threads);
 
     sj_params prm;
     if (bench_case_params(&prm, geo, reg, base_n)) {

@@ -15,8 +15,10 @@ int sj_contact_spring_ref(const sj_contact_params *cp, double ai, double aj, dou
         *xi = 0.0;
         return SJ_CT_NONE;
     }
+    double kn, kt;
+    sj_contact_k(cp, ai, aj, &kn, &kt);
     /* Normal spring kn xi^n with xi^n = h n (SM3): h < 0 pushes i along -n, away from j. */
-    double fn = cp->kn * h;
+    double fn = kn * h;
     double fn_abs = fabs(fn);
     int state;
     if (fn_abs <= cp->f_rep) {
@@ -26,19 +28,19 @@ int sj_contact_spring_ref(const sj_contact_params *cp, double ai, double aj, dou
         state = SJ_CT_FRICTIONLESS;
     } else {
         double bound = cp->mu_p * (fn_abs - cp->f_rep);
-        double ft_abs = fabs(cp->kt * *xi);
+        double ft_abs = fabs(kt * *xi);
         if (ft_abs >= bound * (1.0 - 1e-12)) {
             /* Coulomb sliding: project the stretch back onto the cone, keeping its sign. A stretch
              * already on the cone (to rounding) stays sliding, so that applying the rule again
              * to a projected spring gives the same state (idempotent labels). */
-            double xs = (cp->kt > 0.0) ? bound / cp->kt : 0.0;
+            double xs = (kt > 0.0) ? bound / kt : 0.0;
             *xi = (*xi < 0.0) ? -xs : xs;
             state = SJ_CT_SLIDE;
         } else {
             state = SJ_CT_STICK;
         }
     }
-    double ft = cp->kt * *xi;
+    double ft = kt * *xi;
     double tx = -ny, ty = nx;
     fi[0] = fn * nx + ft * tx;
     fi[1] = fn * ny + ft * ty;
@@ -64,9 +66,11 @@ void sj_contact_stiffness(const sj_contact_params *cp, double ai, double aj, int
 {
     *c = (sj_lub_coef){0, 0, 0, 0, 0, 0, 0};
     if (state == SJ_CT_NONE || dt <= 0.0) return;
-    c->xa = dt * 2.0 * cp->kn / (ai + aj);
+    double kn, kt;
+    sj_contact_k(cp, ai, aj, &kn, &kt);
+    c->xa = dt * 2.0 * kn / (ai + aj);
     if (state != SJ_CT_STICK) return;
-    double k = dt * cp->kt;
+    double k = dt * kt;
     c->ya = k;
     c->b1 = -ai * k;
     c->b2 = -aj * k;

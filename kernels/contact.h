@@ -27,7 +27,25 @@ enum { SJ_CT_NONE = 0, SJ_CT_FRICTIONLESS = 1, SJ_CT_STICK = 2, SJ_CT_SLIDE = 3 
 
 typedef struct sj_contact_params {
     double kn, kt, mu_p, f_rep;
+    int pair_size; /* kn_scaling = pair_size: the stiffnesses of pair (i, j) are kn r^2, kt r */
 } sj_contact_params;
+
+/* The spring stiffnesses of a pair of radii ai, aj (docs/physics.md §4): kn and kt as given
+ * (kn_scaling = constant, SM3), or scaled with the pair's mean radius r = (ai + aj)/2 as LF_DEM
+ * does (kn_scaling = pair_size): kn r^2 on the reduced gap, i.e. a force kn r (dist - ai - aj),
+ * and kt r on the tangential stretch. r = 1 for two small particles, so the two agree there. */
+static inline void sj_contact_k(const sj_contact_params *cp, double ai, double aj, double *kn,
+                                double *kt)
+{
+    if (cp->pair_size) {
+        double r = 0.5 * (ai + aj);
+        *kn = cp->kn * (r * r);
+        *kt = cp->kt * r;
+    } else {
+        *kn = cp->kn;
+        *kt = cp->kt;
+    }
+}
 
 /* sj_contact_spring_ref — apply the critical-load rule to *xi (reset / rescale) and return the
  * spring forces: fi, fj = (fx, fy, torque) on i and on j (overwritten, not accumulated).

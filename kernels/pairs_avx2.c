@@ -128,14 +128,21 @@ void sj_pairs_spring_avx2(int n, const int *restrict pi, const int *restrict pj,
                           double *restrict tj)
 {
     const __m256d zero = _mm256_setzero_pd(), sign = _mm256_set1_pd(-0.0);
-    const __m256d kn = _mm256_set1_pd(cp->kn), kt = _mm256_set1_pd(cp->kt);
+    const __m256d kn0 = _mm256_set1_pd(cp->kn), kt0 = _mm256_set1_pd(cp->kt);
     const __m256d mu = _mm256_set1_pd(cp->mu_p), frep = _mm256_set1_pd(cp->f_rep);
-    const __m256d cone_tol = _mm256_set1_pd(1.0 - 1e-12);
+    const __m256d cone_tol = _mm256_set1_pd(1.0 - 1e-12), half = _mm256_set1_pd(0.5);
     const int kt_pos = cp->kt > 0.0;
     int p = 0;
     for (; p + 4 <= n; p += 4) {
         const __m256d ai = _mm256_set_pd(a[pi[p + 3]], a[pi[p + 2]], a[pi[p + 1]], a[pi[p]]);
         const __m256d aj = _mm256_set_pd(a[pj[p + 3]], a[pj[p + 2]], a[pj[p + 1]], a[pj[p]]);
+        /* sj_contact_k: kn r^2, kt r with r = (ai + aj) / 2 (kn_scaling = pair_size) */
+        __m256d kn = kn0, kt = kt0;
+        if (cp->pair_size) {
+            const __m256d r = _mm256_mul_pd(half, _mm256_add_pd(ai, aj));
+            kn = _mm256_mul_pd(kn0, _mm256_mul_pd(r, r));
+            kt = _mm256_mul_pd(kt0, r);
+        }
         const __m256d hv = _mm256_loadu_pd(h + p);
         const __m256d nxv = _mm256_loadu_pd(nx + p), nyv = _mm256_loadu_pd(ny + p);
         const __m256d x0 = _mm256_loadu_pd(xi + p);

@@ -35,8 +35,10 @@ void sj_pairs_spring_ref(int n, const int *restrict pi, const int *restrict pj,
 {
     /* The rule of sj_contact_spring_ref (kernels/contact.c), coded again over the arrays, same
      * operations in the same order: tests/test_simd.c checks the two codings agree bitwise. */
-    const double kn = cp->kn, kt = cp->kt, mu_p = cp->mu_p, f_rep = cp->f_rep;
+    const double mu_p = cp->mu_p, f_rep = cp->f_rep;
     for (int p = 0; p < n; p++) {
+        double kn, kt;
+        sj_contact_k(cp, a[pi[p]], a[pj[p]], &kn, &kt);
         double *f = fi + 3 * (size_t)p;
         if (h[p] > 0.0) {
             /* separated: no spring, no tangential memory */

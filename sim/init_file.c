@@ -163,6 +163,147 @@ static int read_text(conf *c, sj_status *st)
     return rc;
 }
 
+/* ---------------------------------------------------------------- LF_DEM files */
+
+/* Split a line into at most max whitespace tokens; the count (max + 1 when there are more). */
+static int split(char *line, char **tok, int max)
+{
+    int nt = 0;
+    char *save = NULL;
+    for (char *t = strtok_r(line, " \t\r\n", &save); t; t = strtok_r(NULL, " \t\r\n", &save)) {
+        if (nt == max) return max + 1;
+        tok[nt++] = t;
+    }
+    return nt;
+}
+
+/* Is the first line of path an LF_DEM header ('#' then names that include vf, lx, ly, lz)? */
+static int is_lfdem(const char *path)
+{
+    FILE *f = fopen(path, "r");
+    if (!f) return 0;
+    char line[1024], *tok[40];
+    int yes = 0;
+    if (fgets(line, sizeof line, f) && line[0] == '#') {
+        int nt = split(line + 1, tok, 39), have = 0;
+        for (int k = 0; k < nt && k < 39; k++)
+            for (int m = 0; m < 4; m++)
+                if (strcmp(tok[k], (const char *[]){"vf", "lx", "ly", "lz"}[m]) == 0) have |= 1 << m;
+        yes = have == 15;
+    }
+    fclose(f);
+    return yes;
+}
+
+/* An LF_DEM configuration (README "Starting from a configuration"): line 1 '# name ...', line 2
+ * '# value ...' matched by position (lx, ly, lz, vf required; dispx or the older disp, the
+ * Lees-Edwards offset, optional); then 'x y z radius' per particle. 2D only (ly = 0, every
+ * y = 0): LF_DEM's x-z plane becomes our x-y plane, lengths are in small radii in both codes. */
+static int read_lfdem(conf *c, sj_status *st)
+{
+    FILE *f = fopen(c->path, "r");
+    if (!f)
+        return sj_fail(st, SJ_ERR_INPUT, "%s: cannot open init file: %s", c->path, strerror(errno));
+    char *buf = NULL, *names = NULL;
+    size_t cap = 0;
+    int ln = 0, rc = SJ_OK;
+    enum { MAXH = 40 };
+    char *ntok[MAXH + 1], *vtok[MAXH + 1];
+    int nn = 0;
+    double lx = NAN, ly = NAN, lz = NAN, vf = NAN, disp = 0.0;
+    while (rc == SJ_OK && getline(&buf, &cap, f) >= 0) {
+        ln++;
+        if (ln == 1) {
+            names = strdup(buf + 1);
+            if (!names) { rc = SJ_ERR_NOMEM; break; }
+            nn = split(names, ntok, MAXH);
+            continue;
+        }
+        if (ln == 2) {
+            int nv = buf[0] == '#' ? split(buf + 1, vtok, MAXH) : -1;
+            if (nv != nn || nn > MAXH) {
+                rc = sj_fail(st, SJ_ERR_INPUT, "%s:2: LF_DEM header values need '#' and %d values "
+                             "(one per name of line 1), found %d", c->path, nn, nv < 0 ? 0 : nv);
+                break;
+            }
+            for (int k = 0; k < nn && rc == SJ_OK; k++) {
+                double v;
+                double *dst = strcmp(ntok[k], "lx") == 0   ? &lx
+                              : strcmp(ntok[k], "ly") == 0 ? &ly
+                              : strcmp(ntok[k], "lz") == 0 ? &lz
+                              : strcmp(ntok[k], "vf") == 0 ? &vf
+                              : (strcmp(ntok[k], "dispx") == 0 || strcmp(ntok[k], "disp") == 0) ? &disp
+                                                                                               : NULL;
+                if (!dst) continue; /* np1 np2 vf1 vf2 dispy ...: not needed */
+                rc = parse_num(c, ln, k + 1, vtok[k], &v, st);
+                *dst = v;
+            }
+            if (rc) break;
+            for (int k = 0; k < nn; k++)
+                if (strcmp(ntok[k], "np_wall1") == 0 || strcmp(ntok[k], "radius_in") == 0) {
+                    rc = sj_fail(st, SJ_ERR_INPUT, "%s:1: LF_DEM header with '%s': wall and "
+                                 "Couette configurations are not read (Lees-Edwards ones only)",
+                                 c->path, ntok[k]);
+                    break;
+                }
+            if (rc) break;
+            if (ly != 0.0) {
+                rc = sj_fail(st, SJ_ERR_INPUT, "%s:2: LF_DEM ly = %g: only 2D configurations "
+                             "(ly = 0, the x-z plane) are read", c->path, ly);
+                break;
+            }
+            if (!(lx > 0.0) || !(lz > 0.0)) {
+                rc = sj_fail(st, SJ_ERR_INPUT, "%s:2: LF_DEM box lx = %g, lz = %g must be positive",
+                             c->path, lx, lz);
+                break;
+            }
+            c->lx = lx;
+            c->ly = lz;
+            c->le_shift = disp;
+            c->shift_given = 1;
+            c->header_line = 2;
+            continue;
+        }
+        char *tok[8];
+        int nt = split(buf, tok, 7);
+        if (nt == 0) continue;
+        if (nt != 4) {
+            rc = sj_fail(st, SJ_ERR_INPUT, "%s:%d: LF_DEM particle line needs 'x y z radius', found "
+                         "%d%s columns", c->path, ln, nt > 7 ? 7 : nt, nt > 7 ? " or more" : "");
+            break;
+        }
+        double v[4];
+        for (int k = 0; k < 4 && rc == SJ_OK; k++) rc = parse_num(c, ln, k + 1, tok[k], &v[k], st);
+        if (rc) break;
+        if (v[1] != 0.0) {
+            rc = sj_fail(st, SJ_ERR_INPUT, "%s:%d: LF_DEM y = %g: a 2D configuration has every "
+                         "particle at y = 0", c->path, ln, v[1]);
+            break;
+        }
+        if (v[3] <= 0.0) {
+            rc = sj_fail(st, SJ_ERR_INPUT, "%s:%d: radius %g must be positive", c->path, ln, v[3]);
+            break;
+        }
+        if (c->n == INT32_MAX || conf_reserve(c, c->n + 1, 1)) { rc = SJ_ERR_NOMEM; break; }
+        c->x[c->n] = v[0];
+        c->y[c->n] = v[2];
+        c->a[c->n] = v[3];
+        c->kind[c->n] = SJ_MOBILE;
+        c->line[c->n] = ln;
+        c->n++;
+    }
+    if (rc == SJ_OK && ferror(f)) rc = sj_fail(st, SJ_ERR_INPUT, "%s: read error after line %d", c->path, ln);
+    free(buf);
+    free(names);
+    fclose(f);
+    if (rc == SJ_ERR_NOMEM) sj_fail(st, SJ_ERR_NOMEM, "%s: out of memory reading the init file", c->path);
+    if (rc == SJ_OK && ln < 2)
+        rc = sj_fail(st, SJ_ERR_INPUT, "%s: LF_DEM header has no values line", c->path);
+    if (rc == SJ_OK && c->n == 0)
+        rc = sj_fail(st, SJ_ERR_INPUT, "%s:2: no particle lines after the LF_DEM header", c->path);
+    return rc;
+}
+
 /* ---------------------------------------------------------------- HDF5 files */
 
 /* Open dataset path with its rank and dims; < 0 (message) when missing or not a dataset. */
@@ -443,7 +584,7 @@ int sj_sim_init_from_file(sj_sim *s, const sj_params *prm, sj_status *st)
 {
     memset(s, 0, sizeof *s);
     s->prm = *prm;
-    s->cp = (sj_contact_params){prm->kn, prm->kt, prm->mu_p, prm->f_rep};
+    s->cp = sj_sim_contact_params(prm);
     sj_rng_seed(s->rng, (uint64_t)prm->seed);
     int walls = strcmp(prm->geometry, "walls") == 0;
     s->box.kind = walls ? SJ_GEOM_WALLS : SJ_GEOM_LE;
@@ -460,7 +601,8 @@ int sj_sim_init_from_file(sj_sim *s, const sj_params *prm, sj_status *st)
                        strerror(errno));
     fclose(probe);
     int rc = H5Fis_hdf5(prm->init) > 0 ? read_h5(&c, prm->init_frame, walls, st)
-                                       : read_text(&c, st);
+             : is_lfdem(prm->init)       ? read_lfdem(&c, st)
+                                         : read_text(&c, st);
     if (!rc) rc = check_geometry(&c, walls, st);
     if (!rc) rc = fill(s, &c, st);
     if (!rc) {

@@ -17,6 +17,11 @@
  *     between the wall centre lines: every bottom-wall particle has y = 0 and every top-wall
  *     particle y = ly (to 1e-9 ly; they are then set exactly), every mobile centre lies in
  *     (0, ly); le_shift must be absent or 0.
+ *   or an LF_DEM configuration (first line '#' with names including vf lx ly lz)
+ *       line 2            '#' and one value per name (lx, ly, lz required; dispx or disp)
+ *       one line each     x y z radius
+ *     2D Lees-Edwards only: ly = 0 and every y = 0 (LF_DEM's x-z plane -> our x-y plane, box
+ *     (lx, lz), dispx -> le_shift); wall (np_wall1) and Couette (radius_in) headers refused.
  *
  *   Both: 0 <= x <= lx; radii > 0; values finite; system.geometry must match (walls: particles of
  *   kind 1 and 2 present; lees_edwards: none); no pair may overlap by more than

@@ -296,6 +296,12 @@ static int init_tiled(sj_sim *s, const sj_params *prm, sj_status *st)
     return sj_sim_update_pairs(s, 1, st);
 }
 
+sj_contact_params sj_sim_contact_params(const sj_params *prm)
+{
+    return (sj_contact_params){prm->kn, prm->kt, prm->mu_p, prm->f_rep,
+                               strcmp(prm->kn_scaling, "pair_size") == 0};
+}
+
 int sj_sim_init(sj_sim *s, const sj_params *prm, sj_status *st)
 {
     /* system.init: a given configuration replaces the packing generator (sim/init_file.h) */
@@ -308,7 +314,7 @@ int sj_sim_init(sj_sim *s, const sj_params *prm, sj_status *st)
     }
     memset(s, 0, sizeof *s);
     s->prm = *prm;
-    s->cp = (sj_contact_params){prm->kn, prm->kt, prm->mu_p, prm->f_rep};
+    s->cp = sj_sim_contact_params(prm);
     sj_rng_seed(s->rng, (uint64_t)prm->seed);
     int nm = prm->n_particles;
     double r = prm->size_ratio, as, al;
@@ -1068,13 +1074,15 @@ static double spring_dt_bound(const sj_sim *s, int q)
     double ai = s->p.a[i], aj = s->p.a[j];
     sj_lub_coef c;
     pair_coef_gap(s, q, &c);
-    double dt = c.xa * (ai + aj) / s->prm.kn;
+    double kn, kt;
+    sj_contact_k(&s->cp, ai, aj, &kn, &kt);
+    double dt = c.xa * (ai + aj) / kn;
     if (s->w.pst[q] == SJ_CT_STICK || s->w.pst[q] == SJ_CT_SLIDE) {
         double Ci = c.c1 + sj_drag_rot(ai);
         double Cj = s->p.kind[j] == SJ_MOBILE ? c.c2 + sj_drag_rot(aj)
                                               : INFINITY; /* walls do not rotate */
         double zt = 1.0 / (1.0 / c.ya + ai * ai / Ci + aj * aj / Cj);
-        dt = fmin(dt, 2.0 * zt / s->prm.kt);
+        dt = fmin(dt, 2.0 * zt / kt);
     }
     return dt;
 }

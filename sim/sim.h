@@ -100,7 +100,7 @@ typedef struct sj_sim {
     double *x;            /* solution vector [n_dof]: the PCG warm start of the next solve */
     int cap_dof;
 
-    sj_contact_params cp;   /* derived from prm (kn, kt, mu_p, f_rep) */
+    sj_contact_params cp;   /* derived from prm (sj_sim_contact_params) */
     sj_sim_solvers sol;     /* solver contexts: rebuilt on demand, not persistent */
     sj_sim_work w;          /* per-step work arrays: recomputed every step */
 
@@ -133,6 +133,8 @@ const char *sj_fallback_name(int reason);
 
 /* Set up the system from the parameters: box, walls, random packing (seeded), compaction of the
  * radii to the target area fraction. Returns SJ_OK or an SJ_ERR_* (st). */
+/* The contact parameters of prm: kn, kt, mu_p, f_rep and the kn_scaling rule. */
+sj_contact_params sj_sim_contact_params(const sj_params *prm);
 int sj_sim_init(sj_sim *s, const sj_params *prm, sj_status *st);
 void sj_sim_free(sj_sim *s);
 

@@ -11,6 +11,10 @@
  *                           surface velocity difference; O(h) value of a rigid rotation at overlap
  *   spring_power            spring power = -kt xi vt (+ normal part): torque signs consistent
  *                           with sj_contact_vt (d xi/dt = vt stores energy kt xi^2/2)
+ *   pair_size_scaling       kn_scaling = pair_size (LF_DEM): a 1.0-1.0 pair as constant; a
+ *                           1.0-1.4 pair: normal force kn r^2 h = kn r (dist - ai - aj), the
+ *                           critical load on the scaled force, tangential kt r xi, and the
+ *                           implicit stiffness of the same scaled springs
  */
 #include <math.h>
 #include <stdarg.h>
@@ -31,6 +35,46 @@ static void check_abs(double got, double want, double atol, const char *what)
                     fabs(got - want), atol);
         fail();
     }
+}
+
+static void test_pair_size_scaling(void **state)
+{
+    (void)state;
+    sj_contact_params ps = CP;
+    ps.pair_size = 1;
+    double fi[3], fj[3], gi[3], gj[3], xi = 0.001, x2 = 0.001;
+    /* two small particles: r = 1, the same springs */
+    int s0 = sj_contact_spring_ref(&CP, 1.0, 1.0, -0.01, 1.0, 0.0, &xi, fi, fj);
+    int s1 = sj_contact_spring_ref(&ps, 1.0, 1.0, -0.01, 1.0, 0.0, &x2, gi, gj);
+    assert_int_equal(s0, s1);
+    for (int k = 0; k < 3; k++) check_abs(gi[k], fi[k], 0.0, "r = 1 pair");
+    /* small-large: r = 1.2; h = -4e-4 gives |kn h| = 0.8 <= f_rep (frictionless) with constant
+     * springs and kn r^2 |h| = 1.152 > f_rep (frictional) when scaled */
+    const double r = 0.5 * (AI + AJ), h = -4e-4;
+    xi = x2 = 0.0;
+    assert_int_equal(sj_contact_spring_ref(&CP, AI, AJ, h, 1.0, 0.0, &xi, fi, fj), SJ_CT_FRICTIONLESS);
+    assert_int_equal(sj_contact_spring_ref(&ps, AI, AJ, h, 1.0, 0.0, &x2, gi, gj), SJ_CT_STICK);
+    check_abs(gi[0], CP.kn * r * r * h, 1e-15, "scaled normal force");
+    /* as a length: the force is kn r times the overlap dist - ai - aj = h r */
+    check_abs(gi[0], CP.kn * r * (h * r), 1e-15, "kn r times the overlap");
+    /* a sticking stretch: tangential force kt r xi along t = (0, 1), torques ai, aj kt r xi */
+    const double x0 = 1e-5;
+    x2 = x0;
+    assert_int_equal(sj_contact_spring_ref(&ps, AI, AJ, -0.01, 1.0, 0.0, &x2, gi, gj), SJ_CT_STICK);
+    check_abs(gi[1], CP.kt * r * x0, 1e-15, "scaled tangential force");
+    check_abs(gi[2], AI * CP.kt * r * x0, 1e-15, "scaled torque on i");
+    check_abs(gj[2], AJ * CP.kt * r * x0, 1e-15, "scaled torque on j");
+    /* the Coulomb bound uses the scaled normal force */
+    x2 = 1.0;
+    assert_int_equal(sj_contact_spring_ref(&ps, AI, AJ, -0.01, 1.0, 0.0, &x2, gi, gj), SJ_CT_SLIDE);
+    check_abs(CP.kt * r * x2, CP.mu_p * (CP.kn * r * r * 0.01 - CP.f_rep), 1e-12, "cone");
+    /* implicit stiffness: dt 2 kn r^2 / (ai + aj) and dt kt r */
+    sj_lub_coef c0, c1;
+    sj_contact_stiffness(&CP, AI, AJ, SJ_CT_STICK, 0.1, &c0);
+    sj_contact_stiffness(&ps, AI, AJ, SJ_CT_STICK, 0.1, &c1);
+    check_abs(c1.xa, c0.xa * r * r, 1e-12, "implicit normal");
+    check_abs(c1.ya, c0.ya * r, 1e-12, "implicit tangential");
+    check_abs(c1.c12, c0.c12 * r, 1e-12, "implicit rotation");
 }
 
 static void test_normal_spring(void **state)
@@ -209,6 +253,7 @@ int main(void)
         cmocka_unit_test(test_frictionless_threshold), cmocka_unit_test(test_stick),
         cmocka_unit_test(test_slide),                cmocka_unit_test(test_pair_balance),
         cmocka_unit_test(test_vt_kinematics),        cmocka_unit_test(test_spring_power),
+        cmocka_unit_test(test_pair_size_scaling),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -719,6 +719,66 @@ static void test_bad_text_files(void **state)
     bad_case(L, "10 12\n1 1 1\n", "--set tile=2 --set n_particles=8", "tile", "bad", nc + 2);
 }
 
+/* LF_DEM configurations (its generator's header, x y z radius lines, the x-z plane): read into
+ * x-y with the box (lx, lz) and the offset dispx, or the older single disp */
+static const char *lfdem_txt = "# np1 np2 vf lx ly lz vf1 vf2 dispx dispy\n"
+                               "# 2 1 0.1 20 0 24 0.05 0.05 3.5 0\n"
+                               "2.0 0 3.0 1\n10.0 0 12.0 1\n15.0 0 20.0 1.4\n";
+static const char *lfdem_old_txt = "# np1 np2 vf lx ly lz vf1 vf2 disp\n"
+                                   "# 2 1 0.1 20 0 24 0.05 0.05 0\n"
+                                   "2.0 0 3.0 1\n10.0 0 12.0 1\n15.0 0 20.0 1.4\n";
+
+static void test_lfdem_files(void **state)
+{
+    (void)state;
+    char e[1024];
+    setup_dir();
+    write_file(DIR "/lfdem.dat", lfdem_txt);
+    write_file(DIR "/lfdem_old.dat", lfdem_old_txt);
+    assert_int_equal(run_config("good_lfdem", le_cfg, "--set mode=solve --set init=" DIR "/lfdem.dat",
+                                e, sizeof e, NULL), 0);
+    assert_int_equal(run_config("good_lfdem_old", le_cfg,
+                                "--set mode=solve --set init=" DIR "/lfdem_old.dat", e, sizeof e, NULL), 0);
+    hid_t f = H5Fopen(DIR "/good_lfdem.h5", H5F_ACC_RDONLY, H5P_DEFAULT);
+    size_t n, per;
+    double *kind = read_all(f, "/particles/all/kind", &n);
+    double *rad = read_all(f, "/particles/all/radius", &n);
+    double *x = read_frame(f, "/particles/all/position/value", 0, &per);
+    double *box = read_frame(f, "/particles/all/box/edges/value", 0, &per);
+    assert_int_equal(n, 3);
+    double want_kind[] = {0, 0, 0}, want_x[] = {2, 3, 10, 12, 15, 20}, want_r[] = {1, 1, 1.4};
+    double want_box[] = {20, 24};
+    assert_memory_equal(kind, want_kind, sizeof want_kind);
+    assert_memory_equal(x, want_x, sizeof want_x);
+    assert_memory_equal(rad, want_r, sizeof want_r);
+    assert_memory_equal(box, want_box, sizeof want_box);
+    assert_true(frame_scalar(f, "/particles/all/box/le_shift/value", 0) == 3.5);
+    free(kind); free(rad); free(x); free(box);
+    H5Fclose(f);
+    f = H5Fopen(DIR "/good_lfdem_old.h5", H5F_ACC_RDONLY, H5P_DEFAULT);
+    assert_true(frame_scalar(f, "/particles/all/box/le_shift/value", 0) == 0.0);
+    H5Fclose(f);
+    const char *H = "# np1 np2 vf lx ly lz vf1 vf2 dispx dispy\n";
+    char t[8][512];
+    snprintf(t[0], sizeof t[0], "%s# 2 1 0.1 20 5 24 0.05 0.05 0 0\n2 0 3 1\n", H);     /* 3D */
+    snprintf(t[1], sizeof t[1], "%s# 2 1 0.1 20 0 24 0.05 0.05 0 0\n2 0 3 1\n4 1 8 1\n", H); /* y != 0 */
+    snprintf(t[2], sizeof t[2], "%s# 2 1 0.1 20 0 24 0.05 0.05 0 0\n2 0 3 1 0\n", H);   /* 5 columns */
+    snprintf(t[3], sizeof t[3], "%s2 1 0.1 20 0 24 0.05 0.05 0 0\n2 0 3 1\n", H);       /* no '#' */
+    snprintf(t[4], sizeof t[4], "%s# 2 1 0.1 20 0 24 0.05 0.05 0\n2 0 3 1\n", H);       /* 9 values */
+    snprintf(t[5], sizeof t[5], "# np1 np2 vf lx ly lz vf1 vf2 np_wall1 np_wall2 z_bot z_top\n"
+                                "# 2 1 0.1 20 0 24 0.05 0.05 1 1 0 24\n2 0 3 1\n");      /* walls */
+    snprintf(t[6], sizeof t[6], "%s# 2 1 0.1 20 0 24 0.05 0.05 0 0\n", H);             /* no particles */
+    snprintf(t[7], sizeof t[7], "%s# 2 1 0.1 20 0 24 0.05 0.05 0 0\n2 0 3 1\n2 0 26 1\n", H); /* z > lz */
+    const char *want[8] = {"ly = 5", ":4:", ":3:", ":2:", ":2:", "np_wall1", "no particle", ":4:"};
+    for (int k = 0; k < 8; k++) {
+        char name[64];
+        snprintf(name, sizeof name, "bad%d.txt", 100 + k);
+        bad_case(le_cfg, t[k], "", name, want[k], 100 + k);
+    }
+    /* the file is Lees-Edwards: geometry = walls is refused */
+    bad_case(walls_cfg, lfdem_txt, "", "bad108.txt", "kind 1", 108);
+}
+
 static void test_bad_h5_files(void **state)
 {
     (void)state;
@@ -778,7 +838,7 @@ int main(void)
         cmocka_unit_test(test_solve_cholmod_pcg),
         cmocka_unit_test(test_solve_layout),
         cmocka_unit_test(test_good_text_files),
-        cmocka_unit_test(test_bad_text_files),
+        cmocka_unit_test(test_bad_text_files), cmocka_unit_test(test_lfdem_files),
         cmocka_unit_test(test_bad_h5_files),
     };
     return cmocka_run_group_tests_name("init", tests, NULL, NULL);

@@ -7,8 +7,9 @@
  *                          ratios); h >= h_cut gives ig = L = 0
  *   spring_ref_vs_scalar   sj_pairs_spring_ref equals sj_contact_spring_ref pair by pair,
  *                          bitwise (state, xi, fi, fj = (-fi[0], -fi[1], tj)), with every
- *                          state and the on-cone cases present, for three parameter sets
- *                          (frictional, kt = 0, mu_p = 0)
+ *                          state and the on-cone cases present, for four parameter sets
+ *                          (frictional, kt = 0, mu_p = 0, frictional with kn_scaling =
+ *                          pair_size)
  *   gap_avx2               sj_pairs_gap_avx2 vs the ref: ig bitwise, L to 1e-14 relative, all
  *                          tail lengths; results independent of the chunking (bitwise)
  *   spring_avx2            sj_pairs_spring_avx2 vs the ref: states and xi exactly, forces to
@@ -38,11 +39,14 @@
 #include "kernels/pairs.h"
 
 static const double DELTA = 1e-3, H_CUT = 0.5;
-static const sj_contact_params CPS[3] = {
+static const sj_contact_params CPS[4] = {
     {.kn = 2000.0, .kt = 1000.0, .mu_p = 0.5, .f_rep = 1.0},
     {.kn = 2000.0, .kt = 0.0, .mu_p = 1.0, .f_rep = 1.0},  /* kt = 0: projection to xi = 0 */
     {.kn = 1e4, .kt = 5e3, .mu_p = 0.0, .f_rep = 0.5},     /* mu_p = 0: every contact slides */
+    /* kn_scaling = pair_size (LF_DEM): kn r^2, kt r per pair */
+    {.kn = 2000.0, .kt = 1000.0, .mu_p = 0.5, .f_rep = 1.0, .pair_size = 1},
 };
+#define NCPS ((int)(sizeof CPS / sizeof CPS[0]))
 
 /* ---- random pair sets -------------------------------------------------------------------- */
 
@@ -85,10 +89,12 @@ static double draw_h(rng *r)
 
 /* Stretch regimes for the contact h: zero, sticking, sliding, exactly on the cone, on the cone
  * to rounding (inside the 1e-12 rule), just inside; random sign. */
-static double draw_xi(rng *r, const sj_contact_params *cp, double h)
+static double draw_xi(rng *r, const sj_contact_params *cp, double ai, double aj, double h)
 {
-    double fn_abs = fabs(cp->kn * h), bound = cp->mu_p * (fn_abs - cp->f_rep);
-    double cone = (cp->kt > 0.0 && bound > 0.0) ? bound / cp->kt : 0.01;
+    double kn, kt;
+    sj_contact_k(cp, ai, aj, &kn, &kt);
+    double fn_abs = fabs(kn * h), bound = cp->mu_p * (fn_abs - cp->f_rep);
+    double cone = (kt > 0.0 && bound > 0.0) ? bound / kt : 0.01;
     double sg = (rng_next(r) & 1) ? -1.0 : 1.0, x;
     switch (rng_next(r) % 6) {
     case 0: x = 0.0; break;
@@ -127,7 +133,7 @@ static void pairset_make(pairset *s, int n, uint64_t seed, const sj_contact_para
         s->nx[p] = cos(th);
         s->ny[p] = sin(th);
         s->h[p] = draw_h(&r);
-        s->xi[p] = draw_xi(&r, cp, s->h[p]);
+        s->xi[p] = draw_xi(&r, cp, s->a[i], s->a[j], s->h[p]);
     }
 }
 
@@ -199,7 +205,7 @@ static void test_spring_ref_vs_scalar(void **state)
 {
     (void)state;
     const int n = 20001;
-    for (int c = 0; c < 3; c++) {
+    for (int c = 0; c < NCPS; c++) {
         const sj_contact_params *cp = &CPS[c];
         pairset s;
         pairset_make(&s, n, 100 + (uint64_t)c, cp);
@@ -223,9 +229,11 @@ static void test_spring_ref_vs_scalar(void **state)
             assert_memory_equal(&tj[p], &f_j[2], sizeof(double));
             assert_true(f_j[0] == -fi[3 * p] && f_j[1] == -fi[3 * p + 1]);
             /* an exactly-on-cone stretch slides and keeps its magnitude to rounding */
-            double bound = cp->mu_p * (fabs(cp->kn * s.h[p]) - cp->f_rep);
-            if (want != SJ_CT_NONE && want != SJ_CT_FRICTIONLESS && cp->kt > 0.0 && bound > 0.0 &&
-                fabs(xi0[p]) == bound / cp->kt) {
+            double kn, kt;
+            sj_contact_k(cp, s.a[s.pi[p]], s.a[s.pj[p]], &kn, &kt);
+            double bound = cp->mu_p * (fabs(kn * s.h[p]) - cp->f_rep);
+            if (want != SJ_CT_NONE && want != SJ_CT_FRICTIONLESS && kt > 0.0 && bound > 0.0 &&
+                fabs(xi0[p]) == bound / kt) {
                 on_cone++;
                 assert_int_equal(want, SJ_CT_SLIDE);
             }
@@ -237,7 +245,7 @@ static void test_spring_ref_vs_scalar(void **state)
                 assert_true(count[k] > 100);
         if (c == 1) assert_int_equal(count[SJ_CT_SLIDE], 0);
         if (c == 2) assert_int_equal(count[SJ_CT_STICK], 0);
-        if (c == 0) assert_true(on_cone > 50);
+        if (c == 0 || c == 3) assert_true(on_cone > 50);
         print_message("  spring ref, params %d: none %d frictionless %d stick %d slide %d "
                       "(exactly on cone %d): bitwise equal to sj_contact_spring_ref\n",
                       c, count[0], count[1], count[2], count[3], on_cone);
@@ -308,7 +316,7 @@ static void test_spring_avx2(void **state)
     const sj_kernels *k = avx2_or_skip();
     const int sizes[] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 4097, 20001};
     double worst = 0.0;
-    for (int c = 0; c < 3; c++) {
+    for (int c = 0; c < NCPS; c++) {
         const sj_contact_params *cp = &CPS[c];
         for (size_t t = 0; t < sizeof sizes / sizeof *sizes; t++) {
             const int n = sizes[t];

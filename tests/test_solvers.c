@@ -1,4 +1,5 @@
-/* Fast path against the reference path on whole trajectories: solver = pcg vs solver = cholmod,
+/* Fast path against the reference path on whole trajectories: solver = pcg vs solver = cholmod
+ * (also with kn_scaling = pair_size, which must change the trajectory),
  * the CHOLMOD fallback of a failed PCG solve, and thread-count independence of full steps. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -80,9 +81,20 @@ static void count_states(const sj_sim *s, int n[4])
     for (int q = 0; q < s->pl.np; q++) n[s->w.pst[q]]++;
 }
 
-static void compare_paths(const char *geom)
+/* kn_scaling = pair_size (LF_DEM's springs, kernels/contact.h sj_contact_k) on a made system */
+static void set_pair_size(sj_sim *s)
+{
+    snprintf(s->prm.kn_scaling, sizeof s->prm.kn_scaling, "pair_size");
+    s->cp = sj_sim_contact_params(&s->prm);
+}
+
+static void compare_paths(const char *geom, int pair_size)
 {
     sj_sim *a = make(geom, "pcg", 300), *b = make(geom, "cholmod", 300);
+    if (pair_size) {
+        set_pair_size(a);
+        set_pair_size(b);
+    }
     if (strcmp(geom, "lees_edwards") == 0) /* every contact implicit (sticking: tangential blocks) */
         a->prm.spring_cfl = b->prm.spring_cfl = 0.0;
     steps(a, 60);
@@ -114,14 +126,29 @@ static void compare_paths(const char *geom)
                  ma.tau_layer, mb.tau_layer);
     if (strcmp(geom, "walls") == 0)
         assert_true(fabs(a->box.y_top - b->box.y_top) <= 1e-8);
+    if (pair_size) {
+        /* the scaling changes the trajectory: the same system with constant springs */
+        sj_sim *c = make(geom, "cholmod", 300);
+        if (strcmp(geom, "lees_edwards") == 0) c->prm.spring_cfl = 0.0;
+        steps(c, 60);
+        double dc = max_pos_diff(b, c);
+        print_message("%s: pair_size vs constant springs: positions differ by %.3g\n", geom, dc);
+        assert_true(dc > 1e-6);
+        sj_sim_free(c); free(c);
+    }
     sj_meas_free(&ma);
     sj_meas_free(&mb);
     sj_sim_free(a); free(a);
     sj_sim_free(b); free(b);
 }
 
-static void test_pcg_trajectory_walls(void **state) { (void)state; compare_paths("walls"); }
-static void test_pcg_trajectory_le(void **state) { (void)state; compare_paths("lees_edwards"); }
+static void test_pcg_trajectory_walls(void **state) { (void)state; compare_paths("walls", 0); }
+static void test_pcg_trajectory_le(void **state) { (void)state; compare_paths("lees_edwards", 0); }
+static void test_pcg_trajectory_pair_size(void **state)
+{
+    (void)state;
+    compare_paths("lees_edwards", 1);
+}
 
 /* a PCG solve that cannot converge (1 iteration allowed) falls back to CHOLMOD, is counted, and
  * gives the reference answer */
@@ -227,6 +254,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_pcg_trajectory_walls),
         cmocka_unit_test(test_pcg_trajectory_le),
+        cmocka_unit_test(test_pcg_trajectory_pair_size),
         cmocka_unit_test(test_fallback_counted),
         cmocka_unit_test(test_threads),
         cmocka_unit_test(test_implicit_springs),

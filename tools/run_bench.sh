@@ -61,7 +61,7 @@ if [ "$mode" = quick ]; then
   cases="lees_edwards:frictionless"
   grid="1000:20:5:20 10000:5:2:10"
 else
-  cases="lees_edwards:frictionless lees_edwards:frictional"
+  cases="lees_edwards:frictionless lees_edwards:frictional lees_edwards:lfdem_frictionless lees_edwards:lfdem_frictional"
   grid="1000:200:20:100 10000:40:5:100 20000:20:3:100 100000:8:2:100 1000000:2:1:100"
 fi
 for c in $cases; do
@@ -69,6 +69,8 @@ for c in $cases; do
     n=${g%%:*}; r=${g#*:}; k=${r%%:*}; r=${r#*:}; w=${r%%:*}; p=${r#*:}
     # 10^6 particles only for the frictionless case (minutes per CHOLMOD step)
     [ "$n" = 1000000 ] && [ "$c" != lees_edwards:frictionless ] && continue
+    # the LF_DEM physics: the sizes LF_DEM was compared at
+    case "$c" in *lfdem*) [ "$n" -gt 20000 ] && continue ;; esac
     for t in 1 2; do
       for s in cholmod pcg pcg_ssor; do
         run "step $c N=$n T=$t $s" $t "$B/bench_step" --case "$c" --n "$n" --threads "$t" \
