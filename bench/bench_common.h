@@ -222,6 +222,7 @@ static inline int bench_prepare(sj_sim *s, const sj_params *prm, int steps, doub
         snprintf(solver, sizeof solver, "%s", s->prm.solver);
         if (xprev) {
             snprintf(s->prm.solver, sizeof s->prm.solver, "cholmod");
+            sj_sim_derive(s);
             for (int d = 0; d < BENCH_NDELTA; d++) {
                 s->prm.delta = bench_deltas[d];
                 if ((rc = sj_sim_solve(s, st))) return rc;
@@ -233,6 +234,7 @@ static inline int bench_prepare(sj_sim *s, const sj_params *prm, int steps, doub
             }
             s->prm.delta = prm->delta;
             snprintf(s->prm.solver, sizeof s->prm.solver, "%s", solver);
+            sj_sim_derive(s);
         }
         int nreb = s->n_rebuild;
         if ((rc = bench_step(s, st))) return rc;
@@ -276,7 +278,7 @@ static inline int bench_tile(const sj_sim *base, int mx, int my, sj_sim *big, sj
     int nm = bp->n_mob, nw = bp->n - nm, T = mx * my;
     big->prm = base->prm;
     big->prm.n_particles = T * nm;
-    big->cp = base->cp;
+    sj_sim_derive(big);
     memcpy(big->rng, base->rng, sizeof big->rng);
     big->gdot = base->gdot;
     big->P_ext = base->P_ext;

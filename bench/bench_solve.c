@@ -90,6 +90,7 @@ static int bench_cholmod(ctx *c, sj_sim *s, const char *mode, const char *tag, s
     int R = reps_of(c, s);
     double ta[16], tf[16], ts[16], tc[16], resid = 0.0;
     snprintf(s->prm.solver, sizeof s->prm.solver, "cholmod");
+    sj_sim_derive(s);
     snprintf(s->prm.cholmod_mode, sizeof s->prm.cholmod_mode, "%s", mode);
     for (int r = 0; r < R; r++) {
         s->sol.pattern_dirty = 1; /* re-analyse (and apply the mode) every repeat */
@@ -131,6 +132,7 @@ static int run_pcg(ctx *c, sj_sim *s, int warm, const double *xprev, double *x_o
     double it[16], ts[16], tc[16];
     memset(pr, 0, sizeof *pr);
     snprintf(s->prm.solver, sizeof s->prm.solver, "pcg");
+    sj_sim_derive(s);
     s->prm.pcg_force_tol = 0.0; /* this benchmark measures solves at the relative pcg_tol */
     long fb0 = s->n_fallback;
     for (int r = 0; r < R; r++) {
@@ -377,6 +379,7 @@ static int bench_state(ctx *c, sj_sim *s, const char *geo, const char *reg, doub
             /* residuals against the assembled matrix: one more, untimed, CHOLMOD assembly of
              * this state (the PCG path need not keep s->sol.res current) */
             snprintf(s->prm.solver, sizeof s->prm.solver, "cholmod");
+            sj_sim_derive(s);
             if ((rc = sj_sim_solve(s, st))) return rc;
             for (int w = 0; w < 2; w++)
                 if (pr[w].status == 0) res[w] = assembled_residual(s, bch, xpc[w]);
@@ -406,6 +409,7 @@ static int bench_state(ctx *c, sj_sim *s, const char *geo, const char *reg, doub
     }
     s->prm.delta = delta0;
     snprintf(s->prm.solver, sizeof s->prm.solver, "cholmod");
+    sj_sim_derive(s);
     free(xch); free(bch); free(xpc[0]); free(xpc[1]);
     sj_meas_free(&m0); sj_meas_free(&mch); sj_meas_free(&mpc);
     return SJ_OK;
@@ -450,6 +454,7 @@ static int bench_case(ctx *c, const char *geo, const char *reg, sj_status *st)
         if (!xref) return SJ_ERR_NOMEM;
         /* the tiled solution must be the periodic copy of the base one */
         snprintf(big.prm.solver, sizeof big.prm.solver, "cholmod");
+        sj_sim_derive(&big);
         big.prm.delta = BENCH_PREP_DELTA;
         t0 = sj_wtime();
         if ((rc = sj_sim_solve(&big, st))) return rc;

@@ -584,7 +584,7 @@ int sj_sim_init_from_file(sj_sim *s, const sj_params *prm, sj_status *st)
 {
     memset(s, 0, sizeof *s);
     s->prm = *prm;
-    s->cp = sj_sim_contact_params(prm);
+    sj_sim_derive(s);
     sj_rng_seed(s->rng, (uint64_t)prm->seed);
     int walls = strcmp(prm->geometry, "walls") == 0;
     s->box.kind = walls ? SJ_GEOM_WALLS : SJ_GEOM_LE;

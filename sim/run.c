@@ -450,7 +450,7 @@ static int restore(run_ctx *c, const char *file, char **sets, int n_sets, sj_sta
     snprintf(prm.output, sizeof prm.output, "%s", file);
     memset(s, 0, sizeof *s);
     s->prm = prm;
-    s->cp = sj_sim_contact_params(&prm);
+    sj_sim_derive(s);
     if ((rc = sj_sim_ckpt_read(&k, s, st))) goto out;
     double v, nseg, width, nser;
 #define X(name, lv)                                                                              \

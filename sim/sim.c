@@ -239,6 +239,8 @@ static int grow_arrays(sj_sim *s, sj_status *st)
     if (np > s->w.cap_pair) {
         int cap = np + np / 8 + 64; /* lists grow slowly: 12 % slack */
         free(s->w.pf); free(s->w.pfs); free(s->w.pst); free(s->w.pimp); free(s->w.ig); free(s->w.L);
+        free(s->w.vt);
+        s->w.vt = malloc((size_t)cap * sizeof(double));
         s->w.pf = malloc((size_t)cap * 2 * sizeof(double));
         s->w.pfs = malloc((size_t)cap * 2 * sizeof(double));
         s->w.pst = malloc((size_t)cap);
@@ -247,7 +249,8 @@ static int grow_arrays(sj_sim *s, sj_status *st)
         s->w.L = malloc((size_t)cap * sizeof(double));
         free(s->w.pcls);
         s->w.pcls = malloc((size_t)cap);
-        if (!s->w.pf || !s->w.pfs || !s->w.pst || !s->w.pimp || !s->w.ig || !s->w.L || !s->w.pcls) {
+        if (!s->w.pf || !s->w.pfs || !s->w.pst || !s->w.pimp || !s->w.ig || !s->w.L || !s->w.pcls ||
+            !s->w.vt) {
             s->w.cap_pair = 0;
             return sj_fail(st, SJ_ERR_NOMEM, "out of memory for the work arrays of %d pairs", np);
         }
@@ -273,7 +276,7 @@ static int init_tiled(sj_sim *s, const sj_params *prm, sj_status *st)
     if (rc) { sj_sim_free(&b); return rc; }
     memset(s, 0, sizeof *s);
     s->prm = *prm;
-    s->cp = b.cp;
+    sj_sim_derive(s);
     s->gdot = b.gdot;
     s->P_ext = b.P_ext;
     memcpy(s->rng, b.rng, sizeof s->rng);
@@ -296,10 +299,16 @@ static int init_tiled(sj_sim *s, const sj_params *prm, sj_status *st)
     return sj_sim_update_pairs(s, 1, st);
 }
 
-sj_contact_params sj_sim_contact_params(const sj_params *prm)
+void sj_sim_derive(sj_sim *s)
 {
-    return (sj_contact_params){prm->kn, prm->kt, prm->mu_p, prm->f_rep,
-                               strcmp(prm->kn_scaling, "pair_size") == 0};
+    const sj_params *prm = &s->prm;
+    s->cp = (sj_contact_params){prm->kn, prm->kt, prm->mu_p, prm->f_rep,
+                                strcmp(prm->kn_scaling, "pair_size") == 0};
+    /* the parameter table admits only these four names */
+    s->solver = strcmp(prm->solver, "cholmod") == 0    ? SJ_SOLVER_CHOLMOD
+                : strcmp(prm->solver, "pcg") == 0      ? SJ_SOLVER_PCG
+                : strcmp(prm->solver, "pcg_ssor") == 0 ? SJ_SOLVER_PCG_SSOR
+                                                       : SJ_SOLVER_AUTO;
 }
 
 int sj_sim_init(sj_sim *s, const sj_params *prm, sj_status *st)
@@ -314,7 +323,7 @@ int sj_sim_init(sj_sim *s, const sj_params *prm, sj_status *st)
     }
     memset(s, 0, sizeof *s);
     s->prm = *prm;
-    s->cp = sj_sim_contact_params(prm);
+    sj_sim_derive(s);
     sj_rng_seed(s->rng, (uint64_t)prm->seed);
     int nm = prm->n_particles;
     double r = prm->size_ratio, as, al;
@@ -394,6 +403,7 @@ void sj_sim_free(sj_sim *s)
     sj_pcg_work_free(&s->sol.pw);
     free(s->w.blocks);
     free(s->w.fs); free(s->w.pf); free(s->w.pfs); free(s->w.pst); free(s->w.pimp); free(s->x); free(s->w.b); free(s->w.tbuf);
+    free(s->w.vt);
     free(s->w.ig); free(s->w.L); free(s->w.pcls);
     memset(s, 0, sizeof *s);
 }
@@ -919,7 +929,7 @@ static int solve_pcg(sj_sim *s)
     o.maxit = s->prm.pcg_maxit;
     sj_pcg_result r;
     sj_pcg_reason why;
-    if (strcmp(s->prm.solver, "pcg_ssor") == 0) { /* the blocks of this step, then Eisenstat */
+    if (s->solver == SJ_SOLVER_PCG_SSOR) { /* the blocks of this step, then Eisenstat */
         SJ_TIMER_START(ssor_setup);
         int rc = sj_ssor_build(&s->sol.ssor, &s->sol.op, s->w.blocks, s->w.wdiag, s->sol.bj,
                                &s->fallback_detail);
@@ -977,8 +987,8 @@ int sj_sim_solve(sj_sim *s, sj_status *st)
     SJ_TIMER_STOP(step_rhs);
     if (rc) return rc;
     double t0 = omp_get_wtime();
-    int pcg = strcmp(s->prm.solver, "pcg") == 0 || strcmp(s->prm.solver, "pcg_ssor") == 0 ||
-              (strcmp(s->prm.solver, "auto") == 0 && nd >= SJ_AUTO_PCG_MIN_DOF);
+    int pcg = s->solver == SJ_SOLVER_PCG || s->solver == SJ_SOLVER_PCG_SSOR ||
+              (s->solver == SJ_SOLVER_AUTO && nd >= SJ_AUTO_PCG_MIN_DOF);
     rc = 1;
     s->fallback_reason = SJ_FB_NONE;
     if (pcg) {
@@ -1106,7 +1116,9 @@ double sj_sim_dt(sj_sim *s, double dt_cap)
         int i = pl->i[q], j = pl->j[q];
         double vi[3] = {p->vx[i], p->vy[i], p->w[i]};
         double vj[3] = {p->vx[j] + pl->dvx_inf[q], p->vy[j], p->w[j]};
-        vmax = fmax(vmax, fabs(sj_contact_vt(pl->nx[q], pl->ny[q], p->a[i], p->a[j], vi, vj)));
+        const double vt = sj_contact_vt(pl->nx[q], pl->ny[q], p->a[i], p->a[j], vi, vj);
+        s->w.vt[q] = vt; /* integrated by sj_sim_advance */
+        vmax = fmax(vmax, fabs(vt));
         if (cfl) dts = fmin(dts, spring_dt_bound(s, q));
     }
     double dt = s->prm.dt_max;
@@ -1136,13 +1148,11 @@ int sj_sim_advance(sj_sim *s, double dt, sj_status *st)
     int qmin = -1;
     for (int q = 0; q < pl->np; q++)
         if (pl->h[q] < hmin) { hmin = pl->h[q]; qmin = q; }
+    /* the sliding velocities sj_sim_dt computed for every contact (a frictional one has h <= 0) */
 #pragma omp parallel for schedule(static)
     for (int q = 0; q < pl->np; q++) {
         if (s->w.pst[q] == SJ_CT_NONE || s->w.pst[q] == SJ_CT_FRICTIONLESS) continue;
-        int i = pl->i[q], j = pl->j[q];
-        double vi[3] = {p->vx[i], p->vy[i], p->w[i]};
-        double vj[3] = {p->vx[j] + pl->dvx_inf[q], p->vy[j], p->w[j]};
-        pl->xi[q] += dt * sj_contact_vt(pl->nx[q], pl->ny[q], p->a[i], p->a[j], vi, vj);
+        pl->xi[q] += dt * s->w.vt[q];
     }
     if (-hmin > s->prm.overlap_max)
         return sj_fail(st, SJ_ERR_NUMERIC, "step %lld, strain %.6g: runaway overlap h = %.4g "

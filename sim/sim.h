@@ -53,6 +53,8 @@ typedef struct sj_sim_work {
     double *pfs;          /* spring force on i per pair [2 np] */
     unsigned char *pst;   /* SJ_CT_* state per pair */
     unsigned char *pimp;  /* 1: the pair's implicit spring block is in this solve (sim.c) */
+    double *vt;           /* per contact (h <= 0) the sliding velocity of the solution, from
+                           * sj_sim_dt, which sj_sim_advance integrates into xi */
     double *ig, *L;       /* per pair 1/g and log(1/g), g = max(h,0) + delta (0 beyond h_cut) */
     unsigned char *pcls;  /* per pair its radius class below (SJ_SIM_NO_CLASS: beyond the table) */
     int cap_pair;
@@ -100,7 +102,8 @@ typedef struct sj_sim {
     double *x;            /* solution vector [n_dof]: the PCG warm start of the next solve */
     int cap_dof;
 
-    sj_contact_params cp;   /* derived from prm (sj_sim_contact_params) */
+    sj_contact_params cp;   /* derived from prm (sj_sim_derive) */
+    int solver;             /* SJ_SOLVER_*, derived from prm.solver (sj_sim_derive) */
     sj_sim_solvers sol;     /* solver contexts: rebuilt on demand, not persistent */
     sj_sim_work w;          /* per-step work arrays: recomputed every step */
 
@@ -133,8 +136,11 @@ const char *sj_fallback_name(int reason);
 
 /* Set up the system from the parameters: box, walls, random packing (seeded), compaction of the
  * radii to the target area fraction. Returns SJ_OK or an SJ_ERR_* (st). */
-/* The contact parameters of prm: kn, kt, mu_p, f_rep and the kn_scaling rule. */
-sj_contact_params sj_sim_contact_params(const sj_params *prm);
+/* The settings derived from s->prm once instead of every step: the contact parameters (kn, kt,
+ * mu_p, f_rep and the kn_scaling rule) and the solver choice. Call after changing s->prm (the
+ * set-up functions do). */
+enum { SJ_SOLVER_CHOLMOD, SJ_SOLVER_PCG, SJ_SOLVER_PCG_SSOR, SJ_SOLVER_AUTO };
+void sj_sim_derive(sj_sim *s);
 int sj_sim_init(sj_sim *s, const sj_params *prm, sj_status *st);
 void sj_sim_free(sj_sim *s);
 
@@ -161,10 +167,12 @@ int sj_sim_step(sj_sim *s, double dt_cap, sj_step_observer observe, void *ctx, s
  * by the tests on frozen states. Returns SJ_OK, SJ_ERR_NUMERIC or SJ_ERR_NOMEM (st). */
 int sj_sim_solve(sj_sim *s, sj_status *st);
 
-/* Time step from the docs/physics.md §6 rule for the velocities of the last solve, capped by dt_cap. */
+/* Time step from the docs/physics.md §6 rule for the velocities of the last solve, capped by
+ * dt_cap; it also keeps each contact's sliding velocity (w.vt) for sj_sim_advance. */
 double sj_sim_dt(sj_sim *s, double dt_cap);
 
-/* Euler update by dt of positions, springs, walls, strain, time (after sj_sim_solve). */
+/* Euler update by dt of positions, springs, walls, strain, time (after sj_sim_solve and then
+ * sj_sim_dt, whose sliding velocities it integrates). */
 int sj_sim_advance(sj_sim *s, double dt, sj_status *st);
 
 /* Rebuild the pair list if needed (or if force); sets pattern_dirty. */

@@ -85,7 +85,7 @@ static void count_states(const sj_sim *s, int n[4])
 static void set_pair_size(sj_sim *s)
 {
     snprintf(s->prm.kn_scaling, sizeof s->prm.kn_scaling, "pair_size");
-    s->cp = sj_sim_contact_params(&s->prm);
+    sj_sim_derive(s);
 }
 
 static void compare_paths(const char *geom, int pair_size)
