@@ -1,6 +1,8 @@
 /* The python tools: layout checker and plotters on synthetic files of every kind (walls
  * transient, Lees–Edwards steady, model, walls solve), including 42 deliberately broken files the
- * checker must reject (tools/h5schema.py smoke). Run from the repository root. */
+ * checker must reject (tools/h5schema.py smoke); the MDAnalysis view (tools/check_mdanalysis.py);
+ * the LF_DEM export and its round trip through system.init (tools/to_lfdem.py); job lists. Run
+ * from the repository root. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -8,6 +10,7 @@
 #include <cmocka.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <sys/wait.h>
 
 static void test_tools_smoke(void **state)
 {
@@ -73,6 +76,34 @@ static void test_mdanalysis_view(void **state)
     assert_int_equal(system(cmd), 0);
 }
 
+/* tools/to_lfdem.py writes a Lees–Edwards frame as an LF_DEM configuration, and system.init
+ * reads it back with the frame's positions, radii, box and offset exactly; a walls run is
+ * refused with exit 2 */
+static void test_lfdem_roundtrip(void **state)
+{
+    (void)state;
+    const char *D = "build/testout/tools";
+    char cmd[2048];
+    snprintf(cmd, sizeof cmd,
+             "mkdir -p %s && build/shearjam run configs/le_frictional.ini --set n_particles=300 "
+             "--set strain_end=0.2 --set snap_dgamma=0.1 --set progress=0 --set output=%s/lf_a.h5 "
+             ">/dev/null 2>&1 && /usr/bin/python3 tools/to_lfdem.py %s/lf_a.h5 %s/lf_a.dat && "
+             "build/shearjam run configs/le_frictional.ini --set mode=solve --set init=%s/lf_a.dat "
+             "--set progress=0 --set output=%s/lf_b.h5 >/dev/null 2>&1 && /usr/bin/python3 -c \""
+             "import h5py, numpy as np, sys\n"
+             "a = h5py.File('%s/lf_a.h5', 'r')['particles/all']\n"
+             "b = h5py.File('%s/lf_b.h5', 'r')['particles/all']\n"
+             "same = [np.array_equal(a[k][-1], b[k][0]) for k in ('position/value', 'box/edges/value', "
+             "'box/le_shift/value')] + [np.array_equal(a['radius'][()], b['radius'][()])]\n"
+             "sys.exit(0 if all(same) else 1)\"", D, D, D, D, D, D, D, D);
+    assert_int_equal(system(cmd), 0);
+    snprintf(cmd, sizeof cmd, "/usr/bin/python3 tools/to_lfdem.py out/no_such.h5 %s/x.dat 2>/dev/null", D);
+    assert_int_equal(WEXITSTATUS(system(cmd)), 2);
+    snprintf(cmd, sizeof cmd, "/usr/bin/python3 tools/to_lfdem.py %s/mda_w.h5 %s/x.dat 2>/dev/null; "
+             "test $? = 2 || test ! -f %s/mda_w.h5", D, D, D);
+    assert_int_equal(system(cmd), 0);
+}
+
 /* job lists (tools/jobs.sh, tools/run_job.sh): GNU parallel runs the lines, a failing line is
  * reported by the exit status and does not stop the others, a re-run skips the finished ones and
  * retries the failed one; the Slurm export runs line k as array task k. */
@@ -116,6 +147,7 @@ int main(void)
                                        cmocka_unit_test(test_model_files_layout),
                                        cmocka_unit_test(test_solve_files_layout),
                                        cmocka_unit_test(test_mdanalysis_view),
+                                       cmocka_unit_test(test_lfdem_roundtrip),
                                        cmocka_unit_test(test_job_list)};
     return cmocka_run_group_tests_name("tools", tests, NULL, NULL);
 }
