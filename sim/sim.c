@@ -913,10 +913,10 @@ static double pcg_tolerance(const sj_sim *s, int nd)
     return fmin(1.0, s->prm.pcg_force_tol * sqrt(fmax2 / bb));
 }
 
-/* Fast path: matrix-free R, 3x3 block-Jacobi PCG warm-started from the previous step's solution
- * (s->x). Returns SJ_OK, or the SJ_FB_* reason when PCG did not deliver (the caller falls back
+/* Fast path: matrix-free R, 3x3 block-Jacobi PCG (or, ssor = 1, SSOR-CG by Eisenstat's trick on
+ * the step's stored blocks) warm-started from the previous step's solution (s->x). Returns SJ_OK, or the SJ_FB_* reason when PCG did not deliver (the caller falls back
  * to CHOLMOD and records it). */
-static int solve_pcg(sj_sim *s)
+static int solve_pcg(sj_sim *s, int ssor)
 {
     int nm = s->p.n_mob, wall_dof = s->box.kind == SJ_GEOM_WALLS ? 1 : 0, nd = 3 * nm + wall_dof;
     SJ_TIMER_START(pcg_setup);
@@ -929,7 +929,7 @@ static int solve_pcg(sj_sim *s)
     o.maxit = s->prm.pcg_maxit;
     sj_pcg_result r;
     sj_pcg_reason why;
-    if (s->solver == SJ_SOLVER_PCG_SSOR) { /* the blocks of this step, then Eisenstat */
+    if (ssor) { /* the blocks of this step, then Eisenstat */
         SJ_TIMER_START(ssor_setup);
         int rc = sj_ssor_build(&s->sol.ssor, &s->sol.op, s->w.blocks, s->w.wdiag, s->sol.bj,
                                &s->fallback_detail);
@@ -958,6 +958,22 @@ static int solve_pcg(sj_sim *s)
  * CHOLMOD is 2.2x faster, N = 1000 PCG 1.9x; Lees-Edwards PCG is already 1.3x faster at
  * N = 600 and CHOLMOD 1.5x at N = 300. */
 #define SJ_AUTO_PCG_MIN_DOF 1800
+/* solver = auto on one thread: SSOR-CG (serial sweeps) below this many mobile particles, the
+ * block-Jacobi PCG from here and on more threads. Measured 2026-12-17 (README "SSOR in auto",
+ * bench_step, 1 thread, medians): N = 2000 Lees-Edwards frictionless 3.08 vs 3.35 ms, frictional
+ * 3.34 vs 5.68, walls 2.59 vs 2.80 and 3.43 vs 3.82; N = 5000 6.60 vs 6.54 and 8.85 vs 10.18;
+ * N = 20 000 42.9 vs 29.2 and 50.5 vs 50.1; on 2 threads at N = 2000 block-Jacobi wins (2.05 vs
+ * 2.29, 3.65 vs 3.87). */
+#define SJ_AUTO_SSOR_MAX_MOBILE 5000
+
+/* The path of this solve: s->solver, with auto resolved by the size and the thread count. */
+static int solver_now(const sj_sim *s, int nd)
+{
+    if (s->solver != SJ_SOLVER_AUTO) return s->solver;
+    if (nd < SJ_AUTO_PCG_MIN_DOF) return SJ_SOLVER_CHOLMOD;
+    return omp_get_max_threads() == 1 && s->p.n_mob < SJ_AUTO_SSOR_MAX_MOBILE ? SJ_SOLVER_PCG_SSOR
+                                                                              : SJ_SOLVER_PCG;
+}
 
 int sj_sim_solve(sj_sim *s, sj_status *st)
 {
@@ -987,13 +1003,13 @@ int sj_sim_solve(sj_sim *s, sj_status *st)
     SJ_TIMER_STOP(step_rhs);
     if (rc) return rc;
     double t0 = omp_get_wtime();
-    int pcg = s->solver == SJ_SOLVER_PCG || s->solver == SJ_SOLVER_PCG_SSOR ||
-              (s->solver == SJ_SOLVER_AUTO && nd >= SJ_AUTO_PCG_MIN_DOF);
+    const int path = solver_now(s, nd);
+    int pcg = path == SJ_SOLVER_PCG || path == SJ_SOLVER_PCG_SSOR;
     rc = 1;
     s->fallback_reason = SJ_FB_NONE;
     if (pcg) {
         SJ_TIMER_START(solve_pcg);
-        rc = solve_pcg(s);
+        rc = solve_pcg(s, path == SJ_SOLVER_PCG_SSOR);
         SJ_TIMER_STOP(solve_pcg);
         if (rc) { /* counted and named in the outputs (solver_fallbacks, solver_fallback_reason) */
             s->n_fallback++;

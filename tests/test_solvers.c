@@ -1,5 +1,5 @@
 /* Fast path against the reference path on whole trajectories: solver = pcg vs solver = cholmod
- * (also with kn_scaling = pair_size, which must change the trajectory),
+ * and solver = pcg_ssor (also with kn_scaling = pair_size, which must change the trajectory),
  * the CHOLMOD fallback of a failed PCG solve, and thread-count independence of full steps. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -88,9 +88,9 @@ static void set_pair_size(sj_sim *s)
     sj_sim_derive(s);
 }
 
-static void compare_paths(const char *geom, int pair_size)
+static void compare_paths(const char *geom, int pair_size, const char *fast)
 {
-    sj_sim *a = make(geom, "pcg", 300), *b = make(geom, "cholmod", 300);
+    sj_sim *a = make(geom, fast, 300), *b = make(geom, "cholmod", 300);
     if (pair_size) {
         set_pair_size(a);
         set_pair_size(b);
@@ -142,16 +142,47 @@ static void compare_paths(const char *geom, int pair_size)
     sj_sim_free(b); free(b);
 }
 
-static void test_pcg_trajectory_walls(void **state) { (void)state; compare_paths("walls", 0); }
-static void test_pcg_trajectory_le(void **state) { (void)state; compare_paths("lees_edwards", 0); }
+static void test_pcg_trajectory_walls(void **state) { (void)state; compare_paths("walls", 0, "pcg"); }
+static void test_pcg_trajectory_le(void **state) { (void)state; compare_paths("lees_edwards", 0, "pcg"); }
 static void test_pcg_trajectory_pair_size(void **state)
 {
     (void)state;
-    compare_paths("lees_edwards", 1);
+    compare_paths("lees_edwards", 1, "pcg");
+}
+/* SSOR-CG (what solver = auto runs on one thread at small N) along the same trajectories */
+static void test_ssor_trajectory(void **state)
+{
+    (void)state;
+    compare_paths("walls", 0, "pcg_ssor");
+    compare_paths("lees_edwards", 0, "pcg_ssor");
 }
 
 /* a PCG solve that cannot converge (1 iteration allowed) falls back to CHOLMOD, is counted, and
  * gives the reference answer */
+/* solver = auto: CHOLMOD below 1800 unknowns; from there SSOR-CG on one thread below 5000
+ * mobile particles, block-Jacobi PCG on two threads (sim.c solver_now) */
+static void test_auto_path(void **state)
+{
+    (void)state;
+    sj_status st = SJ_STATUS_INIT;
+    int keep = omp_get_max_threads();
+    omp_set_num_threads(1);
+    sj_sim *a = make("lees_edwards", "auto", 700), *c = make("lees_edwards", "auto", 300);
+    if (sj_sim_solve(a, &st) || sj_sim_solve(c, &st)) fail_msg("solve: %s", st.msg);
+    assert_int_equal(a->solve_path, SJ_PATH_PCG);
+    assert_true(a->sol.ssor.nm == a->p.n_mob); /* the SSOR blocks were built for this solve */
+    assert_int_equal(c->solve_path, SJ_PATH_CHOLMOD);
+    omp_set_num_threads(2);
+    sj_sim *b = make("lees_edwards", "auto", 700);
+    if (sj_sim_solve(b, &st)) fail_msg("solve: %s", st.msg);
+    assert_int_equal(b->solve_path, SJ_PATH_PCG);
+    assert_int_equal(b->sol.ssor.nm, 0); /* block-Jacobi: no SSOR blocks */
+    omp_set_num_threads(keep);
+    sj_sim_free(a); free(a);
+    sj_sim_free(b); free(b);
+    sj_sim_free(c); free(c);
+}
+
 static void test_fallback_counted(void **state)
 {
     (void)state;
@@ -255,6 +286,8 @@ int main(void)
         cmocka_unit_test(test_pcg_trajectory_walls),
         cmocka_unit_test(test_pcg_trajectory_le),
         cmocka_unit_test(test_pcg_trajectory_pair_size),
+        cmocka_unit_test(test_ssor_trajectory),
+        cmocka_unit_test(test_auto_path),
         cmocka_unit_test(test_fallback_counted),
         cmocka_unit_test(test_threads),
         cmocka_unit_test(test_implicit_springs),
