@@ -4,8 +4,9 @@
 #   sh tools/run_bench.sh quick   (make bench-quick: < 2 minutes on the 2-core CI machine)
 #   sh tools/run_bench.sh full    (make bench: about half an hour, N up to 10^6)
 #
-# Builds nothing (make does). Runs build/bench/bench_{kernels,solve,step} and the PCG tolerance
-# study (tools/tol_study.py); each program appends JSON
+# Builds nothing (make does). Runs build/bench/bench_{kernels,solve,step}, whole runs of the
+# Lees-Edwards benchmark configs (tools/config_rate.py) and the PCG tolerance study
+# (tools/tol_study.py); each program appends JSON
 # lines (harness/report.h: machine, compiler, flags, git hash, date) to out/bench/results.jsonl,
 # which keeps every run. The summary uses the lines of this run only and goes to
 # out/bench/summary.md and out/bench/summary_<mode>.md (Markdown, with date and machine) and
@@ -77,6 +78,31 @@ for c in $cases; do
             --solver "$s" --steps "$k" --warm "$w" --prep "$p"
       done
     done
+  done
+done
+
+# whole runs of the benchmark configurations (seconds and steps per unit strain from the run's
+# own wall_time series, tools/config_rate.py): quick, le_frictionless to strain 0.2 on one
+# thread; full, the four Lees-Edwards configs to their strain_end on 1 and 2 threads
+if [ "$mode" = quick ]; then
+  cfgs="le_frictionless"; cthreads="1"; cset="--set strain_end=0.2"
+else
+  cfgs="le_frictionless le_frictional lfdem_n2000_frictionless lfdem_n2000_frictional"
+  cthreads="1 2"; cset=""
+fi
+SJ=${SJ_BIN:-build/shearjam}
+for cf in $cfgs; do
+  for t in $cthreads; do
+    t0=$(date +%s)
+    out=out/bench/config_${cf}_T$t.h5
+    if OMP_NUM_THREADS=$t OPENBLAS_NUM_THREADS=$t $limit "$SJ" run "configs/$cf.ini" $cset \
+         --set threads=$t --set progress=0 --set output="$out" >> "$LOG" 2>&1 &&
+       "$PY" tools/config_rate.py "$cf T=$t" "$out" "$t" >> "$J"; then
+      echo "  config $cf T=$t: ok ($(( $(date +%s) - t0 )) s)"
+    else
+      status=1
+      echo "  config $cf T=$t: FAILED ($(( $(date +%s) - t0 )) s)"
+    fi
   done
 done
 
@@ -204,6 +230,21 @@ if sp:
             stat += f" (τ_end vs CHOLMOD {dt:.1e})" if dt > 0 else " (τ_end = CHOLMOD's to 1e-9)"
         P(f"| {g} {reg} | {f(v['N'])} | {f(v['threads'])} | {solver} | {f(v['step_s_mean'])} | "
           f"{f(v['s_per_strain'])} | {f(v['pstep_per_s'])} | {f(v['RSS_MB'])} | {stat} |")
+    P("")
+
+cf = by("config")
+if cf:
+    P("### Whole runs of the benchmark configurations (`shearjam run configs/CASE.ini`)")
+    P("")
+    P("From each run's `/observables/wall_time` over the strain window shown (the start-up "
+      "left out): seconds and steps per unit strain, output included.")
+    P("")
+    P("| config | threads | strain window | s per unit strain | steps per unit strain | ms/step | status |")
+    P("|---|---|---|---|---|---|---|")
+    for r in cf:
+        v = r["values"]
+        P(f"| {r['label'].split(' T=')[0]} | {f(v['threads'])} | {f(v['strain_from'])}–{f(v.get('strain_to'))} | "
+          f"{f(v.get('s_per_strain'))} | {f(v.get('steps_per_strain'))} | {f(v.get('ms_per_step'))} | {r['status']} |")
     P("")
 
 k = by("kernels")
