@@ -960,10 +960,10 @@ static int solve_pcg(sj_sim *s, int ssor)
 #define SJ_AUTO_PCG_MIN_DOF 1800
 /* solver = auto on one thread: SSOR-CG (serial sweeps) below this many mobile particles, the
  * block-Jacobi PCG from here and on more threads. Measured 2026-12-17 (README "SSOR in auto",
- * bench_step, 1 thread, medians): N = 2000 Lees-Edwards frictionless 3.08 vs 3.35 ms, frictional
- * 3.34 vs 5.68, walls 2.59 vs 2.80 and 3.43 vs 3.82; N = 5000 6.60 vs 6.54 and 8.85 vs 10.18;
- * N = 20 000 42.9 vs 29.2 and 50.5 vs 50.1; on 2 threads at N = 2000 block-Jacobi wins (2.05 vs
- * 2.29, 3.65 vs 3.87). */
+ * bench_step, one pinned thread, medians of 3, ms per step SSOR vs PCG): N = 2000 Lees-Edwards
+ * frictionless 2.69 vs 3.21, frictional 3.69 vs 4.45, walls 2.74 vs 2.71 and 3.55 vs 3.87;
+ * N = 5000 7.07 vs 7.77 and 10.65 vs 14.02; N = 20 000 42.0 vs 29.6 and 64.6 vs 65.1; on two
+ * threads at N = 2000 block-Jacobi wins (2.29 vs 2.05, 3.87 vs 3.65). */
 #define SJ_AUTO_SSOR_MAX_MOBILE 5000
 
 /* The path of this solve: s->solver, with auto resolved by the size and the thread count. */
