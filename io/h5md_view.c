@@ -106,8 +106,10 @@ static int view_box(sj_h5 *v, sj_h5 *r, const char *base, sj_status *st)
     double *e = malloc((size_t)(nf > 0 ? 2 * nf : 1) * sizeof(double));
     double *box = calloc((size_t)(nf > 0 ? 9 * nf : 1), sizeof(double));
     double *rad = malloc((size_t)(n > 0 ? n : 1) * sizeof(double));
-    if (!e || !box || !rad) rc = sj_fail(st, SJ_ERR_NOMEM, "%s: out of memory for the box", v->path);
-    if (!rc && nf > 0) rc = sj_h5_read_doubles(r, "/particles/all/box/edges/value", e, (size_t)(2 * nf), st);
+    if (!e || !box || !rad)
+        rc = sj_fail(st, SJ_ERR_NOMEM, "%s: out of memory for the box", v->path);
+    if (!rc && nf > 0)
+        rc = sj_h5_read_doubles(r, "/particles/all/box/edges/value", e, (size_t)(2 * nf), st);
     if (!rc && n > 0) rc = sj_h5_read_doubles(r, "/particles/all/radius", rad, (size_t)n, st);
     double amax = 0.0;
     for (long long k = 0; !rc && k < n; k++)
@@ -123,8 +125,8 @@ static int view_box(sj_h5 *v, sj_h5 *r, const char *base, sj_status *st)
     free(box);
     free(rad);
     if (rc) return rc;
-    if (vds(v->file, r->file, base, "/particles/all/box/edges/step", "/particles/all/box/edges/step", 0, 0) ||
-        vds(v->file, r->file, base, "/particles/all/box/edges/time", "/particles/all/box/edges/time", 0, 0))
+    const char *es = "/particles/all/box/edges/step", *et = "/particles/all/box/edges/time";
+    if (vds(v->file, r->file, base, es, es, 0, 0) || vds(v->file, r->file, base, et, et, 0, 0))
         return sj_fail(st, SJ_ERR_IO, "%s: cannot map the box series", v->path);
     char geom[64] = "";
     sj_h5_read_attr_str(r, "/particles/all/box", "geometry", geom, sizeof geom, NULL);

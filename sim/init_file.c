@@ -186,9 +186,10 @@ static int is_lfdem(const char *path)
     int yes = 0;
     if (fgets(line, sizeof line, f) && line[0] == '#') {
         int nt = split(line + 1, tok, 39), have = 0;
+        static const char *const need[4] = {"vf", "lx", "ly", "lz"};
         for (int k = 0; k < nt && k < 39; k++)
             for (int m = 0; m < 4; m++)
-                if (strcmp(tok[k], (const char *[]){"vf", "lx", "ly", "lz"}[m]) == 0) have |= 1 << m;
+                if (strcmp(tok[k], need[m]) == 0) have |= 1 << m;
         yes = have == 15;
     }
     fclose(f);
@@ -228,12 +229,14 @@ static int read_lfdem(conf *c, sj_status *st)
             }
             for (int k = 0; k < nn && rc == SJ_OK; k++) {
                 double v;
-                double *dst = strcmp(ntok[k], "lx") == 0   ? &lx
-                              : strcmp(ntok[k], "ly") == 0 ? &ly
-                              : strcmp(ntok[k], "lz") == 0 ? &lz
-                              : strcmp(ntok[k], "vf") == 0 ? &vf
-                              : (strcmp(ntok[k], "dispx") == 0 || strcmp(ntok[k], "disp") == 0) ? &disp
-                                                                                               : NULL;
+                const char *nm = ntok[k];
+                int is_disp = strcmp(nm, "dispx") == 0 || strcmp(nm, "disp") == 0;
+                double *dst = strcmp(nm, "lx") == 0   ? &lx
+                              : strcmp(nm, "ly") == 0 ? &ly
+                              : strcmp(nm, "lz") == 0 ? &lz
+                              : strcmp(nm, "vf") == 0 ? &vf
+                              : is_disp               ? &disp
+                                                      : NULL;
                 if (!dst) continue; /* np1 np2 vf1 vf2 dispy ...: not needed */
                 rc = parse_num(c, ln, k + 1, vtok[k], &v, st);
                 *dst = v;
@@ -292,11 +295,13 @@ static int read_lfdem(conf *c, sj_status *st)
         c->line[c->n] = ln;
         c->n++;
     }
-    if (rc == SJ_OK && ferror(f)) rc = sj_fail(st, SJ_ERR_INPUT, "%s: read error after line %d", c->path, ln);
+    if (rc == SJ_OK && ferror(f))
+        rc = sj_fail(st, SJ_ERR_INPUT, "%s: read error after line %d", c->path, ln);
     free(buf);
     free(names);
     fclose(f);
-    if (rc == SJ_ERR_NOMEM) sj_fail(st, SJ_ERR_NOMEM, "%s: out of memory reading the init file", c->path);
+    if (rc == SJ_ERR_NOMEM)
+        sj_fail(st, SJ_ERR_NOMEM, "%s: out of memory reading the init file", c->path);
     if (rc == SJ_OK && ln < 2)
         rc = sj_fail(st, SJ_ERR_INPUT, "%s: LF_DEM header has no values line", c->path);
     if (rc == SJ_OK && c->n == 0)

@@ -914,8 +914,9 @@ static double pcg_tolerance(const sj_sim *s, int nd)
 }
 
 /* Fast path: matrix-free R, 3x3 block-Jacobi PCG (or, ssor = 1, SSOR-CG by Eisenstat's trick on
- * the step's stored blocks) warm-started from the previous step's solution (s->x). Returns SJ_OK, or the SJ_FB_* reason when PCG did not deliver (the caller falls back
- * to CHOLMOD and records it). */
+ * the step's stored blocks) warm-started from the previous step's solution (s->x). Returns
+ * SJ_OK, or the SJ_FB_* reason when PCG did not deliver (the caller falls back to CHOLMOD and
+ * records it). */
 static int solve_pcg(sj_sim *s, int ssor)
 {
     int nm = s->p.n_mob, wall_dof = s->box.kind == SJ_GEOM_WALLS ? 1 : 0, nd = 3 * nm + wall_dof;
