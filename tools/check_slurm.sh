@@ -3,12 +3,12 @@
 #
 # Starts a single-node Slurm on this machine from Debian's slurm-wlm and munge (a private
 # configuration under $DIR: slurm.conf with this host as controller and compute node, state
-# and spool in $DIR, no cgroups; munged with its own key), writes a job list of two small runs
-# (the walls demo case and a Lees-Edwards steady case, strain 0.05, tools/run_job.sh lines as
-# tools/figures.sh writes them), turns it into a job array with `tools/jobs.sh slurm`, submits it
-# with sbatch, waits for both tasks, and checks: both tasks COMPLETED (sacct is not configured:
-# the .done markers and exit codes of the task logs), both run files finished and valid
-# (tools/check_h5.py), the job array's output files present. Stops the daemons on exit.
+# and spool in $DIR, no cgroups; munged with its own key), writes the figure sweeps' job list
+# (tools/figures.sh, FIGURES=quick, JOBS_ONLY=1), keeps its first two runs shortened by appended
+# overrides, turns that into a job array with `tools/jobs.sh slurm`, submits it with sbatch,
+# waits for both tasks, and checks: both tasks finished (sacct is not configured: the .done
+# markers of tools/run_job.sh), both run files finished and valid (tools/check_h5.py), the job
+# array's output files present. Stops the daemons on exit.
 #   tools/check_slurm.sh [DIR]       (default /tmp/shearjam-slurm; root: the daemons run as it)
 # Exit status 0 when every check passes. GNU parallel (tools/jobs.sh run) stays the local
 # default; this only shows that the same list runs on Slurm.
@@ -77,15 +77,20 @@ for i in $(seq 1 30); do
   sleep 1
 done
 [ $up = 1 ] || { echo "check_slurm: the node did not come up ($DIR/log)" >&2; sinfo >&2; exit 1; }
-# two small cases as a job list
-OUT="$DIR/runs"
-mkdir -p "$OUT"
+# the figure sweeps' own job list (tools/figures.sh, FIGURES=quick, lists only), its first two
+# DEM runs (the smallest Fig 3a layers), shortened by overrides appended to their lines (a later
+# --set wins) so that they finish in seconds
+FIG="$DIR/fig"
+FIGURES=quick JOBS_ONLY=1 FIGURES_OUT="$FIG" sh tools/figures.sh > "$DIR/figures.log" 2>&1 ||
+  { echo "check_slurm: tools/figures.sh JOBS_ONLY=1 failed ($DIR/figures.log)" >&2; exit 1; }
 LIST="$DIR/jobs.txt"
+SHORT="--set strain_end=0.05 --set prep_strain_min=0.02 --set prep_strain_max=0.05 --set prep_window=0.01"
 {
-  echo "# check_slurm: two small runs"
-  echo "sh tools/run_job.sh $OUT/walls $BIN run configs/demo.ini --set strain_end=0.05 --set progress=0 --set output=$OUT/walls.h5"
-  echo "sh tools/run_job.sh $OUT/le $BIN run configs/le_frictionless.ini --set n_particles=300 --set strain_end=0.02 --set progress=0 --set output=$OUT/le.h5"
+  echo "# check_slurm: the first two runs of $FIG/jobs.txt, shortened"
+  grep '^sh tools/run_job.sh' "$FIG/jobs.txt" | head -n 2 | sed "s|\$| $SHORT|"
 } > "$LIST"
+names=$(grep '^sh tools/run_job.sh' "$LIST" | awk '{print $3}')
+[ "$(echo "$names" | wc -w)" = 2 ] || { echo "check_slurm: fewer than two runs in $FIG/jobs.txt" >&2; exit 1; }
 sh tools/jobs.sh slurm "$LIST" "--output=$DIR/slurm-%A_%a.out" > "$DIR/array.sh"
 jid=$(sbatch --parsable "$DIR/array.sh") || { echo "check_slurm: sbatch failed" >&2; exit 1; }
 echo "check_slurm: submitted job array $jid ($(sh tools/jobs.sh count "$LIST") tasks)"
@@ -96,9 +101,9 @@ done
 fail=0
 check() { if eval "$1"; then echo "ok   $2"; else echo "FAIL $2"; fail=1; fi; }
 check "[ -z \"\$(squeue -h -j $jid 2> /dev/null)\" ]" "job array $jid left the queue"
-for n in walls le; do
-  check "[ -f $OUT/$n.done ]" "task $n finished (tools/run_job.sh marker)"
-  check "$PY tools/check_h5.py $OUT/$n.h5 > /dev/null 2>&1" "run file $n.h5 valid (tools/check_h5.py)"
+for n in $names; do
+  check "[ -f $n.done ]" "task $(basename "$n") finished (tools/run_job.sh marker)"
+  check "$PY tools/check_h5.py $n.h5 > /dev/null 2>&1" "run file $(basename "$n").h5 valid (tools/check_h5.py)"
 done
 check "[ \$(ls $DIR/slurm-${jid}_*.out 2> /dev/null | wc -l) -eq 2 ]" "two task logs slurm-${jid}_N.out"
 [ $fail = 0 ] && echo "check_slurm: all ok" || echo "check_slurm: failures (logs in $DIR/log)"
