@@ -404,6 +404,7 @@ void sj_sim_free(sj_sim *s)
     free(s->w.blocks);
     free(s->w.fs); free(s->w.pf); free(s->w.pfs); free(s->w.pst); free(s->w.pimp); free(s->x); free(s->w.b); free(s->w.tbuf);
     free(s->w.vt);
+    free(s->w.imp_ij); free(s->w.imp_n); free(s->w.imp_c);
     free(s->w.ig); free(s->w.L); free(s->w.pcls);
     memset(s, 0, sizeof *s);
 }
@@ -831,11 +832,19 @@ static int pcg_setup(sj_sim *s, int wall_dof, sj_status *st)
         const sj_pairs *pl = &s->pl;
         int nc = 0;
         for (int q = 0; q < pl->np; q++) nc += s->w.pimp[q];
-        int *ci = malloc((size_t)(nc + 1) * 2 * sizeof(int));
-        double *cn = malloc((size_t)(nc + 1) * 2 * sizeof(double));
-        sj_lub_coef *cc = malloc((size_t)(nc + 1) * sizeof(sj_lub_coef));
+        if (nc + 1 > s->w.cap_imp) { /* kept between steps: the count changes slowly */
+            free(s->w.imp_ij); free(s->w.imp_n); free(s->w.imp_c);
+            int cap = nc + 1 + nc / 4 + 64;
+            s->w.imp_ij = malloc((size_t)cap * 2 * sizeof(int));
+            s->w.imp_n = malloc((size_t)cap * 2 * sizeof(double));
+            s->w.imp_c = malloc((size_t)cap * sizeof(sj_lub_coef));
+            s->w.cap_imp = s->w.imp_ij && s->w.imp_n && s->w.imp_c ? cap : 0;
+        }
+        int *ci = s->w.imp_ij;
+        double *cn = s->w.imp_n;
+        sj_lub_coef *cc = s->w.imp_c;
         int bad = 0;
-        if (!ci || !cn || !cc)
+        if (!s->w.cap_imp)
             bad = setup_reason(sj_fail(st, SJ_ERR_NOMEM, "out of memory for %d implicit contact "
                                        "blocks", nc));
         if (!bad) {
@@ -852,7 +861,6 @@ static int pcg_setup(sj_sim *s, int wall_dof, sj_status *st)
             orc = sj_op_set_stiffness(&s->sol.op, e, ci, ci + nc + 1, cn, cn + nc + 1, cc, st);
             if (orc) bad = setup_reason(orc);
         }
-        free(ci); free(cn); free(cc);
         if (bad) return bad;
     }
     if (s->w.cap_blocks < 9 * nm) {
