@@ -9,6 +9,7 @@
 #include "solver/pcg.h"
 
 #include "harness/timer.h"
+#include "solver/pcg_blocks.h"
 
 #include <math.h>
 #include <omp.h>
@@ -22,7 +23,6 @@
  * the partials plus the n % 8 tail are added in thread order after the region. */
 
 #define LANES 8
-typedef struct { double v[8]; } padded; /* one cache line per thread: no false sharing */
 
 static int par_threads(void)
 {
@@ -35,17 +35,10 @@ static double lanes_sum(const double *acc)
     return ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
 }
 
-static double partials_sum(const padded *part, int nt)
-{
-    double s = 0.0;
-    for (int t = 0; t < nt; t++) s += part[t].v[0];
-    return s;
-}
-
 /* a . b */
 static double vdot(int n, const double *restrict a, const double *restrict b)
 {
-    padded part[SJ_PCG_MAX_THREADS];
+    sj_padded part[SJ_PCG_MAX_THREADS];
     int nt = 1;
     const int nblk = n / LANES;
 #pragma omp parallel if (n >= SJ_PCG_PAR_MIN) num_threads(par_threads())
@@ -59,7 +52,7 @@ static double vdot(int n, const double *restrict a, const double *restrict b)
         part[omp_get_thread_num()].v[0] = lanes_sum(acc);
         if (omp_get_thread_num() == 0) nt = omp_get_num_threads();
     }
-    double s = partials_sum(part, nt);
+    double s = sj_partials_sum(part, nt);
     for (int i = nblk * LANES; i < n; i++) s += a[i] * b[i];
     return s;
 }
@@ -68,7 +61,7 @@ static double vdot(int n, const double *restrict a, const double *restrict b)
 static double vresid(int n, const double *restrict b, const double *restrict q,
                      double *restrict r)
 {
-    padded part[SJ_PCG_MAX_THREADS];
+    sj_padded part[SJ_PCG_MAX_THREADS];
     int nt = 1;
     const int nblk = n / LANES;
 #pragma omp parallel if (n >= SJ_PCG_PAR_MIN) num_threads(par_threads())
@@ -86,7 +79,7 @@ static double vresid(int n, const double *restrict b, const double *restrict q,
         part[omp_get_thread_num()].v[0] = lanes_sum(acc);
         if (omp_get_thread_num() == 0) nt = omp_get_num_threads();
     }
-    double s = partials_sum(part, nt);
+    double s = sj_partials_sum(part, nt);
     for (int i = nblk * LANES; i < n; i++) {
         r[i] = b[i] - q[i];
         s += r[i] * r[i];
@@ -98,7 +91,7 @@ static double vresid(int n, const double *restrict b, const double *restrict q,
 static double vupdate(int n, double alpha, const double *restrict p, const double *restrict q,
                       double *restrict x, double *restrict r)
 {
-    padded part[SJ_PCG_MAX_THREADS];
+    sj_padded part[SJ_PCG_MAX_THREADS];
     int nt = 1;
     const int nblk = n / LANES;
 #pragma omp parallel if (n >= SJ_PCG_PAR_MIN) num_threads(par_threads())
@@ -117,7 +110,7 @@ static double vupdate(int n, double alpha, const double *restrict p, const doubl
         part[omp_get_thread_num()].v[0] = lanes_sum(acc);
         if (omp_get_thread_num() == 0) nt = omp_get_num_threads();
     }
-    double s = partials_sum(part, nt);
+    double s = sj_partials_sum(part, nt);
     for (int i = nblk * LANES; i < n; i++) {
         x[i] += alpha * p[i];
         r[i] -= alpha * q[i];
@@ -126,56 +119,31 @@ static double vupdate(int n, double alpha, const double *restrict p, const doubl
     return s;
 }
 
-/* z = B^-1 r for one 3x3 block, B^-1 packed symmetric (00 01 02 11 12 22): the one block
- * product of sj_bjacobi3_apply and of the fused update below. */
-static inline void bj3_block(const double *restrict m, const double *restrict r,
-                             double *restrict z)
-{
-    const double r0 = r[0], r1 = r[1], r2 = r[2];
-    z[0] = m[0] * r0 + m[1] * r1 + m[2] * r2;
-    z[1] = m[1] * r0 + m[3] * r1 + m[4] * r2;
-    z[2] = m[2] * r0 + m[4] * r1 + m[5] * r2;
-}
-
 /* The block-Jacobi preconditioner fused into the update (M = sj_bjacobi3_apply): one pass
  *   x += alpha p, r -= alpha q, z = B_k^-1 r per 3x3 block (the tail scalar by its diagonal),
  *   *rr = |r|^2, *rz = r . z
  * instead of three (update, M, dot): 72 bytes per unknown moved (x, p, q, r and the packed
  * inverse read; x, r, z written) instead of 96, and one parallel region instead of three. z is
- * the same number as sj_bjacobi3_apply's (bj3_block); the sums are added in another order (3
+ * the same number as sj_bjacobi3_apply's (sj_sym3); the sums are added in another order (3
  * lanes per block, then threads in order), so rr and rz differ from the unfused ones at
  * rounding level, deterministically for a fixed thread count. */
 static void vupdate_bj3(int n, double alpha, const double *restrict p, const double *restrict q,
                         double *restrict x, double *restrict r, double *restrict z,
                         const sj_bjacobi3 *P, double *rr_out, double *rz_out)
 {
-    padded prr[SJ_PCG_MAX_THREADS], prz[SJ_PCG_MAX_THREADS];
+    sj_padded prr[SJ_PCG_MAX_THREADS], prz[SJ_PCG_MAX_THREADS];
     int nt = 1;
     const int nb = P->nb;
-    const double *restrict inv = P->inv;
 #pragma omp parallel if (n >= SJ_PCG_PAR_MIN) num_threads(par_threads())
     {
-        double arr[3] = {0, 0, 0}, arz[3] = {0, 0, 0};
-#pragma omp for schedule(static) nowait
-        for (int k = 0; k < nb; k++) {
-            const size_t o = 3 * (size_t)k;
-            double rv[3];
-            for (int l = 0; l < 3; l++) {
-                x[o + l] += alpha * p[o + l];
-                rv[l] = r[o + l] - alpha * q[o + l];
-                r[o + l] = rv[l];
-            }
-            bj3_block(inv + 6 * (size_t)k, rv, z + o);
-            for (int l = 0; l < 3; l++) {
-                arr[l] += rv[l] * rv[l];
-                arz[l] += rv[l] * z[o + l];
-            }
-        }
-        prr[omp_get_thread_num()].v[0] = (arr[0] + arr[1]) + arr[2];
-        prz[omp_get_thread_num()].v[0] = (arz[0] + arz[1]) + arz[2];
-        if (omp_get_thread_num() == 0) nt = omp_get_num_threads();
+        /* the static split of schedule(static) in libgomp: the first nb % T threads one more */
+        const int T = omp_get_num_threads(), t = omp_get_thread_num();
+        const int q0 = nb / T, rem = nb % T;
+        const int k0 = t * q0 + (t < rem ? t : rem), k1 = k0 + q0 + (t < rem);
+        sj_update_bj3_range(k0, k1, alpha, P->inv, p, q, x, r, z, &prr[t].v[0], &prz[t].v[0]);
+        if (t == 0) nt = T;
     }
-    double rr = partials_sum(prr, nt), rz = partials_sum(prz, nt);
+    double rr = sj_partials_sum(prr, nt), rz = sj_partials_sum(prz, nt);
     for (int i = 3 * nb; i < n; i++) { /* the tail (P->tail = 1: n = 3 nb + 1) */
         x[i] += alpha * p[i];
         r[i] -= alpha * q[i];
@@ -495,7 +463,7 @@ void sj_bjacobi3_apply(void *ctx, const double *restrict r, double *restrict z)
     const double *restrict inv = P->inv;
 #pragma omp parallel for schedule(static) if (3 * nb >= SJ_PCG_PAR_MIN) num_threads(par_threads())
     for (int k = 0; k < nb; k++)
-        bj3_block(inv + 6 * (size_t)k, r + 3 * (size_t)k, z + 3 * (size_t)k);
+        sj_sym3(inv + 6 * (size_t)k, r + 3 * (size_t)k, z + 3 * (size_t)k);
     if (P->tail) z[3 * nb] = P->tail_inv * r[3 * nb];
 }
 

@@ -5,17 +5,10 @@
 #include <omp.h>
 #include <string.h>
 
-typedef struct { double v[8]; } padded; /* one cache line per thread: no false sharing */
+#include "solver/pcg_blocks.h"
 
 /* Outcome of a CG cycle. */
 enum { CYC_CONVERGED, CYC_MAXIT, CYC_NAN, CYC_INDEF_A, CYC_INDEF_M };
-
-static double sum_in_order(const padded *part, int nt)
-{
-    double s = 0.0;
-    for (int t = 0; t < nt; t++) s += part[t].v[0];
-    return s;
-}
 
 /* sum_e a[e] b[e] over [e0, e1) in 8 independent lanes (the chains of one accumulator would
  * make the loop latency-bound), added in a fixed order. */
@@ -31,23 +24,13 @@ static inline double dot8(const double *restrict a, const double *restrict b, si
     return (((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]))) + t;
 }
 
-/* z = B^-1 r for one block, B^-1 packed symmetric (00 01 02 11 12 22). */
-static inline void block_inv(const double *restrict m, const double *restrict r,
-                             double *restrict z)
-{
-    const double r0 = r[0], r1 = r[1], r2 = r[2];
-    z[0] = m[0] * r0 + m[1] * r1 + m[2] * r2;
-    z[1] = m[1] * r0 + m[3] * r1 + m[4] * r2;
-    z[2] = m[2] * r0 + m[4] * r1 + m[5] * r2;
-}
-
 /* CG iterations from (x, r, z, p, rz) until the recurrence residual is below tol or a failure;
  * one parallel region of nt threads. */
 static int cycle(const sj_pcg_opts *o, const sj_op *op, const sj_bjacobi3 *P, int nt,
                  double bnorm, double *x, double *r, double *z, double *p, double *q,
                  double *rz_io, int *it_io, sj_pcg_result *res)
 {
-    padded ppq[SJ_PCG_MAX_THREADS], prr[SJ_PCG_MAX_THREADS], prz[SJ_PCG_MAX_THREADS];
+    sj_padded ppq[SJ_PCG_MAX_THREADS], prr[SJ_PCG_MAX_THREADS], prz[SJ_PCG_MAX_THREADS];
     const int nb = P->nb, tail = P->tail, n = P->n;
     const double *restrict inv = P->inv;
     int why = CYC_CONVERGED;
@@ -71,26 +54,12 @@ static int cycle(const sj_pcg_opts *o, const sj_op *op, const sj_bjacobi3 *P, in
             if (last && tail) a += p[n - 1] * q[n - 1];
             ppq[me].v[0] = a;
 #pragma omp barrier
-            const double pq = sum_in_order(ppq, nth);
+            const double pq = sj_partials_sum(ppq, nth);
             if (!isfinite(pq)) { my_why = CYC_NAN; break; }
             if (pq <= 0.0) { my_why = CYC_INDEF_A; break; }
             const double alpha = rz / pq;
-            double sr[3] = {0, 0, 0}, sz[3] = {0, 0, 0}; /* one chain per block lane */
-            for (int k = b0; k < b1; k++) {
-                const size_t e = 3 * (size_t)k;
-                double rv[3];
-                for (int l = 0; l < 3; l++) {
-                    x[e + l] += alpha * p[e + l];
-                    rv[l] = r[e + l] - alpha * q[e + l];
-                    r[e + l] = rv[l];
-                }
-                block_inv(inv + 6 * (size_t)k, rv, z + e);
-                for (int l = 0; l < 3; l++) {
-                    sr[l] += rv[l] * rv[l];
-                    sz[l] += rv[l] * z[e + l];
-                }
-            }
-            double arr = (sr[0] + sr[1]) + sr[2], arz = (sz[0] + sz[1]) + sz[2];
+            double arr, arz;
+            sj_update_bj3_range(b0, b1, alpha, inv, p, q, x, r, z, &arr, &arz);
             if (last && tail) {
                 x[n - 1] += alpha * p[n - 1];
                 r[n - 1] -= alpha * q[n - 1];
@@ -101,7 +70,7 @@ static int cycle(const sj_pcg_opts *o, const sj_op *op, const sj_bjacobi3 *P, in
             prr[me].v[0] = arr;
             prz[me].v[0] = arz;
 #pragma omp barrier
-            const double rr = sum_in_order(prr, nth), rz_new = sum_in_order(prz, nth);
+            const double rr = sj_partials_sum(prr, nth), rz_new = sj_partials_sum(prz, nth);
             it++;
             const double rec = sqrt(rr) / bnorm;
             if (me == 0) {

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "kernels/lubrication.h"
+#include "solver/pcg_blocks.h"
 
 /* ---- build ---------------------------------------------------------------------------------- */
 
@@ -160,15 +161,6 @@ void sj_ssor_free(sj_ssor *S)
 
 /* ---- sweeps --------------------------------------------------------------------------------- */
 
-/* z = m r with m a packed symmetric 3x3 (00, 01, 02, 11, 12, 22: solver/pcg.h sj_bjacobi3). */
-static inline void sym3(const double *restrict m, const double *restrict r, double *restrict z)
-{
-    const double r0 = r[0], r1 = r[1], r2 = r[2];
-    z[0] = m[0] * r0 + m[1] * r1 + m[2] * r2;
-    z[1] = m[1] * r0 + m[3] * r1 + m[4] * r2;
-    z[2] = m[2] * r0 + m[4] * r1 + m[5] * r2;
-}
-
 /* acc_c += B^T w for the blocks [k0, k1) of a row. */
 static inline void scatter_t(const double *restrict Bs, const int32_t *restrict col, int k0,
                              int k1, const double *w, double *restrict acc)
@@ -208,7 +200,7 @@ static void forward(sj_ssor *S, const double *restrict v, double *restrict w,
         const double s[3] = {v[3 * r] - acc[3 * r], v[3 * r + 1] - acc[3 * r + 1],
                              v[3 * r + 2] - acc[3 * r + 2]};
         double wr[3];
-        sym3(inv + 6 * (size_t)r, s, wr);
+        sj_sym3(inv + 6 * (size_t)r, s, wr);
         scatter_t(S->B, S->col, S->rowp[r], S->rowp[r + 1], wr, acc);
         if (S->nc) scatter_t(S->cB, ccol, S->crowp[r], S->crowp[r + 1], wr, acc);
         if (S->wall) {
@@ -246,10 +238,10 @@ static void backward(const sj_ssor *S, const double *restrict v, double *restric
             s[2] -= u[2] * tw;
         }
         double *tr = t + 3 * (size_t)r;
-        sym3(inv + 6 * (size_t)r, s, tr);
+        sj_sym3(inv + 6 * (size_t)r, s, tr);
         if (dres) {
             double d[3];
-            sym3(Dp + 6 * (size_t)r, tr, d);
+            sj_sym3(Dp + 6 * (size_t)r, tr, d);
             for (int a = 0; a < 3; a++) dres[3 * r + a] = v[3 * r + a] - d[a];
         }
     }
