@@ -74,6 +74,34 @@ static int parse_num(const conf *c, int ln, int col, const char *tok, double *v,
     return SJ_OK;
 }
 
+/* Split a line into at most max whitespace tokens; the count (max + 1 when there are more). */
+static int split(char *line, char **tok, int max)
+{
+    int nt = 0;
+    char *save = NULL;
+    for (char *t = strtok_r(line, " \t\r\n", &save); t; t = strtok_r(NULL, " \t\r\n", &save)) {
+        if (nt == max) return max + 1;
+        tok[nt++] = t;
+    }
+    return nt;
+}
+
+/* Append particle (x, y, radius a, kind) of line ln; SJ_ERR_INPUT for a radius <= 0 (message),
+ * SJ_ERR_NOMEM (the caller names the file). */
+static int conf_add(conf *c, int ln, double x, double y, double a, int kind, sj_status *st)
+{
+    if (a <= 0.0)
+        return sj_fail(st, SJ_ERR_INPUT, "%s:%d: radius %g must be positive", c->path, ln, a);
+    if (c->n == INT32_MAX || conf_reserve(c, c->n + 1, 1)) return SJ_ERR_NOMEM;
+    c->x[c->n] = x;
+    c->y[c->n] = y;
+    c->a[c->n] = a;
+    c->kind[c->n] = kind;
+    c->line[c->n] = ln;
+    c->n++;
+    return SJ_OK;
+}
+
 static int read_text(conf *c, sj_status *st)
 {
     FILE *f = fopen(c->path, "r");
@@ -86,11 +114,8 @@ static int read_text(conf *c, sj_status *st)
         ln++;
         char *hash = strchr(buf, '#');
         if (hash) *hash = '\0';
-        char *tok[6], *save = NULL;
-        int nt = 0;
-        for (char *t = strtok_r(buf, " \t\r\n", &save); t; t = strtok_r(NULL, " \t\r\n", &save))
-            if (nt < 6) tok[nt++] = t;
-            else nt = 6;
+        char *tok[5];
+        int nt = split(buf, tok, 5);
         if (nt == 0) continue;
         double v[4];
         if (!have_header) {
@@ -133,17 +158,7 @@ static int read_text(conf *c, sj_status *st)
                 break;
             }
         }
-        if (v[2] <= 0.0) {
-            rc = sj_fail(st, SJ_ERR_INPUT, "%s:%d: radius %g must be positive", c->path, ln, v[2]);
-            break;
-        }
-        if (c->n == INT32_MAX || conf_reserve(c, c->n + 1, 1)) { rc = SJ_ERR_NOMEM; break; }
-        c->x[c->n] = v[0];
-        c->y[c->n] = v[1];
-        c->a[c->n] = v[2];
-        c->kind[c->n] = (int)kind;
-        c->line[c->n] = ln;
-        c->n++;
+        if ((rc = conf_add(c, ln, v[0], v[1], v[2], (int)kind, st))) break;
     }
     if (rc == SJ_OK && ferror(f)) {
         rc = sj_fail(st, SJ_ERR_INPUT, "%s: read error after line %d", c->path, ln);
@@ -164,18 +179,6 @@ static int read_text(conf *c, sj_status *st)
 }
 
 /* ---------------------------------------------------------------- LF_DEM files */
-
-/* Split a line into at most max whitespace tokens; the count (max + 1 when there are more). */
-static int split(char *line, char **tok, int max)
-{
-    int nt = 0;
-    char *save = NULL;
-    for (char *t = strtok_r(line, " \t\r\n", &save); t; t = strtok_r(NULL, " \t\r\n", &save)) {
-        if (nt == max) return max + 1;
-        tok[nt++] = t;
-    }
-    return nt;
-}
 
 /* Is the first line of path an LF_DEM header ('#' then names that include vf, lx, ly, lz)? */
 static int is_lfdem(const char *path)
@@ -283,17 +286,8 @@ static int read_lfdem(conf *c, sj_status *st)
                          "particle at y = 0", c->path, ln, v[1]);
             break;
         }
-        if (v[3] <= 0.0) {
-            rc = sj_fail(st, SJ_ERR_INPUT, "%s:%d: radius %g must be positive", c->path, ln, v[3]);
-            break;
-        }
-        if (c->n == INT32_MAX || conf_reserve(c, c->n + 1, 1)) { rc = SJ_ERR_NOMEM; break; }
-        c->x[c->n] = v[0];
-        c->y[c->n] = v[2];
-        c->a[c->n] = v[3];
-        c->kind[c->n] = SJ_MOBILE;
-        c->line[c->n] = ln;
-        c->n++;
+        /* LF_DEM's x-z plane is our x-y plane */
+        if ((rc = conf_add(c, ln, v[0], v[2], v[3], SJ_MOBILE, st))) break;
     }
     if (rc == SJ_OK && ferror(f))
         rc = sj_fail(st, SJ_ERR_INPUT, "%s: read error after line %d", c->path, ln);
