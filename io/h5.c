@@ -112,12 +112,12 @@ int sj_h5_attr_doubles(hid_t loc, const char *name, const double *v, size_t n)
     return rc;
 }
 
-static hid_t create_dataset(sj_h5 *f, const char *path, hid_t type, hid_t space, hid_t dcpl)
+hid_t sj_h5_create_dataset(hid_t file, const char *path, hid_t type, hid_t space, hid_t dcpl)
 {
     hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
     H5Pset_create_intermediate_group(lcpl, 1);
-    if (H5Lexists(f->file, path, H5P_DEFAULT) > 0) H5Ldelete(f->file, path, H5P_DEFAULT);
-    hid_t d = H5Dcreate2(f->file, path, type, space, lcpl, dcpl, H5P_DEFAULT);
+    if (H5Lexists(file, path, H5P_DEFAULT) > 0) H5Ldelete(file, path, H5P_DEFAULT);
+    hid_t d = H5Dcreate2(file, path, type, space, lcpl, dcpl, H5P_DEFAULT);
     H5Pclose(lcpl);
     return d;
 }
@@ -126,7 +126,7 @@ hid_t sj_h5_create_typed(sj_h5 *f, const char *path, hid_t type, int rank, const
                          const char *unit)
 {
     hid_t sp = H5Screate_simple(rank, dims, NULL);
-    hid_t d = create_dataset(f, path, type, sp, H5P_DEFAULT);
+    hid_t d = sj_h5_create_dataset(f->file, path, type, sp, H5P_DEFAULT);
     if (d >= 0 && unit && unit[0]) sj_h5_attr_str(d, "unit", unit);
     H5Sclose(sp);
     return d;
@@ -236,7 +236,7 @@ static hid_t create_ext(sj_h5 *f, const char *path, hid_t type, int rank, const 
     hid_t sp = H5Screate_simple(rank, cur, max);
     hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
     H5Pset_chunk(dcpl, rank, chunk);
-    hid_t d = create_dataset(f, path, type, sp, dcpl);
+    hid_t d = sj_h5_create_dataset(f->file, path, type, sp, dcpl);
     H5Pclose(dcpl);
     H5Sclose(sp);
     return d;

@@ -46,6 +46,11 @@ int sj_h5_attr_double(hid_t loc, const char *name, double v);
 int sj_h5_attr_int(hid_t loc, const char *name, long long v);
 int sj_h5_attr_doubles(hid_t loc, const char *name, const double *v, size_t n);
 
+/* Create dataset path of the open file (or group) with the given type, space and creation
+ * properties (a virtual layout, chunking), parents created and an existing one replaced;
+ * caller closes. A negative handle on failure. */
+hid_t sj_h5_create_dataset(hid_t file, const char *path, hid_t type, hid_t space, hid_t dcpl);
+
 /* A fixed dataset of any HDF5 type at path (parents created; an existing one replaced), with
  * attribute "unit" when unit is non-empty: sj_h5_create_typed leaves it unwritten and returns it
  * open (caller closes), sj_h5_write_typed writes v (rank 1..4; nothing for zero elements). */

@@ -33,13 +33,6 @@ static int exists(hid_t file, const char *path)
     return H5Lexists(file, path, H5P_DEFAULT) > 0 && H5Oexists_by_name(file, path, H5P_DEFAULT) > 0;
 }
 
-static hid_t lcpl_parents(void)
-{
-    hid_t l = H5Pcreate(H5P_LINK_CREATE);
-    H5Pset_create_intermediate_group(l, 1);
-    return l;
-}
-
 /* A virtual dataset dst of the view over src of the run file (named src_file relative to the
  * view): the source's whole extent into the view's [.., col0 : col0 + ncol] when the view has
  * one dimension more (ncol columns of the last one), or onto the same shape. The rest reads as
@@ -83,10 +76,8 @@ static int vds(hid_t view, hid_t run, const char *src_file, const char *src, con
         rc = H5Pset_virtual(dcpl, vsp, src_file, src, ssp) < 0;
         H5Sselect_all(vsp);
     }
-    hid_t l = lcpl_parents();
-    hid_t out = rc ? -1 : H5Dcreate2(view, dst, type, vsp, l, dcpl, H5P_DEFAULT);
+    hid_t out = rc ? -1 : sj_h5_create_dataset(view, dst, type, vsp, dcpl);
     if (out >= 0) H5Dclose(out);
-    H5Pclose(l);
     H5Pclose(dcpl);
     if (vsp >= 0) H5Sclose(vsp);
     H5Sclose(ssp);

@@ -268,13 +268,6 @@ long long sj_store_rows(const sj_store *sto, int k) { return sto->ser[k].n_seale
 
 /* ---------------------------------------------------------------- writing */
 
-static hid_t lcpl_parents(void)
-{
-    hid_t l = H5Pcreate(H5P_LINK_CREATE);
-    H5Pset_create_intermediate_group(l, 1);
-    return l;
-}
-
 int sj_store_seal(sj_store *sto, sj_status *st)
 {
     long long any = 0;
@@ -349,14 +342,12 @@ static int vds_create(sj_store *sto, hid_t file, int k, const char *member, hid_
         off += (hsize_t)r;
     }
     H5Sselect_all(vsp);
-    hid_t l = lcpl_parents();
-    hid_t d = rc ? -1 : H5Dcreate2(file, dpath, type, vsp, l, dcpl, H5P_DEFAULT);
+    hid_t d = rc ? -1 : sj_h5_create_dataset(file, dpath, type, vsp, dcpl);
     if (d >= 0) {
         if (strcmp(member, "time") == 0) sj_h5_attr_str(d, "unit", "t0");
         if (strcmp(member, "value") == 0 && s->unit[0]) sj_h5_attr_str(d, "unit", s->unit);
         H5Dclose(d);
     }
-    H5Pclose(l);
     H5Sclose(vsp);
     H5Pclose(dcpl);
     return d < 0 ? SJ_ERR_IO : SJ_OK;
