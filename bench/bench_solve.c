@@ -53,9 +53,11 @@
 #if __has_include("solver/operator.h")
 #define BENCH_HAVE_OP 1
 #include "solver/operator.h"
+#include "solver/pcg_op.h"
 #include "solver/ssor.h"
 #endif
 #endif
+#define SS_COLS 21 /* columns of the solve_ssor table */
 #ifndef BENCH_HAVE_OP
 #define BENCH_HAVE_OP 0
 #endif
@@ -196,6 +198,21 @@ static void time_apply(sj_op *op, const double *x, double *y, double *med, doubl
     if (mn) *mn = t[0];
 }
 
+/* Median seconds of one f(ctx, x, y) over 31 timed calls (after one warm-up). */
+static double time_fn(void (*f)(void *, const double *, double *), void *ctx, const double *x,
+                      double *y)
+{
+    enum { NA = 31 };
+    double t[NA];
+    f(ctx, x, y);
+    for (int r = 0; r < NA; r++) {
+        double a = sj_wtime();
+        f(ctx, x, y);
+        t[r] = sj_wtime() - a;
+    }
+    return bench_median(t, NA);
+}
+
 /* Operator row of one state and delta; s was just solved by CHOLMOD at this delta (s->sol.res and
  * s->w.b current, x_ch its solution). xprev: the warm start; do_pcg: also run PCG from here
  * (when sj_sim_solve's PCG path is missing), else those columns are NaN. */
@@ -269,14 +286,21 @@ static int bench_operator(ctx *c, sj_sim *s, const char *tag, const double *x_ch
             res[warm] = sqrt(rr / bb);
         }
         /* the preconditioners side by side at the same tolerance: block-Jacobi (the generic
-         * sj_pcg_solve) and Eisenstat-SSOR (solver/ssor.h), cold and warm, one thread */
+         * sj_pcg_solve) and Eisenstat-SSOR (solver/ssor.h) in the natural order, cold and warm,
+         * one thread; then warm on 1 and 2 threads: the one-region block-Jacobi PCG of the
+         * fast path (sj_pcg_solve_op) and Eisenstat-SSOR in the multicolour order, with the
+         * Eisenstat apply's time (median of 31) in both orders */
         {
-            sj_ssor S;
+            sj_ssor S, M;
             memset(&S, 0, sizeof S);
-            double sv[11] = {nm, s->prm.delta, NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN};
+            memset(&M, 0, sizeof M);
+            double sv[SS_COLS];
+            for (int k = 0; k < SS_COLS; k++) sv[k] = NAN;
+            sv[0] = nm;
+            sv[1] = s->prm.delta;
             int sok = 0;
             double a0 = sj_wtime();
-            if (sj_ssor_build(&S, &op, blocks, wdiag, P, NULL) == SJ_OK) {
+            if (sj_ssor_build(&S, &op, blocks, wdiag, P, SJ_SSOR_NATURAL, NULL) == SJ_OK) {
                 sv[10] = sj_wtime() - a0;
                 sok = 1;
                 for (int warm = 0; warm < 2; warm++) {
@@ -302,10 +326,43 @@ static int bench_operator(ctx *c, sj_sim *s, const char *tag, const double *x_ch
                     sv[4 + 4 * warm] = pq.iterations;
                     sv[5 + 4 * warm] = bench_median(tq, R);
                 }
+                sv[11] = time_fn(sj_ssor_eisenstat_apply, &S, xr, y1);
+            }
+            a0 = sj_wtime();
+            if (sok && sj_ssor_build(&M, &op, blocks, wdiag, P, SJ_SSOR_COLOUR, NULL) == SJ_OK) {
+                sv[12] = sj_wtime() - a0;
+                sv[13] = M.ncol;
+                for (int T = 1; T <= 2; T++) {
+                    omp_set_num_threads(T);
+                    sj_op_set_threads(&op, T, NULL);
+                    double tb[16], tq[16];
+                    sj_pcg_result pb, pq;
+                    for (int r = 0; r < R; r++) {
+                        memcpy(xs, xprev, (size_t)nd * sizeof(double));
+                        double a = sj_wtime();
+                        sj_pcg_solve_op(&o, &op, P, s->w.b, xs, &pb, w);
+                        tb[r] = sj_wtime() - a;
+                        memcpy(xs, xprev, (size_t)nd * sizeof(double));
+                        a = sj_wtime();
+                        sj_ssor_solve(&M, &op, &o, s->w.b, xs, &pq, w);
+                        tq[r] = sj_wtime() - a;
+                    }
+                    sok &= pb.reason == SJ_PCG_CONVERGED && pq.reason == SJ_PCG_CONVERGED &&
+                           bench_rel_maxdiff(xs, x_ch, nd) < 1e-6;
+                    sv[14] = pq.iterations;
+                    sv[14 + T] = bench_median(tq, R);
+                    sv[16 + T] = bench_median(tb, R);
+                    sv[18 + T] = time_fn(sj_ssor_eisenstat_apply, &M, xr, y1);
+                }
+                omp_set_num_threads(T0);
+                sj_op_set_threads(&op, T0, NULL);
+            } else {
+                sok = 0;
             }
             c->all_valid &= sok;
             sj_report_row(c->ss, label, sv, sok ? "VALID" : "INVALID", NULL);
             sj_ssor_free(&S);
+            sj_ssor_free(&M);
         }
         double v2[16] = {nm, s->prm.delta, bytes * 1e-6, ta1 * 1e6, ta2 * 1e6, ta2min * 1e6,
                          bytes / ta1 * 1e-9, op_err, setup, it[0], ts[0], it[1], ts[1],
@@ -521,10 +578,13 @@ int main(int argc, char **argv)
                             "cold_s", "warm_iters", "warm_s", "vel_diff", "resid",
                             "bnd_pairs_2t"};
     c.op = sj_report_new("solve_op", 16, ocol);
-    const char *sscol[11] = {"N", "delta", "bj_cold_it", "bj_cold_s", "ssor_cold_it",
-                             "ssor_cold_s", "bj_warm_it", "bj_warm_s", "ssor_warm_it",
-                             "ssor_warm_s", "ssor_build_s"};
-    c.ss = sj_report_new("solve_ssor", 11, sscol);
+    const char *sscol[SS_COLS] = {"N", "delta", "bj_cold_it", "bj_cold_s", "ssor_cold_it",
+                                  "ssor_cold_s", "bj_warm_it", "bj_warm_s", "ssor_warm_it",
+                                  "ssor_warm_s", "ssor_build_s", "ssor_apply_s", "mc_build_s",
+                                  "mc_colours", "mc_warm_it", "mc_warm_s_1t", "mc_warm_s_2t",
+                                  "bjop_warm_s_1t", "bjop_warm_s_2t", "mc_apply_s_1t",
+                                  "mc_apply_s_2t"};
+    c.ss = sj_report_new("solve_ssor", SS_COLS, sscol);
     if (!c.st || !c.ch || !c.pc || !c.op) return 1;
     const char *geos[2] = {"lees_edwards", "walls"}, *regs[2] = {"frictionless", "frictional"};
     sj_status st = SJ_STATUS_INIT;
@@ -548,8 +608,11 @@ int main(int argc, char **argv)
     sj_report_print(c.op, stdout);
     sj_report_print(c.ss, stdout);
     printf("# solve_ssor: block-Jacobi (sj_pcg_solve on the matrix-free operator) and "
-           "Eisenstat-SSOR (sj_ssor_solve; ssor_build_s: its blocks, once) at pcg_tol, cold and "
-           "warm, medians of the repeats, one thread\n");
+           "Eisenstat-SSOR in the natural order (sj_ssor_solve; ssor_build_s: its blocks, once; "
+           "ssor_apply_s: one Eisenstat apply) at pcg_tol, cold and warm, medians of the "
+           "repeats, one thread; mc_*: the multicolour order (build with the colouring, colours, "
+           "warm iterations, warm solve and apply on 1 / 2 threads) beside the fast path's "
+           "one-region block-Jacobi PCG (bjop_*, warm, 1 / 2 threads)\n");
     printf("# solve_op: the matrix-free operator (dispatch: %s) against the assembled matrix "
            "(op_err), its byte model and apply time (median of 31) on 1 / 2 threads (and the "
            "2-thread minimum: ~8 ms medians are scheduler stalls, the other core busy), PCG "

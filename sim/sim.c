@@ -309,6 +309,9 @@ void sj_sim_derive(sj_sim *s)
                 : strcmp(prm->solver, "pcg") == 0      ? SJ_SOLVER_PCG
                 : strcmp(prm->solver, "pcg_ssor") == 0 ? SJ_SOLVER_PCG_SSOR
                                                        : SJ_SOLVER_AUTO;
+    s->ssor_order = strcmp(prm->ssor_order, "natural") == 0  ? SJ_SSOR_NATURAL
+                    : strcmp(prm->ssor_order, "colour") == 0 ? SJ_SSOR_COLOUR
+                                                             : -1;
 }
 
 int sj_sim_init(sj_sim *s, const sj_params *prm, sj_status *st)
@@ -921,6 +924,14 @@ static double pcg_tolerance(const sj_sim *s, int nd)
     return fmin(1.0, s->prm.pcg_force_tol * sqrt(fmax2 / bb));
 }
 
+/* The sweep order of pcg_ssor: ssor_order, with auto the serial natural order on one thread and
+ * the parallel multicolour order on more. */
+static sj_ssor_order ssor_order_now(const sj_sim *s)
+{
+    if (s->ssor_order >= 0) return (sj_ssor_order)s->ssor_order;
+    return omp_get_max_threads() == 1 ? SJ_SSOR_NATURAL : SJ_SSOR_COLOUR;
+}
+
 /* Fast path: matrix-free R, 3x3 block-Jacobi PCG (or, ssor = 1, SSOR-CG by Eisenstat's trick on
  * the step's stored blocks) warm-started from the previous step's solution (s->x). Returns
  * SJ_OK, or the SJ_FB_* reason when PCG did not deliver (the caller falls back to CHOLMOD and
@@ -941,7 +952,7 @@ static int solve_pcg(sj_sim *s, int ssor)
     if (ssor) { /* the blocks of this step, then Eisenstat */
         SJ_TIMER_START(ssor_setup);
         int rc = sj_ssor_build(&s->sol.ssor, &s->sol.op, s->w.blocks, s->w.wdiag, s->sol.bj,
-                               &s->fallback_detail);
+                               ssor_order_now(s), &s->fallback_detail);
         SJ_TIMER_STOP(ssor_setup);
         if (rc) return setup_reason(rc);
         why = sj_ssor_solve(&s->sol.ssor, &s->sol.op, &o, s->w.b, s->x, &r, s->sol.pw);

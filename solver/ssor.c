@@ -2,6 +2,7 @@
 #include "solver/ssor.h"
 
 #include <math.h>
+#include <omp.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -94,15 +95,20 @@ static void add_other(sj_ssor *S, const sj_lub_coef *c, double nx, double ny, in
         for (int b = 0; b < 3; b++) Bk[3 * a + b] = i < j ? B[3 * a + b] : B[3 * b + a];
 }
 
+static int build_colour(sj_ssor *S);
+
 int sj_ssor_build(sj_ssor *S, const sj_op *op, const double *D, double wall_diag,
-                  const sj_bjacobi3 *P, sj_status *st)
+                  const sj_bjacobi3 *P, sj_ssor_order order, sj_status *st)
 {
     const int nm = op->n_mob, n = op->n_dof, np = op->np;
     if (!P || P->nb != nm || P->tail != op->wall_dof || (!D && nm > 0))
         return sj_fail(st, SJ_ERR_INPUT, "sj_ssor_build: the diagonal blocks do not match the "
                        "operator (%d particles)", nm);
+    if (order != SJ_SSOR_NATURAL && order != SJ_SSOR_COLOUR)
+        return sj_fail(st, SJ_ERR_INPUT, "sj_ssor_build: unknown order %d", (int)order);
     if (grow(S, nm, n, np > 0 ? np : 1, op->nc > 0 ? op->nc : 1))
         return sj_fail(st, SJ_ERR_NOMEM, "out of memory for the SSOR blocks (%d pairs)", np);
+    S->order = order;
     S->nm = nm;
     S->n = n;
     S->wall = op->wall_dof;
@@ -147,7 +153,187 @@ int sj_ssor_build(sj_ssor *S, const sj_op *op, const double *D, double wall_diag
         S->ccol[q] = S->tmp_c[k];
         memcpy(S->cB + 9 * (size_t)q, S->tmp_B + 9 * (size_t)k, 9 * sizeof(double));
     }
+    if (order == SJ_SSOR_COLOUR && build_colour(S))
+        return sj_fail(st, SJ_ERR_NOMEM, "out of memory for the SSOR colouring (%d pairs)", np);
     return SJ_OK;
+}
+
+/* ---- multicolour order ----------------------------------------------------------------------
+ * A greedy colouring of the graph of stored blocks (stream pairs and contact blocks between
+ * mobile particles), visiting the particles in index order (the Morton order of sim/reorder.c)
+ * and giving each the smallest colour none of its coloured neighbours has. The sweep order is
+ * colour by colour, index order within a colour: no block couples two particles of one colour,
+ * so each colour's rows are independent (parallel), and Lt = D + L is the block lower triangle
+ * of R in that order. Both orientations of every block are stored, rows in sweep order, the
+ * earlier neighbours of a row before its later ones: the forward sweep gathers the first part,
+ * the backward sweep the second (144 bytes per block, each read once per sweep pair). */
+
+/* p[0..n) of elements of size sz, grown (contents dropped) to at least n; 0 on success. */
+static int fit(void *pp, int *cap, size_t n, size_t sz)
+{
+    void **p = pp;
+    if ((size_t)*cap >= n && *p) return 0;
+    free(*p);
+    size_t c = n + n / 4 + 16;
+    *p = malloc(c * sz);
+    *cap = *p ? (int)c : 0;
+    return *p == NULL;
+}
+
+/* The block of edge e (stream pair e < np, else contact block e - np): block (lo, hi). */
+static inline const double *edge_block(const sj_ssor *S, int e)
+{
+    return e < S->np ? S->B + 9 * (size_t)e : S->cB + 9 * (size_t)(e - S->np);
+}
+
+/* Is the block graph the one of the last colouring (the same stream CSR and contact CSR)? */
+static int same_graph(const sj_ssor *S)
+{
+    const int nm = S->nm;
+    return S->ncol > 0 && S->g_nm == nm && S->g_np == S->np && S->g_nc == S->nc &&
+           !memcmp(S->g_rowp, S->rowp, (size_t)(nm + 1) * sizeof(int)) &&
+           !memcmp(S->g_col, S->col, (size_t)S->np * sizeof(int32_t)) &&
+           !memcmp(S->g_crowp, S->crowp, (size_t)(nm + 1) * sizeof(int)) &&
+           !memcmp(S->g_ccol, S->ccol, (size_t)S->nc * sizeof(int));
+}
+
+/* The colouring, the sweep order and the full CSR's structure (fcol, and src: the edge and
+ * orientation each entry copies), with a copy of the graph they belong to. */
+static int colour_graph(sj_ssor *S)
+{
+    const int nm = S->nm, np = S->np, E = np + S->nc;
+    if (fit(&S->colour, &S->cap_col, (size_t)nm + 1, sizeof(int)) ||
+        fit(&S->ord, &S->cap_ord, (size_t)nm + 1, sizeof(int)) ||
+        fit(&S->rank, &S->cap_rank, (size_t)nm + 1, sizeof(int)) ||
+        fit(&S->fmid, &S->cap_fmid, (size_t)nm + 1, sizeof(int)) ||
+        fit(&S->adjp, &S->cap_adjp, (size_t)nm + 2, sizeof(int)) ||
+        fit(&S->frow, &S->cap_frow, (size_t)nm + 2, sizeof(int)) ||
+        fit(&S->adjn, &S->cap_adjn, 2 * (size_t)E + 1, sizeof(int)) ||
+        fit(&S->adje, &S->cap_adje, 2 * (size_t)E + 1, sizeof(int)) ||
+        fit(&S->fcol, &S->cap_fcol, 2 * (size_t)E + 1, sizeof(int32_t)) ||
+        fit(&S->src, &S->cap_src, 2 * (size_t)E + 1, sizeof(int)) ||
+        fit(&S->g_rowp, &S->cap_g_rowp, (size_t)nm + 1, sizeof(int)) ||
+        fit(&S->g_crowp, &S->cap_g_crowp, (size_t)nm + 1, sizeof(int)) ||
+        fit(&S->g_col, &S->cap_g_col, (size_t)np + 1, sizeof(int32_t)) ||
+        fit(&S->g_ccol, &S->cap_g_ccol, (size_t)S->nc + 1, sizeof(int)))
+        return 1;
+    /* the adjacency, both directions: neighbour and edge of each */
+    int *adjp = S->adjp;
+    memset(adjp, 0, (size_t)(nm + 2) * sizeof(int));
+    for (int r = 0; r < nm; r++) {
+        for (int p = S->rowp[r]; p < S->rowp[r + 1]; p++) {
+            adjp[r + 2]++;
+            adjp[S->col[p] + 2]++;
+        }
+        for (int q = S->crowp[r]; q < S->crowp[r + 1]; q++) {
+            adjp[r + 2]++;
+            adjp[S->ccol[q] + 2]++;
+        }
+    }
+    int maxdeg = 0;
+    for (int r = 0; r < nm; r++) {
+        if (adjp[r + 2] > maxdeg) maxdeg = adjp[r + 2];
+        adjp[r + 2] += adjp[r + 1];
+    }
+    /* adjp[r + 1] is the fill position of row r here, its end after the fill */
+    for (int r = 0; r < nm; r++) {
+        for (int p = S->rowp[r]; p < S->rowp[r + 1]; p++) {
+            const int j = S->col[p];
+            int a = adjp[r + 1]++, b = adjp[j + 1]++;
+            S->adjn[a] = j; S->adje[a] = p;
+            S->adjn[b] = r; S->adje[b] = p;
+        }
+        for (int q = S->crowp[r]; q < S->crowp[r + 1]; q++) {
+            const int j = S->ccol[q];
+            int a = adjp[r + 1]++, b = adjp[j + 1]++;
+            S->adjn[a] = j; S->adje[a] = np + q;
+            S->adjn[b] = r; S->adje[b] = np + q;
+        }
+    }
+    /* greedy colouring: mark[c] = r when a neighbour of r has colour c */
+    if (fit(&S->mark, &S->cap_mark, (size_t)maxdeg + 2, sizeof(int))) return 1;
+    for (int c = 0; c < maxdeg + 2; c++) S->mark[c] = -1;
+    int ncol = 0;
+    for (int r = 0; r < nm; r++) {
+        for (int a = adjp[r]; a < adjp[r + 1]; a++) {
+            const int j = S->adjn[a];
+            if (j < r) S->mark[S->colour[j]] = r;
+        }
+        int c = 0;
+        while (S->mark[c] == r) c++;
+        S->colour[r] = c;
+        if (c + 1 > ncol) ncol = c + 1;
+    }
+    if (fit(&S->cptr, &S->cap_cptr, (size_t)ncol + 2, sizeof(int))) return 1;
+    memset(S->cptr, 0, (size_t)(ncol + 2) * sizeof(int));
+    for (int r = 0; r < nm; r++) S->cptr[S->colour[r] + 2]++;
+    for (int c = 0; c < ncol; c++) S->cptr[c + 2] += S->cptr[c + 1];
+    for (int r = 0; r < nm; r++) S->ord[S->cptr[S->colour[r] + 1]++] = r; /* stable */
+    for (int q = 0; q < nm; q++) S->rank[S->ord[q]] = q;
+    /* the rows in sweep order: earlier neighbours, then later ones; columns as ranks */
+    int k = 0;
+    S->frow[0] = 0;
+    for (int q = 0; q < nm; q++) {
+        const int i = S->ord[q], ci = S->colour[i];
+        for (int part = 0; part < 2; part++) {
+            if (part) S->fmid[q] = k;
+            for (int a = adjp[i]; a < adjp[i + 1]; a++) {
+                const int j = S->adjn[a];
+                if ((S->colour[j] < ci) != (part == 0)) continue;
+                S->src[k] = 2 * S->adje[a] + (i > j); /* odd: the transpose of block (lo, hi) */
+                S->fcol[k++] = S->rank[j];
+            }
+        }
+        S->frow[q + 1] = k;
+    }
+    S->ncol = ncol;
+    S->g_nm = nm;
+    S->g_np = np;
+    S->g_nc = S->nc;
+    memcpy(S->g_rowp, S->rowp, (size_t)(nm + 1) * sizeof(int));
+    memcpy(S->g_crowp, S->crowp, (size_t)(nm + 1) * sizeof(int));
+    memcpy(S->g_col, S->col, (size_t)np * sizeof(int32_t));
+    memcpy(S->g_ccol, S->ccol, (size_t)S->nc * sizeof(int));
+    return 0;
+}
+
+/* The multicolour data of this build: the colouring and structure when the block graph changed
+ * (a pair-list rebuild, a contact made or lost), then this step's values in sweep order. */
+static int build_colour(sj_ssor *S)
+{
+    const int nm = S->nm, E = S->np + S->nc;
+    if (!same_graph(S)) {
+        S->ncol = 0;
+        if (colour_graph(S)) return 1;
+        S->n_colourings++;
+    }
+    if (fit(&S->fB, &S->cap_fB, 18 * (size_t)E + 1, sizeof(double)) ||
+        fit(&S->wp, &S->cap_wp, (size_t)S->n + 1, sizeof(double)) ||
+        fit(&S->pv, &S->cap_pv, (size_t)S->n + 1, sizeof(double)) ||
+        fit(&S->pw, &S->cap_pw, (size_t)S->n + 1, sizeof(double)) ||
+        fit(&S->px, &S->cap_px, (size_t)S->n + 1, sizeof(double)) ||
+        fit(&S->pinv, &S->cap_pinv, 6 * (size_t)nm + 1, sizeof(double)) ||
+        fit(&S->pD, &S->cap_pD, 6 * (size_t)nm + 1, sizeof(double)) ||
+        fit(&S->pu, &S->cap_pu, 3 * (size_t)nm + 1, sizeof(double)))
+        return 1;
+    for (int q = 0; q < nm; q++) {
+        const int i = S->ord[q];
+        memcpy(S->pinv + 6 * (size_t)q, S->Dinv->inv + 6 * (size_t)i, 6 * sizeof(double));
+        memcpy(S->pD + 6 * (size_t)q, S->Dpk.inv + 6 * (size_t)i, 6 * sizeof(double));
+        memcpy(S->pu + 3 * (size_t)q, S->u + 3 * (size_t)i, 3 * sizeof(double));
+    }
+    S->Dpc = S->Dpk;
+    S->Dpc.inv = S->pD;
+    const int nf = S->frow[nm];
+    for (int k = 0; k < nf; k++) {
+        const double *B = edge_block(S, S->src[k] >> 1);
+        double *F = S->fB + 9 * (size_t)k;
+        if (!(S->src[k] & 1)) memcpy(F, B, 9 * sizeof(double));
+        else
+            for (int u = 0; u < 3; u++)
+                for (int v = 0; v < 3; v++) F[3 * u + v] = B[3 * v + u];
+    }
+    return 0;
 }
 
 void sj_ssor_free(sj_ssor *S)
@@ -156,6 +342,10 @@ void sj_ssor_free(sj_ssor *S)
     free(S->Dpk.inv);
     free(S->acc); free(S->t); free(S->s); free(S->bh); free(S->yh);
     free(S->tmp_r); free(S->tmp_c); free(S->tmp_B);
+    free(S->colour); free(S->ord); free(S->cptr); free(S->fmid); free(S->adjp); free(S->mark);
+    free(S->frow); free(S->adjn); free(S->adje); free(S->fcol); free(S->fB); free(S->wp);
+    free(S->pv); free(S->pw); free(S->px); free(S->rank); free(S->pinv); free(S->pD); free(S->pu);
+    free(S->src); free(S->g_rowp); free(S->g_crowp); free(S->g_col); free(S->g_ccol);
     memset(S, 0, sizeof *S);
 }
 
@@ -247,11 +437,228 @@ static void backward(const sj_ssor *S, const double *restrict v, double *restric
     }
 }
 
-void sj_ssor_forward(sj_ssor *S, const double *v, double *w) { forward(S, v, w, NULL); }
-void sj_ssor_backward(const sj_ssor *S, const double *v, double *t) { backward(S, v, t, NULL); }
+/* ---- multicolour sweeps ---------------------------------------------------------------------
+ * In the sweep ("rank") order: vectors indexed by the position q of a particle in ord (the wall
+ * unknown last), the per-particle data (D, D^-1, u) copied in that order, the blocks' columns
+ * ranks. A colour is then one contiguous range of rows, split over the threads; the colours
+ * follow one another with a barrier. */
+
+/* The threads of the multicolour kernels. With one, the kernels run their loops outside any
+ * parallel region: a team of one still pays for every worksharing loop's implicit barrier
+ * (1.3 us each on the 2-core CI VM, README "SSOR in auto"), ten of them per Eisenstat apply. */
+static int mc_threads(const sj_ssor *S)
+{
+    if (S->n < SJ_PCG_PAR_MIN) return 1;
+    int t = omp_get_max_threads();
+    return t < SJ_PCG_MAX_THREADS ? t : SJ_PCG_MAX_THREADS;
+}
+
+/* s -= sum_k F_k x_{col k} over the full-CSR entries [k0, k1) (block (row, col), row-major). */
+static inline void gather_full(const double *restrict F, const int32_t *restrict col, int k0,
+                               int k1, const double *restrict x, double *restrict s)
+{
+    double s0 = s[0], s1 = s[1], s2 = s[2];
+    for (int k = k0; k < k1; k++) {
+        const double *B = F + 9 * (size_t)k, *xc = x + 3 * (size_t)col[k];
+        const double x0 = xc[0], x1 = xc[1], x2 = xc[2];
+        s0 -= B[0] * x0 + B[1] * x1 + B[2] * x2;
+        s1 -= B[3] * x0 + B[4] * x1 + B[5] * x2;
+        s2 -= B[6] * x0 + B[7] * x1 + B[8] * x2;
+    }
+    s[0] = s0; s[1] = s1; s[2] = s2;
+}
+
+/* The backward sweep over the colours, last first (inside a parallel region): t = Lt^-T v for
+ * the particles, with tw the wall's t already known; dres = v - D t when non-NULL. */
+static void mc_backward_rows(const sj_ssor *S, const double *restrict v, double *restrict t,
+                             double *restrict dres, double tw)
+{
+    const double *restrict F = S->fB, *restrict inv = S->pinv, *restrict Dp = S->Dpc.inv;
+    const double *restrict pu = S->pu;
+    const int32_t *restrict col = S->fcol;
+    const int *restrict fmid = S->fmid, *restrict frow = S->frow, *restrict cptr = S->cptr;
+    const int wall = S->wall;
+    for (int c = S->ncol - 1; c >= 0; c--) {
+#pragma omp for schedule(static)
+        for (int q = cptr[c]; q < cptr[c + 1]; q++) {
+            const size_t e = 3 * (size_t)q;
+            double s[3] = {v[e], v[e + 1], v[e + 2]};
+            gather_full(F, col, fmid[q], frow[q + 1], t, s);
+            if (wall)
+                for (int a = 0; a < 3; a++) s[a] -= pu[e + a] * tw;
+            sj_sym3(inv + 6 * (size_t)q, s, t + e);
+            if (dres) {
+                double d[3];
+                sj_sym3(Dp + 6 * (size_t)q, t + e, d);
+                for (int a = 0; a < 3; a++) dres[e + a] = v[e + a] - d[a];
+            }
+        }
+    }
+}
+
+/* The forward sweep over the colours, first first (inside a parallel region): wp = Lt^-1 v for
+ * the particles (wp is read by later colours), w = wp (+ add); returns this thread's share of
+ * u . wp for the wall row. */
+static double mc_forward_rows(const sj_ssor *S, const double *restrict v, double *restrict wp,
+                              double *restrict w, const double *restrict add)
+{
+    const double *restrict F = S->fB, *restrict inv = S->pinv, *restrict pu = S->pu;
+    const int32_t *restrict col = S->fcol;
+    const int *restrict fmid = S->fmid, *restrict frow = S->frow, *restrict cptr = S->cptr;
+    const int wall = S->wall;
+    double uw = 0.0;
+    for (int c = 0; c < S->ncol; c++) {
+#pragma omp for schedule(static)
+        for (int q = cptr[c]; q < cptr[c + 1]; q++) {
+            const size_t e = 3 * (size_t)q;
+            double s[3] = {v[e], v[e + 1], v[e + 2]}, wr[3];
+            gather_full(F, col, frow[q], fmid[q], wp, s);
+            sj_sym3(inv + 6 * (size_t)q, s, wr);
+            for (int a = 0; a < 3; a++) {
+                wp[e + a] = wr[a];
+                w[e + a] = add ? wr[a] + add[e + a] : wr[a];
+            }
+            if (wall) uw += pu[e] * wr[0] + pu[e + 1] * wr[1] + pu[e + 2] * wr[2];
+        }
+    }
+    return uw;
+}
+
+/* The wall row of the forward sweep, after the particles: w_w = (v_w - u . wp) / D_w (+ add). */
+static void mc_forward_wall(const sj_ssor *S, const double *v, double *w, const double *add,
+                            const sj_padded *part, int nt)
+{
+    if (!S->wall) return;
+    const int nm = S->nm;
+    const double ww = (v[3 * nm] - sj_partials_sum(part, nt)) / S->Dw;
+    w[3 * nm] = add ? ww + add[3 * nm] : ww;
+}
+
+/* w = Lt^-1 v (+ add), rank order */
+static void mc_forward(sj_ssor *S, const double *v, double *w, const double *add)
+{
+    sj_padded part[SJ_PCG_MAX_THREADS];
+    int nt = mc_threads(S);
+    if (nt == 1) {
+        part[0].v[0] = mc_forward_rows(S, v, S->wp, w, add);
+    } else {
+#pragma omp parallel num_threads(nt)
+        {
+            const double uw = mc_forward_rows(S, v, S->wp, w, add);
+            part[omp_get_thread_num()].v[0] = uw;
+            if (omp_get_thread_num() == 0) nt = omp_get_num_threads();
+        }
+    }
+    mc_forward_wall(S, v, w, add, part, nt);
+}
+
+/* t = Lt^-T v, rank order */
+static void mc_backward(const sj_ssor *S, const double *v, double *t)
+{
+    const double tw = S->wall ? v[3 * S->nm] / S->Dw : 0.0;
+    if (S->wall) t[3 * S->nm] = tw;
+    const int nt = mc_threads(S);
+    if (nt == 1) {
+        mc_backward_rows(S, v, t, NULL, tw);
+    } else {
+#pragma omp parallel num_threads(nt)
+        mc_backward_rows(S, v, t, NULL, tw);
+    }
+}
+
+/* Eisenstat's y = t + Lt^-1 (v - D t), t = Lt^-T v, in one parallel region, rank order (the
+ * operator of the CG in sj_ssor_solve; ctx is the sj_ssor). */
+static void mc_eisenstat(void *ctx, const double *v, double *y)
+{
+    sj_ssor *S = ctx;
+    const int nm = S->nm;
+    double *t = S->t, *s = S->s;
+    const double tw = S->wall ? v[3 * nm] / S->Dw : 0.0;
+    if (S->wall) {
+        t[3 * nm] = tw;
+        s[3 * nm] = v[3 * nm] - S->Dw * tw;
+    }
+    sj_padded part[SJ_PCG_MAX_THREADS];
+    int nt = mc_threads(S);
+    if (nt == 1) {
+        mc_backward_rows(S, v, t, s, tw);
+        part[0].v[0] = mc_forward_rows(S, s, S->wp, y, t);
+    } else {
+#pragma omp parallel num_threads(nt)
+        {
+            mc_backward_rows(S, v, t, s, tw);
+            const double uw = mc_forward_rows(S, s, S->wp, y, t);
+            part[omp_get_thread_num()].v[0] = uw;
+            if (omp_get_thread_num() == 0) nt = omp_get_num_threads();
+        }
+    }
+    mc_forward_wall(S, s, y, t, part, nt);
+}
+
+/* y = Lt^T x = D x + (the later neighbours' blocks) x + u x_w, rank order. */
+static void mc_upper_mul(const sj_ssor *S, const double *restrict x, double *restrict y)
+{
+    const int nm = S->nm;
+    const double xw = S->wall ? x[3 * nm] : 0.0;
+#pragma omp parallel for schedule(static) if (mc_threads(S) > 1) num_threads(mc_threads(S))
+    for (int q = 0; q < nm; q++) {
+        const size_t e = 3 * (size_t)q;
+        double s[3] = {0.0, 0.0, 0.0};
+        gather_full(S->fB, S->fcol, S->fmid[q], S->frow[q + 1], x, s);
+        sj_sym3(S->Dpc.inv + 6 * (size_t)q, x + e, y + e);
+        for (int a = 0; a < 3; a++) y[e + a] += S->pu[e + a] * xw - s[a];
+    }
+    if (S->wall) y[3 * nm] = S->Dw * xw;
+}
+
+/* xp = x in rank order (to_rank = 1), or x = xp back in particle order (to_rank = 0). */
+static void mc_permute(const sj_ssor *S, const double *restrict from, double *restrict to,
+                       int to_rank)
+{
+    const int nm = S->nm;
+#pragma omp parallel for schedule(static) if (mc_threads(S) > 1) num_threads(mc_threads(S))
+    for (int q = 0; q < nm; q++) {
+        const size_t e = 3 * (size_t)q, f = 3 * (size_t)S->ord[q];
+        for (int a = 0; a < 3; a++) {
+            if (to_rank) to[e + a] = from[f + a];
+            else to[f + a] = from[e + a];
+        }
+    }
+    if (S->wall) to[3 * nm] = from[3 * nm];
+}
+
+/* The public sweeps take and return particle order; in the multicolour order they permute in
+ * and out around the rank-order kernels (sj_ssor_solve works in rank order throughout). */
+void sj_ssor_forward(sj_ssor *S, const double *v, double *w)
+{
+    if (S->order != SJ_SSOR_COLOUR) {
+        forward(S, v, w, NULL);
+        return;
+    }
+    mc_permute(S, v, S->pv, 1);
+    mc_forward(S, S->pv, S->pw, NULL);
+    mc_permute(S, S->pw, w, 0);
+}
+
+void sj_ssor_backward(const sj_ssor *S, const double *v, double *t)
+{
+    if (S->order != SJ_SSOR_COLOUR) {
+        backward(S, v, t, NULL);
+        return;
+    }
+    mc_permute(S, v, S->pv, 1);
+    mc_backward(S, S->pv, S->pw);
+    mc_permute(S, S->pw, t, 0);
+}
 
 void sj_ssor_upper_mul(const sj_ssor *S, const double *restrict x, double *restrict y)
 {
+    if (S->order == SJ_SSOR_COLOUR) {
+        mc_permute(S, x, S->pv, 1);
+        mc_upper_mul(S, S->pv, S->pw);
+        mc_permute(S, S->pw, y, 0);
+        return;
+    }
     sj_bjacobi3_apply((void *)&S->Dpk, x, y); /* D x */
     const double xw = S->wall ? x[3 * S->nm] : 0.0;
     const int32_t *ccol = (const int32_t *)S->ccol;
@@ -271,6 +678,12 @@ void sj_ssor_dmul(void *ctx, const double *r, double *z)
 void sj_ssor_eisenstat_apply(void *ctx, const double *v, double *y)
 {
     sj_ssor *S = ctx;
+    if (S->order == SJ_SSOR_COLOUR) {
+        mc_permute(S, v, S->pv, 1);
+        mc_eisenstat(S, S->pv, S->pw);
+        mc_permute(S, S->pw, y, 0);
+        return;
+    }
     backward(S, v, S->t, S->s); /* t = Lt^-T v, s = v - D t */
     forward(S, S->s, y, S->t);  /* y = Lt^-1 s + t */
 }
@@ -309,23 +722,36 @@ sj_pcg_reason sj_ssor_solve(sj_ssor *S, const sj_op *op, const sj_pcg_opts *o, c
         return res->reason = SJ_PCG_CONVERGED;
     }
     double *bh = S->bh, *yh = S->yh, *r = S->s; /* r: the true residual (s is free here) */
-    sj_ssor_forward(S, b, bh);
-    sj_ssor_upper_mul(S, x, yh);
+    const int mc = S->order == SJ_SSOR_COLOUR; /* then CG runs in the rank order */
+    if (mc) {
+        mc_permute(S, b, S->pv, 1);
+        mc_forward(S, S->pv, bh, NULL);
+        mc_permute(S, x, S->px, 1);
+        mc_upper_mul(S, S->px, yh);
+    } else {
+        sj_ssor_forward(S, b, bh);
+        sj_ssor_upper_mul(S, x, yh);
+    }
     sj_pcg_opts oh = *o;
     sj_pcg_reason why = SJ_PCG_CONVERGED;
     double relres = INFINITY;
     for (int pass = 0; pass < 3; pass++) {
         sj_pcg_result rh;
         /* z = D r as the block "inverse" of PCG's fused block-Jacobi update */
-        why = sj_pcg_solve(&oh, n, sj_ssor_eisenstat_apply, S, sj_bjacobi3_apply, &S->Dpk, bh, yh,
-                           &rh, w);
+        why = sj_pcg_solve(&oh, n, mc ? mc_eisenstat : sj_ssor_eisenstat_apply, S,
+                           sj_bjacobi3_apply, mc ? &S->Dpc : &S->Dpk, bh, yh, &rh, w);
         res->iterations += rh.iterations;
         res->restarts += rh.restarts;
         res->applies_A += rh.applies_A;
         res->applies_M += rh.applies_M;
         if (pass == 0) res->relres0 = rh.relres0;
         res->relres_rec = rh.relres_rec;
-        sj_ssor_backward(S, yh, x);
+        if (mc) {
+            mc_backward(S, yh, S->px);
+            mc_permute(S, S->px, x, 0);
+        } else {
+            sj_ssor_backward(S, yh, x);
+        }
         if (why == SJ_PCG_NAN || why == SJ_PCG_BADARG) break;
         sj_op_apply((void *)op, x, r);
         res->applies_A++;

@@ -20,7 +20,18 @@
  *   D (packed), Dw; Dinv             the diagonal blocks and their block-Jacobi inverses
  * 72 bytes per block; a sweep reads each block once (9 multiply-adds).
  *
- * The sweeps run in index order, serially (a multicolour order would make them parallel).
+ * The order of the sweeps (sj_ssor_order):
+ *   SJ_SSOR_NATURAL   index order, serial (the Morton order of the particles)
+ *   SJ_SSOR_COLOUR    multicolour: a greedy colouring of the block graph, colour by colour, the
+ *                     rows of one colour in parallel (no block couples two of them); both
+ *                     orientations of every block are stored again in sweep order (144 bytes
+ *                     per block) at every build; the colouring is made again only when the
+ *                     block graph changed (a pair-list rebuild, a pair crossing the cutoff, a
+ *                     contact made or lost). A different preconditioner from the natural one
+ *                     (other iterates), deterministic for a fixed thread count. sj_ssor_solve
+ *                     runs CG in the sweep order (vectors permuted once per solve); the
+ *                     functions below take and return particle order either way.
+ *
  *   sj_ssor_apply_ref   z = M^-1 r = Lt^-T D Lt^-1 r, the plain SSOR preconditioner: with
  *                       sj_op_apply in sj_pcg_solve it is the readable twin of the Eisenstat
  *                       solve (the same iterates in exact arithmetic)
@@ -33,7 +44,10 @@
 #include "solver/operator.h"
 #include "solver/pcg.h"
 
+typedef enum { SJ_SSOR_NATURAL = 0, SJ_SSOR_COLOUR = 1 } sj_ssor_order;
+
 typedef struct sj_ssor {
+    sj_ssor_order order;
     int nm, n, wall;        /* mobile particles, unknowns 3 nm + wall */
     /* the operator's mobile-mobile pairs, already a CSR by the lower index (sj_op rowp, j) */
     const int *rowp;        /* borrowed from the operator: nm + 1 */
@@ -55,15 +69,35 @@ typedef struct sj_ssor {
     double *t, *s, *bh, *yh;/* n-vectors: scratch, the transformed rhs and unknown */
     double *acc;
     int cap_n;
+    /* SJ_SSOR_COLOUR: ncol colours, the particles in sweep ("rank") order ord, rank its inverse
+     * (colour c: ranks cptr[c] .. cptr[c + 1]); row q of the sweep (particle ord[q]) holds the
+     * blocks (ord[q], ord[fcol[k]]) fB[9 k] for k in frow[q] .. frow[q + 1], the earlier
+     * colours' before fmid[q]; pinv, pD (in Dpc), pu: D^-1, D and u in rank order; wp the
+     * forward sweep's own result (read by later colours); pv, pw, px rank-order scratch */
+    int ncol;
+    int *colour, *ord, *rank, *cptr, *frow, *fmid;
+    int32_t *fcol;
+    double *fB, *wp, *pv, *pw, *px, *pinv, *pD, *pu;
+    sj_bjacobi3 Dpc;
+    int *src;               /* entry k copies edge src[k] >> 1, transposed when src[k] is odd */
+    int g_nm, g_np, g_nc;   /* the graph of the colouring (the CSRs it was made from) */
+    int *g_rowp, *g_crowp, *g_ccol;
+    int32_t *g_col;
+    long long n_colourings; /* colourings made (builds on an unchanged graph reuse the last) */
+    int *adjp, *adjn, *adje, *mark; /* build scratch: the block graph's adjacency */
+    int cap_col, cap_ord, cap_rank, cap_cptr, cap_frow, cap_fmid, cap_fcol, cap_fB, cap_wp;
+    int cap_pv, cap_pw, cap_px, cap_pinv, cap_pD, cap_pu;
+    int cap_adjp, cap_adjn, cap_adje, cap_mark, cap_src, cap_g_rowp, cap_g_crowp, cap_g_col;
+    int cap_g_ccol;
 } sj_ssor;
 
 /* Build the blocks of op (after sj_op_build and sj_op_set_stiffness) with the diagonal blocks D
  * (sj_op_diag_blocks: 9 nm values and wall_diag; copied, packed) and their inverses P
  * (sj_bjacobi3_build of the same D; borrowed, like op's pair index: both must outlive the
- * solves). Buffers are reused and grown.
+ * solves), in the sweep order given. Buffers are reused and grown; S starts zeroed.
  * Returns SJ_OK, or SJ_ERR_NOMEM / SJ_ERR_INPUT (sizes that do not match) in st. */
 int sj_ssor_build(sj_ssor *S, const sj_op *op, const double *D, double wall_diag,
-                  const sj_bjacobi3 *P, sj_status *st);
+                  const sj_bjacobi3 *P, sj_ssor_order order, sj_status *st);
 void sj_ssor_free(sj_ssor *S);
 
 /* w = Lt^-1 v (forward sweep) and t = Lt^-T v (backward sweep); w, t may not alias v. */

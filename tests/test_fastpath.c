@@ -430,7 +430,7 @@ typedef struct ssor_case {
     sj_ssor S;
 } ssor_case;
 
-static void ssor_case_make(ssor_case *c, int kind, int n, int contacts)
+static void ssor_case_make(ssor_case *c, int kind, int n, int contacts, sj_ssor_order order)
 {
     memset(c, 0, sizeof *c);
     c->s = make_state(kind, n);
@@ -464,7 +464,7 @@ static void ssor_case_make(ssor_case *c, int kind, int n, int contacts)
     c->P = sj_bjacobi3_alloc(nm, c->op.wall_dof);
     assert_int_equal(sj_bjacobi3_build(c->P, c->D, c->wd, NULL), SJ_OK);
     sj_status st = SJ_STATUS_INIT;
-    if (sj_ssor_build(&c->S, &c->op, c->D, c->wd, c->P, &st)) fail_msg("%s", st.msg);
+    if (sj_ssor_build(&c->S, &c->op, c->D, c->wd, c->P, order, &st)) fail_msg("%s", st.msg);
 }
 
 static void ssor_case_free(ssor_case *c)
@@ -479,14 +479,17 @@ static void ssor_case_free(ssor_case *c)
 /* The algebra: the sweeps invert Lt and Lt^T, the stored blocks are those of the operator
  * (Rh v by Eisenstat equals Lt^-1 (R (Lt^-T v)) with the matrix-free R), and the SSOR
  * preconditioner is symmetric positive definite. Walls (top-wall unknown) and Lees-Edwards, with
- * and without implicit contact blocks. */
+ * and without implicit contact blocks, in the natural and the multicolour order; for the latter
+ * also that the colouring is proper (no stored block inside a colour) and that every block sits
+ * in the sweep rows of both its particles. */
 static void test_ssor_algebra(void **state)
 {
     (void)state;
     const int kinds[2] = {ST_WALLS_CONTACT, ST_LE_CONTACT};
-    for (int u = 0; u < 4; u++) {
+    for (int u = 0; u < 8; u++) {
         ssor_case c;
-        ssor_case_make(&c, kinds[u % 2], 300, u / 2);
+        const sj_ssor_order order = u < 4 ? SJ_SSOR_NATURAL : SJ_SSOR_COLOUR;
+        ssor_case_make(&c, kinds[u % 2], 300, (u / 2) % 2, order);
         const int nd = c.op.n_dof;
         double *x = vec(nd), *v = vec(nd), *y = vec(nd), *z = vec(nd), *t = vec(nd);
         uint64_t rs = 17 + (uint64_t)u;
@@ -504,24 +507,125 @@ static void test_ssor_algebra(void **state)
         sj_ssor_apply_ref(&c.S, v, z);
         double vMx = dot(nd, v, y), xMv = dot(nd, x, z), xMx = dot(nd, x, y);
         double e3 = fabs(vMx - xMv) / fabs(xMx);
-        print_message("  %s%s: %d blocks; Lt^-T Lt^T %.1e, Eisenstat vs explicit %.1e, "
-                      "M^-1 asymmetry %.1e\n", st_name[kinds[u % 2]], u / 2 ? " + springs" : "",
+        print_message("  %s%s, %s order: %d blocks; Lt^-T Lt^T %.1e, Eisenstat vs explicit "
+                      "%.1e, M^-1 asymmetry %.1e\n", st_name[kinds[u % 2]],
+                      (u / 2) % 2 ? " + springs" : "", order ? "colour" : "natural",
                       c.S.np + c.S.nc, e1, e2, e3);
         assert_true(e1 <= 1e-12);
         assert_true(e2 <= 1e-11);
         assert_true(e3 <= 1e-11);
         assert_true(xMx > 0.0);
+        if (order == SJ_SSOR_COLOUR) {
+            const sj_ssor *S = &c.S;
+            int seen = 0;
+            for (int q = 0; q < S->nm; q++) {
+                const int i = S->ord[q];
+                assert_true(q == 0 || S->colour[S->ord[q - 1]] <= S->colour[i]);
+                for (int k = S->frow[q]; k < S->frow[q + 1]; k++) {
+                    const int j = S->ord[S->fcol[k]];
+                    assert_int_not_equal(S->colour[j], S->colour[i]);
+                    assert_true((S->colour[j] < S->colour[i]) == (k < S->fmid[q]));
+                }
+                seen += S->frow[q + 1] - S->frow[q];
+            }
+            assert_int_equal(seen, 2 * (S->np + S->nc));
+            print_message("    %d colours\n", S->ncol);
+        }
         free(x); free(v); free(y); free(z); free(t);
+        ssor_case_free(&c);
+    }
+}
+
+/* The multicolour build keeps its colouring while the block graph is unchanged (a rebuild on
+ * the same operator: one colouring, the same apply bitwise) and makes a new one when it changed
+ * (the operator of another state: the apply then equals a fresh build's bitwise). */
+static void test_ssor_colour_reuse(void **state)
+{
+    (void)state;
+    ssor_case a, b;
+    ssor_case_make(&a, ST_LE_CONTACT, 300, 1, SJ_SSOR_COLOUR);
+    ssor_case_make(&b, ST_WALLS_CONTACT, 300, 1, SJ_SSOR_COLOUR);
+    sj_status st = SJ_STATUS_INIT;
+    int nd = a.op.n_dof;
+    double *v = vec(nd + 1), *y1 = vec(nd + 1), *y2 = vec(nd + 1);
+    uint64_t rs = 9;
+    vrand(nd, v, &rs);
+    sj_ssor_eisenstat_apply(&a.S, v, y1);
+    assert_int_equal(sj_ssor_build(&a.S, &a.op, a.D, a.wd, a.P, SJ_SSOR_COLOUR, &st), SJ_OK);
+    assert_int_equal(a.S.n_colourings, 1);
+    sj_ssor_eisenstat_apply(&a.S, v, y2);
+    assert_memory_equal(y1, y2, (size_t)nd * sizeof(double));
+    /* a's solver object on b's operator: recoloured, and as b's own */
+    assert_int_equal(sj_ssor_build(&a.S, &b.op, b.D, b.wd, b.P, SJ_SSOR_COLOUR, &st), SJ_OK);
+    assert_int_equal(a.S.n_colourings, 2);
+    nd = b.op.n_dof;
+    double *w = vec(nd), *z1 = vec(nd), *z2 = vec(nd);
+    vrand(nd, w, &rs);
+    sj_ssor_eisenstat_apply(&a.S, w, z1);
+    sj_ssor_eisenstat_apply(&b.S, w, z2);
+    assert_memory_equal(z1, z2, (size_t)nd * sizeof(double));
+    print_message("  colourings: %lld after a rebuild on the same graph and one on another\n",
+                  a.S.n_colourings);
+    free(v); free(y1); free(y2); free(w); free(z1); free(z2);
+    ssor_case_free(&a);
+    ssor_case_free(&b);
+}
+
+/* The multicolour sweeps on 1 and 2 threads: each row is computed by one thread from the same
+ * values whatever the split, so Lees-Edwards (no wall row) is bitwise the same; the walls' wall
+ * row sums the threads' shares, so it agrees to rounding; the whole solve converges on both to
+ * the same solution. N = 1600 (the threaded size). */
+static void test_ssor_colour_threads(void **state)
+{
+    (void)state;
+    const int kinds[2] = {ST_LE_CONTACT, ST_WALLS_CONTACT};
+    for (int u = 0; u < 2; u++) {
+        ssor_case c;
+        ssor_case_make(&c, kinds[u], 1600, 1, SJ_SSOR_COLOUR);
+        const int nd = c.op.n_dof;
+        double *v = vec(nd), *y1 = vec(nd), *y2 = vec(nd);
+        uint64_t rs = 5;
+        vrand(nd, v, &rs);
+        const int T0 = omp_get_max_threads();
+        omp_set_num_threads(1);
+        sj_ssor_eisenstat_apply(&c.S, v, y1);
+        omp_set_num_threads(2);
+        sj_ssor_eisenstat_apply(&c.S, v, y2);
+        omp_set_num_threads(T0);
+        const double e = rel_diff(nd, y1, y2);
+        print_message("  %s: %d colours, Eisenstat apply 1 vs 2 threads %.1e\n", st_name[kinds[u]],
+                      c.S.ncol, e);
+        if (kinds[u] == ST_LE_CONTACT) assert_memory_equal(y1, y2, (size_t)nd * sizeof(double));
+        else assert_true(e <= 1e-14);
+        /* the whole solve on 1 and 2 threads: converged, the same solution to the tolerance */
+        sj_pcg_work *w = sj_pcg_work_alloc(nd);
+        sj_pcg_opts o = sj_pcg_defaults();
+        o.tol = 1e-10;
+        o.maxit = 20000;
+        sj_pcg_result r1, r2;
+        memset(y1, 0, (size_t)nd * sizeof(double));
+        memset(y2, 0, (size_t)nd * sizeof(double));
+        omp_set_num_threads(1);
+        assert_int_equal(sj_ssor_solve(&c.S, &c.op, &o, c.s->w.b, y1, &r1, w), SJ_PCG_CONVERGED);
+        omp_set_num_threads(2);
+        assert_int_equal(sj_ssor_solve(&c.S, &c.op, &o, c.s->w.b, y2, &r2, w), SJ_PCG_CONVERGED);
+        omp_set_num_threads(T0);
+        print_message("    solve: %d / %d iterations on 1 / 2 threads, solutions differ by %.1e\n",
+                      r1.iterations, r2.iterations, rel_diff(nd, y1, y2));
+        assert_true(r1.relres < o.tol && r2.relres < o.tol);
+        assert_true(rel_diff(nd, y1, y2) < 1e-8);
+        sj_pcg_work_free(&w);
+        free(v); free(y1); free(y2);
         ssor_case_free(&c);
     }
 }
 
 /* Eisenstat-SSOR CG recovers the CHOLMOD solution in fewer iterations than block-Jacobi, and its
  * readable twin (plain SSOR as the preconditioner of the matrix-free R) takes the same path. */
-static void ssor_recovers_cholmod(int kind)
+static void ssor_recovers_cholmod(int kind, sj_ssor_order order)
 {
     ssor_case c;
-    ssor_case_make(&c, kind, 300, 0);
+    ssor_case_make(&c, kind, 300, 0, order);
     const int nd = c.op.n_dof;
     sj_pcg_work *w = sj_pcg_work_alloc(nd);
     sj_pcg_opts o = sj_pcg_defaults();
@@ -535,9 +639,10 @@ static void ssor_recovers_cholmod(int kind)
     assert_int_equal(sj_pcg_solve(&o, nd, sj_op_apply, &c.op, sj_bjacobi3_apply, c.P, c.s->w.b,
                                   xb, &rbj, w), SJ_PCG_CONVERGED);
     double e = rel_diff(nd, x, c.s->x), er = rel_diff(nd, xr, c.s->x);
-    print_message("  %s: Eisenstat-SSOR %d iterations (true residual %.1e), SSOR twin %d, "
-                  "block-Jacobi %d; |x - x_cholmod| / |x_cholmod| = %.1e, twin %.1e\n",
-                  st_name[kind], res.iterations, res.relres, rref.iterations, rbj.iterations, e, er);
+    print_message("  %s, %s order: Eisenstat-SSOR %d iterations (true residual %.1e), SSOR twin "
+                  "%d, block-Jacobi %d; |x - x_cholmod| / |x_cholmod| = %.1e, twin %.1e\n",
+                  st_name[kind], order ? "colour" : "natural", res.iterations, res.relres,
+                  rref.iterations, rbj.iterations, e, er);
     assert_true(res.relres < o.tol);
     assert_true(e <= 1e-8 && er <= 1e-8);
     assert_true(res.iterations < rbj.iterations);
@@ -553,13 +658,15 @@ static void ssor_recovers_cholmod(int kind)
 static void test_ssor_recovers_cholmod_walls(void **state)
 {
     (void)state;
-    ssor_recovers_cholmod(ST_WALLS_CONTACT);
+    ssor_recovers_cholmod(ST_WALLS_CONTACT, SJ_SSOR_NATURAL);
+    ssor_recovers_cholmod(ST_WALLS_CONTACT, SJ_SSOR_COLOUR);
 }
 
 static void test_ssor_recovers_cholmod_le(void **state)
 {
     (void)state;
-    ssor_recovers_cholmod(ST_LE_CONTACT);
+    ssor_recovers_cholmod(ST_LE_CONTACT, SJ_SSOR_NATURAL);
+    ssor_recovers_cholmod(ST_LE_CONTACT, SJ_SSOR_COLOUR);
 }
 
 /* The one-region PCG (solver/pcg_op.h) against the generic sj_pcg_solve on the same operator and
@@ -574,7 +681,7 @@ static void test_pcg_one_region(void **state)
     const int kinds[3] = {ST_WALLS_CONTACT, ST_LE_CONTACT, ST_LE_CONTACT};
     for (int u = 0; u < 3; u++) {
         ssor_case c;
-        ssor_case_make(&c, kinds[u], 1600, u < 2);
+        ssor_case_make(&c, kinds[u], 1600, u < 2, SJ_SSOR_NATURAL);
         const int nd = c.op.n_dof;
         sj_pcg_work *w = sj_pcg_work_alloc(nd);
         sj_pcg_opts o = sj_pcg_defaults();
@@ -732,6 +839,8 @@ int main(void)
         cmocka_unit_test(test_pcg_recovers_cholmod_walls),
         cmocka_unit_test(test_pcg_recovers_cholmod_le),
         cmocka_unit_test(test_ssor_algebra),
+        cmocka_unit_test(test_ssor_colour_threads),
+        cmocka_unit_test(test_ssor_colour_reuse),
         cmocka_unit_test(test_pcg_one_region),
         cmocka_unit_test(test_ssor_recovers_cholmod_walls),
         cmocka_unit_test(test_ssor_recovers_cholmod_le),

@@ -88,9 +88,14 @@ static void set_pair_size(sj_sim *s)
     sj_sim_derive(s);
 }
 
-static void compare_paths(const char *geom, int pair_size, const char *fast)
+/* fast (with ssor_order = order when not NULL) against cholmod over 60 steps */
+static void compare_paths(const char *geom, int pair_size, const char *fast, const char *order)
 {
     sj_sim *a = make(geom, fast, 300), *b = make(geom, "cholmod", 300);
+    if (order) {
+        snprintf(a->prm.ssor_order, sizeof a->prm.ssor_order, "%s", order);
+        sj_sim_derive(a);
+    }
     if (pair_size) {
         set_pair_size(a);
         set_pair_size(b);
@@ -142,19 +147,30 @@ static void compare_paths(const char *geom, int pair_size, const char *fast)
     sj_sim_free(b); free(b);
 }
 
-static void test_pcg_trajectory_walls(void **state) { (void)state; compare_paths("walls", 0, "pcg"); }
-static void test_pcg_trajectory_le(void **state) { (void)state; compare_paths("lees_edwards", 0, "pcg"); }
+static void test_pcg_trajectory_walls(void **state)
+{
+    (void)state;
+    compare_paths("walls", 0, "pcg", NULL);
+}
+static void test_pcg_trajectory_le(void **state)
+{
+    (void)state;
+    compare_paths("lees_edwards", 0, "pcg", NULL);
+}
 static void test_pcg_trajectory_pair_size(void **state)
 {
     (void)state;
-    compare_paths("lees_edwards", 1, "pcg");
+    compare_paths("lees_edwards", 1, "pcg", NULL);
 }
-/* SSOR-CG (what solver = auto runs on one thread at small N) along the same trajectories */
+/* SSOR-CG (what solver = auto runs on one thread at small N) along the same trajectories, in
+ * the natural and the multicolour sweep order */
 static void test_ssor_trajectory(void **state)
 {
     (void)state;
-    compare_paths("walls", 0, "pcg_ssor");
-    compare_paths("lees_edwards", 0, "pcg_ssor");
+    compare_paths("walls", 0, "pcg_ssor", "natural");
+    compare_paths("lees_edwards", 0, "pcg_ssor", "natural");
+    compare_paths("walls", 0, "pcg_ssor", "colour");
+    compare_paths("lees_edwards", 0, "pcg_ssor", "colour");
 }
 
 /* a PCG solve that cannot converge (1 iteration allowed) falls back to CHOLMOD, is counted, and
