@@ -571,10 +571,14 @@ static void implicit_contacts(sj_sim *s)
 {
     const sj_pairs *pl = &s->pl;
     const double cfl = s->prm.spring_cfl;
-#pragma omp parallel for schedule(static)
-    for (int q = 0; q < pl->np; q++)
+    int n = 0;
+#pragma omp parallel for schedule(static) reduction(+ : n)
+    for (int q = 0; q < pl->np; q++) {
         s->w.pimp[q] = s->dt_imp > 0.0 && s->w.pst[q] != SJ_CT_NONE &&
                      (cfl <= 0.0 || s->dt_imp > cfl * spring_dt_bound(s, q));
+        n += s->w.pimp[q];
+    }
+    s->n_implicit = n;
 }
 
 /* Force ON pair q's particles of its implicit spring block at lab-frame velocities vi, vj
@@ -924,12 +928,24 @@ static double pcg_tolerance(const sj_sim *s, int nd)
     return fmin(1.0, s->prm.pcg_force_tol * sqrt(fmax2 / bb));
 }
 
-/* The sweep order of pcg_ssor: ssor_order, with auto the serial natural order on one thread and
- * the parallel multicolour order on more. */
+/* solver = auto on one thread: SSOR-CG (serial sweeps) below this many mobile particles, the
+ * block-Jacobi PCG from here. Measured 2026-12-17 (README "SSOR in auto",
+ * bench_step, one pinned thread, medians of 3, ms per step SSOR vs PCG): N = 2000 Lees-Edwards
+ * frictionless 2.69 vs 3.21, frictional 3.69 vs 4.45, walls 2.74 vs 2.71 and 3.55 vs 3.87;
+ * N = 5000 7.07 vs 7.77 and 10.65 vs 14.02; N = 20 000 42.0 vs 29.6 and 64.6 vs 65.1. */
+#define SJ_AUTO_SSOR_MAX_MOBILE 5000
+/* ssor_order = auto on more threads: the multicolour order from this many mobile particles, the
+ * serial natural sweeps below. Between the measured sizes (README "Multicolour SSOR and auto on
+ * more threads": two threads, Lees-Edwards frictional, natural / colour ms per step N = 2000
+ * 4.65 / 5.27, 5000 8.74 / 9.16, 10 000 22.9 / 16.7, 20 000 47.3 / 32.9). */
+#define SJ_AUTO_COLOUR_MIN_MOBILE 7500
+
+/* The sweep order of pcg_ssor: ssor_order, with auto the natural order on one thread. */
 static sj_ssor_order ssor_order_now(const sj_sim *s)
 {
     if (s->ssor_order >= 0) return (sj_ssor_order)s->ssor_order;
-    return omp_get_max_threads() == 1 ? SJ_SSOR_NATURAL : SJ_SSOR_COLOUR;
+    return omp_get_max_threads() == 1 || s->p.n_mob < SJ_AUTO_COLOUR_MIN_MOBILE ? SJ_SSOR_NATURAL
+                                                                               : SJ_SSOR_COLOUR;
 }
 
 /* Fast path: matrix-free R, 3x3 block-Jacobi PCG (or, ssor = 1, SSOR-CG by Eisenstat's trick on
@@ -951,6 +967,9 @@ static int solve_pcg(sj_sim *s, int ssor)
     sj_pcg_reason why;
     if (ssor) { /* the blocks of this step, then Eisenstat */
         SJ_TIMER_START(ssor_setup);
+        /* the multicolour order colours the pair list once per list (every block's pair is in
+         * it until the next rebuild) */
+        sj_ssor_set_superset(&s->sol.ssor, s->pl.np, s->pl.i, s->pl.j, s->n_rebuild);
         int rc = sj_ssor_build(&s->sol.ssor, &s->sol.op, s->w.blocks, s->w.wdiag, s->sol.bj,
                                ssor_order_now(s), &s->fallback_detail);
         SJ_TIMER_STOP(ssor_setup);
@@ -978,21 +997,25 @@ static int solve_pcg(sj_sim *s, int ssor)
  * CHOLMOD is 2.2x faster, N = 1000 PCG 1.9x; Lees-Edwards PCG is already 1.3x faster at
  * N = 600 and CHOLMOD 1.5x at N = 300. */
 #define SJ_AUTO_PCG_MIN_DOF 1800
-/* solver = auto on one thread: SSOR-CG (serial sweeps) below this many mobile particles, the
- * block-Jacobi PCG from here and on more threads. Measured 2026-12-17 (README "SSOR in auto",
- * bench_step, one pinned thread, medians of 3, ms per step SSOR vs PCG): N = 2000 Lees-Edwards
- * frictionless 2.69 vs 3.21, frictional 3.69 vs 4.45, walls 2.74 vs 2.71 and 3.55 vs 3.87;
- * N = 5000 7.07 vs 7.77 and 10.65 vs 14.02; N = 20 000 42.0 vs 29.6 and 64.6 vs 65.1; on two
- * threads at N = 2000 block-Jacobi wins (2.29 vs 2.05, 3.87 vs 3.65). */
-#define SJ_AUTO_SSOR_MAX_MOBILE 5000
+/* solver = auto on more threads: SSOR-CG when at least this fraction of the listed pairs carry
+ * implicit contact blocks (the frictional regime), else the block-Jacobi PCG. The matrix-free
+ * apply adds those blocks serially, the SSOR sweeps hold them like any other block. Measured
+ * 2026-12-17 (README "Multicolour SSOR", two threads, ms per step, pcg / pcg_ssor in the auto
+ * order): Lees-Edwards frictional (37 % of the listed pairs implicit at N = 2000) N = 2000
+ * 5.05 / 4.65, 5000 10.61 / 8.74, 10 000 21.3 / 16.7, 20 000 44.5 / 32.9; walls frictional
+ * (31 %) N = 2000 4.63 / 3.62; frictionless (0-0.3 %) N = 2000 2.13 / 2.79, 20 000 18.5 / 24.7. */
+#define SJ_AUTO_SSOR_IMPLICIT_FRAC 0.1
 
-/* The path of this solve: s->solver, with auto resolved by the size and the thread count. */
+/* The path of this solve: s->solver, with auto resolved by the size, the thread count and the
+ * share of implicit contact blocks. */
 static int solver_now(const sj_sim *s, int nd)
 {
     if (s->solver != SJ_SOLVER_AUTO) return s->solver;
     if (nd < SJ_AUTO_PCG_MIN_DOF) return SJ_SOLVER_CHOLMOD;
-    return omp_get_max_threads() == 1 && s->p.n_mob < SJ_AUTO_SSOR_MAX_MOBILE ? SJ_SOLVER_PCG_SSOR
-                                                                              : SJ_SOLVER_PCG;
+    if (omp_get_max_threads() == 1)
+        return s->p.n_mob < SJ_AUTO_SSOR_MAX_MOBILE ? SJ_SOLVER_PCG_SSOR : SJ_SOLVER_PCG;
+    return s->n_implicit >= SJ_AUTO_SSOR_IMPLICIT_FRAC * s->pl.np ? SJ_SOLVER_PCG_SSOR
+                                                                   : SJ_SOLVER_PCG;
 }
 
 int sj_sim_solve(sj_sim *s, sj_status *st)

@@ -95,7 +95,7 @@ static void add_other(sj_ssor *S, const sj_lub_coef *c, double nx, double ny, in
         for (int b = 0; b < 3; b++) Bk[3 * a + b] = i < j ? B[3 * a + b] : B[3 * b + a];
 }
 
-static int build_colour(sj_ssor *S);
+static int build_colour(sj_ssor *S, const sj_op *op);
 
 int sj_ssor_build(sj_ssor *S, const sj_op *op, const double *D, double wall_diag,
                   const sj_bjacobi3 *P, sj_ssor_order order, sj_status *st)
@@ -128,8 +128,9 @@ int sj_ssor_build(sj_ssor *S, const sj_op *op, const double *D, double wall_diag
         double *q = S->Dpk.inv + 6 * (size_t)r;
         q[0] = Dr[0]; q[1] = Dr[1]; q[2] = Dr[2]; q[3] = Dr[4]; q[4] = Dr[5]; q[5] = Dr[8];
     }
-    /* the stream's mobile-mobile pairs, in stream order (a CSR by i already) */
-    for (int p = 0; p < np; p++) {
+    /* the stream's mobile-mobile pairs, in stream order (a CSR by i already); the colour
+     * order writes them straight into its own rows (build_colour) */
+    for (int p = 0; p < (order == SJ_SSOR_NATURAL ? np : 0); p++) {
         sj_lub_coef c;
         sj_op_pair_coef(op, p, &c);
         offdiag(&c, op->nx[p], op->ny[p], S->B + 9 * (size_t)p);
@@ -153,9 +154,19 @@ int sj_ssor_build(sj_ssor *S, const sj_op *op, const double *D, double wall_diag
         S->ccol[q] = S->tmp_c[k];
         memcpy(S->cB + 9 * (size_t)q, S->tmp_B + 9 * (size_t)k, 9 * sizeof(double));
     }
-    if (order == SJ_SSOR_COLOUR && build_colour(S))
+    if (order == SJ_SSOR_COLOUR && build_colour(S, op))
         return sj_fail(st, SJ_ERR_NOMEM, "out of memory for the SSOR colouring (%d pairs)", np);
     return SJ_OK;
+}
+
+/* The threads of the multicolour kernels. With one, the kernels run their loops outside any
+ * parallel region: a team of one still pays for every worksharing loop's implicit barrier
+ * (1.3 us each on the 2-core CI VM, README "SSOR in auto"), ten of them per Eisenstat apply. */
+static int mc_threads(const sj_ssor *S)
+{
+    if (S->n < SJ_PCG_PAR_MIN) return 1;
+    int t = omp_get_max_threads();
+    return t < SJ_PCG_MAX_THREADS ? t : SJ_PCG_MAX_THREADS;
 }
 
 /* ---- multicolour order ----------------------------------------------------------------------
@@ -180,13 +191,8 @@ static int fit(void *pp, int *cap, size_t n, size_t sz)
     return *p == NULL;
 }
 
-/* The block of edge e (stream pair e < np, else contact block e - np): block (lo, hi). */
-static inline const double *edge_block(const sj_ssor *S, int e)
-{
-    return e < S->np ? S->B + 9 * (size_t)e : S->cB + 9 * (size_t)(e - S->np);
-}
-
-/* Is the block graph the one of the last colouring (the same stream CSR and contact CSR)? */
+/* Is the block graph the one the sweep structure was made from (the same stream CSR and contact
+ * CSR)? */
 static int same_graph(const sj_ssor *S)
 {
     const int nm = S->nm;
@@ -197,60 +203,50 @@ static int same_graph(const sj_ssor *S)
            !memcmp(S->g_ccol, S->ccol, (size_t)S->nc * sizeof(int));
 }
 
-/* The colouring, the sweep order and the full CSR's structure (fcol, and src: the edge and
- * orientation each entry copies), with a copy of the graph they belong to. */
-static int colour_graph(sj_ssor *S)
+/* Does the colouring separate the two ends of every block of this build? */
+static int proper(const sj_ssor *S)
 {
-    const int nm = S->nm, np = S->np, E = np + S->nc;
+    for (int r = 0; r < S->nm; r++) {
+        const int c = S->colour[r];
+        for (int p = S->rowp[r]; p < S->rowp[r + 1]; p++)
+            if (S->colour[S->col[p]] == c) return 0;
+        for (int q = S->crowp[r]; q < S->crowp[r + 1]; q++)
+            if (S->colour[S->ccol[q]] == c) return 0;
+    }
+    return 1;
+}
+
+/* Greedy colouring of the graph of ne edges (ei[e], ej[e]) between the nm particles (edges with
+ * an end outside [0, nm) skipped), then the sweep order: ord, rank, cptr. */
+static int colour_edges(sj_ssor *S, int ne, const int *ei, const int *ej)
+{
+    const int nm = S->nm;
     if (fit(&S->colour, &S->cap_col, (size_t)nm + 1, sizeof(int)) ||
         fit(&S->ord, &S->cap_ord, (size_t)nm + 1, sizeof(int)) ||
         fit(&S->rank, &S->cap_rank, (size_t)nm + 1, sizeof(int)) ||
-        fit(&S->fmid, &S->cap_fmid, (size_t)nm + 1, sizeof(int)) ||
         fit(&S->adjp, &S->cap_adjp, (size_t)nm + 2, sizeof(int)) ||
-        fit(&S->frow, &S->cap_frow, (size_t)nm + 2, sizeof(int)) ||
-        fit(&S->adjn, &S->cap_adjn, 2 * (size_t)E + 1, sizeof(int)) ||
-        fit(&S->adje, &S->cap_adje, 2 * (size_t)E + 1, sizeof(int)) ||
-        fit(&S->fcol, &S->cap_fcol, 2 * (size_t)E + 1, sizeof(int32_t)) ||
-        fit(&S->src, &S->cap_src, 2 * (size_t)E + 1, sizeof(int)) ||
-        fit(&S->g_rowp, &S->cap_g_rowp, (size_t)nm + 1, sizeof(int)) ||
-        fit(&S->g_crowp, &S->cap_g_crowp, (size_t)nm + 1, sizeof(int)) ||
-        fit(&S->g_col, &S->cap_g_col, (size_t)np + 1, sizeof(int32_t)) ||
-        fit(&S->g_ccol, &S->cap_g_ccol, (size_t)S->nc + 1, sizeof(int)))
+        fit(&S->adjn, &S->cap_adjn, 2 * (size_t)ne + 1, sizeof(int)))
         return 1;
-    /* the adjacency, both directions: neighbour and edge of each */
     int *adjp = S->adjp;
     memset(adjp, 0, (size_t)(nm + 2) * sizeof(int));
-    for (int r = 0; r < nm; r++) {
-        for (int p = S->rowp[r]; p < S->rowp[r + 1]; p++) {
-            adjp[r + 2]++;
-            adjp[S->col[p] + 2]++;
-        }
-        for (int q = S->crowp[r]; q < S->crowp[r + 1]; q++) {
-            adjp[r + 2]++;
-            adjp[S->ccol[q] + 2]++;
-        }
+    for (int e = 0; e < ne; e++) {
+        const int i = ei[e], j = ej[e];
+        if (i < 0 || j < 0 || i >= nm || j >= nm || i == j) continue;
+        adjp[i + 2]++;
+        adjp[j + 2]++;
     }
     int maxdeg = 0;
     for (int r = 0; r < nm; r++) {
         if (adjp[r + 2] > maxdeg) maxdeg = adjp[r + 2];
         adjp[r + 2] += adjp[r + 1];
     }
-    /* adjp[r + 1] is the fill position of row r here, its end after the fill */
-    for (int r = 0; r < nm; r++) {
-        for (int p = S->rowp[r]; p < S->rowp[r + 1]; p++) {
-            const int j = S->col[p];
-            int a = adjp[r + 1]++, b = adjp[j + 1]++;
-            S->adjn[a] = j; S->adje[a] = p;
-            S->adjn[b] = r; S->adje[b] = p;
-        }
-        for (int q = S->crowp[r]; q < S->crowp[r + 1]; q++) {
-            const int j = S->ccol[q];
-            int a = adjp[r + 1]++, b = adjp[j + 1]++;
-            S->adjn[a] = j; S->adje[a] = np + q;
-            S->adjn[b] = r; S->adje[b] = np + q;
-        }
+    for (int e = 0; e < ne; e++) { /* adjp[r + 1]: the fill position of row r, then its end */
+        const int i = ei[e], j = ej[e];
+        if (i < 0 || j < 0 || i >= nm || j >= nm || i == j) continue;
+        S->adjn[adjp[i + 1]++] = j;
+        S->adjn[adjp[j + 1]++] = i;
     }
-    /* greedy colouring: mark[c] = r when a neighbour of r has colour c */
+    /* greedy, in index order: mark[c] = r when a neighbour of r has colour c */
     if (fit(&S->mark, &S->cap_mark, (size_t)maxdeg + 2, sizeof(int))) return 1;
     for (int c = 0; c < maxdeg + 2; c++) S->mark[c] = -1;
     int ncol = 0;
@@ -270,42 +266,122 @@ static int colour_graph(sj_ssor *S)
     for (int c = 0; c < ncol; c++) S->cptr[c + 2] += S->cptr[c + 1];
     for (int r = 0; r < nm; r++) S->ord[S->cptr[S->colour[r] + 1]++] = r; /* stable */
     for (int q = 0; q < nm; q++) S->rank[S->ord[q]] = q;
-    /* the rows in sweep order: earlier neighbours, then later ones; columns as ranks */
-    int k = 0;
-    S->frow[0] = 0;
-    for (int q = 0; q < nm; q++) {
-        const int i = S->ord[q], ci = S->colour[i];
-        for (int part = 0; part < 2; part++) {
-            if (part) S->fmid[q] = k;
-            for (int a = adjp[i]; a < adjp[i + 1]; a++) {
-                const int j = S->adjn[a];
-                if ((S->colour[j] < ci) != (part == 0)) continue;
-                S->src[k] = 2 * S->adje[a] + (i > j); /* odd: the transpose of block (lo, hi) */
-                S->fcol[k++] = S->rank[j];
-            }
-        }
-        S->frow[q + 1] = k;
-    }
     S->ncol = ncol;
     S->g_nm = nm;
+    S->n_colourings++;
+    return 0;
+}
+
+/* The colouring of this build's own block graph (no superset given, or it did not cover it). */
+static int colour_blocks(sj_ssor *S)
+{
+    const int nm = S->nm, E = S->np + S->nc;
+    if (fit(&S->ei, &S->cap_ei, (size_t)E + 1, sizeof(int)) ||
+        fit(&S->ej, &S->cap_ej, (size_t)E + 1, sizeof(int)))
+        return 1;
+    int e = 0;
+    for (int r = 0; r < nm; r++) {
+        for (int p = S->rowp[r]; p < S->rowp[r + 1]; p++) { S->ei[e] = r; S->ej[e++] = S->col[p]; }
+        for (int q = S->crowp[r]; q < S->crowp[r + 1]; q++) { S->ei[e] = r; S->ej[e++] = S->ccol[q]; }
+    }
+    return colour_edges(S, E, S->ei, S->ej);
+}
+
+/* The full CSR's structure in sweep order for this build's blocks under the current colouring:
+ * fcol (ranks), frow, fmid, and eslot (the two entries of each edge: its block in the row of its
+ * lower particle index, the transpose in the other's); and a copy of the graph it belongs to. */
+static int sweep_structure(sj_ssor *S)
+{
+    const int nm = S->nm, np = S->np, E = np + S->nc;
+    if (fit(&S->fmid, &S->cap_fmid, (size_t)nm + 1, sizeof(int)) ||
+        fit(&S->frow, &S->cap_frow, (size_t)nm + 2, sizeof(int)) ||
+        fit(&S->fcol, &S->cap_fcol, 2 * (size_t)E + 1, sizeof(int32_t)) ||
+        fit(&S->eslot, &S->cap_eslot, 2 * (size_t)E + 1, sizeof(int)) ||
+        fit(&S->g_rowp, &S->cap_g_rowp, (size_t)nm + 1, sizeof(int)) ||
+        fit(&S->g_crowp, &S->cap_g_crowp, (size_t)nm + 1, sizeof(int)) ||
+        fit(&S->g_col, &S->cap_g_col, (size_t)np + 1, sizeof(int32_t)) ||
+        fit(&S->g_ccol, &S->cap_g_ccol, (size_t)S->nc + 1, sizeof(int)))
+        return 1;
+    /* row lengths in rank order: frow[q + 2] counts, then the earlier part's fill position
+     * (fmid) and the later part's (frow[q + 1]) as the entries go in */
+    int *frow = S->frow, *fmid = S->fmid;
+    memset(frow, 0, (size_t)(nm + 2) * sizeof(int));
+    memset(fmid, 0, (size_t)nm * sizeof(int));
+    const int *rank = S->rank;
+    for (int r = 0; r < nm; r++) { /* lo = r earlier than hi: hi's row gets an earlier entry */
+        for (int p = S->rowp[r]; p < S->rowp[r + 1]; p++) {
+            const int a = rank[r], b = rank[S->col[p]];
+            frow[a + 2]++; frow[b + 2]++;
+            fmid[a < b ? b : a]++;
+        }
+        for (int q = S->crowp[r]; q < S->crowp[r + 1]; q++) {
+            const int a = rank[r], b = rank[S->ccol[q]];
+            frow[a + 2]++; frow[b + 2]++;
+            fmid[a < b ? b : a]++;
+        }
+    }
+    for (int q = 0; q < nm; q++) frow[q + 2] += frow[q + 1];
+    /* frow[q + 1] = the start of row q; its earlier part ends at start + fmid[q] */
+    for (int q = 0; q < nm; q++) fmid[q] += frow[q + 1];
+    /* scratch: the fill positions of each row's earlier (efill) and later (lfill) parts */
+    if (fit(&S->adjp, &S->cap_adjp, (size_t)nm + 2, sizeof(int)) ||
+        fit(&S->mark, &S->cap_mark, (size_t)nm + 1, sizeof(int)))
+        return 1;
+    int *efill = S->adjp, *lfill = S->mark;
+    memcpy(efill, frow + 1, (size_t)nm * sizeof(int));
+    memcpy(lfill, fmid, (size_t)nm * sizeof(int));
+    for (int r = 0; r < nm; r++) {
+        for (int t = 0; t < 2; t++) {
+            const int k0 = t ? S->crowp[r] : S->rowp[r], k1 = t ? S->crowp[r + 1] : S->rowp[r + 1];
+            for (int k = k0; k < k1; k++) {
+                const int j = t ? S->ccol[k] : S->col[k], e = t ? np + k : k;
+                const int a = rank[r], b = rank[j]; /* r < j: block (r, j) is edge e as stored */
+                const int early = a < b ? a : b, late = a < b ? b : a;
+                /* the later row gets an earlier-part entry, the earlier row a later-part one */
+                int kl = efill[late]++, ke = lfill[early]++;
+                S->fcol[kl] = early;
+                S->fcol[ke] = late;
+                S->eslot[2 * e] = a == early ? ke : kl;     /* row r: block (r, j) */
+                S->eslot[2 * e + 1] = a == early ? kl : ke; /* row j: its transpose */
+            }
+        }
+    }
+    for (int q = 0; q <= nm; q++) frow[q] = frow[q + 1];
     S->g_np = np;
     S->g_nc = S->nc;
     memcpy(S->g_rowp, S->rowp, (size_t)(nm + 1) * sizeof(int));
     memcpy(S->g_crowp, S->crowp, (size_t)(nm + 1) * sizeof(int));
     memcpy(S->g_col, S->col, (size_t)np * sizeof(int32_t));
     memcpy(S->g_ccol, S->ccol, (size_t)S->nc * sizeof(int));
+    S->g_valid = 1;
     return 0;
 }
 
-/* The multicolour data of this build: the colouring and structure when the block graph changed
- * (a pair-list rebuild, a contact made or lost), then this step's values in sweep order. */
-static int build_colour(sj_ssor *S)
+/* The multicolour data of this build: a colouring (of the superset graph when one is set and
+ * covers the blocks, else of the blocks' own graph) made again only when needed, the sweep
+ * structure when the block graph changed, then this step's values in sweep order. */
+static int build_colour(sj_ssor *S, const sj_op *op)
 {
     const int nm = S->nm, E = S->np + S->nc;
-    if (!same_graph(S)) {
-        S->ncol = 0;
-        if (colour_graph(S)) return 1;
-        S->n_colourings++;
+    const int have = S->ncol > 0 && S->g_nm == nm;
+    int recoloured = 0;
+    if (S->sup_on) { /* a superset: its colouring holds until its generation changes */
+        if (!have || S->sup_gen != S->col_gen || !proper(S)) {
+            if (colour_edges(S, S->sup_n, S->sup_i, S->sup_j)) return 1;
+            S->col_gen = S->sup_gen;
+            recoloured = 1;
+            if (!proper(S)) { /* the superset did not hold every block */
+                if (colour_blocks(S)) return 1;
+                S->col_gen = -1;
+            }
+        }
+    } else if (!have || !same_graph(S)) {
+        if (colour_blocks(S)) return 1;
+        recoloured = 1;
+    }
+    if (recoloured || !S->g_valid || !same_graph(S)) {
+        S->g_valid = 0;
+        if (sweep_structure(S)) return 1;
     }
     if (fit(&S->fB, &S->cap_fB, 18 * (size_t)E + 1, sizeof(double)) ||
         fit(&S->wp, &S->cap_wp, (size_t)S->n + 1, sizeof(double)) ||
@@ -316,24 +392,50 @@ static int build_colour(sj_ssor *S)
         fit(&S->pD, &S->cap_pD, 6 * (size_t)nm + 1, sizeof(double)) ||
         fit(&S->pu, &S->cap_pu, 3 * (size_t)nm + 1, sizeof(double)))
         return 1;
-    for (int q = 0; q < nm; q++) {
-        const int i = S->ord[q];
-        memcpy(S->pinv + 6 * (size_t)q, S->Dinv->inv + 6 * (size_t)i, 6 * sizeof(double));
-        memcpy(S->pD + 6 * (size_t)q, S->Dpk.inv + 6 * (size_t)i, 6 * sizeof(double));
-        memcpy(S->pu + 3 * (size_t)q, S->u + 3 * (size_t)i, 3 * sizeof(double));
+    const int nt = mc_threads(S);
+#pragma omp parallel if (nt > 1) num_threads(nt)
+    {
+#pragma omp for schedule(static) nowait
+        for (int q = 0; q < nm; q++) {
+            const int i = S->ord[q];
+            memcpy(S->pinv + 6 * (size_t)q, S->Dinv->inv + 6 * (size_t)i, 6 * sizeof(double));
+            memcpy(S->pD + 6 * (size_t)q, S->Dpk.inv + 6 * (size_t)i, 6 * sizeof(double));
+            memcpy(S->pu + 3 * (size_t)q, S->u + 3 * (size_t)i, 3 * sizeof(double));
+        }
+        /* each edge's block straight into its two entries: the stream's from the operator's
+         * coefficients, the contact blocks from their CSR */
+#pragma omp for schedule(static)
+        for (int e = 0; e < E; e++) {
+            double Bl[9];
+            const double *B = Bl;
+            if (e < S->np) {
+                sj_lub_coef c;
+                sj_op_pair_coef(op, e, &c);
+                offdiag(&c, op->nx[e], op->ny[e], Bl);
+            } else {
+                B = S->cB + 9 * (size_t)(e - S->np);
+            }
+            double *F = S->fB + 9 * (size_t)S->eslot[2 * e];
+            double *G = S->fB + 9 * (size_t)S->eslot[2 * e + 1];
+            for (int u = 0; u < 3; u++)
+                for (int v = 0; v < 3; v++) {
+                    F[3 * u + v] = B[3 * u + v];
+                    G[3 * u + v] = B[3 * v + u];
+                }
+        }
     }
     S->Dpc = S->Dpk;
     S->Dpc.inv = S->pD;
-    const int nf = S->frow[nm];
-    for (int k = 0; k < nf; k++) {
-        const double *B = edge_block(S, S->src[k] >> 1);
-        double *F = S->fB + 9 * (size_t)k;
-        if (!(S->src[k] & 1)) memcpy(F, B, 9 * sizeof(double));
-        else
-            for (int u = 0; u < 3; u++)
-                for (int v = 0; v < 3; v++) F[3 * u + v] = B[3 * v + u];
-    }
     return 0;
+}
+
+void sj_ssor_set_superset(sj_ssor *S, int ne, const int *i, const int *j, long long generation)
+{
+    S->sup_on = i && j && ne >= 0;
+    S->sup_n = ne;
+    S->sup_i = i;
+    S->sup_j = j;
+    S->sup_gen = generation;
 }
 
 void sj_ssor_free(sj_ssor *S)
@@ -343,9 +445,10 @@ void sj_ssor_free(sj_ssor *S)
     free(S->acc); free(S->t); free(S->s); free(S->bh); free(S->yh);
     free(S->tmp_r); free(S->tmp_c); free(S->tmp_B);
     free(S->colour); free(S->ord); free(S->cptr); free(S->fmid); free(S->adjp); free(S->mark);
-    free(S->frow); free(S->adjn); free(S->adje); free(S->fcol); free(S->fB); free(S->wp);
+    free(S->frow); free(S->adjn); free(S->fcol); free(S->fB); free(S->wp);
     free(S->pv); free(S->pw); free(S->px); free(S->rank); free(S->pinv); free(S->pD); free(S->pu);
-    free(S->src); free(S->g_rowp); free(S->g_crowp); free(S->g_col); free(S->g_ccol);
+    free(S->eslot); free(S->g_rowp); free(S->g_crowp); free(S->g_col); free(S->g_ccol);
+    free(S->ei); free(S->ej);
     memset(S, 0, sizeof *S);
 }
 
@@ -442,16 +545,6 @@ static void backward(const sj_ssor *S, const double *restrict v, double *restric
  * unknown last), the per-particle data (D, D^-1, u) copied in that order, the blocks' columns
  * ranks. A colour is then one contiguous range of rows, split over the threads; the colours
  * follow one another with a barrier. */
-
-/* The threads of the multicolour kernels. With one, the kernels run their loops outside any
- * parallel region: a team of one still pays for every worksharing loop's implicit barrier
- * (1.3 us each on the 2-core CI VM, README "SSOR in auto"), ten of them per Eisenstat apply. */
-static int mc_threads(const sj_ssor *S)
-{
-    if (S->n < SJ_PCG_PAR_MIN) return 1;
-    int t = omp_get_max_threads();
-    return t < SJ_PCG_MAX_THREADS ? t : SJ_PCG_MAX_THREADS;
-}
 
 /* s -= sum_k F_k x_{col k} over the full-CSR entries [k0, k1) (block (row, col), row-major). */
 static inline void gather_full(const double *restrict F, const int32_t *restrict col, int k0,

@@ -25,10 +25,12 @@
  *   SJ_SSOR_COLOUR    multicolour: a greedy colouring of the block graph, colour by colour, the
  *                     rows of one colour in parallel (no block couples two of them); both
  *                     orientations of every block are stored again in sweep order (144 bytes
- *                     per block) at every build; the colouring is made again only when the
- *                     block graph changed (a pair-list rebuild, a pair crossing the cutoff, a
- *                     contact made or lost). A different preconditioner from the natural one
- *                     (other iterates), deterministic for a fixed thread count. sj_ssor_solve
+ *                     per block) at every build. The colouring is kept while the block graph
+ *                     is unchanged, or, with a superset graph (sj_ssor_set_superset: the pair
+ *                     list), while the superset's generation is; the sweep structure is redone
+ *                     when the block graph changed (a pair crossing the cutoff, a contact made
+ *                     or lost). A different preconditioner from the natural one (other
+ *                     iterates), deterministic for a fixed thread count. sj_ssor_solve
  *                     runs CG in the sweep order (vectors permuted once per solve); the
  *                     functions below take and return particle order either way.
  *
@@ -79,16 +81,20 @@ typedef struct sj_ssor {
     int32_t *fcol;
     double *fB, *wp, *pv, *pw, *px, *pinv, *pD, *pu;
     sj_bjacobi3 Dpc;
-    int *src;               /* entry k copies edge src[k] >> 1, transposed when src[k] is odd */
-    int g_nm, g_np, g_nc;   /* the graph of the colouring (the CSRs it was made from) */
+    int *eslot;             /* edge e's entries: block (lo, hi) in lo's row, its transpose */
+    int g_nm, g_np, g_nc, g_valid; /* the block graph of the sweep structure (its CSRs) */
     int *g_rowp, *g_crowp, *g_ccol;
     int32_t *g_col;
-    long long n_colourings; /* colourings made (builds on an unchanged graph reuse the last) */
-    int *adjp, *adjn, *adje, *mark; /* build scratch: the block graph's adjacency */
+    long long n_colourings; /* colourings made */
+    /* the superset graph (sj_ssor_set_superset; borrowed) and the generation last coloured */
+    int sup_on, sup_n;
+    const int *sup_i, *sup_j;
+    long long sup_gen, col_gen;
+    int *adjp, *adjn, *mark, *ei, *ej; /* build scratch: adjacency, edge lists */
     int cap_col, cap_ord, cap_rank, cap_cptr, cap_frow, cap_fmid, cap_fcol, cap_fB, cap_wp;
     int cap_pv, cap_pw, cap_px, cap_pinv, cap_pD, cap_pu;
-    int cap_adjp, cap_adjn, cap_adje, cap_mark, cap_src, cap_g_rowp, cap_g_crowp, cap_g_col;
-    int cap_g_ccol;
+    int cap_adjp, cap_adjn, cap_mark, cap_ei, cap_ej, cap_eslot, cap_g_rowp, cap_g_crowp;
+    int cap_g_col, cap_g_ccol;
 } sj_ssor;
 
 /* Build the blocks of op (after sj_op_build and sj_op_set_stiffness) with the diagonal blocks D
@@ -99,6 +105,15 @@ typedef struct sj_ssor {
 int sj_ssor_build(sj_ssor *S, const sj_op *op, const double *D, double wall_diag,
                   const sj_bjacobi3 *P, sj_ssor_order order, sj_status *st);
 void sj_ssor_free(sj_ssor *S);
+
+/* For the multicolour order: colour the graph of the ne edges (i[e], j[e]) (ends outside the
+ * mobile particles skipped; borrowed until the next call) instead of each build's block graph,
+ * and keep that colouring while generation stays the same -- e.g. the pair list, which holds
+ * every pair a block can come from until the list is rebuilt. Each build checks that the
+ * colouring separates the ends of every block and colours again when it does not (the superset
+ * first, the blocks' own graph if the superset still misses one), so a wrong superset costs time,
+ * never correctness. i = NULL switches it off. */
+void sj_ssor_set_superset(sj_ssor *S, int ne, const int *i, const int *j, long long generation);
 
 /* w = Lt^-1 v (forward sweep) and t = Lt^-T v (backward sweep); w, t may not alias v. */
 void sj_ssor_forward(sj_ssor *S, const double *v, double *w);

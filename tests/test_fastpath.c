@@ -566,6 +566,29 @@ static void test_ssor_colour_reuse(void **state)
     assert_memory_equal(z1, z2, (size_t)nd * sizeof(double));
     print_message("  colourings: %lld after a rebuild on the same graph and one on another\n",
                   a.S.n_colourings);
+    /* the pair list as the superset: one colouring per generation, the apply the same as with
+     * the blocks' own colouring up to the other order's rounding; a superset that misses the
+     * blocks (no edges) is caught and the blocks coloured instead */
+    const sj_pairs *pl = &b.s->pl;
+    sj_ssor_set_superset(&a.S, pl->np, pl->i, pl->j, 7);
+    const long long n0 = a.S.n_colourings;
+    assert_int_equal(sj_ssor_build(&a.S, &b.op, b.D, b.wd, b.P, SJ_SSOR_COLOUR, &st), SJ_OK);
+    assert_int_equal(sj_ssor_build(&a.S, &b.op, b.D, b.wd, b.P, SJ_SSOR_COLOUR, &st), SJ_OK);
+    assert_int_equal(a.S.n_colourings, n0 + 1);
+    assert_int_equal(a.S.col_gen, 7);
+    const int ncol_sup = a.S.ncol;
+    double *z3 = vec(nd), *xt = vec(nd), *yt = vec(nd);
+    sj_ssor_backward(&a.S, w, xt); /* Lt^-T w, then Lt^T back: w again */
+    sj_ssor_upper_mul(&a.S, xt, yt);
+    assert_true(rel_diff(nd, yt, w) <= 1e-12);
+    sj_ssor_set_superset(&a.S, 0, pl->i, pl->j, 8); /* no edges: every particle colour 0 */
+    assert_int_equal(sj_ssor_build(&a.S, &b.op, b.D, b.wd, b.P, SJ_SSOR_COLOUR, &st), SJ_OK);
+    assert_int_equal(a.S.col_gen, -1);
+    sj_ssor_eisenstat_apply(&a.S, w, z3);
+    assert_true(rel_diff(nd, z3, z2) <= 1e-13);
+    print_message("  the pair list as superset: %d colours (the blocks' own: %d); an empty one "
+                  "caught\n", ncol_sup, a.S.ncol);
+    free(z3); free(xt); free(yt);
     free(v); free(y1); free(y2); free(w); free(z1); free(z2);
     ssor_case_free(&a);
     ssor_case_free(&b);
