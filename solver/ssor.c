@@ -161,7 +161,8 @@ int sj_ssor_build(sj_ssor *S, const sj_op *op, const double *D, double wall_diag
 
 /* The threads of the multicolour kernels. With one, the kernels run their loops outside any
  * parallel region: a team of one still pays for every worksharing loop's implicit barrier
- * (1.3 us each on the 2-core CI VM, README "SSOR in auto"), ten of them per Eisenstat apply. */
+ * (1.3 us each on the 2-core CI VM, README "Multicolour SSOR and auto on more threads"), ten
+ * of them per Eisenstat apply. */
 static int mc_threads(const sj_ssor *S)
 {
     if (S->n < SJ_PCG_PAR_MIN) return 1;
@@ -171,8 +172,9 @@ static int mc_threads(const sj_ssor *S)
 
 /* ---- multicolour order ----------------------------------------------------------------------
  * A greedy colouring of the graph of stored blocks (stream pairs and contact blocks between
- * mobile particles), visiting the particles in index order (the Morton order of sim/reorder.c)
- * and giving each the smallest colour none of its coloured neighbours has. The sweep order is
+ * mobile particles), or of a superset of it (the pair list, sj_ssor_set_superset), visiting the
+ * particles in index order (the Morton order of sim/reorder.c) and giving each the smallest
+ * colour none of its coloured neighbours has. The sweep order is
  * colour by colour, index order within a colour: no block couples two particles of one colour,
  * so each colour's rows are independent (parallel), and Lt = D + L is the block lower triangle
  * of R in that order. Both orientations of every block are stored, rows in sweep order, the
@@ -281,8 +283,14 @@ static int colour_blocks(sj_ssor *S)
         return 1;
     int e = 0;
     for (int r = 0; r < nm; r++) {
-        for (int p = S->rowp[r]; p < S->rowp[r + 1]; p++) { S->ei[e] = r; S->ej[e++] = S->col[p]; }
-        for (int q = S->crowp[r]; q < S->crowp[r + 1]; q++) { S->ei[e] = r; S->ej[e++] = S->ccol[q]; }
+        for (int p = S->rowp[r]; p < S->rowp[r + 1]; p++) {
+            S->ei[e] = r;
+            S->ej[e++] = S->col[p];
+        }
+        for (int q = S->crowp[r]; q < S->crowp[r + 1]; q++) {
+            S->ei[e] = r;
+            S->ej[e++] = S->ccol[q];
+        }
     }
     return colour_edges(S, E, S->ei, S->ej);
 }
