@@ -571,14 +571,10 @@ static void implicit_contacts(sj_sim *s)
 {
     const sj_pairs *pl = &s->pl;
     const double cfl = s->prm.spring_cfl;
-    int n = 0;
-#pragma omp parallel for schedule(static) reduction(+ : n)
-    for (int q = 0; q < pl->np; q++) {
+#pragma omp parallel for schedule(static)
+    for (int q = 0; q < pl->np; q++)
         s->w.pimp[q] = s->dt_imp > 0.0 && s->w.pst[q] != SJ_CT_NONE &&
                      (cfl <= 0.0 || s->dt_imp > cfl * spring_dt_bound(s, q));
-        n += s->w.pimp[q];
-    }
-    s->n_implicit = n;
 }
 
 /* Force ON pair q's particles of its implicit spring block at lab-frame velocities vi, vj
@@ -997,25 +993,18 @@ static int solve_pcg(sj_sim *s, int ssor)
  * CHOLMOD is 2.2x faster, N = 1000 PCG 1.9x; Lees-Edwards PCG is already 1.3x faster at
  * N = 600 and CHOLMOD 1.5x at N = 300. */
 #define SJ_AUTO_PCG_MIN_DOF 1800
-/* solver = auto on more threads: SSOR-CG when at least this fraction of the listed pairs carry
- * implicit contact blocks (the frictional regime), else the block-Jacobi PCG. The matrix-free
- * apply adds those blocks serially, the SSOR sweeps hold them like any other block. Measured
- * 2026-12-17 (README "Multicolour SSOR", two threads, ms per step, pcg / pcg_ssor in the auto
- * order): Lees-Edwards frictional (37 % of the listed pairs implicit at N = 2000) N = 2000
- * 5.05 / 4.65, 5000 10.61 / 8.74, 10 000 21.3 / 16.7, 20 000 44.5 / 32.9; walls frictional
- * (31 %) N = 2000 4.63 / 3.62; frictionless (0-0.3 %) N = 2000 2.13 / 2.79, 20 000 18.5 / 24.7. */
-#define SJ_AUTO_SSOR_IMPLICIT_FRAC 0.1
-
-/* The path of this solve: s->solver, with auto resolved by the size, the thread count and the
- * share of implicit contact blocks. */
+/* The path of this solve: s->solver, with auto resolved by the size and the thread count. On
+ * more threads the block-Jacobi PCG: with the implicit contact blocks added by the owners of
+ * their rows (solver/operator.c) it is ahead of SSOR-CG or level with it in both regimes
+ * (README "Multicolour SSOR and auto on more threads": two threads, Lees-Edwards frictional,
+ * pcg / pcg_ssor ms per step N = 2000 3.71 / 4.00, 5000 8.39 / 9.41, 10 000 17.3 / 17.1,
+ * 20 000 31.5 / 34.0). */
 static int solver_now(const sj_sim *s, int nd)
 {
     if (s->solver != SJ_SOLVER_AUTO) return s->solver;
     if (nd < SJ_AUTO_PCG_MIN_DOF) return SJ_SOLVER_CHOLMOD;
-    if (omp_get_max_threads() == 1)
-        return s->p.n_mob < SJ_AUTO_SSOR_MAX_MOBILE ? SJ_SOLVER_PCG_SSOR : SJ_SOLVER_PCG;
-    return s->n_implicit >= SJ_AUTO_SSOR_IMPLICIT_FRAC * s->pl.np ? SJ_SOLVER_PCG_SSOR
-                                                                   : SJ_SOLVER_PCG;
+    return omp_get_max_threads() == 1 && s->p.n_mob < SJ_AUTO_SSOR_MAX_MOBILE ? SJ_SOLVER_PCG_SSOR
+                                                                              : SJ_SOLVER_PCG;
 }
 
 int sj_sim_solve(sj_sim *s, sj_status *st)

@@ -311,24 +311,23 @@ static sj_opk view(const sj_op *op, int n_cls)
     return k;
 }
 
-/* Wall pairs (serial, after the rows): y_i += f_i; returns nothing, adds the top-wall row. */
-static void apply_walls(const sj_op *op, const double *x, double *y)
+/* Wall pairs of the mobile rows [r0, r1): y_i += f_i, in stream order. */
+static void apply_walls_rows(const sj_op *op, int r0, int r1, const double *x, double *y)
 {
     const sj_opk k = view(op, op->n_cls);
     const int nm = op->n_mob;
     const double xw = op->wall_dof ? x[3 * nm] : 0.0;
-    double yw = op->drag_top * xw;
     for (int p = op->np; p < op->np + op->nw; p++) {
-        const int i = op->i[p], top = op->j[p] == -2;
+        const int i = op->i[p];
+        if (i < r0 || i >= r1) continue;
+        const int top = op->j[p] == -2;
         const double xj[3] = {0.0, top ? xw : 0.0, 0.0};
         double Fx, Fy, Ti, Tj;
         sj_op_pair_action_ref(&k, p, x + 3 * (size_t)i, xj, &Fx, &Fy, &Ti, &Tj);
         y[3 * i] += Fx;
         y[3 * i + 1] += Fy;
         y[3 * i + 2] += Ti;
-        if (top) yw -= Fy; /* stream order: a fixed order for every thread count */
     }
-    if (op->wall_dof) y[3 * nm] = yw;
 }
 
 int sj_op_set_stiffness(sj_op *op, int nc, const int *i, const int *j, const double *nx,
@@ -384,18 +383,60 @@ static void block_apply_ref(const sj_lub_coef *c, double nx, double ny, int i, i
         *yw += fj[1];
 }
 
-/* The implicit spring blocks (serial, after the walls, in list order: the same adds for every
- * thread count), added to y (the wall row included). */
-static void apply_stiff(const sj_op *op, const double *x, double *y)
+/* The implicit spring blocks' rows [r0, r1), after the wall pairs: every block in list order,
+ * each side added by the owner of its row, so a row receives the same adds in the same order as
+ * one serial pass over the list (the sum is the same bitwise for every partition). */
+static void apply_stiff_rows(const sj_op *op, int r0, int r1, const double *x, double *y)
 {
     const int nm = op->n_mob;
     const double xw = op->wall_dof ? x[3 * nm] : 0.0;
-    double yw = 0.0;
-    for (int e = 0; e < op->nc; e++)
-        block_apply_ref(&op->ccoef[e], op->cnx[e], op->cny[e], op->ci[e], op->cj[e], x, xw, y, &yw);
-    if (op->wall_dof) y[3 * nm] += yw;
+    const double wall_v[3] = {0.0, xw, 0.0}, fixed_v[3] = {0.0, 0.0, 0.0};
+    for (int e = 0; e < op->nc; e++) {
+        const int i = op->ci[e], j = op->cj[e];
+        const int own_i = i >= r0 && i < r1, own_j = j >= r0 && j < r1; /* j < 0: a wall */
+        if (!own_i && !own_j) continue;
+        double fi[3] = {0, 0, 0}, fj[3] = {0, 0, 0};
+        const double *vj = j >= 0 ? x + 3 * (size_t)j : (j == -2 ? wall_v : fixed_v);
+        sj_lub_pair_apply_ref(&op->ccoef[e], op->cnx[e], op->cny[e], x + 3 * (size_t)i, vj, fi,
+                              fj);
+        if (own_i)
+            for (int a = 0; a < 3; a++) y[3 * (size_t)i + a] += fi[a];
+        if (own_j)
+            for (int a = 0; a < 3; a++) y[3 * (size_t)j + a] += fj[a];
+    }
 }
 
+/* The top-wall row (wall_dof): its drag, minus the top-wall pairs' forces on the wall particles
+ * in stream order, then plus the implicit spring blocks' in list order (serial, after the
+ * rows). */
+static void apply_wall_row(const sj_op *op, const double *x, double *y)
+{
+    if (!op->wall_dof) return;
+    const sj_opk k = view(op, op->n_cls);
+    const int nm = op->n_mob;
+    const double xw = x[3 * nm];
+    double yw = op->drag_top * xw;
+    for (int p = op->np; p < op->np + op->nw; p++) {
+        if (op->j[p] != -2) continue;
+        const double xj[3] = {0.0, xw, 0.0};
+        double Fx, Fy, Ti, Tj;
+        sj_op_pair_action_ref(&k, p, x + 3 * (size_t)op->i[p], xj, &Fx, &Fy, &Ti, &Tj);
+        yw -= Fy;
+    }
+    double ys = 0.0;
+    const double wall_v[3] = {0.0, xw, 0.0};
+    for (int e = 0; e < op->nc; e++) {
+        if (op->cj[e] != -2) continue;
+        double fi[3] = {0, 0, 0}, fj[3] = {0, 0, 0};
+        sj_lub_pair_apply_ref(&op->ccoef[e], op->cnx[e], op->cny[e],
+                              x + 3 * (size_t)op->ci[e], wall_v, fi, fj);
+        ys += fj[1];
+    }
+    y[3 * nm] = yw;
+    y[3 * nm] += ys;
+}
+
+/* Rows [prow[t], prow[t + 1]) of y = R x: drag, pair stream, wall pairs, implicit springs. */
 static void apply_partition(const sj_op *op, const sj_kernels *kern, const sj_opk *k, int t,
                             const double *restrict x, double *restrict y)
 {
@@ -404,6 +445,8 @@ static void apply_partition(const sj_op *op, const sj_kernels *kern, const sj_op
     for (size_t e = 3 * (size_t)r0; e < 3 * (size_t)r1; e++) y[e] = d[e] * x[e];
     kern->op_pairs_j(k, op->bnd + op->bptr[t], op->bptr[t + 1] - op->bptr[t], x, y);
     kern->op_pairs(k, op->rowp[r0], op->rowp[r1], r1, x, y);
+    if (op->nw) apply_walls_rows(op, r0, r1, x, y);
+    if (op->nc) apply_stiff_rows(op, r0, r1, x, y);
 }
 
 void sj_op_apply_with(const sj_op *op, const sj_kernels *kern, const double *x, double *y)
@@ -415,8 +458,7 @@ void sj_op_apply_with(const sj_op *op, const sj_kernels *kern, const double *x, 
         const int nth = omp_get_num_threads(), me = omp_get_thread_num();
         for (int t = me; t < nt; t += nth) apply_partition(op, kern, &k, t, x, y);
     }
-    apply_walls(op, x, y);
-    apply_stiff(op, x, y);
+    apply_wall_row(op, x, y);
 }
 
 void sj_op_apply_partition(const sj_op *op, int t, const double *x, double *y)
@@ -438,10 +480,7 @@ void sj_op_apply_team(const sj_op *op, const double *x, double *y)
         for (int t = 0; t < nt; t++) apply_partition(op, kern, &k, t, x, y);
     }
 #pragma omp single
-    {
-        apply_walls(op, x, y);
-        apply_stiff(op, x, y);
-    }
+    apply_wall_row(op, x, y);
 }
 
 void sj_op_apply(void *op, const double *x, double *y)
@@ -487,7 +526,12 @@ void sj_op_apply_ref(void *opv, const double *x, double *y)
         block_apply_ref(&c, op->nx[p], op->ny[p], op->i[p], op->j[p], x, xw, y, &yw);
     }
     if (op->wall_dof) y[3 * nm] = yw;
-    apply_stiff(op, x, y);
+    /* the implicit spring blocks, in list order */
+    double ys = 0.0;
+    for (int e = 0; e < op->nc; e++)
+        block_apply_ref(&op->ccoef[e], op->cnx[e], op->cny[e], op->ci[e], op->cj[e], x, xw, y,
+                        &ys);
+    if (op->wall_dof) y[3 * nm] += ys;
 }
 
 /* ---- preconditioner blocks, byte model, timing ----------------------------------------------- */

@@ -165,14 +165,14 @@ void sj_op_apply(void *op, const double *x, double *y);
 
 /* sj_op_apply_team -- y = R x called by every thread of an enclosing parallel region (the
  * one-region PCG of solver/pcg_op.c): the row partitions shared out over the team, a barrier,
- * then the wall and implicit-spring blocks by one thread; returns after a barrier. The same
- * adds as sj_op_apply: y is bitwise the same for every team size. */
+ * then the top-wall row by one thread; returns after a barrier. The same adds as sj_op_apply:
+ * y is bitwise the same for every team size. */
 void sj_op_apply_team(const sj_op *op, const double *x, double *y);
 
-/* sj_op_apply_partition -- rows [prow[t], prow[t + 1]) of y = R x from the pair stream and the
- * drag, without synchronisation: row ownership makes them complete when the partition is done.
- * They are R x's rows only when the operator has no wall pairs, no implicit contact blocks and
- * no wall unknown (nw = nc = wall_dof = 0); else sj_op_apply_team adds those serially. */
+/* sj_op_apply_partition -- rows [prow[t], prow[t + 1]) of y = R x (drag, pair stream, wall
+ * pairs, implicit contact blocks), without synchronisation: row ownership makes them complete
+ * when the partition is done. Every mobile row is then R x's; the top-wall row (wall_dof) is
+ * not, sj_op_apply_team adds it serially. */
 void sj_op_apply_partition(const sj_op *op, int t, const double *x, double *y);
 
 /* sj_op_apply_with -- the same with an explicit kernel table (sj_dispatch_ref/_avx2). */

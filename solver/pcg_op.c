@@ -37,11 +37,11 @@ static int cycle(const sj_pcg_opts *o, const sj_op *op, const sj_bjacobi3 *P, in
 #pragma omp parallel num_threads(nt)
     {
         const int me = omp_get_thread_num(), nth = omp_get_num_threads();
-        /* own rows: with one partition per thread and nothing serial in the apply, a thread's
-         * vector blocks are its partition's rows, complete after its own part of the apply, so
-         * p.q needs no barrier before it (three barriers per iteration instead of five) */
-        const int own = op->nt == nth && nth > 1 && op->np >= op->par_min && op->nw == 0 &&
-                        op->nc == 0 && !op->wall_dof;
+        /* own rows: with one partition per thread and no top-wall row (the apply's only
+         * serial part), a thread's vector blocks are its partition's rows, complete after its
+         * own part of the apply, so p.q needs no barrier before it (three barriers per
+         * iteration instead of five) */
+        const int own = op->nt == nth && nth > 1 && op->np >= op->par_min && !op->wall_dof;
         const int b0 = own ? op->prow[me] : (int)((long)nb * me / nth);
         const int b1 = own ? op->prow[me + 1] : (int)((long)nb * (me + 1) / nth);
         const int last = me == nth - 1; /* owns the tail (the top-wall unknown) */

@@ -692,6 +692,41 @@ static void test_ssor_recovers_cholmod_le(void **state)
     ssor_recovers_cholmod(ST_LE_CONTACT, SJ_SSOR_COLOUR);
 }
 
+/* The implicit spring blocks and wall pairs are added by the owners of their rows: the apply
+ * with them is bitwise the same on 1 and 2 partitions (each row gets the same adds in the same
+ * order) and agrees with the readable twin sj_op_apply_ref. */
+static void test_stiff_rows_partitioned(void **state)
+{
+    (void)state;
+    const int kinds[2] = {ST_WALLS_CONTACT, ST_LE_CONTACT};
+    for (int u = 0; u < 2; u++) {
+        ssor_case c;
+        ssor_case_make(&c, kinds[u], 1600, 1, SJ_SSOR_NATURAL);
+        assert_true(c.op.nc > 0);
+        const int nd = c.op.n_dof;
+        double *x = vec(nd), *y1 = vec(nd), *y2 = vec(nd), *yr = vec(nd);
+        uint64_t rs = 23;
+        vrand(nd, x, &rs);
+        const int T0 = omp_get_max_threads();
+        omp_set_num_threads(1);
+        sj_op_set_threads(&c.op, 1, NULL);
+        sj_op_apply(&c.op, x, y1);
+        omp_set_num_threads(2);
+        sj_op_set_threads(&c.op, 2, NULL);
+        c.op.par_min = 1;
+        sj_op_apply(&c.op, x, y2);
+        omp_set_num_threads(T0);
+        sj_op_apply_ref(&c.op, x, yr);
+        print_message("  %s: %d implicit blocks, %d wall pairs; 1 vs 2 partitions bitwise, "
+                      "against the readable twin %.1e\n", st_name[kinds[u]], c.op.nc, c.op.nw,
+                      rel_diff(nd, y1, yr));
+        assert_memory_equal(y1, y2, (size_t)nd * sizeof(double));
+        assert_true(rel_diff(nd, y1, yr) <= 1e-13);
+        free(x); free(y1); free(y2); free(yr);
+        ssor_case_free(&c);
+    }
+}
+
 /* The one-region PCG (solver/pcg_op.h) against the generic sj_pcg_solve on the same operator and
  * preconditioner: the same stopping rule, the same iterations to within one (the partial sums
  * are added in another order), solutions within the tolerance; and its own result the same on
@@ -864,6 +899,7 @@ int main(void)
         cmocka_unit_test(test_ssor_algebra),
         cmocka_unit_test(test_ssor_colour_threads),
         cmocka_unit_test(test_ssor_colour_reuse),
+        cmocka_unit_test(test_stiff_rows_partitioned),
         cmocka_unit_test(test_pcg_one_region),
         cmocka_unit_test(test_ssor_recovers_cholmod_walls),
         cmocka_unit_test(test_ssor_recovers_cholmod_le),

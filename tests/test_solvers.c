@@ -176,8 +176,7 @@ static void test_ssor_trajectory(void **state)
 /* a PCG solve that cannot converge (1 iteration allowed) falls back to CHOLMOD, is counted, and
  * gives the reference answer */
 /* solver = auto: CHOLMOD below 1800 unknowns; from there SSOR-CG on one thread below 5000
- * mobile particles; on two threads block-Jacobi PCG, or SSOR-CG when a tenth of the listed
- * pairs carry implicit contact blocks (sim.c solver_now) */
+ * mobile particles, block-Jacobi PCG on two threads (sim.c solver_now) */
 static void test_auto_path(void **state)
 {
     (void)state;
@@ -193,28 +192,10 @@ static void test_auto_path(void **state)
     sj_sim *b = make("lees_edwards", "auto", 700);
     if (sj_sim_solve(b, &st)) fail_msg("solve: %s", st.msg);
     assert_int_equal(b->solve_path, SJ_PATH_PCG);
-    assert_true(b->n_implicit < 0.1 * b->pl.np);
     assert_int_equal(b->sol.ssor.nm, 0); /* block-Jacobi: no SSOR blocks */
-    /* every contact implicit (no stability cap): SSOR-CG once they are a tenth of the pairs */
-    sj_sim *d = make("lees_edwards", "auto", 700);
-    d->prm.spring_cfl = 0.0;
-    int k = 0;
-    while (k < 200 && !(d->n_implicit >= 0.1 * d->pl.np)) {
-        steps(d, 1);
-        k++;
-    }
-    print_message("two threads: %d of %d pairs implicit after %d steps\n", d->n_implicit,
-                  d->pl.np, k);
-    assert_true(d->n_implicit >= 0.1 * d->pl.np);
-    d->sol.ssor.nm = 0; /* marks whether the next solve builds SSOR blocks */
-    steps(d, 1);
-    assert_true(d->n_implicit >= 0.1 * d->pl.np);
-    assert_int_equal(d->sol.ssor.nm, d->p.n_mob); /* the SSOR blocks of that solve */
-    assert_int_equal(d->solve_path, SJ_PATH_PCG);
     omp_set_num_threads(keep);
     sj_sim_free(a); free(a);
     sj_sim_free(b); free(b);
-    sj_sim_free(d); free(d);
     sj_sim_free(c); free(c);
 }
 
