@@ -50,10 +50,15 @@ deps:
 
 $(LIB_OBJ) $(BUILD)/sim/main.o $(TEST_BIN) $(BENCH_BIN): $(FLAGS_STAMP)
 
+# The provenance object carries the git hash: rebuilt whenever the hash (or -dirty) changes, so
+# a binary never reports the commit of an older build.
+GIT_STAMP := $(BUILD)/.git_hash
+$(shell mkdir -p $(BUILD); echo '$(GIT_HASH)' | cmp -s - $(GIT_STAMP) || echo '$(GIT_HASH)' > $(GIT_STAMP))
+
 $(BUILD)/%_avx2.o: %_avx2.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(SIMD_FLAGS) -c $< -o $@
-$(BUILD)/io/provenance.o: io/provenance.c
+$(BUILD)/io/provenance.o: io/provenance.c $(GIT_STAMP)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(PROV) -c $< -o $@
 $(BUILD)/%.o: %.c
