@@ -180,27 +180,13 @@ static double assembled_residual(const sj_sim *s, const double *b, const double 
 }
 
 #if BENCH_HAVE_OP
-/* Median and minimum seconds of one sj_op_apply over 31 timed applies (after one warm-up).
- * The minimum is reported too: on the shared 2-core machine a second thread whose core is busy
- * with another job stalls a parallel region for whole scheduler ticks (seen as ~8 ms applies),
- * so the two-thread median measures the neighbours as much as the code. */
-static void time_apply(sj_op *op, const double *x, double *y, double *med, double *mn /* or NULL */)
-{
-    enum { NA = 31 };
-    double t[NA];
-    sj_op_apply(op, x, y);
-    for (int r = 0; r < NA; r++) {
-        double a = sj_wtime();
-        sj_op_apply(op, x, y);
-        t[r] = sj_wtime() - a;
-    }
-    *med = bench_median(t, NA); /* sorts t */
-    if (mn) *mn = t[0];
-}
-
-/* Median seconds of one f(ctx, x, y) over 31 timed calls (after one warm-up). */
+/* Median (and, when mn is not NULL, minimum) seconds of one f(ctx, x, y) over 31 timed calls
+ * after one warm-up. The minimum matters for the operator's two-thread apply: on the shared
+ * 2-core machine a second thread whose core is busy with another job stalls a parallel region
+ * for whole scheduler ticks (seen as ~8 ms applies), so the two-thread median measures the
+ * neighbours as much as the code. */
 static double time_fn(void (*f)(void *, const double *, double *), void *ctx, const double *x,
-                      double *y)
+                      double *y, double *mn)
 {
     enum { NA = 31 };
     double t[NA];
@@ -210,7 +196,9 @@ static double time_fn(void (*f)(void *, const double *, double *), void *ctx, co
         f(ctx, x, y);
         t[r] = sj_wtime() - a;
     }
-    return bench_median(t, NA);
+    const double med = bench_median(t, NA); /* sorts t */
+    if (mn) *mn = t[0];
+    return med;
 }
 
 /* Operator row of one state and delta; s was just solved by CHOLMOD at this delta (s->sol.res and
@@ -251,9 +239,9 @@ static int bench_operator(ctx *c, sj_sim *s, const char *tag, const double *x_ch
         double op_err = bench_rel_maxdiff(y1, y2, nd);
         double bytes = (double)sj_op_bytes_per_apply(&op);
         double ta1, ta2 = NAN, ta2min = NAN;
-        time_apply(&op, xr, y1, &ta1, NULL);
+        ta1 = time_fn(sj_op_apply, &op, xr, y1, NULL);
         omp_set_num_threads(2);
-        if (sj_op_set_threads(&op, 2, NULL) == SJ_OK) time_apply(&op, xr, y1, &ta2, &ta2min);
+        if (sj_op_set_threads(&op, 2, NULL) == SJ_OK) ta2 = time_fn(sj_op_apply, &op, xr, y1, &ta2min);
         int n_bnd2 = op.n_bnd; /* pairs computed twice with 2 partitions */
         omp_set_num_threads(T0);
         sj_op_set_threads(&op, T0, NULL);
@@ -326,7 +314,7 @@ static int bench_operator(ctx *c, sj_sim *s, const char *tag, const double *x_ch
                     sv[4 + 4 * warm] = pq.iterations;
                     sv[5 + 4 * warm] = bench_median(tq, R);
                 }
-                sv[11] = time_fn(sj_ssor_eisenstat_apply, &S, xr, y1);
+                sv[11] = time_fn(sj_ssor_eisenstat_apply, &S, xr, y1, NULL);
             }
             a0 = sj_wtime();
             if (sok && sj_ssor_build(&M, &op, blocks, wdiag, P, SJ_SSOR_COLOUR, NULL) == SJ_OK) {
@@ -352,7 +340,7 @@ static int bench_operator(ctx *c, sj_sim *s, const char *tag, const double *x_ch
                     sv[14] = pq.iterations;
                     sv[14 + T] = bench_median(tq, R);
                     sv[16 + T] = bench_median(tb, R);
-                    sv[18 + T] = time_fn(sj_ssor_eisenstat_apply, &M, xr, y1);
+                    sv[18 + T] = time_fn(sj_ssor_eisenstat_apply, &M, xr, y1, NULL);
                 }
                 omp_set_num_threads(T0);
                 sj_op_set_threads(&op, T0, NULL);

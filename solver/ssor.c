@@ -130,11 +130,12 @@ int sj_ssor_build(sj_ssor *S, const sj_op *op, const double *D, double wall_diag
     }
     /* the stream's mobile-mobile pairs, in stream order (a CSR by i already); the colour
      * order writes them straight into its own rows (build_colour) */
-    for (int p = 0; p < (order == SJ_SSOR_NATURAL ? np : 0); p++) {
-        sj_lub_coef c;
-        sj_op_pair_coef(op, p, &c);
-        offdiag(&c, op->nx[p], op->ny[p], S->B + 9 * (size_t)p);
-    }
+    if (order == SJ_SSOR_NATURAL)
+        for (int p = 0; p < np; p++) {
+            sj_lub_coef c;
+            sj_op_pair_coef(op, p, &c);
+            offdiag(&c, op->nx[p], op->ny[p], S->B + 9 * (size_t)p);
+        }
     memset(S->u, 0, (size_t)3 * nm * sizeof(double));
     S->nc = 0;
     for (int p = np; p < np + op->nw; p++) {
@@ -392,7 +393,6 @@ static int build_colour(sj_ssor *S, const sj_op *op)
         if (sweep_structure(S)) return 1;
     }
     if (fit(&S->fB, &S->cap_fB, 18 * (size_t)E + 1, sizeof(double)) ||
-        fit(&S->wp, &S->cap_wp, (size_t)S->n + 1, sizeof(double)) ||
         fit(&S->pv, &S->cap_pv, (size_t)S->n + 1, sizeof(double)) ||
         fit(&S->pw, &S->cap_pw, (size_t)S->n + 1, sizeof(double)) ||
         fit(&S->px, &S->cap_px, (size_t)S->n + 1, sizeof(double)) ||
@@ -453,7 +453,7 @@ void sj_ssor_free(sj_ssor *S)
     free(S->acc); free(S->t); free(S->s); free(S->bh); free(S->yh);
     free(S->tmp_r); free(S->tmp_c); free(S->tmp_B);
     free(S->colour); free(S->ord); free(S->cptr); free(S->fmid); free(S->adjp); free(S->mark);
-    free(S->frow); free(S->adjn); free(S->fcol); free(S->fB); free(S->wp);
+    free(S->frow); free(S->adjn); free(S->fcol); free(S->fB);
     free(S->pv); free(S->pw); free(S->px); free(S->rank); free(S->pinv); free(S->pD); free(S->pu);
     free(S->eslot); free(S->g_rowp); free(S->g_crowp); free(S->g_col); free(S->g_ccol);
     free(S->ei); free(S->ej);
@@ -641,11 +641,11 @@ static void mc_forward(sj_ssor *S, const double *v, double *w, const double *add
     sj_padded part[SJ_PCG_MAX_THREADS];
     int nt = mc_threads(S);
     if (nt == 1) {
-        part[0].v[0] = mc_forward_rows(S, v, S->wp, w, add);
+        part[0].v[0] = mc_forward_rows(S, v, S->acc, w, add);
     } else {
 #pragma omp parallel num_threads(nt)
         {
-            const double uw = mc_forward_rows(S, v, S->wp, w, add);
+            const double uw = mc_forward_rows(S, v, S->acc, w, add);
             part[omp_get_thread_num()].v[0] = uw;
             if (omp_get_thread_num() == 0) nt = omp_get_num_threads();
         }
@@ -683,12 +683,12 @@ static void mc_eisenstat(void *ctx, const double *v, double *y)
     int nt = mc_threads(S);
     if (nt == 1) {
         mc_backward_rows(S, v, t, s, tw);
-        part[0].v[0] = mc_forward_rows(S, s, S->wp, y, t);
+        part[0].v[0] = mc_forward_rows(S, s, S->acc, y, t);
     } else {
 #pragma omp parallel num_threads(nt)
         {
             mc_backward_rows(S, v, t, s, tw);
-            const double uw = mc_forward_rows(S, s, S->wp, y, t);
+            const double uw = mc_forward_rows(S, s, S->acc, y, t);
             part[omp_get_thread_num()].v[0] = uw;
             if (omp_get_thread_num() == 0) nt = omp_get_num_threads();
         }

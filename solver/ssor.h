@@ -74,12 +74,13 @@ typedef struct sj_ssor {
     /* SJ_SSOR_COLOUR: ncol colours, the particles in sweep ("rank") order ord, rank its inverse
      * (colour c: ranks cptr[c] .. cptr[c + 1]); row q of the sweep (particle ord[q]) holds the
      * blocks (ord[q], ord[fcol[k]]) fB[9 k] for k in frow[q] .. frow[q + 1], the earlier
-     * colours' before fmid[q]; pinv, pD (in Dpc), pu: D^-1, D and u in rank order; wp the
-     * forward sweep's own result (read by later colours); pv, pw, px rank-order scratch */
+     * colours' before fmid[q]; pinv, pD (in Dpc), pu: D^-1, D and u in rank order; the forward
+     * sweep keeps its own result, read by later colours, in acc; pv, pw, px rank-order
+     * scratch */
     int ncol;
     int *colour, *ord, *rank, *cptr, *frow, *fmid;
     int32_t *fcol;
-    double *fB, *wp, *pv, *pw, *px, *pinv, *pD, *pu;
+    double *fB, *pv, *pw, *px, *pinv, *pD, *pu;
     sj_bjacobi3 Dpc;
     int *eslot;             /* edge e's entries: block (lo, hi) in lo's row, its transpose */
     int g_nm, g_np, g_nc, g_valid; /* the block graph of the sweep structure (its CSRs) */
@@ -91,7 +92,7 @@ typedef struct sj_ssor {
     const int *sup_i, *sup_j;
     long long sup_gen, col_gen;
     int *adjp, *adjn, *mark, *ei, *ej; /* build scratch: adjacency, edge lists */
-    int cap_col, cap_ord, cap_rank, cap_cptr, cap_frow, cap_fmid, cap_fcol, cap_fB, cap_wp;
+    int cap_col, cap_ord, cap_rank, cap_cptr, cap_frow, cap_fmid, cap_fcol, cap_fB;
     int cap_pv, cap_pw, cap_px, cap_pinv, cap_pD, cap_pu;
     int cap_adjp, cap_adjn, cap_mark, cap_ei, cap_ej, cap_eslot, cap_g_rowp, cap_g_crowp;
     int cap_g_col, cap_g_ccol;
