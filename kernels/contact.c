@@ -64,17 +64,12 @@ double sj_contact_vt(double nx, double ny, double ai, double aj, const double *v
 void sj_contact_stiffness(const sj_contact_params *cp, double ai, double aj, int state, double dt,
                           sj_lub_coef *c)
 {
-    *c = (sj_lub_coef){0, 0, 0, 0, 0, 0, 0};
-    if (state == SJ_CT_NONE || dt <= 0.0) return;
+    double sn, st;
+    sj_contact_stiffness_scales(state, dt, &sn, &st);
     double kn, kt;
     sj_contact_k(cp, ai, aj, &kn, &kt);
-    c->xa = dt * 2.0 * kn / (ai + aj);
-    if (state != SJ_CT_STICK) return;
-    double k = dt * kt;
-    c->ya = k;
-    c->b1 = -ai * k;
-    c->b2 = -aj * k;
-    c->c1 = ai * ai * k;
-    c->c2 = aj * aj * k;
-    c->c12 = ai * aj * k;
+    /* the dt = 1 column (sticking), times the scales */
+    const double xa = 2.0 * kn / (ai + aj);
+    *c = (sj_lub_coef){xa * sn, kt * st, (-ai * kt) * st, (-aj * kt) * st,
+                       (ai * ai * kt) * st, (aj * aj * kt) * st, (ai * aj * kt) * st};
 }

@@ -74,4 +74,16 @@ double sj_contact_vt(double nx, double ny, double ai, double aj, const double *v
 void sj_contact_stiffness(const sj_contact_params *cp, double ai, double aj, int state, double dt,
                           sj_lub_coef *c);
 
+/* sj_contact_stiffness_scales -- the block above as a column times two scalars: the normal
+ * coefficient is xa(dt = 1) * *sn, the tangential ones (ya, b1, ..., c12) those of dt = 1 and
+ * SJ_CT_STICK times *st. *sn = dt for a contact (state != SJ_CT_NONE), *st = dt for a sticking
+ * one, else 0 (and both 0 for dt <= 0). sj_contact_stiffness is computed this way, so the
+ * operator's class form (solver/operator.h sj_op_build_springs) is the same product. */
+static inline void sj_contact_stiffness_scales(int state, double dt, double *sn, double *st)
+{
+    const int on = state != SJ_CT_NONE && dt > 0.0;
+    *sn = on ? dt : 0.0;
+    *st = on && state == SJ_CT_STICK ? dt : 0.0;
+}
+
 #endif

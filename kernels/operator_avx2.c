@@ -9,8 +9,10 @@
  *     no faster than the plain C ref on this AMD core (6.0 vs 5.7 ns/pair, N = 2000, 1
  *     thread); loads + shuffles give 4.0 ns/pair
  *   nx, ny, 1/g, L, s: unit-stride loads
- *   prefactors of the 4 classes: n_cls <= 4 (bidisperse: 4 ordered classes) -> one vpermps per
- *     coefficient from a register holding the 4 class values; else vgatherdpd from ktab
+ *   prefactors of the classes: n_cls <= 4 (bidisperse: 4 ordered classes) -> one vpermps per
+ *     coefficient from a register holding the 4 class values; n_cls <= 8 (the 4 lubrication
+ *     and the 4 implicit-spring classes of a frictional bidisperse run) -> two vpermps and a
+ *     blend on bit 2 of the class; else vgatherdpd from ktab
  *   block action in registers (13 mul/fma-type ops + 2 sub)
  *   4x4 transpose of (Fx, Fy, Ti, Tj), then per lane, in pair order: y_i += (Fx, Fy, Ti),
  *     y_j += (-Fx, -Fy, Tj) if j < jlim (128-bit + scalar read-modify-writes; no scatter in
@@ -79,8 +81,11 @@ static inline void transpose3(__m256d r0, __m256d r1, __m256d r2, __m256d r3, __
     *c = _mm256_permute2f128_pd(t0, t2, 0x31);
 }
 
-/* The 4 classes' values of row m, for the permute path. */
-static inline __m256d class_row(const sj_opk *k, int m) { return _mm256_load_pd(KT(m)); }
+/* The values of classes c0 .. c0 + 3 of row m, for the permute path. */
+static inline __m256d class_row(const sj_opk *k, int m, int c0)
+{
+    return _mm256_load_pd(KT(m) + c0);
+}
 
 /* Select per lane the double of `row` at class c (lane index pairs 2c, 2c+1 for vpermps). */
 static inline __m256d by_class(__m256d row, __m256i idx)
@@ -88,15 +93,26 @@ static inline __m256d by_class(__m256d row, __m256i idx)
     return _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(row), idx));
 }
 
+/* The same for 8 classes: lo holds classes 0-3, hi 4-7; vpermps reads the low 3 bits of the
+ * index pair (2c, 2c + 1), the same lanes for c and c + 4, and bit 2 of c picks the register
+ * (hi4: c << 61, its sign bit). */
+static inline __m256d by_class8(__m256d lo, __m256d hi, __m256i idx, __m256d hi4)
+{
+    return _mm256_blendv_pd(by_class(lo, idx), by_class(hi, idx), hi4);
+}
+
+/* perm: 0 gathers, 1 the 4-class permute, 2 the 8-class permute-and-blend. */
 static inline __attribute__((always_inline)) void
 pairs_body(const sj_opk *k, int p0, int p1, int jlim, const double *restrict x,
            double *restrict y, int perm, int pf)
 {
     /* the last pf pairs of the range prefetch nothing (no reads past p1) */
     const int p1pf = pf ? p1 - pf : p0;
-    __m256d kr[SJ_OPK_NCOEF];
+    __m256d kr[SJ_OPK_NCOEF], kh[SJ_OPK_NCOEF];
     if (perm)
-        for (int m = 0; m < SJ_OPK_NCOEF; m++) kr[m] = class_row(k, m);
+        for (int m = 0; m < SJ_OPK_NCOEF; m++) kr[m] = class_row(k, m, 0);
+    if (perm == 2)
+        for (int m = 0; m < SJ_OPK_NCOEF; m++) kh[m] = class_row(k, m, 4);
     const __m256i m3 = _mm256_set_epi64x(0, -1, -1, -1);
     int p = p0;
     for (; p + 4 <= p1; p += 4) {
@@ -126,7 +142,20 @@ pairs_body(const sj_opk *k, int p0, int p1, int jlim, const double *restrict x,
         memcpy(&c4, k->cls + p, sizeof c4);
         const __m128i c = _mm_cvtepu8_epi32(_mm_cvtsi32_si128(c4));
         __m256d kxa, kya, kb1, kb2, kc1, kc2, kc12;
-        if (perm) {
+        if (perm == 2) {
+            const __m256i c64 = _mm256_cvtepu32_epi64(c);
+            const __m256i c2 = _mm256_slli_epi64(c64, 1);
+            const __m256i idx = _mm256_or_si256(
+                c2, _mm256_slli_epi64(_mm256_add_epi64(c2, _mm256_set1_epi64x(1)), 32));
+            const __m256d hi4 = _mm256_castsi256_pd(_mm256_slli_epi64(c64, 61));
+            kxa = by_class8(kr[SJ_OPK_XA], kh[SJ_OPK_XA], idx, hi4);
+            kya = by_class8(kr[SJ_OPK_YA], kh[SJ_OPK_YA], idx, hi4);
+            kb1 = by_class8(kr[SJ_OPK_B1], kh[SJ_OPK_B1], idx, hi4);
+            kb2 = by_class8(kr[SJ_OPK_B2], kh[SJ_OPK_B2], idx, hi4);
+            kc1 = by_class8(kr[SJ_OPK_C1], kh[SJ_OPK_C1], idx, hi4);
+            kc2 = by_class8(kr[SJ_OPK_C2], kh[SJ_OPK_C2], idx, hi4);
+            kc12 = by_class8(kr[SJ_OPK_C12], kh[SJ_OPK_C12], idx, hi4);
+        } else if (perm) {
             const __m256i c2 = _mm256_slli_epi64(_mm256_cvtepu32_epi64(c), 1);
             const __m256i idx = _mm256_or_si256(
                 c2, _mm256_slli_epi64(_mm256_add_epi64(c2, _mm256_set1_epi64x(1)), 32));
@@ -186,6 +215,9 @@ void sj_op_pairs_avx2(const sj_opk *k, int p0, int p1, int jlim, const double *r
     if (k->n_cls <= 4) {
         if (pf) pairs_body(k, p0, p1, jlim, x, y, 1, PF_DIST);
         else pairs_body(k, p0, p1, jlim, x, y, 1, 0);
+    } else if (k->n_cls <= 8) {
+        if (pf) pairs_body(k, p0, p1, jlim, x, y, 2, PF_DIST);
+        else pairs_body(k, p0, p1, jlim, x, y, 2, 0);
     } else {
         if (pf) pairs_body(k, p0, p1, jlim, x, y, 0, PF_DIST);
         else pairs_body(k, p0, p1, jlim, x, y, 0, 0);

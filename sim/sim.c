@@ -407,7 +407,6 @@ void sj_sim_free(sj_sim *s)
     free(s->w.blocks);
     free(s->w.fs); free(s->w.pf); free(s->w.pfs); free(s->w.pst); free(s->w.pimp); free(s->x); free(s->w.b); free(s->w.tbuf);
     free(s->w.vt);
-    free(s->w.imp_ij); free(s->w.imp_n); free(s->w.imp_c);
     free(s->w.ig); free(s->w.L); free(s->w.pcls);
     memset(s, 0, sizeof *s);
 }
@@ -827,45 +826,14 @@ static int pcg_setup(sj_sim *s, int wall_dof, sj_status *st)
 {
     sj_particles *p = &s->p;
     int nm = p->n_mob, nd = 3 * nm + wall_dof;
-    /* the step's gap functions (gap_functions), also used by the right-hand side */
-    int orc = sj_op_build_gap(&s->sol.op, p, &s->pl, s->w.ig, s->w.L, s->prm.delta, s->prm.h_cut,
-                              wall_dof, st);
+    /* the step's gap functions (gap_functions), also used by the right-hand side, and the
+     * implicit spring blocks of the contacts (pair_stiff) in the stream */
+    const sj_op_springs sp = {s->w.pimp, s->w.pst, &s->cp, s->dt_imp};
+    SJ_TIMER_START(setup_op_build);
+    int orc = sj_op_build_springs(&s->sol.op, p, &s->pl, s->w.ig, s->w.L, s->prm.delta,
+                                  s->prm.h_cut, wall_dof, s->dt_imp > 0.0 ? &sp : NULL, st);
+    SJ_TIMER_STOP(setup_op_build);
     if (orc) return setup_reason(orc);
-    if (s->dt_imp > 0.0) { /* the implicit spring blocks of the contacts (pair_stiff) */
-        const sj_pairs *pl = &s->pl;
-        int nc = 0;
-        for (int q = 0; q < pl->np; q++) nc += s->w.pimp[q];
-        if (nc + 1 > s->w.cap_imp) { /* kept between steps: the count changes slowly */
-            free(s->w.imp_ij); free(s->w.imp_n); free(s->w.imp_c);
-            int cap = nc + 1 + nc / 4 + 64;
-            s->w.imp_ij = malloc((size_t)cap * 2 * sizeof(int));
-            s->w.imp_n = malloc((size_t)cap * 2 * sizeof(double));
-            s->w.imp_c = malloc((size_t)cap * sizeof(sj_lub_coef));
-            s->w.cap_imp = s->w.imp_ij && s->w.imp_n && s->w.imp_c ? cap : 0;
-        }
-        int *ci = s->w.imp_ij;
-        double *cn = s->w.imp_n;
-        sj_lub_coef *cc = s->w.imp_c;
-        int bad = 0;
-        if (!s->w.cap_imp)
-            bad = setup_reason(sj_fail(st, SJ_ERR_NOMEM, "out of memory for %d implicit contact "
-                                       "blocks", nc));
-        if (!bad) {
-            int e = 0;
-            for (int q = 0; q < pl->np; q++) {
-                if (!pair_stiff(s, q, &cc[e])) continue;
-                int j = pl->j[q], kj = p->kind[j];
-                ci[e] = pl->i[q];
-                ci[nc + 1 + e] = kj == SJ_MOBILE ? j : (kj == SJ_WALL_TOP && wall_dof ? -2 : -1);
-                cn[e] = pl->nx[q];
-                cn[nc + 1 + e] = pl->ny[q];
-                e++;
-            }
-            orc = sj_op_set_stiffness(&s->sol.op, e, ci, ci + nc + 1, cn, cn + nc + 1, cc, st);
-            if (orc) bad = setup_reason(orc);
-        }
-        if (bad) return bad;
-    }
     if (s->w.cap_blocks < 9 * nm) {
         free(s->w.blocks);
         s->w.blocks = malloc((size_t)9 * nm * sizeof(double));
@@ -875,7 +843,10 @@ static int pcg_setup(sj_sim *s, int wall_dof, sj_status *st)
                                         nm));
     }
     double wdiag = 0.0;
-    if ((orc = sj_op_diag_blocks(&s->sol.op, s->w.blocks, &wdiag, st))) return setup_reason(orc);
+    SJ_TIMER_START(setup_diag);
+    orc = sj_op_diag_blocks(&s->sol.op, s->w.blocks, &wdiag, st);
+    SJ_TIMER_STOP(setup_diag);
+    if (orc) return setup_reason(orc);
     s->w.wdiag = wdiag;
     if (!s->sol.bj || s->sol.bj->nb != nm || s->sol.bj->tail != wall_dof) {
         sj_bjacobi3_free(&s->sol.bj);
@@ -888,7 +859,10 @@ static int pcg_setup(sj_sim *s, int wall_dof, sj_status *st)
     if (!s->sol.bj || !s->sol.pw)
         return setup_reason(sj_fail(st, SJ_ERR_NOMEM, "out of memory for the preconditioner and "
                                     "PCG vectors (%d unknowns)", nd));
-    return sj_bjacobi3_build(s->sol.bj, s->w.blocks, wdiag, st) ? SJ_FB_SETUP_PRECOND : 0;
+    SJ_TIMER_START(setup_bjacobi);
+    int brc = sj_bjacobi3_build(s->sol.bj, s->w.blocks, wdiag, st);
+    SJ_TIMER_STOP(setup_bjacobi);
+    return brc ? SJ_FB_SETUP_PRECOND : 0;
 }
 
 const char *sj_fallback_name(int reason)

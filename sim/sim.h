@@ -55,11 +55,6 @@ typedef struct sj_sim_work {
     unsigned char *pimp;  /* 1: the pair's implicit spring block is in this solve (sim.c) */
     double *vt;           /* per contact (h <= 0) the sliding velocity of the solution, from
                            * sj_sim_dt, which sj_sim_advance integrates into xi */
-    int *imp_ij;          /* the implicit contact blocks handed to the operator (sim.c
-                           * pcg_setup): 2 (cap_imp) indices, 2 (cap_imp) normals, coefficients */
-    double *imp_n;
-    sj_lub_coef *imp_c;
-    int cap_imp;
     double *ig, *L;       /* per pair 1/g and log(1/g), g = max(h,0) + delta (0 beyond h_cut) */
     unsigned char *pcls;  /* per pair its radius class below (SJ_SIM_NO_CLASS: beyond the table) */
     int cap_pair;

@@ -151,23 +151,35 @@ static int radius_index(sj_op *op, double a)
     return op->n_rad++;
 }
 
-/* Class of the ordered radius pair (ri, rj), assigned on first use. */
-static int class_of(sj_op *op, int map[SJ_OP_MAX_RADII][SJ_OP_MAX_RADII], int ri, int rj)
+/* Class of the ordered radius pair (ri, rj), assigned on first use: map[0] the lubrication
+ * classes (sj_lub_class), map[1] the implicit springs' (the dt = 1 sticking block of cp,
+ * sj_op_build_springs). */
+static int class_of(sj_op *op, int map[2][SJ_OP_MAX_RADII][SJ_OP_MAX_RADII], int spring,
+                    const sj_contact_params *cp, int ri, int rj)
 {
-    if (map[ri][rj] >= 0) return map[ri][rj];
+    if (map[spring][ri][rj] >= 0) return map[spring][ri][rj];
     if (op->n_cls == SJ_OPK_MAX_CLASS) return -1;
-    sj_lub_class k;
-    sj_lub_class_ref(op->rad[ri], op->rad[rj], &k);
-    const double v[SJ_OPK_NCOEF] = {k.xa, k.ya, k.b1, k.b2, k.c1, k.c2, k.c12};
+    double v[SJ_OPK_NCOEF];
+    if (spring) {
+        sj_lub_coef c;
+        sj_contact_stiffness(cp, op->rad[ri], op->rad[rj], SJ_CT_STICK, 1.0, &c);
+        const double cv[SJ_OPK_NCOEF] = {c.xa, c.ya, c.b1, c.b2, c.c1, c.c2, c.c12};
+        memcpy(v, cv, sizeof v);
+    } else {
+        sj_lub_class k;
+        sj_lub_class_ref(op->rad[ri], op->rad[rj], &k);
+        const double kv[SJ_OPK_NCOEF] = {k.xa, k.ya, k.b1, k.b2, k.c1, k.c2, k.c12};
+        memcpy(v, kv, sizeof v);
+    }
     for (int m = 0; m < SJ_OPK_NCOEF; m++) op->ktab[m * SJ_OPK_MAX_CLASS + op->n_cls] = v[m];
-    map[ri][rj] = op->n_cls;
+    map[spring][ri][rj] = op->n_cls;
     return op->n_cls++;
 }
 
 /* Pair q of the list into stream slot p; its gap functions from gig, gL (list order) when
  * given, else computed here. */
 static void put_pair(sj_op *op, int p, int q, int i, int j, int c, double sg, const sj_pairs *pl,
-                     double ai, double aj, double delta, const double *gig, const double *gL)
+                     double delta, const double *gig, const double *gL)
 {
     op->i[p] = i;
     op->j[p] = j;
@@ -185,10 +197,29 @@ static void put_pair(sj_op *op, int p, int q, int i, int j, int c, double sg, co
     op->cls[p] = (uint8_t)c;
 }
 
+/* The implicit spring of list pair q into stream slot p: the class column scaled by the two
+ * scalars of sj_contact_stiffness_scales in the places of 1/g and log(1/g). */
+static void put_spring(sj_op *op, int p, int q, int i, int j, int c, double sg,
+                       const sj_pairs *pl, const sj_op_springs *sp)
+{
+    op->i[p] = i;
+    op->j[p] = j;
+    op->nx[p] = sg * pl->nx[q];
+    op->ny[p] = sg * pl->ny[q];
+    sj_contact_stiffness_scales(sp->state[q], sp->dt, &op->ginv[p], &op->L[p]);
+    op->cls[p] = (uint8_t)c;
+}
+
 int sj_op_build(sj_op *op, const sj_particles *p, const sj_pairs *pl, double delta,
                 double h_cut, int wall_dof, sj_status *st)
 {
-    return sj_op_build_gap(op, p, pl, NULL, NULL, delta, h_cut, wall_dof, st);
+    return sj_op_build_springs(op, p, pl, NULL, NULL, delta, h_cut, wall_dof, NULL, st);
+}
+
+int sj_op_build_gap(sj_op *op, const sj_particles *p, const sj_pairs *pl, const double *gig,
+                    const double *gL, double delta, double h_cut, int wall_dof, sj_status *st)
+{
+    return sj_op_build_springs(op, p, pl, gig, gL, delta, h_cut, wall_dof, NULL, st);
 }
 
 static int too_many(sj_status *st, const char *what, int max)
@@ -198,14 +229,18 @@ static int too_many(sj_status *st, const char *what, int max)
                    max, what);
 }
 
-int sj_op_build_gap(sj_op *op, const sj_particles *p, const sj_pairs *pl, const double *gig,
-                    const double *gL, double delta, double h_cut, int wall_dof, sj_status *st)
+int sj_op_build_springs(sj_op *op, const sj_particles *p, const sj_pairs *pl, const double *gig,
+                        const double *gL, double delta, double h_cut, int wall_dof,
+                        const sj_op_springs *sp, sj_status *st)
 {
     if ((gig == NULL) != (gL == NULL))
         return sj_fail(st, SJ_ERR_INPUT, "sj_op_build_gap: gig and gL must both be given or both "
                        "NULL");
     if (!op || !p || !pl || !(delta > 0.0) || p->n_mob < 0 || p->n_mob > p->n)
         return sj_fail(st, SJ_ERR_INPUT, "sj_op_build: bad argument (delta = %g)", delta);
+    if (sp && (!sp->on || !sp->state || !sp->cp))
+        return sj_fail(st, SJ_ERR_INPUT, "sj_op_build_springs: the springs need on, state and "
+                       "cp");
     sj_dispatch_init();
     const int nm = p->n_mob;
     op->n_mob = nm;
@@ -235,58 +270,82 @@ int sj_op_build_gap(sj_op *op, const sj_particles *p, const sj_pairs *pl, const 
     for (int k = nm; k < p->n; k++)
         if (p->kind[k] == SJ_WALL_TOP) op->drag_top += p->a[k]; /* permeable wall's drag */
 
-    /* count: mobile-mobile pairs per row (lower index), wall pairs */
+    /* count: stream entries per row (lower index) of the mobile-mobile pairs, wall entries; a
+     * pair gives its lubrication entry (h < h_cut) and its spring entry (sp->on) */
     int *rowp = op->rowp;
     memset(rowp, 0, ((size_t)nm + 1) * sizeof(int));
-    int nw = 0;
+    int nw = 0, nspr = 0;
     for (int q = 0; q < pl->np; q++) {
-        if (!(pl->h[q] < h_cut)) continue;
+        const int e = (pl->h[q] < h_cut) + (sp && sp->on[q]);
+        if (!e) continue;
         int a = pl->i[q], b = pl->j[q];
         int ma = a < nm, mb = b < nm;
-        if (ma && mb) rowp[(a < b ? a : b) + 1]++;
-        else if (ma || mb) nw++;
+        if (ma && mb) rowp[(a < b ? a : b) + 1] += e;
+        else if (ma || mb) nw += e;
+        else continue;
+        nspr += sp && sp->on[q];
     }
     for (int r = 0; r < nm; r++) rowp[r + 1] += rowp[r];
     const int np = rowp[nm];
     if (grow_pairs(op, np + nw)) return nomem(st, op);
     op->np = np;
     op->nw = nw;
-    op->nc = 0; /* a new geometry: the implicit spring blocks are set again (sj_op_set_stiffness) */
+    op->n_spr = nspr;
 
-    int map[SJ_OP_MAX_RADII][SJ_OP_MAX_RADII];
-    for (int a = 0; a < SJ_OP_MAX_RADII; a++)
-        for (int b = 0; b < SJ_OP_MAX_RADII; b++) map[a][b] = -1;
+    int map[2][SJ_OP_MAX_RADII][SJ_OP_MAX_RADII];
+    for (int s = 0; s < 2; s++)
+        for (int a = 0; a < SJ_OP_MAX_RADII; a++)
+            for (int b = 0; b < SJ_OP_MAX_RADII; b++) map[s][a][b] = -1;
     op->n_cls = 0;
+    const sj_contact_params *cp = sp ? sp->cp : NULL;
     /* mobile-mobile pairs: counting sort on the lower index, list order within a row (the
-     * list is sorted by (i, j), so rows come out sorted by j); oriented lower -> higher */
+     * list is sorted by (i, j), so rows come out sorted by j); oriented lower -> higher; a
+     * pair's spring entry right after its lubrication entry */
     int *fill = op->fill;
     memcpy(fill, rowp, ((size_t)nm + 1) * sizeof(int));
     for (int q = 0; q < pl->np; q++) {
-        if (!(pl->h[q] < h_cut)) continue;
+        const int lub = pl->h[q] < h_cut, spr = sp && sp->on[q];
+        if (!lub && !spr) continue;
         int a = pl->i[q], b = pl->j[q];
         if (a >= nm || b >= nm) continue;
         double sg = 1.0;
         if (a > b) { int t = a; a = b; b = t; sg = -1.0; }
-        int c = class_of(op, map, op->rcls[a], op->rcls[b]);
-        if (c < 0) return too_many(st, "pair classes", SJ_OPK_MAX_CLASS);
-        put_pair(op, fill[a]++, q, a, b, c, sg, pl, p->a[a], p->a[b], delta, gig, gL);
+        if (lub) {
+            int c = class_of(op, map, 0, cp, op->rcls[a], op->rcls[b]);
+            if (c < 0) return too_many(st, "pair classes", SJ_OPK_MAX_CLASS);
+            put_pair(op, fill[a]++, q, a, b, c, sg, pl, delta, gig, gL);
+        }
+        if (spr) {
+            int c = class_of(op, map, 1, cp, op->rcls[a], op->rcls[b]);
+            if (c < 0) return too_many(st, "pair classes", SJ_OPK_MAX_CLASS);
+            put_spring(op, fill[a]++, q, a, b, c, sg, pl, sp);
+        }
     }
     op->n_cls_mm = op->n_cls;
     /* wall pairs after them, in list order (sorted by the mobile end for a sorted list) */
     int w = np;
     op->n_top = 0;
     for (int q = 0; q < pl->np; q++) {
-        if (!(pl->h[q] < h_cut)) continue;
+        const int lub = pl->h[q] < h_cut, spr = sp && sp->on[q];
+        if (!lub && !spr) continue;
         int a = pl->i[q], b = pl->j[q];
         int ma = a < nm, mb = b < nm;
         if (ma == mb) continue;
         double sg = 1.0;
         if (!ma) { int t = a; a = b; b = t; sg = -1.0; }
         int top = p->kind[b] == SJ_WALL_TOP && op->wall_dof;
-        int c = class_of(op, map, op->rcls[a], op->rcls[b]);
-        if (c < 0) return too_many(st, "pair classes", SJ_OPK_MAX_CLASS);
-        put_pair(op, w++, q, a, top ? -2 : -1, c, sg, pl, p->a[a], p->a[b], delta, gig, gL);
-        op->n_top += top;
+        if (lub) {
+            int c = class_of(op, map, 0, cp, op->rcls[a], op->rcls[b]);
+            if (c < 0) return too_many(st, "pair classes", SJ_OPK_MAX_CLASS);
+            put_pair(op, w++, q, a, top ? -2 : -1, c, sg, pl, delta, gig, gL);
+            op->n_top += top;
+        }
+        if (spr) {
+            int c = class_of(op, map, 1, cp, op->rcls[a], op->rcls[b]);
+            if (c < 0) return too_many(st, "pair classes", SJ_OPK_MAX_CLASS);
+            put_spring(op, w++, q, a, top ? -2 : -1, c, sg, pl, sp);
+            op->n_top += top;
+        }
     }
     return partition(op) ? nomem(st, op) : SJ_OK;
 }
@@ -298,7 +357,6 @@ void sj_op_free(sj_op *op)
     if (!op) return;
     free_pairs(op);
     free(op->ktab); free(op->drag); free(op->rowp); free(op->fill); free(op->rcls); free(op->bnd);
-    free(op->ci); free(op->cj); free(op->cnx); free(op->cny); free(op->ccoef);
     memset(op, 0, sizeof *op);
 }
 
@@ -330,45 +388,9 @@ static void apply_walls_rows(const sj_op *op, int r0, int r1, const double *x, d
     }
 }
 
-int sj_op_set_stiffness(sj_op *op, int nc, const int *i, const int *j, const double *nx,
-                        const double *ny, const sj_lub_coef *c, sj_status *st)
-{
-    if (!op || nc < 0 || (nc > 0 && (!i || !j || !nx || !ny || !c)))
-        return sj_fail(st, SJ_ERR_INPUT, "sj_op_set_stiffness: bad argument (nc = %d)", nc);
-    if (nc > op->cap_c) {
-        free(op->ci); free(op->cj); free(op->cnx); free(op->cny); free(op->ccoef);
-        op->ci = malloc((size_t)nc * sizeof(int32_t));
-        op->cj = malloc((size_t)nc * sizeof(int32_t));
-        op->cnx = malloc((size_t)nc * sizeof(double));
-        op->cny = malloc((size_t)nc * sizeof(double));
-        op->ccoef = malloc((size_t)nc * sizeof(sj_lub_coef));
-        op->cap_c = nc;
-        if (!op->ci || !op->cj || !op->cnx || !op->cny || !op->ccoef) {
-            op->cap_c = op->nc = 0;
-            return nomem(st, op);
-        }
-    }
-    for (int e = 0; e < nc; e++) {
-        if (i[e] < 0 || i[e] >= op->n_mob || j[e] < -2 || j[e] >= op->n_mob ||
-            (j[e] == -2 && !op->wall_dof)) {
-            op->nc = 0;
-            return sj_fail(st, SJ_ERR_INPUT, "sj_op_set_stiffness: contact %d joins %d to %d "
-                           "(mobile: < %d%s)", e, i[e], j[e], op->n_mob,
-                           op->wall_dof ? ", -1, -2" : ", -1");
-        }
-        op->ci[e] = i[e];
-        op->cj[e] = j[e];
-        op->cnx[e] = nx[e];
-        op->cny[e] = ny[e];
-        op->ccoef[e] = c[e];
-    }
-    op->nc = nc;
-    return SJ_OK;
-}
-
 /* One block of the readable form, y += M (x_i, x_j) with M from coefficients c: j >= 0 a mobile
  * partner, -1 a fixed wall particle, -2 a top-wall particle moving with xw (the wall row gets
- * f_j's y component, into *yw). Shared by sj_op_apply_ref and the implicit spring blocks. */
+ * f_j's y component, into *yw). For sj_op_apply_ref. */
 static void block_apply_ref(const sj_lub_coef *c, double nx, double ny, int i, int j,
                             const double *x, double xw, double *y, double *yw)
 {
@@ -383,32 +405,8 @@ static void block_apply_ref(const sj_lub_coef *c, double nx, double ny, int i, i
         *yw += fj[1];
 }
 
-/* The implicit spring blocks' rows [r0, r1), after the wall pairs: every block in list order,
- * each side added by the owner of its row, so a row receives the same adds in the same order as
- * one serial pass over the list (the sum is the same bitwise for every partition). */
-static void apply_stiff_rows(const sj_op *op, int r0, int r1, const double *x, double *y)
-{
-    const int nm = op->n_mob;
-    const double xw = op->wall_dof ? x[3 * nm] : 0.0;
-    const double wall_v[3] = {0.0, xw, 0.0}, fixed_v[3] = {0.0, 0.0, 0.0};
-    for (int e = 0; e < op->nc; e++) {
-        const int i = op->ci[e], j = op->cj[e];
-        const int own_i = i >= r0 && i < r1, own_j = j >= r0 && j < r1; /* j < 0: a wall */
-        if (!own_i && !own_j) continue;
-        double fi[3] = {0, 0, 0}, fj[3] = {0, 0, 0};
-        const double *vj = j >= 0 ? x + 3 * (size_t)j : (j == -2 ? wall_v : fixed_v);
-        sj_lub_pair_apply_ref(&op->ccoef[e], op->cnx[e], op->cny[e], x + 3 * (size_t)i, vj, fi,
-                              fj);
-        if (own_i)
-            for (int a = 0; a < 3; a++) y[3 * (size_t)i + a] += fi[a];
-        if (own_j)
-            for (int a = 0; a < 3; a++) y[3 * (size_t)j + a] += fj[a];
-    }
-}
-
 /* The top-wall row (wall_dof): its drag, minus the top-wall pairs' forces on the wall particles
- * in stream order, then plus the implicit spring blocks' in list order (serial, after the
- * rows). */
+ * in stream order (serial, after the rows). */
 static void apply_wall_row(const sj_op *op, const double *x, double *y)
 {
     if (!op->wall_dof) return;
@@ -423,20 +421,11 @@ static void apply_wall_row(const sj_op *op, const double *x, double *y)
         sj_op_pair_action_ref(&k, p, x + 3 * (size_t)op->i[p], xj, &Fx, &Fy, &Ti, &Tj);
         yw -= Fy;
     }
-    double ys = 0.0;
-    const double wall_v[3] = {0.0, xw, 0.0};
-    for (int e = 0; e < op->nc; e++) {
-        if (op->cj[e] != -2) continue;
-        double fi[3] = {0, 0, 0}, fj[3] = {0, 0, 0};
-        sj_lub_pair_apply_ref(&op->ccoef[e], op->cnx[e], op->cny[e],
-                              x + 3 * (size_t)op->ci[e], wall_v, fi, fj);
-        ys += fj[1];
-    }
     y[3 * nm] = yw;
-    y[3 * nm] += ys;
 }
 
-/* Rows [prow[t], prow[t + 1]) of y = R x: drag, pair stream, wall pairs, implicit springs. */
+/* Rows [prow[t], prow[t + 1]) of y = R x: drag, pair stream (implicit springs included), wall
+ * pairs. */
 static void apply_partition(const sj_op *op, const sj_kernels *kern, const sj_opk *k, int t,
                             const double *restrict x, double *restrict y)
 {
@@ -446,7 +435,6 @@ static void apply_partition(const sj_op *op, const sj_kernels *kern, const sj_op
     kern->op_pairs_j(k, op->bnd + op->bptr[t], op->bptr[t + 1] - op->bptr[t], x, y);
     kern->op_pairs(k, op->rowp[r0], op->rowp[r1], r1, x, y);
     if (op->nw) apply_walls_rows(op, r0, r1, x, y);
-    if (op->nc) apply_stiff_rows(op, r0, r1, x, y);
 }
 
 void sj_op_apply_with(const sj_op *op, const sj_kernels *kern, const double *x, double *y)
@@ -526,12 +514,6 @@ void sj_op_apply_ref(void *opv, const double *x, double *y)
         block_apply_ref(&c, op->nx[p], op->ny[p], op->i[p], op->j[p], x, xw, y, &yw);
     }
     if (op->wall_dof) y[3 * nm] = yw;
-    /* the implicit spring blocks, in list order */
-    double ys = 0.0;
-    for (int e = 0; e < op->nc; e++)
-        block_apply_ref(&op->ccoef[e], op->cnx[e], op->cny[e], op->ci[e], op->cj[e], x, xw, y,
-                        &ys);
-    if (op->wall_dof) y[3 * nm] += ys;
 }
 
 /* ---- preconditioner blocks, byte model, timing ----------------------------------------------- */
@@ -583,8 +565,6 @@ int sj_op_diag_blocks(const sj_op *op, double *blocks9, double *wall_diag, sj_st
         coef_of(op, p, &c);
         add_diag(&c, op->nx[p], op->ny[p], op->i[p], op->j[p], blocks9, &wd);
     }
-    for (int e = 0; e < op->nc; e++)
-        add_diag(&op->ccoef[e], op->cnx[e], op->cny[e], op->ci[e], op->cj[e], blocks9, &wd);
     if (wall_diag) *wall_diag = op->wall_dof ? wd : 0.0;
     return SJ_OK;
 }

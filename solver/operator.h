@@ -9,16 +9,19 @@
  *
  * Data (struct of arrays, rebuilt by sj_op_build once per step after sj_sim_geometry):
  *
- *   pair stream p (every listed pair with h < h_cut; 64-byte aligned arrays)
+ *   pair stream p (every listed pair with h < h_cut, and with sj_op_build_springs every
+ *   implicit contact spring as one more entry right after its pair's; 64-byte aligned arrays)
  *   [0, np)         mobile-mobile, sorted by row i (CSR rowp[i]..rowp[i+1]); i < j
  *   [np, np + nw)   wall pairs, sorted by i; j = -1 fixed wall (bottom, or top without the
  *                   wall unknown: i's diagonal only), j = -2 top wall with the unknown
  *      i, j     int32   the two ends                          8 B
  *      nx, ny   double  unit vector i -> j                   16 B
  *      ginv, L  double  1/g and log(1/g), g = max(h,0)+delta 16 B
- * *      cls      uint8   size class (column of ktab)           1 B  -> 41 B per pair
- *   ktab[7][SJ_OPK_MAX_CLASS]  sj_lub_class prefactors per ordered radius pair actually present
- *                   (classes of mobile-mobile pairs first: 4 for a bidisperse packing)
+ *                       (a spring entry: its normal and tangential scales, dt and dt or 0)
+ *      cls      uint8   size class (column of ktab)           1 B  -> 41 B per pair
+ *   ktab[7][SJ_OPK_MAX_CLASS]  sj_lub_class prefactors per ordered radius pair actually present,
+ *                   and the springs' columns (sj_op_build_springs); classes of mobile-mobile
+ *                   entries first: 4 for a bidisperse packing, 8 with its springs
  *   drag[3k..3k+2] = (a_k, a_k, 4/3 a_k^3); drag_top = sum of a over top-wall particles
  *
  * Block action of pair (i, j), the lab-frame form of M = P^T K P (kernels/lubrication.h), with
@@ -73,6 +76,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "kernels/contact.h"
 #include "kernels/dispatch.h"
 #include "kernels/lubrication.h"
 #include "core/state.h"
@@ -115,12 +119,17 @@ typedef struct sj_op {
     int n_bnd, cap_bnd;
     int par_min;                /* SJ_OP_PAR_MIN unless changed (tests force threading) */
     int pf_mode;                /* prefetch: 0 auto (SJ_OP_PREFETCH_MIN), 1 on, -1 off */
-    /* implicit contact-spring blocks (sj_op_set_stiffness): nc contacts */
-    int nc, cap_c;
-    int32_t *ci, *cj;
-    double *cnx, *cny;
-    sj_lub_coef *ccoef;
+    int n_spr;                  /* implicit spring entries among the np + nw (sj_op_build_springs) */
 } sj_op;
+
+/* The linearly implicit contact springs of a step (kernels/contact.h sj_contact_stiffness;
+ * docs/physics.md §6), for sj_op_build_springs: list pair q carries a spring block when on[q]
+ * is nonzero, with contact state state[q] (SJ_CT_*), the stiffnesses of cp and the step dt. */
+typedef struct sj_op_springs {
+    const unsigned char *on, *state;
+    const sj_contact_params *cp;
+    double dt;
+} sj_op_springs;
 
 /* sj_op_build -- (re)build the operator of the current geometry.
  *   op        zero-initialised before the first build; buffers are reused and grown
@@ -140,6 +149,18 @@ int sj_op_build(sj_op *op, const sj_particles *p, const sj_pairs *pl, double del
 int sj_op_build_gap(sj_op *op, const sj_particles *p, const sj_pairs *pl, const double *gig,
                     const double *gL, double delta, double h_cut, int wall_dof, sj_status *st);
 
+/* sj_op_build_springs -- the same with the implicit contact-spring blocks of the step in the
+ * stream (sp NULL: none). A spring block has the structure of a lubrication block with its own
+ * size class: the column sj_contact_stiffness(cp, ai, aj, SJ_CT_STICK, 1) (normal 2 kn/(ai+aj),
+ * tangential kt, -ai kt, ... per ordered radius pair) and two per-entry scalars in place of
+ * 1/g and log(1/g), kernels/contact.h sj_contact_stiffness_scales (dt and dt, or dt and 0 off
+ * the sticking state). So the pair kernels apply it unchanged: pair q's spring entry follows
+ * its lubrication entry in the stream (or stands alone when h >= h_cut), in the rows and the
+ * row partitions like any pair, and the apply stays bitwise the same for every thread count. */
+int sj_op_build_springs(sj_op *op, const sj_particles *p, const sj_pairs *pl, const double *gig,
+                        const double *gL, double delta, double h_cut, int wall_dof,
+                        const sj_op_springs *sp, sj_status *st);
+
 /* sj_op_set_threads -- partition the rows for nt threads (nt <= 0: omp_get_max_threads(),
  * capped at SJ_OP_MAX_THREADS), now and at later builds. Returns SJ_OK or SJ_ERR_NOMEM (st). */
 int sj_op_set_threads(sj_op *op, int nt, sj_status *st);
@@ -148,17 +169,6 @@ int sj_op_set_threads(sj_op *op, int nt, sj_status *st);
  * 1: always; -1: never (benchmarks, tests: the result is the same bit for bit). */
 void sj_op_set_prefetch(sj_op *op, int mode);
 
-/* sj_op_set_stiffness -- the linearly implicit contact-spring blocks of this step
- * (kernels/contact.h sj_contact_stiffness; docs/physics.md §6), added to R by every apply and
- * by sj_op_diag_blocks: contact e joins mobile i[e] to j[e] (a mobile index, -1 a fixed wall
- * particle, -2 a top-wall particle with the wall unknown), unit vector (nx[e], ny[e]) from i to
- * j, block coefficients c[e] (the lubrication block structure). Copied; nc = 0 removes them.
- * Call after sj_op_build (a build clears the set). Returns
- * SJ_OK, or SJ_ERR_NOMEM / SJ_ERR_INPUT (an index out of range, or -2 without the wall
- * unknown) in st. The blocks are applied serially in list order after the pair stream (a few per
- * particle: contacts only), so the apply stays bitwise the same for every thread count. */
-int sj_op_set_stiffness(sj_op *op, int nc, const int *i, const int *j, const double *nx,
-                        const double *ny, const sj_lub_coef *c, sj_status *st);
 /* sj_op_apply -- y = R x (sj_apply_fn signature: ctx is the sj_op); n_dof entries; x and y
  * must not alias. OpenMP inside (call from serial code); kernels from sj_dispatch(). */
 void sj_op_apply(void *op, const double *x, double *y);
@@ -169,8 +179,8 @@ void sj_op_apply(void *op, const double *x, double *y);
  * y is bitwise the same for every team size. */
 void sj_op_apply_team(const sj_op *op, const double *x, double *y);
 
-/* sj_op_apply_partition -- rows [prow[t], prow[t + 1]) of y = R x (drag, pair stream, wall
- * pairs, implicit contact blocks), without synchronisation: row ownership makes them complete
+/* sj_op_apply_partition -- rows [prow[t], prow[t + 1]) of y = R x (drag, pair stream with its
+ * implicit spring entries, wall pairs), without synchronisation: row ownership makes them complete
  * when the partition is done. Every mobile row is then R x's; the top-wall row (wall_dof) is
  * not, sj_op_apply_team adds it serially. */
 void sj_op_apply_partition(const sj_op *op, int t, const double *x, double *y);

@@ -106,7 +106,7 @@ int sj_ssor_build(sj_ssor *S, const sj_op *op, const double *D, double wall_diag
                        "operator (%d particles)", nm);
     if (order != SJ_SSOR_NATURAL && order != SJ_SSOR_COLOUR)
         return sj_fail(st, SJ_ERR_INPUT, "sj_ssor_build: unknown order %d", (int)order);
-    if (grow(S, nm, n, np > 0 ? np : 1, op->nc > 0 ? op->nc : 1))
+    if (grow(S, nm, n, np > 0 ? np : 1, op->nw > 0 ? op->nw : 1))
         return sj_fail(st, SJ_ERR_NOMEM, "out of memory for the SSOR blocks (%d pairs)", np);
     S->order = order;
     S->nm = nm;
@@ -143,8 +143,6 @@ int sj_ssor_build(sj_ssor *S, const sj_op *op, const double *D, double wall_diag
         sj_op_pair_coef(op, p, &c);
         add_other(S, &c, op->nx[p], op->ny[p], op->i[p], op->j[p]);
     }
-    for (int e = 0; e < op->nc; e++)
-        add_other(S, &op->ccoef[e], op->cnx[e], op->cny[e], op->ci[e], op->cj[e]);
     /* the contact blocks: CSR by the lower index, list order within a row */
     memset(S->crowp, 0, (size_t)(nm + 1) * sizeof(int));
     for (int k = 0; k < S->nc; k++) S->crowp[S->tmp_r[k] + 1]++;

@@ -420,11 +420,39 @@ static void pcg_recovers_cholmod(int kind)
 }
 /* ---- SSOR and Eisenstat's trick (solver/ssor.h) ------------------------------------------- */
 
-/* The operator of state s with implicit contact blocks on every third listed pair (xa 40, ya 8:
- * a positive semi-definite block, as a spring's), the top wall included; D, P its diagonal. */
+/* The spring time step of the tests: the normal spring block dt 2 kn / (ai + aj) is 40 for two
+ * small particles (as large as the near-contact lubrication of delta = 1e-2 and more). */
+static double test_spring_dt(const sj_sim *s) { return 40.0 / s->cp.kn; }
+
+/* The operator of state s with implicit spring blocks (solver/operator.h sj_op_build_springs) on
+ * every third listed pair with a mobile end, contact or not, in the states sticking,
+ * frictionless and sliding in turn (*on, *state: the per-pair arrays, freed by the caller). */
+static void build_springs(sj_op *op, const sj_sim *s, unsigned char **on, unsigned char **state)
+{
+    const sj_pairs *pl = &s->pl;
+    *on = calloc((size_t)pl->np + 1, 1);
+    *state = calloc((size_t)pl->np + 1, 1);
+    assert_non_null(*on);
+    assert_non_null(*state);
+    const unsigned char kinds[3] = {SJ_CT_STICK, SJ_CT_FRICTIONLESS, SJ_CT_SLIDE};
+    for (int q = 0; q < pl->np; q += 3) {
+        if (pl->i[q] >= s->p.n_mob) continue;
+        (*on)[q] = 1;
+        (*state)[q] = kinds[(q / 3) % 3];
+    }
+    const sj_op_springs sp = {*on, *state, &s->cp, test_spring_dt(s)};
+    sj_status st = SJ_STATUS_INIT;
+    if (sj_op_build_springs(op, &s->p, pl, NULL, NULL, s->prm.delta, s->prm.h_cut,
+                            wall_dof_of(s), &sp, &st))
+        fail_msg("%s", st.msg);
+}
+
+/* The operator of state s, with the implicit spring blocks of build_springs when asked, the top
+ * wall included; D, P its diagonal. */
 typedef struct ssor_case {
     sj_sim *s;
     sj_op op;
+    unsigned char *on, *state;
     double *D, wd;
     sj_bjacobi3 *P;
     sj_ssor S;
@@ -436,28 +464,7 @@ static void ssor_case_make(ssor_case *c, int kind, int n, int contacts, sj_ssor_
     c->s = make_state(kind, n);
     build(&c->op, c->s);
     const sj_sim *s = c->s;
-    const sj_pairs *pl = &s->pl;
-    if (contacts) {
-        int *ci = malloc((size_t)pl->np * 2 * sizeof(int));
-        double *cn = malloc((size_t)pl->np * 2 * sizeof(double));
-        sj_lub_coef *cc = calloc((size_t)pl->np, sizeof *cc);
-        int e = 0;
-        for (int q = 0; q < pl->np; q += 3) {
-            int i = pl->i[q], j = pl->j[q];
-            if (i >= s->p.n_mob) continue;
-            int kj = s->p.kind[j];
-            ci[e] = i;
-            ci[pl->np + e] = kj == SJ_MOBILE ? j : (kj == SJ_WALL_TOP && c->op.wall_dof ? -2 : -1);
-            cn[e] = pl->nx[q];
-            cn[pl->np + e] = pl->ny[q];
-            cc[e].xa = 40.0;
-            cc[e].ya = 8.0;
-            e++;
-        }
-        assert_int_equal(sj_op_set_stiffness(&c->op, e, ci, ci + pl->np, cn, cn + pl->np, cc, NULL),
-                         SJ_OK);
-        free(ci); free(cn); free(cc);
-    }
+    if (contacts) build_springs(&c->op, s, &c->on, &c->state);
     int nm = c->op.n_mob;
     c->D = vec(9 * nm);
     assert_int_equal(sj_op_diag_blocks(&c->op, c->D, &c->wd, NULL), SJ_OK);
@@ -469,6 +476,7 @@ static void ssor_case_make(ssor_case *c, int kind, int n, int contacts, sj_ssor_
 
 static void ssor_case_free(ssor_case *c)
 {
+    free(c->on); free(c->state);
     sj_ssor_free(&c->S);
     sj_bjacobi3_free(&c->P);
     free(c->D);
@@ -692,9 +700,12 @@ static void test_ssor_recovers_cholmod_le(void **state)
     ssor_recovers_cholmod(ST_LE_CONTACT, SJ_SSOR_COLOUR);
 }
 
-/* The implicit spring blocks and wall pairs are added by the owners of their rows: the apply
- * with them is bitwise the same on 1 and 2 partitions (each row gets the same adds in the same
- * order) and agrees with the readable twin sj_op_apply_ref. */
+/* The implicit spring blocks in the stream (sj_op_build_springs), checked three ways: the apply
+ * is bitwise the same on 1 and 2 partitions (each row gets the same adds in the same order); it
+ * agrees with its readable twin sj_op_apply_ref; and it equals the operator without springs
+ * plus every spring block as kernels/contact.h sj_contact_stiffness writes it, applied pair by
+ * pair with kernels/lubrication.h sj_lub_pair_apply_ref (the form the right-hand side and the
+ * CHOLMOD assembly use), walls (the top-wall unknown) and Lees-Edwards. */
 static void test_stiff_rows_partitioned(void **state)
 {
     (void)state;
@@ -702,9 +713,9 @@ static void test_stiff_rows_partitioned(void **state)
     for (int u = 0; u < 2; u++) {
         ssor_case c;
         ssor_case_make(&c, kinds[u], 1600, 1, SJ_SSOR_NATURAL);
-        assert_true(c.op.nc > 0);
+        assert_true(c.op.n_spr > 0);
         const int nd = c.op.n_dof;
-        double *x = vec(nd), *y1 = vec(nd), *y2 = vec(nd), *yr = vec(nd);
+        double *x = vec(nd), *y1 = vec(nd), *y2 = vec(nd), *yr = vec(nd), *yb = vec(nd);
         uint64_t rs = 23;
         vrand(nd, x, &rs);
         const int T0 = omp_get_max_threads();
@@ -717,12 +728,53 @@ static void test_stiff_rows_partitioned(void **state)
         sj_op_apply(&c.op, x, y2);
         omp_set_num_threads(T0);
         sj_op_apply_ref(&c.op, x, yr);
-        print_message("  %s: %d implicit blocks, %d wall pairs; 1 vs 2 partitions bitwise, "
-                      "against the readable twin %.1e\n", st_name[kinds[u]], c.op.nc, c.op.nw,
-                      rel_diff(nd, y1, yr));
+        /* the springs one by one on top of the lubrication-only operator */
+        const sj_sim *s = c.s;
+        const sj_pairs *pl = &s->pl;
+        const int nm = s->p.n_mob;
+        sj_op bare = {0};
+        build(&bare, s);
+        sj_op_apply(&bare, x, yb);
+        int top_springs = 0;
+        for (int q = 0; q < pl->np; q++) {
+            if (!c.on[q]) continue;
+            const int i = pl->i[q], j = pl->j[q], kj = s->p.kind[j];
+            sj_lub_coef k;
+            sj_contact_stiffness(&s->cp, s->p.a[i], s->p.a[j], c.state[q], test_spring_dt(s), &k);
+            const double wv[3] = {0.0, c.op.wall_dof ? x[3 * nm] : 0.0, 0.0}, z[3] = {0, 0, 0};
+            const double *vj = kj == SJ_MOBILE ? x + 3 * j : (kj == SJ_WALL_TOP ? wv : z);
+            double fi[3] = {0, 0, 0}, fj[3] = {0, 0, 0};
+            sj_lub_pair_apply_ref(&k, pl->nx[q], pl->ny[q], x + 3 * i, vj, fi, fj);
+            for (int a = 0; a < 3; a++) yb[3 * i + a] += fi[a];
+            if (kj == SJ_MOBILE)
+                for (int a = 0; a < 3; a++) yb[3 * j + a] += fj[a];
+            else if (kj == SJ_WALL_TOP && c.op.wall_dof) {
+                yb[3 * nm] += fj[1];
+                top_springs++;
+            }
+        }
+        double eb = rel_diff(nd, y1, yb);
+        print_message("  %s: %d spring entries (%d on the top wall), %d wall entries; 1 vs 2 "
+                      "partitions bitwise, against the readable twin %.1e, against lubrication + "
+                      "sj_contact_stiffness blocks %.1e\n", st_name[kinds[u]], c.op.n_spr,
+                      top_springs, c.op.nw, rel_diff(nd, y1, yr), eb);
         assert_memory_equal(y1, y2, (size_t)nd * sizeof(double));
         assert_true(rel_diff(nd, y1, yr) <= 1e-13);
-        free(x); free(y1); free(y2); free(yr);
+        assert_true(eb <= 1e-13);
+        /* 4 lubrication + 4 spring classes between mobile particles: the AVX2 kernel's
+         * eight-class permute path, against the readable twin */
+        assert_true(c.op.n_cls_mm > 4 && c.op.n_cls_mm <= 8);
+        const sj_kernels *tabs[2] = {sj_dispatch_ref(), sj_dispatch_avx2()};
+        for (int t = 0; t < 2; t++) {
+            if (!tabs[t]) continue;
+            sj_op_apply_with(&c.op, tabs[t], x, y2);
+            print_message("    %s kernels with %d mobile classes: %.1e\n", tabs[t]->name,
+                          c.op.n_cls_mm, rel_diff(nd, y2, yr));
+            assert_true(rel_diff(nd, y2, yr) <= 1e-13);
+        }
+        if (u == 0) assert_true(top_springs > 0);
+        sj_op_free(&bare);
+        free(x); free(y1); free(y2); free(yr); free(yb);
         ssor_case_free(&c);
     }
 }
