@@ -11,16 +11,14 @@
 
 /* ---- build ---------------------------------------------------------------------------------- */
 
-static int grow(sj_ssor *S, int nm, int n, int np, int nc)
+static int grow(sj_ssor *S, int nm, int n, int np)
 {
     if (nm + 1 > S->cap_nm) {
-        free(S->crowp); free(S->cfill); free(S->u); free(S->Dpk.inv);
+        free(S->u); free(S->Dpk.inv);
         int c = nm + nm / 4 + 16;
-        S->crowp = malloc((size_t)(c + 1) * sizeof(int));
-        S->cfill = malloc((size_t)(c + 1) * sizeof(int));
         S->u = malloc((size_t)3 * c * sizeof(double));
         S->Dpk.inv = malloc((size_t)6 * c * sizeof(double));
-        S->cap_nm = (S->crowp && S->cfill && S->u && S->Dpk.inv) ? c : 0;
+        S->cap_nm = (S->u && S->Dpk.inv) ? c : 0;
         if (!S->cap_nm) return SJ_ERR_NOMEM;
     }
     if (n > S->cap_n) {
@@ -40,17 +38,6 @@ static int grow(sj_ssor *S, int nm, int n, int np, int nc)
         S->B = malloc((size_t)9 * c * sizeof(double));
         S->cap = S->B ? c : 0;
         if (!S->cap) return SJ_ERR_NOMEM;
-    }
-    if (nc > S->cap_c) {
-        free(S->ccol); free(S->cB); free(S->tmp_r); free(S->tmp_c); free(S->tmp_B);
-        int c = nc + nc / 4 + 64;
-        S->ccol = malloc((size_t)c * sizeof(int));
-        S->cB = malloc((size_t)9 * c * sizeof(double));
-        S->tmp_r = malloc((size_t)c * sizeof(int));
-        S->tmp_c = malloc((size_t)c * sizeof(int));
-        S->tmp_B = malloc((size_t)9 * c * sizeof(double));
-        S->cap_c = (S->ccol && S->cB && S->tmp_r && S->tmp_c && S->tmp_B) ? c : 0;
-        if (!S->cap_c) return SJ_ERR_NOMEM;
     }
     return SJ_OK;
 }
@@ -75,24 +62,14 @@ static inline void offdiag(const sj_lub_coef *c, double nx, double ny, double *B
     B[8] = c->c12;
 }
 
-/* A block between mobile i and partner j off the stream (a contact block, or a wall pair):
- * -1 a fixed wall (diagonal only), -2 the top wall (its column into u), else a mobile partner
- * (into the contact list, lower index first). */
-static void add_other(sj_ssor *S, const sj_lub_coef *c, double nx, double ny, int i, int j)
+/* The top-wall unknown's column of wall pair (i, j = -2) into u (it moves the top-wall particle
+ * up: the vy_j column of the block); a fixed wall (j = -1) has none. */
+static void add_wall_column(sj_ssor *S, const sj_lub_coef *c, double nx, double ny, int i, int j)
 {
-    if (j == -1) return;
+    if (j != -2) return;
     double B[9];
     offdiag(c, nx, ny, B);
-    if (j == -2) { /* the wall unknown moves the top-wall particle up: the vy_j column */
-        for (int a = 0; a < 3; a++) S->u[3 * (size_t)i + a] += B[3 * a + 1];
-        return;
-    }
-    const int k = S->nc++;
-    S->tmp_r[k] = i < j ? i : j;
-    S->tmp_c[k] = i < j ? j : i;
-    double *Bk = S->tmp_B + 9 * (size_t)k;
-    for (int a = 0; a < 3; a++) /* block (lo, hi): the transpose when i is the higher index */
-        for (int b = 0; b < 3; b++) Bk[3 * a + b] = i < j ? B[3 * a + b] : B[3 * b + a];
+    for (int a = 0; a < 3; a++) S->u[3 * (size_t)i + a] += B[3 * a + 1];
 }
 
 static int build_colour(sj_ssor *S, const sj_op *op);
@@ -106,7 +83,7 @@ int sj_ssor_build(sj_ssor *S, const sj_op *op, const double *D, double wall_diag
                        "operator (%d particles)", nm);
     if (order != SJ_SSOR_NATURAL && order != SJ_SSOR_COLOUR)
         return sj_fail(st, SJ_ERR_INPUT, "sj_ssor_build: unknown order %d", (int)order);
-    if (grow(S, nm, n, np > 0 ? np : 1, op->nw > 0 ? op->nw : 1))
+    if (grow(S, nm, n, np > 0 ? np : 1))
         return sj_fail(st, SJ_ERR_NOMEM, "out of memory for the SSOR blocks (%d pairs)", np);
     S->order = order;
     S->nm = nm;
@@ -137,21 +114,10 @@ int sj_ssor_build(sj_ssor *S, const sj_op *op, const double *D, double wall_diag
             offdiag(&c, op->nx[p], op->ny[p], S->B + 9 * (size_t)p);
         }
     memset(S->u, 0, (size_t)3 * nm * sizeof(double));
-    S->nc = 0;
     for (int p = np; p < np + op->nw; p++) {
         sj_lub_coef c;
         sj_op_pair_coef(op, p, &c);
-        add_other(S, &c, op->nx[p], op->ny[p], op->i[p], op->j[p]);
-    }
-    /* the contact blocks: CSR by the lower index, list order within a row */
-    memset(S->crowp, 0, (size_t)(nm + 1) * sizeof(int));
-    for (int k = 0; k < S->nc; k++) S->crowp[S->tmp_r[k] + 1]++;
-    for (int r = 0; r < nm; r++) S->crowp[r + 1] += S->crowp[r];
-    memcpy(S->cfill, S->crowp, (size_t)(nm + 1) * sizeof(int));
-    for (int k = 0; k < S->nc; k++) {
-        const int q = S->cfill[S->tmp_r[k]]++;
-        S->ccol[q] = S->tmp_c[k];
-        memcpy(S->cB + 9 * (size_t)q, S->tmp_B + 9 * (size_t)k, 9 * sizeof(double));
+        add_wall_column(S, &c, op->nx[p], op->ny[p], op->i[p], op->j[p]);
     }
     if (order == SJ_SSOR_COLOUR && build_colour(S, op))
         return sj_fail(st, SJ_ERR_NOMEM, "out of memory for the SSOR colouring (%d pairs)", np);
@@ -170,8 +136,8 @@ static int mc_threads(const sj_ssor *S)
 }
 
 /* ---- multicolour order ----------------------------------------------------------------------
- * A greedy colouring of the graph of stored blocks (stream pairs and contact blocks between
- * mobile particles), or of a superset of it (the pair list, sj_ssor_set_superset), visiting the
+ * A greedy colouring of the graph of stored blocks (the stream's mobile-mobile entries, implicit
+ * springs included), or of a superset of it (the pair list, sj_ssor_set_superset), visiting the
  * particles in index order (the Morton order of sim/reorder.c) and giving each the smallest
  * colour none of its coloured neighbours has. The sweep order is
  * colour by colour, index order within a colour: no block couples two particles of one colour,
@@ -192,16 +158,13 @@ static int fit(void *pp, int *cap, size_t n, size_t sz)
     return *p == NULL;
 }
 
-/* Is the block graph the one the sweep structure was made from (the same stream CSR and contact
- * CSR)? */
+/* Is the block graph the one the sweep structure was made from (the same stream CSR)? */
 static int same_graph(const sj_ssor *S)
 {
     const int nm = S->nm;
-    return S->ncol > 0 && S->g_nm == nm && S->g_np == S->np && S->g_nc == S->nc &&
+    return S->ncol > 0 && S->g_nm == nm && S->g_np == S->np &&
            !memcmp(S->g_rowp, S->rowp, (size_t)(nm + 1) * sizeof(int)) &&
-           !memcmp(S->g_col, S->col, (size_t)S->np * sizeof(int32_t)) &&
-           !memcmp(S->g_crowp, S->crowp, (size_t)(nm + 1) * sizeof(int)) &&
-           !memcmp(S->g_ccol, S->ccol, (size_t)S->nc * sizeof(int));
+           !memcmp(S->g_col, S->col, (size_t)S->np * sizeof(int32_t));
 }
 
 /* Does the colouring separate the two ends of every block of this build? */
@@ -211,8 +174,6 @@ static int proper(const sj_ssor *S)
         const int c = S->colour[r];
         for (int p = S->rowp[r]; p < S->rowp[r + 1]; p++)
             if (S->colour[S->col[p]] == c) return 0;
-        for (int q = S->crowp[r]; q < S->crowp[r + 1]; q++)
-            if (S->colour[S->ccol[q]] == c) return 0;
     }
     return 1;
 }
@@ -276,7 +237,7 @@ static int colour_edges(sj_ssor *S, int ne, const int *ei, const int *ej)
 /* The colouring of this build's own block graph (no superset given, or it did not cover it). */
 static int colour_blocks(sj_ssor *S)
 {
-    const int nm = S->nm, E = S->np + S->nc;
+    const int nm = S->nm, E = S->np;
     if (fit(&S->ei, &S->cap_ei, (size_t)E + 1, sizeof(int)) ||
         fit(&S->ej, &S->cap_ej, (size_t)E + 1, sizeof(int)))
         return 1;
@@ -285,10 +246,6 @@ static int colour_blocks(sj_ssor *S)
         for (int p = S->rowp[r]; p < S->rowp[r + 1]; p++) {
             S->ei[e] = r;
             S->ej[e++] = S->col[p];
-        }
-        for (int q = S->crowp[r]; q < S->crowp[r + 1]; q++) {
-            S->ei[e] = r;
-            S->ej[e++] = S->ccol[q];
         }
     }
     return colour_edges(S, E, S->ei, S->ej);
@@ -299,15 +256,13 @@ static int colour_blocks(sj_ssor *S)
  * lower particle index, the transpose in the other's); and a copy of the graph it belongs to. */
 static int sweep_structure(sj_ssor *S)
 {
-    const int nm = S->nm, np = S->np, E = np + S->nc;
+    const int nm = S->nm, np = S->np, E = np;
     if (fit(&S->fmid, &S->cap_fmid, (size_t)nm + 1, sizeof(int)) ||
         fit(&S->frow, &S->cap_frow, (size_t)nm + 2, sizeof(int)) ||
         fit(&S->fcol, &S->cap_fcol, 2 * (size_t)E + 1, sizeof(int32_t)) ||
         fit(&S->eslot, &S->cap_eslot, 2 * (size_t)E + 1, sizeof(int)) ||
         fit(&S->g_rowp, &S->cap_g_rowp, (size_t)nm + 1, sizeof(int)) ||
-        fit(&S->g_crowp, &S->cap_g_crowp, (size_t)nm + 1, sizeof(int)) ||
-        fit(&S->g_col, &S->cap_g_col, (size_t)np + 1, sizeof(int32_t)) ||
-        fit(&S->g_ccol, &S->cap_g_ccol, (size_t)S->nc + 1, sizeof(int)))
+        fit(&S->g_col, &S->cap_g_col, (size_t)np + 1, sizeof(int32_t)))
         return 1;
     /* row lengths in rank order: frow[q + 2] counts, then the earlier part's fill position
      * (fmid) and the later part's (frow[q + 1]) as the entries go in */
@@ -318,11 +273,6 @@ static int sweep_structure(sj_ssor *S)
     for (int r = 0; r < nm; r++) { /* lo = r earlier than hi: hi's row gets an earlier entry */
         for (int p = S->rowp[r]; p < S->rowp[r + 1]; p++) {
             const int a = rank[r], b = rank[S->col[p]];
-            frow[a + 2]++; frow[b + 2]++;
-            fmid[a < b ? b : a]++;
-        }
-        for (int q = S->crowp[r]; q < S->crowp[r + 1]; q++) {
-            const int a = rank[r], b = rank[S->ccol[q]];
             frow[a + 2]++; frow[b + 2]++;
             fmid[a < b ? b : a]++;
         }
@@ -337,29 +287,21 @@ static int sweep_structure(sj_ssor *S)
     int *efill = S->adjp, *lfill = S->mark;
     memcpy(efill, frow + 1, (size_t)nm * sizeof(int));
     memcpy(lfill, fmid, (size_t)nm * sizeof(int));
-    for (int r = 0; r < nm; r++) {
-        for (int t = 0; t < 2; t++) {
-            const int k0 = t ? S->crowp[r] : S->rowp[r], k1 = t ? S->crowp[r + 1] : S->rowp[r + 1];
-            for (int k = k0; k < k1; k++) {
-                const int j = t ? S->ccol[k] : S->col[k], e = t ? np + k : k;
-                const int a = rank[r], b = rank[j]; /* r < j: block (r, j) is edge e as stored */
-                const int early = a < b ? a : b, late = a < b ? b : a;
-                /* the later row gets an earlier-part entry, the earlier row a later-part one */
-                int kl = efill[late]++, ke = lfill[early]++;
-                S->fcol[kl] = early;
-                S->fcol[ke] = late;
-                S->eslot[2 * e] = a == early ? ke : kl;     /* row r: block (r, j) */
-                S->eslot[2 * e + 1] = a == early ? kl : ke; /* row j: its transpose */
-            }
+    for (int r = 0; r < nm; r++)
+        for (int e = S->rowp[r]; e < S->rowp[r + 1]; e++) {
+            const int a = rank[r], b = rank[S->col[e]]; /* r < j: block (r, j) is edge e */
+            const int early = a < b ? a : b, late = a < b ? b : a;
+            /* the later row gets an earlier-part entry, the earlier row a later-part one */
+            int kl = efill[late]++, ke = lfill[early]++;
+            S->fcol[kl] = early;
+            S->fcol[ke] = late;
+            S->eslot[2 * e] = a == early ? ke : kl;     /* row r: block (r, j) */
+            S->eslot[2 * e + 1] = a == early ? kl : ke; /* row j: its transpose */
         }
-    }
     for (int q = 0; q <= nm; q++) frow[q] = frow[q + 1];
     S->g_np = np;
-    S->g_nc = S->nc;
     memcpy(S->g_rowp, S->rowp, (size_t)(nm + 1) * sizeof(int));
-    memcpy(S->g_crowp, S->crowp, (size_t)(nm + 1) * sizeof(int));
     memcpy(S->g_col, S->col, (size_t)np * sizeof(int32_t));
-    memcpy(S->g_ccol, S->ccol, (size_t)S->nc * sizeof(int));
     S->g_valid = 1;
     return 0;
 }
@@ -369,7 +311,7 @@ static int sweep_structure(sj_ssor *S)
  * structure when the block graph changed, then this step's values in sweep order. */
 static int build_colour(sj_ssor *S, const sj_op *op)
 {
-    const int nm = S->nm, E = S->np + S->nc;
+    const int nm = S->nm, E = S->np;
     const int have = S->ncol > 0 && S->g_nm == nm;
     int recoloured = 0;
     if (S->sup_on) { /* a superset: its colouring holds until its generation changes */
@@ -408,19 +350,13 @@ static int build_colour(sj_ssor *S, const sj_op *op)
             memcpy(S->pD + 6 * (size_t)q, S->Dpk.inv + 6 * (size_t)i, 6 * sizeof(double));
             memcpy(S->pu + 3 * (size_t)q, S->u + 3 * (size_t)i, 3 * sizeof(double));
         }
-        /* each edge's block straight into its two entries: the stream's from the operator's
-         * coefficients, the contact blocks from their CSR */
+        /* each edge's block straight into its two entries from the operator's coefficients */
 #pragma omp for schedule(static)
         for (int e = 0; e < E; e++) {
-            double Bl[9];
-            const double *B = Bl;
-            if (e < S->np) {
-                sj_lub_coef c;
-                sj_op_pair_coef(op, e, &c);
-                offdiag(&c, op->nx[e], op->ny[e], Bl);
-            } else {
-                B = S->cB + 9 * (size_t)(e - S->np);
-            }
+            double B[9];
+            sj_lub_coef c;
+            sj_op_pair_coef(op, e, &c);
+            offdiag(&c, op->nx[e], op->ny[e], B);
             double *F = S->fB + 9 * (size_t)S->eslot[2 * e];
             double *G = S->fB + 9 * (size_t)S->eslot[2 * e + 1];
             for (int u = 0; u < 3; u++)
@@ -446,14 +382,13 @@ void sj_ssor_set_superset(sj_ssor *S, int ne, const int *i, const int *j, long l
 
 void sj_ssor_free(sj_ssor *S)
 {
-    free(S->B); free(S->crowp); free(S->ccol); free(S->cfill); free(S->cB); free(S->u);
+    free(S->B); free(S->u);
     free(S->Dpk.inv);
     free(S->acc); free(S->t); free(S->s); free(S->bh); free(S->yh);
-    free(S->tmp_r); free(S->tmp_c); free(S->tmp_B);
     free(S->colour); free(S->ord); free(S->cptr); free(S->fmid); free(S->adjp); free(S->mark);
     free(S->frow); free(S->adjn); free(S->fcol); free(S->fB);
     free(S->pv); free(S->pw); free(S->px); free(S->rank); free(S->pinv); free(S->pD); free(S->pu);
-    free(S->eslot); free(S->g_rowp); free(S->g_crowp); free(S->g_col); free(S->g_ccol);
+    free(S->eslot); free(S->g_rowp); free(S->g_col);
     free(S->ei); free(S->ej);
     memset(S, 0, sizeof *S);
 }
@@ -492,7 +427,6 @@ static void forward(sj_ssor *S, const double *restrict v, double *restrict w,
     const int nm = S->nm;
     double *restrict acc = S->acc;
     const double *restrict inv = S->Dinv->inv;
-    const int32_t *ccol = (const int32_t *)S->ccol;
     memset(acc, 0, (size_t)3 * nm * sizeof(double));
     double uw = 0.0;
     for (int r = 0; r < nm; r++) {
@@ -501,7 +435,6 @@ static void forward(sj_ssor *S, const double *restrict v, double *restrict w,
         double wr[3];
         sj_sym3(inv + 6 * (size_t)r, s, wr);
         scatter_t(S->B, S->col, S->rowp[r], S->rowp[r + 1], wr, acc);
-        if (S->nc) scatter_t(S->cB, ccol, S->crowp[r], S->crowp[r + 1], wr, acc);
         if (S->wall) {
             const double *u = S->u + 3 * (size_t)r;
             uw += u[0] * wr[0] + u[1] * wr[1] + u[2] * wr[2];
@@ -520,7 +453,6 @@ static void backward(const sj_ssor *S, const double *restrict v, double *restric
 {
     const int nm = S->nm;
     const double *restrict inv = S->Dinv->inv, *restrict Dp = S->Dpk.inv;
-    const int32_t *ccol = (const int32_t *)S->ccol;
     const double tw = S->wall ? v[3 * nm] / S->Dw : 0.0;
     if (S->wall) {
         t[3 * nm] = tw;
@@ -529,7 +461,6 @@ static void backward(const sj_ssor *S, const double *restrict v, double *restric
     for (int r = nm - 1; r >= 0; r--) {
         double s[3] = {v[3 * r], v[3 * r + 1], v[3 * r + 2]};
         gather(S->B, S->col, S->rowp[r], S->rowp[r + 1], t, s);
-        if (S->nc) gather(S->cB, ccol, S->crowp[r], S->crowp[r + 1], t, s);
         if (S->wall) {
             const double *u = S->u + 3 * (size_t)r;
             s[0] -= u[0] * tw;
@@ -760,11 +691,9 @@ void sj_ssor_upper_mul(const sj_ssor *S, const double *restrict x, double *restr
     }
     sj_bjacobi3_apply((void *)&S->Dpk, x, y); /* D x */
     const double xw = S->wall ? x[3 * S->nm] : 0.0;
-    const int32_t *ccol = (const int32_t *)S->ccol;
     for (int r = 0; r < S->nm; r++) {
         double s[3] = {0.0, 0.0, 0.0};
         gather(S->B, S->col, S->rowp[r], S->rowp[r + 1], x, s);
-        if (S->nc) gather(S->cB, ccol, S->crowp[r], S->crowp[r + 1], x, s);
         for (int a = 0; a < 3; a++) y[3 * r + a] -= s[a] - S->u[3 * (size_t)r + a] * xw;
     }
 }

@@ -12,10 +12,8 @@
  * Storage (built once per step from the operator of the step, sj_ssor_build):
  *   B[9 np]                          block (i, j) of stream pair p (i < j, row-major): the
  *                                    operator's pair stream is a CSR by the lower index already
- *                                    (its rowp and j are borrowed)
- *   crowp, ccol, cB                  the implicit contact blocks, a second CSR (a pair and a
- *                                    contact block of the same two particles are two entries:
- *                                    the sweeps add them)
+ *                                    (its rowp and j are borrowed); an implicit spring is an
+ *                                    entry of its own beside its pair's (the sweeps add them)
  *   u[3 nm]                          the column of the top-wall unknown (0 without it)
  *   D (packed), Dw; Dinv             the diagonal blocks and their block-Jacobi inverses
  * 72 bytes per block; a sweep reads each block once (9 multiply-adds).
@@ -56,12 +54,6 @@ typedef struct sj_ssor {
     const int32_t *col;     /* borrowed: the higher index of stream pair p */
     double *B;              /* 9 per stream pair: block (i, j), row-major */
     int np, cap;
-    /* the implicit contact blocks between mobile particles: a second, small CSR */
-    int nc, cap_c;
-    int *crowp, *ccol, *cfill;
-    double *cB;
-    int *tmp_r, *tmp_c;     /* build scratch */
-    double *tmp_B;
     double *u;              /* 3 nm: the column of the top-wall unknown (0 without it) */
     int cap_nm;
     sj_bjacobi3 Dpk;        /* D itself, packed like an inverse (inv = D, tail_inv = D_w): the
@@ -83,8 +75,8 @@ typedef struct sj_ssor {
     double *fB, *pv, *pw, *px, *pinv, *pD, *pu;
     sj_bjacobi3 Dpc;
     int *eslot;             /* edge e's entries: block (lo, hi) in lo's row, its transpose */
-    int g_nm, g_np, g_nc, g_valid; /* the block graph of the sweep structure (its CSRs) */
-    int *g_rowp, *g_crowp, *g_ccol;
+    int g_nm, g_np, g_valid; /* the block graph of the sweep structure (its CSR) */
+    int *g_rowp;
     int32_t *g_col;
     long long n_colourings; /* colourings made */
     /* the superset graph (sj_ssor_set_superset; borrowed) and the generation last coloured */
@@ -94,11 +86,10 @@ typedef struct sj_ssor {
     int *adjp, *adjn, *mark, *ei, *ej; /* build scratch: adjacency, edge lists */
     int cap_col, cap_ord, cap_rank, cap_cptr, cap_frow, cap_fmid, cap_fcol, cap_fB;
     int cap_pv, cap_pw, cap_px, cap_pinv, cap_pD, cap_pu;
-    int cap_adjp, cap_adjn, cap_mark, cap_ei, cap_ej, cap_eslot, cap_g_rowp, cap_g_crowp;
-    int cap_g_col, cap_g_ccol;
+    int cap_adjp, cap_adjn, cap_mark, cap_ei, cap_ej, cap_eslot, cap_g_rowp, cap_g_col;
 } sj_ssor;
 
-/* Build the blocks of op (after sj_op_build and sj_op_set_stiffness) with the diagonal blocks D
+/* Build the blocks of op (after sj_op_build or sj_op_build_springs) with the diagonal blocks D
  * (sj_op_diag_blocks: 9 nm values and wall_diag; copied, packed) and their inverses P
  * (sj_bjacobi3_build of the same D; borrowed, like op's pair index: both must outlive the
  * solves), in the sweep order given. Buffers are reused and grown; S starts zeroed.

@@ -518,7 +518,7 @@ static void test_ssor_algebra(void **state)
         print_message("  %s%s, %s order: %d blocks; Lt^-T Lt^T %.1e, Eisenstat vs explicit "
                       "%.1e, M^-1 asymmetry %.1e\n", st_name[kinds[u % 2]],
                       (u / 2) % 2 ? " + springs" : "", order ? "colour" : "natural",
-                      c.S.np + c.S.nc, e1, e2, e3);
+                      c.S.np, e1, e2, e3);
         assert_true(e1 <= 1e-12);
         assert_true(e2 <= 1e-11);
         assert_true(e3 <= 1e-11);
@@ -536,7 +536,7 @@ static void test_ssor_algebra(void **state)
                 }
                 seen += S->frow[q + 1] - S->frow[q];
             }
-            assert_int_equal(seen, 2 * (S->np + S->nc));
+            assert_int_equal(seen, 2 * S->np);
             print_message("    %d colours\n", S->ncol);
         }
         free(x); free(v); free(y); free(z); free(t);
