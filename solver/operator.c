@@ -151,29 +151,57 @@ static int radius_index(sj_op *op, double a)
     return op->n_rad++;
 }
 
-/* Class of the ordered radius pair (ri, rj), assigned on first use: map[0] the lubrication
- * classes (sj_lub_class), map[1] the implicit springs' (the dt = 1 sticking block of cp,
- * sj_op_build_springs). */
-static int class_of(sj_op *op, int map[2][SJ_OP_MAX_RADII][SJ_OP_MAX_RADII], int spring,
-                    const sj_contact_params *cp, int ri, int rj)
+/* Which classes a build's entries use: mm[s][ri][rj] for mobile-mobile entries, w[s][ri][rj]
+ * for wall entries (s = 0 lubrication, 1 implicit spring), ri, rj the radius indices of the
+ * entry's two ends in stream orientation. */
+typedef struct class_use {
+    unsigned char mm[2][SJ_OP_MAX_RADII][SJ_OP_MAX_RADII];
+    unsigned char w[2][SJ_OP_MAX_RADII][SJ_OP_MAX_RADII];
+} class_use;
+
+/* The prefactor column of class (s, ri, rj) into ktab column c: sj_lub_class, or the implicit
+ * spring's dt = 1 sticking block of cp (sj_op_build_springs). */
+static void put_class(sj_op *op, int c, int spring, const sj_contact_params *cp, int ri, int rj)
 {
-    if (map[spring][ri][rj] >= 0) return map[spring][ri][rj];
-    if (op->n_cls == SJ_OPK_MAX_CLASS) return -1;
     double v[SJ_OPK_NCOEF];
     if (spring) {
-        sj_lub_coef c;
-        sj_contact_stiffness(cp, op->rad[ri], op->rad[rj], SJ_CT_STICK, 1.0, &c);
-        const double cv[SJ_OPK_NCOEF] = {c.xa, c.ya, c.b1, c.b2, c.c1, c.c2, c.c12};
-        memcpy(v, cv, sizeof v);
+        sj_lub_coef k;
+        sj_contact_stiffness(cp, op->rad[ri], op->rad[rj], SJ_CT_STICK, 1.0, &k);
+        const double kv[SJ_OPK_NCOEF] = {k.xa, k.ya, k.b1, k.b2, k.c1, k.c2, k.c12};
+        memcpy(v, kv, sizeof v);
     } else {
         sj_lub_class k;
         sj_lub_class_ref(op->rad[ri], op->rad[rj], &k);
         const double kv[SJ_OPK_NCOEF] = {k.xa, k.ya, k.b1, k.b2, k.c1, k.c2, k.c12};
         memcpy(v, kv, sizeof v);
     }
-    for (int m = 0; m < SJ_OPK_NCOEF; m++) op->ktab[m * SJ_OPK_MAX_CLASS + op->n_cls] = v[m];
-    map[spring][ri][rj] = op->n_cls;
-    return op->n_cls++;
+    for (int m = 0; m < SJ_OPK_NCOEF; m++) op->ktab[m * SJ_OPK_MAX_CLASS + c] = v[m];
+}
+
+/* Number the classes in use in a fixed order, whatever the pair order or the thread count:
+ * the mobile-mobile ones first (lubrication, then springs; radius indices lexicographic), then
+ * the wall entries' that are new. map[s][ri][rj] gets the column. Returns 0, or -1 past
+ * SJ_OPK_MAX_CLASS. */
+static int assign_classes(sj_op *op, const class_use *u, const sj_contact_params *cp,
+                          int map[2][SJ_OP_MAX_RADII][SJ_OP_MAX_RADII])
+{
+    const int R = op->n_rad;
+    for (int sp = 0; sp < 2; sp++)
+        for (int a = 0; a < SJ_OP_MAX_RADII; a++)
+            for (int b = 0; b < SJ_OP_MAX_RADII; b++) map[sp][a][b] = -1;
+    op->n_cls = 0;
+    for (int wall = 0; wall < 2; wall++) {
+        for (int sp = 0; sp < 2; sp++)
+            for (int a = 0; a < R; a++)
+                for (int b = 0; b < R; b++) {
+                    if (!(wall ? u->w[sp][a][b] : u->mm[sp][a][b]) || map[sp][a][b] >= 0) continue;
+                    if (op->n_cls == SJ_OPK_MAX_CLASS) return -1;
+                    put_class(op, op->n_cls, sp, cp, a, b);
+                    map[sp][a][b] = op->n_cls++;
+                }
+        if (!wall) op->n_cls_mm = op->n_cls;
+    }
+    return 0;
 }
 
 /* Pair q of the list into stream slot p; its gap functions from gig, gL (list order) when
@@ -229,6 +257,178 @@ static int too_many(sj_status *st, const char *what, int max)
                    max, what);
 }
 
+/* What a build reads: the list, its gap functions (or NULL) and the springs (or NULL). */
+typedef struct build_in {
+    const sj_particles *p;
+    const sj_pairs *pl;
+    const double *gig, *gL;
+    double delta, h_cut;
+    const sj_op_springs *sp;
+} build_in;
+
+static inline int lub_entry(const build_in *in, int q) { return in->pl->h[q] < in->h_cut; }
+static inline int spring_entry(const build_in *in, int q) { return in->sp && in->sp->on[q]; }
+
+/* The entries of list pair q (i mobile; j mobile above i, or a wall particle) at stream slot
+ * *pos on (mobile-mobile) or *wpos (wall): its lubrication entry, then its spring entry. */
+static void put_entries(sj_op *op, const build_in *in,
+                        int map[2][SJ_OP_MAX_RADII][SJ_OP_MAX_RADII], int q, int a, int b,
+                        double sg, int *pos)
+{
+    const int nm = op->n_mob;
+    int jj = b;
+    if (b >= nm) jj = in->p->kind[b] == SJ_WALL_TOP && op->wall_dof ? -2 : -1;
+    const int ra = op->rcls[a], rb = op->rcls[b];
+    if (lub_entry(in, q))
+        put_pair(op, (*pos)++, q, a, jj, map[0][ra][rb], sg, in->pl, in->delta, in->gig, in->gL);
+    if (spring_entry(in, q)) put_spring(op, (*pos)++, q, a, jj, map[1][ra][rb], sg, in->pl, in->sp);
+}
+
+/* Serial build for a list in any order and orientation: counting sort on the lower index. */
+static int build_any(sj_op *op, const build_in *in, sj_status *st)
+{
+    const sj_pairs *pl = in->pl;
+    const int nm = op->n_mob;
+    class_use use;
+    memset(&use, 0, sizeof use);
+    int *rowp = op->rowp;
+    memset(rowp, 0, ((size_t)nm + 1) * sizeof(int));
+    int nw = 0, nspr = 0;
+    for (int q = 0; q < pl->np; q++) {
+        const int lub = lub_entry(in, q), spr = spring_entry(in, q);
+        if (!lub && !spr) continue;
+        int a = pl->i[q], b = pl->j[q];
+        const int ma = a < nm, mb = b < nm;
+        if (!ma && !mb) continue;
+        if ((ma && mb && a > b) || !ma) { int t = a; a = b; b = t; }
+        unsigned char (*u)[SJ_OP_MAX_RADII][SJ_OP_MAX_RADII] = mb && ma ? use.mm : use.w;
+        u[0][op->rcls[a]][op->rcls[b]] |= (unsigned char)lub;
+        u[1][op->rcls[a]][op->rcls[b]] |= (unsigned char)spr;
+        if (ma && mb) rowp[a + 1] += lub + spr;
+        else nw += lub + spr;
+        nspr += spr;
+    }
+    for (int r = 0; r < nm; r++) rowp[r + 1] += rowp[r];
+    const int np = rowp[nm];
+    if (grow_pairs(op, np + nw)) return nomem(st, op);
+    op->np = np;
+    op->nw = nw;
+    op->n_spr = nspr;
+    int map[2][SJ_OP_MAX_RADII][SJ_OP_MAX_RADII];
+    if (assign_classes(op, &use, in->sp ? in->sp->cp : NULL, map))
+        return too_many(st, "pair classes", SJ_OPK_MAX_CLASS);
+    /* mobile-mobile pairs in list order within a row (the list is sorted by (i, j), so rows come
+     * out sorted by j), oriented lower -> higher; wall pairs after them, in list order */
+    int *fill = op->fill;
+    memcpy(fill, rowp, ((size_t)nm + 1) * sizeof(int));
+    int w = np;
+    for (int q = 0; q < pl->np; q++) {
+        if (!lub_entry(in, q) && !spring_entry(in, q)) continue;
+        int a = pl->i[q], b = pl->j[q];
+        const int ma = a < nm, mb = b < nm;
+        if (!ma && !mb) continue;
+        double sg = 1.0;
+        if ((ma && mb && a > b) || !ma) { int t = a; a = b; b = t; sg = -1.0; }
+        put_entries(op, in, map, q, a, b, sg, ma && mb ? &fill[a] : &w);
+    }
+    return SJ_OK;
+}
+
+/* Parallel build for a list in its CSR form (sorted by i, i < j, start[] valid): each thread
+ * takes a chunk of rows (balanced on listed pairs), counts, then fills its entries from its
+ * offsets. The stream is the same as build_any's for the same list. Returns SJ_OK, an error
+ * (st), or -1 when the list is not in that form after all (build_any then). */
+static int build_csr(sj_op *op, const build_in *in, sj_status *st)
+{
+    const sj_pairs *pl = in->pl;
+    const int nm = op->n_mob, n = in->p->n;
+    const int *start = pl->start;
+    int T = omp_get_max_threads();
+    if (T > SJ_OP_MAX_THREADS) T = SJ_OP_MAX_THREADS;
+    if (pl->np < op->par_min) T = 1;
+    int rlo[SJ_OP_MAX_THREADS + 1], toff[SJ_OP_MAX_THREADS + 1], woff[SJ_OP_MAX_THREADS + 1];
+    int tsp[SJ_OP_MAX_THREADS];
+    class_use use[SJ_OP_MAX_THREADS];
+    int bad = 0, err = 0, map[2][SJ_OP_MAX_RADII][SJ_OP_MAX_RADII];
+#pragma omp parallel num_threads(T) if (T > 1)
+    {
+        const int nth = omp_get_num_threads(), t = omp_get_thread_num();
+#pragma omp single
+        {
+            rlo[0] = 0;
+            rlo[nth] = nm;
+            for (int u = 1; u < nth; u++) { /* the first row whose pairs start at u / nth */
+                const long target = (long)start[nm] * u / nth;
+                int lo = rlo[u - 1], hi = nm;
+                while (lo < hi) {
+                    const int mid = lo + (hi - lo) / 2;
+                    if (start[mid] >= target) hi = mid;
+                    else lo = mid + 1;
+                }
+                rlo[u] = lo;
+            }
+        }
+        const int r0 = rlo[t], r1 = rlo[t + 1];
+        class_use *cu = &use[t];
+        memset(cu, 0, sizeof *cu);
+        int cnt = 0, nwt = 0, nst = 0, ok = 1;
+        for (int r = r0; r < r1 && ok; r++) {
+            const int ra = op->rcls[r];
+            for (int q = start[r]; q < start[r + 1]; q++) {
+                const int b = pl->j[q];
+                if (pl->i[q] != r || b <= r || b >= n) { ok = 0; break; }
+                const int lub = lub_entry(in, q), spr = spring_entry(in, q);
+                if (!lub && !spr) continue;
+                unsigned char (*u)[SJ_OP_MAX_RADII][SJ_OP_MAX_RADII] = b < nm ? cu->mm : cu->w;
+                u[0][ra][op->rcls[b]] |= (unsigned char)lub;
+                u[1][ra][op->rcls[b]] |= (unsigned char)spr;
+                if (b < nm) cnt += lub + spr;
+                else nwt += lub + spr;
+                nst += spr;
+            }
+            op->rowp[r + 1] = cnt; /* this chunk's running count, offset below */
+        }
+        toff[t + 1] = cnt;
+        woff[t + 1] = nwt;
+        tsp[t] = nst;
+        if (!ok) {
+#pragma omp atomic write
+            bad = 1;
+        }
+#pragma omp barrier
+#pragma omp single
+        if (!bad) {
+            toff[0] = woff[0] = 0;
+            op->n_spr = 0;
+            for (int u = 0; u < nth; u++) {
+                toff[u + 1] += toff[u];
+                woff[u + 1] += woff[u];
+                op->n_spr += tsp[u];
+                if (u) /* the threads' class use, merged */
+                    for (size_t k = 0; k < sizeof(class_use); k++)
+                        ((unsigned char *)&use[0])[k] |= ((unsigned char *)&use[u])[k];
+            }
+            op->np = toff[nth];
+            op->nw = woff[nth];
+            op->rowp[0] = 0;
+            if (grow_pairs(op, op->np + op->nw)) err = nomem(st, op);
+            else if (assign_classes(op, &use[0], in->sp ? in->sp->cp : NULL, map))
+                err = too_many(st, "pair classes", SJ_OPK_MAX_CLASS);
+        }
+        if (!bad && !err) {
+            for (int r = r0; r < r1; r++) op->rowp[r + 1] += toff[t];
+            int pos = toff[t], w = op->np + woff[t];
+            for (int q = start[r0]; q < start[r1]; q++) {
+                if (!lub_entry(in, q) && !spring_entry(in, q)) continue;
+                const int b = pl->j[q];
+                put_entries(op, in, map, q, pl->i[q], b, 1.0, b < nm ? &pos : &w);
+            }
+        }
+    }
+    if (bad) return -1;
+    return err;
+}
+
 int sj_op_build_springs(sj_op *op, const sj_particles *p, const sj_pairs *pl, const double *gig,
                         const double *gL, double delta, double h_cut, int wall_dof,
                         const sj_op_springs *sp, sj_status *st)
@@ -270,83 +470,16 @@ int sj_op_build_springs(sj_op *op, const sj_particles *p, const sj_pairs *pl, co
     for (int k = nm; k < p->n; k++)
         if (p->kind[k] == SJ_WALL_TOP) op->drag_top += p->a[k]; /* permeable wall's drag */
 
-    /* count: stream entries per row (lower index) of the mobile-mobile pairs, wall entries; a
-     * pair gives its lubrication entry (h < h_cut) and its spring entry (sp->on) */
-    int *rowp = op->rowp;
-    memset(rowp, 0, ((size_t)nm + 1) * sizeof(int));
-    int nw = 0, nspr = 0;
-    for (int q = 0; q < pl->np; q++) {
-        const int e = (pl->h[q] < h_cut) + (sp && sp->on[q]);
-        if (!e) continue;
-        int a = pl->i[q], b = pl->j[q];
-        int ma = a < nm, mb = b < nm;
-        if (ma && mb) rowp[(a < b ? a : b) + 1] += e;
-        else if (ma || mb) nw += e;
-        else continue;
-        nspr += sp && sp->on[q];
-    }
-    for (int r = 0; r < nm; r++) rowp[r + 1] += rowp[r];
-    const int np = rowp[nm];
-    if (grow_pairs(op, np + nw)) return nomem(st, op);
-    op->np = np;
-    op->nw = nw;
-    op->n_spr = nspr;
-
-    int map[2][SJ_OP_MAX_RADII][SJ_OP_MAX_RADII];
-    for (int s = 0; s < 2; s++)
-        for (int a = 0; a < SJ_OP_MAX_RADII; a++)
-            for (int b = 0; b < SJ_OP_MAX_RADII; b++) map[s][a][b] = -1;
-    op->n_cls = 0;
-    const sj_contact_params *cp = sp ? sp->cp : NULL;
-    /* mobile-mobile pairs: counting sort on the lower index, list order within a row (the
-     * list is sorted by (i, j), so rows come out sorted by j); oriented lower -> higher; a
-     * pair's spring entry right after its lubrication entry */
-    int *fill = op->fill;
-    memcpy(fill, rowp, ((size_t)nm + 1) * sizeof(int));
-    for (int q = 0; q < pl->np; q++) {
-        const int lub = pl->h[q] < h_cut, spr = sp && sp->on[q];
-        if (!lub && !spr) continue;
-        int a = pl->i[q], b = pl->j[q];
-        if (a >= nm || b >= nm) continue;
-        double sg = 1.0;
-        if (a > b) { int t = a; a = b; b = t; sg = -1.0; }
-        if (lub) {
-            int c = class_of(op, map, 0, cp, op->rcls[a], op->rcls[b]);
-            if (c < 0) return too_many(st, "pair classes", SJ_OPK_MAX_CLASS);
-            put_pair(op, fill[a]++, q, a, b, c, sg, pl, delta, gig, gL);
-        }
-        if (spr) {
-            int c = class_of(op, map, 1, cp, op->rcls[a], op->rcls[b]);
-            if (c < 0) return too_many(st, "pair classes", SJ_OPK_MAX_CLASS);
-            put_spring(op, fill[a]++, q, a, b, c, sg, pl, sp);
-        }
-    }
-    op->n_cls_mm = op->n_cls;
-    /* wall pairs after them, in list order (sorted by the mobile end for a sorted list) */
-    int w = np;
+    const build_in in = {p, pl, gig, gL, delta, h_cut, sp};
+    int rc = -1;
+    if (pl->start && pl->n_start >= p->n + 1 && pl->start[0] == 0 && pl->start[p->n] == pl->np &&
+        op->csr_build >= 0)
+        rc = build_csr(op, &in, st);
+    op->built_csr = rc >= 0;
+    if (rc < 0) rc = build_any(op, &in, st);
+    if (rc) return rc;
     op->n_top = 0;
-    for (int q = 0; q < pl->np; q++) {
-        const int lub = pl->h[q] < h_cut, spr = sp && sp->on[q];
-        if (!lub && !spr) continue;
-        int a = pl->i[q], b = pl->j[q];
-        int ma = a < nm, mb = b < nm;
-        if (ma == mb) continue;
-        double sg = 1.0;
-        if (!ma) { int t = a; a = b; b = t; sg = -1.0; }
-        int top = p->kind[b] == SJ_WALL_TOP && op->wall_dof;
-        if (lub) {
-            int c = class_of(op, map, 0, cp, op->rcls[a], op->rcls[b]);
-            if (c < 0) return too_many(st, "pair classes", SJ_OPK_MAX_CLASS);
-            put_pair(op, w++, q, a, top ? -2 : -1, c, sg, pl, delta, gig, gL);
-            op->n_top += top;
-        }
-        if (spr) {
-            int c = class_of(op, map, 1, cp, op->rcls[a], op->rcls[b]);
-            if (c < 0) return too_many(st, "pair classes", SJ_OPK_MAX_CLASS);
-            put_spring(op, w++, q, a, top ? -2 : -1, c, sg, pl, sp);
-            op->n_top += top;
-        }
-    }
+    for (int e = op->np; e < op->np + op->nw; e++) op->n_top += op->j[e] == -2;
     return partition(op) ? nomem(st, op) : SJ_OK;
 }
 

@@ -118,6 +118,9 @@ typedef struct sj_op {
     int32_t *bnd;
     int n_bnd, cap_bnd;
     int par_min;                /* SJ_OP_PAR_MIN unless changed (tests force threading) */
+    int csr_build;              /* -1: the serial build for any pair order even for a CSR list
+                                   (tests: both builds give the same stream) */
+    int built_csr;              /* the last build took the CSR path (1) or the serial one (0) */
     int pf_mode;                /* prefetch: 0 auto (SJ_OP_PREFETCH_MIN), 1 on, -1 off */
     int n_spr;                  /* implicit spring entries among the np + nw (sj_op_build_springs) */
 } sj_op;

@@ -877,6 +877,71 @@ static void test_build_reuse_and_errors(void **state)
     free_state(b);
 }
 
+/* The parallel build of a list in CSR form (row chunks per thread) gives the stream of the serial
+ * build for any pair order, entry for entry, on 1 and 2 threads, with and without springs,
+ * walls (the top-wall unknown) and Lees-Edwards; and a list out of CSR form (one pair turned
+ * round) falls back to the serial build, which still gives the same operator. */
+static int same_stream(const sj_op *a, const sj_op *b)
+{
+    const size_t e = (size_t)a->np + a->nw;
+    return a->np == b->np && a->nw == b->nw && a->n_spr == b->n_spr && a->n_top == b->n_top &&
+           a->n_cls == b->n_cls && a->n_cls_mm == b->n_cls_mm &&
+           !memcmp(a->i, b->i, e * sizeof(int32_t)) && !memcmp(a->j, b->j, e * sizeof(int32_t)) &&
+           !memcmp(a->nx, b->nx, e * sizeof(double)) && !memcmp(a->ny, b->ny, e * sizeof(double)) &&
+           !memcmp(a->ginv, b->ginv, e * sizeof(double)) && !memcmp(a->L, b->L, e * sizeof(double)) &&
+           !memcmp(a->cls, b->cls, e) &&
+           !memcmp(a->rowp, b->rowp, ((size_t)a->n_mob + 1) * sizeof(int)) &&
+           !memcmp(a->ktab, b->ktab, (size_t)SJ_OPK_NCOEF * SJ_OPK_MAX_CLASS * sizeof(double));
+}
+
+static void test_build_csr_matches_any(void **state)
+{
+    (void)state;
+    const int kinds[2] = {ST_WALLS_CONTACT, ST_LE_CONTACT};
+    const int T0 = omp_get_max_threads();
+    for (int u = 0; u < 4; u++) {
+        ssor_case c;
+        ssor_case_make(&c, kinds[u % 2], 1600, u / 2, SJ_SSOR_NATURAL);
+        const sj_sim *s = c.s;
+        const sj_op_springs sp = {c.on, c.state, &s->cp, test_spring_dt(s)};
+        const sj_op_springs *spp = u / 2 ? &sp : NULL;
+        sj_op any = {0}, csr = {0};
+        any.csr_build = -1;
+        assert_int_equal(sj_op_build_springs(&any, &s->p, &s->pl, NULL, NULL, s->prm.delta,
+                                             s->prm.h_cut, wall_dof_of(s), spp, NULL), SJ_OK);
+        assert_int_equal(any.built_csr, 0);
+        for (int T = 1; T <= 2; T++) {
+            omp_set_num_threads(T);
+            csr.par_min = 1;
+            assert_int_equal(sj_op_build_springs(&csr, &s->p, &s->pl, NULL, NULL, s->prm.delta,
+                                                 s->prm.h_cut, wall_dof_of(s), spp, NULL), SJ_OK);
+            assert_int_equal(csr.built_csr, 1);
+            assert_true(same_stream(&any, &csr));
+        }
+        omp_set_num_threads(T0);
+        print_message("  %s%s: %d + %d entries, CSR build on 1 and 2 threads = serial build\n",
+                      st_name[kinds[u % 2]], u / 2 ? " + springs" : "", any.np, any.nw);
+        /* turned round: (j, i) with the normal negated is the same pair, not the CSR form */
+        sj_pairs *pl = &c.s->pl;
+        int q = pl->np / 2;
+        int t = pl->i[q]; pl->i[q] = pl->j[q]; pl->j[q] = t;
+        pl->nx[q] = -pl->nx[q]; pl->ny[q] = -pl->ny[q];
+        if (pl->i[q] < s->p.n_mob) { /* a mobile-mobile pair: the same operator */
+            omp_set_num_threads(2);
+            assert_int_equal(sj_op_build_springs(&csr, &s->p, pl, NULL, NULL, s->prm.delta,
+                                                 s->prm.h_cut, wall_dof_of(s), spp, NULL), SJ_OK);
+            omp_set_num_threads(T0);
+            assert_int_equal(csr.built_csr, 0);
+            assert_true(same_stream(&any, &csr));
+        }
+        t = pl->i[q]; pl->i[q] = pl->j[q]; pl->j[q] = t;
+        pl->nx[q] = -pl->nx[q]; pl->ny[q] = -pl->ny[q];
+        sj_op_free(&any);
+        sj_op_free(&csr);
+        ssor_case_free(&c);
+    }
+}
+
 /* sj_op_build_gap with the step's gap functions (the dispatched batch kernel, as sim/sim.c
  * passes them) gives the operator of sj_op_build (libm logs, NULL) to rounding, walls and LE. */
 static void test_build_with_step_gaps(void **state)
@@ -952,6 +1017,7 @@ int main(void)
         cmocka_unit_test(test_ssor_colour_threads),
         cmocka_unit_test(test_ssor_colour_reuse),
         cmocka_unit_test(test_stiff_rows_partitioned),
+        cmocka_unit_test(test_build_csr_matches_any),
         cmocka_unit_test(test_pcg_one_region),
         cmocka_unit_test(test_ssor_recovers_cholmod_walls),
         cmocka_unit_test(test_ssor_recovers_cholmod_le),
