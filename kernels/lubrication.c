@@ -137,23 +137,6 @@ void sj_lub_pair_matrix_ref(const sj_lub_coef *c, double nx, double ny, double *
     }
 }
 
-void sj_lub_pair_apply_ref(const sj_lub_coef *c, double nx, double ny, const double *vi,
-                           const double *vj, double *fi, double *fj)
-{
-    double tx = -ny, ty = nx;
-    double du = (vi[0] - vj[0]) * nx + (vi[1] - vj[1]) * ny;
-    double q = (vj[0] - vi[0]) * tx + (vj[1] - vi[1]) * ty;
-    double fn = c->xa * du;
-    /* Q is the generalised force conjugate to q; dq/dv_i.t = -1, dq/dv_j.t = +1. */
-    double Q = c->ya * q + c->b1 * vi[2] + c->b2 * vj[2];
-    double ft = -Q;
-    fi[0] += fn * nx + ft * tx;
-    fi[1] += fn * ny + ft * ty;
-    fi[2] += c->b1 * q + c->c1 * vi[2] + c->c12 * vj[2];
-    fj[0] -= fn * nx + ft * tx;
-    fj[1] -= fn * ny + ft * ty;
-    fj[2] += c->b2 * q + c->c12 * vi[2] + c->c2 * vj[2];
-}
 
 /* ---- strain coupling R_FE:E_inf ------------------------------------------------------------ */
 
@@ -170,21 +153,3 @@ void sj_lub_strain_class_ref(double ai, double aj, sj_lub_strain *k)
     k->hj = (4.0 / 3.0) * (ai * ai * ai * sj_jo_g5H(lam) + aj * aj * aj * sj_jo_g2H(inv));
 }
 
-void sj_lub_strain_apply_ref(const sj_lub_strain *k, double ginv, double L, double nx, double ny,
-                             double exx, double exy, double *fi, double *fj)
-{
-    double tx = -ny, ty = nx;
-    /* E n with E = [[exx, exy], [exy, -exx]] (in-plane, traceless) */
-    double enx = exx * nx + exy * ny, eny = exy * nx - exx * ny;
-    double enn = enx * nx + eny * ny, ent = enx * tx + eny * ty;
-    /* the contraction of G, H with E for in-plane n: F = X^G (n.E.n) n + 2 Y^G (E n).t t,
-     * T_z = 2 Y^H (E n).t (kernels/lubrication.h) */
-    double fn = k->xg * ginv * enn, ft = 2.0 * k->yg * L * ent;
-    double fx = fn * nx + ft * tx, fy = fn * ny + ft * ty;
-    fi[0] += fx;
-    fi[1] += fy;
-    fi[2] += 2.0 * k->hi * L * ent;
-    fj[0] -= fx;
-    fj[1] -= fy;
-    fj[2] += 2.0 * k->hj * L * ent;
-}

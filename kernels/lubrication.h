@@ -99,9 +99,25 @@ void sj_lub_pair_matrix_ref(const sj_lub_coef *c, double nx, double ny, double *
 
 /* sj_lub_pair_apply_ref — add M . (vi, vj) to (fi, fj): fi, fj are 3-vectors (fx, fy, torque),
  * "force on the fluid" sign as M. Matrix-free; equals the product with sj_lub_pair_matrix_ref.
- * vi, vj = (vx, vy, w). */
-void sj_lub_pair_apply_ref(const sj_lub_coef *c, double nx, double ny, const double *vi,
-                           const double *vj, double *fi, double *fj);
+ * vi, vj = (vx, vy, w). Inline: it runs per pair in the step's loops. */
+static inline void sj_lub_pair_apply_ref(const sj_lub_coef *c, double nx, double ny,
+                                         const double *vi, const double *vj, double *fi,
+                                         double *fj)
+{
+    double tx = -ny, ty = nx;
+    double du = (vi[0] - vj[0]) * nx + (vi[1] - vj[1]) * ny;
+    double q = (vj[0] - vi[0]) * tx + (vj[1] - vi[1]) * ty;
+    double fn = c->xa * du;
+    /* Q is the generalised force conjugate to q; dq/dv_i.t = -1, dq/dv_j.t = +1. */
+    double Q = c->ya * q + c->b1 * vi[2] + c->b2 * vj[2];
+    double ft = -Q;
+    fi[0] += fn * nx + ft * tx;
+    fi[1] += fn * ny + ft * ty;
+    fi[2] += c->b1 * q + c->c1 * vi[2] + c->c12 * vj[2];
+    fj[0] -= fn * nx + ft * tx;
+    fj[1] -= fn * ny + ft * ty;
+    fj[2] += c->b2 * q + c->c12 * vi[2] + c->c2 * vj[2];
+}
 
 /* Gap-independent prefactors of the strain coupling of a pair (ai, aj): at gap g,
  *   X^G_11 + X^G_21 = xg / g,  Y^G_11 + Y^G_21 = yg L,  Y^H_11 + Y^H_21 = hi L,
@@ -117,8 +133,25 @@ void sj_lub_strain_class_ref(double ai, double aj, sj_lub_strain *k);
  * in the straining flow E = [[exx, exy], [exy, -exx]], to fi, fj (3-vectors fx, fy, torque).
  *   ginv = 1/g, L = log(1/g) of the pair's gap (the same g as the resistance: contacts use
  *   g = delta); (nx, ny) unit vector i -> j. Simple shear v_inf = (gdot y, 0): exx = 0,
- *   exy = gdot / 2. */
-void sj_lub_strain_apply_ref(const sj_lub_strain *k, double ginv, double L, double nx, double ny,
-                             double exx, double exy, double *fi, double *fj);
+ *   exy = gdot / 2. Inline, as sj_lub_pair_apply_ref. */
+static inline void sj_lub_strain_apply_ref(const sj_lub_strain *k, double ginv, double L,
+                                           double nx, double ny, double exx, double exy,
+                                           double *fi, double *fj)
+{
+    double tx = -ny, ty = nx;
+    /* E n with E = [[exx, exy], [exy, -exx]] (in-plane, traceless) */
+    double enx = exx * nx + exy * ny, eny = exy * nx - exx * ny;
+    double enn = enx * nx + eny * ny, ent = enx * tx + eny * ty;
+    /* the contraction of G, H with E for in-plane n: F = X^G (n.E.n) n + 2 Y^G (E n).t t,
+     * T_z = 2 Y^H (E n).t (kernels/lubrication.h) */
+    double fn = k->xg * ginv * enn, ft = 2.0 * k->yg * L * ent;
+    double fx = fn * nx + ft * tx, fy = fn * ny + ft * ty;
+    fi[0] += fx;
+    fi[1] += fy;
+    fi[2] += 2.0 * k->hi * L * ent;
+    fj[0] -= fx;
+    fj[1] -= fy;
+    fj[2] += 2.0 * k->hj * L * ent;
+}
 
 #endif

@@ -472,9 +472,6 @@ static void pair_v0_wall(const sj_sim *s, int q, double *vj0)
     vj0[2] = 0.5 * s->gdot;
 }
 
-
-/* The same from the size-class prefactors and this step's gap functions s->w.ig, s->w.L (computed
- * once per step by the dispatched pairs_gap kernel; equal to pair_coef to rounding). */
 /* The radius class of every listed pair (serial; a few classes: bidisperse particles and the
  * wall radius), with the Jeffrey–Onishi prefactors of each evaluated once. Pairs beyond
  * SJ_SIM_MAX_CLASS classes are marked SJ_SIM_NO_CLASS and evaluated per pair. */
@@ -507,26 +504,41 @@ static void classify_pairs(sj_sim *s)
     }
 }
 
-static void pair_class(const sj_sim *s, int q, sj_lub_class *k)
+/* The class prefactors of pair q: its row of the class table, or (a pair beyond the table)
+ * evaluated into *tmp. */
+static inline const sj_lub_class *pair_class(const sj_sim *s, int q, sj_lub_class *tmp)
 {
     const int c = s->w.pcls[q];
-    if (c != SJ_SIM_NO_CLASS) *k = s->w.cls_lub[c];
-    else sj_lub_class_ref(s->p.a[s->pl.i[q]], s->p.a[s->pl.j[q]], k);
+    if (c != SJ_SIM_NO_CLASS) return &s->w.cls_lub[c];
+    sj_lub_class_ref(s->p.a[s->pl.i[q]], s->p.a[s->pl.j[q]], tmp);
+    return tmp;
 }
 
-static void pair_strain_class(const sj_sim *s, int q, sj_lub_strain *k)
+static inline const sj_lub_strain *pair_strain_class(const sj_sim *s, int q, sj_lub_strain *tmp)
 {
     const int c = s->w.pcls[q];
-    if (c != SJ_SIM_NO_CLASS) *k = s->w.cls_str[c];
-    else sj_lub_strain_class_ref(s->p.a[s->pl.i[q]], s->p.a[s->pl.j[q]], k);
+    if (c != SJ_SIM_NO_CLASS) return &s->w.cls_str[c];
+    sj_lub_strain_class_ref(s->p.a[s->pl.i[q]], s->p.a[s->pl.j[q]], tmp);
+    return tmp;
 }
 
-static void pair_coef_gap(const sj_sim *s, int q, sj_lub_coef *c)
+/* The lubrication (and dashpot) coefficients of pair q from its class and this step's gap
+ * functions s->w.ig, s->w.L (gap_functions; the operator's stream is built from the same). */
+static inline void pair_coef_gap(const sj_sim *s, int q, sj_lub_coef *c)
 {
-    sj_lub_class k;
-    pair_class(s, q, &k);
-    double ig = s->w.ig[q], L = s->w.L[q];
-    *c = (sj_lub_coef){k.xa * ig, k.ya * L, k.b1 * L, k.b2 * L, k.c1 * L, k.c2 * L, k.c12 * L};
+    sj_lub_class tmp;
+    const sj_lub_class *k = pair_class(s, q, &tmp);
+    const double ig = s->w.ig[q], L = s->w.L[q];
+    *c = (sj_lub_coef){k->xa * ig, k->ya * L, k->b1 * L, k->b2 * L, k->c1 * L, k->c2 * L,
+                       k->c12 * L};
+}
+
+/* R_FE:E_inf of pair q in simple shear at this step's rate, added into fi, fj. */
+static inline void pair_strain(const sj_sim *s, int q, double *fi, double *fj)
+{
+    sj_lub_strain tmp;
+    sj_lub_strain_apply_ref(pair_strain_class(s, q, &tmp), s->w.ig[q], s->w.L[q], s->pl.nx[q],
+                            s->pl.ny[q], 0.0, 0.5 * s->gdot, fi, fj);
 }
 
 /* Hydrodynamic force and torque ON pair q's particles at the non-affine velocities vi, vj
@@ -537,7 +549,6 @@ static void pair_hydro(const sj_sim *s, int q, const double *vi, const double *v
                        double *fj)
 {
     sj_lub_coef c;
-    sj_lub_strain k;
     double ri[3] = {0, 0, 0}, rj[3] = {0, 0, 0};
     pair_coef_gap(s, q, &c);
     sj_lub_pair_apply_ref(&c, s->pl.nx[q], s->pl.ny[q], vi, vj, ri, rj);
@@ -545,9 +556,7 @@ static void pair_hydro(const sj_sim *s, int q, const double *vi, const double *v
         fi[a] -= ri[a];
         fj[a] -= rj[a];
     }
-    pair_strain_class(s, q, &k);
-    sj_lub_strain_apply_ref(&k, s->w.ig[q], s->w.L[q], s->pl.nx[q], s->pl.ny[q], 0.0, 0.5 * s->gdot,
-                            fi, fj);
+    pair_strain(s, q, fi, fj);
 }
 
 /* The implicit spring block of pair q in this solve (kernels/contact.h sj_contact_stiffness,
@@ -730,7 +739,8 @@ static int build_rhs(sj_sim *s, sj_status *st)
             int i = pl->i[q], j = pl->j[q];
             double vi0[3] = {0, 0, 0}, vj0[3], fi[3] = {0, 0, 0}, fj[3] = {0, 0, 0};
             pair_v0_wall(s, q, vj0);
-            pair_hydro(s, q, vi0, vj0, fi, fj);
+            if (p->kind[j] == SJ_MOBILE) pair_strain(s, q, fi, fj); /* V_0 = 0: no -R_L V_0 */
+            else pair_hydro(s, q, vi0, vj0, fi, fj);
             sj_lub_coef cs;
             if (pair_stiff(s, q, &cs)) { /* the springs act on the lab-frame motion: its known
                                           * part, the affine flow plus a wall's own V_0 */
