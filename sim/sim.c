@@ -312,6 +312,7 @@ void sj_sim_derive(sj_sim *s)
     s->ssor_order = strcmp(prm->ssor_order, "natural") == 0  ? SJ_SSOR_NATURAL
                     : strcmp(prm->ssor_order, "colour") == 0 ? SJ_SSOR_COLOUR
                                                              : -1;
+    s->wall_schur = strcmp(prm->wall_solve, "schur") == 0;
 }
 
 int sj_sim_init(sj_sim *s, const sj_params *prm, sj_status *st)
@@ -792,7 +793,7 @@ static int solve_cholmod(sj_sim *s, sj_status *st)
         sj_lub_pair_matrix_ref(&c, pl->nx[q], pl->ny[q], M);
         sj_res_add_pair(&s->sol.res, q, pl->i[q], pl->j[q], p->kind[pl->j[q]], M);
     }
-    const int schur = walls && strcmp(s->prm.wall_solve, "schur") == 0;
+    const int schur = walls && s->wall_schur;
     int rc = sj_res_factor_solve(&s->sol.res, s->w.b, s->x, schur, st);
     s->solve_iters = 0;
     s->solve_path = SJ_PATH_CHOLMOD;

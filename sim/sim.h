@@ -105,6 +105,7 @@ typedef struct sj_sim {
     sj_contact_params cp;   /* derived from prm (sj_sim_derive) */
     int solver;             /* SJ_SOLVER_*, derived from prm.solver (sj_sim_derive) */
     int ssor_order;         /* sj_ssor_order of prm.ssor_order, -1 for auto (sj_sim_derive) */
+    int wall_schur;         /* prm.wall_solve is "schur" (sj_sim_derive) */
     sj_sim_solvers sol;     /* solver contexts: rebuilt on demand, not persistent */
     sj_sim_work w;          /* per-step work arrays: recomputed every step */
 

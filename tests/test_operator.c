@@ -171,11 +171,13 @@ static void test_wall_formulations_agree(void **state)
     shake_xi(s);
     sj_status st = SJ_STATUS_INIT;
     snprintf(s->prm.wall_solve, SJ_STR_MAX, "augmented");
+    sj_sim_derive(s); /* the solver keys are read once, by sj_sim_derive */
     assert_int_equal(sj_sim_solve(s, &st), SJ_OK);
     int nd = s->sol.res.n_dof;
     double *xa = malloc(nd * sizeof(double));
     memcpy(xa, s->x, nd * sizeof(double));
     snprintf(s->prm.wall_solve, SJ_STR_MAX, "schur");
+    sj_sim_derive(s);
     shake_xi(s);
     assert_int_equal(sj_sim_solve(s, &st), SJ_OK);
     double dmax = 0, xmax = 0;
