@@ -269,8 +269,9 @@ typedef struct build_in {
 static inline int lub_entry(const build_in *in, int q) { return in->pl->h[q] < in->h_cut; }
 static inline int spring_entry(const build_in *in, int q) { return in->sp && in->sp->on[q]; }
 
-/* The entries of list pair q (i mobile; j mobile above i, or a wall particle) at stream slot
- * *pos on (mobile-mobile) or *wpos (wall): its lubrication entry, then its spring entry. */
+/* The entries of list pair q, oriented a -> b (a mobile; b mobile above a, or a wall particle;
+ * sg the sign that turns the list's normal round), into stream slots *pos on: its lubrication
+ * entry, then its spring entry. */
 static void put_entries(sj_op *op, const build_in *in,
                         int map[2][SJ_OP_MAX_RADII][SJ_OP_MAX_RADII], int q, int a, int b,
                         double sg, int *pos)

@@ -53,7 +53,8 @@
  *                 own pairs [rowp[r_t], rowp[r_t+1]): y_i += f_i; y_j += f_j if j < r_t+1
  *                 (the j end of a pair leaving the block is added by j's owner, which
  *                 recomputes the pair as one of its boundary pairs: computed twice)
- *   after the parallel region, serially: wall pairs (y_i), then the top-wall row
+ *                 then the wall pairs of its rows (y_i), in stream order
+ *   after the parallel region, serially: the top-wall row
  *                 y_w = drag_top x_w + sum over top pairs in stream order (fixed order).
  * Each partition writes only its own rows, so partitions run concurrently without races. The
  * adds into a row y_k arrive in the same order for every partition count (drag, pairs (i, k)
@@ -141,7 +142,10 @@ typedef struct sj_op_springs {
  *   wall_dof  1: top-wall pairs couple to the unknown x[3 n_mob]; 0: walls are fixed
  * Returns SJ_OK, or in st SJ_ERR_NOMEM, SJ_ERR_LIMIT (more than SJ_OP_MAX_RADII distinct radii
  * or SJ_OPK_MAX_CLASS classes; op unusable) or SJ_ERR_INPUT (bad argument). Pairs may be in
- * any order and orientation; a pair of two wall particles is ignored. Serial; O(n + pairs). */
+ * any order and orientation; a pair of two wall particles is ignored. O(n + pairs): a list in
+ * its CSR form (core/state.h: sorted by i, i < j, start[] valid, as sj_pairlist_build leaves
+ * it) is built in parallel, row chunks per thread (from SJ_OP_PAR_MIN pairs); any other order
+ * serially by a counting sort; both give the same stream, classes numbered in a fixed order. */
 int sj_op_build(sj_op *op, const sj_particles *p, const sj_pairs *pl, double delta,
                 double h_cut, int wall_dof, sj_status *st);
 
