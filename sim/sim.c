@@ -1004,13 +1004,21 @@ int sj_sim_solve(sj_sim *s, sj_status *st)
     /* the implicit spring blocks of this solve use the step the last one allowed (sj_sim_dt) */
     s->dt_imp = s->prm.spring_implicit ? s->dt_imp_next : 0.0;
     SJ_TIMER_START(step_geometry);
+    SJ_TIMER_START(geo_sep);
     sj_sim_geometry(s);
+    SJ_TIMER_STOP(geo_sep);
+    SJ_TIMER_START(geo_gap);
     gap_functions(s);
+    SJ_TIMER_STOP(geo_gap);
+    SJ_TIMER_START(geo_classify);
     classify_pairs(s);
+    SJ_TIMER_STOP(geo_classify);
     SJ_TIMER_STOP(step_geometry);
     SJ_TIMER_START(step_springs);
     rc = springs(s, st);
+    SJ_TIMER_START(spr_implicit);
     if (!rc) implicit_contacts(s);
+    SJ_TIMER_STOP(spr_implicit);
     SJ_TIMER_STOP(step_springs);
     if (rc) return rc;
     int nd = 3 * nm + (walls ? 1 : 0);
