@@ -137,7 +137,6 @@ void sj_lub_pair_matrix_ref(const sj_lub_coef *c, double nx, double ny, double *
     }
 }
 
-
 /* ---- strain coupling R_FE:E_inf ------------------------------------------------------------ */
 
 void sj_lub_strain_class_ref(double ai, double aj, sj_lub_strain *k)
