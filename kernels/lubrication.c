@@ -151,4 +151,3 @@ void sj_lub_strain_class_ref(double ai, double aj, sj_lub_strain *k)
     k->hi = (4.0 / 3.0) * (ai * ai * ai * sj_jo_g2H(lam) + aj * aj * aj * sj_jo_g5H(inv));
     k->hj = (4.0 / 3.0) * (ai * ai * ai * sj_jo_g5H(lam) + aj * aj * aj * sj_jo_g2H(inv));
 }
-
