@@ -979,11 +979,11 @@ static int solve_pcg(sj_sim *s, int ssor)
  * N = 600 and CHOLMOD 1.5x at N = 300. */
 #define SJ_AUTO_PCG_MIN_DOF 1800
 /* The path of this solve: s->solver, with auto resolved by the size and the thread count. On
- * more threads the block-Jacobi PCG: with the implicit contact blocks added by the owners of
- * their rows (solver/operator.c) it is ahead of SSOR-CG or level with it in both regimes
- * (README "Multicolour SSOR and auto on more threads": two threads, Lees-Edwards frictional,
- * pcg / pcg_ssor ms per step N = 2000 3.71 / 4.00, 5000 8.39 / 9.41, 10 000 17.3 / 17.1,
- * 20 000 31.5 / 34.0). */
+ * more threads the block-Jacobi PCG: once the implicit contact blocks were applied in the row
+ * partitions (solver/operator.c; since then they are stream entries, which made pcg faster
+ * still) it was ahead of SSOR-CG or level with it in both regimes (README "Multicolour SSOR and
+ * auto on more threads": two threads, Lees-Edwards frictional, pcg / pcg_ssor ms per step
+ * N = 2000 3.71 / 4.00, 5000 8.39 / 9.41, 10 000 17.3 / 17.1, 20 000 31.5 / 34.0). */
 static int solver_now(const sj_sim *s, int nd)
 {
     if (s->solver != SJ_SOLVER_AUTO) return s->solver;

@@ -204,40 +204,6 @@ static int assign_classes(sj_op *op, const class_use *u, const sj_contact_params
     return 0;
 }
 
-/* Pair q of the list into stream slot p; its gap functions from gig, gL (list order) when
- * given, else computed here. */
-static void put_pair(sj_op *op, int p, int q, int i, int j, int c, double sg, const sj_pairs *pl,
-                     double delta, const double *gig, const double *gL)
-{
-    op->i[p] = i;
-    op->j[p] = j;
-    op->nx[p] = sg * pl->nx[q];
-    op->ny[p] = sg * pl->ny[q];
-    if (gig) {
-        op->ginv[p] = gig[q];
-        op->L[p] = gL[q];
-    } else {
-        const double h = pl->h[q];
-        const double g = sj_lub_gap(h, delta); /* h <= 0: the dashpot, frozen at h = 0 */
-        op->ginv[p] = 1.0 / g;
-        op->L[p] = log(1.0 / g); /* as sj_lub_coef_ref: the same rounding as the assembled R */
-    }
-    op->cls[p] = (uint8_t)c;
-}
-
-/* The implicit spring of list pair q into stream slot p: the class column scaled by the two
- * scalars of sj_contact_stiffness_scales in the places of 1/g and log(1/g). */
-static void put_spring(sj_op *op, int p, int q, int i, int j, int c, double sg,
-                       const sj_pairs *pl, const sj_op_springs *sp)
-{
-    op->i[p] = i;
-    op->j[p] = j;
-    op->nx[p] = sg * pl->nx[q];
-    op->ny[p] = sg * pl->ny[q];
-    sj_contact_stiffness_scales(sp->state[q], sp->dt, &op->ginv[p], &op->L[p]);
-    op->cls[p] = (uint8_t)c;
-}
-
 int sj_op_build(sj_op *op, const sj_particles *p, const sj_pairs *pl, double delta,
                 double h_cut, int wall_dof, sj_status *st)
 {
@@ -269,9 +235,24 @@ typedef struct build_in {
 static inline int lub_entry(const build_in *in, int q) { return in->pl->h[q] < in->h_cut; }
 static inline int spring_entry(const build_in *in, int q) { return in->sp && in->sp->on[q]; }
 
+/* Stream slot p: list pair q oriented i -> j (sg turns the list's normal round), class c, and the
+ * two per-entry scalars (1/g and log(1/g), or a spring's scales). */
+static void put_entry(sj_op *op, int p, int q, int i, int j, int c, double sg, const sj_pairs *pl,
+                      double ginv, double L)
+{
+    op->i[p] = i;
+    op->j[p] = j;
+    op->nx[p] = sg * pl->nx[q];
+    op->ny[p] = sg * pl->ny[q];
+    op->ginv[p] = ginv;
+    op->L[p] = L;
+    op->cls[p] = (uint8_t)c;
+}
+
 /* The entries of list pair q, oriented a -> b (a mobile; b mobile above a, or a wall particle;
  * sg the sign that turns the list's normal round), into stream slots *pos on: its lubrication
- * entry, then its spring entry. */
+ * entry (the gap functions from gig, gL when given, else computed here), then its spring entry
+ * (the class column scaled by sj_contact_stiffness_scales in the places of 1/g and log(1/g)). */
 static void put_entries(sj_op *op, const build_in *in,
                         int map[2][SJ_OP_MAX_RADII][SJ_OP_MAX_RADII], int q, int a, int b,
                         double sg, int *pos)
@@ -280,9 +261,25 @@ static void put_entries(sj_op *op, const build_in *in,
     int jj = b;
     if (b >= nm) jj = in->p->kind[b] == SJ_WALL_TOP && op->wall_dof ? -2 : -1;
     const int ra = op->rcls[a], rb = op->rcls[b];
-    if (lub_entry(in, q))
-        put_pair(op, (*pos)++, q, a, jj, map[0][ra][rb], sg, in->pl, in->delta, in->gig, in->gL);
-    if (spring_entry(in, q)) put_spring(op, (*pos)++, q, a, jj, map[1][ra][rb], sg, in->pl, in->sp);
+    if (lub_entry(in, q)) {
+        double ginv, L;
+        if (in->gig) {
+            ginv = in->gig[q];
+            L = in->gL[q];
+        } else {
+            /* h <= 0: the dashpot, frozen at h = 0; log(1/g) as sj_lub_coef_ref, the same
+             * rounding as the assembled R */
+            const double g = sj_lub_gap(in->pl->h[q], in->delta);
+            ginv = 1.0 / g;
+            L = log(1.0 / g);
+        }
+        put_entry(op, (*pos)++, q, a, jj, map[0][ra][rb], sg, in->pl, ginv, L);
+    }
+    if (spring_entry(in, q)) {
+        double sn, st;
+        sj_contact_stiffness_scales(in->sp->state[q], in->sp->dt, &sn, &st);
+        put_entry(op, (*pos)++, q, a, jj, map[1][ra][rb], sg, in->pl, sn, st);
+    }
 }
 
 /* Serial build for a list in any order and orientation: counting sort on the lower index. */

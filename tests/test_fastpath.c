@@ -894,6 +894,16 @@ static int same_stream(const sj_op *a, const sj_op *b)
            !memcmp(a->ktab, b->ktab, (size_t)SJ_OPK_NCOEF * SJ_OPK_MAX_CLASS * sizeof(double));
 }
 
+/* Pair q of the list turned round: (j, i) with the normal negated, the same pair. */
+static void turn_round(sj_pairs *pl, int q)
+{
+    const int t = pl->i[q];
+    pl->i[q] = pl->j[q];
+    pl->j[q] = t;
+    pl->nx[q] = -pl->nx[q];
+    pl->ny[q] = -pl->ny[q];
+}
+
 static void test_build_csr_matches_any(void **state)
 {
     (void)state;
@@ -923,9 +933,8 @@ static void test_build_csr_matches_any(void **state)
                       st_name[kinds[u % 2]], u / 2 ? " + springs" : "", any.np, any.nw);
         /* turned round: (j, i) with the normal negated is the same pair, not the CSR form */
         sj_pairs *pl = &c.s->pl;
-        int q = pl->np / 2;
-        int t = pl->i[q]; pl->i[q] = pl->j[q]; pl->j[q] = t;
-        pl->nx[q] = -pl->nx[q]; pl->ny[q] = -pl->ny[q];
+        const int q = pl->np / 2;
+        turn_round(pl, q);
         if (pl->i[q] < s->p.n_mob) { /* a mobile-mobile pair: the same operator */
             omp_set_num_threads(2);
             assert_int_equal(sj_op_build_springs(&csr, &s->p, pl, NULL, NULL, s->prm.delta,
@@ -934,8 +943,7 @@ static void test_build_csr_matches_any(void **state)
             assert_int_equal(csr.built_csr, 0);
             assert_true(same_stream(&any, &csr));
         }
-        t = pl->i[q]; pl->i[q] = pl->j[q]; pl->j[q] = t;
-        pl->nx[q] = -pl->nx[q]; pl->ny[q] = -pl->ny[q];
+        turn_round(pl, q);
         sj_op_free(&any);
         sj_op_free(&csr);
         ssor_case_free(&c);
