@@ -17,8 +17,8 @@
  *   (each one re-analyses on the CHOLMOD path), peak RSS, and tau_layer / P_mean of the final
  *   state (so run_bench.sh can compare the two solvers' trajectories).
  *   VALID when every step succeeded with finite velocities and the solve residual stayed below
- *   1e-8 (CHOLMOD) or 10 times the PCG tolerance (pcg_force_tol when set: an upper bound of
- *   the relative one it gives); VALID+FB when PCG fell back to CHOLMOD on some steps;
+ *   1e-8 relative (CHOLMOD) or within 10 times the bound of the PCG stopping test (sim.h
+ *   solve_excess < 10); VALID+FB when PCG fell back to CHOLMOD on some steps;
  *   n/a when solver = pcg is answered by the CHOLMOD path (no PCG path in this build).
  */
 #include <math.h>
@@ -116,7 +116,8 @@ int main(int argc, char **argv)
             return 2;
         }
     int is_pcg = strcmp(solver, "cholmod") != 0;
-    double tol = is_pcg ? 10.0 * (prm.pcg_force_tol > 0.0 ? prm.pcg_force_tol : prm.pcg_tol) : 1e-8;
+    /* PCG: the stopping measure over its bound (sim.h solve_excess; < 1 when met) */
+    double tol = is_pcg ? 10.0 : 1e-8;
     sj_sim base, big, *s = &base;
     double t0 = sj_wtime();
     int rc = sj_sim_init(&base, &prm, &st);
@@ -182,7 +183,8 @@ int main(int argc, char **argv)
         ts[k] = sj_wtime() - a;
         if (rc) { valid = 0; break; }
         /* the solve's statistics stay in s until the next step */
-        double solve_s = s->solve_seconds, resid = s->solve_resid;
+        double solve_s = s->solve_seconds;
+        double resid = s->solve_path == SJ_PATH_PCG ? s->solve_excess : s->solve_resid;
         it[k] = s->solve_iters;
         if (!(resid < tol) && s->solve_path == (is_pcg ? SJ_PATH_PCG : SJ_PATH_CHOLMOD)) {
             fprintf(stderr, "bench_step: step %d residual %.3g above %.3g\n", k, resid, tol);

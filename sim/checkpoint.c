@@ -43,6 +43,8 @@ void sj_sim_ckpt_write(sj_ckpt *c, const sj_sim *s)
     /* the PCG warm start: zero until the first solve */
     int nd = n_dof(s);
     if (s->x && s->cap_dof >= nd) sj_ckpt_put_f64(c, "warm_start", s->x, (size_t)nd);
+    /* and the ratio that sets its next target (sim.h; absent before 2026-12-17: none yet) */
+    sj_ckpt_put(c, "pcg_rho", s->pcg_rho);
 }
 
 int sj_sim_ckpt_read(sj_ckpt *c, sj_sim *s, sj_status *st)
@@ -120,6 +122,9 @@ int sj_sim_ckpt_read(sj_ckpt *c, sj_sim *s, sj_status *st)
         miss = "warm_start";
         goto missing;
     }
+    if (sj_ckpt_get(c, "pcg_rho", &v)) v = 0.0;
+    if (!(v >= 0.0 && v < 1e9)) { miss = "pcg_rho"; goto missing; }
+    s->pcg_rho = v;
     s->sol.pattern_dirty = 1;
     return SJ_OK;
 missing:

@@ -313,6 +313,7 @@ void sj_sim_derive(sj_sim *s)
                     : strcmp(prm->ssor_order, "colour") == 0 ? SJ_SSOR_COLOUR
                                                              : -1;
     s->wall_schur = strcmp(prm->wall_solve, "schur") == 0;
+    s->force_norm_max = strcmp(prm->pcg_force_norm, "max") == 0;
 }
 
 int sj_sim_init(sj_sim *s, const sj_params *prm, sj_status *st)
@@ -796,6 +797,7 @@ static int solve_cholmod(sj_sim *s, sj_status *st)
     const int schur = walls && s->wall_schur;
     int rc = sj_res_factor_solve(&s->sol.res, s->w.b, s->x, schur, st);
     s->solve_iters = 0;
+    s->solve_excess = NAN;
     s->solve_path = SJ_PATH_CHOLMOD;
     s->n_cholmod++;
     if (rc) {
@@ -893,20 +895,51 @@ const char *sj_fallback_name(int reason)
     }
 }
 
-/* The relative tolerance of this solve: pcg_tol, or with pcg_force_tol > 0 the one that stops CG
- * when the residual force (2-norm, so every component) is below pcg_force_tol times the largest
- * force on one particle of the right-hand side, max_k |(b_x, b_y)_k| (springs, strain coupling,
- * the walls' motion; docs/numerics.md "Stopping test"). */
-static double pcg_tolerance(const sj_sim *s, int nd)
+/* The stopping test of a PCG solve (docs/numerics.md "Stopping test"). With pcg_force_tol = 0,
+ * the relative 2-norm test at pcg_tol. Else the bound is eps = pcg_force_tol times the largest
+ * force on one particle of the right-hand side, fmax = max_k |(b_x, b_y)_k| (springs, strain
+ * coupling, the walls' motion), and pcg_force_norm says what must stay below it:
+ *   2    the residual 2-norm over every particle's force and torque and the top wall's;
+ *   max  each body's: particle k's |(r_x, r_y, r_theta)_k| (torque in units of F_u a), and the
+ *        top wall's |r_wall| below eps max(fmax, |b_wall|) (the wall carries the load of a whole
+ *        row, so its own load sets its scale where that is larger).
+ * With max, the block-Jacobi CG tests every body itself (sj_pcg_opts.force_bound). SSOR-CG stops
+ * on a relative 2-norm: its target is a prediction, 0.9 eps fmax rho / |b| with rho the ratio the
+ * last solve had (sim.h pcg_rho); the returned residual is checked (sj_pcg_body_excess) and CG
+ * goes on with a lower target where it misses. */
+typedef struct {
+    int max;           /* the per-body test */
+    double bound;      /* eps fmax (0: the relative test at pcg_tol) */
+    double bound_wall; /* max: the top wall's bound */
+    double bnorm;      /* |b|_2 */
+} stop_test;
+
+static stop_test stop_test_of(const sj_sim *s, int nd)
 {
-    if (!(s->prm.pcg_force_tol > 0.0)) return s->prm.pcg_tol;
+    stop_test t = {s->force_norm_max, 0.0, 0.0, 0.0};
     const double *b = s->w.b;
     double fmax2 = 0.0, bb = 0.0;
     for (int k = 0; k < s->p.n_mob; k++)
         fmax2 = fmax(fmax2, b[3 * k] * b[3 * k] + b[3 * k + 1] * b[3 * k + 1]);
     for (int k = 0; k < nd; k++) bb += b[k] * b[k];
-    if (!(bb > 0.0) || !(fmax2 > 0.0)) return s->prm.pcg_tol;
-    return fmin(1.0, s->prm.pcg_force_tol * sqrt(fmax2 / bb));
+    t.bnorm = sqrt(bb);
+    if (!(s->prm.pcg_force_tol > 0.0) || !(bb > 0.0) || !(fmax2 > 0.0)) {
+        t.max = 0;
+        return t;
+    }
+    t.bound = s->prm.pcg_force_tol * sqrt(fmax2);
+    t.bound_wall = nd > 3 * s->p.n_mob ? fmax(t.bound, s->prm.pcg_force_tol * fabs(b[nd - 1]))
+                                       : t.bound;
+    return t;
+}
+
+/* The relative 2-norm target of the solver for test t. */
+static double stop_tol(const sj_sim *s, const stop_test *t)
+{
+    if (!(t->bound > 0.0)) return s->prm.pcg_tol;
+    const double rho = t->max && s->pcg_rho > 1.0 ? s->pcg_rho : 1.0;
+    /* 0.9: the next solve's ratio is not quite the last one's (solve_pcg checks) */
+    return fmin(1.0, (t->max ? 0.9 * rho : 1.0) * t->bound / t->bnorm);
 }
 
 /* solver = auto on one thread: SSOR-CG (serial sweeps) below this many mobile particles, the
@@ -941,9 +974,15 @@ static int solve_pcg(sj_sim *s, int ssor)
     int bad = pcg_setup(s, wall_dof, &s->fallback_detail);
     SJ_TIMER_STOP(pcg_setup);
     if (bad) return bad;
+    const stop_test t = stop_test_of(s, nd);
     sj_pcg_opts o = sj_pcg_defaults();
-    o.tol = pcg_tolerance(s, nd);
+    o.tol = stop_tol(s, &t);
     o.maxit = s->prm.pcg_maxit;
+    if (t.max && !ssor) { /* the block-Jacobi CG tests every body itself */
+        o.force_bound = t.bound;
+        o.tail_bound = t.bound_wall;
+        o.force_nb = s->p.n_mob;
+    }
     sj_pcg_result r;
     sj_pcg_reason why;
     if (ssor) { /* the blocks of this step, then Eisenstat */
@@ -955,17 +994,43 @@ static int solve_pcg(sj_sim *s, int ssor)
                                ssor_order_now(s), &s->fallback_detail);
         SJ_TIMER_STOP(ssor_setup);
         if (rc) return setup_reason(rc);
-        why = sj_ssor_solve(&s->sol.ssor, &s->sol.op, &o, s->w.b, s->x, &r, s->sol.pw);
-    } else {
-        /* one parallel region per CG cycle (solver/pcg_op.h); sj_pcg_solve is its reference */
-        why = sj_pcg_solve_op(&o, &s->sol.op, s->sol.bj, s->w.b, s->x, &r, s->sol.pw);
     }
-    s->solve_iters = r.iterations;
+    int iters = 0;
+    double excess = NAN;
+    for (int pass = 0;; pass++) {
+        if (ssor) why = sj_ssor_solve(&s->sol.ssor, &s->sol.op, &o, s->w.b, s->x, &r, s->sol.pw);
+        /* one parallel region per CG cycle (solver/pcg_op.h); sj_pcg_solve is its reference */
+        else why = sj_pcg_solve_op(&o, &s->sol.op, s->sol.bj, s->w.b, s->x, &r, s->sol.pw);
+        iters += r.iterations;
+        if (why != SJ_PCG_CONVERGED) break;
+        if (!t.max) {
+            excess = t.bound > 0.0 ? r.relres * t.bnorm / t.bound : r.relres / o.tol;
+            break;
+        }
+        /* the solvers leave the true residual of x in pw->r (solver/pcg.h) */
+        excess = sj_pcg_body_excess(s->sol.pw->r, s->p.n_mob, nd - 3 * s->p.n_mob, t.bound,
+                                    t.bound_wall);
+        /* the 2-norm over the largest body residual, in units of their bounds, for the next
+         * solve's target; at most sqrt(bodies) */
+        const double rho = r.relres * t.bnorm / (excess * t.bound);
+        if (isfinite(rho)) s->pcg_rho = fmin(fmax(rho, 1.0), sqrt((double)(s->p.n_mob + 1)));
+        if (excess < 1.0) break;
+        if (pass == 2 || iters >= s->prm.pcg_maxit) {
+            why = SJ_PCG_BREAKDOWN; /* the 2-norm kept meeting targets that did not hold */
+            break;
+        }
+        /* the 2-norm this x has, scaled down to what would have met the test, with a margin */
+        o.tol = fmin(o.tol, r.relres) * 0.7 / excess;
+        o.maxit = s->prm.pcg_maxit - iters;
+    }
+    s->solve_iters = iters;
     s->solve_resid = r.relres;
+    s->solve_excess = excess;
     if (why != SJ_PCG_CONVERGED) {
         memset(s->x, 0, (size_t)nd * sizeof(double)); /* no warm start from a failed solve */
         sj_fail(&s->fallback_detail, SJ_ERR_NUMERIC, "%s after %d iterations, relative residual "
-                "%.3g (tolerance %g)", sj_pcg_reason_str(why), r.iterations, r.relres, o.tol);
+                "%.3g (tolerance %g, largest body residual over its bound %.3g)",
+                sj_pcg_reason_str(why), iters, r.relres, o.tol, excess);
         return (int)why;
     }
     s->solve_path = SJ_PATH_PCG;

@@ -101,11 +101,15 @@ typedef struct sj_sim {
     uint64_t rng[4];      /* xoshiro256** state (packing) */
     double *x;            /* solution vector [n_dof]: the PCG warm start of the next solve */
     int cap_dof;
+    double pcg_rho;       /* pcg_force_norm = max: the last PCG solve's residual 2-norm over its
+                             largest body residual, both in units of their bounds (>= 1; 0: none
+                             yet); it sets the next solve's 2-norm target (sim/sim.c) */
 
     sj_contact_params cp;   /* derived from prm (sj_sim_derive) */
     int solver;             /* SJ_SOLVER_*, derived from prm.solver (sj_sim_derive) */
     int ssor_order;         /* sj_ssor_order of prm.ssor_order, -1 for auto (sj_sim_derive) */
     int wall_schur;         /* prm.wall_solve is "schur" (sj_sim_derive) */
+    int force_norm_max;     /* prm.pcg_force_norm is "max" (sj_sim_derive) */
     sj_sim_solvers sol;     /* solver contexts: rebuilt on demand, not persistent */
     sj_sim_work w;          /* per-step work arrays: recomputed every step */
 
@@ -115,6 +119,9 @@ typedef struct sj_sim {
     int solve_iters;
     int solve_path;       /* SJ_PATH_* of the last solve */
     double solve_resid;   /* ||b - A x|| / ||b|| of the last solve */
+    double solve_excess;  /* the last PCG solve's stopping measure over its bound (< 1: met; the
+                             largest body residual over its bound with pcg_force_norm = max);
+                             NaN after a CHOLMOD solve */
     double wall_force_y;  /* total vertical force on the top wall after the solve (walls) */
     int fallback_reason;  /* SJ_FB_* of this solve (0: PCG converged, or not tried) */
     sj_status fallback_detail; /* why, in words (which block, how many iterations, ...) */

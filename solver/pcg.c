@@ -140,7 +140,9 @@ static void vupdate_bj3(int n, double alpha, const double *restrict p, const dou
         const int T = omp_get_num_threads(), t = omp_get_thread_num();
         const int q0 = nb / T, rem = nb % T;
         const int k0 = t * q0 + (t < rem ? t : rem), k1 = k0 + q0 + (t < rem);
-        sj_update_bj3_range(k0, k1, alpha, P->inv, p, q, x, r, z, &prr[t].v[0], &prz[t].v[0]);
+        double m2;
+        sj_update_bj3_range(k0, k1, alpha, P->inv, p, q, x, r, z, &prr[t].v[0], &prz[t].v[0],
+                            &m2);
         if (t == 0) nt = T;
     }
     double rr = sj_partials_sum(prr, nt), rz = sj_partials_sum(prz, nt);
@@ -208,6 +210,12 @@ void sj_pcg_work_free(sj_pcg_work **w)
     *w = NULL;
 }
 
+double sj_pcg_body_excess(const double *r, int nb, int tail, double force_bound,
+                          double tail_bound)
+{
+    return sj_body_excess(r, nb, tail, force_bound, tail_bound);
+}
+
 const char *sj_pcg_reason_str(sj_pcg_reason r)
 {
     switch (r) {
@@ -252,7 +260,8 @@ sj_pcg_reason sj_pcg_solve(const sj_pcg_opts *o, int n, sj_apply_fn A, void *act
     if (!res) return SJ_PCG_BADARG;
     memset(res, 0, sizeof *res);
     res->relres = res->relres0 = res->relres_rec = NAN;
-    if (!o || n < 0 || !A || !b || !x || !w || w->n < n || !(o->tol > 0.0) || o->maxit < 0)
+    if (!o || n < 0 || !A || !b || !x || !w || w->n < n || !(o->tol > 0.0) || o->maxit < 0 ||
+        !sj_pcg_body_test_ok(o, n))
         return finish(res, SJ_PCG_BADARG);
 
     const double bnorm = sqrt(vdot(n, b, b));
@@ -269,7 +278,6 @@ sj_pcg_reason sj_pcg_solve(const sj_pcg_opts *o, int n, sj_apply_fn A, void *act
     double *z = M ? w->z : w->r; /* no preconditioner: z aliases r, r^T z = |r|^2 */
     /* the block-Jacobi preconditioner runs inside the update pass (vupdate_bj3) */
     const int fused = M == sj_bjacobi3_apply && mctx && ((const sj_bjacobi3 *)mctx)->n == n;
-    const double tol = o->tol;
     int it = 0;
     double rz = 0.0;
 
@@ -285,7 +293,7 @@ sj_pcg_reason sj_pcg_solve(const sj_pcg_opts *o, int n, sj_apply_fn A, void *act
             res->relres_rec = rel;
         }
         hist_put(o, res, it, rel);
-        if (rel < tol) return finish(res, SJ_PCG_CONVERGED);
+        if (sj_pcg_met(o, n, r, rel)) return finish(res, SJ_PCG_CONVERGED);
         if (entry > 0) {
             if (res->restarts >= o->max_restarts) return finish(res, SJ_PCG_BREAKDOWN);
             res->restarts++;
@@ -329,11 +337,12 @@ sj_pcg_reason sj_pcg_solve(const sj_pcg_opts *o, int n, sj_apply_fn A, void *act
             if (!isfinite(rr)) return finish(res, SJ_PCG_NAN);
             res->relres_rec = sqrt(rr) / bnorm;
             hist_put(o, res, it, res->relres_rec);
-            if (res->relres_rec < tol) break; /* -> true-residual check */
+            if (sj_pcg_met(o, n, r, res->relres_rec)) break; /* -> true-residual check */
             if (it >= o->maxit) {
                 res->relres = true_relres(n, A, actx, b, x, bnorm, w, res);
                 if (!isfinite(res->relres)) return finish(res, SJ_PCG_NAN);
-                return finish(res, res->relres < tol ? SJ_PCG_CONVERGED : SJ_PCG_MAXIT);
+                const int ok = sj_pcg_met(o, n, w->r, res->relres);
+                return finish(res, ok ? SJ_PCG_CONVERGED : SJ_PCG_MAXIT);
             }
             double rz_new = rr;
             if (fused) {

@@ -65,6 +65,13 @@ typedef struct sj_pcg_opts {
                           hist[0] and entries at restarts are true residuals, the others the
                           recurrence. At most hist_cap entries are written. */
     int hist_cap;
+    /* The per-body test (force_bound > 0; docs/numerics.md "Stopping test"): for n = 3 nb + tail
+     * (tail 0 or 1, force_nb = nb), converged means every 3-block k of the residual has
+     * |r_k| < force_bound and, with a tail, |r_tail| < tail_bound; tol is then not used (but
+     * must still be > 0). 0: the relative test at tol. sj_pcg_solve and sj_pcg_solve_op
+     * (not sj_ssor_solve, whose CG runs on a transformed residual). */
+    double force_bound, tail_bound;
+    int force_nb;
 } sj_pcg_opts;
 
 typedef struct sj_pcg_result {
@@ -106,12 +113,19 @@ void sj_pcg_work_free(sj_pcg_work **w);
  * Converged means the TRUE residual b - A x, recomputed at the end, is below tol |b|: when the
  * recurrence says converged and the true residual disagrees, CG restarts from the true residual
  * (up to o->max_restarts times). b = 0 returns x = 0, converged, 0 iterations. On every exit but
- * SJ_PCG_NAN and SJ_PCG_BADARG, res->relres is the recomputed true residual of the returned x.
+ * SJ_PCG_NAN and SJ_PCG_BADARG, res->relres is the recomputed true residual of the returned x,
+ * and (b != 0) w->r holds that residual, b - A x (the caller's per-body stopping test reads it).
  * Returns res->reason. The caller decides what to do with a failure (fall back to the direct
  * solve, shrink dt, stop): nothing here prints or exits. */
 sj_pcg_reason sj_pcg_solve(const sj_pcg_opts *o, int n, sj_apply_fn A, void *actx, sj_apply_fn M,
                            void *mctx, const double *b, double *x, sj_pcg_result *res,
                            sj_pcg_work *w);
+
+/* sj_pcg_body_excess -- the per-body stopping measure of a residual r of n = 3 nb + tail
+ * entries (tail 0 or 1): max over the 3-blocks of |r_k| / force_bound and, with a tail,
+ * |r_tail| / tail_bound; below 1 the per-body test of sj_pcg_opts is met. */
+double sj_pcg_body_excess(const double *r, int nb, int tail, double force_bound,
+                          double tail_bound);
 
 /* sj_pcg_reason_str -- a short name for a reason code ("converged", "maxit", ...). */
 const char *sj_pcg_reason_str(sj_pcg_reason r);

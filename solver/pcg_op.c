@@ -30,7 +30,11 @@ static int cycle(const sj_pcg_opts *o, const sj_op *op, const sj_bjacobi3 *P, in
                  double bnorm, double *x, double *r, double *z, double *p, double *q,
                  double *rz_io, int *it_io, sj_pcg_result *res)
 {
-    sj_padded ppq[SJ_PCG_MAX_THREADS], prr[SJ_PCG_MAX_THREADS], prz[SJ_PCG_MAX_THREADS];
+    sj_padded ppq[SJ_PCG_MAX_THREADS], prr[SJ_PCG_MAX_THREADS], prz[SJ_PCG_MAX_THREADS],
+        prm[SJ_PCG_MAX_THREADS];
+    /* the per-body test (solver/pcg.h force_bound): max_k |r_k|^2 against its bound squared */
+    const int body = o->force_bound > 0.0;
+    const double fb2 = o->force_bound * o->force_bound;
     const int nb = P->nb, tail = P->tail, n = P->n;
     const double *restrict inv = P->inv;
     int why = CYC_CONVERGED;
@@ -58,8 +62,8 @@ static int cycle(const sj_pcg_opts *o, const sj_op *op, const sj_bjacobi3 *P, in
             if (!isfinite(pq)) { my_why = CYC_NAN; break; }
             if (pq <= 0.0) { my_why = CYC_INDEF_A; break; }
             const double alpha = rz / pq;
-            double arr, arz;
-            sj_update_bj3_range(b0, b1, alpha, inv, p, q, x, r, z, &arr, &arz);
+            double arr, arz, arm;
+            sj_update_bj3_range(b0, b1, alpha, inv, p, q, x, r, z, &arr, &arz, &arm);
             if (last && tail) {
                 x[n - 1] += alpha * p[n - 1];
                 r[n - 1] -= alpha * q[n - 1];
@@ -69,8 +73,11 @@ static int cycle(const sj_pcg_opts *o, const sj_op *op, const sj_bjacobi3 *P, in
             }
             prr[me].v[0] = arr;
             prz[me].v[0] = arz;
+            prm[me].v[0] = arm;
 #pragma omp barrier
             const double rr = sj_partials_sum(prr, nth), rz_new = sj_partials_sum(prz, nth);
+            double rm2 = 0.0;
+            for (int t = 0; t < nth; t++) rm2 = fmax(rm2, prm[t].v[0]);
             it++;
             const double rec = sqrt(rr) / bnorm;
             if (me == 0) {
@@ -84,7 +91,11 @@ static int cycle(const sj_pcg_opts *o, const sj_op *op, const sj_bjacobi3 *P, in
                 }
             }
             if (!isfinite(rr)) { my_why = CYC_NAN; break; }
-            if (rec < o->tol) { my_why = CYC_CONVERGED; break; }
+            /* the tail was written by the last thread before the barrier */
+            if (body ? rm2 < fb2 && (!tail || fabs(r[n - 1]) < o->tail_bound) : rec < o->tol) {
+                my_why = CYC_CONVERGED;
+                break;
+            }
             if (it >= o->maxit) { my_why = CYC_MAXIT; break; }
             if (!isfinite(rz_new)) { my_why = CYC_NAN; break; }
             if (rz_new <= 0.0) { my_why = CYC_INDEF_M; break; }
@@ -135,7 +146,7 @@ sj_pcg_reason sj_pcg_solve_op(const sj_pcg_opts *o, const sj_op *op, const sj_bj
     memset(res, 0, sizeof *res);
     res->relres = res->relres0 = res->relres_rec = NAN;
     if (!o || !op || !P || !b || !x || !w || P->n != op->n_dof || w->n < op->n_dof ||
-        !(o->tol > 0.0) || o->maxit < 0)
+        !(o->tol > 0.0) || o->maxit < 0 || !sj_pcg_body_test_ok(o, op->n_dof))
         return finish(res, SJ_PCG_BADARG);
     const int n = op->n_dof;
     const double bnorm = sqrt(dot(n, b, b));
@@ -164,7 +175,7 @@ sj_pcg_reason sj_pcg_solve_op(const sj_pcg_opts *o, const sj_op *op, const sj_bj
             o->hist[it] = rel;
             if (it + 1 > res->hist_len) res->hist_len = it + 1;
         }
-        if (rel < o->tol) return finish(res, SJ_PCG_CONVERGED);
+        if (sj_pcg_met(o, n, w->r, rel)) return finish(res, SJ_PCG_CONVERGED);
         if (entry > 0) {
             if (res->restarts >= o->max_restarts) return finish(res, SJ_PCG_BREAKDOWN);
             res->restarts++;
@@ -181,8 +192,10 @@ sj_pcg_reason sj_pcg_solve_op(const sj_pcg_opts *o, const sj_op *op, const sj_bj
         if (why == CYC_NAN) return finish(res, SJ_PCG_NAN);
         res->relres = true_relres(op, b, x, bnorm, w, res);
         if (!isfinite(res->relres)) return finish(res, SJ_PCG_NAN);
-        if (why == CYC_MAXIT)
-            return finish(res, res->relres < o->tol ? SJ_PCG_CONVERGED : SJ_PCG_MAXIT);
+        if (why == CYC_MAXIT) {
+            const int ok = sj_pcg_met(o, n, w->r, res->relres);
+            return finish(res, ok ? SJ_PCG_CONVERGED : SJ_PCG_MAXIT);
+        }
         return finish(res, why == CYC_INDEF_A ? SJ_PCG_INDEFINITE_A : SJ_PCG_INDEFINITE_M);
     }
 }

@@ -18,7 +18,8 @@
 #include "solver/pcg.h"
 
 /* sj_pcg_solve_op -- R x = b with R = op, preconditioner P (sj_bjacobi3 of op's diagonal blocks;
- * P->n == op->n_dof). Arguments, result and reasons as sj_pcg_solve (o->hist is written). */
+ * P->n == op->n_dof). Arguments, result and reasons as sj_pcg_solve (o->hist is written; w->r
+ * holds the true residual on return). */
 sj_pcg_reason sj_pcg_solve_op(const sj_pcg_opts *o, const sj_op *op, const sj_bjacobi3 *P,
                               const double *b, double *x, sj_pcg_result *res, sj_pcg_work *w);
 

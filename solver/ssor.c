@@ -749,7 +749,7 @@ sj_pcg_reason sj_ssor_solve(sj_ssor *S, const sj_op *op, const sj_pcg_opts *o, c
         res->relres = 0.0;
         return res->reason = SJ_PCG_CONVERGED;
     }
-    double *bh = S->bh, *yh = S->yh, *r = S->s; /* r: the true residual (s is free here) */
+    double *bh = S->bh, *yh = S->yh;
     const int mc = S->order == SJ_SSOR_COLOUR; /* then CG runs in the rank order */
     if (mc) {
         mc_permute(S, b, S->pv, 1);
@@ -761,6 +761,7 @@ sj_pcg_reason sj_ssor_solve(sj_ssor *S, const sj_op *op, const sj_pcg_opts *o, c
         sj_ssor_upper_mul(S, x, yh);
     }
     sj_pcg_opts oh = *o;
+    oh.force_bound = 0.0; /* a per-body test means nothing on the transformed residual */
     sj_pcg_reason why = SJ_PCG_CONVERGED;
     double relres = INFINITY;
     for (int pass = 0; pass < 3; pass++) {
@@ -781,6 +782,8 @@ sj_pcg_reason sj_ssor_solve(sj_ssor *S, const sj_op *op, const sj_pcg_opts *o, c
             sj_ssor_backward(S, yh, x);
         }
         if (why == SJ_PCG_NAN || why == SJ_PCG_BADARG) break;
+        /* the true residual, into w->r (the inner CG's is recomputed at its next entry) */
+        double *r = w->r;
         sj_op_apply((void *)op, x, r);
         res->applies_A++;
         for (int k = 0; k < n; k++) r[k] = b[k] - r[k];

@@ -123,7 +123,10 @@ void sj_ssor_apply_ref(void *ctx, const double *r, double *z);
  * with z = D r to o->tol relative to |bh|, back-transform, then the true residual |b - R x| / |b|
  * with one apply of op; while it is above o->tol (at most twice) CG continues on the transformed
  * system with the tolerance lowered by the ratio. x: in the warm start, out the solution.
- * res: as sj_pcg_solve, iterations summed, relres the true residual of x. w: work of size n. */
+ * res: as sj_pcg_solve, iterations summed, relres the true residual of x. w: work of size n;
+ * as for sj_pcg_solve, w->r holds b - R x on return (b != 0; not after NaN or a bad argument).
+ * The test is always the relative one at o->tol (o->force_bound is not used): a caller that
+ * wants the per-body test checks w->r and calls again with a lower tol (sim/sim.c). */
 sj_pcg_reason sj_ssor_solve(sj_ssor *S, const sj_op *op, const sj_pcg_opts *o, const double *b,
                             double *x, sj_pcg_result *res, sj_pcg_work *w);
 

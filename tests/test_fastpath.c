@@ -826,6 +826,82 @@ static void test_pcg_one_region(void **state)
     }
 }
 
+/* The per-body stopping test (solver/pcg.h force_bound): the generic and the one-region CG stop
+ * on it with every body's true residual below its bound, at the same iteration on 1 and 2
+ * threads, no later than the 2-norm test at that bound (which implies it) and earlier on these
+ * states; a bound out of reach gives maxit, options that do not fit the system a bad argument. */
+static void test_pcg_body_test(void **state)
+{
+    (void)state;
+    const int kinds[2] = {ST_WALLS_CONTACT, ST_LE_CONTACT};
+    for (int u = 0; u < 2; u++) {
+        ssor_case c;
+        ssor_case_make(&c, kinds[u], 1600, 1, SJ_SSOR_NATURAL);
+        const int nd = c.op.n_dof, nm = c.op.n_mob, tail = nd - 3 * nm;
+        const double *b = c.s->w.b;
+        double fm = 0.0, bb = 0.0;
+        for (int k = 0; k < nm; k++) fm = fmax(fm, hypot(b[3 * k], b[3 * k + 1]));
+        for (int k = 0; k < nd; k++) bb += b[k] * b[k];
+        sj_pcg_work *w = sj_pcg_work_alloc(nd);
+        sj_pcg_opts o = sj_pcg_defaults();
+        o.maxit = 20000;
+        o.force_bound = 1e-6 * fm;
+        o.tail_bound = tail ? fmax(o.force_bound, 1e-6 * fabs(b[nd - 1])) : 0.0;
+        o.force_nb = nm;
+        sj_pcg_opts o2 = o; /* the 2-norm at the same bound */
+        o2.force_bound = 0.0;
+        o2.tol = o.force_bound / sqrt(bb);
+        double *xg = vec(nd), *x1 = vec(nd), *x2 = vec(nd), *xt = vec(nd);
+        sj_pcg_result rg, r1, r2, rt;
+        assert_int_equal(sj_pcg_solve(&o, nd, sj_op_apply, &c.op, sj_bjacobi3_apply, c.P, b, xg,
+                                      &rg, w), SJ_PCG_CONVERGED);
+        const double eg = sj_pcg_body_excess(w->r, nm, tail, o.force_bound, o.tail_bound);
+        const int T0 = omp_get_max_threads();
+        omp_set_num_threads(1);
+        assert_int_equal(sj_pcg_solve_op(&o, &c.op, c.P, b, x1, &r1, w), SJ_PCG_CONVERGED);
+        const double e1 = sj_pcg_body_excess(w->r, nm, tail, o.force_bound, o.tail_bound);
+        omp_set_num_threads(2);
+        sj_op_set_threads(&c.op, 2, NULL);
+        c.op.par_min = 1;
+        assert_int_equal(sj_pcg_solve_op(&o, &c.op, c.P, b, x2, &r2, w), SJ_PCG_CONVERGED);
+        const double e2 = sj_pcg_body_excess(w->r, nm, tail, o.force_bound, o.tail_bound);
+        omp_set_num_threads(T0);
+        assert_int_equal(sj_pcg_solve(&o2, nd, sj_op_apply, &c.op, sj_bjacobi3_apply, c.P, b, xt,
+                                      &rt, w), SJ_PCG_CONVERGED);
+        print_message("  %s: per-body test %d / %d / %d iterations (generic, 1 and 2 threads), "
+                      "excess %.2f %.2f %.2f; 2-norm at the bound %d\n", st_name[kinds[u]],
+                      rg.iterations, r1.iterations, r2.iterations, eg, e1, e2, rt.iterations);
+        assert_true(eg < 1.0 && e1 < 1.0 && e2 < 1.0);
+        assert_true(eg > 0.0 && e1 > 0.0 && e2 > 0.0);
+        assert_true(abs(r1.iterations - rg.iterations) <= 1);
+        assert_true(abs(r2.iterations - rg.iterations) <= 1);
+        assert_true(rg.iterations < rt.iterations);
+        /* out of reach in 3 iterations: maxit, with the measure still above its bound */
+        memset(x1, 0, (size_t)nd * sizeof *x1);
+        sj_pcg_opts o3 = o;
+        o3.maxit = 3;
+        assert_int_equal(sj_pcg_solve_op(&o3, &c.op, c.P, b, x1, &r1, w), SJ_PCG_MAXIT);
+        assert_true(sj_pcg_body_excess(w->r, nm, tail, o.force_bound, o.tail_bound) >= 1.0);
+        memset(x1, 0, (size_t)nd * sizeof *x1);
+        assert_int_equal(sj_pcg_solve(&o3, nd, sj_op_apply, &c.op, sj_bjacobi3_apply, c.P, b, x1,
+                                      &r1, w), SJ_PCG_MAXIT);
+        /* options that do not fit: blocks for another size, a tail without its bound */
+        o3 = o;
+        o3.force_nb = nm - 1;
+        assert_int_equal(sj_pcg_solve_op(&o3, &c.op, c.P, b, x1, &r1, w), SJ_PCG_BADARG);
+        assert_int_equal(sj_pcg_solve(&o3, nd, sj_op_apply, &c.op, sj_bjacobi3_apply, c.P, b, x1,
+                                      &r1, w), SJ_PCG_BADARG);
+        if (tail) {
+            o3 = o;
+            o3.tail_bound = 0.0;
+            assert_int_equal(sj_pcg_solve_op(&o3, &c.op, c.P, b, x1, &r1, w), SJ_PCG_BADARG);
+        }
+        free(xg); free(x1); free(x2); free(xt);
+        sj_pcg_work_free(&w);
+        ssor_case_free(&c);
+    }
+}
+
 static void test_pcg_recovers_cholmod_walls(void **state)
 {
     (void)state;
@@ -1027,6 +1103,7 @@ int main(void)
         cmocka_unit_test(test_stiff_rows_partitioned),
         cmocka_unit_test(test_build_csr_matches_any),
         cmocka_unit_test(test_pcg_one_region),
+        cmocka_unit_test(test_pcg_body_test),
         cmocka_unit_test(test_ssor_recovers_cholmod_walls),
         cmocka_unit_test(test_ssor_recovers_cholmod_le),
         cmocka_unit_test(test_build_reuse_and_errors),

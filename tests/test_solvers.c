@@ -173,8 +173,6 @@ static void test_ssor_trajectory(void **state)
     compare_paths("lees_edwards", 0, "pcg_ssor", "colour");
 }
 
-/* a PCG solve that cannot converge (1 iteration allowed) falls back to CHOLMOD, is counted, and
- * gives the reference answer */
 /* solver = auto: CHOLMOD below 1800 unknowns; from there SSOR-CG on one thread below 5000
  * mobile particles, block-Jacobi PCG on two threads (sim.c solver_now) */
 static void test_auto_path(void **state)
@@ -199,6 +197,8 @@ static void test_auto_path(void **state)
     sj_sim_free(c); free(c);
 }
 
+/* a PCG solve that cannot converge (1 iteration allowed) falls back to CHOLMOD, is counted, and
+ * gives the reference answer */
 static void test_fallback_counted(void **state)
 {
     (void)state;
@@ -232,6 +232,44 @@ static void test_fallback_counted(void **state)
     assert_int_equal(a->n_fallback, 7);
     sj_sim_free(a); free(a);
     sj_sim_free(b); free(b);
+}
+
+/* The per-body stopping test (pcg_force_norm = max, docs/numerics.md "Stopping test"): every
+ * PCG solve of a walls and a Lees-Edwards run ends with each body's residual below its bound,
+ * on both PCG paths; SSOR-CG (a 2-norm target, checked afterwards) still gets there when its
+ * first target is far too loose (pcg_rho forced to its largest value), and the measured ratio
+ * replaces the forced one. The 2-norm test reports its own measure. */
+static void test_force_norm(void **state)
+{
+    (void)state;
+    const char *geo[2] = {"walls", "lees_edwards"}, *solver[2] = {"pcg", "pcg_ssor"};
+    for (int g = 0; g < 2; g++)
+        for (int v = 0; v < 2; v++) {
+            sj_sim *s = make(geo[g], solver[v], 300);
+            s->prm.pcg_force_tol = 1e-5;
+            snprintf(s->prm.pcg_force_norm, sizeof s->prm.pcg_force_norm, "max");
+            sj_sim_derive(s);
+            sj_status st = SJ_STATUS_INIT;
+            double worst = 0.0;
+            for (int k = 0; k < 8; k++) {
+                if (k == 5) s->pcg_rho = sqrt(s->p.n_mob + 1.0);
+                if (sj_sim_step(s, INFINITY, NULL, NULL, &st)) fail_msg("step: %s", st.msg);
+                assert_int_equal(s->solve_path, SJ_PATH_PCG);
+                assert_true(s->solve_excess > 0.0 && s->solve_excess < 1.0);
+                assert_true(s->pcg_rho >= 1.0 && s->pcg_rho < sqrt(s->p.n_mob + 1.0));
+                worst = fmax(worst, s->solve_excess);
+            }
+            assert_int_equal(s->n_fallback, 0);
+            print_message("  %s %s: largest body residual over its bound %.2f, ratio %.1f\n",
+                          geo[g], solver[v], worst, s->pcg_rho);
+            /* the 2-norm test: its measure is |r| over the bound */
+            snprintf(s->prm.pcg_force_norm, sizeof s->prm.pcg_force_norm, "2");
+            sj_sim_derive(s);
+            if (sj_sim_step(s, INFINITY, NULL, NULL, &st)) fail_msg("step: %s", st.msg);
+            assert_true(s->solve_excess > 0.0 && s->solve_excess < 1.0);
+            sj_sim_free(s);
+            free(s);
+        }
 }
 
 /* Linearly implicit springs (docs/physics.md §6): the Lees–Edwards system (kn = 20000) sheared
@@ -305,6 +343,7 @@ int main(void)
         cmocka_unit_test(test_ssor_trajectory),
         cmocka_unit_test(test_auto_path),
         cmocka_unit_test(test_fallback_counted),
+        cmocka_unit_test(test_force_norm),
         cmocka_unit_test(test_threads),
         cmocka_unit_test(test_implicit_springs),
     };

@@ -4,6 +4,10 @@ reference CHOLMOD solve, the relative pcg_tol = 1e-10 and the force-scaled pcg_f
 several values; the observables against CHOLMOD and the solver cost, as a Markdown table.
 
   tools/tol_study.py OUTDIR [--bin build/shearjam] [--strain 0.3] [--jobs 2] [--quick]
+                     [--norm max|2]
+
+--norm: pcg_force_norm of the pcg_force_tol runs (max: every body's residual below the bound;
+2: the 2-norm over all of them, the default until 2026-12-17).
 
 Cases: Lees-Edwards N = 2000 frictionless and frictional (configs/le_*.ini) and the walls
 transient of configs/demo.ini. Two measures per observable:
@@ -74,16 +78,19 @@ def main():
     ap.add_argument("--early", type=float, default=0.05)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--quick", action="store_true", help="two force tolerances, strain 0.1")
+    ap.add_argument("--norm", choices=["max", "2"], default="max")
     a = ap.parse_args()
     os.makedirs(a.outdir, exist_ok=True)
     ftols = FORCE_TOLS if not a.quick else [1e-6, 1e-4]
     strain = a.strain if not a.quick else 0.1
-    solves = SOLVES + [("pcg_force_tol=%g" % t, ["solver=pcg", "pcg_force_tol=%g" % t])
+    solves = SOLVES + [("pcg_force_tol=%g %s" % (t, a.norm),
+                        ["solver=pcg", "pcg_force_tol=%g" % t, "pcg_force_norm=" + a.norm])
                        for t in ftols]
     jobs = []
     for case, (cfg, _, extra) in CASES.items():
         for label, sets in solves:
-            out = os.path.join(a.outdir, "%s_%s.h5" % (case, label.replace("=", "")))
+            out = os.path.join(a.outdir, "%s_%s.h5" % (case, label.replace("=", "")
+                                                       .replace(" ", "_")))
             jobs.append((case, label, out, cfg, sets + extra))
     with ThreadPoolExecutor(a.jobs) as ex:
         walls = list(ex.map(lambda j: run(a.bin, j[2], j[3], j[4], strain), jobs))
@@ -114,8 +121,8 @@ def main():
             "; ".join(cells)))
     text = "\n".join(rows) + "\n"
     with open(os.path.join(a.outdir, "tol_study.md"), "w") as f:
-        f.write("Strain %g, early window %g, %s\n\n" % (strain, a.early,
-                time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())))
+        f.write("Strain %g, early window %g, pcg_force_norm %s, %s\n\n" % (
+            strain, a.early, a.norm, time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())))
         f.write(text)
     print(text, end="")
 
