@@ -379,14 +379,21 @@ int sj_h5_read_attr_str(sj_h5 *f, const char *obj, const char *name, char *buf, 
                : SJ_OK;
 }
 
-int sj_h5_read_params(sj_h5 *f, sj_params *p, sj_status *st)
+int sj_h5_read_params(sj_h5 *f, sj_params *p, char *missing, size_t len, sj_status *st)
 {
     sj_params_defaults(p);
+    if (missing && len) missing[0] = '\0';
     for (int k = 0; k < sj_params_count(); k++) {
         const sj_param_info *r = sj_params_row(k);
         char *base = (char *)p + r->offset;
         double v;
         int rc;
+        if (missing && H5Aexists_by_name(f->file, "/parameters", r->key, H5P_DEFAULT) == 0) {
+            size_t l = strlen(missing);
+            if (l + strlen(r->key) + 2 < len)
+                snprintf(missing + l, len - l, "%s%s", l ? " " : "", r->key);
+            continue;
+        }
         if (r->type == SJ_PT_STRING)
             rc = sj_h5_read_attr_str(f, "/parameters", r->key, base, SJ_STR_MAX, st);
         else {

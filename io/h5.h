@@ -102,7 +102,9 @@ int sj_h5_dataset_size(sj_h5 *f, const char *path, long long *n, sj_status *st);
 int sj_h5_read_attr_double(sj_h5 *f, const char *obj, const char *name, double *v, sj_status *st);
 int sj_h5_read_attr_str(sj_h5 *f, const char *obj, const char *name, char *buf, size_t len,
                         sj_status *st);
-/* Load every /parameters attribute of the file into p (table order). */
-int sj_h5_read_params(sj_h5 *f, sj_params *p, sj_status *st);
+/* Load every /parameters attribute of the file into p (table order). With missing != NULL, a key
+ * the file does not have (written before the key existed) keeps its default and is listed in
+ * missing (space-separated, at most len bytes); with missing == NULL it is an error. */
+int sj_h5_read_params(sj_h5 *f, sj_params *p, char *missing, size_t len, sj_status *st);
 
 #endif

@@ -430,7 +430,11 @@ static int restore(run_ctx *c, const char *file, char **sets, int n_sets, sj_sta
     void *img = NULL;
     long long *rows = NULL;
     sj_params prm;
-    if ((rc = sj_h5_read_params(&k.f, &prm, st))) goto out;
+    char absent[512];
+    if ((rc = sj_h5_read_params(&k.f, &prm, absent, sizeof absent, st))) goto out;
+    if (absent[0]) /* a checkpoint of an older version: keys added since take their defaults */
+        fprintf(stderr, "shearjam: note: %s has no parameter %s (written before it existed): the "
+                "default is used (--set to choose)\n", path, absent);
     const sj_params prm_ckpt = prm;
     for (int q = 0; q < n_sets; q++)
         if ((rc = sj_params_set(&prm, sets[q], st))) goto out;

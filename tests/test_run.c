@@ -406,7 +406,6 @@ static void test_fallback_reported(void **state)
     free(c);
 }
 
-/* the README's config-key table is the one the parameter table generates */
 /* A restart records itself: /provenance/invocations gets one group per invocation (kind,
  * command, overrides), /parameters holds the effective parameters, a longer strain_end is
  * accepted, and keys that define the system (n_particles) or the file (out_dgamma), or a shorter
@@ -473,6 +472,37 @@ static void test_restart_provenance(void **state)
     H5Fclose(f);
 }
 
+/* A checkpoint written before a key existed (here: its pcg_force_norm deleted from /parameters)
+ * still restarts: the key takes its default, a note on stderr names it, and the run finishes
+ * with the key in its /parameters. A checkpoint without /parameters at all is refused (exit 2). */
+static void test_restart_older_checkpoint(void **state)
+{
+    (void)state;
+    setup_dir();
+    char e[512];
+    assert_int_equal(run_config("old", wall_cfg, "--abort-after-checkpoint", e, sizeof e), 0);
+    const char *ck = DIR "/old.h5.d/checkpoint.h5";
+    hid_t f = H5Fopen(ck, H5F_ACC_RDWR, H5P_DEFAULT);
+    assert_true(f >= 0);
+    assert_true(H5Adelete_by_name(f, "/parameters", "pcg_force_norm", H5P_DEFAULT) >= 0);
+    H5Fclose(f);
+    assert_int_equal(run("run --restart " DIR "/old.h5", e, sizeof e), 0);
+    if (!strstr(e, "note:") || !strstr(e, "pcg_force_norm")) fail_msg("stderr: %s", e);
+    f = H5Fopen(DIR "/old.h5", H5F_ACC_RDONLY, H5P_DEFAULT);
+    assert_true(f >= 0);
+    assert_true(H5Aexists_by_name(f, "/parameters", "pcg_force_norm", H5P_DEFAULT) > 0);
+    H5Fclose(f);
+    /* no /parameters: not a checkpoint this code can continue */
+    assert_int_equal(run_config("old2", wall_cfg, "--abort-after-checkpoint", e, sizeof e), 0);
+    f = H5Fopen(DIR "/old2.h5.d/checkpoint.h5", H5F_ACC_RDWR, H5P_DEFAULT);
+    assert_true(f >= 0);
+    assert_true(H5Ldelete(f, "/parameters", H5P_DEFAULT) >= 0);
+    H5Fclose(f);
+    assert_int_equal(run("run --restart " DIR "/old2.h5", e, sizeof e), 2);
+    assert_non_null(strstr(e, "parameters"));
+}
+
+/* the README's config-key table is the one the parameter table generates */
 static void test_readme_params_current(void **state)
 {
     (void)state;
@@ -498,6 +528,7 @@ int main(void)
         cmocka_unit_test(test_numerical_failure),
         cmocka_unit_test(test_fallback_reported),
         cmocka_unit_test(test_restart_provenance),
+        cmocka_unit_test(test_restart_older_checkpoint),
         cmocka_unit_test(test_readme_params_current),
     };
     return cmocka_run_group_tests_name("run", tests, NULL, NULL);
