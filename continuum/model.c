@@ -390,7 +390,7 @@ void sj_model_setup_from_params(const sj_params *p, sj_model_setup *su)
     su->J_i = p->J_i;
     su->J_f = p->J_f;
     su->gamma0 = p->gamma0;
-    su->phi_init = 0.0;
+    su->phi_init = p->phi_init;
     su->rtol = p->rtol;
     su->newton_tol = p->newton_tol;
     if (p->n_nodes > 0) {

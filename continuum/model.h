@@ -117,7 +117,7 @@ typedef struct sj_model sj_model;
 /* sj_model_setup_from_params — fill su from the table: H, P_rep = f_rep / (6 pi a),
  * P_ext = P_hat P_rep (io/units.h),
  * J_i, J_f, gamma0, flow rules, rtol, newton_tol, and n_nodes = n_nodes or
- * max(65, ceil(H / dy) + 1). phi_init = 0. */
+ * max(65, ceil(H / dy) + 1), phi_init (0: the steady flow-rule phi at J_i). */
 void sj_model_setup_from_params(const sj_params *p, sj_model_setup *su);
 
 /* sj_model_create — allocate a layer in the prepared steady state: uniform phi (phi_init or

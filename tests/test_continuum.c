@@ -150,6 +150,32 @@ static void test_flowrule_fit(void **state)
     assert_int_equal(sj_flowrule_fit_power(2, J, mu, 0.05, 2.0, &c0, &c1, &e, NULL, NULL), SJ_ERR_INPUT);
 }
 
+/* The key phi_init reaches the layer: 0 (the default) starts at the steady flow-rule phi at J_i,
+ * a value starts the layer there instead. */
+static void test_phi_init_key(void **state)
+{
+    (void)state;
+    sj_params p;
+    sj_params_defaults(&p);
+    sj_status st = SJ_STATUS_INIT;
+    sj_model_setup su;
+    sj_model_setup_from_params(&p, &su);
+    assert_true(su.phi_init == 0.0);
+    sj_model *m;
+    if (sj_model_create(&m, &su, &st)) fail_msg("%s", st.msg);
+    sj_model_obs o;
+    sj_model_observe(m, &o);
+    assert_float_equal(o.phi_mean, sj_flowrule_phi_st(&su.fr, su.J_i, su.P_ext / su.P_rep), 1e-12);
+    sj_model_free(&m);
+    if (sj_params_set(&p, "phi_init=0.8172", &st)) fail_msg("%s", st.msg);
+    sj_model_setup_from_params(&p, &su);
+    if (sj_model_create(&m, &su, &st)) fail_msg("%s", st.msg);
+    sj_model_observe(m, &o);
+    assert_float_equal(o.phi_mean, 0.8172, 1e-12);
+    sj_model_free(&m);
+    assert_int_not_equal(sj_params_set(&p, "phi_init=1", &st), 0); /* range [0, 1) */
+}
+
 /* ---- instantaneous (0⁺) solve ------------------------------------------------------------ */
 
 /* phi - phi_st held constant (k0 = k1 = 0, phi0 = phi1 = 0.80, phi = 0.82): the source is
@@ -618,6 +644,7 @@ int main(void)
         cmocka_unit_test(test_flowrule_branches),
         cmocka_unit_test(test_flowrule_derivatives),
         cmocka_unit_test(test_flowrule_fit),
+        cmocka_unit_test(test_phi_init_key),
         cmocka_unit_test(test_linear_limit_parabola),
         cmocka_unit_test(test_grid_convergence),
         cmocka_unit_test(test_frictionless_large_H),
