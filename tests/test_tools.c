@@ -106,7 +106,8 @@ static void test_lfdem_roundtrip(void **state)
 
 /* job lists (tools/jobs.sh, tools/run_job.sh): GNU parallel runs the lines, a failing line is
  * reported by the exit status and does not stop the others, a re-run skips the finished ones and
- * retries the failed one; the Slurm export runs line k as array task k. */
+ * retries the failed one, and reruns a finished one whose line or input changed; the Slurm export
+ * runs line k as array task k. */
 static void test_job_list(void **state)
 {
     (void)state;
@@ -131,11 +132,25 @@ static void test_job_list(void **state)
              "test -f %s/c.done && test $(wc -l < %s/count_a) = 1 && test $(wc -l < %s/count_b) = 1 && "
              "grep -q 'skip a' %s/run2.log", D, D, D, D, D, D, D);
     assert_int_equal(system(cmd), 0);
+    /* a finished job runs again when its line changed (the marker holds the command), not
+     * when it is the same; and when an input it names (init=FILE) is newer than its marker */
+    snprintf(cmd, sizeof cmd, "sed -i 's|count_a\"|count_a; true\"|' %s/list.txt && grep -q 'a; true' "
+             "%s/list.txt && sh tools/jobs.sh run %s/list.txt 2 > %s/run3.log 2>&1 && "
+             "grep -q 'rerun a: its command line changed' %s/run3.log && grep -q 'skip b' %s/run3.log && "
+             "test $(wc -l < %s/count_a) = 2 && test $(wc -l < %s/count_b) = 1 && grep -q '^cmd: sh -c' %s/a.done",
+             D, D, D, D, D, D, D, D, D);
+    assert_int_equal(system(cmd), 0);
+    snprintf(cmd, sizeof cmd, "touch %s/prep.h5 && J='sh -c \"echo d >> %s/count_d\" x --set init=%s/prep.h5' && "
+             "eval sh tools/run_job.sh %s/d $J > /dev/null && eval sh tools/run_job.sh %s/d $J | grep -q 'skip d' && "
+             "touch -d @$(( $(date +%%s) + 5 )) %s/prep.h5 && eval sh tools/run_job.sh %s/d $J | "
+             "grep -q 'rerun d: its input %s/prep.h5 is newer' && test $(wc -l < %s/count_d) = 2",
+             D, D, D, D, D, D, D, D, D);
+    assert_int_equal(system(cmd), 0);
     /* Slurm: task 2 runs line 2 (b) again with REDO=1 */
     snprintf(cmd, sizeof cmd, "sh tools/jobs.sh slurm %s/list.txt --time=00:10:00 > %s/array.sh && "
              "grep -q '^#SBATCH --array=1-3$' %s/array.sh && grep -q '^#SBATCH --time=00:10:00$' %s/array.sh && "
              "REDO=1 SLURM_ARRAY_TASK_ID=2 sh %s/array.sh > /dev/null 2>&1 && test $(wc -l < %s/count_b) = 2 "
-             "&& test $(wc -l < %s/count_a) = 1", D, D, D, D, D, D, D);
+             "&& test $(wc -l < %s/count_a) = 2", D, D, D, D, D, D, D);
     assert_int_equal(system(cmd), 0);
     /* a missing list is bad input */
     assert_int_equal(system("sh tools/jobs.sh run build/testout/tools/jobs/none.txt 2>/dev/null") >> 8, 2);

@@ -1,10 +1,11 @@
 #!/bin/sh
 # Job lists of the Fig 3c DEM points (docs/physics.md §8, §9): walls, P_hat = 0.75, J_i = 1e-3 ->
 # J_f in $JFS, strain 0.6 after the step (the P_b(0+) estimator looks up to 0.5), at H/a in $HS
-# with N = 400 H / 30 (l_x ~ 20 a), seeds $SEEDS, the packing filled at phi = 0.81 (0.80 below
-# H = 30 a) or at $PHI when set (0.816: near the steady phi_bulk of this preparation, 0.8171 at
-# H = 100 a; filled at 0.81 the H = 400 a layer still compacts after 3 strains, README "Fig 3a
-# with steady preparations"). The preparation is shared by the J_f values of one (H, seed):
+# with N = 400 H / 30 (l_x ~ 20 a), seeds $SEEDS, the packing filled at layer_phi H 0.75
+# (tools/layer.sh: 0.80 below H = 30 a, 0.81 below 300 a, above it 0.816, near the steady
+# phi_bulk of this preparation, 0.8171 at H = 100 a; filled at 0.81 the H = 400 a layer still
+# compacts after 3 strains, README "Fig 3a with steady preparations") or at $PHI when set.
+# The preparation is shared by the J_f values of one (H, seed):
 #   STAGE=prep  one transient per (H, seed) that prepares at J_i with the preparation criterion
 #               (prep_strain_min 0.5, at most 3) and stops right after the step (strain 1e-3);
 #               its last particle frame is the prepared packing, OUT/prep_H<H>_s<seed>.h5;
@@ -29,7 +30,7 @@ for H in $HS; do
   for s in $SEEDS; do
     prep=$OUT/prep_H${H}_s$s
     if [ "$STAGE" = prep ]; then
-      N=$(layer_n "$H"); phi=${PHI:-$(layer_phi "$H")}; kn=$(layer_kn "$H"); kt=$(layer_kt "$kn")
+      N=$(layer_n "$H"); phi=${PHI:-$(layer_phi "$H" 0.75)}; kn=$(layer_kn "$H"); kt=$(layer_kt "$kn")
       echo "sh tools/run_job.sh $prep $BIN run configs/paper_fig3.ini --set P_hat=0.75 --set phi=$phi --set H=$H --set n_particles=$N --set kn=$kn --set kt=$kt --set J_f=1e-3 --set strain_end=1e-3 --set prep_strain_min=0.5 --set prep_strain_max=3 --set prep_window=0.25 --set progress=0 --set seed=$s --set output=$prep.h5"
       continue
     fi

@@ -10,7 +10,9 @@ Layout (docs/physics.md §7, §10; written by io/h5.c and the simulation / model
     /observables                attributes source = "dem" | "model", P_rep, P_ext (F_u/a; files
                                 written before the small-radius convention lack them)
       <name>/{step,time,value}  scalar series; value has attribute unit, time unit t0
-      prep/<name>/...           the preparation run at J_i (DEM, mode transient)
+      prep/<name>/...           the preparation run at J_i (DEM, mode transient); attributes
+                                strain_reached and steady (1: the criterion held, 0: it
+                                stopped at prep_strain_max), written when the step comes
       profiles/<name>/...       value [n_out, n_bins]; row k belongs to strain/value[k]
     /particles/all              DEM snapshots (optional)
       position, velocity        {step,time,value [n_frames, N, 2]}
@@ -777,6 +779,9 @@ def make_synthetic(path, kind="walls_transient", seed=1, **over):
                 steps_p, _ = write_block(prep, sp, gd_i, phi_p, gap_p, P_ext, eps_p, 0.1,
                                          list(DEM_PROFILES), 0)
                 last_prep_step = int(steps_p[-1])
+                # as sim/run.c writes them when the preparation ends
+                prep.attrs["strain_reached"] = float(sp[-1])
+                prep.attrs["steady"] = np.int32(knobs.get("prep_steady", 1))
             # main run: log-spaced outputs from out_log_start, then every out_dgamma (docs/physics.md §8)
             lo = float(params["out_log_start"])
             npd = int(params["out_log_per_decade"])
@@ -1092,8 +1097,10 @@ def smoke(outdir):
     os.makedirs(os.path.join(fdir, "fig3a"), exist_ok=True)
     for H in (30.0, 60.0):
         for s in (1, 2):
+            # one preparation that stopped at its cap unsteady (H = 60, seed 2)
             make_synthetic(os.path.join(fdir, "fig3a", "H%g_s%d.h5" % (H, s)), "walls_transient",
-                           seed=300 + 10 * int(H) + s, H=H, P_hat=0.2, J_i=1e-3, J_f=0.1)
+                           seed=300 + 10 * int(H) + s, H=H, P_hat=0.2, J_i=1e-3, J_f=0.1,
+                           prep_steady=int(not (H == 60.0 and s == 2)))
     make_synthetic(os.path.join(fdir, "fig3a", "H30_mu0.h5"), "walls_transient", seed=399, H=30.0,
                    P_hat=0.2, J_i=1e-3, J_f=0.1, mu_p=0.0)
     binary = os.path.join(os.path.dirname(here), "build", "shearjam")
@@ -1114,11 +1121,18 @@ def smoke(outdir):
             run([tool("report.py"), fdir, "--bin", binary])
             try:
                 rep = open(os.path.join(fdir, "report.md")).read()
-                # each H row: the 2-seed mean with its spread and count; H = 30 also mu_p = 0
-                for pat in (r"^\| 30 \| [0-9.e+]+ ± [0-9.e+]+ \(2\) \| [0-9.e+]+ \| [+-][0-9]+ % \| "
-                            r"[0-9.e+]+ ± — \(1\) \|",
-                            r"^\| 60 \| [0-9.e+]+ ± [0-9.e+]+ \(2\) \| [0-9.e+]+ \| [+-][0-9]+ % \| — \|",
-                            r"^Slope d ln P_b / d ln H between H/a = 30 and 60: DEM [0-9.-]+",
+                # each H row: the 2-seed mean with its spread and count, the preparations
+                # (fill, steady count, phi_bulk, P_b/P_ext), the model from the flow rule and
+                # from the DEM's phi_bulk with their differences; H = 30 also mu_p = 0
+                num, dif = r"[0-9.e+]+", r"[+-][0-9]+ %%"  # formatted twice
+                prep = r"fill 0\.78; steady %s; φ_bulk 0\.8[0-9]{3}; P_b/P_ext [0-9.]+–[0-9.]+"
+                row = r"^\| %%s \| %s ± %s \(2\) \| %s \| %s \| %s \| %s \| %s \| " % (
+                    num, num, prep, num, dif, num, dif)
+                for pat in (row % ("30", "2/2") + r"[0-9.e+]+ ± — \(1\) \|",
+                            row % ("60", "1/2") + r"— \|",
+                            r"^Slope d ln P_b / d ln H between H/a = 30 and 60: DEM [0-9.-]+, "
+                            r"model \(flow rule\) [0-9.-]+, model \(DEM φ\) [0-9.-]+",
+                            r"^Not every preparation ended steady at H/a = 60:",
                             r"^\| 30 \| 2 \| [0-9.e+]+ / [0-9.e+]+ \|"):
                     ok = re.search(pat, rep, re.M) is not None
                     print("%-4s report.md has /%s/" % ("ok" if ok else "FAIL", pat[:50]))

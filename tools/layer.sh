@@ -1,11 +1,17 @@
 # Layer sizing of the transient job lists (sourced by tools/fig3a_jobs.sh and tools/fig3c_jobs.sh):
 #   layer_n H       mobile particles, N = 400 H / 30 (l_x ~ 20 a), at least 150
-#   layer_phi H     fill fraction: 0.81 (near the preparation's flow-rule phi), 0.80 below
-#                   H = 30 a (thin layers do not always pack at 0.81)
+#   layer_phi H P   fill fraction of a layer prepared at P_hat = P (J_i = 1e-3): 0.80 below
+#                   H = 30 a (thin layers do not always pack at 0.81); 0.81 up to H = 300 a (these
+#                   compact to the steady phi_bulk, 0.815-0.821, within the preparation's 3
+#                   strains: measured at H = 50-200 a); from H = 300 a the measured steady phi_bulk,
+#                   0.818 at P_hat = 0.2 and 0.816 at P_hat = 0.75 (filled at 0.81, an H = 400 a
+#                   layer still compacts after 3 strains: docs/physics.md §8)
 #   layer_kn H [F]  normal spring, kn = 400 max(1, F (H / 100)^2) (F defaults to 1: the pressure
 #                   of the transient grows ~ H^2); kt = kn / 4 is layer_kt KN
 layer_n() { awk -v h="$1" 'BEGIN { n = int(400 * h / 30); if (n < 150) n = 150; print n }'; }
-layer_phi() { awk -v h="$1" 'BEGIN { print (h < 30) ? 0.80 : 0.81 }'; }
+layer_phi() {
+  awk -v h="$1" -v p="$2" 'BEGIN { print (h < 30) ? 0.80 : (h < 300) ? 0.81 : (p < 0.5) ? 0.818 : 0.816 }'
+}
 layer_kn() {
   awk -v h="$1" -v f="${2:-1}" 'BEGIN { k = 400 * f * (h / 100) ^ 2; if (k < 400) k = 400; printf "%.6g", k }'
 }

@@ -2,7 +2,7 @@
 """The figures' report: out/figures/report.md from the runs `make figures` made (docs/physics.md §10).
 
 usage: report.py DIR [--flowrules FILE] [--bin build/shearjam] [--model-config FILE]
-                 [--dem-window W] [--out FILE]
+                 [--fig3-config FILE] [--fig3c-config FILE] [--dem-window W] [--out FILE]
 
 Reads only what is in DIR (a missing part is reported as not run) and writes DIR/report.md:
   - the flow-rule fit (DIR/flowrules_fit.ini when the paper tier made it, else --flowrules, default
@@ -10,12 +10,15 @@ Reads only what is in DIR (a missing part is reported as not run) and writes DIR
   - gamma0: the calibration table DIR/cal/gamma0.txt (tools/calibrate_gamma0.py) when present, and
     the value the model sweeps ran with;
   - Fig 3a: DEM P_b(0+)/P_rep per H (mean, standard deviation and number of seeds; mu_p > 0 and
-    mu_p = 0 apart) beside the model's frictional and frictionless branches (DIR/model_fig3.h5),
-    the relative difference (model - DEM) / DEM, the slope d ln P_b / d ln H between the two
-    largest DEM H, and the issue's targets (|difference| <= 20 % at H >= 50, slope >= 1.8);
+    mu_p = 0 apart) with the state of the runs' preparations (fill, how many ended steady, the
+    last window's phi_bulk and P_b/P_ext), beside the model's frictional and frictionless
+    branches (DIR/model_fig3.h5, which start at the flow rule's phi at J_i) and the model started
+    at the DEM's prepared phi_bulk (the same model, phi_init = the seeds' mean; run here with
+    --bin), the relative differences (model - DEM) / DEM, the slope d ln P_b / d ln H between the
+    two largest DEM H, and the targets (|difference| <= 20 % at H >= 50, slope >= 1.8);
   - Fig 3b: DEM and model 0+ profiles P_p/P_rep at y/H = 0.25, 0.5, 0.75 (fig3.dem_profile);
-  - Fig 3c: DEM P_b(0+)/P_rep per (H, J_f) beside the model (DIR/model_fig3c.h5) and the
-    constant-volume value;
+  - Fig 3c: DEM P_b(0+)/P_rep per (H, J_f) beside the model (DIR/model_fig3c.h5), the model
+    started at the DEM's phi_bulk at the step, and the constant-volume value;
   - Fig 2 / gamma0 transients (DIR/fig2*.h5, DIR/cal/*.h5): top-wall dilation
     (H(gamma) - H(0)) / H(0) at gamma = 0.1 and 1, DEM against a model transient at the same H(0),
     P_hat, J_i, J_f with the sweeps' gamma0 and flow rules;
@@ -33,6 +36,7 @@ import subprocess
 import sys
 import tempfile
 
+import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -141,50 +145,148 @@ def model_at(sweep, branch, h, j=0):
     return float(np.exp(np.interp(np.log(h), np.log(H), np.log(y))))
 
 
-def fig3a_section(dems, sweep):
+def prep_state(run):
+    """The preparation of a transient DEM run (/observables/prep): dict(steady: its 'steady'
+    attribute or None, strain: the strain reached, phi: mean phi_bulk and pb: mean P_b/P_ext over
+    the last prep_window of strain, fill: the fill fraction) or None without one."""
+    with h5py.File(run["path"], "r") as f:
+        g = f.get("observables/prep")
+        if g is None or "strain" not in g:
+            return None
+        st = np.asarray(g["strain/value"][()], float)
+        ph = np.asarray(g["phi_bulk/value"][()], float)
+        pb = np.asarray(g["P_bottom/value"][()], float)
+        steady = g.attrs.get("steady")
+    if not len(st):
+        return None
+    p = run["params"]
+    w = st > st[-1] - float(p.get("prep_window", 0.25)) - 1e-12
+    p_ext = float(p.get("P_hat", np.nan)) * run["P_rep"]
+    return dict(steady=None if steady is None else int(steady), strain=float(st[-1]),
+                phi=float(ph[w].mean()), pb=float(pb[w].mean() / p_ext),
+                fill=float(p.get("phi", np.nan)))
+
+
+def prep_cell(runs):
+    """One table cell for the preparations of a group of runs, their mean phi_bulk, and whether
+    every run has a preparation that ended steady."""
+    ps = [q for q in (prep_state(r) for r in runs) if q is not None]
+    if not ps:
+        return "—", np.nan, False
+    fills = sorted({round(q["fill"], 4) for q in ps})
+    n_st = sum(1 for q in ps if q["steady"])
+    known = sum(1 for q in ps if q["steady"] is not None)
+    phi = float(np.mean([q["phi"] for q in ps]))
+    pbs = [q["pb"] for q in ps]
+    cell = "fill %s%s; %s; φ_bulk %.4f; P_b/P_ext %.2f–%.2f" % (
+        ", ".join("%g" % x for x in fills), " (mixed!)" if len(fills) > 1 else "",
+        "steady %d/%d" % (n_st, len(ps)) if known == len(ps) else
+        "steady %d/%d, %d not recorded" % (n_st, known, len(ps) - known), phi, min(pbs), max(pbs))
+    return cell, phi, n_st == len(runs)
+
+
+class ModelAtPhi:
+    """The model's P_b(0+)/P_rep started at a given phi (phi_init): the configuration and the
+    gamma0 / flow rules of a sweep file, one H (and the sweep's J_f for kind J_f), run with the
+    shearjam binary into a temporary directory; results cached by (H, phi)."""
+
+    def __init__(self, args, sweep, config, kind, tmp):
+        self.ok = sweep is not None and os.path.isfile(config) and os.access(args.bin, os.X_OK)
+        self.args, self.sweep, self.config, self.kind, self.tmp = args, sweep, config, kind, tmp
+        self.cache = {}
+
+    def sets(self):
+        at, fl = self.sweep["attrs"], S.as_str(self.sweep["params"].get("flowrules", ""))
+        out = ["--set", "gamma0=%.17g" % float(at.get("gamma0", np.nan))]
+        return out + (["--set", "flowrules=" + fl] if fl else [])
+
+    def __call__(self, h, phi, jf=None):
+        if not self.ok or not np.isfinite(phi):
+            return np.nan
+        key = (round(h, 6), round(phi, 5))
+        if key not in self.cache:
+            out = os.path.join(self.tmp, "phi_%d.h5" % len(self.cache))
+            sw = (["--sweep", "H", "--set", "sweep_H=%g" % h] if self.kind == "H" else
+                  ["--sweep", "Jf", "--set", "sweep_H_J_f=%g" % h])
+            cmd = [self.args.bin, "model", self.config] + self.sets() + sw + \
+                ["--set", "phi_init=%.6f" % phi, "--set", "output=" + out]
+            r = subprocess.run(cmd, capture_output=True, text=True)
+            self.cache[key] = F3.read_sweep(out) if r.returncode == 0 else None
+            if r.returncode != 0:
+                print("report.py: %s: %s" % (" ".join(cmd), r.stderr.strip()), file=sys.stderr)
+        sw = self.cache[key]
+        if sw is None:
+            return np.nan
+        if self.kind == "H":
+            return model_at(sw, "frictional", h)
+        return float(np.exp(np.interp(np.log(jf), np.log(sw["J_f"]),
+                                      np.log(sw["frictional"]["Pb"][0] / sw["P_rep"]))))
+
+
+def fig3a_section(dems, sweep, at_phi=None):
     lines = ["## Fig 3a: P_b(0⁺)/P_rep versus H/a", ""]
     if sweep is None:
         return lines + ["No model sweep (model_fig3.h5).", ""]
     a = sweep["attrs"]
     lines.append("P̂ = %s, J_i = %s → J_f = %s. DEM: mean ± standard deviation over seeds (n);"
-                 " difference = (model − DEM)/DEM." % (fmt(a.get("P_hat")), fmt(a.get("J_i")),
-                                                     fmt(a.get("J_f"))))
+                 " difference = (model − DEM)/DEM. Model (flow rule): the sweep, which starts at"
+                 " the fitted flow rule's φ at J_i; model (DEM φ): the same model started at the"
+                 " seeds' mean prepared φ_bulk (key phi_init). Preparation: the fill, how many"
+                 " runs ended it steady (docs/physics.md §8), and over its last window the mean"
+                 " φ_bulk and the range of P_b/P_ext over the seeds."
+                 % (fmt(a.get("P_hat")), fmt(a.get("J_i")), fmt(a.get("J_f"))))
     lines.append("")
     groups = F3.group_dems(F3._matching(dems, sweep, ("P_hat", "J_i", "J_f")))
     Hs = sorted({k[0] for k in groups})
-    rows, fr_pts = [], []
-    ok20 = []
+    rows, fr_pts, unsteady = [], [], []
+    ok20, ok20p = [], []
     for h in Hs:
         fr = [g for k, g in groups.items() if k[0] == h and k[1] > 0]
         fl = [g for k, g in groups.items() if k[0] == h and k[1] == 0]
         mf, ml = model_at(sweep, "frictional", h), model_at(sweep, "frictionless", h)
         row = [fmt(h)]
-        for g, m in ((fr[0] if fr else None, mf), (fl[0] if fl else None, ml)):
-            if g is None:
-                row += ["—", fmt(m), "—"]
-                continue
-            row += ["%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]), fmt(m),
-                    pct(rel(m, g["mean"]))]
-        rows.append(row)
         if fr:
-            fr_pts.append((h, fr[0]["mean"], mf))
+            g = fr[0]
+            cell, phi, steady = prep_cell(g["runs"])
+            mp = at_phi(h, phi) if at_phi is not None else np.nan
+            row += ["%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]), cell, fmt(mf),
+                    pct(rel(mf, g["mean"])), fmt(mp), pct(rel(mp, g["mean"]))]
+            fr_pts.append((h, g["mean"], mf, mp))
+            if not steady:
+                unsteady.append(fmt(h))
             if h >= 50:
-                ok20.append(abs(rel(mf, fr[0]["mean"])) <= 0.2)
+                ok20.append(abs(rel(mf, g["mean"])) <= 0.2)
+                ok20p.append(abs(rel(mp, g["mean"])) <= 0.2)
+        else:
+            row += ["—", "—", fmt(mf), "—", "—", "—"]
+        g = fl[0] if fl else None
+        row += (["%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]), fmt(ml),
+                 pct(rel(ml, g["mean"]))] if g is not None else ["—", fmt(ml), "—"])
+        rows.append(row)
     if not rows:
         return lines + ["No DEM runs matching the sweep.", ""]
-    lines += table(["H/a", "DEM μ_p > 0", "model frictional", "difference", "DEM μ_p = 0",
-                    "model frictionless", "difference"], rows)
+    lines += table(["H/a", "DEM μ_p > 0", "preparation", "model (flow rule)", "difference",
+                    "model (DEM φ)", "difference", "DEM μ_p = 0", "model frictionless",
+                    "difference"], rows)
     lines.append("")
+
+    def slope(y1, y2, h1, h2):
+        return math.log(y2 / y1) / math.log(h2 / h1) if np.isfinite(y1) and np.isfinite(y2) \
+            else np.nan
     if len(fr_pts) >= 2:
-        (h1, d1, m1), (h2, d2, m2) = fr_pts[-2], fr_pts[-1]
-        sd = math.log(d2 / d1) / math.log(h2 / h1)
-        sm = math.log(m2 / m1) / math.log(h2 / h1) if np.isfinite(m1) and np.isfinite(m2) else np.nan
-        lines.append("Slope d ln P_b / d ln H between H/a = %s and %s: DEM %.2f, model %.2f "
-                     "(target ≥ 1.8 at the largest H: %s)."
-                     % (fmt(h1), fmt(h2), sd, sm, "met" if sd >= 1.8 else "missed"))
+        (h1, d1, m1, p1), (h2, d2, m2, p2) = fr_pts[-2], fr_pts[-1]
+        sd = slope(d1, d2, h1, h2)
+        lines.append("Slope d ln P_b / d ln H between H/a = %s and %s: DEM %.2f, model (flow rule)"
+                     " %.2f, model (DEM φ) %.2f (target ≥ 1.8 at the largest H: %s)."
+                     % (fmt(h1), fmt(h2), sd, slope(m1, m2, h1, h2), slope(p1, p2, h1, h2),
+                        "met" if sd >= 1.8 else "missed"))
     if ok20:
-        lines.append("Model within 20 %% of the DEM at %d of %d H ≥ 50 (target: all)."
-                     % (sum(ok20), len(ok20)))
+        lines.append("Model within 20 %% of the DEM at %d of %d H ≥ 50 from the flow rule's φ, at"
+                     " %d of %d from the DEM's φ_bulk (target: all)."
+                     % (sum(ok20), len(ok20), sum(ok20p), len(ok20p)))
+    if unsteady:
+        lines.append("Not every preparation ended steady at H/a = %s: those points are of layers"
+                     " still compacting or dilating." % ", ".join(unsteady))
     lines.append("")
     return lines
 
@@ -218,7 +320,21 @@ def fig3b_section(dems, sweep, fracs=(0.25, 0.5, 0.75)):
     return lines
 
 
-def fig3c_section(dems, sweep):
+def const_volume(J, cv, jf):
+    """The model's constant-volume P/P_rep at J_f = jf (log-log between the sweep's J_f where it
+    has one); inf past the last J_f with one (no flowing state at that volume fraction), nan
+    without any."""
+    if cv is None:
+        return np.nan
+    ok = np.isfinite(cv) & (cv > 0)
+    if not ok.any():
+        return np.nan
+    if jf > J[ok].max() * (1 + 1e-9):
+        return np.inf
+    return float(np.exp(np.interp(np.log(jf), np.log(J[ok]), np.log(cv[ok]))))
+
+
+def fig3c_section(dems, sweep, at_phi=None):
     lines = ["## Fig 3c: P_b(0⁺)/P_rep versus J_f", ""]
     if sweep is None:
         return lines + ["No model sweep (model_fig3c.h5).", ""]
@@ -237,14 +353,41 @@ def fig3c_section(dems, sweep):
         if iH:
             m = float(np.exp(np.interp(np.log(jf), np.log(J),
                                        np.log(sweep["frictional"]["Pb"][iH[0]] / sweep["P_rep"]))))
-        c = float(np.exp(np.interp(np.log(jf), np.log(J), np.log(cv)))) \
-            if cv is not None and np.all(np.isfinite(cv)) else np.nan
+        c = const_volume(J, cv, jf)
+        ps = [q for q in (prep_state(r) for r in g["runs"]) if q is not None]
+        phi = float(np.mean([q["phi"] for q in ps])) if ps else np.nan
+        mp = at_phi(h, phi, jf) if at_phi is not None and iH else np.nan
         rows.append([fmt(h), fmt(jf), "%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]),
-                     fmt(m), pct(rel(m, g["mean"])), fmt(c)])
+                     "%.4f" % phi if np.isfinite(phi) else "—", fmt(m), pct(rel(m, g["mean"])),
+                     fmt(mp), pct(rel(mp, g["mean"])), "jammed" if c == np.inf else fmt(c)])
     lines.append("P̂ = %s, J_i = %s; the model at the DEM's nominal H (— where the sweep has no "
-                 "such H)." % (fmt(sweep["attrs"].get("P_hat")), fmt(sweep["attrs"].get("J_i"))))
+                 "such H): from the flow rule's φ at J_i (the sweep) and from the DEM's φ_bulk at"
+                 " the step (the mean over the last window of the run's own preparation);"
+                 " constant volume: the sweep's flow rules held at their φ at J_i (jammed: no"
+                 " flowing state there)."
+                 % (fmt(sweep["attrs"].get("P_hat")), fmt(sweep["attrs"].get("J_i"))))
+    preps = sorted(glob.glob(os.path.join(os.path.dirname(dems[0]["path"]), "prep_*.h5"))) \
+        if dems else []
+    pr = []
+    for path in preps:
+        try:
+            run = PM.read_run(path)
+            q = prep_state(run)
+        except (OSError, KeyError) as e:
+            print("report.py: %s: %s" % (path, e), file=sys.stderr)
+            continue
+        if q is not None:
+            pr.append([os.path.basename(path), fmt(float(run["params"].get("H", np.nan))),
+                       "%g" % q["fill"], "yes" if q["steady"] else "no", "%.2f" % q["strain"],
+                       "%.4f" % q["phi"], "%.2f" % q["pb"]])
     lines.append("")
-    lines += table(["H/a", "J_f", "DEM", "model", "difference", "constant volume"], rows) + [""]
+    lines += table(["H/a", "J_f", "DEM", "DEM φ_bulk", "model (flow rule)", "difference",
+                    "model (DEM φ)", "difference", "constant volume"], rows) + [""]
+    if pr:
+        lines.append("The shared preparations (their last window):")
+        lines.append("")
+        lines += table(["file", "H/a", "fill", "steady", "strain", "φ_bulk", "P_b/P_ext"], pr)
+        lines.append("")
     return lines
 
 
@@ -333,6 +476,8 @@ def main(argv):
     ap.add_argument("--flowrules", default="configs/flowrules_fit.ini")
     ap.add_argument("--bin", default="build/shearjam")
     ap.add_argument("--model-config", default="configs/model_fig2.ini")
+    ap.add_argument("--fig3-config", default="configs/model_fig3.ini")
+    ap.add_argument("--fig3c-config", default="configs/model_fig3c.ini")
     ap.add_argument("--dem-window", type=float, default=0.5)
     ap.add_argument("--out", default=None)
     a = ap.parse_args(argv)
@@ -370,9 +515,10 @@ def main(argv):
                 os.cpu_count() or 0, cpu), ""]
     lines += flowrule_section(a, d)
     lines += gamma0_section(d, sH)
-    lines += fig3a_section(dem3a, sH)
-    lines += fig3b_section(dem3a, sH)
-    lines += fig3c_section(dem3c, sJ)
+    with tempfile.TemporaryDirectory() as tmp:
+        lines += fig3a_section(dem3a, sH, ModelAtPhi(a, sH, a.fig3_config, "H", tmp))
+        lines += fig3b_section(dem3a, sH)
+        lines += fig3c_section(dem3c, sJ, ModelAtPhi(a, sJ, a.fig3c_config, "J_f", tmp))
     lines += transient_section(a, d, sH)
     lines += times_section(d)
     out = a.out or os.path.join(d, "report.md")

@@ -1,7 +1,10 @@
 #!/bin/sh
 # One job of a job list (tools/jobs.sh): run CMD with its output in PREFIX.log, and mark success
-# with PREFIX.done. A job whose PREFIX.done exists is skipped (re-running a list resumes it);
-# REDO=1 runs it again. A DEM run (CMD = BIN run ... --set output=OUT.h5) that was interrupted
+# with PREFIX.done, which records the command line. A job whose PREFIX.done exists is skipped
+# (re-running a list resumes it) unless its command line has changed since, or an input it names
+# (`--set init=FILE`, e.g. a shared preparation) is newer than the marker: then it runs again, as
+# with REDO=1. A marker written before markers held the command (one line) counts as this
+# command's. A DEM run (CMD = BIN run ... --set output=OUT.h5) that was interrupted
 # (killed, or stopped by SIGTERM / SIGINT, e.g. by a Slurm time limit or GNU parallel) and left
 # its checkpoint OUT.h5.d/checkpoint.h5 is continued with `BIN run --restart OUT.h5` instead
 # of starting again (README "Crash safety and restart"); the log then holds both attempts.
@@ -10,11 +13,29 @@
 set -u
 if [ $# -lt 2 ]; then echo "usage: tools/run_job.sh PREFIX CMD [ARG...]" >&2; exit 2; fi
 prefix=$1; shift
-if [ -f "$prefix.done" ] && [ "${REDO:-0}" = 0 ]; then
-  echo "skip $(basename "$prefix") (done)"; exit 0
+cmdline=$*
+# why a finished job must run again ("" when it need not)
+stale() {
+  old=$(sed -n 's/^cmd: //p' "$prefix.done")
+  if [ -n "$old" ] && [ "$old" != "$cmdline" ]; then echo "its command line changed"; return; fi
+  for a in "$@"; do
+    case "$a" in
+      init=*|system.init=*)
+        f=${a#*=}; if [ "$f" -nt "$prefix.done" ]; then echo "its input $f is newer"; return; fi ;;
+    esac
+  done
+}
+fresh=${REDO:-0}
+if [ -f "$prefix.done" ] && [ "$fresh" = 0 ]; then
+  why=$(stale "$@")
+  if [ -z "$why" ]; then echo "skip $(basename "$prefix") (done)"; exit 0; fi
+  echo "rerun $(basename "$prefix"): $why since it ran"; fresh=1
 fi
+# a checkpoint is continued only by the command that wrote it (PREFIX.cmd; none: an older run)
+if [ -f "$prefix.cmd" ] && [ "$(cat "$prefix.cmd")" != "$cmdline" ]; then fresh=1; fi
 mkdir -p "$(dirname "$prefix")"
 rm -f "$prefix.done"
+printf '%s\n' "$cmdline" > "$prefix.cmd"
 # the run's output file, when CMD is a shearjam run
 out=""
 if [ "${2:-}" = run ]; then
@@ -25,7 +46,7 @@ fi
 start=$(date +%s)
 # The job runs in the background and this wrapper waits for it: SIGTERM / SIGINT sent to the
 # wrapper alone are passed on, and the wrapper outlives the run's last checkpoint either way.
-if [ -n "$out" ] && [ -f "$out.d/checkpoint.h5" ] && [ "${REDO:-0}" = 0 ]; then
+if [ -n "$out" ] && [ -f "$out.d/checkpoint.h5" ] && [ "$fresh" = 0 ]; then
   echo "resume $(basename "$prefix") from $out.d/checkpoint.h5"
   echo "# resumed from the checkpoint: $1 run --restart $out" >> "$prefix.log"
   "$1" run --restart "$out" >> "$prefix.log" 2>&1 &
@@ -41,7 +62,7 @@ while :; do
 done
 trap - TERM INT
 if [ $rc -eq 0 ]; then
-  echo "$(( $(date +%s) - start )) s" > "$prefix.done"
+  printf '%s s\ncmd: %s\n' "$(( $(date +%s) - start ))" "$cmdline" > "$prefix.done"
   echo "done $(basename "$prefix") ($(( $(date +%s) - start )) s)"
 else
   echo "FAILED $(basename "$prefix") (exit $rc, see $prefix.log)" >&2
