@@ -9,7 +9,8 @@ Writes (each only when its sweep is given)
   PREFIX_fig3a.png   P_p^b(0+)/P_rep versus H/a, frictional (solid) and frictionless (dashed)
                      branches, log-log, with an (H/a)^2 guide and the limits P_ext and
                      P_ext J_f/J_i; DEM points of matching (P_hat, J_i, J_f): mean and standard
-                     deviation over the seeds of each (H, mu_p), mu_p = 0 runs as squares.
+                     deviation over the seeds of each (H, mu_p), mu_p = 0 runs as squares, a
+                     cross over a point where a seed's preparation ended unsteady (at its cap).
   PREFIX_fig3b.png   0+ profiles P_p/P_rep(y/H) of the frictional branch for several H, each
                      curve coloured by the local frictional fraction f(P_hat) (the frictionless
                      layer under the top wall stands out); DEM profiles (mu_p > 0, same P_hat,
@@ -105,6 +106,9 @@ def read_dems(paths, window):
             print("fig3.py: skipping %s: %s" % (p, e), file=sys.stderr)
             continue
         r["pb0"] = PM.dem_pb0(r, window)
+        with h5py.File(p, "r") as f:  # the preparation's end (sim/run.c; None: not recorded)
+            st = f["observables/prep"].attrs.get("steady") if "observables/prep" in f else None
+        r["prep_steady"] = None if st is None else bool(st)
         g, pb = r["series"].get("strain"), r["series"].get("P_bottom")
         r["i_peak"] = S.pb_peak(g, pb, window)[1] if g is not None and pb is not None else None
         runs.append(r)
@@ -189,6 +193,11 @@ def fig3a(sw, dems, prefix, dpi):
                     yerr=[np.nan_to_num(groups[k]["sd"]) for k in ks], fmt=mk, color=col, ms=6,
                     mfc="none", mew=1.5, capsize=3,
                     label=(lab % mus[0]) if fric and len(mus) == 1 else lab.replace("=%g", ""))
+    # points with a preparation that stopped at its strain cap before it was steady
+    bad = [k for k in groups if any(r["prep_steady"] is False for r in groups[k]["runs"])]
+    if bad:
+        ax.plot([k[0] for k in bad], [groups[k]["mean"] for k in bad], "x", color="k", ms=9,
+                label="preparation not steady")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel(r"$H/a$")
