@@ -338,6 +338,10 @@ static int run_transient(const sj_params *p, const char *cmdline, sj_status *st)
         sj_h5_attr_double(g, "gdot", sj_units_gdot(p->J_f, su.P_ext));
         sj_h5_attr_double(g, "phi_i", sj_model_mass(m) / su.H);
         sj_h5_attr_double(g, "phi_st_f", sj_model_phi_steady(m, p->J_f));
+        /* the flow rules' pressure at J_f and the starting phi (inf: no flowing state there) */
+        sj_h5_attr_double(g, "P_constant_volume",
+                          sj_model_P_constant_volume(&su.fr, sj_model_mass(m) / su.H,
+                                                     p->J_f * su.P_ext, su.P_rep, su.P_ext));
         sj_h5_attr_double(g, "M", sj_model_mass(m));
         sj_h5_attr_int(g, "n_nodes", n);
         sj_h5_attr_int(g, "steps_accepted", steps);
@@ -460,7 +464,8 @@ static int run_sweep(const sj_params *p, const char *cmdline, int by_jf, const d
             sj_flowrule_from_params(p, &fr);
             fr.frictionless = b;
             double P_ext = sj_units_P(p->P_hat, p->f_rep);
-            double phi_i = sj_flowrule_phi_st(&fr, p->J_i, p->P_hat);
+            /* the volume fraction the layer starts at: phi_init, else the flow rule at J_i */
+            double phi_i = p->phi_init > 0.0 ? p->phi_init : sj_flowrule_phi_st(&fr, p->J_i, p->P_hat);
             /* sigma_v = eta0 gdot_f a = J_f P_ext */
             for (int iJ = 0; iJ < nJ; iJ++)
                 Pcv[iJ] = sj_model_P_constant_volume(&fr, phi_i, Jfs[iJ] * P_ext,

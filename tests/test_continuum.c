@@ -597,6 +597,65 @@ static void test_cli_sweep_file(void **state)
     remove(cfg);
 }
 
+/* The constant-volume pressure of the J_f sweep and of a transient is taken at the phi the layer
+ * starts at: the flow rule's at J_i, or phi_init when that is set. */
+static void test_cli_constant_volume_phi(void **state)
+{
+    (void)state;
+    mkdir("build", 0755);
+    mkdir(TESTOUT, 0755);
+    const char *cfg = TESTOUT "/continuum_cv.ini", *out = TESTOUT "/continuum_cv.h5";
+    char ini[512];
+    snprintf(ini, sizeof ini,
+             "[physics]\nP_hat = 0.75\nJ_i = 1e-3\nJ_f = 1.5e-3\n[model]\nn_nodes = 65\n"
+             "sweep_H_J_f = 25\nsweep_J_f = 0.0011,0.0015\n[output]\noutput = %s\nprogress = 0\n", out);
+    write_text(cfg, ini);
+    sj_params p;
+    sj_params_defaults(&p);
+    sj_status st = SJ_STATUS_INIT;
+    if (sj_params_set(&p, "P_hat=0.75", &st)) fail_msg("%s", st.msg);
+    sj_model_setup su;
+    sj_model_setup_from_params(&p, &su);
+    double phi_rule = sj_flowrule_phi_st(&su.fr, 1e-3, 0.75);
+    const double phis[2] = {0.0, phi_rule - 0.002};
+    /* a looser start flows at a lower pressure */
+    double cv_rule = sj_model_P_constant_volume(&su.fr, phi_rule, 1.5e-3 * su.P_ext, su.P_rep, su.P_ext);
+    for (int c = 0; c < 2; c++) {
+        char set[64];
+        snprintf(set, sizeof set, "phi_init=%.17g", phis[c]);
+        remove(out);
+        char *argv[] = {"model", (char *)cfg, "--sweep", "Jf", "--set", set};
+        assert_int_equal(sj_model_main(6, argv), 0);
+        hid_t f = H5Fopen(out, H5F_ACC_RDONLY, H5P_DEFAULT);
+        assert_true(f >= 0);
+        double cv[2];
+        hid_t d = H5Dopen2(f, "/sweep/frictional/P_constant_volume", H5P_DEFAULT);
+        assert_true(d >= 0);
+        H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, cv);
+        H5Dclose(d);
+        H5Fclose(f);
+        double phi = phis[c] > 0 ? phis[c] : phi_rule, Jf[2] = {0.0011, 0.0015};
+        for (int k = 0; k < 2; k++) {
+            double want = sj_model_P_constant_volume(&su.fr, phi, Jf[k] * su.P_ext, su.P_rep, su.P_ext);
+            assert_true(isfinite(want));
+            assert_float_equal(cv[k], want, 1e-12 * want);
+        }
+        /* the transient at J_f = 1.5e-3 carries the same value */
+        remove(out);
+        char *argv2[] = {"model", (char *)cfg, "--set", set, "--set", "strain_end=1e-3"};
+        assert_int_equal(sj_model_main(6, argv2), 0);
+        f = H5Fopen(out, H5F_ACC_RDONLY, H5P_DEFAULT);
+        assert_true(f >= 0);
+        hid_t g = H5Gopen2(f, "/observables", H5P_DEFAULT);
+        assert_float_equal(read_attr_double(g, "P_constant_volume"), cv[1], 1e-9 * cv[1]);
+        H5Gclose(g);
+        H5Fclose(f);
+        if (c == 1) assert_true(cv[1] < 0.999 * cv_rule);
+    }
+    remove(out);
+    remove(cfg);
+}
+
 /* model.flowrules: the fitted flow-rule file (tools/plot_steady.py --write-ini) is read after
  * CONFIG and before --set; a missing file is bad input (exit 2, no output file). */
 static void test_cli_flowrules_file(void **state)
@@ -656,6 +715,7 @@ int main(void)
         cmocka_unit_test(test_cli_bad_input),
         cmocka_unit_test(test_cli_transient_file),
         cmocka_unit_test(test_cli_sweep_file),
+        cmocka_unit_test(test_cli_constant_volume_phi),
         cmocka_unit_test(test_cli_flowrules_file),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

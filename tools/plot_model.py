@@ -11,7 +11,9 @@ Writes
                       region. With --dem: the DEM map (Fig. 2b) beside the model (Fig. 2d), same
                       colour scale.
   PREFIX_fig2c.png    P_p^b/P_rep and tau/P_rep versus strain (model lines, DEM symbols), and the
-                      top-wall displacement dH/a.
+                      top-wall displacement dH/a. tau is the layer average of the shear stress in
+                      both: the model's mu P, the DEM's tau_layer (its top-wall traction, series
+                      tau, is much lower: the frictionless skin under the wall carries little).
 --log: logarithmic strain axis (the 0+ entry is drawn at the first positive output strain / 3).
 Stresses are shown over P_rep = f_rep / (6 pi a), a = the small radius (the /observables P_rep
 attribute, else from /parameters f_rep: h5schema.p_rep, docs/physics.md §2).
@@ -33,7 +35,7 @@ import h5py  # noqa: E402
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import h5schema as S  # noqa: E402
 
-SERIES = ("strain", "wall_position", "phi", "P_bottom", "tau")
+SERIES = ("strain", "wall_position", "phi", "P_bottom", "tau", "tau_layer")
 PROFILES = ("y_centre", "P", "phi", "v", "frictional_fraction")
 
 
@@ -173,7 +175,11 @@ def fig2c(model, dem, prefix, logx=False, dpi=120):
             continue
         x = _strain_x(r["series"]["strain"], logx)
         tag = r["source"]
-        for name, col, lab in (("P_bottom", "#7b2f9e", r"$P_p^b$"), ("tau", "#d62728", r"$\tau$")):
+        # tau: the model's is the layer average of mu P; the DEM's like quantity is the layer
+        # average of the particle shear stress (tau_layer), not the top wall's traction (tau),
+        # which the frictionless skin under the wall and the drag keep 10-100x lower
+        tau = "tau_layer" if r["source"] != "model" and "tau_layer" in r["series"] else "tau"
+        for name, col, lab in (("P_bottom", "#7b2f9e", r"$P_p^b$"), (tau, "#d62728", r"$\tau$")):
             v = r["series"].get(name)
             if v is None:
                 continue
