@@ -52,7 +52,9 @@
  *   transient (`shearjam model CONFIG.ini`):
  *   /observables               attributes source = "model", P_bottom_0plus, P_ext, P_rep,
  *                              gdot (after the step), phi_i, phi_st_f, M, n_nodes,
- *                              steps_accepted, steps_rejected, newton_iterations
+ *                              steps_accepted, steps_rejected, newton_iterations,
+ *                              P_constant_volume (the flow rules' P at J_f and phi_i; inf
+ *                              where no flowing state has that phi)
  *   /observables/<name>/{step,time,value}  scalar series, entry 0 = strain 0⁺ (just after step):
  *        strain (1), wall_position (a, gap H + dH), phi (1, mean = M / gap),
  *        P_bottom (F_u/a), tau (F_u/a, gap average of mu_st(J, P̂) P)
@@ -64,7 +66,7 @@
  *   /sweep/H [nH] (a),  /sweep/J_f [nJ] (1)   (nJ = 1 for an H sweep)
  *   /sweep/<branch>/P_bottom_0plus  [nH] (H sweep) or [nH, nJ] (J_f sweep), F_u/a;
  *        <branch> = frictional | frictionless (model.frictionless forced to 0 / 1)
- *   /sweep/<branch>/P_constant_volume [nJ] (J_f sweep): P with phi_st(J(P), P̂(P)) = phi_i at
+ *   /sweep/<branch>/P_constant_volume [nJ] (J_f sweep): P with phi_st(J(P), P̂(P)) = phi_i (phi_init, else the flow rule at J_i) at
  *        gdot_f (the constant-volume prediction; inf where none exists: shear jamming)
  *   /sweep/<branch>/<k>/{y_centre,P,phi,v,frictional_fraction} [n_nodes_k] the 0⁺ profile of
  *        case k = iH * nJ + iJ, with attributes H, J_f, P_bottom_0plus, n_nodes

@@ -14,6 +14,9 @@ Writes
                       top-wall displacement dH/a. tau is the layer average of the shear stress in
                       both: the model's mu P, the DEM's tau_layer (its top-wall traction, series
                       tau, is much lower: the frictionless skin under the wall carries little).
+                      The constant-volume pressure of the model file (attribute
+                      P_constant_volume: the flow rules at J_f and the starting phi) is a dashed
+                      line, or a note where it is infinite (no flowing state at that phi).
 --log: logarithmic strain axis (the 0+ entry is drawn at the first positive output strain / 3).
 Stresses are shown over P_rep = f_rep / (6 pi a), a = the small radius (the /observables P_rep
 attribute, else from /parameters f_rep: h5schema.p_rep, docs/physics.md §2).
@@ -192,6 +195,14 @@ def fig2c(model, dem, prefix, logx=False, dpi=120):
         if w is not None:
             a2.plot(x, w - w[0], "-" if style == "line" else "o", color="k", lw=1.4, ms=3,
                     mfc="none", label=tag)
+    # the constant-volume prediction: the flow rules' pressure at J_f and the starting phi
+    cv = float(model.get("obs_attrs", {}).get("P_constant_volume", np.nan))
+    if np.isfinite(cv):
+        a1.axhline(cv / model["P_rep"], color="#2ca02c", lw=1.2, ls="--",
+                   label=r"constant volume $P$")
+    elif cv == np.inf:
+        a1.text(0.98, 0.97, "constant volume: no flowing state\n(the flow rules shear-jam)",
+                transform=a1.transAxes, ha="right", va="top", fontsize=8, color="#2ca02c")
     a1.set_yscale("log")
     a1.set_ylabel(r"stress $/P_{rep}$")
     a1.axhline(model["params"].get("P_hat", np.nan), color="0.5", lw=0.8, ls=":",
