@@ -140,6 +140,11 @@ static void test_job_list(void **state)
              "test $(wc -l < %s/count_a) = 2 && test $(wc -l < %s/count_b) = 1 && grep -q '^cmd: sh -c' %s/a.done",
              D, D, D, D, D, D, D, D, D);
     assert_int_equal(system(cmd), 0);
+    /* the same line with the program elsewhere (a copy of the binary) is the same case */
+    snprintf(cmd, sizeof cmd, "sed -i 's|/b sh -c|/b /bin/sh -c|' %s/list.txt && sh tools/jobs.sh run "
+             "%s/list.txt 2 > %s/run4.log 2>&1 && grep -q 'skip b' %s/run4.log && "
+             "test $(wc -l < %s/count_b) = 1", D, D, D, D, D);
+    assert_int_equal(system(cmd), 0);
     snprintf(cmd, sizeof cmd, "touch %s/prep.h5 && J='sh -c \"echo d >> %s/count_d\" x --set init=%s/prep.h5' && "
              "eval sh tools/run_job.sh %s/d $J > /dev/null && eval sh tools/run_job.sh %s/d $J | grep -q 'skip d' && "
              "touch -d @$(( $(date +%%s) + 5 )) %s/prep.h5 && eval sh tools/run_job.sh %s/d $J | "

@@ -1,7 +1,8 @@
 #!/bin/sh
 # One job of a job list (tools/jobs.sh): run CMD with its output in PREFIX.log, and mark success
 # with PREFIX.done, which records the command line. A job whose PREFIX.done exists is skipped
-# (re-running a list resumes it) unless its command line has changed since, or an input it names
+# (re-running a list resumes it) unless its command line has changed since (the program's path
+# aside: a copy of the binary elsewhere runs the same case), or an input it names
 # (`--set init=FILE`, e.g. a shared preparation) is newer than the marker: then it runs again, as
 # with REDO=1. A marker written before markers held the command (one line) counts as this
 # command's. A DEM run (CMD = BIN run ... --set output=OUT.h5) that was interrupted
@@ -17,7 +18,9 @@ cmdline=$*
 # why a finished job must run again ("" when it need not)
 stale() {
   old=$(sed -n 's/^cmd: //p' "$prefix.done")
-  if [ -n "$old" ] && [ "$old" != "$cmdline" ]; then echo "its command line changed"; return; fi
+  if [ -n "$old" ] && [ "${old#* }" != "${cmdline#* }" ]; then
+    echo "its command line changed"; return
+  fi
   for a in "$@"; do
     case "$a" in
       init=*|system.init=*)
@@ -32,7 +35,9 @@ if [ -f "$prefix.done" ] && [ "$fresh" = 0 ]; then
   echo "rerun $(basename "$prefix"): $why since it ran"; fresh=1
 fi
 # a checkpoint is continued only by the command that wrote it (PREFIX.cmd; none: an older run)
-if [ -f "$prefix.cmd" ] && [ "$(cat "$prefix.cmd")" != "$cmdline" ]; then fresh=1; fi
+if [ -f "$prefix.cmd" ] && [ "$(sed 's/^[^ ]* //' "$prefix.cmd")" != "${cmdline#* }" ]; then
+  fresh=1
+fi
 mkdir -p "$(dirname "$prefix")"
 rm -f "$prefix.done"
 printf '%s\n' "$cmdline" > "$prefix.cmd"
