@@ -13,7 +13,7 @@ Writes
   PREFIX_fig2c.png    P_p^b/P_rep and tau/P_rep versus strain (model lines, DEM symbols), and the
                       top-wall displacement dH/a. tau is the layer average of the shear stress in
                       both: the model's mu P, the DEM's tau_layer (its top-wall traction, series
-                      tau, is much lower: the frictionless skin under the wall carries little).
+                      tau, is far lower).
                       The constant-volume pressure of the model file (attribute
                       P_constant_volume: the flow rules at J_f and the starting phi) is a dashed
                       line, or a note where it is infinite (no flowing state at that phi).
@@ -180,7 +180,7 @@ def fig2c(model, dem, prefix, logx=False, dpi=120):
         tag = r["source"]
         # tau: the model's is the layer average of mu P; the DEM's like quantity is the layer
         # average of the particle shear stress (tau_layer), not the top wall's traction (tau),
-        # which the frictionless skin under the wall and the drag keep 10-100x lower
+        # which is far lower (docs/physics.md §10)
         tau = "tau_layer" if r["source"] != "model" and "tau_layer" in r["series"] else "tau"
         for name, col, lab in (("P_bottom", "#7b2f9e", r"$P_p^b$"), (tau, "#d62728", r"$\tau$")):
             v = r["series"].get(name)
