@@ -20,7 +20,7 @@
 # --time=04:00:00 > prep.sbatch` and `sh tools/jobs.sh slurm out/figures/jobs.txt
 # --time=48:00:00 > main.sbatch`, then `sbatch prep.sbatch` and `sbatch
 # --dependency=afterok:<its job id> main.sbatch`; `FIGURES=paper sh tools/figures.sh` afterwards
-# finds every run done and only fits and plots.
+# finds every run done and only fits and plots (SKIP_RUNS=1: from what is there so far).
 set -eu
 BIN=build/shearjam
 PY=/usr/bin/python3
@@ -75,8 +75,12 @@ eval "OUT=$OUT/fig3c BIN=$BIN STAGE=prep $C3 sh tools/fig3c_jobs.sh" | grep -v '
 eval "OUT=$OUT/fig3c BIN=$BIN STAGE=main $C3 sh tools/fig3c_jobs.sh" | grep -v '^#' >> "$LIST"
 echo "figures: $(sh tools/jobs.sh count "$PREPS") preparations in $PREPS, $(sh tools/jobs.sh count "$LIST") DEM runs in $LIST"
 [ "${JOBS_ONLY:-0}" = 1 ] && exit 0
-sh tools/jobs.sh run "$PREPS" "${JOBS:-$(nproc)}"
-sh tools/jobs.sh run "$LIST" "${JOBS:-$(nproc)}"
+# SKIP_RUNS=1: fit, plot and report from the runs already there (a campaign still going; the
+# report names what is missing, the plots skip unfinished runs)
+if [ "${SKIP_RUNS:-0}" != 1 ]; then
+  sh tools/jobs.sh run "$PREPS" "${JOBS:-$(nproc)}"
+  sh tools/jobs.sh run "$LIST" "${JOBS:-$(nproc)}"
+fi
 
 # ---- fits: the flow rules and gamma0 the model runs on
 if [ "$MODE" = paper ]; then
