@@ -74,12 +74,21 @@ def main(argv):
     os.makedirs(os.path.dirname(prefix) or ".", exist_ok=True)
     rows.sort(key=lambda r: r["H0"])
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
+    # one colour per nominal H (the seeds share it), mu_p = 0 dashed; one legend entry each
+    hs = sorted({r["H"] for r in rows})
+    cmap = plt.get_cmap("viridis")
+    col = {h: cmap(k / max(len(hs) - 1, 1)) for k, h in enumerate(hs)}
+    seen = set()
     for r in rows:
         m = r["g"] > 0
-        l, = ax1.plot(r["g"][m], r["pb"][m], "-", lw=1, label="H/a = %.0f%s" % (
-            r["H0"], ", $\\mu_p$ = 0" if r["mu_p"] == 0 else ""))
-        ax1.plot([r["g_peak"]], [r["peak"]], "o", color=l.get_color(), mfc="none", ms=8)
-        ax2.plot(r["g"][m], r["fr"][m], "-", lw=1, color=l.get_color())
+        key = (r["H"], r["mu_p"] == 0)
+        ls = "--" if r["mu_p"] == 0 else "-"
+        ax1.plot(r["g"][m], r["pb"][m], ls, lw=1, color=col[r["H"]],
+                 label=None if key in seen else "H/a = %g%s" % (
+                     r["H"], ", $\\mu_p$ = 0" if r["mu_p"] == 0 else ""))
+        seen.add(key)
+        ax1.plot([r["g_peak"]], [r["peak"]], "o", color=col[r["H"]], mfc="none", ms=8)
+        ax2.plot(r["g"][m], r["fr"][m], ls, lw=1, color=col[r["H"]])
     ax1.axvline(a.window, color="0.6", lw=0.8, ls=":")
     for ax in (ax1, ax2):
         ax.set_xscale("log")
