@@ -140,6 +140,14 @@ static void test_job_list(void **state)
              "test $(wc -l < %s/count_a) = 2 && test $(wc -l < %s/count_b) = 1 && grep -q '^cmd: sh -c' %s/a.done",
              D, D, D, D, D, D, D, D, D);
     assert_int_equal(system(cmd), 0);
+    /* status: what a run would do, and nothing runs (DRY=1) */
+    snprintf(cmd, sizeof cmd, "sed -i 's|count_b\"|count_b; true\"|' %s/list.txt && sh tools/jobs.sh status "
+             "%s/list.txt > %s/status.log && grep -q '^skip a (done)$' %s/status.log && "
+             "grep -q '^rerun b: its command line changed since it ran$' %s/status.log && "
+             "grep -q '^2 skip$' %s/status.log && grep -q '^1 rerun$' %s/status.log && "
+             "test $(wc -l < %s/count_b) = 1 && sed -i 's|count_b; true\"|count_b\"|' %s/list.txt",
+             D, D, D, D, D, D, D, D, D);
+    assert_int_equal(system(cmd), 0);
     /* the same line with the program elsewhere (a copy of the binary) is the same case */
     snprintf(cmd, sizeof cmd, "sed -i 's|/b sh -c|/b /bin/sh -c|' %s/list.txt && sh tools/jobs.sh run "
              "%s/list.txt 2 > %s/run4.log 2>&1 && grep -q 'skip b' %s/run4.log && "

@@ -9,18 +9,29 @@
 #                                     line k of LIST; OPTS are extra '#SBATCH' options, e.g.
 #                                     "--time=04:00:00 --partition=short"
 #   tools/jobs.sh count LIST          the number of job lines
+#   tools/jobs.sh status LIST         what a run of LIST would do, line by line (skip: done;
+#                                     rerun: its line or input changed; resume: from its
+#                                     checkpoint; run), and the count of each (tools/run_job.sh
+#                                     with DRY=1; nothing runs)
 #
 # Lines should be `sh tools/run_job.sh OUT/NAME CMD...` so that re-running skips finished cases
 # and a run's log sits next to its output; any command line works.
 set -eu
 cmd=${1:-}; list=${2:-}
 if [ -z "$cmd" ] || [ -z "$list" ]; then
-  echo "usage: tools/jobs.sh run|slurm|count LIST [JOBS|SBATCH-OPTIONS]" >&2; exit 2
+  echo "usage: tools/jobs.sh run|slurm|count|status LIST [JOBS|SBATCH-OPTIONS]" >&2; exit 2
 fi
 if [ ! -r "$list" ]; then echo "jobs: $list: cannot read the job list" >&2; exit 2; fi
 lines() { grep -v '^[[:space:]]*#' "$1" | grep -v '^[[:space:]]*$' || true; }
 case "$cmd" in
   count) lines "$list" | wc -l ;;
+  status)
+    st=$(mktemp)
+    lines "$list" | while IFS= read -r line; do DRY=1 sh -c "$line"; done > "$st"
+    cat "$st"
+    for w in skip rerun resume run; do printf '%s %s\n' "$(grep -c "^$w " "$st" || true)" "$w"; done
+    rm -f "$st"
+    ;;
   run)
     jobs=${3:-${JOBS:-$(nproc)}}
     if ! command -v parallel >/dev/null 2>&1; then
@@ -51,5 +62,5 @@ case "$cmd" in
     echo "[ -n \"\$line\" ] || { echo \"no job line \${SLURM_ARRAY_TASK_ID}\" >&2; exit 2; }"
     echo "exec sh -c \"\$line\""
     ;;
-  *) echo "jobs: unknown command '$cmd' (run, slurm, count)" >&2; exit 2 ;;
+  *) echo "jobs: unknown command '$cmd' (run, slurm, count, status)" >&2; exit 2 ;;
 esac

@@ -9,6 +9,7 @@
 # (killed, or stopped by SIGTERM / SIGINT, e.g. by a Slurm time limit or GNU parallel) and left
 # its checkpoint OUT.h5.d/checkpoint.h5 is continued with `BIN run --restart OUT.h5` instead
 # of starting again (README "Crash safety and restart"); the log then holds both attempts.
+# DRY=1: only say what a run would do (skip / rerun / resume / run) and exit 0.
 # Exit status: CMD's.
 #   tools/run_job.sh PREFIX CMD [ARG...]
 set -u
@@ -29,14 +30,26 @@ stale() {
   done
 }
 fresh=${REDO:-0}
+dry=${DRY:-0}
 if [ -f "$prefix.done" ] && [ "$fresh" = 0 ]; then
   why=$(stale "$@")
   if [ -z "$why" ]; then echo "skip $(basename "$prefix") (done)"; exit 0; fi
   echo "rerun $(basename "$prefix"): $why since it ran"; fresh=1
+  [ "$dry" = 1 ] && exit 0
 fi
 # a checkpoint is continued only by the command that wrote it (PREFIX.cmd; none: an older run)
 if [ -f "$prefix.cmd" ] && [ "$(sed 's/^[^ ]* //' "$prefix.cmd")" != "${cmdline#* }" ]; then
   fresh=1
+fi
+if [ "$dry" = 1 ]; then
+  out=""
+  for a in "$@"; do case "$a" in output=*|output.output=*) out=${a#*=} ;; esac; done
+  if [ -n "$out" ] && [ -f "$out.d/checkpoint.h5" ] && [ "$fresh" = 0 ]; then
+    echo "resume $(basename "$prefix") from $out.d/checkpoint.h5"
+  else
+    echo "run $(basename "$prefix")"
+  fi
+  exit 0
 fi
 mkdir -p "$(dirname "$prefix")"
 rm -f "$prefix.done"
