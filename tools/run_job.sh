@@ -41,9 +41,14 @@ fi
 if [ -f "$prefix.cmd" ] && [ "$(sed 's/^[^ ]* //' "$prefix.cmd")" != "${cmdline#* }" ]; then
   fresh=1
 fi
+# the run's output file, when CMD is a shearjam run
+out=""
+if [ "${2:-}" = run ]; then
+  for a in "$@"; do
+    case "$a" in output=*|output.output=*) out=${a#*=} ;; esac
+  done
+fi
 if [ "$dry" = 1 ]; then
-  out=""
-  for a in "$@"; do case "$a" in output=*|output.output=*) out=${a#*=} ;; esac; done
   if [ -n "$out" ] && [ -f "$out.d/checkpoint.h5" ] && [ "$fresh" = 0 ]; then
     echo "resume $(basename "$prefix") from $out.d/checkpoint.h5"
   else
@@ -54,13 +59,6 @@ fi
 mkdir -p "$(dirname "$prefix")"
 rm -f "$prefix.done"
 printf '%s\n' "$cmdline" > "$prefix.cmd"
-# the run's output file, when CMD is a shearjam run
-out=""
-if [ "${2:-}" = run ]; then
-  for a in "$@"; do
-    case "$a" in output=*|output.output=*) out=${a#*=} ;; esac
-  done
-fi
 start=$(date +%s)
 # The job runs in the background and this wrapper waits for it: SIGTERM / SIGINT sent to the
 # wrapper alone are passed on, and the wrapper outlives the run's last checkpoint either way.
