@@ -9,8 +9,10 @@ Writes (each only when its sweep is given)
   PREFIX_fig3a.png   P_p^b(0+)/P_rep versus H/a, frictional (solid) and frictionless (dashed)
                      branches, log-log, with an (H/a)^2 guide and the limits P_ext and
                      P_ext J_f/J_i; DEM points of matching (P_hat, J_i, J_f): mean and standard
-                     deviation over the seeds of each (H, mu_p), mu_p = 0 runs as squares, a
-                     cross over a point where a seed's preparation ended unsteady (at its cap).
+                     deviation over the seeds of each (H, mu_p), mu_p = 0 runs as squares. A
+                     seed whose preparation ended unsteady (at its cap) is left out of the mean
+                     where another seed ended steady, and drawn alone (grey cross); a set-up
+                     with no steady seed is kept, its point crossed (split_unsteady).
   PREFIX_fig3b.png   0+ profiles P_p/P_rep(y/H) of the frictional branch for several H, each
                      curve coloured by the local frictional fraction f(P_hat) (the frictionless
                      layer under the top wall stands out); DEM profiles (mu_p > 0, same P_hat,
@@ -122,6 +124,17 @@ def group_dems(dems, keys=("H", "mu_p")):
                          lambda r: r["pb0"] / r["P_rep"])
 
 
+def split_unsteady(dems, keys=("H", "mu_p")):
+    """Transient runs whose preparation ended unsteady (at its strain cap, prep_steady False)
+    where another seed of the same set-up ended steady: (kept, left_out). A set-up with no steady
+    seed is kept whole (its points are then flagged). Runs without the record count as steady."""
+    key = lambda r: tuple(float(r["params"].get(x, np.nan)) for x in keys)
+    has_steady = {key(r) for r in dems if r.get("prep_steady") is not False}
+    kept = [r for r in dems if r.get("prep_steady") is not False or key(r) not in has_steady]
+    out = [r for r in dems if r.get("prep_steady") is False and key(r) in has_steady]
+    return kept, out
+
+
 def dem_profile(runs):
     """The DEM's 0+ profile of a set-up: for each run the layer profile P_p(y) at the output where
     the P_b(0+) estimator peaks, y over the top-wall position of that output; the runs' profiles
@@ -182,7 +195,8 @@ def fig3a(sw, dems, prefix, dpi):
         ax.plot(Hg, guide, "k-", lw=0.8)
         ax.text(np.sqrt(Hg[0] * Hg[1]), np.sqrt(guide[0] * guide[1]) * 0.5, r"$\propto (H/a)^2$",
                 fontsize=9, ha="left", va="top")
-    groups = group_dems(_matching(dems, sw, ("P_hat", "J_i", "J_f")))
+    kept, left = split_unsteady(_matching(dems, sw, ("P_hat", "J_i", "J_f")))
+    groups = group_dems(kept)
     for fric, mk, col, lab in ((True, "o", "#d62728", r"DEM $\mu_p$=%g"),
                                (False, "s", "#ff7f0e", r"DEM $\mu_p$=0 (frictionless)")):
         ks = sorted(k for k in groups if (k[1] > 0) == fric)
@@ -193,11 +207,15 @@ def fig3a(sw, dems, prefix, dpi):
                     yerr=[np.nan_to_num(groups[k]["sd"]) for k in ks], fmt=mk, color=col, ms=6,
                     mfc="none", mew=1.5, capsize=3,
                     label=(lab % mus[0]) if fric and len(mus) == 1 else lab.replace("=%g", ""))
-    # points with a preparation that stopped at its strain cap before it was steady
+    # points with a preparation that stopped at its strain cap before it was steady: set-ups
+    # with no steady seed (crossed), and the single seeds left out of a steady set-up's mean
     bad = [k for k in groups if any(r["prep_steady"] is False for r in groups[k]["runs"])]
     if bad:
         ax.plot([k[0] for k in bad], [groups[k]["mean"] for k in bad], "x", color="k", ms=9,
                 label="preparation not steady")
+    if left:
+        ax.plot([float(r["params"]["H"]) for r in left], [r["pb0"] / r["P_rep"] for r in left],
+                "x", color="0.45", ms=6, label="seed with unsteady preparation (left out)")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel(r"$H/a$")
@@ -217,8 +235,8 @@ def fig3b(sw, dems, prefix, dpi, Hsel=None):
     if br is None or not br["cases"]:
         return None
     cases = sorted(br["cases"].values(), key=lambda c: c["H"])
-    dem_groups = group_dems([r for r in _matching(dems, sw, ("P_hat", "J_i", "J_f"))
-                             if float(r["params"].get("mu_p", 0)) > 0])
+    dem_groups = group_dems(split_unsteady([r for r in _matching(dems, sw, ("P_hat", "J_i", "J_f"))
+                                            if float(r["params"].get("mu_p", 0)) > 0])[0])
     if not Hsel and dem_groups:  # the DEM's H values, at most 4 spread over the range
         hs = sorted({k[0] for k in dem_groups})
         Hsel = [hs[i] for i in np.unique(np.round(np.linspace(0, len(hs) - 1, min(4, len(hs))))

@@ -1095,12 +1095,13 @@ def smoke(outdir):
     # against a real model sweep when the binary is built (tests run after `make`)
     fdir = os.path.join(outdir, "figs")
     os.makedirs(os.path.join(fdir, "fig3a"), exist_ok=True)
-    for H in (30.0, 60.0):
+    for H in (30.0, 60.0, 120.0):
         for s in (1, 2):
-            # one preparation that stopped at its cap unsteady (H = 60, seed 2)
+            # preparations that stopped at their cap unsteady: H = 60 seed 2 (left out of the
+            # mean: seed 1 is steady), both seeds at H = 120 (kept, flagged)
             make_synthetic(os.path.join(fdir, "fig3a", "H%g_s%d.h5" % (H, s)), "walls_transient",
                            seed=300 + 10 * int(H) + s, H=H, P_hat=0.2, J_i=1e-3, J_f=0.1,
-                           prep_steady=int(not (H == 60.0 and s == 2)))
+                           prep_steady=int(H == 30.0 or (H == 60.0 and s == 1)))
     make_synthetic(os.path.join(fdir, "fig3a", "H30_mu0.h5"), "walls_transient", seed=399, H=30.0,
                    P_hat=0.2, J_i=1e-3, J_f=0.1, mu_p=0.0)
     binary = os.path.join(os.path.dirname(here), "build", "shearjam")
@@ -1126,13 +1127,15 @@ def smoke(outdir):
                 # from the DEM's phi_bulk with their differences; H = 30 also mu_p = 0
                 num, dif = r"[0-9.e+]+", r"[+-][0-9]+ %%"  # formatted twice
                 prep = r"fill 0\.78; steady %s; φ_bulk 0\.8[0-9]{3}; P_b/P_ext [0-9.]+–[0-9.]+"
-                row = r"^\| %%s \| %s ± %s \(2\) \| %s \| %s \| %s \| %s \| %s \| " % (
-                    num, num, prep, num, dif, num, dif)
-                for pat in (row % ("30", "2/2") + r"[0-9.e+]+ ± — \(1\) \|",
-                            row % ("60", "1/2") + r"— \|",
-                            r"^Slope d ln P_b / d ln H between H/a = 30 and 60: DEM [0-9.-]+, "
+                row = r"^\| %%s \| %s ± %%s \(%%d\) \| %s%%s \| %s \| %s \| %s \| %s \| " % (
+                    num, prep, num, dif, num, dif)
+                left = r"; left out, unsteady: P_b\(0⁺\) %s \(φ_bulk 0\.8[0-9]{3}, P_b/P_ext [0-9.]+\)" % num
+                for pat in (row % ("30", num, 2, "2/2", "") + r"[0-9.e+]+ ± — \(1\) \|",
+                            row % ("60", "—", 1, "1/1", left) + r"— \|",
+                            row % ("120", num, 2, "0/2", "") + r"— \|",
+                            r"^Slope d ln P_b / d ln H between H/a = 60 and 120: DEM [0-9.-]+, "
                             r"model \(flow rule\) [0-9.-]+, model \(DEM φ\) [0-9.-]+",
-                            r"^Not every preparation ended steady at H/a = 60:",
+                            r"^Not every preparation ended steady at H/a = 120:",
                             r"^\| 30 \| 2 \| [0-9.e+]+ / [0-9.e+]+ \|"):
                     ok = re.search(pat, rep, re.M) is not None
                     print("%-4s report.md has /%s/" % ("ok" if ok else "FAIL", pat[:50]))

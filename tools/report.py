@@ -233,10 +233,13 @@ def fig3a_section(dems, sweep, at_phi=None):
                  " the fitted flow rule's φ at J_i; model (DEM φ): the same model started at the"
                  " seeds' mean prepared φ_bulk (key phi_init). Preparation: the fill, how many"
                  " runs ended it steady (docs/physics.md §8), and over its last window the mean"
-                 " φ_bulk and the range of P_b/P_ext over the seeds."
+                 " φ_bulk and the range of P_b/P_ext over the seeds. A seed whose preparation"
+                 " stopped unsteady at its cap is left out where another seed of its H ended"
+                 " steady (named in the cell)."
                  % (fmt(a.get("P_hat")), fmt(a.get("J_i")), fmt(a.get("J_f"))))
     lines.append("")
-    groups = F3.group_dems(F3._matching(dems, sweep, ("P_hat", "J_i", "J_f")))
+    kept, left = F3.split_unsteady(F3._matching(dems, sweep, ("P_hat", "J_i", "J_f")))
+    groups = F3.group_dems(kept)
     Hs = sorted({k[0] for k in groups})
     rows, fr_pts, unsteady = [], [], []
     ok20, ok20p = [], []
@@ -248,6 +251,14 @@ def fig3a_section(dems, sweep, at_phi=None):
         if fr:
             g = fr[0]
             cell, phi, steady = prep_cell(g["runs"])
+            lo = [r for r in left if F3._close(float(r["params"]["H"]), h, 1e-6)
+                  and float(r["params"].get("mu_p", 0)) > 0]
+            if lo:
+                q = [prep_state(r) for r in lo]
+                cell += "; left out, unsteady: %s" % ", ".join(
+                    "P_b(0⁺) %s (φ_bulk %.4f, P_b/P_ext %.2f)" % (fmt(r["pb0"] / r["P_rep"]),
+                                                                  x["phi"], x["pb"])
+                    for r, x in zip(lo, q))
             mp = at_phi(h, phi) if at_phi is not None else np.nan
             row += ["%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]), cell, fmt(mf),
                     pct(rel(mf, g["mean"])), fmt(mp), pct(rel(mp, g["mean"]))]
@@ -295,8 +306,9 @@ def fig3b_section(dems, sweep, fracs=(0.25, 0.5, 0.75)):
     lines = ["## Fig 3b: 0⁺ profiles", ""]
     if sweep is None or "frictional" not in sweep:
         return lines + ["No model sweep.", ""]
-    groups = F3.group_dems([r for r in F3._matching(dems, sweep, ("P_hat", "J_i", "J_f"))
-                            if float(r["params"].get("mu_p", 0)) > 0])
+    groups = F3.group_dems(F3.split_unsteady(
+        [r for r in F3._matching(dems, sweep, ("P_hat", "J_i", "J_f"))
+         if float(r["params"].get("mu_p", 0)) > 0])[0])
     rows = []
     for k, g in sorted(groups.items()):
         prof = F3.dem_profile(g["runs"])
