@@ -2,7 +2,7 @@
 #   layer_n H       mobile particles, N = 400 H / 30 (l_x ~ 20 a), at least 150
 #   layer_phi H P   fill fraction of a layer prepared at P_hat = P (J_i = 1e-3): 0.80 below
 #                   H = 30 a (thin layers do not always pack at 0.81); 0.81 up to H = 300 a (these
-#                   compact to the steady phi_bulk, 0.815-0.821, within the preparation's 3
+#                   compact to the steady phi_bulk, 0.817-0.821, within the preparation's 3
 #                   strains: measured at H = 50-200 a); from H = 300 a the measured steady phi_bulk,
 #                   0.818 at P_hat = 0.2 and 0.816 at P_hat = 0.75 (filled at 0.81, an H = 400 a
 #                   layer still compacts after 3 strains: docs/physics.md §8)

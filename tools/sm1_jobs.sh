@@ -7,8 +7,8 @@
 #   >= 0.4 STRAIN; springs kn = 40 max(P_hat, 1) (frictional J > 0.1: 4x), kt = kn / 4; STIFF=1 adds one run per branch
 #   with both springs doubled (stiffness convergence) at J = 1e-2.
 #   the transition (TRANS=1, the default): one run per (J, P_hat) at J in $JS_TR (1e-3 1e-2) and
-#   P_hat in $PHATS (0.3 ... 100), strain 4, averages over strains >= 2: the points A of
-#   f = exp(-A / P_hat) is fitted on (the runs and names of tools/steady_sweep.sh, so that its
+#   P_hat in $PHATS (0.3 ... 100), strain 4, averages over strains >= 2: the points on which A of
+#   f = exp(-A / P_hat) is fitted (the runs and names of tools/steady_sweep.sh, so that its
 #   files can stand in for them).
 # Environment: OUT (default out/figures/sm1), BIN (default build/shearjam); JS_FL="" or JS_FR=""
 # leaves a branch out.
