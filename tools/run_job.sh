@@ -25,7 +25,10 @@ stale() {
   for a in "$@"; do
     case "$a" in
       init=*|system.init=*)
-        f=${a#*=}; if [ "$f" -nt "$prefix.done" ]; then echo "its input $f is newer"; return; fi ;;
+        f=${a#*=}  # POSIX: find -newer (test -nt is not)
+        if [ -n "$(find "$f" -prune -newer "$prefix.done" 2>/dev/null)" ]; then
+          echo "its input $f is newer"; return
+        fi ;;
     esac
   done
 }
