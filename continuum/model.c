@@ -380,6 +380,12 @@ static sj_model_status stage(sj_model *m, const double *c, double h, double *P, 
 
 /* ---- public API ------------------------------------------------------------------------- */
 
+double sj_model_phi_start(const sj_model_setup *su)
+{
+    return su->phi_init > 0.0 ? su->phi_init
+                              : sj_flowrule_phi_st(&su->fr, su->J_i, su->P_ext / su->P_rep);
+}
+
 void sj_model_setup_from_params(const sj_params *p, sj_model_setup *su)
 {
     memset(su, 0, sizeof *su);
@@ -411,9 +417,7 @@ int sj_model_create(sj_model **out, const sj_model_setup *su, sj_status *st)
                        "%g)", su->H, su->P_ext, su->J_i, su->J_f, su->gamma0);
     if (su->n_nodes < 3)
         return sj_fail(st, SJ_ERR_INPUT, "model: n_nodes = %d, need at least 3", su->n_nodes);
-    double phi = su->phi_init > 0.0
-                     ? su->phi_init
-                     : sj_flowrule_phi_st(&su->fr, su->J_i, su->P_ext / su->P_rep);
+    double phi = sj_model_phi_start(su);
     if (!(phi > 0.0 && phi < 1.0))
         return sj_fail(st, SJ_ERR_INPUT, "model: initial phi = %g is outside (0, 1) (phi_st(J_i = "
                        "%g, P_hat = %g))", phi, su->J_i, su->P_ext / su->P_rep);

@@ -122,6 +122,10 @@ typedef struct sj_model sj_model;
  * max(65, ceil(H / dy) + 1), phi_init (0: the steady flow-rule phi at J_i). */
 void sj_model_setup_from_params(const sj_params *p, sj_model_setup *su);
 
+/* sj_model_phi_start — the uniform phi a layer of su starts at: phi_init when > 0, else the
+ * steady flow-rule phi_st(J_i, P̂_ext) (the layer's, and the J_f sweep's constant volume). */
+double sj_model_phi_start(const sj_model_setup *su);
+
 /* sj_model_create — allocate a layer in the prepared steady state: uniform phi (phi_init or
  * phi_st(J_i, P̂_ext)), P = P_ext, strain 0, shear rate gdot_f = J_f P_ext / eta0 from now on.
  * *out is the new layer; returns SJ_OK, or SJ_ERR_INPUT (H, P_ext, P_rep, J, gamma0 <= 0,

@@ -460,16 +460,14 @@ static int run_sweep(const sj_params *p, const char *cmdline, int by_jf, const d
         snprintf(path, sizeof path, "/sweep/%s/P_bottom_0plus", branch[b]);
         if (!rc) rc = sj_h5_write_array(f, path, Pb, by_jf ? 2 : 1, by_jf ? dHJ : dH, "F_u/a", st);
         if (!rc && by_jf) {
-            sj_flowrule fr;
-            sj_flowrule_from_params(p, &fr);
-            fr.frictionless = b;
-            double P_ext = sj_units_P(p->P_hat, p->f_rep);
-            /* the volume fraction the layer starts at: phi_init, else the flow rule at J_i */
-            double phi_i = p->phi_init > 0.0 ? p->phi_init : sj_flowrule_phi_st(&fr, p->J_i, p->P_hat);
+            sj_model_setup su;
+            sj_model_setup_from_params(p, &su);
+            su.fr.frictionless = b;
+            double phi_i = sj_model_phi_start(&su); /* where every case's layer starts */
             /* sigma_v = eta0 gdot_f a = J_f P_ext */
             for (int iJ = 0; iJ < nJ; iJ++)
-                Pcv[iJ] = sj_model_P_constant_volume(&fr, phi_i, Jfs[iJ] * P_ext,
-                                                     sj_units_P_rep(p->f_rep), P_ext);
+                Pcv[iJ] = sj_model_P_constant_volume(&su.fr, phi_i, Jfs[iJ] * su.P_ext, su.P_rep,
+                                                     su.P_ext);
             snprintf(path, sizeof path, "/sweep/%s/P_constant_volume", branch[b]);
             rc = sj_h5_write_array(f, path, Pcv, 1, dJ, "F_u/a", st);
         }
