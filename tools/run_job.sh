@@ -16,10 +16,11 @@ set -u
 if [ $# -lt 2 ]; then echo "usage: tools/run_job.sh PREFIX CMD [ARG...]" >&2; exit 2; fi
 prefix=$1; shift
 cmdline=$*
+args=${cmdline#* } # the line without the program's path: what names the case
 # why a finished job must run again ("" when it need not)
 stale() {
   old=$(sed -n 's/^cmd: //p' "$prefix.done")
-  if [ -n "$old" ] && [ "${old#* }" != "${cmdline#* }" ]; then
+  if [ -n "$old" ] && [ "${old#* }" != "$args" ]; then
     echo "its command line changed"; return
   fi
   for a in "$@"; do
@@ -41,8 +42,9 @@ if [ -f "$prefix.done" ] && [ "$fresh" = 0 ]; then
   [ "$dry" = 1 ] && exit 0
 fi
 # a checkpoint is continued only by the command that wrote it (PREFIX.cmd; none: an older run)
-if [ -f "$prefix.cmd" ] && [ "$(sed 's/^[^ ]* //' "$prefix.cmd")" != "${cmdline#* }" ]; then
-  fresh=1
+if [ -f "$prefix.cmd" ]; then
+  old=$(cat "$prefix.cmd")
+  [ "${old#* }" = "$args" ] || fresh=1
 fi
 # the run's output file, when CMD is a shearjam run
 out=""
@@ -51,12 +53,11 @@ if [ "${2:-}" = run ]; then
     case "$a" in output=*|output.output=*) out=${a#*=} ;; esac
   done
 fi
+resume=0
+if [ -n "$out" ] && [ -f "$out.d/checkpoint.h5" ] && [ "$fresh" = 0 ]; then resume=1; fi
 if [ "$dry" = 1 ]; then
-  if [ -n "$out" ] && [ -f "$out.d/checkpoint.h5" ] && [ "$fresh" = 0 ]; then
-    echo "resume $(basename "$prefix") from $out.d/checkpoint.h5"
-  else
-    echo "run $(basename "$prefix")"
-  fi
+  if [ "$resume" = 1 ]; then echo "resume $(basename "$prefix") from $out.d/checkpoint.h5"
+  else echo "run $(basename "$prefix")"; fi
   exit 0
 fi
 mkdir -p "$(dirname "$prefix")"
@@ -65,7 +66,7 @@ printf '%s\n' "$cmdline" > "$prefix.cmd"
 start=$(date +%s)
 # The job runs in the background and this wrapper waits for it: SIGTERM / SIGINT sent to the
 # wrapper alone are passed on, and the wrapper outlives the run's last checkpoint either way.
-if [ -n "$out" ] && [ -f "$out.d/checkpoint.h5" ] && [ "$fresh" = 0 ]; then
+if [ "$resume" = 1 ]; then
   echo "resume $(basename "$prefix") from $out.d/checkpoint.h5"
   echo "# resumed from the checkpoint: $1 run --restart $out" >> "$prefix.log"
   "$1" run --restart "$out" >> "$prefix.log" 2>&1 &
