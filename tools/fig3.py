@@ -89,9 +89,32 @@ def _close(a, b, rel=1e-6):
     return np.isfinite(a) and np.isfinite(b) and abs(a - b) <= rel * max(abs(a), abs(b))
 
 
+def prep_state(run):
+    """The preparation of a transient DEM run (/observables/prep): dict(steady: its 'steady'
+    attribute or None, strain: the strain reached, phi: mean phi_bulk and pb: mean P_b/P_ext over
+    the last prep_window of strain, fill: the fill fraction) or None without one."""
+    with h5py.File(run["path"], "r") as f:
+        g = f.get("observables/prep")
+        if g is None or any(k not in g for k in ("strain", "phi_bulk", "P_bottom")):
+            return None
+        st = np.asarray(g["strain/value"][()], float)
+        ph = np.asarray(g["phi_bulk/value"][()], float)
+        pb = np.asarray(g["P_bottom/value"][()], float)
+        steady = g.attrs.get("steady")
+    if not len(st):
+        return None
+    p = run["params"]
+    w = st > st[-1] - float(p.get("prep_window", 0.25)) - 1e-12
+    p_ext = float(p.get("P_hat", np.nan)) * run["P_rep"]
+    return dict(steady=None if steady is None else int(steady), strain=float(st[-1]),
+                phi=float(ph[w].mean()), pb=float(pb[w].mean() / p_ext),
+                fill=float(p.get("phi", np.nan)))
+
+
 def read_dems(paths, window):
-    """DEM runs: list of dicts (read_run output) with 'pb0' (the estimator) and 'i_peak' (the
-    output index where it peaks) added; unreadable files are skipped with a warning."""
+    """DEM runs: list of dicts (read_run output) with 'pb0' (the estimator), 'i_peak' (the
+    output index where it peaks), 'prep' (prep_state) and 'prep_steady' (True / False / None)
+    added; unreadable files are skipped with a warning."""
     runs = []
     for p in paths or []:
         try:
@@ -108,8 +131,8 @@ def read_dems(paths, window):
             print("fig3.py: skipping %s: %s" % (p, e), file=sys.stderr)
             continue
         r["pb0"] = PM.dem_pb0(r, window)
-        with h5py.File(p, "r") as f:  # the preparation's end (sim/run.c; None: not recorded)
-            st = f["observables/prep"].attrs.get("steady") if "observables/prep" in f else None
+        r["prep"] = prep_state(r)  # the preparation's end (None: the run has none)
+        st = r["prep"]["steady"] if r["prep"] is not None else None
         r["prep_steady"] = None if st is None else bool(st)
         g, pb = r["series"].get("strain"), r["series"].get("P_bottom")
         r["i_peak"] = S.pb_peak(g, pb, window)[1] if g is not None and pb is not None else None

@@ -36,7 +36,6 @@ import subprocess
 import sys
 import tempfile
 
-import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -145,32 +144,10 @@ def model_at(sweep, branch, h, j=0):
     return float(np.exp(np.interp(np.log(h), np.log(H), np.log(y))))
 
 
-def prep_state(run):
-    """The preparation of a transient DEM run (/observables/prep): dict(steady: its 'steady'
-    attribute or None, strain: the strain reached, phi: mean phi_bulk and pb: mean P_b/P_ext over
-    the last prep_window of strain, fill: the fill fraction) or None without one."""
-    with h5py.File(run["path"], "r") as f:
-        g = f.get("observables/prep")
-        if g is None or "strain" not in g:
-            return None
-        st = np.asarray(g["strain/value"][()], float)
-        ph = np.asarray(g["phi_bulk/value"][()], float)
-        pb = np.asarray(g["P_bottom/value"][()], float)
-        steady = g.attrs.get("steady")
-    if not len(st):
-        return None
-    p = run["params"]
-    w = st > st[-1] - float(p.get("prep_window", 0.25)) - 1e-12
-    p_ext = float(p.get("P_hat", np.nan)) * run["P_rep"]
-    return dict(steady=None if steady is None else int(steady), strain=float(st[-1]),
-                phi=float(ph[w].mean()), pb=float(pb[w].mean() / p_ext),
-                fill=float(p.get("phi", np.nan)))
-
-
 def prep_cell(runs):
     """One table cell for the preparations of a group of runs, their mean phi_bulk, and whether
     every run has a preparation that ended steady."""
-    ps = [q for q in (prep_state(r) for r in runs) if q is not None]
+    ps = [r["prep"] for r in runs if r.get("prep") is not None]
     if not ps:
         return "—", np.nan, False
     fills = sorted({round(q["fill"], 4) for q in ps})
@@ -254,7 +231,7 @@ def fig3a_section(dems, sweep, at_phi=None):
             lo = [r for r in left if F3._close(float(r["params"]["H"]), h, 1e-6)
                   and float(r["params"].get("mu_p", 0)) > 0]
             if lo:
-                q = [prep_state(r) for r in lo]
+                q = [r["prep"] for r in lo]
                 cell += "; left out, unsteady: %s" % ", ".join(
                     "P_b(0⁺) %s (φ_bulk %.4f, P_b/P_ext %.2f)" % (fmt(r["pb0"] / r["P_rep"]),
                                                                   x["phi"], x["pb"])
@@ -366,7 +343,7 @@ def fig3c_section(dems, sweep, at_phi=None):
             m = float(np.exp(np.interp(np.log(jf), np.log(J),
                                        np.log(sweep["frictional"]["Pb"][iH[0]] / sweep["P_rep"]))))
         c = const_volume(J, cv, jf)
-        ps = [q for q in (prep_state(r) for r in g["runs"]) if q is not None]
+        ps = [r["prep"] for r in g["runs"] if r.get("prep") is not None]
         phi = float(np.mean([q["phi"] for q in ps])) if ps else np.nan
         mp = at_phi(h, phi, jf) if at_phi is not None and iH else np.nan
         rows.append([fmt(h), fmt(jf), "%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]),
@@ -384,7 +361,7 @@ def fig3c_section(dems, sweep, at_phi=None):
     for path in preps:
         try:
             run = PM.read_run(path)
-            q = prep_state(run)
+            q = F3.prep_state(run)
         except (OSError, KeyError) as e:
             print("report.py: %s: %s" % (path, e), file=sys.stderr)
             continue
