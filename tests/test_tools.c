@@ -108,6 +108,48 @@ static void test_lfdem_roundtrip(void **state)
  * reported by the exit status and does not stop the others, a re-run skips the finished ones and
  * retries the failed one, and reruns a finished one whose line or input changed; the Slurm export
  * runs line k as array task k. */
+/* The two-stage job lists (tools/fig3a_jobs.sh, tools/cal_jobs.sh; docs/physics.md §8 "One
+ * preparation, several steps"): every step starts from the output of a preparation line, the
+ * preparations keep their own springs and the steps take layer_kn_step's; the stiffness ladder
+ * (tools/kn_jobs.sh) steps one preparation on K 4^k. */
+static void test_stage_lists(void **state)
+{
+    (void)state;
+    const char *D = "build/testout/tools/stages";
+    char cmd[2048];
+    snprintf(cmd, sizeof cmd,
+             "rm -rf %s && mkdir -p %s && for g in fig3a cal; do "
+             "OUT=%s/$g HS='25 400' SEEDS='1 2' STAGE=prep sh tools/${g}_jobs.sh | grep -v '^#' > %s/$g.prep && "
+             "OUT=%s/$g HS='25 400' SEEDS='1 2' STAGE=main sh tools/${g}_jobs.sh | grep -v '^#' > %s/$g.main && "
+             "sed 's/.*output=\\([^ ]*\\).*/\\1/' %s/$g.prep | sort > %s/$g.out && "
+             "sed 's/.*init=\\([^ ]*\\).*/\\1/' %s/$g.main | sort > %s/$g.in && cmp %s/$g.out %s/$g.in || exit 1; done",
+             D, D, D, D, D, D, D, D, D, D, D, D);
+    assert_int_equal(system(cmd), 0);
+    /* 2 H x (2 seeds + the mu_p = 0 run) for Fig 3a, 2 H for the gamma0 runs; the springs */
+    snprintf(cmd, sizeof cmd,
+             "test $(wc -l < %s/fig3a.main) = 6 && test $(wc -l < %s/cal.main) = 2 && "
+             "test $(grep -c 'mu_p=0' %s/fig3a.main) = 2 && "
+             "grep 'H=400 ' %s/fig3a.prep | grep -q -- '--set kn=6400 --set kt=1600 ' && "
+             "test $(grep 'H=400 ' %s/fig3a.main | grep -c -- '--set kn=409600 --set kt=102400 ') = 3 && "
+             "grep 'H=25 ' %s/fig3a.main | grep -q -- '--set kn=6400 ' && "
+             "grep 'H=400 ' %s/cal.main | grep -q -- '--set kn=1.6384e+06 ' && "
+             "grep -q -- '--set init_frame=0 ' %s/cal.main && ! grep -q init %s/fig3a.prep",
+             D, D, D, D, D, D, D, D, D);
+    assert_int_equal(system(cmd), 0);
+    snprintf(cmd, sizeof cmd,
+             ". tools/layer.sh && test $(layer_kn_step 12.5) = 6400 && test $(layer_kn_step 100) = 25600 "
+             "&& test $(layer_kn_step 100 4) = 102400 && test $(layer_kn 100) = 400 && test $(cal_kn 240) = 6400 && "
+             "OUT=%s/kn PREP3A=%s/fig3a PREPCAL=%s/cal CASES='fig3a:25:2 cal:240:3' sh tools/kn_jobs.sh "
+             "| grep -v '^#' > %s/kn.txt && test $(wc -l < %s/kn.txt) = 5 && "
+             "test \"$(grep -o 'set kn=[0-9.e+]*' %s/kn.txt | tr '\\n' ' ')\" = "
+             "'set kn=400 set kn=1600 set kn=6400 set kn=25600 set kn=102400 ' && "
+             "grep -q 'init=%s/cal/cal_H240.h5 ' %s/kn.txt && grep -q 'output=%s/kn/fig3a_H25_kn1600.h5' %s/kn.txt",
+             D, D, D, D, D, D, D, D, D, D);
+    assert_int_equal(system(cmd), 0);
+    /* an unknown case kind is bad input */
+    assert_int_equal(system("CASES=fig3b:25 sh tools/kn_jobs.sh > /dev/null 2>&1") >> 8, 2);
+}
+
 static void test_job_list(void **state)
 {
     (void)state;
@@ -176,6 +218,7 @@ int main(void)
                                        cmocka_unit_test(test_solve_files_layout),
                                        cmocka_unit_test(test_mdanalysis_view),
                                        cmocka_unit_test(test_lfdem_roundtrip),
-                                       cmocka_unit_test(test_job_list)};
+                                       cmocka_unit_test(test_job_list),
+                                       cmocka_unit_test(test_stage_lists)};
     return cmocka_run_group_tests_name("tools", tests, NULL, NULL);
 }

@@ -113,8 +113,9 @@ def prep_state(run):
 
 def read_dems(paths, window):
     """DEM runs: list of dicts (read_run output) with 'pb0' (the estimator), 'i_peak' (the
-    output index where it peaks), 'prep' (prep_state) and 'prep_steady' (True / False / None)
-    added; unreadable files are skipped with a warning."""
+    output index where it peaks), 'prep' (prep_state: of the run's system.init file when it
+    started from a preparation run's HDF5 file, 'prep_from' naming it, else its own) and
+    'prep_steady' (True / False / None) added; unreadable files are skipped with a warning."""
     runs = []
     for p in paths or []:
         try:
@@ -132,6 +133,17 @@ def read_dems(paths, window):
             continue
         r["pb0"] = PM.dem_pb0(r, window)
         r["prep"] = prep_state(r)  # the preparation's end (None: the run has none)
+        init = S.as_str(r["params"].get("init", ""))
+        if init.endswith(".h5") and os.path.isfile(init):
+            # a step from a prepared packing (tools/fig3a_jobs.sh STAGE=main): its own 0.02
+            # strain re-preparation is no steady-state test; the preparation is the init file's
+            try:
+                q = prep_state(PM.read_run(init))
+            except (OSError, KeyError) as e:
+                print("fig3.py: %s: its init %s: %s" % (p, init, e), file=sys.stderr)
+                q = None
+            if q is not None:
+                r["prep"], r["prep_from"] = q, init
         st = r["prep"]["steady"] if r["prep"] is not None else None
         r["prep_steady"] = None if st is None else bool(st)
         g, pb = r["series"].get("strain"), r["series"].get("P_bottom")

@@ -1,26 +1,46 @@
 #!/bin/sh
-# Job list of the Fig 3a DEM points (docs/physics.md §8): walls, P_hat = 0.2, J_i = 1e-3 -> J_f = 0.1,
+# Job lists of the Fig 3a DEM points (docs/physics.md §8): walls, P_hat = 0.2, J_i = 1e-3 -> J_f = 0.1,
 # strain 0.6 after the step (the P_b(0+) estimator of tools/pb_early.py looks up to 0.5), H/a in
 # $HS with N = 400 H / 30 (l_x ~ 20 a), seeds $SEEDS, the packing filled at layer_phi H 0.2
 # (tools/layer.sh: 0.80 below H = 30 a, 0.81 below 300 a, above it the steady phi_bulk 0.818 of
-# this preparation; README "Fig 3a with steady preparations") or at $PHI when set, springs
-# kn = 400 max(1, (H / 100)^2), kt = kn / 4. MU0=1 adds the frictionless comparison (mu_p = 0) at
-# the same H, seed 1. Printed on stdout (tools/jobs.sh run).
+# this preparation; README "Fig 3a with steady preparations") or at $PHI when set. MU0=1 adds the
+# frictionless comparison (mu_p = 0) at the same H, seed 1. Two stages, as in tools/fig3c_jobs.sh:
+#   STAGE=prep  one transient per (H, seed) in $OUT_PREP: the preparation at J_i with the
+#               criterion of docs/physics.md §8 (prep_strain_min 0.5, at most 3) on the
+#               preparation's springs, kn = layer_kn H, kt = kn / 4, and the step to J_f on those
+#               same springs: the soft reference of the stiffness check (report "Contact
+#               stiffness"). Its first particle frame of the step phase is the prepared packing.
+#   STAGE=main  the Fig 3a point: from that frame (system.init, init_frame = 0) a 0.02 strain
+#               re-preparation at J_i (the file holds no contact history; at P_hat = 0.2 the
+#               packing has no frictional contact, so none is lost) and the step to J_f on the
+#               step's springs, kn = layer_kn_step H, kt = kn / 4, in $OUT.
+# Run the prep list first (tools/figures.sh does; on Slurm: --dependency=afterok). Printed on
+# stdout (tools/jobs.sh run).
 set -eu
 OUT=${OUT:-out/figures/fig3a}
+OUT_PREP=${OUT_PREP:-${OUT}_prep}
 BIN=${BIN:-build/shearjam}
 HS=${HS:-"12.5 25 50 100"}
 SEEDS=${SEEDS:-"1 2 3"}
 MU0=${MU0:-1}
-echo "# Fig 3a DEM points: tools/fig3a_jobs.sh (OUT=$OUT)"
+STAGE=${STAGE:-main}
+echo "# Fig 3a DEM points, stage $STAGE: tools/fig3a_jobs.sh (OUT=$OUT, OUT_PREP=$OUT_PREP)"
 . "$(dirname "$0")/layer.sh"
 for H in $HS; do
   N=$(layer_n "$H"); phi=${PHI:-$(layer_phi "$H" 0.2)}; kn=$(layer_kn "$H"); kt=$(layer_kt "$kn")
   common="--set phi=$phi --set H=$H --set n_particles=$N --set kn=$kn --set kt=$kt --set strain_end=0.6 --set prep_strain_min=0.5 --set prep_strain_max=3 --set prep_window=0.25 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"
-  for s in $SEEDS; do
-    echo "sh tools/run_job.sh $OUT/H${H}_s$s $BIN run configs/paper_fig3.ini $common --set seed=$s --set output=$OUT/H${H}_s$s.h5"
+  ks=$(layer_kn_step "$H"); kts=$(layer_kt "$ks")
+  step="--set init_frame=0 --set H=$H --set kn=$ks --set kt=$kts --set strain_end=0.6 --set prep_strain_min=0.02 --set prep_strain_max=0.02 --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"
+  names=""
+  for s in $SEEDS; do names="$names s$s"; done
+  [ "$MU0" = 1 ] && names="$names mu0"
+  for c in $names; do
+    case $c in mu0) seed=1; mu="--set mu_p=0 " ;; *) seed=${c#s}; mu="" ;; esac
+    name=H${H}_$c
+    if [ "$STAGE" = prep ]; then
+      echo "sh tools/run_job.sh $OUT_PREP/$name $BIN run configs/paper_fig3.ini $common --set seed=$seed $mu--set output=$OUT_PREP/$name.h5"
+    else
+      echo "sh tools/run_job.sh $OUT/$name $BIN run configs/paper_fig3.ini --set init=$OUT_PREP/$name.h5 $step --set seed=$seed $mu--set output=$OUT/$name.h5"
+    fi
   done
-  if [ "$MU0" = 1 ]; then
-    echo "sh tools/run_job.sh $OUT/H${H}_mu0 $BIN run configs/paper_fig3.ini $common --set seed=1 --set mu_p=0 --set output=$OUT/H${H}_mu0.h5"
-  fi
 done

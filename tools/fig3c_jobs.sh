@@ -14,9 +14,10 @@
 #               frictionless at P_hat = 0.75, so none is lost), then the step to J_f; H is
 #               given again only so that /parameters carries the nominal H the plots group by.
 # Run the prep list before the main list (tools/figures.sh does; on Slurm submit the main array
-# with --dependency=afterok:<prep job id>). Springs follow the expected pressure (the model's
-# P_b(0+) grows ~ H^2 and ~ J_f): kn = 400 max(1, 2 (H/100)^2 J_f/0.1), kt = kn / 4; the prep runs
-# use kn = 400 max(1, (H/100)^2) (their pressure is P_ext). Printed on stdout.
+# with --dependency=afterok:<prep job id>). Springs follow the expected pressure (P_b(0+) grows
+# ~ H^2 and ~ J_f, and at P_hat = 0.75 it is ~ 4 times Fig 3a's): the steps use
+# kn = layer_kn_step H (4 J_f / 0.1) (tools/layer.sh), kt = kn / 4; the prep runs use
+# kn = layer_kn H = 400 max(1, (H/100)^2) (their pressure is P_ext). Printed on stdout.
 set -eu
 OUT=${OUT:-out/figures/fig3c}
 BIN=${BIN:-build/shearjam}
@@ -35,7 +36,7 @@ for H in $HS; do
       continue
     fi
     for JF in $JFS; do
-      kn=$(layer_kn "$H" "$(awk -v j="$JF" 'BEGIN { print 2 * j / 0.1 }')"); kt=$(layer_kt "$kn")
+      kn=$(layer_kn_step "$H" "$(awk -v j="$JF" 'BEGIN { print 4 * j / 0.1 }')"); kt=$(layer_kt "$kn")
       echo "sh tools/run_job.sh $OUT/H${H}_J${JF}_s$s $BIN run configs/paper_fig3.ini --set init=$prep.h5 --set H=$H --set P_hat=0.75 --set J_f=$JF --set kn=$kn --set kt=$kt --set strain_end=0.6 --set prep_strain_min=0.02 --set prep_strain_max=0.02 --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0 --set seed=$s --set output=$OUT/H${H}_J${JF}_s$s.h5"
     done
   done

@@ -13,8 +13,8 @@
 #                            (OUT/flowrules_fit.ini and gamma0 from OUT/cal/gamma0.txt).
 #                            Days on 2 cores: meant for a cluster (the Slurm export below)
 # The DEM cases are two job lists (one command line per run, tools/run_job.sh): $OUT/jobs_prep.txt
-# (the shared Fig 3c preparations) and $OUT/jobs.txt (everything else, some of it starting from
-# those preparations), run in that order with GNU parallel, JOBS at a time (default: the cores), by
+# (the preparations of the transients: Fig 3a, the gamma0 runs, the shared Fig 3c ones) and
+# $OUT/jobs.txt (everything else, the steps starting from those preparations), run in that order with GNU parallel, JOBS at a time (default: the cores), by
 # tools/jobs.sh; a re-run skips the finished cases (their .done markers; REDO=1 reruns). A failed
 # run stops the script before the plots. On a cluster: `FIGURES=paper JOBS_ONLY=1 sh
 # tools/figures.sh` writes the lists only; `sh tools/jobs.sh slurm out/figures/jobs_prep.txt
@@ -45,10 +45,19 @@ sets() { for kv in "$@"; do printf -- '--set %s ' "$kv"; done; }
 if [ "$MODE" = paper ]; then
   H2=400; S2=5; FIG2="$(sets H=$H2)"
   OUT=$OUT/sm1 BIN=$BIN sh tools/sm1_jobs.sh | grep -v '^#' >> "$LIST"
-  OUT=$OUT/cal BIN=$BIN sh tools/cal_jobs.sh | grep -v '^#' >> "$LIST"
-  OUT=$OUT/fig3a BIN=$BIN HS="12.5 25 50 100 200 400 800 1600" sh tools/fig3a_jobs.sh | grep -v '^#' >> "$LIST"
+  # gamma0 transients and Fig 3a: preparations (with a step on their own springs, the soft
+  # reference) in the prep list, the steps on the step springs in the main list
+  for st in prep main; do
+    [ $st = prep ] && L=$PREPS || L=$LIST
+    OUT=$OUT/cal BIN=$BIN STAGE=$st sh tools/cal_jobs.sh | grep -v '^#' >> "$L"
+    OUT=$OUT/fig3a BIN=$BIN STAGE=$st HS="12.5 25 50 100 200 400 800 1600" sh tools/fig3a_jobs.sh \
+        | grep -v '^#' >> "$L"
+  done
+  # the contact-stiffness ladder (report "Contact stiffness") from those preparations
+  PREP3A=$OUT/fig3a_prep PREPCAL=$OUT/cal_prep OUT=$OUT/kn BIN=$BIN sh tools/kn_jobs.sh \
+      | grep -v '^#' >> "$LIST"
   C3="HS=\"25 100 400\""
-  mkdir -p "$OUT/sm1" "$OUT/cal" "$OUT/fig3a" "$OUT/fig3c"
+  mkdir -p "$OUT/sm1" "$OUT/cal" "$OUT/cal_prep" "$OUT/fig3a" "$OUT/fig3a_prep" "$OUT/fig3c" "$OUT/kn"
 else
   # reduced: smaller systems and a preparation of at most one strain unit
   # (thin layers do not always pack at the paper configs' phi = 0.81: fill at 0.80)
@@ -56,7 +65,10 @@ else
   H2=60; S2=1; FIG2="$(sets H=$H2 n_particles=800 strain_end=$S2 kn=400 kt=100) $PREP"
   # Fig 3a/b points (P_hat = 0.2, J_i = 1e-3 -> 0.1): P_b(0+) versus H, one seed, at H of the
   # model sweep (configs/model_fig3.ini)
-  OUT=$OUT/fig3a BIN=$BIN HS="12.5 25 50" SEEDS=1 MU0=0 sh tools/fig3a_jobs.sh | grep -v '^#' >> "$LIST"
+  OUT=$OUT/fig3a BIN=$BIN HS="12.5 25 50" SEEDS=1 MU0=0 STAGE=prep sh tools/fig3a_jobs.sh \
+      | grep -v '^#' >> "$PREPS"
+  OUT=$OUT/fig3a BIN=$BIN HS="12.5 25 50" SEEDS=1 MU0=0 STAGE=main sh tools/fig3a_jobs.sh \
+      | grep -v '^#' >> "$LIST"
   # SM Fig 1 (reduced): the frictionless (P_hat = 0.1) and frictional (P_hat = 20) branches;
   # springs follow the pressure (README "Time step"): kn = 40 max(P_hat, 1), kt = kn / 4
   for PH in 0.1 20; do
@@ -66,7 +78,7 @@ else
     done
   done
   C3="HS=25 JFS=\"0.01 0.03 0.1 0.3\""
-  mkdir -p "$OUT/fig3a" "$OUT/fig3c"
+  mkdir -p "$OUT/fig3a" "$OUT/fig3a_prep" "$OUT/fig3c"
 fi
 # Fig 2 / Movie 1 (P_hat = 0.75, J_i = 1e-3 -> J_f = 1e-1)
 # shellcheck disable=SC2086
@@ -91,7 +103,15 @@ if [ "$MODE" = paper ]; then
       --write-ini $OUT/flowrules_fit.ini --frictionless-max 0.25 --frictional-min 100 \
       --fit-J-max frictionless=0.03 --fit-J-max frictional=0.01
   FLOW=$OUT/flowrules_fit.ini
-  $PY tools/calibrate_gamma0.py $OUT/cal/*.h5 $OUT/cal/gamma0 --flowrules "$FLOW"
+  # gamma0 from the finished calibration runs (cal), and for the stiffness check (report
+  # "Contact stiffness") on the preparations' springs (cal_prep) and per rung of the ladder (kn)
+  for g in "$OUT/cal gamma0 cal_H" "$OUT/cal_prep gamma0 cal_H" "$OUT/kn gamma0_cal cal_H"; do
+    # shellcheck disable=SC2086
+    set -- $g
+    fs=$(for f in "$1"/"$3"*.h5; do if [ -f "${f%.h5}.done" ]; then echo "$f"; fi; done)
+    # shellcheck disable=SC2086
+    if [ -n "$fs" ]; then $PY tools/calibrate_gamma0.py $fs "$1/$2" --flowrules "$FLOW" > /dev/null; fi
+  done
   G0=$(awk '$1 == "gamma0_joint" { print $3 }' $OUT/cal/gamma0.txt)
 else
   $PY tools/plot_steady.py $OUT/steady_P*.h5 $OUT/sm1_steady

@@ -1122,13 +1122,14 @@ def smoke(outdir):
             run([tool("report.py"), fdir, "--bin", binary])
             try:
                 rep = open(os.path.join(fdir, "report.md")).read()
-                # each H row: the 2-seed mean with its spread and count, the preparations
-                # (fill, steady count, phi_bulk, P_b/P_ext), the model from the flow rule and
-                # from the DEM's phi_bulk with their differences; H = 30 also mu_p = 0
+                # each H row: the 2-seed mean with its spread and count, the step's springs,
+                # the preparations (fill, steady count, phi_bulk, P_b/P_ext), the model from the
+                # flow rule and from the DEM's phi_bulk with their differences; H = 30 also
+                # mu_p = 0
                 num, dif = r"[0-9.e+]+", r"[+-][0-9]+ %%"  # formatted twice
                 prep = r"fill 0\.78; steady %s; φ_bulk 0\.8[0-9]{3}; P_b/P_ext [0-9.]+–[0-9.]+"
-                row = r"^\| %%s \| %s ± %%s \(%%d\) \| %s%%s \| %s \| %s \| %s \| %s \| " % (
-                    num, prep, num, dif, num, dif)
+                row = r"^\| %%s \| %s ± %%s \(%%d\) \| %s \| %s%%s \| %s \| %s \| %s \| %s \| " % (
+                    num, num, prep, num, dif, num, dif)
                 left = r"; left out, unsteady: P_b\(0⁺\) %s \(φ_bulk 0\.8[0-9]{3}, P_b/P_ext [0-9.]+\)" % num
                 for pat in (row % ("30", num, 2, "2/2", "") + r"[0-9.e+]+ ± — \(1\) \|",
                             row % ("60", "—", 1, "1/1", left) + r"— \|",
@@ -1136,7 +1137,8 @@ def smoke(outdir):
                             r"^Slope d ln P_b / d ln H between H/a = 60 and 120: DEM [0-9.-]+, "
                             r"model \(flow rule\) [0-9.-]+, model \(DEM φ\) [0-9.-]+",
                             r"^Not every preparation ended steady at H/a = 120:",
-                            r"^\| 30 \| 2 \| [0-9.e+]+ / [0-9.e+]+ \|"):
+                            r"^\| 30 \| 2 \| [0-9.e+]+ / [0-9.e+]+ \|",
+                            r"^## Contact stiffness\n\nNo stiffness ladder"):
                     ok = re.search(pat, rep, re.M) is not None
                     print("%-4s report.md has /%s/" % ("ok" if ok else "FAIL", pat[:50]))
                     if not ok:

@@ -6,8 +6,17 @@
 #                   strains: measured at H = 50-200 a); from H = 300 a the measured steady phi_bulk,
 #                   0.818 at P_hat = 0.2 and 0.816 at P_hat = 0.75 (filled at 0.81, an H = 400 a
 #                   layer still compacts after 3 strains: docs/physics.md §8)
-#   layer_kn H [F]  normal spring, kn = 400 max(1, F (H / 100)^2) (F defaults to 1: the pressure
-#                   of the transient grows ~ H^2); kt = kn / 4 is layer_kt KN
+#   layer_kn H [F]  normal spring of a preparation, kn = 400 max(1, F (H / 100)^2) (F defaults
+#                   to 1); kt = kn / 4 is layer_kt KN. The preparation's pressure is P_ext, so
+#                   these springs leave overlaps far below 1e-3 a there
+#   cal_kn H        the gamma0 runs' preparation springs (tools/cal_jobs.sh, P_hat = 0.75),
+#                   kn = 400 max(1, (H / 60)^2)
+#   layer_kn_step H [F]
+#                   normal spring of the step to J_f, kn = 25600 max(1/4, F (H / 100)^2): the
+#                   pressure after the step grows ~ H^2 (~ J_f for F = 2 J_f / 0.1 at P_hat = 0.75),
+#                   and P_b(0+) converges in kn only once the overlaps at its peak are ~ 0.2 % of a
+#                   (the stiffness ladder of tools/kn_jobs.sh, docs/physics.md §8: with the
+#                   preparation's springs the step's P_b(0+) came out up to 2.4 times too low)
 layer_n() { awk -v h="$1" 'BEGIN { n = int(400 * h / 30); if (n < 150) n = 150; print n }'; }
 layer_phi() {
   awk -v h="$1" -v p="$2" 'BEGIN { print (h < 30) ? 0.80 : (h < 300) ? 0.81 : (p < 0.5) ? 0.818 : 0.816 }'
@@ -16,3 +25,7 @@ layer_kn() {
   awk -v h="$1" -v f="${2:-1}" 'BEGIN { k = 400 * f * (h / 100) ^ 2; if (k < 400) k = 400; printf "%.6g", k }'
 }
 layer_kt() { awk -v k="$1" 'BEGIN { printf "%.6g", k / 4 }'; }
+layer_kn_step() {
+  awk -v h="$1" -v f="${2:-1}" 'BEGIN { k = 25600 * f * (h / 100) ^ 2; if (k < 6400) k = 6400; printf "%.6g", k }'
+}
+cal_kn() { awk -v h="$1" 'BEGIN { k = 400 * (h / 60) ^ 2; if (k < 400) k = 400; printf "%.6g", k }'; }

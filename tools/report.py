@@ -22,6 +22,10 @@ Reads only what is in DIR (a missing part is reported as not run) and writes DIR
   - Fig 2 / gamma0 transients (DIR/fig2*.h5, DIR/cal/*.h5): top-wall dilation
     (H(gamma) - H(0)) / H(0) at gamma = 0.1 and 1, DEM against a model transient at the same H(0),
     P_hat, J_i, J_f with the sweeps' gamma0 and flow rules;
+  - contact stiffness: the ladder of tools/kn_jobs.sh (DIR/kn: P_b(0+), its strain, the overlap
+    there and, for the gamma0 runs, gamma0 per rung from DIR/kn/gamma0*.txt), Fig 3a's steps on
+    the preparations' springs (DIR/fig3a_prep) beside those on the step springs (DIR/fig3a), and
+    gamma0 from DIR/cal_prep/gamma0.txt beside DIR/cal/gamma0.txt;
   - run times: every GNU parallel job log under DIR (tools/jobs.sh), per run and in all.
 The DEM P_b(0+) is the estimator of tools/pb_early.py (h5schema.pb_peak). Exits 2 with one line
 when DIR does not exist.
@@ -36,6 +40,7 @@ import subprocess
 import sys
 import tempfile
 
+import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -144,6 +149,12 @@ def model_at(sweep, branch, h, j=0):
     return float(np.exp(np.interp(np.log(h), np.log(H), np.log(y))))
 
 
+def kn_cell(runs):
+    """The normal spring stiffness (or stiffnesses) a group of DEM runs ran on."""
+    ks = sorted({float(r["params"].get("kn", np.nan)) for r in runs})
+    return ", ".join("%.6g" % k for k in ks) + (" (mixed!)" if len(ks) > 1 else "")
+
+
 def prep_cell(runs):
     """One table cell for the preparations of a group of runs, their mean phi_bulk, and whether
     every run has a preparation that ended steady."""
@@ -208,7 +219,8 @@ def fig3a_section(dems, sweep, at_phi=None):
     lines.append("P̂ = %s, J_i = %s → J_f = %s. DEM: mean ± standard deviation over seeds (n);"
                  " difference = (model − DEM)/DEM. Model (flow rule): the sweep, which starts at"
                  " the fitted flow rule's φ at J_i; model (DEM φ): the same model started at the"
-                 " seeds' mean prepared φ_bulk (key phi_init). Preparation: the fill, how many"
+                 " seeds' mean prepared φ_bulk (key phi_init). k_n: the springs of the step"
+                 " (section \"Contact stiffness\"). Preparation: the fill, how many"
                  " runs ended it steady (docs/physics.md §8), and over its last window the mean"
                  " φ_bulk and the range of P_b/P_ext over the seeds. A seed whose preparation"
                  " stopped unsteady at its cap is left out where another seed of its H ended"
@@ -237,7 +249,8 @@ def fig3a_section(dems, sweep, at_phi=None):
                                                                   x["phi"], x["pb"])
                     for r, x in zip(lo, q))
             mp = at_phi(h, phi) if at_phi is not None else np.nan
-            row += ["%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]), cell, fmt(mf),
+            row += ["%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]), kn_cell(g["runs"]),
+                    cell, fmt(mf),
                     pct(rel(mf, g["mean"])), fmt(mp), pct(rel(mp, g["mean"]))]
             fr_pts.append((h, g["mean"], mf, mp))
             if not steady:
@@ -246,14 +259,14 @@ def fig3a_section(dems, sweep, at_phi=None):
                 ok20.append(abs(rel(mf, g["mean"])) <= 0.2)
                 ok20p.append(abs(rel(mp, g["mean"])) <= 0.2)
         else:
-            row += ["—", "—", fmt(mf), "—", "—", "—"]
+            row += ["—", "—", "—", fmt(mf), "—", "—", "—"]
         g = fl[0] if fl else None
         row += (["%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]), fmt(ml),
                  pct(rel(ml, g["mean"]))] if g is not None else ["—", fmt(ml), "—"])
         rows.append(row)
     if not rows:
         return lines + ["No DEM runs matching the sweep.", ""]
-    lines += table(["H/a", "DEM μ_p > 0", "preparation", "model (flow rule)", "difference",
+    lines += table(["H/a", "DEM μ_p > 0", "k_n", "preparation", "model (flow rule)", "difference",
                     "model (DEM φ)", "difference", "DEM μ_p = 0", "model frictionless",
                     "difference"], rows)
     lines.append("")
@@ -347,11 +360,13 @@ def fig3c_section(dems, sweep, at_phi=None):
         phi = float(np.mean([q["phi"] for q in ps])) if ps else np.nan
         mp = at_phi(h, phi, jf) if at_phi is not None and iH else np.nan
         rows.append([fmt(h), fmt(jf), "%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]),
+                     kn_cell(g["runs"]),
                      "%.4f" % phi if np.isfinite(phi) else "—", fmt(m), pct(rel(m, g["mean"])),
                      fmt(mp), pct(rel(mp, g["mean"])), "jammed" if c == np.inf else fmt(c)])
     lines.append("P̂ = %s, J_i = %s; the model at the DEM's nominal H (— where the sweep has no "
                  "such H): from the flow rule's φ at J_i (the sweep) and from the DEM's φ_bulk at"
-                 " the step (the mean over the last window of the run's own preparation);"
+                 " the step (the mean over the last window of the preparation the run started"
+                 " from); k_n: the springs of the step;"
                  " constant volume: the sweep's flow rules held at their φ at J_i (jammed: no"
                  " flowing state there)."
                  % (fmt(sweep["attrs"].get("P_hat")), fmt(sweep["attrs"].get("J_i"))))
@@ -370,7 +385,7 @@ def fig3c_section(dems, sweep, at_phi=None):
                        "%g" % q["fill"], "yes" if q["steady"] else "no", "%.2f" % q["strain"],
                        "%.4f" % q["phi"], "%.2f" % q["pb"]])
     lines.append("")
-    lines += table(["H/a", "J_f", "DEM", "DEM φ_bulk", "model (flow rule)", "difference",
+    lines += table(["H/a", "J_f", "DEM", "k_n", "DEM φ_bulk", "model (flow rule)", "difference",
                     "model (DEM φ)", "difference", "constant volume"], rows) + [""]
     if pr:
         lines.append("The shared preparations (their last window):")
@@ -422,6 +437,105 @@ def transient_section(args, d, sweep):
     lines.append("")
     lines += table(["run", "H(0)/a", "DEM γ=0.1", "model γ=0.1", "DEM γ=1", "model γ=1",
                     "DEM P_b(0⁺)", "model P_b(0⁺)"], rows) + [""]
+    return lines
+
+
+def gamma0_table(path):
+    """Per-run gamma0 of a tools/calibrate_gamma0.py table: {file name: gamma0}, and the joint
+    value (nan without one); ({}, nan) when the file is missing."""
+    per, joint = {}, np.nan
+    if not os.path.isfile(path):
+        return per, joint
+    for ln in open(path):
+        p = ln.split()
+        if not p or p[0].startswith("#"):
+            continue
+        if p[0] == "gamma0_joint" and len(p) > 2:
+            joint = float(p[2])
+        elif p[0].endswith(".h5") and len(p) > 6:
+            per[p[0]] = float(p[6])
+    return per, joint
+
+
+def overlap_at_peak(r):
+    """The largest contact overlap (in a) of a DEM run at the output where its P_b(0+)
+    estimator peaks; nan without the series."""
+    i = r.get("i_peak")
+    if i is None:
+        return np.nan
+    try:
+        with h5py.File(r["path"], "r") as f:
+            v = f.get("observables/max_overlap/value")
+            return float(v[i]) if v is not None and i < v.shape[0] else np.nan
+    except OSError:
+        return np.nan
+
+
+def stiffness_section(d, window):
+    """The contact-stiffness check of the transients: the ladder of tools/kn_jobs.sh (DIR/kn),
+    and per H the steps on the preparations' own springs (DIR/fig3a_prep, DIR/cal_prep: the
+    soft reference) beside the steps on the step springs (DIR/fig3a, DIR/cal)."""
+    lines = ["## Contact stiffness", ""]
+    lad = F3.read_dems(sorted(glob.glob(os.path.join(d, "kn", "*.h5"))), window)
+    g0s = {}
+    for t in glob.glob(os.path.join(d, "kn", "gamma0*.txt")):
+        g0s.update(gamma0_table(t)[0])
+    if lad:
+        lines.append("The ladder (tools/kn_jobs.sh): one prepared packing per case, stepped on"
+                     " springs k_n = K·4^k (k_t = k_n/4). P_b(0⁺)/P_rep is the estimator (its"
+                     " strain beside it), the overlap the largest one at that output, in a;"
+                     " change: against the rung below; γ0: the shape fit of that run alone"
+                     " (tools/calibrate_gamma0.py):")
+        lines.append("")
+        rows = []
+        key = lambda r: (os.path.basename(r["path"]).split("_H")[0], float(r["params"]["H"]))
+        groups = {}
+        for r in lad:
+            groups.setdefault(key(r), []).append(r)
+        for (kind, h), rs in sorted(groups.items()):
+            prev = np.nan
+            for r in sorted(rs, key=lambda x: float(x["params"]["kn"])):
+                pb = r["pb0"] / r["P_rep"]
+                gi = r["series"]["strain"][r["i_peak"]] if r.get("i_peak") is not None else np.nan
+                g0 = g0s.get(os.path.basename(r["path"]), np.nan)
+                rows.append([kind, fmt(h), "%.4g" % float(r["params"]["kn"]), fmt(pb),
+                             "%.3f" % gi, "%.2g" % overlap_at_peak(r), pct(rel(pb, prev)),
+                             fmt(g0)])
+                prev = pb
+        lines += table(["case", "H/a", "k_n", "P_b(0⁺)/P_rep", "at strain", "overlap",
+                        "change", "γ0"], rows) + [""]
+    else:
+        lines += ["No stiffness ladder (kn/*.h5: tools/kn_jobs.sh).", ""]
+    soft = F3.read_dems(sorted(glob.glob(os.path.join(d, "fig3a_prep", "*.h5"))), window)
+    stiff = F3.read_dems(sorted(glob.glob(os.path.join(d, "fig3a", "*.h5"))), window)
+    if soft and stiff:
+        gs = F3.group_dems(F3.split_unsteady(soft)[0])
+        gk = F3.group_dems(F3.split_unsteady(stiff)[0])
+        rows = []
+        for k in sorted(set(gs) & set(gk)):
+            a, b = gs[k], gk[k]
+            ov = lambda g: float(np.nanmean([overlap_at_peak(r) for r in g["runs"]]))
+            rows.append([fmt(k[0]), "%g" % k[1], kn_cell(a["runs"]),
+                         "%s ± %s (%d)" % (fmt(a["mean"]), fmt(a["sd"], 2), a["n"]),
+                         "%.2g" % ov(a), kn_cell(b["runs"]),
+                         "%s ± %s (%d)" % (fmt(b["mean"]), fmt(b["sd"], 2), b["n"]),
+                         "%.2g" % ov(b), "%.2f" % (b["mean"] / a["mean"])])
+        lines.append("Fig 3a, P_b(0⁺)/P_rep of the same prepared packings stepped on the"
+                     " preparation's springs (fig3a_prep) and on the step's (fig3a); overlap:"
+                     " the mean over the seeds of the largest overlap at the estimator's peak:")
+        lines.append("")
+        lines += table(["H/a", "μ_p", "k_n prep", "P_b(0⁺) prep", "overlap", "k_n step",
+                        "P_b(0⁺) step", "overlap", "step / prep"], rows) + [""]
+    cs, cj = gamma0_table(os.path.join(d, "cal_prep", "gamma0.txt"))
+    ks, kj = gamma0_table(os.path.join(d, "cal", "gamma0.txt"))
+    if cs or ks:
+        rows = [[f, fmt(cs.get(f, np.nan)), fmt(ks.get(f, np.nan))]
+                for f in sorted(set(cs) | set(ks))]
+        rows.append(["joint", fmt(cj), fmt(kj)])
+        lines.append("γ0 of the calibration runs on the preparations' springs (cal_prep) and on"
+                     " the step's (cal):")
+        lines.append("")
+        lines += table(["run", "γ0 prep springs", "γ0 step springs"], rows) + [""]
     return lines
 
 
@@ -509,6 +623,7 @@ def main(argv):
         lines += fig3b_section(dem3a, sH)
         lines += fig3c_section(dem3c, sJ, ModelAtPhi(a, sJ, a.fig3c_config, "J_f", tmp))
     lines += transient_section(a, d, sH)
+    lines += stiffness_section(d, a.dem_window)
     lines += times_section(d)
     out = a.out or os.path.join(d, "report.md")
     with open(out, "w") as fh:
