@@ -4,8 +4,8 @@
 # Starts a single-node Slurm on this machine from Debian's slurm-wlm and munge (a private
 # configuration under $DIR: slurm.conf with this host as controller and compute node, state
 # and spool in $DIR, no cgroups; munged with its own key), writes the figure sweeps' job list
-# (tools/figures.sh, FIGURES=quick, JOBS_ONLY=1), keeps its first two runs shortened by appended
-# overrides, turns that into a job array with `tools/jobs.sh slurm`, submits it with sbatch,
+# (tools/figures.sh, FIGURES=quick, JOBS_ONLY=1), keeps the first two runs of its preparation
+# list (runs that start from no other run's file) shortened by appended overrides, turns that into a job array with `tools/jobs.sh slurm`, submits it with sbatch,
 # waits for both tasks, and checks: both tasks finished (sacct is not configured: the .done
 # markers of tools/run_job.sh), both run files finished and valid (tools/check_h5.py), the job
 # array's output files present. Stops the daemons on exit.
@@ -77,8 +77,8 @@ for i in $(seq 1 30); do
   sleep 1
 done
 [ $up = 1 ] || { echo "check_slurm: the node did not come up ($DIR/log)" >&2; sinfo >&2; exit 1; }
-# the figure sweeps' own job list (tools/figures.sh, FIGURES=quick, lists only), its first two
-# DEM runs (the smallest Fig 3a layers), shortened by overrides appended to their lines (a later
+# the figure sweeps' own job lists (tools/figures.sh, FIGURES=quick, lists only), the first two
+# runs of the preparation list (the smallest Fig 3a layers' preparations), shortened by overrides appended to their lines (a later
 # --set wins) so that they finish in seconds
 FIG="$DIR/fig"
 FIGURES=quick JOBS_ONLY=1 FIGURES_OUT="$FIG" sh tools/figures.sh > "$DIR/figures.log" 2>&1 ||
@@ -86,11 +86,11 @@ FIGURES=quick JOBS_ONLY=1 FIGURES_OUT="$FIG" sh tools/figures.sh > "$DIR/figures
 LIST="$DIR/jobs.txt"
 SHORT="--set strain_end=0.05 --set prep_strain_min=0.02 --set prep_strain_max=0.05 --set prep_window=0.01"
 {
-  echo "# check_slurm: the first two runs of $FIG/jobs.txt, shortened"
-  grep '^sh tools/run_job.sh' "$FIG/jobs.txt" | head -n 2 | sed "s|\$| $SHORT|"
+  echo "# check_slurm: the first two runs of $FIG/jobs_prep.txt, shortened"
+  grep '^sh tools/run_job.sh' "$FIG/jobs_prep.txt" | head -n 2 | sed "s|\$| $SHORT|"
 } > "$LIST"
 names=$(grep '^sh tools/run_job.sh' "$LIST" | awk '{print $3}')
-[ "$(echo "$names" | wc -w)" = 2 ] || { echo "check_slurm: fewer than two runs in $FIG/jobs.txt" >&2; exit 1; }
+[ "$(echo "$names" | wc -w)" = 2 ] || { echo "check_slurm: fewer than two runs in $FIG/jobs_prep.txt" >&2; exit 1; }
 sh tools/jobs.sh slurm "$LIST" "--output=$DIR/slurm-%A_%a.out" > "$DIR/array.sh"
 jid=$(sbatch --parsable "$DIR/array.sh") || { echo "check_slurm: sbatch failed" >&2; exit 1; }
 echo "check_slurm: submitted job array $jid ($(sh tools/jobs.sh count "$LIST") tasks)"
