@@ -3,8 +3,8 @@
 # and out/figures/report.md (tools/report.py: DEM against the model, fits, run times).
 #   FIGURES=quick (default): reduced DEM runs (N = 166-800, one seed) and the
 #                            continuum model on the committed fits (configs/flowrules_fit.ini,
-#                            gamma0 = 0.48 from the four tools/cal_jobs.sh transients, README
-#                            "Measured"); 270 s on 2 cores (2026-12-17)
+#                            gamma0 = 0.28 from the tools/cal_jobs.sh transients on the step's
+#                            springs, README "Measured"); 132 s on 2 cores (2026-12-21)
 #   FIGURES=paper          : the paper's DEM sizes and beyond: Fig 2 / Movie 1 at H/a = 400
 #                            (N = 2000), the SM Fig 1 grid (tools/sm1_jobs.sh), the gamma0
 #                            transients (tools/cal_jobs.sh), Fig 3a to H/a = 1600
@@ -115,7 +115,7 @@ if [ "$MODE" = paper ]; then
   G0=$(awk '$1 == "gamma0_joint" { print $3 }' $OUT/cal/gamma0.txt)
 else
   $PY tools/plot_steady.py $OUT/steady_P*.h5 $OUT/sm1_steady
-  FLOW=configs/flowrules_fit.ini; G0=0.48
+  FLOW=configs/flowrules_fit.ini; G0=0.28
 fi
 # MODEL_SETS overrides (e.g. MODEL_SETS="" runs the paper's constants with gamma0 = 0.1)
 MODEL_SETS=${MODEL_SETS-"--set gamma0=$G0 --set flowrules=$FLOW"}

@@ -16,7 +16,7 @@
 #                   pressure after the step grows ~ H^2 (~ J_f for F = 2 J_f / 0.1 at P_hat = 0.75),
 #                   and P_b(0+) converges in kn only once the overlaps at its peak are ~ 0.2 % of a
 #                   (the stiffness ladder of tools/kn_jobs.sh, docs/physics.md §8: with the
-#                   preparation's springs the step's P_b(0+) came out up to 2.4 times too low)
+#                   preparation's springs the step's P_b(0+) came out up to 2.45 times too low)
 layer_n() { awk -v h="$1" 'BEGIN { n = int(400 * h / 30); if (n < 150) n = 150; print n }'; }
 layer_phi() {
   awk -v h="$1" -v p="$2" 'BEGIN { print (h < 30) ? 0.80 : (h < 300) ? 0.81 : (p < 0.5) ? 0.818 : 0.816 }'
