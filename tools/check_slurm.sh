@@ -5,7 +5,8 @@
 # configuration under $DIR: slurm.conf with this host as controller and compute node, state
 # and spool in $DIR, no cgroups; munged with its own key), writes the figure sweeps' job list
 # (tools/figures.sh, FIGURES=quick, JOBS_ONLY=1), keeps the first two runs of its preparation
-# list (runs that start from no other run's file) shortened by appended overrides, turns that into a job array with `tools/jobs.sh slurm`, submits it with sbatch,
+# list (runs that start from no other run's file) shortened by appended overrides, turns that
+# into a job array with `tools/jobs.sh slurm`, submits it with sbatch,
 # waits for both tasks, and checks: both tasks finished (sacct is not configured: the .done
 # markers of tools/run_job.sh), both run files finished and valid (tools/check_h5.py), the job
 # array's output files present. Stops the daemons on exit.
@@ -78,8 +79,8 @@ for i in $(seq 1 30); do
 done
 [ $up = 1 ] || { echo "check_slurm: the node did not come up ($DIR/log)" >&2; sinfo >&2; exit 1; }
 # the figure sweeps' own job lists (tools/figures.sh, FIGURES=quick, lists only), the first two
-# runs of the preparation list (the smallest Fig 3a layers' preparations), shortened by overrides appended to their lines (a later
-# --set wins) so that they finish in seconds
+# runs of the preparation list (the smallest Fig 3a layers' preparations), shortened by
+# overrides appended to their lines (a later --set wins) so that they finish in seconds
 FIG="$DIR/fig"
 FIGURES=quick JOBS_ONLY=1 FIGURES_OUT="$FIG" sh tools/figures.sh > "$DIR/figures.log" 2>&1 ||
   { echo "check_slurm: tools/figures.sh JOBS_ONLY=1 failed ($DIR/figures.log)" >&2; exit 1; }

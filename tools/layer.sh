@@ -13,7 +13,7 @@
 #                   kn = 400 max(1, (H / 60)^2)
 #   layer_kn_step H [F]
 #                   normal spring of the step to J_f, kn = 25600 max(1/4, F (H / 100)^2): the
-#                   pressure after the step grows ~ H^2 (~ J_f for F = 2 J_f / 0.1 at P_hat = 0.75),
+#                   pressure after the step grows ~ H^2 (~ J_f for F = 4 J_f / 0.1 at P_hat = 0.75),
 #                   and P_b(0+) converges in kn only once the overlaps at its peak are ~ 0.2 % of a
 #                   (the stiffness ladder of tools/kn_jobs.sh, docs/physics.md §8: with the
 #                   preparation's springs the step's P_b(0+) came out up to 2.45 times too low)
