@@ -600,6 +600,61 @@ static void stiff_force(const sj_sim *s, const sj_lub_coef *c, int q, const doub
     }
 }
 
+/* How the implicit block of contact q breaks the contact law at the end of the step
+ * (docs/physics.md §6), at the solved lab-frame velocities: the linearised spring
+ * f_s(t) - dt K_s V is a line through the current force, and goes on past the law's kinks.
+ * SPRING_PULLS: the normal force pulls (the contact opens within the step; the spring on i is
+ * kn h n with n from i to j, so a positive n-component pulls). SPRING_SLIPS: a sticking
+ * contact's tangential force exceeds the Coulomb bound mu_p (f_n - f_rep) (it slides within the
+ * step). 0: neither, or no block. */
+enum { SPRING_OK = 0, SPRING_PULLS = 1, SPRING_SLIPS = 2 };
+static int spring_violation(const sj_sim *s, int q)
+{
+    const sj_particles *p = &s->p;
+    const sj_pairs *pl = &s->pl;
+    sj_lub_coef cs;
+    if (!pair_stiff(s, q, &cs)) return SPRING_OK;
+    int i = pl->i[q], j = pl->j[q];
+    double fi[3] = {s->w.pfs[2 * q], s->w.pfs[2 * q + 1], 0.0}, fj[3] = {0, 0, 0};
+    const double vl_i[3] = {p->vx[i], p->vy[i], p->w[i]};
+    const double vl_j[3] = {p->vx[j] + pl->dvx_inf[q], p->vy[j], p->w[j]};
+    stiff_force(s, &cs, q, vl_i, vl_j, fi, fj);
+    const double nx = pl->nx[q], ny = pl->ny[q];
+    const double fn = -(fi[0] * nx + fi[1] * ny); /* repulsion > 0 */
+    if (fn < 0.0) return SPRING_PULLS;
+    if (s->w.pst[q] == SJ_CT_STICK) {
+        const double ft = fi[0] * -ny + fi[1] * nx;
+        if (fabs(ft) > s->cp.mu_p * fmax(fn - s->cp.f_rep, 0.0)) return SPRING_SLIPS;
+    }
+    return SPRING_OK;
+}
+
+int sj_sim_spring_violations(const sj_sim *s)
+{
+    int n = 0;
+#pragma omp parallel for schedule(static) reduction(+ : n)
+    for (int q = 0; q < s->pl.np; q++) n += spring_violation(s, q) != SPRING_OK;
+    return n;
+}
+
+/* Release what spring_violation finds: a contact that pulls loses its block (s->w.pimp[q] = 0)
+ * and keeps its explicit force f_s(t), which is repulsive; a sticking contact that slips keeps
+ * its normal block and loses the tangential one (labelled sliding for the rest of the step: its
+ * tangential force is the explicit k_t xi(t), within the bound; the next step's springs label it
+ * again from xi). Returns how many were released. */
+static int release_springs(sj_sim *s)
+{
+    int n = 0;
+#pragma omp parallel for schedule(static) reduction(+ : n)
+    for (int q = 0; q < s->pl.np; q++) {
+        const int v = spring_violation(s, q);
+        if (v == SPRING_PULLS) s->w.pimp[q] = 0;
+        else if (v == SPRING_SLIPS) s->w.pst[q] = SJ_CT_SLIDE;
+        n += v != SPRING_OK;
+    }
+    return n;
+}
+
 /* 1/g and log(1/g) of every pair, once per step (dispatched SIMD kernel, chunk per thread). */
 static void gap_functions(sj_sim *s)
 {
@@ -1057,6 +1112,61 @@ static int solver_now(const sj_sim *s, int nd)
                                                                               : SJ_SOLVER_PCG;
 }
 
+/* One solve of R x = b with the current implicit blocks (build_rhs, the path of solver_now, a
+ * failed PCG answered by CHOLMOD), its NaN check, and the lab-frame velocities of every particle
+ * and of the top wall (s->box.vy_top) from x. */
+static int solve_once(sj_sim *s, int nd, sj_status *st)
+{
+    sj_particles *p = &s->p;
+    int nm = p->n_mob, walls = s->box.kind == SJ_GEOM_WALLS;
+    SJ_TIMER_START(step_rhs);
+    int rc = build_rhs(s, st);
+    SJ_TIMER_STOP(step_rhs);
+    if (rc) return rc;
+    const int path = solver_now(s, nd);
+    int pcg = path == SJ_SOLVER_PCG || path == SJ_SOLVER_PCG_SSOR;
+    rc = 1;
+    if (pcg) {
+        SJ_TIMER_START(solve_pcg);
+        rc = solve_pcg(s, path == SJ_SOLVER_PCG_SSOR);
+        SJ_TIMER_STOP(solve_pcg);
+        if (rc) { /* counted and named in the outputs (solver_fallbacks, solver_fallback_reason) */
+            s->n_fallback++;
+            s->fallback_reason = rc;
+        }
+    }
+    if (rc) {
+        SJ_TIMER_START(solve_cholmod);
+        rc = solve_cholmod(s, st);
+        SJ_TIMER_STOP(solve_cholmod);
+    }
+    if (rc) return rc;
+    for (int k = 0; k < nd; k++)
+        if (!isfinite(s->x[k]))
+            return sj_fail(st, SJ_ERR_NUMERIC, "step %lld, strain %.6g: NaN/Inf velocity of %s %d",
+                           s->step, s->strain, k / 3 < nm ? "particle id" : "the top wall",
+                           k / 3 < nm ? p->id[k / 3] : 0);
+
+    /* lab-frame velocities */
+    SJ_TIMER_START(step_forces);
+    double vy_top = walls ? s->x[3 * nm] : 0.0;
+    s->box.vy_top = vy_top;
+#pragma omp parallel for schedule(static)
+    for (int k = 0; k < nm; k++) {
+        p->vx[k] = s->gdot * p->y[k] + s->x[3 * k];
+        p->vy[k] = s->x[3 * k + 1];
+        p->w[k] = -0.5 * s->gdot + s->x[3 * k + 2];
+    }
+    for (int k = nm; k < p->n; k++) {
+        int top = p->kind[k] == SJ_WALL_TOP;
+        p->vx[k] = top ? s->gdot * s->box.y_top : 0.0;
+        p->vy[k] = top ? vy_top : 0.0;
+        p->w[k] = 0.0;
+    }
+    SJ_TIMER_STOP(step_forces);
+    return SJ_OK;
+}
+
 int sj_sim_solve(sj_sim *s, sj_status *st)
 {
     sj_particles *p = &s->p;
@@ -1087,54 +1197,27 @@ int sj_sim_solve(sj_sim *s, sj_status *st)
     SJ_TIMER_STOP(step_springs);
     if (rc) return rc;
     int nd = 3 * nm + (walls ? 1 : 0);
-    SJ_TIMER_START(step_rhs);
     rc = sj_sim_reserve_dof(s, nd, st);
-    if (!rc) rc = build_rhs(s, st);
-    SJ_TIMER_STOP(step_rhs);
     if (rc) return rc;
     double t0 = omp_get_wtime();
-    const int path = solver_now(s, nd);
-    int pcg = path == SJ_SOLVER_PCG || path == SJ_SOLVER_PCG_SSOR;
-    rc = 1;
+    s->spring_passes = 0;
+    s->springs_released = 0;
+    int iters_all = 0;
     s->fallback_reason = SJ_FB_NONE;
-    if (pcg) {
-        SJ_TIMER_START(solve_pcg);
-        rc = solve_pcg(s, path == SJ_SOLVER_PCG_SSOR);
-        SJ_TIMER_STOP(solve_pcg);
-        if (rc) { /* counted and named in the outputs (solver_fallbacks, solver_fallback_reason) */
-            s->n_fallback++;
-            s->fallback_reason = rc;
-        }
+    for (;;) { /* one solve, then again while implicit blocks break the contact law */
+        rc = solve_once(s, nd, st);
+        s->solve_seconds = omp_get_wtime() - t0;
+        if (rc) return rc;
+        iters_all += s->solve_iters;
+        if (s->dt_imp <= 0.0 || s->spring_passes >= s->prm.spring_release) break;
+        const int released = release_springs(s);
+        if (!released) break;
+        s->springs_released += released;
+        s->spring_passes++;
     }
-    if (rc) {
-        SJ_TIMER_START(solve_cholmod);
-        rc = solve_cholmod(s, st);
-        SJ_TIMER_STOP(solve_cholmod);
-    }
-    s->solve_seconds = omp_get_wtime() - t0;
-    if (rc) return rc;
-    for (int k = 0; k < nd; k++)
-        if (!isfinite(s->x[k]))
-            return sj_fail(st, SJ_ERR_NUMERIC, "step %lld, strain %.6g: NaN/Inf velocity of %s %d",
-                           s->step, s->strain, k / 3 < nm ? "particle id" : "the top wall",
-                           k / 3 < nm ? p->id[k / 3] : 0);
-
-    /* lab-frame velocities */
+    s->solve_iters = iters_all;
+    const double vy_top = s->box.vy_top;
     SJ_TIMER_START(step_forces);
-    double vy_top = walls ? s->x[3 * nm] : 0.0;
-    s->box.vy_top = vy_top;
-#pragma omp parallel for schedule(static)
-    for (int k = 0; k < nm; k++) {
-        p->vx[k] = s->gdot * p->y[k] + s->x[3 * k];
-        p->vy[k] = s->x[3 * k + 1];
-        p->w[k] = -0.5 * s->gdot + s->x[3 * k + 2];
-    }
-    for (int k = nm; k < p->n; k++) {
-        int top = p->kind[k] == SJ_WALL_TOP;
-        p->vx[k] = top ? s->gdot * s->box.y_top : 0.0;
-        p->vy[k] = top ? vy_top : 0.0;
-        p->w[k] = 0.0;
-    }
     /* total pair forces on i (springs + lubrication + dashpots) */
 #pragma omp parallel for schedule(static)
     for (int q = 0; q < pl->np; q++) {

@@ -115,6 +115,8 @@ typedef struct sj_sim {
 
     /* ---- the last solve (recomputed by every solve) */
     double dt_imp;        /* step of this solve's implicit spring blocks (0: explicit springs) */
+    int spring_passes;    /* solves of this step beyond the first: implicit blocks released */
+    int springs_released; /* implicit blocks (or their tangential parts) this step released */
     double solve_seconds;
     int solve_iters;
     int solve_path;       /* SJ_PATH_* of the last solve */
@@ -173,8 +175,16 @@ typedef int (*sj_step_observer)(void *ctx, sj_sim *s, double *dt_cap, sj_status 
 int sj_sim_step(sj_sim *s, double dt_cap, sj_step_observer observe, void *ctx, sj_status *st);
 
 /* Forces, solve and velocities of the current configuration (no motion). Used by the step and
- * by the tests on frozen states. Returns SJ_OK, SJ_ERR_NUMERIC or SJ_ERR_NOMEM (st). */
+ * by the tests on frozen states. With the implicit springs, a contact whose block would break
+ * the contact law at the end of the step (pull, or a sticking one exceed the Coulomb bound)
+ * loses the block (its tangential part) and the system is solved again, up to
+ * prm.spring_release times (s->spring_passes, s->springs_released; docs/physics.md §6). Returns
+ * SJ_OK, SJ_ERR_NUMERIC or SJ_ERR_NOMEM (st). */
 int sj_sim_solve(sj_sim *s, sj_status *st);
+
+/* After sj_sim_solve: the contacts whose implicit block breaks the contact law at the end of the
+ * step at the solved velocities (0 once the release has converged). */
+int sj_sim_spring_violations(const sj_sim *s);
 
 /* Time step from the docs/physics.md §6 rule for the velocities of the last solve, capped by
  * dt_cap; it also keeps each contact's sliding velocity (w.vt) for sj_sim_advance. */

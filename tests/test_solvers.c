@@ -204,6 +204,7 @@ static void test_fallback_counted(void **state)
     (void)state;
     sj_sim *a = make("walls", "pcg", 200), *b = make("walls", "cholmod", 200);
     a->prm.pcg_maxit = 1;
+    a->prm.spring_release = b->prm.spring_release = 0; /* one solve per step */
     steps(a, 5);
     steps(b, 5);
     assert_int_equal(a->n_fallback, 6);
@@ -310,6 +311,52 @@ static void test_implicit_springs(void **state)
     assert_true(P[1] > 0.0 && P[0] > 0.0);
 }
 
+/* Implicit springs on opening contacts (docs/physics.md §6): the walls system of the tests,
+ * where dt k_n is many times the contact dashpot. Without the release (spring_release = 0) the
+ * linearised springs leave contacts in tension, or past the Coulomb bound, at the end of the
+ * step; with it, the solve releases them (counted) until none is left, on both paths. */
+/* step observer of test_spring_release: the contacts whose implicit block still breaks the
+ * contact law after each step's solve */
+static int count_tensile(void *ctx, sj_sim *s, double *dt_cap, sj_status *st)
+{
+    (void)dt_cap;
+    (void)st;
+    *(long *)ctx += sj_sim_spring_violations(s);
+    return 0;
+}
+
+static void test_spring_release(void **state)
+{
+    (void)state;
+    const char *path[2] = {"cholmod", "pcg"};
+    for (int k = 0; k < 2; k++)
+        for (int rel = 0; rel < 2; rel++) {
+            sj_sim *s = make("walls", path[k], 200);
+            s->prm.spring_release = rel ? 8 : 0;
+            sj_status st = SJ_STATUS_INIT;
+            long released = 0, left = 0, passes_max = 0;
+            for (int q = 0; q < 60; q++) {
+                if (sj_sim_step(s, INFINITY, count_tensile, &left, &st)) fail_msg("step: %s", st.msg);
+                released += s->springs_released;
+                if (s->spring_passes > passes_max) passes_max = s->spring_passes;
+            }
+            print_message("%s, spring_release = %d: over 60 steps %ld releases, %ld contacts left "
+                          "breaking the law, at most %ld passes\n", path[k], s->prm.spring_release,
+                          released, left, passes_max);
+            assert_true(s->dt_imp > 0.0);
+            if (rel) {
+                assert_true(released > 0);
+                assert_int_equal(left, 0);
+                assert_true(passes_max < s->prm.spring_release);
+            } else {
+                assert_true(left > 0);
+                assert_int_equal(released, 0);
+            }
+            sj_sim_free(s);
+            free(s);
+        }
+}
+
 /* full steps on 1 and 2 threads agree to solver precision; 2 threads repeat bit for bit */
 static void test_threads(void **state)
 {
@@ -346,6 +393,7 @@ int main(void)
         cmocka_unit_test(test_force_norm),
         cmocka_unit_test(test_threads),
         cmocka_unit_test(test_implicit_springs),
+        cmocka_unit_test(test_spring_release),
     };
     return cmocka_run_group_tests_name("solvers", tests, NULL, NULL);
 }

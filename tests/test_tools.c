@@ -1,7 +1,8 @@
 /* The python tools: layout checker and plotters on synthetic files of every kind (walls
  * transient, Lees–Edwards steady, model, walls solve), including 42 deliberately broken files the
  * checker must reject (tools/h5schema.py smoke); the MDAnalysis view (tools/check_mdanalysis.py);
- * the LF_DEM export and its round trip through system.init (tools/to_lfdem.py); job lists. Run
+ * the LF_DEM export and its round trip through system.init (tools/to_lfdem.py); job lists; the
+ * gamma0 calibration recovering a known gamma0 (tools/calibrate_gamma0.py --selftest). Run
  * from the repository root. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -30,6 +31,17 @@ static void test_model_files_layout(void **state)
     assert_int_equal(system("build/shearjam model configs/model_fig3.ini --sweep H --set sweep_H=25,100 "
                             "--set output=build/testout/tools/sw.h5 >/dev/null 2>&1 && "
                             "/usr/bin/python3 tools/check_h5.py build/testout/tools/sw.h5 >/dev/null"), 0);
+}
+
+/* gamma0 calibration (tools/calibrate_gamma0.py --selftest): a synthetic walls transient whose top
+ * wall follows the model at gamma0 = 0.3 plus 0.5 % noise; the shape fit and the early value fit
+ * must return 0.3 to 3 % inside an interval that brackets it */
+static void test_calibrate_gamma0(void **state)
+{
+    (void)state;
+    assert_int_equal(system("mkdir -p build/testout/tools && /usr/bin/python3 tools/calibrate_gamma0.py "
+                            "--selftest build/testout/tools > build/testout/tools/cal_selftest.log 2>&1"),
+                     0);
 }
 
 /* real mode = solve files (walls from the packing generator, and Lees–Edwards) pass the checker */
@@ -110,8 +122,9 @@ static void test_lfdem_roundtrip(void **state)
  * runs line k as array task k. */
 /* The two-stage job lists (tools/fig3a_jobs.sh, tools/cal_jobs.sh; docs/physics.md §8 "One
  * preparation, several steps"): every step starts from the output of a preparation line, the
- * preparations keep their own springs and the steps take layer_kn_step's; the stiffness ladder
- * (tools/kn_jobs.sh) steps one preparation on K 4^k. */
+ * preparations keep their own springs and the steps take layer_kn_step's, with disp_max lowered
+ * above kn = 102400 (layer_disp_step); the stiffness ladder (tools/kn_jobs.sh) steps one
+ * preparation on K 4^k. */
 static void test_stage_lists(void **state)
 {
     (void)state;
@@ -133,12 +146,17 @@ static void test_stage_lists(void **state)
              "test $(grep 'H=400 ' %s/fig3a.main | grep -c -- '--set kn=409600 --set kt=102400 ') = 3 && "
              "grep 'H=25 ' %s/fig3a.main | grep -q -- '--set kn=6400 ' && "
              "grep 'H=400 ' %s/cal.main | grep -q -- '--set kn=1.6384e+06 ' && "
+             "test $(grep 'H=400 ' %s/fig3a.main | grep -c -- '--set disp_max=0.0005 ') = 3 && "
+             "grep 'H=400 ' %s/cal.main | grep -q -- '--set disp_max=0.000125 ' && "
+             "! grep 'H=25 ' %s/fig3a.main | grep -q disp_max && ! grep -q disp_max %s/fig3a.prep && "
              "grep -q -- '--set init_frame=0 ' %s/cal.main && ! grep -q init %s/fig3a.prep",
-             D, D, D, D, D, D, D, D, D);
+             D, D, D, D, D, D, D, D, D, D, D, D, D);
     assert_int_equal(system(cmd), 0);
     snprintf(cmd, sizeof cmd,
              ". tools/layer.sh && test $(layer_kn_step 12.5) = 6400 && test $(layer_kn_step 100) = 25600 "
              "&& test $(layer_kn_step 100 4) = 102400 && test $(layer_kn 100) = 400 && test $(cal_kn 240) = 6400 && "
+             "test -z \"$(layer_disp_step 102400)\" && "
+             "test \"$(layer_disp_step 409600)\" = '--set disp_max=0.0005 ' && "
              "OUT=%s/kn PREP3A=%s/fig3a PREPCAL=%s/cal CASES='fig3a:25:2 cal:240:3' sh tools/kn_jobs.sh "
              "| grep -v '^#' > %s/kn.txt && test $(wc -l < %s/kn.txt) = 5 && "
              "test \"$(grep -o 'set kn=[0-9.e+]*' %s/kn.txt | tr '\\n' ' ')\" = "
@@ -146,6 +164,10 @@ static void test_stage_lists(void **state)
              "grep -q 'init=%s/cal/cal_H240.h5 ' %s/kn.txt && grep -q 'output=%s/kn/fig3a_H25_kn1600.h5' %s/kn.txt",
              D, D, D, D, D, D, D, D, D, D);
     assert_int_equal(system(cmd), 0);
+    /* the stiff rungs are named and set as integers (cal_H30_kn6553600, not 6.5536e+06) */
+    assert_int_equal(system("CASES=cal:30:8 sh tools/kn_jobs.sh | tail -1 | "
+                            "grep -q 'set kn=6553600 --set kt=1638400 .*cal_H30_kn6553600.h5'"),
+                     0);
     /* an unknown case kind is bad input */
     assert_int_equal(system("CASES=fig3b:25 sh tools/kn_jobs.sh > /dev/null 2>&1") >> 8, 2);
 }
@@ -215,6 +237,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {cmocka_unit_test(test_tools_smoke),
                                        cmocka_unit_test(test_model_files_layout),
+                                       cmocka_unit_test(test_calibrate_gamma0),
                                        cmocka_unit_test(test_solve_files_layout),
                                        cmocka_unit_test(test_mdanalysis_view),
                                        cmocka_unit_test(test_lfdem_roundtrip),

@@ -9,8 +9,8 @@
 #               its first frame of the step phase is the prepared packing);
 #   STAGE=main  from that frame (init_frame = 0) a 0.02 strain re-preparation and the step on
 #               kn = layer_kn_step H 4 (the P_hat = 0.75 pressure after the step is ~ 4 times the
-#               P_hat = 0.2 one of Fig 3a at the same H), kt = kn / 4, in $OUT: the runs gamma0 is
-#               fitted to.
+#               P_hat = 0.2 one of Fig 3a at the same H), kt = kn / 4, disp_max = layer_disp_step
+#               kn, in $OUT: the runs gamma0 is fitted to.
 # Printed on stdout; run with tools/jobs.sh run (the prep list first). Environment: OUT
 # (out/figures/cal), OUT_PREP (OUT_prep), BIN, HS, STAGE (main).
 set -eu
@@ -28,7 +28,7 @@ for H in $HS; do
     kn=$(cal_kn "$H"); kt=$(layer_kt "$kn")
     echo "sh tools/run_job.sh $OUT_PREP/cal_H$H $BIN run configs/paper_fig2.ini --set phi=$phi --set H=$H --set n_particles=$N --set kn=$kn --set kt=$kt --set strain_end=2 --set prep_strain_min=0.5 --set prep_strain_max=3 --set prep_window=0.25 --set out_dgamma=0.01 --set snap_dgamma=0.5 --set progress=0 --set output=$OUT_PREP/cal_H$H.h5"
   else
-    kn=$(layer_kn_step "$H" 4); kt=$(layer_kt "$kn")
-    echo "sh tools/run_job.sh $OUT/cal_H$H $BIN run configs/paper_fig2.ini --set init=$OUT_PREP/cal_H$H.h5 --set init_frame=0 --set H=$H --set kn=$kn --set kt=$kt --set strain_end=2 --set prep_strain_min=0.02 --set prep_strain_max=0.02 --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.5 --set progress=0 --set output=$OUT/cal_H$H.h5"
+    kn=$(layer_kn_step "$H" 4); kt=$(layer_kt "$kn"); ds=$(layer_disp_step "$kn")
+    echo "sh tools/run_job.sh $OUT/cal_H$H $BIN run configs/paper_fig2.ini --set init=$OUT_PREP/cal_H$H.h5 --set init_frame=0 --set H=$H --set kn=$kn --set kt=$kt --set strain_end=2 --set prep_strain_min=0.02 --set prep_strain_max=0.02 --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.5 --set progress=0 ${ds}--set output=$OUT/cal_H$H.h5"
   fi
 done

@@ -13,7 +13,8 @@
 #   STAGE=main  the Fig 3a point: from that frame (system.init, init_frame = 0) a 0.02 strain
 #               re-preparation at J_i (the file holds no contact history; at P_hat = 0.2 the
 #               packing has no frictional contact, so none is lost) and the step to J_f on the
-#               step's springs, kn = layer_kn_step H, kt = kn / 4, in $OUT.
+#               step's springs, kn = layer_kn_step H, kt = kn / 4, disp_max = layer_disp_step kn,
+#               in $OUT.
 # Run the prep list first (tools/figures.sh does; on Slurm: --dependency=afterok). Printed on
 # stdout (tools/jobs.sh run).
 set -eu
@@ -29,7 +30,7 @@ echo "# Fig 3a DEM points, stage $STAGE: tools/fig3a_jobs.sh (OUT=$OUT, OUT_PREP
 for H in $HS; do
   N=$(layer_n "$H"); phi=${PHI:-$(layer_phi "$H" 0.2)}; kn=$(layer_kn "$H"); kt=$(layer_kt "$kn")
   common="--set phi=$phi --set H=$H --set n_particles=$N --set kn=$kn --set kt=$kt --set strain_end=0.6 --set prep_strain_min=0.5 --set prep_strain_max=3 --set prep_window=0.25 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"
-  ks=$(layer_kn_step "$H"); kts=$(layer_kt "$ks")
+  ks=$(layer_kn_step "$H"); kts=$(layer_kt "$ks"); ds=$(layer_disp_step "$ks")
   step="--set init_frame=0 --set H=$H --set kn=$ks --set kt=$kts --set strain_end=0.6 --set prep_strain_min=0.02 --set prep_strain_max=0.02 --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"
   names=""
   for s in $SEEDS; do names="$names s$s"; done
@@ -40,7 +41,7 @@ for H in $HS; do
     if [ "$STAGE" = prep ]; then
       echo "sh tools/run_job.sh $OUT_PREP/$name $BIN run configs/paper_fig3.ini $common --set seed=$seed $mu--set output=$OUT_PREP/$name.h5"
     else
-      echo "sh tools/run_job.sh $OUT/$name $BIN run configs/paper_fig3.ini --set init=$OUT_PREP/$name.h5 $step --set seed=$seed $mu--set output=$OUT/$name.h5"
+      echo "sh tools/run_job.sh $OUT/$name $BIN run configs/paper_fig3.ini --set init=$OUT_PREP/$name.h5 $step --set seed=$seed $mu${ds}--set output=$OUT/$name.h5"
     fi
   done
 done

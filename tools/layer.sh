@@ -17,6 +17,15 @@
 #                   and P_b(0+) converges in kn only once the overlaps at its peak are ~ 0.2 % of a
 #                   (the stiffness ladder of tools/kn_jobs.sh, docs/physics.md §8: with the
 #                   preparation's springs the step's P_b(0+) came out up to 2.45 times too low)
+#   layer_disp_step KN
+#                   the step's largest displacement per step on springs KN: nothing (the config's
+#                   disp_max, 2e-3 a) up to KN = 102400, above it "--set disp_max=D " with
+#                   D = 2e-3 102400 / KN. Once P has relaxed after the peak, the overlaps on stiff
+#                   springs are far below disp_max, contacts open and close within a step, and
+#                   the dilation comes out dt-dependent: at H = 60 a, KN = 409600 the dilation at
+#                   strain 0.3 is 0.030 / 0.042 / 0.044 with disp_max 2e-3 / 1e-3 / 5e-4, against
+#                   0.044 at KN = 102400 (docs/physics.md §8). The rule keeps disp_max / overlap
+#                   at most that of KN = 102400 at 2e-3, where halving disp_max changed it by 3 %
 layer_n() { awk -v h="$1" 'BEGIN { n = int(400 * h / 30); if (n < 150) n = 150; print n }'; }
 layer_phi() {
   awk -v h="$1" -v p="$2" 'BEGIN { print (h < 30) ? 0.80 : (h < 300) ? 0.81 : (p < 0.5) ? 0.818 : 0.816 }'
@@ -27,5 +36,8 @@ layer_kn() {
 layer_kt() { awk -v k="$1" 'BEGIN { printf "%.6g", k / 4 }'; }
 layer_kn_step() {
   awk -v h="$1" -v f="${2:-1}" 'BEGIN { k = 25600 * f * (h / 100) ^ 2; if (k < 6400) k = 6400; printf "%.6g", k }'
+}
+layer_disp_step() {
+  awk -v k="$1" 'BEGIN { if (k > 102400) printf "--set disp_max=%.3g ", 2e-3 * 102400 / k }'
 }
 cal_kn() { awk -v h="$1" 'BEGIN { k = 400 * (h / 60) ^ 2; if (k < 400) k = 400; printf "%.6g", k }'; }
