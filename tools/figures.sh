@@ -103,6 +103,17 @@ if [ "$MODE" = paper ]; then
       --write-ini $OUT/flowrules_fit.ini --frictionless-max 0.25 --frictional-min 100 \
       --fit-J-max frictionless=0.03 --fit-J-max frictional=0.01
   FLOW=$OUT/flowrules_fit.ini
+  # the model needs both branches fitted; plot_steady leaves an unfitted branch out of the file
+  # (the model would run on the paper's constants there), e.g. from a partial OUT/sm1
+  if ! grep -q '^phi0 = ' "$FLOW" || ! grep -q '^phi1 = ' "$FLOW"; then
+    if [ "${SKIP_RUNS:-0}" = 1 ]; then
+      echo "figures: $OUT/sm1 does not fit both flow-rule branches ($(ls $OUT/sm1/*.h5 2>/dev/null | wc -l) runs); the model runs on configs/flowrules_fit.ini" >&2
+      FLOW=configs/flowrules_fit.ini
+    else
+      echo "figures: $OUT/sm1 does not fit both flow-rule branches: see $OUT/sm1_steady_fit.txt" >&2
+      exit 2
+    fi
+  fi
   # gamma0 from the finished calibration runs (cal), and for the stiffness check (report
   # "Contact stiffness") on the preparations' springs (cal_prep) and per rung of the ladder (kn)
   for g in "$OUT/cal gamma0 cal_H" "$OUT/cal_prep gamma0 cal_H" "$OUT/kn gamma0_cal cal_H"; do
