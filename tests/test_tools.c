@@ -164,6 +164,15 @@ static void test_stage_lists(void **state)
              "grep -q 'init=%s/cal/cal_H240.h5 ' %s/kn.txt && grep -q 'output=%s/kn/fig3a_H25_kn1600.h5' %s/kn.txt",
              D, D, D, D, D, D, D, D, D, D);
     assert_int_equal(system(cmd), 0);
+    /* the gamma0-against-pressure lines (tools/cal_jobs.sh JFS): one H, other J_f, their springs */
+    snprintf(cmd, sizeof cmd,
+             "OUT=%s/jf OUT_PREP=%s/cal_prep HS=60 JFS='0.03 0.3' sh tools/cal_jobs.sh | grep -v '^#' "
+             "> %s/jf.txt && test $(wc -l < %s/jf.txt) = 2 && "
+             "grep -q -- '--set H=60 --set J_f=0.03 --set kn=11059.2 .*output=%s/jf/cal_H60_J0.03.h5' %s/jf.txt && "
+             "grep -q -- '--set J_f=0.3 --set kn=110592 .*--set disp_max=0.00185 --set output=%s/jf/cal_H60_J0.3.h5' %s/jf.txt && "
+             "test $(grep -c 'init=%s/cal_prep/cal_H60.h5 ' %s/jf.txt) = 2",
+             D, D, D, D, D, D, D, D, D, D);
+    assert_int_equal(system(cmd), 0);
     /* the stiff rungs are named and set as integers (cal_H30_kn6553600, not 6.5536e+06) */
     assert_int_equal(system("CASES=cal:30:8 sh tools/kn_jobs.sh | tail -1 | "
                             "grep -q 'set kn=6553600 --set kt=1638400 .*cal_H30_kn6553600.h5'"),

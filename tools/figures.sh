@@ -50,6 +50,9 @@ if [ "$MODE" = paper ]; then
   for st in prep main; do
     [ $st = prep ] && L=$PREPS || L=$LIST
     OUT=$OUT/cal BIN=$BIN STAGE=$st sh tools/cal_jobs.sh | grep -v '^#' >> "$L"
+    # gamma0 against the pressure at one H (docs/physics.md §9), from the same preparation
+    [ $st = main ] && OUT_PREP=$OUT/cal_prep OUT=$OUT/cal_jf BIN=$BIN HS=60 JFS="0.03 0.3" \
+        sh tools/cal_jobs.sh | grep -v '^#' >> "$L"
     OUT=$OUT/fig3a BIN=$BIN STAGE=$st HS="12.5 25 50 100 200 400 800 1600" sh tools/fig3a_jobs.sh \
         | grep -v '^#' >> "$L"
   done
@@ -123,6 +126,11 @@ if [ "$MODE" = paper ]; then
     # shellcheck disable=SC2086
     if [ -n "$fs" ]; then $PY tools/calibrate_gamma0.py $fs "$1/$2" --flowrules "$FLOW" > /dev/null; fi
   done
+  # gamma0 against the pressure at H/a = 60: the other J_f (cal_jf) beside J_f = 0.1 (cal)
+  fs=$(for f in $OUT/cal_jf/cal_H60_*.h5 $OUT/cal/cal_H60.h5; do
+         if [ -f "${f%.h5}.done" ]; then echo "$f"; fi; done)
+  # shellcheck disable=SC2086
+  if [ -n "$fs" ]; then $PY tools/calibrate_gamma0.py $fs $OUT/cal_jf/gamma0 --flowrules "$FLOW" > /dev/null; fi
   G0=$(awk '$1 == "gamma0_joint" { print $3 }' $OUT/cal/gamma0.txt)
 else
   $PY tools/plot_steady.py $OUT/steady_P*.h5 $OUT/sm1_steady

@@ -130,6 +130,13 @@ def gamma0_section(d, sweep):
         lines.append("")
     else:
         lines += ["No calibration in this directory (%s)." % txt, ""]
+    jf = os.path.join(d, "cal_jf", "gamma0.txt")
+    if os.path.isfile(jf):
+        lines.append("Against the pressure at one H (`%s`: the H/a = 60 run stepped to other J_f,"
+                     " whose P_b differs several-fold; docs/physics.md §9):" % jf)
+        lines.append("")
+        lines += ["    " + ln.rstrip() for ln in open(jf)]
+        lines.append("")
     if sweep is not None:
         fl = S.as_str(sweep["params"].get("flowrules", ""))
         lines += ["The model curves below ran with γ0 = %s and %s."
