@@ -600,6 +600,19 @@ static void stiff_force(const sj_sim *s, const sj_lub_coef *c, int q, const doub
     }
 }
 
+/* The change of pair q's implicit springs over the step (block c) at the solved lab-frame
+ * velocities p->vx, vy, w (the image offset on j), added into fi, fj: the part of the pair
+ * forces the solve carries for them (sj_sim_solve, spring_violation). */
+static void stiff_change(const sj_sim *s, const sj_lub_coef *c, int q, double *fi, double *fj)
+{
+    const sj_particles *p = &s->p;
+    const sj_pairs *pl = &s->pl;
+    int i = pl->i[q], j = pl->j[q];
+    const double vl_i[3] = {p->vx[i], p->vy[i], p->w[i]};
+    const double vl_j[3] = {p->vx[j] + pl->dvx_inf[q], p->vy[j], p->w[j]};
+    stiff_force(s, c, q, vl_i, vl_j, fi, fj);
+}
+
 /* How the implicit block of contact q breaks the contact law at the end of the step
  * (docs/physics.md §6), at the solved lab-frame velocities: the linearised spring
  * f_s(t) - dt K_s V is a line through the current force, and goes on past the law's kinks.
@@ -610,15 +623,11 @@ static void stiff_force(const sj_sim *s, const sj_lub_coef *c, int q, const doub
 enum { SPRING_OK = 0, SPRING_PULLS = 1, SPRING_SLIPS = 2 };
 static int spring_violation(const sj_sim *s, int q)
 {
-    const sj_particles *p = &s->p;
     const sj_pairs *pl = &s->pl;
     sj_lub_coef cs;
     if (!pair_stiff(s, q, &cs)) return SPRING_OK;
-    int i = pl->i[q], j = pl->j[q];
     double fi[3] = {s->w.pfs[2 * q], s->w.pfs[2 * q + 1], 0.0}, fj[3] = {0, 0, 0};
-    const double vl_i[3] = {p->vx[i], p->vy[i], p->w[i]};
-    const double vl_j[3] = {p->vx[j] + pl->dvx_inf[q], p->vy[j], p->w[j]};
-    stiff_force(s, &cs, q, vl_i, vl_j, fi, fj);
+    stiff_change(s, &cs, q, fi, fj);
     const double nx = pl->nx[q], ny = pl->ny[q];
     const double fn = -(fi[0] * nx + fi[1] * ny); /* repulsion > 0 */
     if (fn < 0.0) return SPRING_PULLS;
@@ -1234,11 +1243,7 @@ int sj_sim_solve(sj_sim *s, sj_status *st)
             }
             pair_hydro(s, q, vi, vj, fi, fj);
             sj_lub_coef cs; /* the springs' change over the step, at the lab-frame velocities */
-            if (pair_stiff(s, q, &cs)) {
-                const double vl_i[3] = {p->vx[i], p->vy[i], p->w[i]};
-                const double vl_j[3] = {p->vx[j] + pl->dvx_inf[q], p->vy[j], p->w[j]};
-                stiff_force(s, &cs, q, vl_i, vl_j, fi, fj);
-            }
+            if (pair_stiff(s, q, &cs)) stiff_change(s, &cs, q, fi, fj);
             fx += fi[0];
             fy += fi[1];
         }

@@ -137,16 +137,17 @@ def interval(cost, x0, c0, grid, cs, lo, hi, iters=30):
 
 
 def read_table(path):
-    """Per-run rows {file: (gamma0, lo, hi, rms)} and the joint gamma0 of a PREFIX.txt."""
+    """Per-run rows {file: (gamma0, lo, hi, rms)} and the joint gamma0 (nan without one) of a
+    PREFIX.txt; tools/report.py reads the tables through it."""
     rows, joint = {}, math.nan
     with open(path) as fh:
         for ln in fh:
             w = ln.split()
             if not w or w[0].startswith("#"):
                 continue
-            if w[0] == "gamma0_joint":
+            if w[0] == "gamma0_joint" and len(w) > 2:
                 joint = float(w[2])
-            elif len(w) == 11:
+            elif w[0].endswith(".h5") and len(w) >= 10:
                 rows[w[0]] = tuple(float(v) for v in w[6:10])
     return rows, joint
 

@@ -119,16 +119,17 @@ if [ "$MODE" = paper ]; then
   fi
   # gamma0 from the finished calibration runs (cal), and for the stiffness check (report
   # "Contact stiffness") on the preparations' springs (cal_prep) and per rung of the ladder (kn)
+  # the finished runs (tools/run_job.sh's .done marker) among the run files given
+  finished() { for f in "$@"; do if [ -f "${f%.h5}.done" ]; then echo "$f"; fi; done; }
   for g in "$OUT/cal gamma0 cal_H" "$OUT/cal_prep gamma0 cal_H" "$OUT/kn gamma0_cal cal_H"; do
     # shellcheck disable=SC2086
     set -- $g
-    fs=$(for f in "$1"/"$3"*.h5; do if [ -f "${f%.h5}.done" ]; then echo "$f"; fi; done)
+    fs=$(finished "$1"/"$3"*.h5)
     # shellcheck disable=SC2086
     if [ -n "$fs" ]; then $PY tools/calibrate_gamma0.py $fs "$1/$2" --flowrules "$FLOW" > /dev/null; fi
   done
   # gamma0 against the pressure at H/a = 60: the other J_f (cal_jf) beside J_f = 0.1 (cal)
-  fs=$(for f in $OUT/cal_jf/cal_H60_*.h5 $OUT/cal/cal_H60.h5; do
-         if [ -f "${f%.h5}.done" ]; then echo "$f"; fi; done)
+  fs=$(finished $OUT/cal_jf/cal_H60_*.h5 $OUT/cal/cal_H60.h5)
   # shellcheck disable=SC2086
   if [ -n "$fs" ]; then $PY tools/calibrate_gamma0.py $fs $OUT/cal_jf/gamma0 --flowrules "$FLOW" > /dev/null; fi
   G0=$(awk '$1 == "gamma0_joint" { print $3 }' $OUT/cal/gamma0.txt)

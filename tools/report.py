@@ -122,21 +122,21 @@ def flowrule_section(args, d):
 
 def gamma0_section(d, sweep):
     lines = ["## γ0 (Reynolds dilatancy strain scale)", ""]
+
+    def quoted(head, path):
+        """head, then the file's lines as a code block"""
+        return [head, ""] + ["    " + ln.rstrip() for ln in open(path)] + [""]
+
     txt = os.path.join(d, "cal", "gamma0.txt")
     if os.path.isfile(txt):
-        lines.append("From `%s` (tools/calibrate_gamma0.py, shape fit of the top-wall trajectory):" % txt)
-        lines.append("")
-        lines += ["    " + ln.rstrip() for ln in open(txt)]
-        lines.append("")
+        lines += quoted("From `%s` (tools/calibrate_gamma0.py, shape fit of the top-wall "
+                        "trajectory):" % txt, txt)
     else:
         lines += ["No calibration in this directory (%s)." % txt, ""]
     jf = os.path.join(d, "cal_jf", "gamma0.txt")
     if os.path.isfile(jf):
-        lines.append("Against the pressure at one H (`%s`: the H/a = 60 run stepped to other J_f,"
-                     " whose P_b differs several-fold; docs/physics.md §9):" % jf)
-        lines.append("")
-        lines += ["    " + ln.rstrip() for ln in open(jf)]
-        lines.append("")
+        lines += quoted("Against the pressure at one H (`%s`: the H/a = 60 run stepped to other J_f,"
+                        " whose P_b differs several-fold; docs/physics.md §9):" % jf, jf)
     if sweep is not None:
         fl = S.as_str(sweep["params"].get("flowrules", ""))
         lines += ["The model curves below ran with γ0 = %s and %s."
@@ -450,18 +450,11 @@ def transient_section(args, d, sweep):
 def gamma0_table(path):
     """Per-run gamma0 of a tools/calibrate_gamma0.py table: {file name: gamma0}, and the joint
     value (nan without one); ({}, nan) when the file is missing."""
-    per, joint = {}, np.nan
     if not os.path.isfile(path):
-        return per, joint
-    for ln in open(path):
-        p = ln.split()
-        if not p or p[0].startswith("#"):
-            continue
-        if p[0] == "gamma0_joint" and len(p) > 2:
-            joint = float(p[2])
-        elif p[0].endswith(".h5") and len(p) > 6:
-            per[p[0]] = float(p[6])
-    return per, joint
+        return {}, np.nan
+    import calibrate_gamma0 as C
+    rows, joint = C.read_table(path)
+    return {f: r[0] for f, r in rows.items()}, joint
 
 
 def overlap_at_peak(r):
