@@ -146,17 +146,19 @@ static void test_stage_lists(void **state)
              "test $(grep 'H=400 ' %s/fig3a.main | grep -c -- '--set kn=409600 --set kt=102400 ') = 3 && "
              "grep 'H=25 ' %s/fig3a.main | grep -q -- '--set kn=6400 ' && "
              "grep 'H=400 ' %s/cal.main | grep -q -- '--set kn=1.6384e+06 ' && "
-             "test $(grep 'H=400 ' %s/fig3a.main | grep -c -- '--set disp_max=0.0005 ') = 3 && "
              "grep 'H=400 ' %s/cal.main | grep -q -- '--set disp_max=0.000125 ' && "
+             "test $(grep 'H=400 ' %s/fig3a.main | grep -c -- '--set disp_max=0.0005 ') = 3 && "
              "! grep 'H=25 ' %s/fig3a.main | grep -q disp_max && ! grep -q disp_max %s/fig3a.prep && "
+             "test $(grep -c 'strain_end=0.6 ' %s/fig3a.main) = 6 && "
              "grep -q -- '--set init_frame=0 ' %s/cal.main && ! grep -q init %s/fig3a.prep",
-             D, D, D, D, D, D, D, D, D, D, D, D, D);
+             D, D, D, D, D, D, D, D, D, D, D, D, D, D);
     assert_int_equal(system(cmd), 0);
     snprintf(cmd, sizeof cmd,
              ". tools/layer.sh && test $(layer_kn_step 12.5) = 6400 && test $(layer_kn_step 100) = 25600 "
              "&& test $(layer_kn_step 100 4) = 102400 && test $(layer_kn 100) = 400 && test $(cal_kn 240) = 6400 && "
              "test -z \"$(layer_disp_step 102400)\" && "
              "test \"$(layer_disp_step 409600)\" = '--set disp_max=0.0005 ' && "
+             "test $(layer_step_end 400) = 0.6 && test $(layer_step_end 800) = 0.04 && "
              "OUT=%s/kn PREP3A=%s/fig3a PREPCAL=%s/cal CASES='fig3a:25:2 cal:240:3' sh tools/kn_jobs.sh "
              "| grep -v '^#' > %s/kn.txt && test $(wc -l < %s/kn.txt) = 5 && "
              "test \"$(grep -o 'set kn=[0-9.e+]*' %s/kn.txt | tr '\\n' ' ')\" = "
@@ -172,6 +174,16 @@ static void test_stage_lists(void **state)
              "grep -q -- '--set J_f=0.3 --set kn=110592 .*--set disp_max=0.00185 --set output=%s/jf/cal_H60_J0.3.h5' %s/jf.txt && "
              "test $(grep -c 'init=%s/cal_prep/cal_H60.h5 ' %s/jf.txt) = 2",
              D, D, D, D, D, D, D, D, D, D);
+    assert_int_equal(system(cmd), 0);
+    /* Fig 3c steps on the same rule (J_f = 1: kn = 1.6e7 at H = 400), and the Fig 3a steps
+     * beyond the paper stop at strain 0.04 */
+    snprintf(cmd, sizeof cmd,
+             "HS='100 400' JFS='0.1 1' sh tools/fig3c_jobs.sh | grep -v '^#' > %s/c.txt && "
+             "grep 'H=400 ' %s/c.txt | grep -q -- '--set kn=1.6384e+07 .*--set disp_max=1.25e-05 ' && "
+             "! grep 'J_f=0.1 ' %s/c.txt | grep 'H=100 ' | grep -q disp_max && "
+             "HS=1600 SEEDS=1 MU0=0 sh tools/fig3a_jobs.sh | grep -v '^#' | grep -q -- "
+             "'--set kn=6.5536e+06 --set kt=1.6384e+06 --set strain_end=0.04 .*--set disp_max=3.13e-05 '",
+             D, D, D);
     assert_int_equal(system(cmd), 0);
     /* the stiff rungs are named and set as integers (cal_H30_kn6553600, not 6.5536e+06) */
     assert_int_equal(system("CASES=cal:30:8 sh tools/kn_jobs.sh | tail -1 | "

@@ -1,6 +1,7 @@
 #!/bin/sh
 # Job lists of the Fig 3a DEM points (docs/physics.md §8): walls, P_hat = 0.2, J_i = 1e-3 -> J_f = 0.1,
-# strain 0.6 after the step (the P_b(0+) estimator of tools/pb_early.py looks up to 0.5), H/a in
+# strain 0.6 after the step up to H = 400 a (the P_b(0+) estimator of tools/pb_early.py looks up to
+# 0.5) and 0.04 above it (layer_step_end: the peak is at strain 0.013-0.018 from H = 200 a), H/a in
 # $HS with N = 400 H / 30 (l_x ~ 20 a), seeds $SEEDS, the packing filled at layer_phi H 0.2
 # (tools/layer.sh: 0.80 below H = 30 a, 0.81 below 300 a, above it the steady phi_bulk 0.818 of
 # this preparation; README "Fig 3a with steady preparations") or at $PHI when set. MU0=1 adds the
@@ -13,8 +14,8 @@
 #   STAGE=main  the Fig 3a point: from that frame (system.init, init_frame = 0) a 0.02 strain
 #               re-preparation at J_i (the file holds no contact history; at P_hat = 0.2 the
 #               packing has no frictional contact, so none is lost) and the step to J_f on the
-#               step's springs, kn = layer_kn_step H, kt = kn / 4, disp_max = layer_disp_step kn,
-#               in $OUT.
+#               step's springs, kn = layer_kn_step H, kt = kn / 4, disp_max = layer_disp_step kn
+#               (the P_b peak needs it as the dilation does: docs/physics.md §8), in $OUT.
 # Run the prep list first (tools/figures.sh does; on Slurm: --dependency=afterok). Printed on
 # stdout (tools/jobs.sh run).
 set -eu
@@ -31,7 +32,7 @@ for H in $HS; do
   N=$(layer_n "$H"); phi=${PHI:-$(layer_phi "$H" 0.2)}; kn=$(layer_kn "$H"); kt=$(layer_kt "$kn")
   common="--set phi=$phi --set H=$H --set n_particles=$N --set kn=$kn --set kt=$kt --set strain_end=0.6 --set prep_strain_min=0.5 --set prep_strain_max=3 --set prep_window=0.25 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"
   ks=$(layer_kn_step "$H"); kts=$(layer_kt "$ks"); ds=$(layer_disp_step "$ks")
-  step="--set init_frame=0 --set H=$H --set kn=$ks --set kt=$kts --set strain_end=0.6 --set prep_strain_min=0.02 --set prep_strain_max=0.02 --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"
+  step="--set init_frame=0 --set H=$H --set kn=$ks --set kt=$kts --set strain_end=$(layer_step_end "$H") --set prep_strain_min=0.02 --set prep_strain_max=0.02 --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"
   names=""
   for s in $SEEDS; do names="$names s$s"; done
   [ "$MU0" = 1 ] && names="$names mu0"

@@ -16,7 +16,8 @@
 # Run the prep list before the main list (tools/figures.sh does; on Slurm submit the main array
 # with --dependency=afterok:<prep job id>). Springs follow the expected pressure (P_b(0+) grows
 # ~ H^2 and ~ J_f, and at P_hat = 0.75 it is ~ 4 times Fig 3a's): the steps use
-# kn = layer_kn_step H (4 J_f / 0.1) (tools/layer.sh), kt = kn / 4; the prep runs use
+# kn = layer_kn_step H (4 J_f / 0.1) (tools/layer.sh), kt = kn / 4, disp_max = layer_disp_step kn
+# (docs/physics.md §8); the prep runs use
 # kn = layer_kn H = 400 max(1, (H/100)^2) (their pressure is P_ext). Printed on stdout.
 set -eu
 OUT=${OUT:-out/figures/fig3c}

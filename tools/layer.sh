@@ -25,7 +25,14 @@
 #                   the dilation comes out dt-dependent: at H = 60 a, KN = 409600 the dilation at
 #                   strain 0.3 is 0.030 / 0.042 / 0.044 with disp_max 2e-3 / 1e-3 / 5e-4, against
 #                   0.044 at KN = 102400 (docs/physics.md §8). The rule keeps disp_max / overlap
-#                   at most that of KN = 102400 at 2e-3, where halving disp_max changed it by 3 %
+#                   at most that of KN = 102400 at 2e-3, where halving disp_max changed it by 3 %.
+#                   The P_b(0+) peak needs it too: at H = 800 a (KN = 1638400) 2e-3 lost the peak
+#                   (P_b fell to ~30 P_rep after the step), and on 5e-4 P_b was 17 % above
+#                   1.25e-4's at strain 0.024 (docs/physics.md §8)
+#   layer_step_end H
+#                   strain_end of a Fig 3a step: 0.6 up to H = 400 a (the paper's sizes: the peak
+#                   and the decay after it), 0.04 above (the peak only, at strain 0.013-0.018 from
+#                   H = 200 a; a unit of strain costs ~ H^2 at fixed disp_max)
 layer_n() { awk -v h="$1" 'BEGIN { n = int(400 * h / 30); if (n < 150) n = 150; print n }'; }
 layer_phi() {
   awk -v h="$1" -v p="$2" 'BEGIN { print (h < 30) ? 0.80 : (h < 300) ? 0.81 : (p < 0.5) ? 0.818 : 0.816 }'
@@ -40,4 +47,5 @@ layer_kn_step() {
 layer_disp_step() {
   awk -v k="$1" 'BEGIN { if (k > 102400) printf "--set disp_max=%.3g ", 2e-3 * 102400 / k }'
 }
+layer_step_end() { awk -v h="$1" 'BEGIN { print (h > 400) ? 0.04 : 0.6 }'; }
 cal_kn() { awk -v h="$1" 'BEGIN { k = 400 * (h / 60) ^ 2; if (k < 400) k = 400; printf "%.6g", k }'; }
