@@ -37,7 +37,7 @@ for H in $HS; do
       continue
     fi
     for JF in $JFS; do
-      kn=$(layer_kn_step "$H" "$(awk -v j="$JF" 'BEGIN { print 4 * j / 0.1 }')"); kt=$(layer_kt "$kn"); ds=$(layer_disp_step "$kn")
+      kn=$(layer_kn_step_jf "$H" "$JF"); kt=$(layer_kt "$kn"); ds=$(layer_disp_step "$kn")
       echo "sh tools/run_job.sh $OUT/H${H}_J${JF}_s$s $BIN run configs/paper_fig3.ini --set init=$prep.h5 --set H=$H --set P_hat=0.75 --set J_f=$JF --set kn=$kn --set kt=$kt --set strain_end=0.6 --set prep_strain_min=0.02 --set prep_strain_max=0.02 --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0 --set seed=$s ${ds}--set output=$OUT/H${H}_J${JF}_s$s.h5"
     done
   done

@@ -17,6 +17,9 @@
 #                   and P_b(0+) converges in kn only once the overlaps at its peak are ~ 0.2 % of a
 #                   (the stiffness ladder of tools/kn_jobs.sh, docs/physics.md §8: with the
 #                   preparation's springs the step's P_b(0+) came out up to 2.45 times too low)
+#   layer_kn_step_jf H JF
+#                   layer_kn_step H (4 JF / 0.1): the step to J_f = JF at P_hat = 0.75 (Fig 3c,
+#                   the gamma0 runs)
 #   layer_disp_step KN
 #                   the step's largest displacement per step on springs KN: nothing (the config's
 #                   disp_max, 2e-3 a) up to KN = 102400, above it "--set disp_max=D " with
@@ -44,6 +47,7 @@ layer_kt() { awk -v k="$1" 'BEGIN { printf "%.6g", k / 4 }'; }
 layer_kn_step() {
   awk -v h="$1" -v f="${2:-1}" 'BEGIN { k = 25600 * f * (h / 100) ^ 2; if (k < 6400) k = 6400; printf "%.6g", k }'
 }
+layer_kn_step_jf() { layer_kn_step "$1" "$(awk -v j="$2" 'BEGIN { print 4 * j / 0.1 }')"; }
 layer_disp_step() {
   awk -v k="$1" 'BEGIN { if (k > 102400) printf "--set disp_max=%.3g ", 2e-3 * 102400 / k }'
 }
