@@ -28,7 +28,8 @@ Writes PREFIX.png (a: mu(J), b: phi(J) (phi_bulk; phi over the gap as small grey
 it differs), c: frictional fraction vs P_hat) and PREFIX_fit.txt (per-run table with phi_kind =
 phi_bulk | phi telling which area fraction the fit used, phi_gap, and "key = value" fit lines,
 with the paper's values for comparison; parameter uncertainties are bootstrap standard
-deviations over the runs, --bootstrap N resamples). --write-ini FILE writes the fits as a [model]
+deviations over the runs, --bootstrap N resamples; PREFIX_bootstrap.txt holds the resamples'
+fitted laws, one line each, for propagating the fits through the model). --write-ini FILE writes the fits as a [model]
 INI (phi0 k0 beta0 mu_J0 mu_k0 mu_alpha0 from the frictionless branch, phi1 ... mu_alpha1 from
 the frictional one, A), with the source runs in its header: `shearjam model CONFIG --set
 flowrules=FILE` (or flowrules = FILE in CONFIG's [model]) runs the model on them.
@@ -198,21 +199,56 @@ def A_from_phi(points, branch_fits, wc):
     return out
 
 
-def bootstrap(qs, key, sign, n, seed=1):
-    """Standard deviations of (y_J, k, beta) of fit_offset_power over n resamples of the runs
-    (with replacement); None when fewer than 3 resamples give a fit."""
+def bootstrap_fits(qs, n, seed=1):
+    """The phi and mu fits of fit_offset_power on n resamples of the runs (with replacement): a
+    list of dict(phi=fit or None, mu=fit or None), one per resample, both fits on the same one."""
     rng = np.random.default_rng(seed)
     J = np.array([q["J"] for q in qs])
-    y = np.array([q[key] for q in qs])
-    got = []
+    y = {key: np.array([q[key] for q in qs]) for key in ("phi", "mu")}
+    out = []
     for _ in range(n):
         i = rng.integers(0, len(qs), len(qs))
-        f = fit_offset_power(J[i], y[i], sign)
-        if f:
-            got.append((f["y_J"], f["k"], f["beta"]))
+        out.append(dict(phi=fit_offset_power(J[i], y["phi"][i], +1),
+                        mu=fit_offset_power(J[i], y["mu"][i], -1)))
+    return out
+
+
+def bootstrap_sd(samples, key):
+    """Standard deviations of (y_J, k, beta) of the `key` fits among bootstrap_fits' resamples;
+    None when fewer than 3 of them give a fit."""
+    got = [(f["y_J"], f["k"], f["beta"]) for f in (s[key] for s in samples) if f]
     if len(got) < 3:
         return None
     return tuple(float(v) for v in np.std(np.array(got), axis=0, ddof=1))
+
+
+BRANCH_KEYS = (("frictionless", ("phi0", "k0", "beta0"), ("mu_J0", "mu_k0", "mu_alpha0")),
+               ("frictional", ("phi1", "k1", "beta1"), ("mu_J1", "mu_k1", "mu_alpha1")))
+
+
+def write_bootstrap(path, samples):
+    """One line per resample with every fitted law of both branches: the model's flow-rule keys
+    (header line), for propagating the fits' uncertainty through the model (tools/report.py).
+    Resample r of one branch is paired with resample r of the other (independent runs); a line
+    is written only where all of its fits exist. Returns the number of lines."""
+    cols, rows = [], None
+    for b, kphi, kmu in BRANCH_KEYS:
+        if b not in samples:
+            continue
+        cols += list(kphi) + list(kmu)
+        per = [None if not (s["phi"] and s["mu"]) else
+               [s["phi"]["y_J"], s["phi"]["k"], s["phi"]["beta"],
+                s["mu"]["y_J"], s["mu"]["k"], s["mu"]["beta"]] for s in samples[b]]
+        rows = per if rows is None else [None if r is None or q is None else r + q
+                                         for r, q in zip(rows, per)]
+    rows = [r for r in rows or [] if r is not None]
+    with open(path, "w") as fh:
+        fh.write("# bootstrap resamples of the flow-rule fits (tools/plot_steady.py): "
+                 "phi = phi_J - k J^beta, mu = mu_J + mu_k J^mu_alpha\n")
+        fh.write(" ".join(cols) + "\n")
+        for r in rows:
+            fh.write(" ".join("%.6g" % v for v in r) + "\n")
+    return len(rows)
 
 
 def write_ini(path, fits_phi, fits_mu, A_ff, nA, errs, files, argv):
@@ -319,13 +355,16 @@ def main(argv):
     trans = branches.get("intermediate") or points
     A_ff, nA = fit_A_from_fraction([q["P_hat"] for q in trans],
                                    [q["frictional_fraction"] for q in trans])
-    errs = {}
+    errs, samples = {}, {}
     if a.bootstrap > 0:
         for b, qs in fit_sets.items():
+            if b not in fits_phi and b not in fits_mu:
+                continue
+            samples[b] = bootstrap_fits(qs, a.bootstrap)
             if b in fits_phi:
-                errs[(b, "phi")] = bootstrap(qs, "phi", +1, a.bootstrap)
+                errs[(b, "phi")] = bootstrap_sd(samples[b], "phi")
             if b in fits_mu:
-                errs[(b, "mu")] = bootstrap(qs, "mu", -1, a.bootstrap)
+                errs[(b, "mu")] = bootstrap_sd(samples[b], "mu")
     A_phi = A_from_phi(points, fits_phi, wc)
 
     # ---- figure ------------------------------------------------------------------------------
@@ -458,6 +497,9 @@ def main(argv):
         fh.write("\n".join(lines) + "\n")
     print(prefix + ".png")
     print(prefix + "_fit.txt")
+    if samples:
+        write_bootstrap(prefix + "_bootstrap.txt", samples)
+        print(prefix + "_bootstrap.txt")
     if a.write_ini:
         write_ini(a.write_ini, fits_phi, fits_mu, A_ff, nA, errs, files, argv)
         print(a.write_ini)

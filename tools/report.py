@@ -3,10 +3,13 @@
 
 usage: report.py DIR [--flowrules FILE] [--bin build/shearjam] [--model-config FILE]
                  [--fig3-config FILE] [--fig3c-config FILE] [--dem-window W] [--out FILE]
+                 [--band N]
 
 Reads only what is in DIR (a missing part is reported as not run) and writes DIR/report.md:
   - the flow-rule fit (DIR/flowrules_fit.ini when the paper tier made it, else --flowrules, default
-    configs/flowrules_fit.ini) beside the paper's SM2 values, with the fit's uncertainties;
+    configs/flowrules_fit.ini) beside the paper's SM2 values, with the fit's uncertainties, and
+    (for the paper tier's own fit) the fitted laws against the runs' means per branch and J
+    (DIR/sm1_steady_fit.txt, tools/plot_steady.py), so a misfit of the law's form shows;
   - gamma0: the calibration table DIR/cal/gamma0.txt (tools/calibrate_gamma0.py) when present, and
     the value the model sweeps ran with;
   - Fig 3a: DEM P_b(0+)/P_rep per H (mean, standard deviation and number of seeds; mu_p > 0 and
@@ -15,7 +18,12 @@ Reads only what is in DIR (a missing part is reported as not run) and writes DIR
     branches (DIR/model_fig3.h5, which start at the flow rule's phi at J_i) and the model started
     at the DEM's prepared phi_bulk (the same model, phi_init = the seeds' mean; run here with
     --bin), the relative differences (model - DEM) / DEM, the slope d ln P_b / d ln H between the
-    two largest DEM H, and the targets (|difference| <= 20 % at H >= 50, slope >= 1.8);
+    two largest DEM H, the targets (|difference| <= 20 % at H >= 50, slope >= 1.8), and the
+    sweep's starting phi beside the SM1 runs' phi_bulk at J_i and the preparations' (H >= 50);
+    with the paper tier's own fit, both model columns get a band: the 16th-84th percentiles of
+    the model re-run on --band N bootstrap resamples of the fit (DIR/sm1_steady_bootstrap.txt,
+    tools/plot_steady.py; gamma0 and A held), and the count of H where the DEM's mean +- sd
+    meets it;
   - Fig 3b: DEM and model 0+ profiles P_p/P_rep at y/H = 0.25, 0.5, 0.75 (fig3.dem_profile);
   - Fig 3c: DEM P_b(0+)/P_rep per (H, J_f) beside the model (DIR/model_fig3c.h5), the model
     started at the DEM's phi_bulk at the step, and the constant-volume value;
@@ -40,6 +48,8 @@ import subprocess
 import sys
 import tempfile
 
+import itertools
+
 import h5py
 import numpy as np
 
@@ -49,6 +59,7 @@ import fig3 as F3  # noqa: E402
 import plot_model as PM  # noqa: E402
 
 PAPER = dict(S.WC_PAPER)
+MODEL_RUNS = itertools.count()  # names of the model runs' files in the temporary directory
 FLOW_KEYS = (("frictionless", (("phi0", "φ0"), ("k0", "k0"), ("beta0", "β0"))),
              ("frictional", (("phi1", "φ1"), ("k1", "k1"), ("beta1", "β1"))))
 
@@ -117,7 +128,54 @@ def flowrule_section(args, d):
         rows.append(["%s: %s" % (branch, ", ".join(n for _, n in keys)), ours, paper])
     rows.append(["A (f = exp(−A/P̂))", fmt(v.get("A", (np.nan,))[0]), fmt(PAPER["A"])])
     lines += table(["", "ours", "paper (SM2)"], rows) + [""]
+    if made_here:
+        lines += flowrule_residuals(os.path.join(d, "sm1_steady_fit.txt"), v)
     return lines
+
+
+def read_steady_table(path):
+    """Per-run rows {branch, J, phi, mu} and the fit's J limit per branch of PREFIX_fit.txt."""
+    rows, jmax = [], {}
+    with open(path) as fh:
+        head = None
+        for line in fh:
+            if line.startswith("# file "):
+                head = line[2:].split()
+            elif ".n_runs" in line and "(J <=" in line:
+                jmax[line.split(".", 1)[0]] = float(line.split("(J <=", 1)[1].split(")")[0])
+            elif head and line.strip() and not line.startswith("#") and "=" not in line:
+                c = dict(zip(head, line.split()))
+                rows.append(dict(branch=c["branch"], J=float(c["J"]), phi=float(c["phi"]),
+                                 mu=float(c["mu"])))
+    return rows, jmax
+
+
+def flowrule_residuals(path, v):
+    """The fitted laws against the runs' means per (branch, J): how well the form fits."""
+    if not os.path.isfile(path):
+        return []
+    runs, jmax = read_steady_table(path)
+    out = []
+    for branch, i in (("frictionless", "0"), ("frictional", "1")):
+        keys = ("phi" + i, "k" + i, "beta" + i, "mu_J" + i, "mu_k" + i, "mu_alpha" + i)
+        if not all(k in v for k in keys):
+            continue
+        pj, k, b, mj, mk, ma = (v[q][0] for q in keys)
+        for J in sorted({r["J"] for r in runs if r["branch"] == branch}):
+            g = [r for r in runs if r["branch"] == branch and r["J"] == J]
+            ph, mu = np.array([r["phi"] for r in g]), np.array([r["mu"] for r in g])
+            fp, fm = pj - k * J ** b, mj + mk * J ** ma
+            sd = "%.4f" % ph.std(ddof=1) if len(g) > 1 else "—"
+            out.append([branch, fmt(J), "%d" % len(g), "%.4f ± %s" % (ph.mean(), sd),
+                        "%.4f" % fp, "%+.4f" % (fp - ph.mean()), fmt(mu.mean()), fmt(fm),
+                        pct(rel(fm, mu.mean())),
+                        "yes" if J <= jmax.get(branch, np.inf) * (1 + 1e-9) else "no"])
+    if not out:
+        return []
+    return (["The fitted laws against the runs (`%s`): mean φ_bulk (± standard deviation over"
+             " the seeds) and μ per J, the law's value there and law − runs:" % path, ""]
+            + table(["branch", "J", "runs", "φ_bulk runs", "φ law", "law − runs", "μ runs",
+                     "μ law", "law − runs", "in the fit"], out) + [""])
 
 
 def gamma0_section(d, sweep):
@@ -185,30 +243,38 @@ class ModelAtPhi:
     gamma0 / flow rules of a sweep file, one H (and the sweep's J_f for kind J_f), run with the
     shearjam binary into a temporary directory; results cached by (H, phi)."""
 
-    def __init__(self, args, sweep, config, kind, tmp):
+    def __init__(self, args, sweep, config, kind, tmp, extra=()):
         self.ok = sweep is not None and os.path.isfile(config) and os.access(args.bin, os.X_OK)
         self.args, self.sweep, self.config, self.kind, self.tmp = args, sweep, config, kind, tmp
+        self.extra = list(extra)  # further --set pairs after the sweep's (e.g. other fit values)
         self.cache = {}
 
     def sets(self):
         at, fl = self.sweep["attrs"], S.as_str(self.sweep["params"].get("flowrules", ""))
         out = ["--set", "gamma0=%.17g" % float(at.get("gamma0", np.nan))]
-        return out + (["--set", "flowrules=" + fl] if fl else [])
+        return out + (["--set", "flowrules=" + fl] if fl else []) + self.extra
+
+    def run(self, sweep_args):
+        """The model with the sweep's settings and sweep_args: the sweep file's dict, or None."""
+        out = os.path.join(self.tmp, "model_%d.h5" % next(MODEL_RUNS))
+        cmd = [self.args.bin, "model", self.config] + self.sets() + sweep_args + \
+            ["--set", "output=" + out]
+        r = subprocess.run(cmd, capture_output=True, text=True)
+        if r.returncode != 0:
+            print("report.py: %s: %s" % (" ".join(cmd), r.stderr.strip()), file=sys.stderr)
+            return None
+        sw = F3.read_sweep(out)
+        os.remove(out)
+        return sw
 
     def __call__(self, h, phi, jf=None):
         if not self.ok or not np.isfinite(phi):
             return np.nan
         key = (round(h, 6), round(phi, 5))
         if key not in self.cache:
-            out = os.path.join(self.tmp, "phi_%d.h5" % len(self.cache))
             sw = (["--sweep", "H", "--set", "sweep_H=%g" % h] if self.kind == "H" else
                   ["--sweep", "Jf", "--set", "sweep_H_J_f=%g" % h])
-            cmd = [self.args.bin, "model", self.config] + self.sets() + sw + \
-                ["--set", "phi_init=%.6f" % phi, "--set", "output=" + out]
-            r = subprocess.run(cmd, capture_output=True, text=True)
-            self.cache[key] = F3.read_sweep(out) if r.returncode == 0 else None
-            if r.returncode != 0:
-                print("report.py: %s: %s" % (" ".join(cmd), r.stderr.strip()), file=sys.stderr)
+            self.cache[key] = self.run(sw + ["--set", "phi_init=%.6f" % phi])
         sw = self.cache[key]
         if sw is None:
             return np.nan
@@ -218,7 +284,66 @@ class ModelAtPhi:
                                       np.log(sw["frictional"]["Pb"][0] / sw["P_rep"]))))
 
 
-def fig3a_section(dems, sweep, at_phi=None):
+def read_bootstrap(path, n):
+    """The first n resamples of plot_steady.py's PREFIX_bootstrap.txt: a list of {key: value}
+    (the model's flow-rule keys); [] without the file."""
+    if n <= 0 or not os.path.isfile(path):
+        return []
+    with open(path) as fh:
+        rows = [ln.split() for ln in fh if ln.strip() and not ln.startswith("#")]
+    if not rows:
+        return []
+    return [dict(zip(rows[0], map(float, r))) for r in rows[1:n + 1]]
+
+
+class FitBand:
+    """The model's P_b(0+)/P_rep under the flow-rule fit's uncertainty: the model re-run on each
+    bootstrap resample of the fits (read_bootstrap), γ0 and A held at the sweep's; the 16th and
+    84th percentiles over the resamples."""
+
+    def __init__(self, at_phi, rows):
+        self.models = [ModelAtPhi(at_phi.args, at_phi.sweep, at_phi.config, at_phi.kind,
+                                  at_phi.tmp, [x for k, v in r.items()
+                                               for x in ("--set", "%s=%.9g" % (k, v))])
+                       for r in rows] if at_phi is not None and at_phi.ok else []
+        self.sweeps = None
+
+    def __len__(self):
+        return len(self.models)
+
+    @staticmethod
+    def percentiles(v):
+        v = np.asarray([x for x in v if np.isfinite(x)], float)
+        return tuple(np.percentile(v, (16, 84))) if len(v) >= 3 else (np.nan, np.nan)
+
+    def from_rule(self, h, branch="frictional"):
+        """The band of the sweep's column (the flow rule's φ at J_i), one full sweep a resample."""
+        if self.sweeps is None:
+            self.sweeps = [m.run(["--sweep", "H"]) for m in self.models]
+        return self.percentiles([model_at(sw, branch, h) for sw in self.sweeps])
+
+    def at_phi(self, h, phi):
+        return self.percentiles([m(h, phi) for m in self.models])
+
+
+def band_cell(band):
+    return "—" if not np.isfinite(band[0]) else "%s–%s" % (fmt(band[0]), fmt(band[1]))
+
+
+def overlaps(mean, sd, band):
+    """Whether the DEM's mean ± sd (sd = 0 for one seed) meets the model's band."""
+    sd = sd if np.isfinite(sd) else 0.0
+    return bool(np.isfinite(band[0]) and mean + sd >= band[0] and mean - sd <= band[1])
+
+
+def start_phi(sweep, branch="frictional"):
+    """The model sweep's starting φ: the 0⁺ profile's mean (φ has not moved at 0⁺)."""
+    cases = (sweep or {}).get(branch, {}).get("cases", {})
+    phis = [np.mean(c["phi"]) for c in cases.values() if c.get("phi") is not None]
+    return float(np.median(phis)) if phis else np.nan
+
+
+def fig3a_section(dems, sweep, at_phi=None, steady_path=None, band=None):
     lines = ["## Fig 3a: P_b(0⁺)/P_rep versus H/a", ""]
     if sweep is None:
         return lines + ["No model sweep (model_fig3.h5).", ""]
@@ -231,14 +356,16 @@ def fig3a_section(dems, sweep, at_phi=None):
                  " runs ended it steady (docs/physics.md §8), and over its last window the mean"
                  " φ_bulk and the range of P_b/P_ext over the seeds. A seed whose preparation"
                  " stopped unsteady at its cap is left out where another seed of its H ended"
-                 " steady (named in the cell)."
-                 % (fmt(a.get("P_hat")), fmt(a.get("J_i")), fmt(a.get("J_f"))))
+                 " steady (named in the cell). Band: the 16th–84th percentiles of the model"
+                 " re-run on %s bootstrap resamples of the flow-rule fit (γ0 and A held)."
+                 % (fmt(a.get("P_hat")), fmt(a.get("J_i")), fmt(a.get("J_f")),
+                    len(band) if band else "no"))
     lines.append("")
     kept, left = F3.split_unsteady(F3._matching(dems, sweep, ("P_hat", "J_i", "J_f")))
     groups = F3.group_dems(kept)
     Hs = sorted({k[0] for k in groups})
     rows, fr_pts, unsteady = [], [], []
-    ok20, ok20p = [], []
+    ok20, ok20p, inb, inbp = [], [], [], []
     for h in Hs:
         fr = [g for k, g in groups.items() if k[0] == h and k[1] > 0]
         fl = [g for k, g in groups.items() if k[0] == h and k[1] == 0]
@@ -256,26 +383,31 @@ def fig3a_section(dems, sweep, at_phi=None):
                                                                   x["phi"], x["pb"])
                     for r, x in zip(lo, q))
             mp = at_phi(h, phi) if at_phi is not None else np.nan
+            bf = band.from_rule(h) if band else (np.nan, np.nan)
+            bp = band.at_phi(h, phi) if band else (np.nan, np.nan)
             row += ["%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]), kn_cell(g["runs"]),
-                    cell, fmt(mf),
-                    pct(rel(mf, g["mean"])), fmt(mp), pct(rel(mp, g["mean"]))]
+                    cell, fmt(mf), band_cell(bf),
+                    pct(rel(mf, g["mean"])), fmt(mp), band_cell(bp), pct(rel(mp, g["mean"]))]
             fr_pts.append((h, g["mean"], mf, mp))
             if not steady:
                 unsteady.append(fmt(h))
             if h >= 50:
                 ok20.append(abs(rel(mf, g["mean"])) <= 0.2)
                 ok20p.append(abs(rel(mp, g["mean"])) <= 0.2)
+                if band:
+                    inb.append(overlaps(g["mean"], g["sd"], bf))
+                    inbp.append(overlaps(g["mean"], g["sd"], bp))
         else:
-            row += ["—", "—", "—", fmt(mf), "—", "—", "—"]
+            row += ["—", "—", "—", fmt(mf), "—", "—", "—", "—", "—"]
         g = fl[0] if fl else None
         row += (["%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]), fmt(ml),
                  pct(rel(ml, g["mean"]))] if g is not None else ["—", fmt(ml), "—"])
         rows.append(row)
     if not rows:
         return lines + ["No DEM runs matching the sweep.", ""]
-    lines += table(["H/a", "DEM μ_p > 0", "k_n", "preparation", "model (flow rule)", "difference",
-                    "model (DEM φ)", "difference", "DEM μ_p = 0", "model frictionless",
-                    "difference"], rows)
+    lines += table(["H/a", "DEM μ_p > 0", "k_n", "preparation", "model (flow rule)", "band",
+                    "difference", "model (DEM φ)", "band", "difference", "DEM μ_p = 0",
+                    "model frictionless", "difference"], rows)
     lines.append("")
 
     def slope(y1, y2, h1, h2):
@@ -292,9 +424,28 @@ def fig3a_section(dems, sweep, at_phi=None):
         lines.append("Model within 20 %% of the DEM at %d of %d H ≥ 50 from the flow rule's φ, at"
                      " %d of %d from the DEM's φ_bulk (target: all)."
                      % (sum(ok20), len(ok20), sum(ok20p), len(ok20p)))
+    if inb:
+        lines.append("The DEM's mean ± sd meets the model's band at %d of %d H ≥ 50 from the flow"
+                     " rule's φ, at %d of %d from the DEM's φ_bulk."
+                     % (sum(inb), len(inb), sum(inbp), len(inbp)))
     if unsteady:
         lines.append("Not every preparation ended steady at H/a = %s: those points are of layers"
                      " still compacting or dilating." % ", ".join(unsteady))
+    # where the two model columns part: the starting φ of the sweep against the measured ones
+    phis = [x["phi"] for k, g in groups.items() if k[0] >= 50 for r in g["runs"]
+            for x in [r.get("prep")] if x and np.isfinite(x.get("phi", np.nan))]
+    sm1 = []
+    if steady_path and os.path.isfile(steady_path):
+        sm1 = [r["phi"] for r in read_steady_table(steady_path)[0]
+               if r["branch"] == "frictionless" and F3._close(r["J"], float(a.get("J_i")), 1e-6)]
+    if np.isfinite(start_phi(sweep)):
+        lines.append("Starting φ: the sweep (flow rule at J_i) %.4f; the SM1 runs at J_i%s; the"
+                     " preparations' φ_bulk at H/a ≥ 50 %s."
+                     % (start_phi(sweep),
+                        (" (frictionless, %d) %.4f" % (len(sm1), np.mean(sm1))) if sm1
+                        else ": none",
+                        ("%.4f–%.4f (%d runs)" % (min(phis), max(phis), len(phis))) if phis
+                        else "—"))
     lines.append("")
     return lines
 
@@ -583,6 +734,9 @@ def main(argv):
     ap.add_argument("--fig3c-config", default="configs/model_fig3c.ini")
     ap.add_argument("--dem-window", type=float, default=0.5)
     ap.add_argument("--out", default=None)
+    ap.add_argument("--band", type=int, default=40,
+                    help="bootstrap resamples of the flow-rule fit for the model's band in Fig 3a"
+                         " (DIR/sm1_steady_bootstrap.txt; 0: no band)")
     a = ap.parse_args(argv)
     d = a.dir.rstrip("/")
     if not os.path.isdir(d):
@@ -619,7 +773,11 @@ def main(argv):
     lines += flowrule_section(a, d)
     lines += gamma0_section(d, sH)
     with tempfile.TemporaryDirectory() as tmp:
-        lines += fig3a_section(dem3a, sH, ModelAtPhi(a, sH, a.fig3_config, "H", tmp))
+        at3a = ModelAtPhi(a, sH, a.fig3_config, "H", tmp)
+        rows = read_bootstrap(os.path.join(d, "sm1_steady_bootstrap.txt"), a.band) \
+            if os.path.isfile(os.path.join(d, "flowrules_fit.ini")) else []
+        lines += fig3a_section(dem3a, sH, at3a, os.path.join(d, "sm1_steady_fit.txt"),
+                               FitBand(at3a, rows) if rows else None)
         lines += fig3b_section(dem3a, sH)
         lines += fig3c_section(dem3c, sJ, ModelAtPhi(a, sJ, a.fig3c_config, "J_f", tmp))
     lines += transient_section(a, d, sH)
