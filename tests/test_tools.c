@@ -2,8 +2,9 @@
  * transient, Lees–Edwards steady, model, walls solve), including 42 deliberately broken files the
  * checker must reject (tools/h5schema.py smoke); the MDAnalysis view (tools/check_mdanalysis.py);
  * the LF_DEM export and its round trip through system.init (tools/to_lfdem.py); job lists; the
- * gamma0 calibration recovering a known gamma0 (tools/calibrate_gamma0.py --selftest). Run
- * from the repository root. */
+ * gamma0 calibration recovering a known gamma0 (tools/calibrate_gamma0.py --selftest); the
+ * flow-rule fits and their bootstrap file (tools/plot_steady.py --selftest). Run from the
+ * repository root. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -41,6 +42,18 @@ static void test_calibrate_gamma0(void **state)
     (void)state;
     assert_int_equal(system("mkdir -p build/testout/tools && /usr/bin/python3 tools/calibrate_gamma0.py "
                             "--selftest build/testout/tools > build/testout/tools/cal_selftest.log 2>&1"),
+                     0);
+}
+
+/* flow-rule fits and their bootstrap file (tools/plot_steady.py --selftest): on laws with seeded
+ * noise the point fits return the laws within 3 bootstrap sd, and the resample file (what the
+ * report's model band runs on) holds every resample, both branches' laws of one resample a line */
+static void test_plot_steady_bootstrap(void **state)
+{
+    (void)state;
+    assert_int_equal(system("mkdir -p build/testout/tools && /usr/bin/python3 tools/plot_steady.py "
+                            "--selftest build/testout/tools > build/testout/tools/steady_selftest.log "
+                            "2>&1"),
                      0);
 }
 
@@ -259,6 +272,7 @@ int main(void)
     const struct CMUnitTest tests[] = {cmocka_unit_test(test_tools_smoke),
                                        cmocka_unit_test(test_model_files_layout),
                                        cmocka_unit_test(test_calibrate_gamma0),
+                                       cmocka_unit_test(test_plot_steady_bootstrap),
                                        cmocka_unit_test(test_solve_files_layout),
                                        cmocka_unit_test(test_mdanalysis_view),
                                        cmocka_unit_test(test_lfdem_roundtrip),

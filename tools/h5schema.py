@@ -1015,8 +1015,10 @@ def smoke(outdir):
     defect self-test passes), plot_run / movie / plot_steady write non-empty PNGs for walls
     transient (DEM with prep and particles), Lees-Edwards steady and model files, and the
     steady fit recovers the flow-rule parameters the synthetic runs were made with (SM2 values,
-    0.2 % noise): |phi_J error| < 0.003, |k error| < 0.03, |beta error| < 0.03, |A - 4.5| < 0.1.
-    Returns 0 when everything passes, 1 otherwise."""
+    0.2 % noise): |phi_J error| < 0.003, |k error| < 0.03, |beta error| < 0.03, |A - 4.5| < 0.1;
+    with the binary built, fig3.py and report.py on synthetic Fig 3a transients, the report with
+    a fit of its own directory (its residual table, the model's band from the fit's bootstrap
+    resamples, the starting phi). Returns 0 when everything passes, 1 otherwise."""
     import os
     import re
     import subprocess
@@ -1119,7 +1121,13 @@ def smoke(outdir):
                 ["--out", os.path.join(fdir, "fig3")])
             for part in ("fig3a", "fig3b"):
                 exists(os.path.join(fdir, "fig3_%s.png" % part))
-            run([tool("report.py"), fdir, "--bin", binary])
+            # the paper tier's own fit beside the runs: the report's residual table and the
+            # model's band from the fit's bootstrap resamples
+            run([tool("plot_steady.py")] + steady + [os.path.join(fdir, "sm1_steady"),
+                                                     "--write-ini",
+                                                     os.path.join(fdir, "flowrules_fit.ini"),
+                                                     "--bootstrap", "20"])
+            run([tool("report.py"), fdir, "--bin", binary, "--band", "5"])
             try:
                 rep = open(os.path.join(fdir, "report.md")).read()
                 # each H row: the 2-seed mean with its spread and count, the step's springs,
@@ -1128,8 +1136,9 @@ def smoke(outdir):
                 # mu_p = 0
                 num, dif = r"[0-9.e+]+", r"[+-][0-9]+ %%"  # formatted twice
                 prep = r"fill 0\.78; steady %s; φ_bulk 0\.8[0-9]{3}; P_b/P_ext [0-9.]+–[0-9.]+"
-                row = r"^\| %%s \| %s ± %%s \(%%d\) \| %s \| %s%%s \| %s \| %s \| %s \| %s \| " % (
-                    num, num, prep, num, dif, num, dif)
+                band = r"[0-9.e+]+–[0-9.e+]+"
+                row = (r"^\| %%s \| %s ± %%s \(%%d\) \| %s \| %s%%s \| %s \| %s \| %s \|"
+                       r" %s \| %s \| %s \| " % (num, num, prep, num, band, dif, num, band, dif))
                 left = r"; left out, unsteady: P_b\(0⁺\) %s \(φ_bulk 0\.8[0-9]{3}, P_b/P_ext [0-9.]+\)" % num
                 for pat in (row % ("30", num, 2, "2/2", "") + r"[0-9.e+]+ ± — \(1\) \|",
                             row % ("60", "—", 1, "1/1", left) + r"— \|",
@@ -1137,6 +1146,12 @@ def smoke(outdir):
                             r"^Slope d ln P_b / d ln H between H/a = 60 and 120: DEM [0-9.-]+, "
                             r"model \(flow rule\) [0-9.-]+, model \(DEM φ\) [0-9.-]+",
                             r"^Not every preparation ended steady at H/a = 120:",
+                            r"^The DEM's mean ± sd meets the model's band at [0-3] of 2 H ≥ 50",
+                            r"^Starting φ: the sweep \(flow rule at J_i\) 0\.8[0-9]{3}; the SM1"
+                            r" runs at J_i \(frictionless, 1\) 0\.8[0-9]{3}; the preparations'"
+                            r" φ_bulk at H/a ≥ 50 0\.8[0-9]{3}–0\.8[0-9]{3} \(3 runs\)",
+                            r"^\| frictional \| 0\.01 \| 1 \| 0\.[0-9]{4} ± — \| 0\.[0-9]{4} \|"
+                            r" [+-]0\.[0-9]{4} \| [0-9.]+ \| [0-9.]+ \| [+-][0-9]+ % \| yes \|",
                             r"^\| 30 \| 2 \| [0-9.e+]+ / [0-9.e+]+ \|",
                             r"^## Contact stiffness\n\nNo stiffness ladder"):
                     ok = re.search(pat, rep, re.M) is not None

@@ -3,6 +3,7 @@
 
 usage: plot_steady.py FILE.h5 [FILE.h5 ...] PREFIX [--from FRACTION] [--frictionless-max X]
                       [--frictional-min Y] [--no-paper] [--write-ini FILE] [--bootstrap N]
+       plot_steady.py --selftest DIR   (the fits and the bootstrap file on synthetic laws)
 
 For each run the series are averaged over strains >= steady_from * strain_end (/parameters;
 --from overrides the fraction); error bars are standard errors of 5 block means. The viscous
@@ -291,8 +292,57 @@ def write_ini(path, fits_phi, fits_mu, A_ff, nA, errs, files, argv):
     return keys
 
 
+def selftest(outdir, n=200):
+    """Both branches' laws (the paper's phi laws, mu laws of README "Measured") sampled at the SM1
+    grid's J, 3 seeded "runs" each with noise 1e-3 in phi and 1 % in mu: the point fits must return
+    the laws' parameters within 3 bootstrap standard deviations, and PREFIX_bootstrap.txt must hold
+    one line a resample with every fit, its columns the model's keys, each line pairing resample r
+    of both branches. Returns 0 when all hold (tests/test_tools.c)."""
+    rng = np.random.default_rng(7)
+    truth = {"frictionless": ((0.843, 0.55, 0.50), (0.080, 4.2, 0.45)),
+             "frictional": ((0.809, 0.68, 0.44), (0.22, 4.9, 0.47))}
+    grid = {"frictionless": (1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2),
+            "frictional": (1e-4, 3e-4, 1e-3, 2e-3, 5e-3, 1e-2)}
+    samples, bad = {}, 0
+    for b, ((pj, pk, pb), (mj, mk, mb)) in truth.items():
+        qs = [dict(J=J, phi=pj - pk * J ** pb + 1e-3 * rng.standard_normal(),
+                   mu=(mj + mk * J ** mb) * (1 + 0.01 * rng.standard_normal()))
+              for J in grid[b] for _ in range(3)]
+        samples[b] = bootstrap_fits(qs, n)
+        for key, sign, want in (("phi", +1, (pj, pk, pb)), ("mu", -1, (mj, mk, mb))):
+            f = fit_offset_power([q["J"] for q in qs], [q[key] for q in qs], sign)
+            sd = bootstrap_sd(samples[b], key)
+            ok = f is not None and sd is not None and all(
+                abs(g - w) <= 3 * e for g, w, e in zip((f["y_J"], f["k"], f["beta"]), want, sd))
+            print("selftest %s %s: fit %s, true %s, bootstrap sd %s: %s"
+                  % (b, key, "none" if f is None else "%.4g %.4g %.4g" % (f["y_J"], f["k"], f["beta"]),
+                     "%g %g %g" % want, "none" if sd is None else "%.2g %.2g %.2g" % sd,
+                     "ok" if ok else "FAILED"))
+            bad += not ok
+    path = os.path.join(outdir, "steady_selftest_bootstrap.txt")
+    nrow = write_bootstrap(path, samples)
+    with open(path) as fh:
+        lines = [ln.split() for ln in fh if not ln.startswith("#")]
+    cols = [k for _, kphi, kmu in BRANCH_KEYS for k in kphi + kmu]
+    full = [r for r in range(n) if all(samples[b][r]["phi"] and samples[b][r]["mu"]
+                                       for b in samples)]
+    ok = lines[0] == cols and nrow == len(lines) - 1 == len(full) and nrow >= 0.9 * n
+    for row, r in zip(lines[1:], full):
+        want = [samples[b][r][key][x] for b, _, _ in BRANCH_KEYS for key in ("phi", "mu")
+                for x in ("y_J", "k", "beta")]
+        ok = ok and all(abs(float(v) - w) <= 1e-5 * max(abs(w), 1e-3) for v, w in zip(row, want))
+    print("selftest bootstrap file: %d lines of %d resamples, columns %s: %s"
+          % (nrow, n, " ".join(lines[0]), "ok" if ok else "FAILED"))
+    return 1 if bad or not ok else 0
+
+
 def main(argv):
     import argparse
+    if argv[:1] == ["--selftest"]:
+        if len(argv) != 2:
+            print("usage: plot_steady.py --selftest DIR", file=sys.stderr)
+            return 2
+        return selftest(argv[1])
     ap = argparse.ArgumentParser(description="Steady flow rules mu(J), phi(J) (SM Fig. 1).")
     ap.add_argument("files", nargs="+", help="FILE.h5 [FILE.h5 ...] PREFIX")
     ap.add_argument("--from", dest="frac", type=float, default=None,
