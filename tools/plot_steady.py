@@ -30,10 +30,11 @@ it differs), c: frictional fraction vs P_hat) and PREFIX_fit.txt (per-run table 
 phi_bulk | phi telling which area fraction the fit used, phi_gap, and "key = value" fit lines,
 with the paper's values for comparison; parameter uncertainties are bootstrap standard
 deviations over the runs, --bootstrap N resamples; PREFIX_bootstrap.txt holds the resamples'
-fitted laws, one line each, for propagating the fits through the model). --write-ini FILE writes the fits as a [model]
-INI (phi0 k0 beta0 mu_J0 mu_k0 mu_alpha0 from the frictionless branch, phi1 ... mu_alpha1 from
-the frictional one, A), with the source runs in its header: `shearjam model CONFIG --set
-flowrules=FILE` (or flowrules = FILE in CONFIG's [model]) runs the model on them.
+fitted laws, one line each, for propagating the fits through the model). --write-ini FILE
+writes the fits as a [model] INI (phi0 k0 beta0 mu_J0 mu_k0 mu_alpha0 from the frictionless
+branch, phi1 ... mu_alpha1 from the frictional one, A), with the source runs in its header:
+`shearjam model CONFIG --set flowrules=FILE` (or flowrules = FILE in CONFIG's [model]) runs the
+model on them.
 """
 import math
 import os
@@ -295,9 +296,10 @@ def write_ini(path, fits_phi, fits_mu, A_ff, nA, errs, files, argv):
 def selftest(outdir, n=200):
     """Both branches' laws (the paper's phi laws, mu laws of README "Measured") sampled at the SM1
     grid's J, 3 seeded "runs" each with noise 1e-3 in phi and 1 % in mu: the point fits must return
-    the laws' parameters within 3 bootstrap standard deviations, and PREFIX_bootstrap.txt must hold
-    one line a resample with every fit, its columns the model's keys, each line pairing resample r
-    of both branches. Returns 0 when all hold (tests/test_tools.c)."""
+    the laws' parameters within 3 bootstrap standard deviations, and the bootstrap file
+    (write_bootstrap, in DIR) must hold one line a resample with every fit, its columns the
+    model's keys, each line pairing resample r of both branches. Returns 0 when all hold
+    (tests/test_tools.c)."""
     rng = np.random.default_rng(7)
     truth = {"frictionless": ((0.843, 0.55, 0.50), (0.080, 4.2, 0.45)),
              "frictional": ((0.809, 0.68, 0.44), (0.22, 4.9, 0.47))}
@@ -314,10 +316,10 @@ def selftest(outdir, n=200):
             sd = bootstrap_sd(samples[b], key)
             ok = f is not None and sd is not None and all(
                 abs(g - w) <= 3 * e for g, w, e in zip((f["y_J"], f["k"], f["beta"]), want, sd))
+            got = "none" if f is None else "%.4g %.4g %.4g" % (f["y_J"], f["k"], f["beta"])
             print("selftest %s %s: fit %s, true %s, bootstrap sd %s: %s"
-                  % (b, key, "none" if f is None else "%.4g %.4g %.4g" % (f["y_J"], f["k"], f["beta"]),
-                     "%g %g %g" % want, "none" if sd is None else "%.2g %.2g %.2g" % sd,
-                     "ok" if ok else "FAILED"))
+                  % (b, key, got, "%g %g %g" % want,
+                     "none" if sd is None else "%.2g %.2g %.2g" % sd, "ok" if ok else "FAILED"))
             bad += not ok
     path = os.path.join(outdir, "steady_selftest_bootstrap.txt")
     nrow = write_bootstrap(path, samples)

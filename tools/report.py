@@ -41,14 +41,13 @@ when DIR does not exist.
 import argparse
 import datetime
 import glob
+import itertools
 import math
 import os
 import platform
 import subprocess
 import sys
 import tempfile
-
-import itertools
 
 import h5py
 import numpy as np
