@@ -74,7 +74,7 @@ def rel(model, dem):
 
 
 def pct(v):
-    return "—" if not np.isfinite(v) else "%+.0f %%" % (100 * v)
+    return "—" if not np.isfinite(v) else "%+.0f %%" % (round(100 * v) + 0.0)  # no "-0 %"
 
 
 def table(head, rows):
@@ -166,7 +166,8 @@ def flowrule_residuals(path, v):
             fp, fm = pj - k * J ** b, mj + mk * J ** ma
             sd = "%.4f" % ph.std(ddof=1) if len(g) > 1 else "—"
             out.append([branch, fmt(J), "%d" % len(g), "%.4f ± %s" % (ph.mean(), sd),
-                        "%.4f" % fp, "%+.4f" % (fp - ph.mean()), fmt(mu.mean()), fmt(fm),
+                        "%.4f" % fp, "%+.4f" % (round(fp - ph.mean(), 4) + 0.0),  # no "-0.0000"
+                        fmt(mu.mean()), fmt(fm),
                         pct(rel(fm, mu.mean())),
                         "yes" if J <= jmax.get(branch, np.inf) * (1 + 1e-9) else "no"])
     if not out:
