@@ -56,6 +56,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import h5schema as S  # noqa: E402
 import fig3 as F3  # noqa: E402
 import plot_model as PM  # noqa: E402
+import plot_steady as PS  # noqa: E402
 
 PAPER = dict(S.WC_PAPER)
 MODEL_RUNS = itertools.count()  # names of the model runs' files in the temporary directory
@@ -106,7 +107,7 @@ def read_ini(path):
     return vals
 
 
-def flowrule_section(args, d):
+def flowrule_section(args, d, steady):
     path = os.path.join(d, "flowrules_fit.ini")
     made_here = os.path.isfile(path)
     if not made_here:
@@ -128,13 +129,16 @@ def flowrule_section(args, d):
     rows.append(["A (f = exp(−A/P̂))", fmt(v.get("A", (np.nan,))[0]), fmt(PAPER["A"])])
     lines += table(["", "ours", "paper (SM2)"], rows) + [""]
     if made_here:
-        lines += flowrule_residuals(os.path.join(d, "sm1_steady_fit.txt"), v)
+        lines += flowrule_residuals(steady, v)
     return lines
 
 
 def read_steady_table(path):
-    """Per-run rows {branch, J, phi, mu} and the fit's J limit per branch of PREFIX_fit.txt."""
+    """Per-run rows {branch, J, phi, mu} and the fit's J limit per branch of plot_steady.py's
+    PREFIX_fit.txt, and the path: (rows, jmax, path); no rows without the file."""
     rows, jmax = [], {}
+    if not os.path.isfile(path):
+        return rows, jmax, path
     with open(path) as fh:
         head = None
         for line in fh:
@@ -146,17 +150,16 @@ def read_steady_table(path):
                 c = dict(zip(head, line.split()))
                 rows.append(dict(branch=c["branch"], J=float(c["J"]), phi=float(c["phi"]),
                                  mu=float(c["mu"])))
-    return rows, jmax
+    return rows, jmax, path
 
 
-def flowrule_residuals(path, v):
-    """The fitted laws against the runs' means per (branch, J): how well the form fits."""
-    if not os.path.isfile(path):
-        return []
-    runs, jmax = read_steady_table(path)
+def flowrule_residuals(steady, v):
+    """The fitted laws against the runs' means per (branch, J) of read_steady_table: how well
+    the form fits."""
+    runs, jmax, path = steady
     out = []
-    for branch, i in (("frictionless", "0"), ("frictional", "1")):
-        keys = ("phi" + i, "k" + i, "beta" + i, "mu_J" + i, "mu_k" + i, "mu_alpha" + i)
+    for branch, kphi, kmu in PS.BRANCH_KEYS:
+        keys = kphi + kmu
         if not all(k in v for k in keys):
             continue
         pj, k, b, mj, mk, ma = (v[q][0] for q in keys)
@@ -343,7 +346,7 @@ def start_phi(sweep, branch="frictional"):
     return float(np.median(phis)) if phis else np.nan
 
 
-def fig3a_section(dems, sweep, at_phi=None, steady_path=None, band=None):
+def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
     lines = ["## Fig 3a: P_b(0⁺)/P_rep versus H/a", ""]
     if sweep is None:
         return lines + ["No model sweep (model_fig3.h5).", ""]
@@ -434,10 +437,8 @@ def fig3a_section(dems, sweep, at_phi=None, steady_path=None, band=None):
     # where the two model columns part: the starting φ of the sweep against the measured ones
     phis = [x["phi"] for k, g in groups.items() if k[0] >= 50 for r in g["runs"]
             for x in [r.get("prep")] if x and np.isfinite(x.get("phi", np.nan))]
-    sm1 = []
-    if steady_path and os.path.isfile(steady_path):
-        sm1 = [r["phi"] for r in read_steady_table(steady_path)[0]
-               if r["branch"] == "frictionless" and F3._close(r["J"], float(a.get("J_i")), 1e-6)]
+    sm1 = [r["phi"] for r in sm1_runs
+           if r["branch"] == "frictionless" and F3._close(r["J"], float(a.get("J_i")), 1e-6)]
     if np.isfinite(start_phi(sweep)):
         lines.append("Starting φ: the sweep (flow rule at J_i) %.4f; the SM1 runs at J_i%s; the"
                      " preparations' φ_bulk at H/a ≥ 50 %s."
@@ -770,14 +771,14 @@ def main(argv):
              "Written %s by tools/report.py from `%s` (%s); git %s; %s, %d cores (%s)."
              % (datetime.date.today().isoformat(), d, tier or "no job list", git, platform.node(),
                 os.cpu_count() or 0, cpu), ""]
-    lines += flowrule_section(a, d)
+    steady = read_steady_table(os.path.join(d, "sm1_steady_fit.txt"))
+    lines += flowrule_section(a, d, steady)
     lines += gamma0_section(d, sH)
     with tempfile.TemporaryDirectory() as tmp:
         at3a = ModelAtPhi(a, sH, a.fig3_config, "H", tmp)
         rows = read_bootstrap(os.path.join(d, "sm1_steady_bootstrap.txt"), a.band) \
             if os.path.isfile(os.path.join(d, "flowrules_fit.ini")) else []
-        lines += fig3a_section(dem3a, sH, at3a, os.path.join(d, "sm1_steady_fit.txt"),
-                               FitBand(at3a, rows) if rows else None)
+        lines += fig3a_section(dem3a, sH, at3a, steady[0], FitBand(at3a, rows) if rows else None)
         lines += fig3b_section(dem3a, sH)
         lines += fig3c_section(dem3c, sJ, ModelAtPhi(a, sJ, a.fig3c_config, "J_f", tmp))
     lines += transient_section(a, d, sH)
