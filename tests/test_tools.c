@@ -3,8 +3,9 @@
  * checker must reject (tools/h5schema.py smoke); the MDAnalysis view (tools/check_mdanalysis.py);
  * the LF_DEM export and its round trip through system.init (tools/to_lfdem.py); job lists; the
  * gamma0 calibration recovering a known gamma0 (tools/calibrate_gamma0.py --selftest); the
- * flow-rule fits and their bootstrap file (tools/plot_steady.py --selftest). Run from the
- * repository root. */
+ * flow-rule fits and their bootstrap file (tools/plot_steady.py --selftest); the P_b(0+)
+ * estimator on runs cut before and after their peak (tools/pb_early.py --selftest). Run from
+ * the repository root. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -53,6 +54,19 @@ static void test_plot_steady_bootstrap(void **state)
     (void)state;
     assert_int_equal(system("mkdir -p build/testout/tools && /usr/bin/python3 tools/plot_steady.py "
                             "--selftest build/testout/tools > build/testout/tools/steady_selftest.log "
+                            "2>&1"),
+                     0);
+}
+
+/* the DEM P_b(0+) estimator (tools/pb_early.py --selftest): on a synthetic P_b(gamma) with a peak
+ * at strain 0.03 and the runs' output strains, the estimator is the largest complete 5-output
+ * mean (never one padded past the run's end); a run cut while P_b still rises is flagged at_end,
+ * runs cut after the peak are not */
+static void test_pb_early_estimator(void **state)
+{
+    (void)state;
+    assert_int_equal(system("mkdir -p build/testout/tools && /usr/bin/python3 tools/pb_early.py "
+                            "--selftest build/testout/tools > build/testout/tools/pb_selftest.log "
                             "2>&1"),
                      0);
 }
@@ -273,6 +287,7 @@ int main(void)
                                        cmocka_unit_test(test_model_files_layout),
                                        cmocka_unit_test(test_calibrate_gamma0),
                                        cmocka_unit_test(test_plot_steady_bootstrap),
+                                       cmocka_unit_test(test_pb_early_estimator),
                                        cmocka_unit_test(test_solve_files_layout),
                                        cmocka_unit_test(test_mdanalysis_view),
                                        cmocka_unit_test(test_lfdem_roundtrip),

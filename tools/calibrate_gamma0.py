@@ -137,7 +137,7 @@ def interval(cost, x0, c0, grid, cs, lo, hi, iters=30):
 
 
 def read_table(path):
-    """Per-run rows {file: (gamma0, lo, hi, rms)} and the joint gamma0 (nan without one) of a
+    """Per-run rows {file: (gamma0, lo, hi, rms, H0)} and the joint gamma0 (nan without one) of a
     PREFIX.txt; tools/report.py reads the tables through it."""
     rows, joint = {}, math.nan
     with open(path) as fh:
@@ -148,7 +148,7 @@ def read_table(path):
             if w[0] == "gamma0_joint" and len(w) > 2:
                 joint = float(w[2])
             elif w[0].endswith(".h5") and len(w) >= 10:
-                rows[w[0]] = tuple(float(v) for v in w[6:10])
+                rows[w[0]] = tuple(float(v) for v in w[6:10]) + (float(w[1]),)
     return rows, joint
 
 
@@ -181,7 +181,7 @@ def selftest(outdir, gamma0=0.3):
             finally:
                 sys.stdout = old
         rows, joint = read_table(prefix + ".txt") if rc == 0 else ({}, math.nan)
-        g0, lo, hi, rms = rows.get("cal_selftest.h5", (math.nan,) * 4)
+        g0, lo, hi, rms = rows.get("cal_selftest.h5", (math.nan,) * 5)[:4]
         ok = rc == 0 and abs(g0 / gamma0 - 1) < 0.03 and abs(joint / gamma0 - 1) < 0.03 \
             and lo < gamma0 < hi and lo < g0 < hi and hi / lo < 1.5 and rms < 0.02
         print("selftest %s fit: gamma0 %.5g in [%.4g, %.4g], joint %.5g, rms %.2g (true %g): %s"

@@ -148,6 +148,8 @@ def read_dems(paths, window):
         r["prep_steady"] = None if st is None else bool(st)
         g, pb = r["series"].get("strain"), r["series"].get("P_bottom")
         r["i_peak"] = S.pb_peak(g, pb, window)[1] if g is not None and pb is not None else None
+        # the run ended before P_b had visibly peaked: its pb0 is a lower bound
+        r["at_end"] = bool(S.pb_peak_at_end(g, pb, window)) if r["i_peak"] is not None else False
         runs.append(r)
     return runs
 

@@ -1,6 +1,7 @@
 #!/bin/sh
 # Job lists of the Fig 3c DEM points (docs/physics.md §8, §9): walls, P_hat = 0.75, J_i = 1e-3 ->
-# J_f in $JFS, strain 0.6 after the step (the P_b(0+) estimator looks up to 0.5), at H/a in $HS
+# J_f in $JFS, strain layer_step_end_jf H J_f after the step (0.6 up to H = 100 a: the P_b(0+)
+# estimator looks up to 0.5; above it the peak only, tools/layer.sh), at H/a in $HS
 # with N = 400 H / 30 (l_x ~ 20 a), seeds $SEEDS, the packing filled at layer_phi H 0.75
 # (tools/layer.sh: 0.80 below H = 30 a, 0.81 below 300 a, above it 0.816, near the steady
 # phi_bulk of this preparation, 0.8171 at H = 100 a; filled at 0.81 the H = 400 a layer still
@@ -37,8 +38,8 @@ for H in $HS; do
       continue
     fi
     for JF in $JFS; do
-      kn=$(layer_kn_step_jf "$H" "$JF"); kt=$(layer_kt "$kn"); ds=$(layer_disp_step "$kn")
-      echo "sh tools/run_job.sh $OUT/H${H}_J${JF}_s$s $BIN run configs/paper_fig3.ini --set init=$prep.h5 --set H=$H --set P_hat=0.75 --set J_f=$JF --set kn=$kn --set kt=$kt --set strain_end=0.6 --set prep_strain_min=0.02 --set prep_strain_max=0.02 --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0 --set seed=$s ${ds}--set output=$OUT/H${H}_J${JF}_s$s.h5"
+      kn=$(layer_kn_step_jf "$H" "$JF"); kt=$(layer_kt "$kn"); ds=$(layer_disp_step "$kn"); se=$(layer_step_end_jf "$H" "$JF")
+      echo "sh tools/run_job.sh $OUT/H${H}_J${JF}_s$s $BIN run configs/paper_fig3.ini --set init=$prep.h5 --set H=$H --set P_hat=0.75 --set J_f=$JF --set kn=$kn --set kt=$kt --set strain_end=$se --set prep_strain_min=0.02 --set prep_strain_max=0.02 --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0 --set seed=$s ${ds}--set output=$OUT/H${H}_J${JF}_s$s.h5"
     done
   done
 done

@@ -198,15 +198,37 @@ def radii(size_ratio=1.4):
 def pb_peak(strain, pb, window=0.5, smooth=5):
     """The DEM's P_b(0+) estimator (docs/physics.md §9): the peak of the smooth-output running
     mean of P_bottom over 0 < strain <= window, reached once the frictional contact network has
-    formed. Returns (peak, index of the peak output), or (nan, None) without outputs there."""
+    formed. Only outputs whose running mean is complete count (not the last smooth // 2 of a run,
+    whose mean would be padded with zeros). Returns (peak, index of the peak output), or
+    (nan, None) without outputs there."""
     g, p = np.asarray(strain, float), np.asarray(pb, float)
     k = max(1, int(smooth))
-    ps = np.convolve(p, np.ones(k) / k, mode="same") if len(p) > k else p
-    m = (g > 0) & (g <= window) & np.isfinite(ps)
+    full = np.ones(len(p), bool)
+    if len(p) > k:
+        ps = np.convolve(p, np.ones(k) / k, mode="same")
+        h = k // 2
+        full[:h] = False
+        full[len(p) - h:] = False
+    else:
+        ps = p
+    m = (g > 0) & (g <= window) & np.isfinite(ps) & full
     if not m.any():
         return float("nan"), None
     i = int(np.flatnonzero(m)[np.argmax(ps[m])])
     return float(ps[i]), i
+
+
+def pb_peak_at_end(strain, pb, window=0.5, smooth=5):
+    """True when the estimator's peak (pb_peak) is the last output it could take and the run
+    ended inside the window: P_b may still have been rising, so the value is a lower bound (a
+    run cut short before its peak). False for a peak inside the run, None without one."""
+    g = np.asarray(strain, float)
+    _, i = pb_peak(strain, pb, window, smooth)
+    if i is None:
+        return None
+    k = max(1, int(smooth))
+    last = len(g) - 1 - (k // 2 if len(g) > k else 0)
+    return bool(i >= last and g[-1] < window)
 
 
 def seed_groups(runs, key, value):
@@ -1153,6 +1175,8 @@ def smoke(outdir):
                             r"^\| frictional \| 0\.01 \| 1 \| 0\.[0-9]{4} ± — \| 0\.[0-9]{4} \|"
                             r" [+-]0\.[0-9]{4} \| [0-9.]+ \| [0-9.]+ \| [+-][0-9]+ % \| yes \|",
                             r"^\| 30 \| 2 \| [0-9.e+]+ / [0-9.e+]+ \|",
+                            r"^\| 30 \| %s ± %s \(2\) \| 0\.8[0-9]{3} \| 0\.[0-9]{3} \|"
+                            r" 0\.[0-9]{3}–0\.[0-9]{3} \|" % (num, num),
                             r"^## Contact stiffness\n\nNo stiffness ladder"):
                     ok = re.search(pat, rep, re.M) is not None
                     print("%-4s report.md has /%s/" % ("ok" if ok else "FAIL", pat[:50]))
@@ -1160,6 +1184,26 @@ def smoke(outdir):
                         fails.append("report.md: " + pat)
             except OSError as e:
                 fails.append("report.md: %s" % e)
+            # the report's γ0 from a peak, round trip: the model's P_b(0+) at γ0 = 0.3 must
+            # give back 0.3
+            try:
+                import argparse
+                import tempfile
+                import report as R
+                sw = R.F3.read_sweep(sweep)
+                args = argparse.Namespace(bin=binary)
+                cfg = os.path.join(os.path.dirname(here), "configs", "model_fig3.ini")
+                with tempfile.TemporaryDirectory() as tmp:
+                    base = R.ModelAtPhi(args, sw, cfg, "H", tmp)
+                    p3 = R.ModelAtPhi(args, sw, cfg, "H", tmp, ["--set", "gamma0=0.3"])(60.0, 0.82)
+                    g = R.gamma0_for(base, 60.0, 0.82, p3)
+                ok = math.isfinite(g) and abs(g / 0.3 - 1) < 1e-3
+                print("%-4s gamma0 from a model P_b(0+) of %.4g at gamma0 = 0.3: %.6g"
+                      % ("ok" if ok else "FAIL", p3, g))
+                if not ok:
+                    fails.append("report.gamma0_for: %g for 0.3" % g)
+            except (ImportError, OSError, ValueError) as e:
+                fails.append("report.gamma0_for: %s" % e)
     else:
         print("skip fig3.py / report.py (no %s)" % binary)
     print("smoke: %s" % ("ok" if not fails else "%d FAILED" % len(fails)))

@@ -36,6 +36,13 @@
 #                   strain_end of a Fig 3a step: 0.6 up to H = 400 a (the paper's sizes: the peak
 #                   and the decay after it), 0.04 above (the peak only, at strain 0.013-0.018 from
 #                   H = 200 a; a unit of strain costs ~ H^2 at fixed disp_max)
+#   layer_step_end_jf H JF
+#                   strain_end of a Fig 3c step to J_f = JF: 0.6 up to H = 100 a; above it the
+#                   peak only, 0.06 from J_f = 0.03 and 0.2 below. At H = 100 a the peak is at
+#                   strain 0.03-0.04 from J_f = 0.03 and 0.07-0.08 at J_f = 0.005-0.01 (earlier in
+#                   thicker layers: Fig 3a's moves from 0.024 to 0.013-0.018 from H = 100 a to
+#                   400 a), and a unit of strain costs ~ J_f (disp_max ~ 1 / kn ~ 1 / J_f): at
+#                   H = 400 a, 0.6 strain at J_f = 1 would be ~ 60 h on one core
 layer_n() { awk -v h="$1" 'BEGIN { n = int(400 * h / 30); if (n < 150) n = 150; print n }'; }
 layer_phi() {
   awk -v h="$1" -v p="$2" 'BEGIN { print (h < 30) ? 0.80 : (h < 300) ? 0.81 : (p < 0.5) ? 0.818 : 0.816 }'
@@ -52,4 +59,7 @@ layer_disp_step() {
   awk -v k="$1" 'BEGIN { if (k > 102400) printf "--set disp_max=%.3g ", 2e-3 * 102400 / k }'
 }
 layer_step_end() { awk -v h="$1" 'BEGIN { print (h > 400) ? 0.04 : 0.6 }'; }
+layer_step_end_jf() {
+  awk -v h="$1" -v j="$2" 'BEGIN { print (h <= 100) ? 0.6 : (j >= 0.03) ? 0.06 : 0.2 }'
+}
 cal_kn() { awk -v h="$1" 'BEGIN { k = 400 * (h / 60) ^ 2; if (k < 400) k = 400; printf "%.6g", k }'; }

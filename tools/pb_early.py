@@ -2,6 +2,7 @@
 """The DEM's response to the step J_i -> J_f at small strain, and its P_b(0+) estimator.
 
 usage: pb_early.py DEM.h5 [DEM.h5 ...] PREFIX [--window 0.5] [--smooth 5]
+       pb_early.py --selftest OUTDIR
 
 The model's P_b(0+) is instantaneous: the layer is frictional as soon as P_p/P_rep is large. In
 the DEM the jump at the step (the first output, strain 1e-4) is only the viscous response of a
@@ -9,7 +10,9 @@ still frictionless contact network; P_b then grows while the fraction of frictio
 builds up (over strains ~0.01-0.1) and peaks once the network has responded, before the dilation
 relaxes it. The estimator used here is that peak: the maximum of P_b(gamma) (a running mean over
 --smooth outputs) over 0 < gamma <= --window, reported with its strain, beside the jump at the
-first output and the frictional fraction at the peak; runs of the same set-up (H, mu_p, P_hat)
+first output and the frictional fraction at the peak. A run that ended inside the window with its
+peak on its last usable output (h5schema.pb_peak_at_end: P_b may still have been rising) is
+flagged "at_end", its peak a lower bound. Runs of the same set-up (H, mu_p, P_hat)
 with different seeds are summarised as mean and standard deviation.
 
 Writes PREFIX.png (P_b/P_rep and the frictional fraction against strain, log axis, one colour per
@@ -42,16 +45,64 @@ def early(path, window, smooth):
         peak, i = S.pb_peak(gv, pv, window, smooth)
         if i is None:
             raise ValueError("no output in 0 < strain <= %g" % window)
+        at_end = S.pb_peak_at_end(gv, pv, window, smooth)
         first = int(np.flatnonzero(gv > 0)[0])
         return dict(file=os.path.basename(path), H0=float(run.series("wall_position").value[0]),
                     H=float(run.params["H"]), mu_p=float(run.params["mu_p"]),
                     P_hat=float(run.params["P_hat"]), g=gv, pb=pv, fr=fv, peak=peak,
                     g_peak=float(gv[i]), f_peak=float(fv[i]), jump=float(pv[first]),
-                    g_jump=float(gv[first]))
+                    g_jump=float(gv[first]), at_end=at_end)
+
+
+def selftest(outdir):
+    """The estimator on synthetic P_b(gamma): a rise to 1000 at strain 0.03 and a decay, on the
+    runs' output strains (log-spaced to 0.0316, then every 0.01), with 2 % seeded noise. The
+    expected peak is written out here loop by loop: the largest mean of 5 consecutive outputs.
+    Run to 0.6, and cut at 0.08 (after the peak), the estimator must return that mean, centred
+    at 0.02-0.045, not flagged at the end; cut at 0.02 (still rising) it must flag the peak at the
+    end and return the mean of the last 5 outputs, not one padded with zeros."""
+    rng = np.random.default_rng(3)
+    g = np.concatenate([[0.0], np.round(np.logspace(-4, -1.5, 21), 5),
+                        0.0316 + 0.01 * np.arange(1, 57)])
+    true = 1000.0 * np.where(g < 0.03, (g / 0.03) ** 0.5, np.exp(-(g - 0.03) / 0.2))
+    pb = true * (1 + 0.02 * rng.standard_normal(len(g)))
+    fails = []
+    for end, want_end in ((0.6, False), (0.08, False), (0.02, True)):
+        gm, pm = g[g <= end + 1e-12], pb[g <= end + 1e-12]
+        best, centre = -1.0, None
+        for c in range(2, len(gm) - 2):
+            if gm[c] > 0:
+                mean5 = sum(pm[c - 2:c + 3]) / 5.0
+                if mean5 > best:
+                    best, centre = mean5, c
+        peak, i = S.pb_peak(gm, pm)
+        at = S.pb_peak_at_end(gm, pm)
+        line = "cut at %g: peak %.2f at strain %.4g (expected %.2f at %.4g), at_end %s" % (
+            end, peak, gm[i], best, gm[centre], at)
+        print(line)
+        if at is not want_end:
+            fails.append(line + " (at_end should be %s)" % want_end)
+        if i != centre or abs(peak - best) > 1e-9 * best:
+            fails.append(line + " (not the largest complete 5-output mean)")
+        if not want_end and not 0.02 <= gm[i] <= 0.045:
+            fails.append(line + " (the peak of P_b is at 0.03)")
+        if want_end and i != len(gm) - 3:
+            fails.append(line + " (a still rising run: the last complete mean)")
+    os.makedirs(outdir, exist_ok=True)
+    with open(os.path.join(outdir, "pb_early_selftest.txt"), "w") as fh:
+        fh.write("\n".join(fails) + "\n")
+    for f in fails:
+        print("FAIL: " + f, file=sys.stderr)
+    return 1 if fails else 0
 
 
 def main(argv):
     import argparse
+    if argv[:1] == ["--selftest"]:
+        if len(argv) != 2:
+            print("usage: pb_early.py --selftest OUTDIR", file=sys.stderr)
+            return 2
+        return selftest(argv[1])
     ap = argparse.ArgumentParser(description="early DEM response and the P_b(0+) estimator")
     ap.add_argument("files", nargs="+", help="DEM.h5 [DEM.h5 ...] PREFIX")
     ap.add_argument("--window", type=float, default=0.5, help="strain window of the peak")
@@ -107,10 +158,11 @@ def main(argv):
     lines = ["# P_b(0+) estimator (tools/pb_early.py): peak of the %d-output running mean of "
              "P_b over 0 < strain <= %g" % (a.smooth, a.window),
              "# file H0 P_hat jump_at_first_output strain_first peak strain_peak "
-             "frictional_fraction_at_peak"]
+             "frictional_fraction_at_peak at_end"]
     for r in rows:
-        lines.append("%s %.6g %.4g %.4g %.3g %.4g %.3g %.3f" % (r["file"], r["H0"], r["P_hat"],
-                     r["jump"], r["g_jump"], r["peak"], r["g_peak"], r["f_peak"]))
+        lines.append("%s %.6g %.4g %.4g %.3g %.4g %.3g %.3f %s" % (
+            r["file"], r["H0"], r["P_hat"], r["jump"], r["g_jump"], r["peak"], r["g_peak"],
+            r["f_peak"], "at_end" if r["at_end"] else "-"))
     # runs of the same set-up (H, mu_p, P_hat) and different seeds: mean and spread
     groups = S.seed_groups(rows, lambda r: (r["H"], r["mu_p"], r["P_hat"]), lambda r: r["peak"])
     lines.append("# per set-up (seeds): H mu_p P_hat n_runs peak_mean peak_sd jump_mean strain_peak_mean")

@@ -431,6 +431,7 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
         lines.append("The DEM's mean ± sd meets the model's band at %d of %d H ≥ 50 from the flow"
                      " rule's φ, at %d of %d from the DEM's φ_bulk."
                      % (sum(inb), len(inb), sum(inbp), len(inbp)))
+    lines += at_end_lines([r for g in groups.values() for r in g["runs"]])[:1]
     if unsteady:
         lines.append("Not every preparation ended steady at H/a = %s: those points are of layers"
                      " still compacting or dilating." % ", ".join(unsteady))
@@ -448,6 +449,85 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
                         ("%.4f–%.4f (%d runs)" % (min(phis), max(phis), len(phis))) if phis
                         else "—"))
     lines.append("")
+    return lines
+
+
+def at_end_lines(runs):
+    """A line naming the runs whose P_b(0+) peak is on their last usable output (fig3.py
+    at_end: the run ended inside the estimator's window while P_b may still have been rising),
+    or nothing."""
+    late = [r for r in runs if r.get("at_end")]
+    if not late:
+        return []
+    g = [float(r["series"]["strain"][-1]) for r in late]
+    return ["Peak on the last usable output of its run, so a lower bound (the run ended at the"
+            " strain given): %s." % ", ".join("%s (%.3g)" % (os.path.basename(r["path"]), x)
+                                              for r, x in zip(late, g)), ""]
+
+
+def gamma0_for(model, h, phi, target, lo=0.01, hi=3.0, iters=22):
+    """The γ0 at which model (a ModelAtPhi; its extra --set pairs end with gamma0) started at phi
+    gives P_b(0+)/P_rep = target at H = h: bisection in log γ0, the model's P_b(0+) falling as γ0
+    grows. nan where target lies outside the model's values at lo and hi, or without a model."""
+    if model is None or not model.ok or not (np.isfinite(phi) and np.isfinite(target)):
+        return np.nan
+
+    def f(g):
+        m = ModelAtPhi(model.args, model.sweep, model.config, model.kind, model.tmp,
+                       model.extra + ["--set", "gamma0=%.9g" % g])
+        return m(h, phi)
+
+    fa, fb = f(lo), f(hi)
+    if not (np.isfinite(fa) and np.isfinite(fb)) or not fb <= target <= fa:
+        return np.nan
+    a, b = math.log(lo), math.log(hi)
+    for _ in range(iters):
+        c = 0.5 * (a + b)
+        if f(math.exp(c)) > target:
+            a = c
+        else:
+            b = c
+    return math.exp(0.5 * (a + b))
+
+
+def gamma0_peak_section(dems, sweep, at_phi, d):
+    """γ0 read off the P_b(0+) peaks (the model from each H's DEM φ_bulk brought on to the DEM's
+    mean, and on to mean ∓ sd for the range) beside the per-run γ0 of the top-wall trajectories
+    (DIR/cal/gamma0.txt)."""
+    lines = ["## γ0 from the P_b(0⁺) peaks against γ0 from the trajectories", ""]
+    if sweep is None or at_phi is None or not at_phi.ok:
+        return lines + ["No model sweep or shearjam binary.", ""]
+    kept, _ = F3.split_unsteady(F3._matching(dems, sweep, ("P_hat", "J_i", "J_f")))
+    groups = F3.group_dems([r for r in kept if float(r["params"].get("mu_p", 0)) > 0])
+    rows = []
+    for k, g in sorted(groups.items()):
+        h = k[0]
+        _, phi, _ = prep_cell(g["runs"])
+        sd = g["sd"] if np.isfinite(g["sd"]) else 0.0
+        g0 = gamma0_for(at_phi, h, phi, g["mean"])
+        rng = [gamma0_for(at_phi, h, phi, g["mean"] + x) for x in (sd, -sd)] if sd > 0 \
+            else [np.nan, np.nan]
+        rows.append([fmt(h), "%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]),
+                     "%.4f" % phi if np.isfinite(phi) else "—",
+                     "%.3f" % g0 if np.isfinite(g0) else "—",
+                     ("%.3f–%.3f" % tuple(rng)) if all(np.isfinite(rng)) else "—"])
+    lines.append("Fig 3a (P̂ = %s, J_i = %s → J_f = %s): the γ0 at which the model, started at the"
+                 " seeds' mean φ_bulk with the sweep's flow rules, gives the DEM's mean P_b(0⁺)"
+                 " (range: the DEM's mean + sd and − sd; bisection on `shearjam model --sweep H"
+                 " --set phi_init=… --set gamma0=…`):"
+                 % (fmt(sweep["attrs"].get("P_hat")), fmt(sweep["attrs"].get("J_i")),
+                    fmt(sweep["attrs"].get("J_f"))))
+    lines.append("")
+    lines += table(["H/a", "DEM P_b(0⁺)/P_rep", "DEM φ_bulk", "γ0 (peak)", "range"], rows) + [""]
+    cal = os.path.join(d, "cal", "gamma0.txt")
+    if os.path.isfile(cal):
+        import calibrate_gamma0 as C
+        tr, joint = C.read_table(cal)
+        pts = sorted((r[4], r[0], r[1], r[2]) for r in tr.values())
+        lines.append("The top-wall trajectories (`%s`, P̂ = 0.75 → J_f = 0.1, shape fit), per run:"
+                     " %s; jointly %s." % (cal, "; ".join("H(0)/a %.0f: %.3f (%.3f–%.3f)" % p
+                                                            for p in pts), fmt(joint)))
+        lines.append("")
     return lines
 
 
@@ -546,6 +626,7 @@ def fig3c_section(dems, sweep, at_phi=None):
     lines.append("")
     lines += table(["H/a", "J_f", "DEM", "k_n", "DEM φ_bulk", "model (flow rule)", "difference",
                     "model (DEM φ)", "difference", "constant volume"], rows) + [""]
+    lines += at_end_lines([r for g in groups.values() for r in g["runs"]])
     if pr:
         lines.append("The shared preparations (their last window):")
         lines.append("")
@@ -779,6 +860,7 @@ def main(argv):
         rows = read_bootstrap(os.path.join(d, "sm1_steady_bootstrap.txt"), a.band) \
             if os.path.isfile(os.path.join(d, "flowrules_fit.ini")) else []
         lines += fig3a_section(dem3a, sH, at3a, steady[0], FitBand(at3a, rows) if rows else None)
+        lines += gamma0_peak_section(dem3a, sH, at3a, d)
         lines += fig3b_section(dem3a, sH)
         lines += fig3c_section(dem3c, sJ, ModelAtPhi(a, sJ, a.fig3c_config, "J_f", tmp))
     lines += transient_section(a, d, sH)

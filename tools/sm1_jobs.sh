@@ -16,7 +16,7 @@ set -eu
 OUT=${OUT:-out/figures/sm1}
 BIN=${BIN:-build/shearjam}
 JS_FL=${JS_FL-"1e-4 3e-4 1e-3 3e-3 1e-2 3e-2 0.1 0.3"}
-JS_FR=${JS_FR-"1e-4 3e-4 1e-3 2e-3 5e-3 1e-2 2e-2 5e-2 0.1 0.3"}
+JS_FR=${JS_FR-"1e-5 3e-5 1e-4 3e-4 1e-3 2e-3 5e-3 1e-2 2e-2 5e-2 0.1 0.3"}
 SEEDS=${SEEDS:-"1 2 3"}
 STRAIN=${STRAIN:-5}
 STIFF=${STIFF:-1}
