@@ -169,6 +169,52 @@ def fit_offset_power(J, y, sign=+1, span=None):
                 rms=math.sqrt(e / len(y)), n=len(y), J_min=float(J.min()), J_max=float(J.max()))
 
 
+def law_mixed(J, f, base, fit, sign=+1):
+    """The model's steady law at frictional fraction f (continuum/flowrules.c, Wyart–Cates):
+    each of the offset, prefactor and exponent is f times the frictional branch's plus (1 - f)
+    times the frictionless one's, y = y_J - sign k J^beta. base, fit: (y_J, k, beta) of the
+    frictionless and frictional branches."""
+    J, f = np.asarray(J, float), np.asarray(f, float)
+    yJ = f * fit[0] + (1 - f) * base[0]
+    k = f * fit[1] + (1 - f) * base[1]
+    beta = f * fit[2] + (1 - f) * base[2]
+    return yJ - sign * k * J ** beta
+
+
+def fit_mixed(J, y, f, base, sign=+1):
+    """Fit the frictional branch's (y_J, k, beta) of law_mixed to runs at frictional fractions f
+    (< 1: the P_hat = 100 runs are 94 % frictional), the frictionless branch's base held: at
+    a given beta the law is linear in (y_J, k), solved by least squares, and the squared error
+    in y is minimised over beta (h5schema.minimise_log on 0.02-2). With f = 1 it is
+    fit_offset_power's law, fitted by least squares in y itself rather than in log(y_J - y).
+    Returns dict(y_J, k, beta, rms, n, J_min, J_max) or None (fewer than 3 distinct J, or no fit
+    with k > 0)."""
+    J, y, f = (np.asarray(v, float) for v in (J, y, f))
+    ok = np.isfinite(J) & np.isfinite(y) & np.isfinite(f) & (J > 0) & (f > 0)
+    J, y, f = J[ok], y[ok], f[ok]
+    if len(np.unique(J)) < 3:
+        return None
+
+    def evaluate(b1):
+        be = f * b1 + (1 - f) * base[2]
+        x = J ** be
+        # y - (1-f) y_J0 + sign (1-f) k0 x = f y_J1 - sign f k1 x
+        rhs = y - (1 - f) * base[0] + sign * (1 - f) * base[1] * x
+        M = np.c_[f, -sign * f * x]
+        coef, *_ = np.linalg.lstsq(M, rhs, rcond=None)
+        if coef[1] <= 0:
+            return np.inf, None
+        pred = law_mixed(J, f, base, (coef[0], coef[1], b1), sign)
+        return float(np.sum((pred - y) ** 2)), (float(coef[0]), float(coef[1]))
+
+    b1, e, _, _ = S.minimise_log(lambda b: evaluate(b)[0], 0.02, 2.0, n_grid=60, iters=40)
+    par = evaluate(b1)[1]
+    if par is None or not np.isfinite(e):
+        return None
+    return dict(y_J=par[0], k=par[1], beta=float(b1), rms=math.sqrt(e / len(y)), n=len(y),
+                J_min=float(J.min()), J_max=float(J.max()))
+
+
 def fit_A_from_fraction(P_hat, ff):
     """A of f = exp(-A / P_hat): least squares of -ln f = A / P_hat (0.01 < f < 0.99)."""
     P_hat, ff = np.asarray(P_hat, float), np.asarray(ff, float)
@@ -191,27 +237,36 @@ def A_from_phi(points, branch_fits, wc):
     for q in points:
         if q["branch"] != "intermediate" or not (np.isfinite(q["phi"]) and q["J"] > 0):
             continue
-        phiJ = fgrid * p1[0] + (1 - fgrid) * p0[0]
-        K = fgrid * p1[1] + (1 - fgrid) * p0[1]
-        beta = fgrid * p1[2] + (1 - fgrid) * p0[2]
-        res = np.abs(phiJ - K * q["J"] ** beta - q["phi"])
+        res = np.abs(law_mixed(q["J"], fgrid, p0, p1) - q["phi"])
         i = int(np.argmin(res))
         if res[i] < 2e-3:
             out.append((q["file"], float(fgrid[i]), float(-q["P_hat"] * math.log(fgrid[i]))))
     return out
 
 
-def bootstrap_fits(qs, n, seed=1):
+def bootstrap_fits(qs, n, seed=1, f=None, bases=None):
     """The phi and mu fits of fit_offset_power on n resamples of the runs (with replacement): a
-    list of dict(phi=fit or None, mu=fit or None), one per resample, both fits on the same one."""
+    list of dict(phi=fit or None, mu=fit or None), one per resample, both fits on the same one.
+    With f (the runs' frictional fractions) and bases (per resample, dict(phi=, mu=) of the
+    frictionless branch's fits, e.g. its own bootstrap_fits) the fits are fit_mixed's on
+    resample r's base; a resample without a base gets no fit."""
     rng = np.random.default_rng(seed)
     J = np.array([q["J"] for q in qs])
     y = {key: np.array([q[key] for q in qs]) for key in ("phi", "mu")}
     out = []
-    for _ in range(n):
+    for r in range(n):
         i = rng.integers(0, len(qs), len(qs))
-        out.append(dict(phi=fit_offset_power(J[i], y["phi"][i], +1),
-                        mu=fit_offset_power(J[i], y["mu"][i], -1)))
+        if f is None:
+            out.append(dict(phi=fit_offset_power(J[i], y["phi"][i], +1),
+                            mu=fit_offset_power(J[i], y["mu"][i], -1)))
+            continue
+        fi = np.asarray(f, float)[i]
+        got = {}
+        for key, sign in (("phi", +1), ("mu", -1)):
+            b = bases[r].get(key) if r < len(bases) and bases[r] else None
+            got[key] = fit_mixed(J[i], y[key][i], fi, (b["y_J"], b["k"], b["beta"]), sign) \
+                if b else None
+        out.append(got)
     return out
 
 
@@ -253,7 +308,7 @@ def write_bootstrap(path, samples):
     return len(rows)
 
 
-def write_ini(path, fits_phi, fits_mu, A_ff, nA, errs, files, argv):
+def write_ini(path, fits_phi, fits_mu, A_ff, nA, errs, files, argv, note=""):
     """The fitted flow rules as a [model] INI that `shearjam model` reads (model.flowrules =
     PATH); keys of a branch without a fit are left out (the model keeps its defaults)."""
     import datetime
@@ -284,6 +339,8 @@ def write_ini(path, fits_phi, fits_mu, A_ff, nA, errs, files, argv):
         fh.write("; phi = phi_J - k J^beta (phi_bulk), mu = mu_J + mu_k J^mu_alpha per branch;\n"
                  "; A from the frictional fractions of %d run(s) with 0.01 < f < 0.99; the\n"
                  "; '+-' comments are bootstrap standard deviations over the runs.\n" % nA)
+        if note:
+            fh.write("; %s\n" % note)
         fh.write("; source runs (%d):\n" % len(files))
         for fpath in files:
             fh.write(";   %s\n" % fpath)
@@ -295,32 +352,69 @@ def write_ini(path, fits_phi, fits_mu, A_ff, nA, errs, files, argv):
 
 def selftest(outdir, n=200):
     """Both branches' laws (the paper's phi laws, mu laws of README "Measured") sampled at the SM1
-    grid's J, 3 seeded "runs" each with noise 1e-3 in phi and 1 % in mu: the point fits must return
-    the laws' parameters within 3 bootstrap standard deviations, and the bootstrap file
-    (write_bootstrap, in DIR) must hold one line a resample with every fit, its columns the
-    model's keys, each line pairing resample r of both branches. Returns 0 when all hold
-    (tests/test_tools.c)."""
+    grid's J, 3 seeded "runs" each with noise 1e-3 in phi and 1 % in mu; the frictional "runs"
+    are 94 % frictional, the model's mixture (law_mixed) at f = 0.94, as at P_hat = 100. The
+    frictionless point fits, and the frictional ones through the mixture on the frictionless
+    fit, must return the laws' parameters within 3 bootstrap standard deviations; fit_mixed at
+    f = 1 must be fit_offset_power's fit. The bootstrap file (write_bootstrap, in DIR) must hold
+    one line a resample with every fit, its columns the model's keys, each line pairing
+    resample r of both branches. Returns 0 when all hold (tests/test_tools.c)."""
     rng = np.random.default_rng(7)
     truth = {"frictionless": ((0.843, 0.55, 0.50), (0.080, 4.2, 0.45)),
              "frictional": ((0.809, 0.68, 0.44), (0.22, 4.9, 0.47))}
     grid = {"frictionless": (1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2),
-            "frictional": (1e-4, 3e-4, 1e-3, 2e-3, 5e-3, 1e-2)}
-    samples, bad = {}, 0
-    for b, ((pj, pk, pb), (mj, mk, mb)) in truth.items():
-        qs = [dict(J=J, phi=pj - pk * J ** pb + 1e-3 * rng.standard_normal(),
-                   mu=(mj + mk * J ** mb) * (1 + 0.01 * rng.standard_normal()))
+            "frictional": (1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 2e-3, 5e-3, 1e-2)}
+    f_fr = 0.94
+    samples, bad, point = {}, 0, {}
+    for b in ("frictionless", "frictional"):
+        (pj, pk, pb), (mj, mk, mb) = truth[b]
+        f = 0.0 if b == "frictionless" else f_fr
+        t0 = truth["frictionless"]
+        qs = [dict(J=J, phi=float(law_mixed(J, f, t0[0], (pj, pk, pb), +1))
+                   + 1e-3 * rng.standard_normal(),
+                   mu=float(law_mixed(J, f, t0[1], (mj, mk, mb), -1))
+                   * (1 + 0.01 * rng.standard_normal()))
               for J in grid[b] for _ in range(3)]
-        samples[b] = bootstrap_fits(qs, n)
+        Js = [q["J"] for q in qs]
+        if b == "frictionless":
+            samples[b] = bootstrap_fits(qs, n)
+        else:
+            samples[b] = bootstrap_fits(qs, n, f=np.full(len(qs), f_fr),
+                                        bases=samples["frictionless"])
         for key, sign, want in (("phi", +1, (pj, pk, pb)), ("mu", -1, (mj, mk, mb))):
-            f = fit_offset_power([q["J"] for q in qs], [q[key] for q in qs], sign)
+            ys = [q[key] for q in qs]
+            if b == "frictionless":
+                fit = fit_offset_power(Js, ys, sign)
+                point[key] = fit
+            else:
+                base = point[key]
+                fit = fit_mixed(Js, ys, np.full(len(qs), f_fr),
+                                (base["y_J"], base["k"], base["beta"]), sign)
             sd = bootstrap_sd(samples[b], key)
-            ok = f is not None and sd is not None and all(
-                abs(g - w) <= 3 * e for g, w, e in zip((f["y_J"], f["k"], f["beta"]), want, sd))
-            got = "none" if f is None else "%.4g %.4g %.4g" % (f["y_J"], f["k"], f["beta"])
-            print("selftest %s %s: fit %s, true %s, bootstrap sd %s: %s"
-                  % (b, key, got, "%g %g %g" % want,
+            ok = fit is not None and sd is not None and all(
+                abs(g - w) <= 3 * e for g, w, e in zip((fit["y_J"], fit["k"], fit["beta"]), want,
+                                                       sd))
+            got = "none" if fit is None else "%.4g %.4g %.4g" % (fit["y_J"], fit["k"], fit["beta"])
+            print("selftest %s %s%s: fit %s, true %s, bootstrap sd %s: %s"
+                  % (b, key, " (mixture at f = %g)" % f_fr if f else "", got, "%g %g %g" % want,
                      "none" if sd is None else "%.2g %.2g %.2g" % sd, "ok" if ok else "FAILED"))
             bad += not ok
+            if b == "frictional":  # at f = 1 the mixture is the branch's own law
+                po = fit_offset_power(Js, ys, sign)
+                m1 = fit_mixed(Js, ys, np.ones(len(qs)), (0.0, 0.0, 0.0), sign)
+                # the same law; fit_mixed minimises the error in y itself, so its rms is at
+                # most fit_offset_power's (which fits log(y_J - y)) and the parameters are close
+                same = po is not None and m1 is not None and \
+                    m1["rms"] <= po["rms"] * (1 + 1e-6) and all(
+                        abs(po[x] - m1[x]) <= 0.02 * abs(po[x]) for x in ("y_J", "k", "beta"))
+                print("selftest fit_mixed at f = 1 against fit_offset_power (%s): rms %.4g / %.4g,"
+                      " %s / %s: %s" % (key, m1["rms"] if m1 else math.nan, po["rms"] if po else
+                                        math.nan, "%.4g %.4g %.4g" % tuple(m1[x] for x in (
+                                            "y_J", "k", "beta")) if m1 else "none",
+                                        "%.4g %.4g %.4g" % tuple(po[x] for x in (
+                                            "y_J", "k", "beta")) if po else "none",
+                                        "ok" if same else "FAILED"))
+                bad += not same
     path = os.path.join(outdir, "steady_selftest_bootstrap.txt")
     nrow = write_bootstrap(path, samples)
     with open(path) as fh:
@@ -356,6 +450,9 @@ def main(argv):
                     help="write the fitted flow rules as a [model] INI (model.flowrules = FILE)")
     ap.add_argument("--bootstrap", type=int, default=200,
                     help="resamples for the fit uncertainties (0: none)")
+    ap.add_argument("--pure-branches", action="store_true",
+                    help="fit the frictional branch's law as if its runs were all frictional "
+                         "(f = 1) instead of through the model's mixture at f = exp(-A/P_hat)")
     ap.add_argument("--fit-J-max", action="append", default=[], metavar="BRANCH=J",
                     help="fit BRANCH (frictionless|frictional) only on runs with J <= J (e.g. where "
                          "the overlaps stay small); the others are still plotted")
@@ -407,12 +504,34 @@ def main(argv):
     trans = branches.get("intermediate") or points
     A_ff, nA = fit_A_from_fraction([q["P_hat"] for q in trans],
                                    [q["frictional_fraction"] for q in trans])
+    # the frictional runs are not all frictional (f = exp(-A/P_hat) = 0.94 at P_hat = 100 for
+    # A = 6.2): their law is fitted through the model's mixture at their f, the frictionless law held, so
+    # that the model at the runs' (J, P_hat) gives the runs back (and at f -> 1, deep in a
+    # shear-jammed layer, the frictional law itself)
+    mixed = {}
+    if not a.pure_branches and A_ff is not None and "frictional" in fit_sets:
+        qs = fit_sets["frictional"]
+        fr = np.exp(-A_ff / np.array([q["P_hat"] for q in qs]))
+        for key, sign, fits in (("phi", +1, fits_phi), ("mu", -1, fits_mu)):
+            base = fits.get("frictionless")
+            if base and "frictional" in fits:
+                m = fit_mixed([q["J"] for q in qs], [q[key] for q in qs], fr,
+                              (base["y_J"], base["k"], base["beta"]), sign)
+                if m:
+                    fits["frictional"] = m
+                    mixed[key] = (float(fr.min()), float(fr.max()))
     errs, samples = {}, {}
     if a.bootstrap > 0:
-        for b, qs in fit_sets.items():
+        for b in sorted(fit_sets, key=lambda b: b != "frictionless"):  # frictionless first
+            qs = fit_sets[b]
             if b not in fits_phi and b not in fits_mu:
                 continue
-            samples[b] = bootstrap_fits(qs, a.bootstrap)
+            if b == "frictional" and mixed and "frictionless" in samples:
+                samples[b] = bootstrap_fits(
+                    qs, a.bootstrap, f=np.exp(-A_ff / np.array([q["P_hat"] for q in qs])),
+                    bases=samples["frictionless"])
+            else:
+                samples[b] = bootstrap_fits(qs, a.bootstrap)
             if b in fits_phi:
                 errs[(b, "phi")] = bootstrap_sd(samples[b], "phi")
             if b in fits_mu:
@@ -451,14 +570,23 @@ def main(argv):
         ax_f.errorbar([q["P_hat"] for q in qs], [q["frictional_fraction"] for q in qs],
                       yerr=[q["ff_err"] for q in qs], fmt=mk, color=c, mfc="none", ms=6,
                       capsize=2, label=b)
-        if b in fits_phi:
-            fp = fits_phi[b]
-            ax_phi.plot(Jl, fp["y_J"] - fp["k"] * Jl ** fp["beta"], "-", color=c, lw=1.4,
-                        label=r"fit: $%.3f - %.2f J^{%.2f}$" % (fp["y_J"], fp["k"], fp["beta"]))
-        if b in fits_mu:
-            fm = fits_mu[b]
-            ax_mu.plot(Jl, fm["y_J"] + fm["k"] * Jl ** fm["beta"], "-", color=c, lw=1.4,
-                       label=r"fit: $%.3f + %.2f J^{%.2f}$" % (fm["y_J"], fm["k"], fm["beta"]))
+        for key, ax, sign, fits in (("phi", ax_phi, +1, fits_phi), ("mu", ax_mu, -1, fits_mu)):
+            if b not in fits:
+                continue
+            fp = fits[b]
+            law = (fp["y_J"], fp["k"], fp["beta"])
+            form = r"$%.3f %s %.2f J^{%.2f}$" % (law[0], "-" if sign > 0 else "+", law[1], law[2])
+            if b == "frictional" and key in mixed:
+                # the runs' state: the mixture at their f; the branch's own law (f = 1) dotted
+                bf = fits["frictionless"]
+                fb = float(np.mean(mixed[key]))
+                ax.plot(Jl, law_mixed(Jl, fb, (bf["y_J"], bf["k"], bf["beta"]), law, sign), "-",
+                        color=c, lw=1.4, label="fit at the runs' f = %.2f" % fb)
+                ax.plot(Jl, law[0] - sign * law[1] * Jl ** law[2], ":", color=c, lw=1.2,
+                        label="its f = 1 law: " + form)
+            else:
+                ax.plot(Jl, law[0] - sign * law[1] * Jl ** law[2], "-", color=c, lw=1.4,
+                        label="fit: " + form)
         if not a.no_paper and b in PAPER_FITS:
             kp = PAPER_FITS[b]
             ax_phi.plot(Jl, S.WC_PAPER[kp[0]] - S.WC_PAPER[kp[1]] * Jl ** S.WC_PAPER[kp[2]],
@@ -520,6 +648,10 @@ def main(argv):
         n = len(branches.get(b, []))
         lines.append("%s.n_runs = %d   # fitted: %d (J <= %g)" % (b, n, len(fit_sets.get(b, [])),
                                                                 jmax.get(b, math.inf)))
+        if b == "frictional" and mixed:
+            lines.append("frictional.fit = mixture at f = exp(-A/P_hat) = %.4f-%.4f of the runs "
+                         "(frictionless law held; --pure-branches: f = 1)" % mixed.get(
+                             "phi", mixed.get("mu")))
         if b in fits_phi:
             fp = fits_phi[b]
             lines += ["%s.phi_J = %.5f" % (b, fp["y_J"]), "%s.k = %.4f" % (b, fp["k"]),
@@ -553,7 +685,10 @@ def main(argv):
         write_bootstrap(prefix + "_bootstrap.txt", samples)
         print(prefix + "_bootstrap.txt")
     if a.write_ini:
-        write_ini(a.write_ini, fits_phi, fits_mu, A_ff, nA, errs, files, argv)
+        write_ini(a.write_ini, fits_phi, fits_mu, A_ff, nA, errs, files, argv,
+                  "the frictional law is fitted through the model's mixture at the runs' f = "
+                  "%.3f-%.3f (f = exp(-A/P_hat))" % mixed.get("phi", mixed.get("mu"))
+                  if mixed else "")
         print(a.write_ini)
     return 0
 

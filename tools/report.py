@@ -149,24 +149,27 @@ def read_steady_table(path):
             elif head and line.strip() and not line.startswith("#") and "=" not in line:
                 c = dict(zip(head, line.split()))
                 rows.append(dict(branch=c["branch"], J=float(c["J"]), phi=float(c["phi"]),
-                                 mu=float(c["mu"])))
+                                 mu=float(c["mu"]), P_hat=float(c["P_hat"])))
     return rows, jmax, path
 
 
 def flowrule_residuals(steady, v):
     """The fitted laws against the runs' means per (branch, J) of read_steady_table: how well
-    the form fits."""
+    the form fits. The law is the model's at the runs' frictional fraction f = exp(−A/P̂)
+    (plot_steady.law_mixed: 0.94 at P̂ = 100, the frictionless law at P̂ = 0.2)."""
     runs, jmax, path = steady
+    keys = [k for _, kphi, kmu in PS.BRANCH_KEYS for k in kphi + kmu]
+    if not all(k in v for k in keys + ["A"]):
+        return []
+    p0, m0, p1, m1 = (tuple(v[q][0] for q in keys[i:i + 3]) for i in (0, 3, 6, 9))
     out = []
-    for branch, kphi, kmu in PS.BRANCH_KEYS:
-        keys = kphi + kmu
-        if not all(k in v for k in keys):
-            continue
-        pj, k, b, mj, mk, ma = (v[q][0] for q in keys)
+    for branch, _, _ in PS.BRANCH_KEYS:
         for J in sorted({r["J"] for r in runs if r["branch"] == branch}):
             g = [r for r in runs if r["branch"] == branch and r["J"] == J]
             ph, mu = np.array([r["phi"] for r in g]), np.array([r["mu"] for r in g])
-            fp, fm = pj - k * J ** b, mj + mk * J ** ma
+            f = float(np.exp(-v["A"][0] / np.mean([r["P_hat"] for r in g])))
+            fp = float(PS.law_mixed(J, f, p0, p1, +1))
+            fm = float(PS.law_mixed(J, f, m0, m1, -1))
             sd = "%.4f" % ph.std(ddof=1) if len(g) > 1 else "—"
             out.append([branch, fmt(J), "%d" % len(g), "%.4f ± %s" % (ph.mean(), sd),
                         "%.4f" % fp, "%+.4f" % (round(fp - ph.mean(), 4) + 0.0),  # no "-0.0000"
@@ -176,7 +179,8 @@ def flowrule_residuals(steady, v):
     if not out:
         return []
     return (["The fitted laws against the runs (`%s`): mean φ_bulk (± standard deviation over"
-             " the seeds) and μ per J, the law's value there and law − runs:" % path, ""]
+             " the seeds) and μ per J, the model's law there (at the runs' f = exp(−A/P̂)) and"
+             " law − runs:" % path, ""]
             + table(["branch", "J", "runs", "φ_bulk runs", "φ law", "law − runs", "μ runs",
                      "μ law", "law − runs", "in the fit"], out) + [""])
 
@@ -448,6 +452,19 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
                         else ": none",
                         ("%.4f–%.4f (%d runs)" % (min(phis), max(phis), len(phis))) if phis
                         else "—"))
+    # where the 0+ state sits on the frictional law: the local J at mid-depth against the J the
+    # law was fitted on (deep layers reach below it)
+    mid = []
+    for c in sorted(sweep.get("frictional", {}).get("cases", {}).values(), key=lambda c: c["H"]):
+        if c["H"] >= 50 and c.get("P") is not None and len(c["P"]):
+            p = c["P"][len(c["P"]) // 2] / sweep["P_rep"]
+            mid.append("%s at H/a = %s" % (fmt(float(a.get("J_f")) * float(a.get("P_hat")) / p),
+                                          fmt(c["H"])))
+    fr = sorted(r["J"] for r in sm1_runs if r["branch"] == "frictional")
+    if mid:
+        lines.append("The model's 0⁺ state at mid-depth, J = J_f P̂ P_rep/P_p: %s; the lowest"
+                     " J of the SM1 frictional runs is %s (below it the frictional law is"
+                     " extrapolated)." % (", ".join(mid), fmt(fr[0]) if fr else "— (none)"))
     lines.append("")
     return lines
 
