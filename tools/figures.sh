@@ -6,7 +6,7 @@
 #                            gamma0 = 0.28 from the tools/cal_jobs.sh transients on the step's
 #                            springs, README "Measured"); 132 s on 2 cores (2026-12-21)
 #   FIGURES=paper          : the paper's DEM sizes and beyond: Fig 2 / Movie 1 at H/a = 400
-#                            (N = 2000), the SM Fig 1 grid (tools/sm1_jobs.sh), the gamma0
+#                            (N = 5333, the Fig 3c preparation), the SM Fig 1 grid (tools/sm1_jobs.sh), the gamma0
 #                            transients (tools/cal_jobs.sh), Fig 3a to H/a = 1600
 #                            (tools/fig3a_jobs.sh), Fig 3c at H/a = 25, 100, 400
 #                            (tools/fig3c_jobs.sh); the model then runs on what these runs fit
@@ -43,7 +43,14 @@ sets() { for kv in "$@"; do printf -- '--set %s ' "$kv"; done; }
 
 # ---- DEM job lists
 if [ "$MODE" = paper ]; then
-  H2=400; S2=5; FIG2="$(sets H=$H2)"
+  # Fig 2 / Movie 1: the step J_f = 0.1 from the Fig 3c preparation at H/a = 400 (P_hat = 0.75,
+  # J_i = 1e-3: the same set-up; OUT/fig3c/prep_H400_s1.h5 of tools/fig3c_jobs.sh, in the prep
+  # list), on the step's springs and time step (tools/layer.sh) after a 0.02 strain
+  # re-preparation, as the Fig 3c point J_f = 0.1 does; this run goes on to strain S2
+  . tools/layer.sh
+  H2=400; S2=5; K2=$(layer_kn_step_jf $H2 0.1)
+  FIG2="$(sets H=$H2 init=$OUT/fig3c/prep_H${H2}_s1.h5 kn=$K2 kt=$(layer_kt "$K2") \
+      prep_strain_min=0.02 prep_strain_max=0.02 prep_window=0.01 strain_end=$S2) $(layer_disp_step "$K2")"
   OUT=$OUT/sm1 BIN=$BIN sh tools/sm1_jobs.sh | grep -v '^#' >> "$LIST"
   # gamma0 transients and Fig 3a: preparations (with a step on their own springs, the soft
   # reference) in the prep list, the steps on the step springs in the main list
@@ -151,13 +158,28 @@ $BIN model configs/model_fig3c.ini $MODEL_SETS --sweep Jf --set output=$OUT/mode
 
 # ---- plots and the report
 FIG3A="$OUT/fig3a/*.h5"
-$PY tools/plot_model.py $OUT/model_fig2.h5 $OUT/fig2d --dem $OUT/fig2_dem.h5
-$PY tools/plot_run.py $OUT/fig2_dem.h5 $OUT/fig2_dem --log
+# Fig 2 / Movie 1 from the DEM run: finished, or (SKIP_RUNS=1, a campaign still going) the
+# strain it has reached, read through its closed segments; without it the model alone
+if [ -f "$OUT/fig2_dem.done" ]; then
+  FIG2_DEM=$OUT/fig2_dem.h5
+elif [ "${SKIP_RUNS:-0}" = 1 ] && [ -f "$OUT/fig2_dem.h5" ]; then
+  echo "figures: fig2_dem is not finished: Fig 2 and Movie 1 show the strain it has reached" >&2
+  FIG2_DEM=$OUT/fig2_dem.h5
+else
+  echo "figures: no finished fig2_dem: Fig 2d without the DEM, no Movie 1" >&2
+  FIG2_DEM=
+fi
+if [ -n "$FIG2_DEM" ]; then
+  $PY tools/plot_model.py $OUT/model_fig2.h5 $OUT/fig2d --dem "$FIG2_DEM"
+  $PY tools/plot_run.py "$FIG2_DEM" $OUT/fig2_dem --log
+else
+  $PY tools/plot_model.py $OUT/model_fig2.h5 $OUT/fig2d
+fi
 # shellcheck disable=SC2086
 $PY tools/pb_early.py $FIG3A $OUT/pb_early > /dev/null
 # shellcheck disable=SC2086
 $PY tools/fig3.py --sweep-H $OUT/model_fig3.h5 --sweep-Jf $OUT/model_fig3c.h5 \
     --dem $FIG3A $OUT/fig3c/H*.h5 --out $OUT/fig3
-$PY tools/movie.py $OUT/fig2_dem.h5 $OUT/movie1
+[ -z "$FIG2_DEM" ] || $PY tools/movie.py "$FIG2_DEM" $OUT/movie1
 $PY tools/report.py $OUT --flowrules "$FLOW"
 echo "figures: done, see $OUT/ and $OUT/report.md"
