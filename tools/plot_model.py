@@ -162,6 +162,13 @@ def fig2d(model, dem, prefix, logx=False, dpi=120):
     im = None
     for ax, r, letter in zip(axes[0], runs, ("b" if dem is not None else "d", "d")):
         im = _map(ax, r, norm, logx, "%s) %s" % (letter, _title(r))) or im
+    # a DEM run that has not yet reached the model's strain (one still going): where it is
+    g_dem = dem["series"].get("strain") if dem is not None else None
+    g_mod = model["series"].get("strain")
+    if g_dem is not None and g_mod is not None and len(g_dem) and g_dem[-1] < 0.99 * g_mod[-1]:
+        axes[0][-1].axvline(g_dem[-1], color="k", lw=1.0, ls="--")
+        axes[0][-1].text(g_dem[-1], 0.02, " DEM so far", transform=axes[0][-1].get_xaxis_transform(),
+                         fontsize=8, va="bottom")
     if im is not None:
         cb = fig.colorbar(im, ax=list(axes[0]), shrink=0.9)
         cb.set_label(r"$P_p/P_{rep}$  (contour: 10)")
