@@ -6,8 +6,9 @@
 #                            gamma0 = 0.28 from the tools/cal_jobs.sh transients on the step's
 #                            springs, README "Measured"); 132 s on 2 cores (2026-12-21)
 #   FIGURES=paper          : the paper's DEM sizes and beyond: Fig 2 / Movie 1 at H/a = 400
-#                            (N = 5333, the Fig 3c preparation), the SM Fig 1 grid (tools/sm1_jobs.sh), the gamma0
-#                            transients (tools/cal_jobs.sh), Fig 3a to H/a = 1600
+#                            (N = 5333, the Fig 3c preparation), the SM Fig 1 grid
+#                            (tools/sm1_jobs.sh), the gamma0 transients (tools/cal_jobs.sh),
+#                            Fig 3a to H/a = 1600
 #                            (tools/fig3a_jobs.sh), Fig 3c at H/a = 25, 100, 400
 #                            (tools/fig3c_jobs.sh); the model then runs on what these runs fit
 #                            (OUT/flowrules_fit.ini and gamma0 from OUT/cal/gamma0.txt).

@@ -41,8 +41,9 @@
 #                   peak only, 0.06 from J_f = 0.03 and 0.2 below. At H = 100 a the peak is at
 #                   strain 0.03-0.04 from J_f = 0.03 and 0.07-0.08 at J_f = 0.005-0.01 (earlier in
 #                   thicker layers: Fig 3a's moves from 0.024 to 0.013-0.018 from H = 100 a to
-#                   400 a), and a unit of strain costs ~ J_f (disp_max ~ 1 / kn ~ 1 / J_f): at
-#                   H = 400 a, 0.6 strain at J_f = 1 would be ~ 60 h on one core
+#                   400 a), and a unit of strain costs more at larger J_f (disp_max ~ 1 / kn ~
+#                   1 / J_f): at H = 400 a the step to J_f = 1 took 3525 s to strain 0.06, beside
+#                   two other runs on the 2-core machine (2026-12-22)
 layer_n() { awk -v h="$1" 'BEGIN { n = int(400 * h / 30); if (n < 150) n = 150; print n }'; }
 layer_phi() {
   awk -v h="$1" -v p="$2" 'BEGIN { print (h < 30) ? 0.80 : (h < 300) ? 0.81 : (p < 0.5) ? 0.818 : 0.816 }'

@@ -166,9 +166,10 @@ def fig2d(model, dem, prefix, logx=False, dpi=120):
     g_dem = dem["series"].get("strain") if dem is not None else None
     g_mod = model["series"].get("strain")
     if g_dem is not None and g_mod is not None and len(g_dem) and g_dem[-1] < 0.99 * g_mod[-1]:
-        axes[0][-1].axvline(g_dem[-1], color="k", lw=1.0, ls="--")
-        axes[0][-1].text(g_dem[-1], 0.02, " DEM so far", transform=axes[0][-1].get_xaxis_transform(),
-                         fontsize=8, va="bottom")
+        ax = axes[0][-1]
+        ax.axvline(g_dem[-1], color="k", lw=1.0, ls="--")
+        ax.text(g_dem[-1], 0.02, " DEM so far", transform=ax.get_xaxis_transform(), fontsize=8,
+                va="bottom")
     if im is not None:
         cb = fig.colorbar(im, ax=list(axes[0]), shrink=0.9)
         cb.set_label(r"$P_p/P_{rep}$  (contour: 10)")

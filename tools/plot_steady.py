@@ -20,10 +20,13 @@ intermediate otherwise.
 Fits per branch with >= 3 runs (numpy only): phi = phi_J - k J^beta and mu = mu_J + k_mu J^beta_mu,
 by a grid over the offset phi_J (mu_J) with a linear least-squares fit of log|phi_J - phi| =
 log k + beta log J at each grid value, keeping the one with the smallest squared error in phi
-(mu), then refining the grid around it. A of f(P_hat) = exp(-A / P_hat) is fitted to the
-measured fractions of frictional contacts of the intermediate runs (least squares of
--ln f = A / P_hat over those with 0.01 < f < 0.99; all runs when none is intermediate), and, for intermediate runs, also from phi by solving phi = phi_st(J, f) for f
-with the branch fits (paper values where a branch has no fit).
+(mu), then refining the grid around it. The frictional branch is then refitted through the
+model's Wyart-Cates mixture at its runs' f = exp(-A / P_hat) (law_mixed, fit_mixed: 0.94 at
+P_hat = 100), the frictionless law held; --pure-branches keeps the f = 1 fit (docs/physics.md
+§7). A of f(P_hat) = exp(-A / P_hat) is fitted to the measured fractions of frictional contacts
+of the intermediate runs (least squares of -ln f = A / P_hat over those with 0.01 < f < 0.99; all
+runs when none is intermediate), and, for intermediate runs, also from phi by solving
+phi = phi_st(J, f) for f with the branch fits (paper values where a branch has no fit).
 
 Writes PREFIX.png (a: mu(J), b: phi(J) (phi_bulk; phi over the gap as small grey symbols where
 it differs), c: frictional fraction vs P_hat) and PREFIX_fit.txt (per-run table with phi_kind =
@@ -505,9 +508,9 @@ def main(argv):
     A_ff, nA = fit_A_from_fraction([q["P_hat"] for q in trans],
                                    [q["frictional_fraction"] for q in trans])
     # the frictional runs are not all frictional (f = exp(-A/P_hat) = 0.94 at P_hat = 100 for
-    # A = 6.2): their law is fitted through the model's mixture at their f, the frictionless law held, so
-    # that the model at the runs' (J, P_hat) gives the runs back (and at f -> 1, deep in a
-    # shear-jammed layer, the frictional law itself)
+    # A = 6.2): their law is fitted through the model's mixture at their f, the frictionless law
+    # held, so that the model at the runs' (J, P_hat) gives the runs back (and at f -> 1, deep
+    # in a shear-jammed layer, the frictional law itself)
     mixed = {}
     if not a.pure_branches and A_ff is not None and "frictional" in fit_sets:
         qs = fit_sets["frictional"]

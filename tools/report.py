@@ -23,7 +23,10 @@ Reads only what is in DIR (a missing part is reported as not run) and writes DIR
     with the paper tier's own fit, both model columns get a band: the 16th-84th percentiles of
     the model re-run on --band N bootstrap resamples of the fit (DIR/sm1_steady_bootstrap.txt,
     tools/plot_steady.py; gamma0 and A held), and the count of H where the DEM's mean +- sd
-    meets it;
+    meets it; the model's 0+ J at mid-depth against the lowest SM1 frictional J; runs whose
+    peak is on their last usable output (h5schema.pb_peak_at_end) are named;
+  - gamma0 from the Fig 3a peaks: per H, the gamma0 at which the model from the DEM's phi_bulk
+    gives the DEM's mean P_b(0+) (bisection, gamma0_for), beside the trajectories' per-run gamma0;
   - Fig 3b: DEM and model 0+ profiles P_p/P_rep at y/H = 0.25, 0.5, 0.75 (fig3.dem_profile);
   - Fig 3c: DEM P_b(0+)/P_rep per (H, J_f) beside the model (DIR/model_fig3c.h5), the model
     started at the DEM's phi_bulk at the step, and the constant-volume value;
@@ -483,9 +486,10 @@ def at_end_lines(runs):
 
 
 def gamma0_for(model, h, phi, target, lo=0.01, hi=3.0, iters=22):
-    """The γ0 at which model (a ModelAtPhi; its extra --set pairs end with gamma0) started at phi
-    gives P_b(0+)/P_rep = target at H = h: bisection in log γ0, the model's P_b(0+) falling as γ0
-    grows. nan where target lies outside the model's values at lo and hi, or without a model."""
+    """The γ0 at which model (a ModelAtPhi, with gamma0 appended to its extra --set pairs, so it
+    overrides the sweep's) started at phi gives P_b(0+)/P_rep = target at H = h: bisection in
+    log γ0, the model's P_b(0+) falling as γ0 grows. nan where target lies outside the model's
+    values at lo and hi, or without a model."""
     if model is None or not model.ok or not (np.isfinite(phi) and np.isfinite(target)):
         return np.nan
 
