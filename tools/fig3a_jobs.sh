@@ -1,7 +1,8 @@
 #!/bin/sh
 # Job lists of the Fig 3a DEM points (docs/physics.md §8): walls, P_hat = 0.2, J_i = 1e-3 -> J_f = 0.1,
 # strain 0.6 after the step up to H = 400 a (the P_b(0+) estimator of tools/pb_early.py looks up to
-# 0.5) and 0.04 above it (layer_step_end: the peak is at strain 0.013-0.018 from H = 200 a), H/a in
+# 0.5) and 0.04 above it (layer_step_end: the peak is at strain 0.013-0.018 from H = 200 a; the
+# mu_p = 0 steps 0.6 at every H), H/a in
 # $HS with N = 400 H / 30 (l_x ~ 20 a), seeds $SEEDS, the packing filled at layer_phi H 0.2
 # (tools/layer.sh: 0.80 below H = 30 a, 0.81 below 300 a, above it the steady phi_bulk 0.818 of
 # this preparation; README "Fig 3a with steady preparations") or at $PHI when set. MU0=1 adds the
@@ -32,12 +33,14 @@ for H in $HS; do
   N=$(layer_n "$H"); phi=${PHI:-$(layer_phi "$H" 0.2)}; kn=$(layer_kn "$H"); kt=$(layer_kt "$kn")
   common="--set phi=$phi --set H=$H --set n_particles=$N --set kn=$kn --set kt=$kt --set strain_end=0.6 --set prep_strain_min=0.5 --set prep_strain_max=3 --set prep_window=0.25 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"
   ks=$(layer_kn_step "$H"); kts=$(layer_kt "$ks"); ds=$(layer_disp_step "$ks")
-  step="--set init_frame=0 --set H=$H --set kn=$ks --set kt=$kts --set strain_end=$(layer_step_end "$H") --set prep_strain_min=0.02 --set prep_strain_max=0.02 --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"
   names=""
   for s in $SEEDS; do names="$names s$s"; done
   [ "$MU0" = 1 ] && names="$names mu0"
   for c in $names; do
-    case $c in mu0) seed=1; mu="--set mu_p=0 " ;; *) seed=${c#s}; mu="" ;; esac
+    # mu_p = 0 has no early peak: its P_b wanders over the whole 0.6 (13-25 P_rep at H = 400 a;
+    # on 0.04 at H = 800 a it fell from 13 to 8), so its step runs to 0.6 at every H
+    case $c in mu0) seed=1; mu="--set mu_p=0 "; se=0.6 ;; *) seed=${c#s}; mu=""; se=$(layer_step_end "$H") ;; esac
+    step="--set init_frame=0 --set H=$H --set kn=$ks --set kt=$kts --set strain_end=$se --set prep_strain_min=0.02 --set prep_strain_max=0.02 --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"
     name=H${H}_$c
     if [ "$STAGE" = prep ]; then
       echo "sh tools/run_job.sh $OUT_PREP/$name $BIN run configs/paper_fig3.ini $common --set seed=$seed $mu--set output=$OUT_PREP/$name.h5"
