@@ -208,9 +208,8 @@ def fig2c(model, dem, prefix, logx=False, dpi=120):
     if np.isfinite(cv):
         a1.axhline(cv / model["P_rep"], color="#2ca02c", lw=1.2, ls="--",
                    label=r"constant volume $P$")
-    elif cv == np.inf:
-        a1.text(0.98, 0.97, "constant volume: no flowing state\n(the flow rules shear-jam)",
-                transform=a1.transAxes, ha="right", va="top", fontsize=8, color="#2ca02c")
+    elif cv == np.inf:  # a legend entry, not free text (which the legend can cover)
+        a1.plot([], [], " ", label="constant volume: no flowing state\n(the flow rules shear-jam)")
     a1.set_yscale("log")
     a1.set_ylabel(r"stress $/P_{rep}$")
     a1.axhline(model["params"].get("P_hat", np.nan), color="0.5", lw=0.8, ls=":",
