@@ -125,14 +125,8 @@ def interval(cost, x0, c0, grid, cs, lo, hi, iters=30):
         if not beyond:
             ends.append(lo if side < 0 else hi)
             continue
-        inner, outer = math.log(x0), math.log(min(beyond, key=lambda x: abs(math.log(x / x0))))
-        for _ in range(iters):
-            mid = 0.5 * (inner + outer)
-            if cost(math.exp(mid)) > level:
-                outer = mid
-            else:
-                inner = mid
-        ends.append(math.exp(0.5 * (inner + outer)))
+        outer = min(beyond, key=lambda x: abs(math.log(x / x0)))
+        ends.append(S.bisect_log(lambda x: cost(x) <= level, x0, outer, iters))
     return ends[0], ends[1]
 
 

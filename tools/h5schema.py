@@ -246,6 +246,20 @@ def seed_groups(runs, key, value):
     return out
 
 
+def bisect_log(on_a_side, a, b, iters=30):
+    """Bisection in log x between a and b (a > 0, b > 0, either order) for the point where the
+    predicate on_a_side(x) turns from True (a's side) to False (b's side); returns the log-midpoint
+    of the last bracket."""
+    la, lb = math.log(a), math.log(b)
+    for _ in range(iters):
+        mid = 0.5 * (la + lb)
+        if on_a_side(math.exp(mid)):
+            la = mid
+        else:
+            lb = mid
+    return math.exp(0.5 * (la + lb))
+
+
 def minimise_log(cost, lo, hi, n_grid=25, iters=40):
     """Minimise cost(x) over x in [lo, hi] (lo > 0): a scan of n_grid log-spaced values, then a
     golden-section search in log x between the neighbours of the best one. Returns

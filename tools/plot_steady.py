@@ -511,10 +511,10 @@ def main(argv):
     # A = 6.2): their law is fitted through the model's mixture at their f, the frictionless law
     # held, so that the model at the runs' (J, P_hat) gives the runs back (and at f -> 1, deep
     # in a shear-jammed layer, the frictional law itself)
-    mixed = {}
+    mixed, fr = {}, None
     if not a.pure_branches and A_ff is not None and "frictional" in fit_sets:
         qs = fit_sets["frictional"]
-        fr = np.exp(-A_ff / np.array([q["P_hat"] for q in qs]))
+        fr = np.exp(-A_ff / np.array([q["P_hat"] for q in qs]))  # the runs' f, as in the model
         for key, sign, fits in (("phi", +1, fits_phi), ("mu", -1, fits_mu)):
             base = fits.get("frictionless")
             if base and "frictional" in fits:
@@ -530,9 +530,7 @@ def main(argv):
             if b not in fits_phi and b not in fits_mu:
                 continue
             if b == "frictional" and mixed and "frictionless" in samples:
-                samples[b] = bootstrap_fits(
-                    qs, a.bootstrap, f=np.exp(-A_ff / np.array([q["P_hat"] for q in qs])),
-                    bases=samples["frictionless"])
+                samples[b] = bootstrap_fits(qs, a.bootstrap, f=fr, bases=samples["frictionless"])
             else:
                 samples[b] = bootstrap_fits(qs, a.bootstrap)
             if b in fits_phi:

@@ -501,14 +501,7 @@ def gamma0_for(model, h, phi, target, lo=0.01, hi=3.0, iters=22):
     fa, fb = f(lo), f(hi)
     if not (np.isfinite(fa) and np.isfinite(fb)) or not fb <= target <= fa:
         return np.nan
-    a, b = math.log(lo), math.log(hi)
-    for _ in range(iters):
-        c = 0.5 * (a + b)
-        if f(math.exp(c)) > target:
-            a = c
-        else:
-            b = c
-    return math.exp(0.5 * (a + b))
+    return S.bisect_log(lambda g: f(g) > target, lo, hi, iters)
 
 
 def gamma0_peak_section(dems, sweep, at_phi, d):
