@@ -48,13 +48,31 @@ struct sj_model {
 
 /* ---- local source: one node's dilatancy balance ---------------------------------------- */
 
-/* Per-stage context: s = c + h f(s, P), f = g (s - s^2 phi_st(J(P), P̂(P))). h = 0 is the
- * instantaneous solve (s = c given). */
+/* Per-stage context: s = c + h f(s, P), f = g(P) (s - s^2 phi_st(J(P), P̂(P))), with
+ * g(P) = gdot / gamma0(J(P)) and gamma0(J) = gmin + (gamma0 - gmin) (J / J_ref)^alpha
+ * (g = gdot / gamma0; alpha = 0: constant). h = 0 is the instantaneous solve (s = c given). */
 typedef struct stage_ctx {
     const sj_flowrule *fr;
     const double *c;
     double h, g, sigma_v, P_rep;
+    double alpha, J_ref, gdot, gamma0, gmin;
 } stage_ctx;
+
+/* g(P) and dg/dP of the stage. With q = (J / J_ref)^alpha, J = sigma_v / P:
+ * gamma0(J) = gmin + (gamma0 - gmin) q, dgamma0/dP = -alpha (gamma0 - gmin) q / P, and
+ * dg/dP = -g dgamma0/dP / gamma0(J). */
+static double rate_of_P(const stage_ctx *x, double P, double *dg_dP)
+{
+    if (x->alpha == 0.0) {
+        *dg_dP = 0.0;
+        return x->g;
+    }
+    double q = pow(x->sigma_v / (P * x->J_ref), x->alpha);
+    double g0 = x->gmin + (x->gamma0 - x->gmin) * q;
+    double g = x->gdot / g0;
+    *dg_dP = g * x->alpha * (x->gamma0 - x->gmin) * q / (g0 * P);
+    return g;
+}
 
 /* phi_st and dphi_st/dP at pressure P, with J = sigma_v / P and P̂ = P / P_rep. */
 static double phi_of_P(const stage_ctx *x, double P, double *dphi_dP)
@@ -71,14 +89,15 @@ static double phi_of_P(const stage_ctx *x, double P, double *dphi_dP)
 }
 
 /* Solve s = c + h g (s - s^2 phi) for s > 0; return s, the rate f = g (s - s^2 phi) and
- * df/dP through phi(P). a2 s^2 + a1 s - c = 0 with a2 = h g phi, a1 = 1 - h g: the positive
- * root in the cancellation-free form 2c / (a1 + sqrt(a1^2 + 4 a2 c)). */
+ * df/dP through phi(P) and g(P). a2 s^2 + a1 s - c = 0 with a2 = h g phi, a1 = 1 - h g: the
+ * positive root in the cancellation-free form 2c / (a1 + sqrt(a1^2 + 4 a2 c)). */
 static void node_source(const stage_ctx *x, int j, double P, double *s, double *f, double *dfdP)
 {
-    double dphi;
+    double dphi, dg;
     double phi = phi_of_P(x, P, &dphi);
+    double g = rate_of_P(x, P, &dg);
     double c = x->c[j];
-    double a1 = 1.0 - x->h * x->g, a2 = x->h * x->g * phi;
+    double a1 = 1.0 - x->h * g, a2 = x->h * g * phi;
     double root = sqrt(a1 * a1 + 4.0 * a2 * c);
     double sv = (x->h > 0.0) ? 2.0 * c / (a1 + root) : c;
     if (x->h <= 0.0) root = 1.0;
@@ -86,9 +105,10 @@ static void node_source(const stage_ctx *x, int j, double P, double *s, double *
     /* Two exact forms of the same rate; take the better conditioned: for h g > 1 (large steps
      * near steady state) (s - c)/h, which also keeps s = c + h f to one ulp so the wall-speed
      * bookkeeping stays at round-off, else the direct form (no cancellation for small h). */
-    *f = (x->h * x->g > 1.0) ? (sv - c) / x->h : x->g * (sv - sv * sv * phi);
-    /* df/dphi = -g s^2 / sqrt(disc) from implicit differentiation of the quadratic */
-    *dfdP = -x->g * sv * sv / root * dphi;
+    *f = (x->h * g > 1.0) ? (sv - c) / x->h : g * (sv - sv * sv * phi);
+    /* implicit differentiation of the quadratic (root = a1 + 2 a2 s): df/dphi = -g s^2 / root,
+     * df/dg = (s - s^2 phi) / root */
+    *dfdP = -g * sv * sv / root * dphi + (sv - sv * sv * phi) / root * dg;
 }
 
 /* ---- the BVP: Newton with tridiagonal LAPACK solves ------------------------------------- */
@@ -367,7 +387,17 @@ static double top_speed(const sj_model *m, const double *P, const double *f)
 static sj_model_status stage(sj_model *m, const double *c, double h, double *P, double *s,
                              double *f, int warm)
 {
-    stage_ctx x = {&m->su.fr, c, h, m->g, SJ_ETA0 * m->gdot, m->su.P_rep};
+    stage_ctx x = {.fr = &m->su.fr,
+                   .c = c,
+                   .h = h,
+                   .g = m->g,
+                   .sigma_v = SJ_ETA0 * m->gdot,
+                   .P_rep = m->su.P_rep,
+                   .alpha = m->su.g0_alpha,
+                   .J_ref = m->su.g0_Jref,
+                   .gdot = m->gdot,
+                   .gamma0 = m->su.gamma0,
+                   .gmin = m->su.g0_min};
     sj_model_status st = solve_bvp(m, &x, P, warm);
     if (st != SJ_MODEL_OK) return st;
     int n = m->n;
@@ -396,6 +426,10 @@ void sj_model_setup_from_params(const sj_params *p, sj_model_setup *su)
     su->J_i = p->J_i;
     su->J_f = p->J_f;
     su->gamma0 = p->gamma0;
+    su->g0_alpha = p->gamma0_J_exp;
+    su->g0_Jref = p->gamma0_J_ref;
+    su->g0_min = p->gamma0_min;
+    su->drag_R = p->drag_R;
     su->phi_init = p->phi_init;
     su->rtol = p->rtol;
     su->newton_tol = p->newton_tol;
@@ -417,6 +451,12 @@ int sj_model_create(sj_model **out, const sj_model_setup *su, sj_status *st)
                        "%g)", su->H, su->P_ext, su->J_i, su->J_f, su->gamma0);
     if (su->n_nodes < 3)
         return sj_fail(st, SJ_ERR_INPUT, "model: n_nodes = %d, need at least 3", su->n_nodes);
+    if (su->g0_alpha != 0.0 && !(su->g0_Jref > 0.0))
+        return sj_fail(st, SJ_ERR_INPUT, "model: gamma0_J_ref = %g must be > 0 with gamma0_J_exp "
+                       "= %g", su->g0_Jref, su->g0_alpha);
+    if (su->g0_alpha != 0.0 && !(su->g0_min >= 0.0 && su->g0_min < su->gamma0))
+        return sj_fail(st, SJ_ERR_INPUT, "model: 'gamma0_min' = %g must lie in [0, gamma0 = %g) "
+                       "with gamma0_J_exp = %g", su->g0_min, su->gamma0, su->g0_alpha);
     double phi = sj_model_phi_start(su);
     if (!(phi > 0.0 && phi < 1.0))
         return sj_fail(st, SJ_ERR_INPUT, "model: initial phi = %g is outside (0, 1) (phi_st(J_i = "
@@ -440,7 +480,8 @@ int sj_model_create(sj_model **out, const sj_model_setup *su, sj_status *st)
     for (int k = 0; k < NARR; k++) *arr[k] = blk + (size_t)k * (size_t)n;
     m->M = phi * su->H;
     m->dm = m->M / (n - 1);
-    m->kappa = 6.0 * SJ_ETA0; /* R = 6a with a the small radius, a = 1 */
+    /* kappa = eta0 R / a^2 with a the small radius, a = 1; R = 6a the paper's */
+    m->kappa = (su->drag_R > 0.0 ? su->drag_R : 6.0) * SJ_ETA0;
     m->gdot = sj_units_gdot(su->J_f, su->P_ext);
     m->g = m->gdot / su->gamma0;
     for (int j = 0; j < n; j++) {

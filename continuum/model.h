@@ -1,9 +1,10 @@
 /* Darcy–Reynolds continuum model of a dilating suspension layer (docs/physics.md §9; paper Eqs.
  * massparticle, SBM, PP_model; Wyart–Cates flow rules of SM2 in continuum/flowrules.h).
  *
- * Equations (code units, docs/physics.md §2: a = 1, eta0 = 1/(6 pi), kappa = 6 eta0 / a = 1/pi):
+ * Equations (code units, docs/physics.md §2: a = 1, eta0 = 1/(6 pi), kappa = eta0 R / a^2, which
+ * is 1/pi for the paper's R = 6a):
  *     ∂t phi + ∂y(phi v) = 0                                   mass (massparticle)
- *     ∂y P = -kappa phi v                                       SBM with R = 6a (2D Stokes drag)
+ *     ∂y P = -kappa phi v                                       SBM (R = 6a: 2D Stokes drag)
  *     ∂t phi + v ∂y phi = -(gdot/gamma0) [phi - phi_st(J, P̂)]  Reynolds dilatancy (PP_model)
  *     J = eta0 gdot a / P,  P̂ = P / P_rep;  v(0) = 0,  P(H(t)) = P_ext,  dH/dt = v(H)
  *
@@ -17,6 +18,10 @@
  * (in y: phi ∂y v = (gdot/gamma0)(phi - phi_st), i.e. ∂y(∂y P / phi) = -(kappa gdot/gamma0)
  * (1 - phi_st/phi)), a nonlinear second-order boundary-value problem for P at every instant,
  * given s(m). P(0⁺) is its solution for the initial s = 1/phi_st(J_i, P̂_ext) with gdot = gdot_f.
+ * Only kappa / gamma0 enters it. Beyond the paper, gamma0 may depend on the local viscous number,
+ * gamma0(J) = gamma0_min + (gamma0 - gamma0_min) (J / J_ref)^alpha (docs/physics.md §9, measured
+ * in the DEM by
+ * tools/gamma0_local.py); the source then carries 1/gamma0(J(P)) and its P-derivative.
  *
  * Discretisation (vertex-centred finite volumes on a uniform mass grid, second order):
  *
@@ -87,6 +92,11 @@ typedef struct sj_model_setup {
     double P_rep;      /* f_rep / (6 pi a) (F_u/a), io/units.h */
     double J_i, J_f;   /* viscous numbers before / after the step, eta0 gdot a / P_ext */
     double gamma0;     /* dilatancy strain scale (model input; calibrate from DEM transients) */
+    double g0_alpha;   /* gamma0(J) = g0_min + (gamma0 - g0_min) (J / g0_Jref)^g0_alpha;
+                        * 0: constant gamma0 */
+    double g0_Jref;    /* reference J of gamma0(J) (used when g0_alpha != 0) */
+    double g0_min;     /* the floor of gamma0(J) at J -> 0, in [0, gamma0) */
+    double drag_R;     /* SBM resistance R / a (6: the paper's); <= 0 is taken as 6 */
     double phi_init;   /* initial uniform phi; <= 0: phi_st(J_i, P̂_ext) (steady preparation) */
     int n_nodes;       /* grid nodes including both walls, >= 3 */
     double rtol;       /* TR-BDF2 error tolerance */
@@ -118,7 +128,7 @@ typedef struct sj_model sj_model;
 
 /* sj_model_setup_from_params — fill su from the table: H, P_rep = f_rep / (6 pi a),
  * P_ext = P_hat P_rep (io/units.h),
- * J_i, J_f, gamma0, flow rules, rtol, newton_tol, and n_nodes = n_nodes or
+ * J_i, J_f, gamma0 (and its J law), drag_R, flow rules, rtol, newton_tol, and n_nodes = n_nodes or
  * max(65, ceil(H / dy) + 1), phi_init (0: the steady flow-rule phi at J_i). */
 void sj_model_setup_from_params(const sj_params *p, sj_model_setup *su);
 

@@ -178,16 +178,24 @@ static void test_phi_init_key(void **state)
 
 /* ---- instantaneous (0⁺) solve ------------------------------------------------------------ */
 
+/* H = 50 under the Fig 3a conditions with phi - phi_st held constant: k0 = k1 = 0,
+ * phi0 = phi1 = 0.80, phi = 0.82, so the source s - s^2 phi_st is the same at every P. */
+static sj_model_setup constant_source_setup(int n_nodes)
+{
+    sj_model_setup su = fig3_setup(50.0, n_nodes, 0);
+    su.fr.k0 = su.fr.k1 = 0.0;
+    su.fr.phi0 = su.fr.phi1 = 0.80;
+    su.phi_init = 0.82;
+    return su;
+}
+
 /* phi - phi_st held constant (k0 = k1 = 0, phi0 = phi1 = 0.80, phi = 0.82): the source is
  * constant and the profile is the exact parabola P = P_ext + kappa (gdot/gamma0)(phi - phi_st)
  * (H² - y²)/2, which the three-point scheme reproduces at the nodes to round-off. */
 static void test_linear_limit_parabola(void **state)
 {
     (void)state;
-    sj_model_setup su = fig3_setup(50.0, 101, 0);
-    su.fr.k0 = su.fr.k1 = 0.0;
-    su.fr.phi0 = su.fr.phi1 = 0.80;
-    su.phi_init = 0.82;
+    sj_model_setup su = constant_source_setup(101);
     sj_status st = SJ_STATUS_INIT;
     sj_model *m;
     if (sj_model_create(&m, &su, &st)) fail_msg("%s", st.msg);
@@ -211,6 +219,139 @@ static void test_linear_limit_parabola(void **state)
     free(P);
     free(v);
     sj_model_free(&m);
+}
+
+/* gamma0(J) = gamma0 J_ref / J (alpha = 1) with phi - phi_st held constant: the source is
+ * proportional to P, P'' = -C P in the mass coordinate with C = R J_ref (s - s^2 phi_st) / gamma0
+ * (kappa = eta0 R, g(P) = P J_ref / (eta0 gamma0); gdot drops out), so P(m) = P_ext cos(sqrt(C)
+ * m) / cos(sqrt(C) M) and v = -(1/kappa) dP/dm. R = 4.5 a (not the paper's 6) checks that the
+ * drag enters as kappa = eta0 R. The three-point scheme is second order: 401 nodes at
+ * sqrt(C) M = 1.2 put the error near 1e-6 relative. */
+static void test_gamma0_J_cosine(void **state)
+{
+    (void)state;
+    sj_model_setup su = constant_source_setup(401);
+    su.drag_R = 4.5;
+    su.g0_alpha = 1.0;
+    double s = 1.0 / 0.82, src = s - s * s * 0.80, M = 0.82 * su.H, kap = su.drag_R / (6.0 * SJ_PI);
+    double wM = 1.2, C = wM * wM / (M * M);
+    su.g0_Jref = C * su.gamma0 / (su.drag_R * src);
+    sj_status st = SJ_STATUS_INIT;
+    sj_model *m;
+    if (sj_model_create(&m, &su, &st)) fail_msg("%s", st.msg);
+    assert_int_equal(sj_model_solve_instant(m), SJ_MODEL_OK);
+    int n = sj_model_nodes(m);
+    double *y = malloc((size_t)n * sizeof *y), *P = malloc((size_t)n * sizeof *P);
+    double *v = malloc((size_t)n * sizeof *v);
+    sj_model_profiles(m, y, P, NULL, v, NULL);
+    double Pb = su.P_ext / cos(wM), rc = sqrt(C);
+    print_message("gamma0 ~ 1/J, R = 4.5: P_b = %.10g, exact %.10g\n", P[0], Pb);
+    for (int j = 0; j < n; j++) {
+        double mj = y[j] / s; /* uniform s: m = y / s */
+        assert_float_equal(P[j], su.P_ext * cos(rc * mj) / cos(wM), 3e-6 * Pb);
+        double vex = su.P_ext * rc * sin(rc * mj) / (kap * cos(wM));
+        assert_float_equal(v[j], vex, 1e-4 * su.P_ext * rc * tan(wM) / kap);
+    }
+    /* and alpha = 0 with the same R and gamma0 is the plain parabola of the constant source */
+    su.g0_alpha = 0.0;
+    sj_model_free(&m);
+    if (sj_model_create(&m, &su, &st)) fail_msg("%s", st.msg);
+    assert_int_equal(sj_model_solve_instant(m), SJ_MODEL_OK);
+    sj_model_profiles(m, y, P, NULL, v, NULL);
+    double gdot = 6.0 * SJ_PI * su.J_f * su.P_ext;
+    assert_float_equal(P[0], su.P_ext + 0.5 * kap * gdot / su.gamma0 * src * M * M, 1e-10 * P[0]);
+    free(y);
+    free(P);
+    free(v);
+    sj_model_free(&m);
+}
+
+/* P'' = -kappa g(P) src in the mass coordinate (src = s - s^2 phi_st constant), g(P) = gdot /
+ * gamma0(J(P)), gamma0(J) = gmin + (gamma0 - gmin) (J / J_ref)^alpha, J = sigma_v / P: the
+ * right-hand side of the shooting ODE below. */
+typedef struct {
+    double kap, gdot, src, sigma_v, J_ref, alpha, gamma0, gmin;
+} law_ode;
+
+static double law_rhs(const law_ode *o, double P)
+{
+    double q = pow(o->sigma_v / (P * o->J_ref), o->alpha);
+    return -o->kap * o->gdot / (o->gmin + (o->gamma0 - o->gmin) * q) * o->src;
+}
+
+/* P(M) of the ODE from P(0) = P0, P'(0) = 0 (classical RK4, nsteps steps). */
+static double law_shoot(const law_ode *o, double P0, double M, int nsteps)
+{
+    double P = P0, Q = 0.0, h = M / nsteps;
+    for (int k = 0; k < nsteps; k++) {
+        double k1p = Q, k1q = law_rhs(o, P);
+        double k2p = Q + 0.5 * h * k1q, k2q = law_rhs(o, P + 0.5 * h * k1p);
+        double k3p = Q + 0.5 * h * k2q, k3q = law_rhs(o, P + 0.5 * h * k2p);
+        double k4p = Q + h * k3q, k4q = law_rhs(o, P + h * k3p);
+        P += h / 6.0 * (k1p + 2.0 * k2p + 2.0 * k3p + k4p);
+        Q += h / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q);
+    }
+    return P;
+}
+
+/* The floored law gamma0(J) = gmin + (gamma0 - gmin) (J/J_ref)^alpha (gmin = 0.05, gamma0 = 0.2,
+ * alpha = 0.5) with phi - phi_st held constant: P_b(0⁺) against an independent RK4 shooting of
+ * the same ODE (bisection on P(0) for P(M) = P_ext), on two grids: second order, and within
+ * 1e-5 relative on 801 nodes. */
+static void test_gamma0_J_floor_shooting(void **state)
+{
+    (void)state;
+    double pb[2];
+    law_ode o;
+    for (int k = 0; k < 2; k++) {
+        sj_model_setup su = constant_source_setup(k ? 1601 : 401);
+        su.gamma0 = 0.2;
+        su.g0_min = 0.05;
+        su.g0_alpha = 0.5;
+        su.g0_Jref = 1e-3;
+        pb[k] = pb0(su);
+        double s = 1.0 / 0.82, gdot = 6.0 * SJ_PI * su.J_f * su.P_ext;
+        o = (law_ode){1.0 / SJ_PI, gdot, s - s * s * 0.80, su.J_f * su.P_ext, su.g0_Jref,
+                      su.g0_alpha, su.gamma0, su.g0_min};
+    }
+    double M = 0.82 * 50.0, lo = 0.2, hi = 1e4;
+    for (int it = 0; it < 200 && hi - lo > 1e-13 * hi; it++) {
+        double mid = 0.5 * (lo + hi);
+        if (law_shoot(&o, mid, M, 20000) > 0.2) hi = mid;
+        else lo = mid;
+    }
+    double ref = 0.5 * (lo + hi);
+    double e0 = fabs(pb[0] - ref), e1 = fabs(pb[1] - ref);
+    print_message("floored gamma0(J): P_b %.10g (401 nodes), %.10g (1601), shooting %.10g; "
+                  "order %.2f\n", pb[0], pb[1], ref, log(e0 / e1) / log(4.0));
+    assert_true(ref > 5.0 * 0.2);                          /* a real pressure build-up */
+    assert_true(e1 < 1e-5 * ref);
+    assert_true(log(e0 / e1) / log(4.0) > 1.8);
+}
+
+/* Only kappa / gamma0 enters the 0⁺ problem: halving the drag R and gamma0 together leaves
+ * P(0⁺) unchanged to round-off, with the paper's flow rules and with gamma0(J). */
+static void test_drag_gamma0_ratio(void **state)
+{
+    (void)state;
+    for (int law = 0; law < 2; law++) {
+        sj_model_setup su = fig3_setup(200.0, nodes_for(200.0, 0.5), 0);
+        su.g0_alpha = law ? 0.16 : 0.0;
+        su.g0_Jref = 1e-3;
+        su.drag_R = 6.0;
+        double p1 = pb0(su);
+        su.drag_R = 3.0;
+        su.gamma0 *= 0.5;
+        double p2 = pb0(su);
+        print_message("alpha %.2f: P_b(0+) %.12g (R = 6) and %.12g (R = 3, gamma0 / 2)\n",
+                      su.g0_alpha, p1, p2);
+        assert_float_equal(p2, p1, 1e-9 * p1);
+        /* a J law with gamma0 falling at small J raises P_b(0+) where J < J_ref */
+        if (law) {
+            sj_model_setup c = fig3_setup(200.0, nodes_for(200.0, 0.5), 0);
+            assert_true(p1 > pb0(c));
+        }
+    }
 }
 
 /* Golden value: scipy shooting of P'' = -F(P) in the mass coordinate, H = 100, Fig 3a
@@ -317,6 +458,19 @@ static void test_transient_mass(void **state)
     sj_model_stats(m, &steps, &rej, NULL, NULL);
     print_message("H = 100 to strain 5: %lld steps, %lld rejected, wall %.6f\n", steps, rej,
                   o.wall);
+    sj_model_free(&m);
+    /* the same with gamma0(J) (alpha = 0.16, J_ref = 1e-3) and R = 5.143 a */
+    su.g0_alpha = 0.16;
+    su.g0_Jref = 1e-3;
+    su.drag_R = 5.143;
+    if (sj_model_create(&m, &su, &st)) fail_msg("%s", st.msg);
+    for (int k = 0; k < 7; k++) {
+        assert_int_equal(sj_model_advance(m, strains[k]), SJ_MODEL_OK);
+        sj_model_observe(m, &o);
+        assert_float_equal(o.wall, o.wall_mass, 1e-13 * o.wall);
+        assert_float_equal(o.phi_mean * o.wall, M, 1e-13 * M);
+    }
+    assert_true(o.wall > 1.01 * su.H);
     sj_model_free(&m);
 }
 
@@ -435,6 +589,11 @@ static void test_cli_bad_input(void **state)
         {"[model]\nsweep_H = 25,abc\n", NULL, "H", "'sweep_H'"},
         {"[physics]\nJ_i = 1e3\n", NULL, NULL, "'J_i'"}, /* phi_st(J_i) < 0 */
         {"[model]\nn_nodes = 2\n", NULL, NULL, "'n_nodes'"},
+        {"[model]\ngamma0_J_exp = 3\n", NULL, NULL, "'gamma0_J_exp'"},
+        {"[model]\ngamma0_J_ref = 0\n", NULL, NULL, "'gamma0_J_ref'"},
+        {"[model]\ndrag_R = 0\n", NULL, NULL, "'drag_R'"},
+        {"[model]\ngamma0 = 0.1\ngamma0_J_exp = 0.2\ngamma0_min = 0.1\n", NULL, NULL,
+         "'gamma0_min'"},
     };
     char outset[256];
     snprintf(outset, sizeof outset, "output=%s", out);
@@ -706,6 +865,9 @@ int main(void)
         cmocka_unit_test(test_phi_init_key),
         cmocka_unit_test(test_linear_limit_parabola),
         cmocka_unit_test(test_grid_convergence),
+        cmocka_unit_test(test_gamma0_J_cosine),
+        cmocka_unit_test(test_gamma0_J_floor_shooting),
+        cmocka_unit_test(test_drag_gamma0_ratio),
         cmocka_unit_test(test_frictionless_large_H),
         cmocka_unit_test(test_small_H),
         cmocka_unit_test(test_frictional_scaling),

@@ -4,8 +4,9 @@
  * the LF_DEM export and its round trip through system.init (tools/to_lfdem.py); job lists; the
  * gamma0 calibration recovering a known gamma0 (tools/calibrate_gamma0.py --selftest); the
  * flow-rule fits and their bootstrap file (tools/plot_steady.py --selftest); the P_b(0+)
- * estimator on runs cut before and after their peak (tools/pb_early.py --selftest). Run from
- * the repository root. */
+ * estimator on runs cut before and after their peak (tools/pb_early.py --selftest); gamma0,
+ * its J law and the drag read off the model's own transients (tools/gamma0_local.py --selftest).
+ * Run from the repository root. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -67,6 +68,20 @@ static void test_pb_early_estimator(void **state)
     (void)state;
     assert_int_equal(system("mkdir -p build/testout/tools && /usr/bin/python3 tools/pb_early.py "
                             "--selftest build/testout/tools > build/testout/tools/pb_selftest.log "
+                            "2>&1"),
+                     0);
+}
+
+/* gamma0 inside a layer (tools/gamma0_local.py --selftest): on the continuum model's transients,
+ * which obey the dilation law and the drag exactly, the slab estimate returns a constant gamma0
+ * (0.3, 0.12) to 3 % per window, the fitted gamma0(J) the model's law (exponent 0.4 to 0.06,
+ * gamma0 at J_ref to 6 %, floor 0.06 to 0.01), and the Darcy ratio the model's drag_R / 6 to
+ * 1 % */
+static void test_gamma0_local(void **state)
+{
+    (void)state;
+    assert_int_equal(system("mkdir -p build/testout/tools && /usr/bin/python3 tools/gamma0_local.py "
+                            "--selftest build/testout/tools > build/testout/tools/g0local_selftest.log "
                             "2>&1"),
                      0);
 }
@@ -288,6 +303,7 @@ int main(void)
                                        cmocka_unit_test(test_calibrate_gamma0),
                                        cmocka_unit_test(test_plot_steady_bootstrap),
                                        cmocka_unit_test(test_pb_early_estimator),
+                                       cmocka_unit_test(test_gamma0_local),
                                        cmocka_unit_test(test_solve_files_layout),
                                        cmocka_unit_test(test_mdanalysis_view),
                                        cmocka_unit_test(test_lfdem_roundtrip),

@@ -141,6 +141,13 @@ if [ "$MODE" = paper ]; then
   # shellcheck disable=SC2086
   if [ -n "$fs" ]; then $PY tools/calibrate_gamma0.py $fs $OUT/cal_jf/gamma0 --flowrules "$FLOW" > /dev/null; fi
   G0=$(awk '$1 == "gamma0_joint" { print $3 }' $OUT/cal/gamma0.txt)
+  # gamma0 and the drag inside the layers, from the finished transients' profiles
+  # (tools/gamma0_local.py; report "γ0 and the drag inside the DEM layers"); a report input only,
+  # the model below runs on G0
+  fs=$(finished $OUT/fig3a/*.h5 $OUT/fig3c/H*.h5 $OUT/cal/cal_H*.h5 $OUT/fig2_dem.h5)
+  # shellcheck disable=SC2086
+  if [ -n "$fs" ]; then $PY tools/gamma0_local.py $fs $OUT/g0local --flowrules "$FLOW" \
+      --write-law $OUT/g0local_law.ini > /dev/null; fi
 else
   $PY tools/plot_steady.py $OUT/steady_P*.h5 $OUT/sm1_steady
   FLOW=configs/flowrules_fit.ini; G0=0.28

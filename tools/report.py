@@ -27,6 +27,10 @@ Reads only what is in DIR (a missing part is reported as not run) and writes DIR
     peak is on their last usable output (h5schema.pb_peak_at_end) are named;
   - gamma0 from the Fig 3a peaks: per H, the gamma0 at which the model from the DEM's phi_bulk
     gives the DEM's mean P_b(0+) (bisection, gamma0_for), beside the trajectories' per-run gamma0;
+  - gamma0 and the drag inside the DEM layers (DIR/g0local.txt, DIR/g0local_law.ini,
+    tools/gamma0_local.py): the Darcy ratio, the bulk gamma0 of the 0+ windows per Fig 3a H, the
+    slabs pooled in J, the fitted gamma0(J), and the Fig 3a model from the DEM's phi_bulk on each
+    H's own gamma0 and on the law, with the measured drag, at 0+ and at the DEM's peak strain;
   - Fig 3b: DEM and model 0+ profiles P_p/P_rep at y/H = 0.25, 0.5, 0.75 (fig3.dem_profile);
   - Fig 3c: DEM P_b(0+)/P_rep per (H, J_f) beside the model (DIR/model_fig3c.h5), the model
     started at the DEM's phi_bulk at the step, and the constant-volume value;
@@ -545,6 +549,174 @@ def gamma0_peak_section(dems, sweep, at_phi, d):
     return lines
 
 
+def _g0_cell(vals):
+    v = [x for x in vals if np.isfinite(x)]
+    if not v:
+        return "—"
+    return "%.3f ± %s (%d)" % (np.mean(v), fmt(np.std(v), 2) if len(v) > 1 else "—", len(v))
+
+
+def local_gamma0_section(d, dems, sweep, at_phi, args, tmp):
+    """γ0 and the drag measured inside the DEM layers (DIR/g0local.txt and DIR/g0local_law.ini,
+    tools/gamma0_local.py): the Darcy ratio, γ0 of the 0+ windows per Fig 3a H and per set-up,
+    pooled slab by slab in J, the fitted γ0(J), and the Fig 3a model from the DEM's φ_bulk on
+    the measured γ0(J) and drag beside the model on the calibrated γ0."""
+    import gamma0_local as GL
+    lines = ["## γ0 and the drag inside the DEM layers", ""]
+    path = os.path.join(d, "g0local.txt")
+    if not os.path.isfile(path):
+        return lines + ["No %s (tools/gamma0_local.py; figures.sh writes it)." % path, ""]
+    rows, darcy, law, bins = GL.read_table(path)
+    lines.append("`tools/gamma0_local.py` (docs/physics.md §9) cuts each run's φ(y) profile into"
+                 " Lagrangian slabs of fixed particle content, %g a clear of both walls, and"
+                 " reads γ0 off the dilation law slab by slab: γ0 = ∫⟨(φ − φ_st)/φ⟩ dγ /"
+                 " ⟨ln ℓ(γ_b)/ℓ(γ_a)⟩ over a strain window, φ_st the flow rules at the slab's"
+                 " own J and P̂. On the model's own transients it returns the model's γ0 to"
+                 " 0.3 %% (`--selftest`). The 0⁺ windows are γ ≈ 0.0056–0.032 (where the DEM's"
+                 " P_b peaks) and 0.032–0.1." % 6.0)
+    lines.append("")
+    fr = {f: r for f, r in darcy.items() if "_mu0" not in f and np.isfinite(r)}
+    thick = [r for f, r in fr.items() if _file_H(f) >= 50]
+    R = 6 * np.median(list(fr.values())) if fr else np.nan
+    if fr:
+        lines.append("**Drag.** The DEM layers obey Darcy's law with R = %.3f a: the median over"
+                     " %d frictional runs of the pressure drop across the bulk over"
+                     " 6η0/a ∫φ v dy is %.4f (%.3f–%.3f over the %d runs with H/a ≥ 50). The"
+                     " bidisperse mixture's mean Stokes drag per particle area gives"
+                     " 6a (1 + 1.4/1.4²)/2 = 5.143 a (0.857 of 6a); the paper's model, and ours"
+                     " by default, use R = 6a (key drag_R). Only κ/γ0 enters the 0⁺ problem, so"
+                     " a γ0 calibrated on the model with R = 6a stands for γ0 × 6a/R of the DEM."
+                     % (R, len(fr), np.median(list(fr.values())),
+                        min(thick) if thick else np.nan, max(thick) if thick else np.nan,
+                        len(thick)))
+        lines.append("")
+    # Fig 3a: per H, the seeds' 0+ window estimates
+    keep = {os.path.basename(r["path"]) for r in dems}
+    per_h = {}
+    for f, rs in rows.items():
+        b = os.path.basename(f)
+        if os.path.basename(os.path.dirname(f)) != "fig3a" or b not in keep or "_mu0" in b:
+            continue
+        per_h.setdefault(_file_H(f), []).append(rs)
+    law_sets = []
+    lp = os.path.join(d, "g0local_law.ini")
+    if law and os.path.isfile(lp):
+        vals = read_ini(lp)
+        law_sets = sum((["--set", "%s=%.10g" % (k, vals[k][0])] for k in
+                        ("gamma0", "gamma0_J_exp", "gamma0_J_ref", "gamma0_min", "drag_R")
+                        if k in vals), [])
+    at_law = ModelAtPhi(args, sweep, args.fig3_config, "H", tmp, law_sets) \
+        if law_sets and sweep is not None else None
+    groups = {}
+    if sweep is not None:
+        kept, _ = F3.split_unsteady(F3._matching(dems, sweep, ("P_hat", "J_i", "J_f")))
+        groups = F3.group_dems([r for r in kept if float(r["params"].get("mu_p", 0)) > 0])
+    trows, ok, okp, oko = [], [], [], []
+    for h in sorted(per_h):
+        w1 = [r[2] for rs in per_h[h] for r in rs if abs(r[0] - 0.0056) < 0.002]
+        w2 = [r[2] for rs in per_h[h] for r in rs if abs(r[0] - 0.0316) < 0.008]
+        J = [r[5] for rs in per_h[h] for r in rs if abs(r[0] - 0.0056) < 0.002]
+        g = next((g for k, g in groups.items() if abs(k[0] - h) < 1e-6), None)
+        dem = g["mean"] if g else np.nan
+        _, phi, _ = prep_cell(g["runs"]) if g else ("", np.nan, False)
+        m0 = at_phi(h, phi) if at_phi is not None else np.nan
+        m1 = at_law(h, phi) if at_law is not None else np.nan
+        # the model on this H's own gamma0 (first window, seeds' mean) and the measured drag
+        own = [x for x in w1 if np.isfinite(x)]
+        m2 = ModelAtPhi(args, sweep, args.fig3_config, "H", tmp,
+                        ["--set", "gamma0=%.6g" % np.mean(own), "--set", "drag_R=%.6g" % R])(
+                            h, phi) if own and np.isfinite(R) and sweep is not None else np.nan
+        # and the same model's transient at the seeds' mean strain of the DEM's peak
+        gpk = [r["series"]["strain"][r["i_peak"]] for r in (g["runs"] if g else [])
+               if r.get("i_peak") is not None]
+        m3 = model_pb_at_strain(args, args.fig3_config, at_phi.sets()[2:] + [
+            "--set", "gamma0=%.6g" % np.mean(own), "--set", "drag_R=%.6g" % R], h, phi,
+            float(np.mean(gpk)), tmp) if own and gpk and np.isfinite(R) and at_phi is not None \
+            else np.nan
+        m4 = model_pb_at_strain(args, args.fig3_config, at_phi.sets()[2:] + law_sets, h, phi,
+                                float(np.mean(gpk)), tmp) if law_sets and gpk else np.nan
+        if h >= 50 and np.isfinite(dem):
+            ok.append(abs(m1 / dem - 1) <= 0.2 if np.isfinite(m1) else False)
+            okp.append(abs(m4 / dem - 1) <= 0.2 if np.isfinite(m4) else False)
+            oko.append(abs(m3 / dem - 1) <= 0.2 if np.isfinite(m3) else False)
+        trows.append([fmt(h), _g0_cell(w1), _g0_cell(w2), "%.2g" % np.median(J) if J else "—",
+                      fmt(dem), "%s (%s)" % (fmt(m0), pct(rel(m0, dem))),
+                      "%s (%s)" % (fmt(m2), pct(rel(m2, dem))),
+                      "%s (%s) at γ %.3f" % (fmt(m3), pct(rel(m3, dem)), np.mean(gpk))
+                      if gpk else "—",
+                      "%s (%s)" % (fmt(m1), pct(rel(m1, dem))),
+                      "%s (%s)" % (fmt(m4), pct(rel(m4, dem)))])
+    if trows:
+        lines.append("**Fig 3a (P̂ = 0.2), per H.** γ0 inside the layer over the two 0⁺ windows"
+                     " (mean ± sd over seeds), the slabs' median J over the first; the DEM's mean"
+                     " P_b(0⁺)/P_rep; the model from the seeds' φ_bulk (0⁺, with the difference"
+                     " to the DEM) on the calibrated γ0 and R = 6a (as in Fig 3a), on this H's"
+                     " own γ0 (first window) and the measured R, the same model's transient at"
+                     " the seeds' mean strain of the DEM's peak, and on the measured γ0(J) below"
+                     " and R, at 0⁺ and at the DEM's peak:")
+        lines.append("")
+        lines += table(["H/a", "γ0, γ 0.0056–0.032", "γ0, γ 0.032–0.1", "J", "DEM P_b(0⁺)",
+                        "model, γ0 calibrated, R = 6a", "model, own γ0 and R",
+                        "the same at the DEM's peak", "model, γ0(J) and R",
+                        "the same at the DEM's peak"], trows)
+        lines.append("")
+        lines.append("On each H's own γ0 and the measured drag, the model at the DEM's peak strain"
+                     " is within 20 %% of the DEM at %d of %d H ≥ 50." % (sum(oko), len(oko)))
+        lines.append("")
+    if bins:
+        lines.append("**Slab by slab.** The 0⁺ windows of every frictional run (Fig 3a, 3c, the"
+                     " γ0 transients), each slab with its own median J (P̂ ≥ %g), pooled in J:"
+                     " a local law gives one γ0 per J bin whichever H and depth the slabs come"
+                     " from." % GL.LAW_PHAT_MIN)
+        lines.append("")
+        lines += table(["J", "slabs", "runs", "γ0"],
+                       [["%.0e–%.0e" % (b[0], b[1]), str(b[2]), str(b[3]), "%.3f" % b[4]]
+                        for b in bins])
+        lines.append("")
+    if law:
+        lines.append("**γ0(J).** A law with a floor over the %d 0⁺ windows with |φ − φ_st| ≥ %g"
+                     " and P̂ ≥ %g (J %.2g–%.2g): γ0 = %.3f ± %.3f + (%.3f ± %.3f − %.3f) ×"
+                     " (J/%g)^(%.3f ± %.3f), rms log"
+                     " residual %.2f (`%s`). With it and R = %.3f a the model from the DEM's"
+                     " φ_bulk lands within 20 %% of the DEM at %d of %d H ≥ 50 at 0⁺, at %d of"
+                     " %d at the DEM's peak strain (table above)."
+                     % (int(law["n"]), GL.LAW_DPHI_MIN, GL.LAW_PHAT_MIN, law["J_lo"],
+                        law["J_hi"], law["g_min"], law["g_min_sd"], law["g_ref"],
+                        law["g_ref_sd"], law["g_min"], law["J_ref"], law["alpha"],
+                        law["alpha_sd"], law["rms"], lp,
+                        R, sum(ok), len(ok), sum(okp), len(okp)))
+        lines.append("")
+    return lines
+
+
+def model_pb_at_strain(args, config, sets, h, phi, strain, tmp):
+    """P_b/P_rep of the model's transient (config, --set pairs sets) at H = h from phi_init = phi
+    at the given strain (linear in the outputs, 40 of them up to it); nan if it fails."""
+    if not (np.isfinite(phi) and strain > 0):
+        return np.nan
+    out = os.path.join(tmp, "model_%d.h5" % next(MODEL_RUNS))
+    cmd = [args.bin, "model", config] + sets + [
+        "--set", "H=%g" % h, "--set", "phi_init=%.6f" % phi, "--set", "strain_end=%.6g" % strain,
+        "--set", "out_dgamma=%.6g" % (strain / 40), "--set", "progress=0",
+        "--set", "output=" + out]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        print("report.py: %s: %s" % (" ".join(cmd), r.stderr.strip()), file=sys.stderr)
+        return np.nan
+    with S.Run(out) as run:
+        g, pb = run.series("strain"), run.series("P_bottom")
+        v = float(np.interp(strain, g.value, pb.value)) / run.P_rep
+    os.remove(out)
+    return v
+
+
+def _file_H(f):
+    """H/a from a run file's name (H400_s1.h5, H100_J0.1_s1.h5, cal_H60.h5), nan without one."""
+    import re
+    m = re.search(r"H(\d+(?:\.\d+)?)", os.path.basename(f))
+    return float(m.group(1)) if m else np.nan
+
+
 def fig3b_section(dems, sweep, fracs=(0.25, 0.5, 0.75)):
     lines = ["## Fig 3b: 0⁺ profiles", ""]
     if sweep is None or "frictional" not in sweep:
@@ -875,6 +1047,7 @@ def main(argv):
             if os.path.isfile(os.path.join(d, "flowrules_fit.ini")) else []
         lines += fig3a_section(dem3a, sH, at3a, steady[0], FitBand(at3a, rows) if rows else None)
         lines += gamma0_peak_section(dem3a, sH, at3a, d)
+        lines += local_gamma0_section(d, dem3a, sH, at3a, a, tmp)
         lines += fig3b_section(dem3a, sH)
         lines += fig3c_section(dem3c, sJ, ModelAtPhi(a, sJ, a.fig3c_config, "J_f", tmp))
     lines += transient_section(a, d, sH)

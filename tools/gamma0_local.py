@@ -1,0 +1,490 @@
+#!/usr/bin/python3
+"""The strain scale gamma0 of the Reynolds dilation law, measured inside a layer from its profiles.
+
+usage: gamma0_local.py RUN.h5 [RUN.h5 ...] PREFIX [--flowrules INI] [--cells N] [--margin M]
+                       [--windows 0.005,0.03,0.1,0.3,1] [--boot B] [--write-law INI]
+       gamma0_local.py --selftest OUTDIR
+
+The model's dilation law (docs/physics.md §9) relaxes phi towards phi_st(J, P_hat) along the
+particle motion: D phi / D gamma = -(phi - phi_st) / gamma0. With the particle mass balance it
+reads, for a slab of the layer that holds a fixed particle content and has thickness l,
+
+    d ln l / d gamma = (phi - phi_st) / (phi gamma0),
+
+so gamma0 can be read off any run with phi(y) and P_p(y) profiles, without fitting a model to
+the whole trajectory: calibrate_gamma0.py fits one gamma0 to H(gamma) of the whole layer, this
+tool asks what gamma0 the layer's own bulk obeys, where, and when.
+
+Each output's profile is turned into Lagrangian slabs: the cumulative particle content
+C(y) = int_0^y phi dy' (exact for the DEM's bin averages; trapezoids on the model's nodes) is
+cut at N + 1 content levels, equally spaced between the contents below y = M and below H - M at
+the first output (M = --margin, in a, keeps the wall layers out; N = --cells, by default as
+many as 12 slabs of at least 8 a). A slab's phi is its content over its thickness, its P_p the
+mean of the P profile over it, J = eta0 gdot a / P_p with the run's gdot = d gamma / dt, and
+phi_st the Wyart-Cates rules of --flowrules (default: the run's own /parameters when it is a
+model file, else configs/flowrules_fit.ini; the frictionless branch alone for mu_p = 0 or
+frictionless = 1). Over a strain window
+[g_a, g_b] the estimate is
+
+    gamma0 = int <(phi - phi_st)/phi> d gamma / <ln l(g_b) - ln l(g_a)>,
+
+the averages over slabs; its error is the standard deviation over --boot resamples of the slabs.
+A window's ends are the outputs nearest g_a and g_b; it is reported only where these lie within a
+quarter of its width of them (no extrapolation), with the strains they are at.
+
+Also measured, from the same slabs: the drag the layer obeys (`darcy` rows: the pressure drop
+across the bulk over 6 eta0/a int phi v dy, 1 for the paper's R = 6a), a power law
+gamma0(J) fitted over the 0+ windows (g_b <= 0.1) of the frictional runs, with a floor: g_min + (g_ref - g_min) (J / 1e-3)^alpha (`law` row; --write-law INI writes it,
+with drag_R, as keys `shearjam model` reads), and
+the 0+ windows slab by slab pooled by the slab's own J (`slabs` rows: a local law gives one value
+per J bin whichever run and depth the slabs come from).
+
+Writes PREFIX.txt (one row per run and window, then those rows) and prints it. A layer too thin
+for the margins is skipped with a note. Exits 2 with one line for a file without the profiles, a
+bad option, or no usable layer.
+"""
+import argparse
+import datetime
+import os
+import subprocess
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import h5schema as S  # noqa: E402
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+DEFAULT_FLOWRULES = os.path.join(HERE, os.pardir, "configs", "flowrules_fit.ini")
+WINDOWS = (0.005, 0.03, 0.1, 0.3, 1.0)
+WINDOW_SLACK = 0.25  # a window's ends are the outputs nearest them, within this part of its width
+LAW_GMAX = 0.1       # the 0+ windows: those ending by this strain
+LAW_DPHI_MIN = 5e-3  # and with the slabs' mean phi - phi_st at least this
+LAW_PHAT_MIN = 10.0  # and their median P_hat at least this: the shear-jammed, frictional state
+SLAB_MIN = 8.0  # a: the thinnest slab of the automatic --cells, several particle diameters
+
+
+def read_flowrules(path):
+    """The Wyart-Cates keys of a flow-rule INI file ([model] section), over WC_PAPER."""
+    wc = dict(S.WC_PAPER)
+    with open(path) as fh:
+        for line in fh:
+            line = line.split(";", 1)[0].strip()
+            if "=" in line and line[0] not in "#[":
+                k, v = (s.strip() for s in line.split("=", 1))
+                if k in wc:
+                    wc[k] = float(v)
+    return wc
+
+
+def cumulative(yc, value, top):
+    """Edges y and the running integral int_0^y value dy' of one profile row. A row whose first
+    centre is 0 is node-valued (the continuum model: trapezoids); otherwise the values are bin
+    averages over bins of equal width ending at top (the DEM, sim/measure.c)."""
+    yc, value = np.asarray(yc, float), np.asarray(value, float)
+    if abs(yc[0]) < 1e-12 * max(top, 1.0):
+        return yc, np.r_[0.0, np.cumsum(0.5 * (value[1:] + value[:-1]) * np.diff(yc))]
+    bw = top / len(yc)
+    return np.arange(len(yc) + 1) * bw, np.r_[0.0, np.cumsum(value * bw)]
+
+
+class TooThin(ValueError):
+    """A layer too thin for the margins and slabs: skipped, not an error."""
+
+
+class Slabs:
+    """The Lagrangian slabs of one run: per output row, the slab tops Y [n_rows, N + 1], phi and
+    P_p of each slab [n_rows, N], and the strain and gdot of the row."""
+
+    def __init__(self, path, n_cells, margin):
+        with S.Run(path) as run:
+            if run.geometry != "walls" or run.mode != "transient":
+                raise ValueError("not a walls transient run")
+            phi, P, yc = (run.profile(n) for n in ("phi", "P", "y_centre"))
+            g, w = run.series("strain"), run.series("wall_position")
+            if phi is None or P is None or yc is None or g is None or w is None:
+                raise ValueError("no phi, P, y_centre profiles or strain, wall_position series")
+            self.params, self.source, self.P_rep = run.params, run.source, run.P_rep
+            self.P_hat = run.P_hat
+        order = np.argsort(g.time)
+        gt, gv = g.time[order], np.asarray(g.value, float)[order]
+        keep = np.unique(gt, return_index=True)[1]
+        gt, gv = gt[keep], gv[keep]
+        gdot = np.gradient(gv, gt)
+        H = np.interp(phi.time, w.time, np.asarray(w.value, float))
+        self.time = np.asarray(phi.time, float)
+        self.strain = np.interp(phi.time, gt, gv)
+        self.gdot = np.interp(phi.time, gt, gdot)
+        n = len(phi.time)
+        y0, c0 = cumulative(yc.value[0], phi.value[0], H[0])
+        if not n_cells:
+            n_cells = int(min(12, max(2, (H[0] - 2 * margin) // SLAB_MIN)))
+        if H[0] <= 2 * margin + n_cells:
+            raise TooThin("layer H = %.4g too thin for margin %g and %d slabs"
+                             % (H[0], margin, n_cells))
+        levels = np.linspace(np.interp(margin, y0, c0), np.interp(H[0] - margin, y0, c0),
+                             n_cells + 1)
+        self.Y = np.empty((n, n_cells + 1))
+        self.phi = np.empty((n, n_cells))
+        self.P = np.empty((n, n_cells))
+        self.P_edge = np.empty((n, 2))
+        for k in range(n):
+            ye, ce = cumulative(yc.value[k], phi.value[k], H[k])
+            _, pe = cumulative(yc.value[k], P.value[k], H[k])
+            Y = np.interp(levels, ce, ye)
+            ell = np.diff(Y)
+            self.Y[k] = Y
+            self.phi[k] = np.diff(levels) / ell
+            self.P[k] = np.diff(np.interp(Y, ye, pe)) / ell
+            self.P_edge[k] = np.interp(Y[[0, -1]], yc.value[k], P.value[k])
+
+    def d(self, wc):
+        """(phi - phi_st) / phi of every slab and row at its J and P_hat; on the frictionless
+        branch alone for a run with mu_p = 0."""
+        J = S.J_from_gdot(self.gdot[:, None], self.P)
+        fl = float(self.params.get("mu_p", 0.5)) == 0.0 or \
+            int(float(self.params.get("frictionless", 0))) == 1
+        return (self.phi - S.wc_phi_st(J, self.P / self.P_rep, wc, frictionless=fl)) / self.phi
+
+
+def window_estimate(sl, d, ga, gb, boot, rng):
+    """gamma0 over [ga, gb] (module docstring), its bootstrap sd over slabs, and the window's
+    median slab P_hat, median J and mean phi - phi_st; None without outputs at both ends."""
+    a = int(np.argmin(abs(sl.strain - ga)))
+    b = int(np.argmin(abs(sl.strain - gb)))
+    slack = WINDOW_SLACK * (gb - ga)
+    if b <= a or abs(sl.strain[a] - ga) > slack or abs(sl.strain[b] - gb) > slack:
+        return None
+    rows = np.arange(a, b + 1)
+    ell = np.diff(sl.Y, axis=1)
+    E = np.log(ell[b] / ell[a])                                        # per slab
+    gs = sl.strain[rows]
+    D = np.sum(0.5 * (d[rows[1:]] + d[rows[:-1]]) * np.diff(gs)[:, None], axis=0)
+    g0 = D.mean() / E.mean() if E.mean() != 0 else np.nan
+    n = D.size
+    bs = []
+    for _ in range(boot):
+        i = rng.integers(0, n, n)
+        if E[i].mean() != 0:
+            bs.append(D[i].mean() / E[i].mean())
+    P = sl.P[rows] / sl.P_rep
+    J = S.J_from_gdot(sl.gdot[rows][:, None], sl.P[rows])
+    return dict(ga=float(gs[0]), gb=float(gs[-1]), gamma0=float(g0),
+                sd=float(np.std(bs)) if bs else np.nan, P_hat=float(np.median(P)),
+                J=float(np.median(J)), dphi=float(np.mean(d[rows] * sl.phi[rows])),
+                rate=float(E.mean() / (gs[-1] - gs[0])))
+
+
+def darcy_ratio(sl, ga, gb):
+    """The drag the layer obeys, against the paper's R = 6a: the median over the outputs in
+    [ga, gb] of (P_bottom slab edge - P_top slab edge) / (kappa_6 int phi v dy), kappa_6 = 6 eta0 / a
+    (docs/physics.md §9), v the slab edges' speeds (central differences in time). 1 for the
+    paper's model; R / 6a for a model run with drag_R = R; the DEM's own value for a DEM run."""
+    kap6 = 6.0 * S.ETA0 / S.A_UNIT
+    r = []
+    for k in range(1, len(sl.time) - 1):
+        if not ga <= sl.strain[k] <= gb:
+            continue
+        v = (sl.Y[k + 1] - sl.Y[k - 1]) / (sl.time[k + 1] - sl.time[k - 1])
+        flux = kap6 * np.sum(sl.phi[k] * 0.5 * (v[1:] + v[:-1]) * np.diff(sl.Y[k]))
+        if flux > 0:
+            r.append((sl.P_edge[k, 0] - sl.P_edge[k, 1]) / flux)
+    return float(np.median(r)) if r else np.nan
+
+
+def fit_law(points, J_ref=1e-3, boot=200, seed=1, floor=True, n_floor=40):
+    """gamma0(J) = g_min + (g_ref - g_min) (J / J_ref)^alpha over points [(J, gamma0), ...],
+    least squares in log gamma0: for each floor g_min on a grid over [0, 0.95 min gamma0) (just
+    g_min = 0 without floor) a linear fit of log(gamma0 - g_min) in log J, keeping the floor with
+    the smallest residual. Returns g_ref, alpha, g_min, their bootstrap sd over the points and the
+    rms log residual, or None with fewer than 4 points or a J range under a factor 3."""
+    p = np.array([(j, g) for j, g in points if j > 0 and g > 0], dtype=float).reshape(-1, 2)
+    if len(p) < 4 or p[:, 0].max() < 3 * p[:, 0].min():
+        return None
+    x_all, y_all = np.log(p[:, 0] / J_ref), np.log(p[:, 1])
+
+    def one(i):
+        x, y, g = x_all[i], y_all[i], p[i, 1]
+        best = None
+        for gm in (np.linspace(0.0, 0.95 * g.min(), n_floor) if floor else [0.0]):
+            A = np.vstack([np.ones(len(i)), x]).T
+            c = np.linalg.lstsq(A, np.log(g - gm), rcond=None)[0]
+            r = y - np.log(gm + np.exp(c[0] + c[1] * x))
+            cost = float(np.mean(r ** 2))
+            if best is None or cost < best[0]:
+                best = (cost, gm + np.exp(c[0]), c[1], gm)
+        return best
+
+    cost, g_ref, alpha, g_min = one(np.arange(len(p)))
+    rng = np.random.default_rng(seed)
+    bs = np.array([one(rng.integers(0, len(p), len(p)))[1:] for _ in range(boot)])
+    return dict(g_ref=float(g_ref), alpha=float(alpha), g_min=float(g_min), J_ref=J_ref,
+                g_ref_sd=float(np.std(bs[:, 0])), alpha_sd=float(np.std(bs[:, 1])),
+                g_min_sd=float(np.std(bs[:, 2])), rms=float(np.sqrt(cost)), n=len(p),
+                J_lo=float(p[:, 0].min()), J_hi=float(p[:, 0].max()))
+
+
+def analyse(path, wc_file, n_cells, margin, windows, boot, seed=1):
+    """Slabs of one run, its window estimates and its Darcy ratio over the 0+ windows."""
+    sl = Slabs(path, n_cells, margin)
+    if wc_file:
+        wc = read_flowrules(wc_file)
+    elif sl.source == "model":
+        wc = S.wc_params(sl.params)
+    else:
+        wc = read_flowrules(DEFAULT_FLOWRULES)
+    d = sl.d(wc)
+    rng = np.random.default_rng(seed)
+    out = []
+    for ga, gb in zip(windows[:-1], windows[1:]):
+        est = window_estimate(sl, d, ga, gb, boot, rng)
+        if est is not None:
+            out.append(est)
+    sl.darcy = darcy_ratio(sl, windows[0], LAW_GMAX)
+    sl.d_cache = d
+    return sl, out
+
+
+def frictional(sl):
+    return float(sl.params.get("mu_p", 0.5)) > 0.0 and \
+        int(float(sl.params.get("frictionless", 0))) == 0
+
+
+def law_points(runs):
+    """(J_med, gamma0) of the 0+ windows (g_b <= LAW_GMAX) of the frictional runs where the slabs'
+    mean phi - phi_st is at least LAW_DPHI_MIN (below, the flow rules' error dominates) and their
+    median P_hat at least LAW_PHAT_MIN (f = exp(-A/P_hat) > 1/2 for A ~ 6: the shear-jammed
+    state; below, the mixture of the branches, the least certain part of the rules, decides)."""
+    return [(e["J"], e["gamma0"]) for sl, est in runs if frictional(sl) for e in est
+            if e["gb"] <= LAW_GMAX * (1 + WINDOW_SLACK) and abs(e["dphi"]) >= LAW_DPHI_MIN
+            and e["P_hat"] >= LAW_PHAT_MIN]
+
+
+def slab_bins(runs, windows, edges=(3e-6, 1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2)):
+    """gamma0 inside the runs, slab by slab: over the 0+ windows of every frictional run, each
+    slab's int (phi - phi_st)/phi dg and ln l(g_b)/l(g_a), pooled in bins of the slab's median J
+    (slabs with a median P_hat of at least LAW_PHAT_MIN);
+    gamma0 of a bin = sum / sum. A local law gamma0(J) gives the same value in a bin whichever run
+    and depth its slabs come from. Returns [(J_lo, J_hi, n_slabs, n_runs, gamma0), ...]."""
+    pts = []
+    for k, (sl, _) in enumerate(runs):
+        if not frictional(sl):
+            continue
+        for ga, gb in zip(windows[:-1], windows[1:]):
+            if gb > LAW_GMAX * (1 + WINDOW_SLACK):
+                break
+            a, b = (int(np.argmin(abs(sl.strain - g))) for g in (ga, gb))
+            slack = WINDOW_SLACK * (gb - ga)
+            if b <= a or abs(sl.strain[a] - ga) > slack or abs(sl.strain[b] - gb) > slack:
+                continue
+            rows = np.arange(a, b + 1)
+            ell = np.diff(sl.Y, axis=1)
+            E = np.log(ell[b] / ell[a])
+            d = sl.d_cache
+            D = np.sum(0.5 * (d[rows[1:]] + d[rows[:-1]]) * np.diff(sl.strain[rows])[:, None], 0)
+            J = np.median(S.J_from_gdot(sl.gdot[rows][:, None], sl.P[rows]), axis=0)
+            Ph = np.median(sl.P[rows], axis=0) / sl.P_rep
+            pts += [(J[c], D[c], E[c], k) for c in range(len(E)) if Ph[c] >= LAW_PHAT_MIN]
+    out = []
+    p = np.array(pts).reshape(-1, 4)
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        m = (p[:, 0] >= lo) & (p[:, 0] < hi)
+        if m.sum() >= 3 and p[m, 2].sum() > 0:
+            out.append((lo, hi, int(m.sum()), len(set(p[m, 3])), p[m, 1].sum() / p[m, 2].sum()))
+    return out
+
+
+def fmt_row(name, sl, e):
+    p = sl.params
+    return ("%-28s %7.4g %6.3g %6.3g %6.3g  %6.4g %6.4g  %9.4g %9.3g %9.2e %8.4f  %7.4f %7.4f"
+            % (name, float(p.get("H", np.nan)), float(p.get("mu_p", np.nan)), sl.P_hat,
+               float(p.get("J_f", np.nan)), e["ga"], e["gb"], e["P_hat"], e["J"] if e["J"] else 0,
+               e["dphi"], e["rate"], e["gamma0"], e["sd"]))
+
+
+HEADER = ("# file H mu_p P_hat J_f g_a g_b P_hat_med J_med <phi-phi_st> dlnl/dg gamma0 sd"
+          "\n# gamma0 = int <(phi - phi_st)/phi> dg / <ln l(g_b)/l(g_a)> over Lagrangian slabs"
+          " (tools/gamma0_local.py)")
+
+
+def read_table(path):
+    """PREFIX.txt back: ({file: [(g_a, g_b, gamma0, sd, P_hat_med, J_med, dphi), ...]},
+    {file: darcy ratio}, the law dict or None, [(J_lo, J_hi, n_slabs, n_runs, gamma0), ...])."""
+    rows, darcy, law, bins = {}, {}, None, []
+    with open(path) as fh:
+        for line in fh:
+            if line.startswith("#") or not line.strip():
+                continue
+            t = line.split()
+            if t[0] == "darcy":
+                darcy[t[1]] = float(t[2])
+            elif t[0] == "law":
+                law = dict(zip(t[1::2], (float(x) for x in t[2::2])))
+            elif t[0] == "slabs":
+                bins.append((float(t[1]), float(t[2]), int(t[3]), int(t[4]), float(t[5])))
+            else:
+                rows.setdefault(t[0], []).append(tuple(float(t[i]) for i in (5, 6, 11, 12, 7, 8,
+                                                                              9)))
+    return rows, darcy, law, bins
+
+
+def write_law(path, law, darcy, files, argv):
+    """The measured law as model keys (an INI [model] section that `shearjam model` reads after
+    the flow rules: --set flowrules=… first, then this file's keys with --set)."""
+    opts = [x for x in argv if x not in files and not x.endswith(".h5")]
+    with open(path, "w") as fh:
+        fh.write("; gamma0(J) = gamma0_min + (gamma0 - gamma0_min) (J / gamma0_J_ref)^gamma0_J_exp"
+                 " and the drag R, measured in\n"
+                 "; DEM runs by tools/gamma0_local.py (docs/physics.md §9) on %s\n"
+                 "; options: %s\n"
+                 "; %d 0+ windows, J %.3g-%.3g, rms log residual %.3f\n"
+                 "; drag_R = 6 a x the median Darcy ratio of the frictional runs (%.4f)\n"
+                 "; source runs (%d):\n%s[model]\n"
+                 % (datetime.date.today().isoformat(), " ".join(opts), law["n"], law["J_lo"],
+                    law["J_hi"], law["rms"], darcy, len(files),
+                    "".join(";   %s\n" % f for f in files)))
+        fh.write("gamma0 = %.4f   ; +- %.4f\n" % (law["g_ref"], law["g_ref_sd"]))
+        fh.write("gamma0_J_exp = %.4f   ; +- %.4f\n" % (law["alpha"], law["alpha_sd"]))
+        fh.write("gamma0_J_ref = %.4g\n" % law["J_ref"])
+        fh.write("gamma0_min = %.4f   ; +- %.4f\n" % (law["g_min"], law["g_min_sd"]))
+        fh.write("drag_R = %.4f\n" % (6.0 * darcy))
+
+
+def _model_run(out, extra):
+    cmd = [os.path.join(HERE, os.pardir, "build", "shearjam"), "model",
+           os.path.join(HERE, os.pardir, "configs", "model_fig2.ini"), "--set", "strain_end=0.4",
+           "--set", "out_dgamma=0.005", "--set", "progress=0", "--set", "output=" + out] + extra
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError("model failed: %s" % (r.stderr.strip().splitlines() or ["?"])[-1])
+    return out
+
+
+def selftest(outdir):
+    """On the continuum model's own transients (shearjam model, P_hat = 0.75, J_i = 1e-3 ->
+    J_f = 0.1), whose solutions obey the dilation law and the drag exactly:
+    - constant gamma0 (0.3 and 0.12, H/a = 100): every window where the slabs' phi - phi_st is at
+      least 2e-3 returns gamma0 to 3 % (at least two windows), and the Darcy ratio is 1 to 1 %;
+    - gamma0(J) = 0.06 + (0.2 - 0.06) (J / 1e-3)^0.4 with drag_R = 5.143 at H/a = 50 ... 800:
+      the law fit over their 0+ windows returns the exponent to 0.06, gamma0 at J_ref to 6 % and
+      the floor to 0.01 (each window averages gamma0(J) over slabs of different J: the fit is
+      biased by that much), and every run's Darcy ratio is 5.143 / 6 to 1 %.
+    Returns 0 or 1."""
+    os.makedirs(outdir, exist_ok=True)
+    bad = 0
+    try:
+        for g0 in (0.3, 0.12):
+            out = _model_run(os.path.join(outdir, "g0local_const.h5"),
+                             ["--set", "H=100", "--set", "gamma0=%g" % g0])
+            sl, est = analyse(out, None, 12, 6.0, WINDOWS, 50)
+            good = [e for e in est if abs(e["dphi"]) >= 2e-3]
+            ok = len(good) >= 2 and all(abs(e["gamma0"] / g0 - 1) <= 0.03 for e in good) \
+                and abs(sl.darcy - 1) <= 0.01
+            print("selftest gamma0 = %g: %s; Darcy ratio %.4f: %s"
+                  % (g0, ", ".join("%.4g-%.4g %.4f" % (e["ga"], e["gb"], e["gamma0"]) for e in est),
+                     sl.darcy, "ok" if ok else "FAILED"))
+            bad += not ok
+        runs = []
+        for h in (50, 100, 200, 400, 800):
+            out = _model_run(os.path.join(outdir, "g0local_law_H%d.h5" % h),
+                             ["--set", "H=%d" % h, "--set", "gamma0=0.2", "--set",
+                              "gamma0_J_exp=0.4", "--set", "gamma0_J_ref=1e-3", "--set",
+                              "gamma0_min=0.06", "--set", "drag_R=5.143"])
+            runs.append(analyse(out, None, 0, 6.0, WINDOWS, 0))
+    except RuntimeError as exc:
+        print("selftest: %s" % exc)
+        return 1
+    law = fit_law(law_points(runs))
+    dr = [sl.darcy for sl, _ in runs]
+    ok = law is not None and abs(law["alpha"] - 0.4) <= 0.06 and \
+        abs(law["g_ref"] / 0.2 - 1) <= 0.06 and abs(law["g_min"] - 0.06) <= 0.01 and \
+        all(abs(r / (5.143 / 6) - 1) <= 0.01 for r in dr)
+    print("selftest law: gamma0(1e-3) %.4f (0.2), exponent %.4f (0.4), floor %.4f (0.06) over %s"
+          " points; Darcy ratios %s (%.4f): %s"
+          % (law["g_ref"] if law else np.nan, law["alpha"] if law else np.nan,
+             law["g_min"] if law else np.nan, law["n"] if law else 0,
+             " ".join("%.4f" % r for r in dr), 5.143 / 6, "ok" if ok else "FAILED"))
+    bad += not ok
+    print("selftest: %s" % ("ok" if not bad else "FAILED"))
+    return 1 if bad else 0
+
+
+def main(argv):
+    if len(argv) == 2 and argv[0] == "--selftest":
+        return selftest(argv[1])
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("files", nargs="+")
+    ap.add_argument("--flowrules", default=None)
+    ap.add_argument("--cells", type=int, default=0)
+    ap.add_argument("--margin", type=float, default=6.0)
+    ap.add_argument("--windows", default=",".join("%g" % w for w in WINDOWS))
+    ap.add_argument("--boot", type=int, default=200)
+    ap.add_argument("--write-law", default=None, metavar="INI")
+    a = ap.parse_args(argv)
+    if len(a.files) < 2:
+        print("gamma0_local: need RUN.h5 ... PREFIX", file=sys.stderr)
+        return 2
+    try:
+        windows = [float(x) for x in a.windows.split(",")]
+    except ValueError:
+        windows = []
+    if len(windows) < 2 or any(b <= w for w, b in zip(windows[:-1], windows[1:])) or windows[0] < 0:
+        print("gamma0_local: --windows must be increasing strains, at least two", file=sys.stderr)
+        return 2
+    if a.cells == 1 or a.cells < 0 or a.margin < 0:
+        print("gamma0_local: --cells must be 0 (automatic) or >= 2, --margin >= 0",
+              file=sys.stderr)
+        return 2
+    if a.flowrules and not os.path.isfile(a.flowrules):
+        print("gamma0_local: cannot read --flowrules %s" % a.flowrules, file=sys.stderr)
+        return 2
+    *files, prefix = a.files
+    lines, runs, skipped = [HEADER], [], []
+    for path in files:
+        try:
+            sl, est = analyse(path, a.flowrules, a.cells, a.margin, windows, a.boot)
+        except TooThin as exc:
+            skipped.append("# skipped %s: %s" % (path, exc))
+            print("gamma0_local: skipped %s: %s" % (path, exc), file=sys.stderr)
+            continue
+        except (OSError, KeyError, ValueError) as exc:
+            print("gamma0_local: %s: %s" % (path, exc), file=sys.stderr)
+            return 2
+        name = os.path.relpath(path) if not os.path.isabs(path) else path
+        lines += [fmt_row(name, sl, e) for e in est]
+        runs.append((sl, est))
+        sl.name = name
+    if not runs:
+        print("gamma0_local: no layer thick enough for --margin %g" % a.margin, file=sys.stderr)
+        return 2
+    lines += skipped
+    lines.append("# darcy FILE ratio: (P at the bulk's bottom - at its top) / (6 eta0/a int phi v dy)"
+                 " over 0 < strain <= %g; 1 for the paper's R = 6a" % LAW_GMAX)
+    lines += ["darcy %s %.4f" % (sl.name, sl.darcy) for sl, _ in runs]
+    law = fit_law(law_points(runs))
+    lines.append("# law: gamma0(J) = g_min + (g_ref - g_min) (J / J_ref)^alpha over the 0+"
+                 " windows (g_b <= %g,"
+                 " |phi - phi_st| >= %g, P_hat >= %g) of the frictional runs"
+                 % (LAW_GMAX, LAW_DPHI_MIN, LAW_PHAT_MIN))
+    if law:
+        lines.append("law " + " ".join("%s %.5g" % (k, law[k]) for k in
+                                       ("g_ref", "g_ref_sd", "alpha", "alpha_sd", "g_min",
+                                        "g_min_sd", "J_ref", "rms", "n", "J_lo", "J_hi")))
+    lines.append("# slabs J_lo J_hi n_slabs n_runs gamma0: the 0+ windows slab by slab, pooled"
+                 " by the slab's J")
+    lines += ["slabs %.3g %.3g %d %d %.4f" % b for b in slab_bins(runs, windows)]
+    fr = [sl.darcy for sl, _ in runs if frictional(sl) and np.isfinite(sl.darcy)]
+    if a.write_law and not (law and fr):
+        print("gamma0_local: --write-law: no law (fewer than 3 usable 0+ windows)",
+              file=sys.stderr)
+        return 2
+    with open(prefix + ".txt", "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+    if a.write_law:
+        write_law(a.write_law, law, float(np.median(fr)), files, argv)
+    print("\n".join(lines))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
