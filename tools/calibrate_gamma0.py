@@ -76,7 +76,9 @@ def window(case, gmax):
     return dict(case, g=case["g"][keep], d=case["d"][keep])
 
 
-def model_trajectory(a, case, gamma0, tmp, phi_init=None):
+def model_trajectory(a, case, gamma0, tmp, phi_init=None, extra=()):
+    """The model transient of a DEM case (dem_trajectory) at gamma0 (and further --set pairs
+    extra): its strains and dilation (H - H0)/H0; the file stays in tmp as m.h5."""
     out = os.path.join(tmp, "m.h5")
     cmd = [a.bin, "model", a.model_config, "--set", "H=%.10g" % case["H0"],
            "--set", "P_hat=%.10g" % case["P_hat"], "--set", "J_i=%.10g" % case["J_i"],
@@ -87,6 +89,7 @@ def model_trajectory(a, case, gamma0, tmp, phi_init=None):
         cmd += ["--set", "flowrules=" + a.flowrules]
     if phi_init is not None:
         cmd += ["--set", "phi_init=%.8f" % phi_init]
+    cmd += list(extra)
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError("model failed: %s" % (r.stderr.strip().splitlines() or ["?"])[-1])

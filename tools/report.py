@@ -598,15 +598,10 @@ def local_gamma0_section(d, dems, sweep, at_phi, args, tmp):
         if os.path.basename(os.path.dirname(f)) != "fig3a" or b not in keep or "_mu0" in b:
             continue
         per_h.setdefault(_file_H(f), []).append(rs)
-    law_sets = []
     lp = os.path.join(d, "g0local_law.ini")
-    if law and os.path.isfile(lp):
-        vals = read_ini(lp)
-        law_sets = sum((["--set", "%s=%.10g" % (k, vals[k][0])] for k in
-                        ("gamma0", "gamma0_J_exp", "gamma0_J_ref", "gamma0_min", "drag_R")
-                        if k in vals), [])
-    at_law = ModelAtPhi(args, sweep, args.fig3_config, "H", tmp, law_sets) \
-        if law_sets and sweep is not None else None
+    lsets = law_sets(d) if law else []
+    at_law = ModelAtPhi(args, sweep, args.fig3_config, "H", tmp, lsets) \
+        if lsets and sweep is not None else None
     groups = {}
     if sweep is not None:
         kept, _ = F3.split_unsteady(F3._matching(dems, sweep, ("P_hat", "J_i", "J_f")))
@@ -633,8 +628,8 @@ def local_gamma0_section(d, dems, sweep, at_phi, args, tmp):
             "--set", "gamma0=%.6g" % np.mean(own), "--set", "drag_R=%.6g" % R], h, phi,
             float(np.mean(gpk)), tmp) if own and gpk and np.isfinite(R) and at_phi is not None \
             else np.nan
-        m4 = model_pb_at_strain(args, args.fig3_config, at_phi.sets()[2:] + law_sets, h, phi,
-                                float(np.mean(gpk)), tmp) if law_sets and gpk else np.nan
+        m4 = model_pb_at_strain(args, args.fig3_config, at_phi.sets()[2:] + lsets, h, phi,
+                                float(np.mean(gpk)), tmp) if lsets and gpk else np.nan
         if h >= 50 and np.isfinite(dem):
             ok.append(abs(m1 / dem - 1) <= 0.2 if np.isfinite(m1) else False)
             okp.append(abs(m4 / dem - 1) <= 0.2 if np.isfinite(m4) else False)
@@ -821,6 +816,17 @@ def fig3c_section(dems, sweep, at_phi=None):
     return lines
 
 
+def law_sets(d):
+    """--set pairs of the gamma0(J) law and drag measured in the DEM layers
+    (DIR/g0local_law.ini, tools/gamma0_local.py), [] without the file."""
+    lp = os.path.join(d, "g0local_law.ini")
+    if not os.path.isfile(lp):
+        return []
+    vals = read_ini(lp)
+    return sum((["--set", "%s=%.10g" % (k, vals[k][0])] for k in
+                ("gamma0", "gamma0_J_exp", "gamma0_J_ref", "gamma0_min", "drag_R") if k in vals), [])
+
+
 def transient_section(args, d, sweep):
     files = sorted(glob.glob(os.path.join(d, "fig2*.h5"))) + \
         sorted(glob.glob(os.path.join(d, "cal", "*.h5")))
@@ -831,38 +837,44 @@ def transient_section(args, d, sweep):
     g0 = float(sweep["attrs"].get("gamma0", np.nan)) if sweep else np.nan
     fl = S.as_str(sweep["params"].get("flowrules", "")) if sweep else ""
     ns = argparse.Namespace(bin=args.bin, model_config=args.model_config, flowrules=fl or None)
+    law = law_sets(d)
+    head = ["run", "H(0)/a"]
+    for gg in ("0.1", "1"):
+        head += ["DEM γ=%s" % gg, "model γ=%s" % gg] + (["law γ=%s" % gg] if law else [])
+    head += ["DEM P_b(0⁺)", "model P_b(0⁺)"] + (["law P_b(0⁺)"] if law else [])
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for f in files:
             try:
                 c = C.dem_trajectory(f)
-                gm, dm, mb = None, None, np.nan
-                if np.isfinite(g0):
-                    gm, dm = C.model_trajectory(ns, c, g0, tmp)
+                models = []  # (strains, dilation, P_b(0+)) on gamma0 = g0, then on the law
+                for g, extra in ([(g0, [])] if np.isfinite(g0) else []) + \
+                        ([(g0, law)] if law and np.isfinite(g0) else []):
+                    gm, dm = C.model_trajectory(ns, c, g, tmp, extra=extra)
                     # the same model transient's instantaneous 0+ value (model_trajectory's file)
                     mr = PM.read_run(os.path.join(tmp, "m.h5"))
-                    mb = PM.dem_pb0(mr) / mr["P_rep"]
+                    models.append((gm, dm, PM.dem_pb0(mr) / mr["P_rep"]))
                 run = PM.read_run(f)
             except (OSError, KeyError, ValueError, RuntimeError) as e:
-                rows.append([os.path.basename(f), "unusable: %s" % e] + [""] * 6)
+                rows.append([os.path.basename(f), "unusable: %s" % e] + [""] * (len(head) - 2))
                 continue
             row = [os.path.basename(f), fmt(c["H0"], 4)]
             for gg in (0.1, 1.0):
                 if c["g"][-1] < gg * (1 - 1e-6):
-                    row += ["—", "—"]
+                    row += ["—"] * (1 + max(1, len(models)))
                     continue
-                dd = float(np.interp(gg, c["g"], c["d"]))
-                mm = float(np.interp(gg, gm, dm)) if gm is not None else np.nan
-                row += ["%.4f" % dd, "%.4f" % mm]
+                row.append("%.4f" % float(np.interp(gg, c["g"], c["d"])))
+                row += ["%.4f" % float(np.interp(gg, gm, dm)) for gm, dm, _ in models] or ["—"]
             pb = PM.dem_pb0(run, args.dem_window) / run["P_rep"]
-            row += [fmt(pb), fmt(mb)]
+            row += [fmt(pb)] + ([fmt(mb) for _, _, mb in models] or ["—"])
             rows.append(row)
     lines.append("(H(γ) − H(0))/H(0), DEM / model (a model transient at the DEM's H(0), P̂, J_i, "
-                 "J_f, γ0 = %s, flow rules `%s`); P_b(0⁺)/P_rep: DEM estimator / the same model "
-                 "transient:" % (fmt(g0), fl or "paper"))
+                 "J_f, γ0 = %s, flow rules `%s`%s); P_b(0⁺)/P_rep: DEM estimator / the same model "
+                 "transient:" % (fmt(g0), fl or "paper",
+                                 "; and the same on the γ0(J) law and drag measured in the DEM"
+                                 " layers, `%s`" % " ".join(law[1::2]) if law else ""))
     lines.append("")
-    lines += table(["run", "H(0)/a", "DEM γ=0.1", "model γ=0.1", "DEM γ=1", "model γ=1",
-                    "DEM P_b(0⁺)", "model P_b(0⁺)"], rows) + [""]
+    lines += table(head, rows) + [""]
     return lines
 
 
