@@ -328,10 +328,10 @@ def read_table(path):
     return rows, darcy, law, bins
 
 
-def write_law(path, law, darcy, files, argv):
+def write_law(path, law, darcy, files, options):
     """The measured law as model keys (an INI [model] section that `shearjam model` reads after
-    the flow rules: --set flowrules=… first, then this file's keys with --set)."""
-    opts = [x for x in argv if x not in files and not x.endswith(".h5")]
+    the flow rules: --set flowrules=… first, then this file's keys with --set); files: the runs
+    it was measured on, options: the command's options."""
     with open(path, "w") as fh:
         fh.write("; gamma0(J) = gamma0_min + (gamma0 - gamma0_min) (J / gamma0_J_ref)^gamma0_J_exp"
                  " and the drag R, measured in\n"
@@ -339,8 +339,8 @@ def write_law(path, law, darcy, files, argv):
                  "; options: %s\n"
                  "; %d 0+ windows, J %.3g-%.3g, rms log residual %.3f\n"
                  "; drag_R = 6 a x the median Darcy ratio of the frictional runs (%.4f)\n"
-                 "; source runs (%d):\n%s[model]\n"
-                 % (datetime.date.today().isoformat(), " ".join(opts), law["n"], law["J_lo"],
+                 "; runs read (%d; the law and the drag use the frictional ones):\n%s[model]\n"
+                 % (datetime.date.today().isoformat(), " ".join(options), law["n"], law["J_lo"],
                     law["J_hi"], law["rms"], darcy, len(files),
                     "".join(";   %s\n" % f for f in files)))
         fh.write("gamma0 = %.4f   ; +- %.4f\n" % (law["g_ref"], law["g_ref_sd"]))
@@ -481,7 +481,8 @@ def main(argv):
     with open(prefix + ".txt", "w") as fh:
         fh.write("\n".join(lines) + "\n")
     if a.write_law:
-        write_law(a.write_law, law, float(np.median(fr)), files, argv)
+        write_law(a.write_law, law, float(np.median(fr)), [sl.name for sl, _ in runs],
+                  [x for x in argv if x not in files and x != prefix])
     print("\n".join(lines))
     return 0
 
