@@ -34,10 +34,13 @@ quarter of its width of them (no extrapolation), with the strains they are at.
 
 Also measured, from the same slabs: the drag the layer obeys (`darcy` rows: the pressure drop
 across the bulk over 6 eta0/a int phi v dy, 1 for the paper's R = 6a), a power law
-gamma0(J) fitted over the 0+ windows (g_b <= 0.1) of the frictional runs, with a floor: g_min + (g_ref - g_min) (J / 1e-3)^alpha (`law` row; --write-law INI writes it,
-with drag_R, as keys `shearjam model` reads), and
-the 0+ windows slab by slab pooled by the slab's own J (`slabs` rows: a local law gives one value
-per J bin whichever run and depth the slabs come from).
+the 0+ windows (g_b <= 0.1) slab by slab, pooled by the slab's own J (`slabs` rows: a local law
+gives one value per J bin whichever run and depth the slabs come from), and a law with a floor,
+gamma0(J) = g_min + (g_ref - g_min) (J / 1e-3)^alpha, fitted to the frictional slabs pooled in
+quarter-decade J bins (`law` row; --write-law INI writes it, with drag_R, as keys `shearjam
+model` reads). The law is fitted to slabs, not to windows: a window's estimate pools slabs whose
+J spans an order of magnitude under one median J, which biases a fitted exponent (0.36 for a
+model run on 0.4; 0.39 from its slabs).
 
 Writes PREFIX.txt (one row per run and window, then those rows) and prints it. A layer too thin
 for the margins is skipped with a note. Exits 2 with one line for a file without the profiles, a
@@ -59,8 +62,9 @@ DEFAULT_FLOWRULES = os.path.join(HERE, os.pardir, "configs", "flowrules_fit.ini"
 WINDOWS = (0.005, 0.03, 0.1, 0.3, 1.0)
 WINDOW_SLACK = 0.25  # a window's ends are the outputs nearest them, within this part of its width
 LAW_GMAX = 0.1       # the 0+ windows: those ending by this strain
-LAW_DPHI_MIN = 5e-3  # and with the slabs' mean phi - phi_st at least this
-LAW_PHAT_MIN = 10.0  # and their median P_hat at least this: the shear-jammed, frictional state
+LAW_PHAT_MIN = 10.0  # and slabs with a median P_hat of at least this: the shear-jammed state,
+#                      f = exp(-A/P_hat) > 1/2 for A ~ 6 (below, the mixture of the branches, the
+#                      least certain part of the flow rules, decides)
 SLAB_MIN = 8.0  # a: the thinnest slab of the automatic --cells, several particle diameters
 
 
@@ -192,36 +196,41 @@ def darcy_ratio(sl, ga, gb):
     return float(np.median(r)) if r else np.nan
 
 
-def fit_law(points, J_ref=1e-3, boot=200, seed=1, floor=True, n_floor=40):
+def fit_law(points, J_ref=1e-3, boot=200, seed=1, floor=True, n_floor=40, weights=None):
     """gamma0(J) = g_min + (g_ref - g_min) (J / J_ref)^alpha over points [(J, gamma0), ...],
-    least squares in log gamma0: for each floor g_min on a grid over [0, 0.95 min gamma0) (just
-    g_min = 0 without floor) a linear fit of log(gamma0 - g_min) in log J, keeping the floor with
-    the smallest residual. Returns g_ref, alpha, g_min, their bootstrap sd over the points and the
-    rms log residual, or None with fewer than 4 points or a J range under a factor 3."""
-    p = np.array([(j, g) for j, g in points if j > 0 and g > 0], dtype=float).reshape(-1, 2)
+    least squares in log gamma0 (weighted by weights when given): for each floor g_min on a grid
+    over [0, 0.95 min gamma0) (just g_min = 0 without floor) a linear fit of log(gamma0 - g_min)
+    in log J, keeping the floor with the smallest residual. Returns g_ref, alpha, g_min, their
+    bootstrap sd over the points (boot resamples; 0: none) and the rms log residual, or None
+    with fewer than 4 points or a J range under a factor 3."""
+    w_all = np.ones(len(points)) if weights is None else np.asarray(weights, float)
+    keep = [i for i, (j, g) in enumerate(points) if j > 0 and g > 0]
+    p = np.array([points[i] for i in keep], dtype=float).reshape(-1, 2)
+    w_all = w_all[keep]
     if len(p) < 4 or p[:, 0].max() < 3 * p[:, 0].min():
         return None
     x_all, y_all = np.log(p[:, 0] / J_ref), np.log(p[:, 1])
 
     def one(i):
-        x, y, g = x_all[i], y_all[i], p[i, 1]
+        x, y, g, sw = x_all[i], y_all[i], p[i, 1], np.sqrt(w_all[i])
         best = None
         for gm in (np.linspace(0.0, 0.95 * g.min(), n_floor) if floor else [0.0]):
             A = np.vstack([np.ones(len(i)), x]).T
-            c = np.linalg.lstsq(A, np.log(g - gm), rcond=None)[0]
+            c = np.linalg.lstsq(A * sw[:, None], np.log(g - gm) * sw, rcond=None)[0]
             r = y - np.log(gm + np.exp(c[0] + c[1] * x))
-            cost = float(np.mean(r ** 2))
+            cost = float(np.sum(w_all[i] * r ** 2) / np.sum(w_all[i]))
             if best is None or cost < best[0]:
                 best = (cost, gm + np.exp(c[0]), c[1], gm)
         return best
 
     cost, g_ref, alpha, g_min = one(np.arange(len(p)))
     rng = np.random.default_rng(seed)
-    bs = np.array([one(rng.integers(0, len(p), len(p)))[1:] for _ in range(boot)])
+    bs = np.array([one(rng.integers(0, len(p), len(p)))[1:] for _ in range(boot)]).reshape(-1, 3)
+    sd = np.std(bs, axis=0) if boot else np.full(3, np.nan)
     return dict(g_ref=float(g_ref), alpha=float(alpha), g_min=float(g_min), J_ref=J_ref,
-                g_ref_sd=float(np.std(bs[:, 0])), alpha_sd=float(np.std(bs[:, 1])),
-                g_min_sd=float(np.std(bs[:, 2])), rms=float(np.sqrt(cost)), n=len(p),
-                J_lo=float(p[:, 0].min()), J_hi=float(p[:, 0].max()))
+                g_ref_sd=float(sd[0]), alpha_sd=float(sd[1]), g_min_sd=float(sd[2]),
+                rms=float(np.sqrt(cost)), n=len(p), J_lo=float(p[:, 0].min()),
+                J_hi=float(p[:, 0].max()))
 
 
 def analyse(path, wc_file, n_cells, margin, windows, boot, seed=1):
@@ -250,22 +259,10 @@ def frictional(sl):
         int(float(sl.params.get("frictionless", 0))) == 0
 
 
-def law_points(runs):
-    """(J_med, gamma0) of the 0+ windows (g_b <= LAW_GMAX) of the frictional runs where the slabs'
-    mean phi - phi_st is at least LAW_DPHI_MIN (below, the flow rules' error dominates) and their
-    median P_hat at least LAW_PHAT_MIN (f = exp(-A/P_hat) > 1/2 for A ~ 6: the shear-jammed
-    state; below, the mixture of the branches, the least certain part of the rules, decides)."""
-    return [(e["J"], e["gamma0"]) for sl, est in runs if frictional(sl) for e in est
-            if e["gb"] <= LAW_GMAX * (1 + WINDOW_SLACK) and abs(e["dphi"]) >= LAW_DPHI_MIN
-            and e["P_hat"] >= LAW_PHAT_MIN]
-
-
-def slab_bins(runs, windows, edges=(3e-6, 1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2)):
-    """gamma0 inside the runs, slab by slab: over the 0+ windows of every frictional run, each
-    slab's int (phi - phi_st)/phi dg and ln l(g_b)/l(g_a), pooled in bins of the slab's median J
-    (slabs with a median P_hat of at least LAW_PHAT_MIN);
-    gamma0 of a bin = sum / sum. A local law gamma0(J) gives the same value in a bin whichever run
-    and depth its slabs come from. Returns [(J_lo, J_hi, n_slabs, n_runs, gamma0), ...]."""
+def slab_points(runs, windows):
+    """The 0+ windows of every frictional run slab by slab: rows (J, D, E, run index) with
+    D = int (phi - phi_st)/phi dg and E = ln l(g_b)/l(g_a) of the slab and J its median over the
+    window, for slabs with a median P_hat of at least LAW_PHAT_MIN."""
     pts = []
     for k, (sl, _) in enumerate(runs):
         if not frictional(sl):
@@ -285,13 +282,48 @@ def slab_bins(runs, windows, edges=(3e-6, 1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e
             J = np.median(S.J_from_gdot(sl.gdot[rows][:, None], sl.P[rows]), axis=0)
             Ph = np.median(sl.P[rows], axis=0) / sl.P_rep
             pts += [(J[c], D[c], E[c], k) for c in range(len(E)) if Ph[c] >= LAW_PHAT_MIN]
+    return np.array(pts, dtype=float).reshape(-1, 4)
+
+
+def bin_slabs(p, edges):
+    """Slab rows (slab_points) pooled in J bins: [(J_lo, J_hi, n_slabs, n_runs, gamma0, J_med)]
+    with gamma0 = sum D / sum E, for bins of at least 3 slabs that dilate on the whole."""
     out = []
-    p = np.array(pts).reshape(-1, 4)
     for lo, hi in zip(edges[:-1], edges[1:]):
         m = (p[:, 0] >= lo) & (p[:, 0] < hi)
-        if m.sum() >= 3 and p[m, 2].sum() > 0:
-            out.append((lo, hi, int(m.sum()), len(set(p[m, 3])), p[m, 1].sum() / p[m, 2].sum()))
+        if m.sum() >= 3 and p[m, 2].sum() > 0 and p[m, 1].sum() > 0:
+            out.append((lo, hi, int(m.sum()), len(set(p[m, 3])), p[m, 1].sum() / p[m, 2].sum(),
+                        float(np.median(p[m, 0]))))
     return out
+
+
+SLAB_EDGES = (3e-6, 1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2)  # the report's table
+LAW_EDGES = tuple(10.0 ** np.arange(-6.0, -0.99, 0.25))              # the law's fit: 1/4 decade
+
+
+def law_from_slabs(p, boot=200, seed=1):
+    """gamma0(J) fitted (fit_law, weights = slabs per bin) to the slabs pooled in quarter-decade
+    J bins: each slab carries its own J, so a layer's spread of J does not blur the law (a
+    window's estimate pools slabs of J over an order of magnitude under one median J). The sd
+    are over boot resamples of the slabs."""
+    def fit(q, b):
+        bins = bin_slabs(q, LAW_EDGES)
+        return fit_law([(x[5], x[4]) for x in bins], boot=b, weights=[x[2] for x in bins])
+
+    law = fit(p, 0)
+    if law is None:
+        return None
+    rng = np.random.default_rng(seed)
+    bs = []
+    for _ in range(boot):
+        r = fit(p[rng.integers(0, len(p), len(p))], 0)
+        if r is not None:
+            bs.append((r["g_ref"], r["alpha"], r["g_min"]))
+    if bs:
+        sd = np.std(np.array(bs), axis=0)
+        law.update(g_ref_sd=float(sd[0]), alpha_sd=float(sd[1]), g_min_sd=float(sd[2]))
+    law["n_slabs"] = len(p)
+    return law
 
 
 def fmt_row(name, sl, e):
@@ -337,10 +369,11 @@ def write_law(path, law, darcy, files, options):
                  " and the drag R, measured in\n"
                  "; DEM runs by tools/gamma0_local.py (docs/physics.md §9) on %s\n"
                  "; options: %s\n"
-                 "; %d 0+ windows, J %.3g-%.3g, rms log residual %.3f\n"
+                 "; %d J bins of %d slabs, J %.3g-%.3g, rms log residual %.3f\n"
                  "; drag_R = 6 a x the median Darcy ratio of the frictional runs (%.4f)\n"
                  "; runs read (%d; the law and the drag use the frictional ones):\n%s[model]\n"
-                 % (datetime.date.today().isoformat(), " ".join(options), law["n"], law["J_lo"],
+                 % (datetime.date.today().isoformat(), " ".join(options), law["n"],
+                    law["n_slabs"], law["J_lo"],
                     law["J_hi"], law["rms"], darcy, len(files),
                     "".join(";   %s\n" % f for f in files)))
         fh.write("gamma0 = %.4f   ; +- %.4f\n" % (law["g_ref"], law["g_ref_sd"]))
@@ -366,9 +399,8 @@ def selftest(outdir):
     - constant gamma0 (0.3 and 0.12, H/a = 100): every window where the slabs' phi - phi_st is at
       least 2e-3 returns gamma0 to 3 % (at least two windows), and the Darcy ratio is 1 to 1 %;
     - gamma0(J) = 0.06 + (0.2 - 0.06) (J / 1e-3)^0.4 with drag_R = 5.143 at H/a = 50 ... 800:
-      the law fit over their 0+ windows returns the exponent to 0.06, gamma0 at J_ref to 6 % and
-      the floor to 0.01 (each window averages gamma0(J) over slabs of different J: the fit is
-      biased by that much), and every run's Darcy ratio is 5.143 / 6 to 1 %.
+      the law fitted to their slabs returns the exponent to 0.03, gamma0 at J_ref to 3 % and the
+      floor to 0.005, and every run's Darcy ratio is 5.143 / 6 to 1 %.
     Returns 0 or 1."""
     os.makedirs(outdir, exist_ok=True)
     bad = 0
@@ -394,13 +426,13 @@ def selftest(outdir):
     except RuntimeError as exc:
         print("selftest: %s" % exc)
         return 1
-    law = fit_law(law_points(runs))
+    law = law_from_slabs(slab_points(runs, WINDOWS), boot=0)
     dr = [sl.darcy for sl, _ in runs]
-    ok = law is not None and abs(law["alpha"] - 0.4) <= 0.06 and \
-        abs(law["g_ref"] / 0.2 - 1) <= 0.06 and abs(law["g_min"] - 0.06) <= 0.01 and \
+    ok = law is not None and abs(law["alpha"] - 0.4) <= 0.03 and \
+        abs(law["g_ref"] / 0.2 - 1) <= 0.03 and abs(law["g_min"] - 0.06) <= 0.005 and \
         all(abs(r / (5.143 / 6) - 1) <= 0.01 for r in dr)
     print("selftest law: gamma0(1e-3) %.4f (0.2), exponent %.4f (0.4), floor %.4f (0.06) over %s"
-          " points; Darcy ratios %s (%.4f): %s"
+          " J bins; Darcy ratios %s (%.4f): %s"
           % (law["g_ref"] if law else np.nan, law["alpha"] if law else np.nan,
              law["g_min"] if law else np.nan, law["n"] if law else 0,
              " ".join("%.4f" % r for r in dr), 5.143 / 6, "ok" if ok else "FAILED"))
@@ -461,21 +493,22 @@ def main(argv):
     lines.append("# darcy FILE ratio: (P at the bulk's bottom - at its top) / (6 eta0/a int phi v dy)"
                  " over 0 < strain <= %g; 1 for the paper's R = 6a" % LAW_GMAX)
     lines += ["darcy %s %.4f" % (sl.name, sl.darcy) for sl, _ in runs]
-    law = fit_law(law_points(runs))
-    lines.append("# law: gamma0(J) = g_min + (g_ref - g_min) (J / J_ref)^alpha over the 0+"
-                 " windows (g_b <= %g,"
-                 " |phi - phi_st| >= %g, P_hat >= %g) of the frictional runs"
-                 % (LAW_GMAX, LAW_DPHI_MIN, LAW_PHAT_MIN))
+    pts = slab_points(runs, windows)
+    law = law_from_slabs(pts, a.boot)
+    lines.append("# law: gamma0(J) = g_min + (g_ref - g_min) (J / J_ref)^alpha over the slabs of"
+                 " the 0+ windows (g_b <= %g, P_hat >= %g) of the frictional runs, pooled in"
+                 " quarter-decade J bins (n: bins, n_slabs: slabs)" % (LAW_GMAX, LAW_PHAT_MIN))
     if law:
         lines.append("law " + " ".join("%s %.5g" % (k, law[k]) for k in
                                        ("g_ref", "g_ref_sd", "alpha", "alpha_sd", "g_min",
-                                        "g_min_sd", "J_ref", "rms", "n", "J_lo", "J_hi")))
-    lines.append("# slabs J_lo J_hi n_slabs n_runs gamma0: the 0+ windows slab by slab, pooled"
-                 " by the slab's J")
-    lines += ["slabs %.3g %.3g %d %d %.4f" % b for b in slab_bins(runs, windows)]
+                                        "g_min_sd", "J_ref", "rms", "n", "n_slabs", "J_lo",
+                                        "J_hi")))
+    lines.append("# slabs J_lo J_hi n_slabs n_runs gamma0 J_med: the 0+ windows slab by slab,"
+                 " pooled by the slab's J")
+    lines += ["slabs %.3g %.3g %d %d %.4f %.3g" % b for b in bin_slabs(pts, SLAB_EDGES)]
     fr = [sl.darcy for sl, _ in runs if frictional(sl) and np.isfinite(sl.darcy)]
     if a.write_law and not (law and fr):
-        print("gamma0_local: --write-law: no law (fewer than 3 usable 0+ windows)",
+        print("gamma0_local: --write-law: no law (fewer than 4 J bins of frictional slabs)",
               file=sys.stderr)
         return 2
     with open(prefix + ".txt", "w") as fh:

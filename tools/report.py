@@ -669,13 +669,13 @@ def local_gamma0_section(d, dems, sweep, at_phi, args, tmp):
                         for b in bins])
         lines.append("")
     if law:
-        lines.append("**γ0(J).** A law with a floor over the %d 0⁺ windows with |φ − φ_st| ≥ %g"
-                     " and P̂ ≥ %g (J %.2g–%.2g): γ0 = %.3f ± %.3f + (%.3f ± %.3f − %.3f) ×"
-                     " (J/%g)^(%.3f ± %.3f), rms log"
+        lines.append("**γ0(J).** A law with a floor fitted to the slabs above (%d of them, P̂ ≥ %g)"
+                     " pooled in %d quarter-decade bins of J %.2g–%.2g: γ0 = %.3f ± %.3f +"
+                     " (%.3f ± %.3f − %.3f) × (J/%g)^(%.3f ± %.3f), rms log"
                      " residual %.2f (`%s`). With it and R = %.3f a the model from the DEM's"
                      " φ_bulk lands within 20 %% of the DEM at %d of %d H ≥ 50 at 0⁺, at %d of"
                      " %d at the DEM's peak strain (table above)."
-                     % (int(law["n"]), GL.LAW_DPHI_MIN, GL.LAW_PHAT_MIN, law["J_lo"],
+                     % (int(law["n_slabs"]), GL.LAW_PHAT_MIN, int(law["n"]), law["J_lo"],
                         law["J_hi"], law["g_min"], law["g_min_sd"], law["g_ref"],
                         law["g_ref_sd"], law["g_min"], law["J_ref"], law["alpha"],
                         law["alpha_sd"], law["rms"], lp,
