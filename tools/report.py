@@ -33,7 +33,8 @@ Reads only what is in DIR (a missing part is reported as not run) and writes DIR
     H's own gamma0 and on the law, with the measured drag, at 0+ and at the DEM's peak strain;
   - Fig 3b: DEM and model 0+ profiles P_p/P_rep at y/H = 0.25, 0.5, 0.75 (fig3.dem_profile);
   - Fig 3c: DEM P_b(0+)/P_rep per (H, J_f) beside the model (DIR/model_fig3c.h5), the model
-    started at the DEM's phi_bulk at the step, and the constant-volume value;
+    started at the DEM's phi_bulk at the step (and the same on the gamma0(J) law and drag of
+    DIR/g0local_law.ini when present), and the constant-volume value;
   - Fig 2 / gamma0 transients (DIR/fig2*.h5, DIR/cal/*.h5): top-wall dilation
     (H(gamma) - H(0)) / H(0) at gamma = 0.1 and 1, DEM against a model transient at the same H(0),
     P_hat, J_i, J_f with the sweeps' gamma0 and flow rules;
@@ -756,7 +757,7 @@ def const_volume(J, cv, jf):
     return float(np.exp(np.interp(np.log(jf), np.log(J[ok]), np.log(cv[ok]))))
 
 
-def fig3c_section(dems, sweep, at_phi=None):
+def fig3c_section(dems, sweep, at_phi=None, at_law=None):
     lines = ["## Fig 3c: P_b(0⁺)/P_rep versus J_f", ""]
     if sweep is None:
         return lines + ["No model sweep (model_fig3c.h5).", ""]
@@ -779,17 +780,23 @@ def fig3c_section(dems, sweep, at_phi=None):
         ps = [r["prep"] for r in g["runs"] if r.get("prep") is not None]
         phi = float(np.mean([q["phi"] for q in ps])) if ps else np.nan
         mp = at_phi(h, phi, jf) if at_phi is not None and iH else np.nan
+        ml = at_law(h, phi, jf) if at_law is not None and iH else np.nan
         rows.append([fmt(h), fmt(jf), "%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]),
                      kn_cell(g["runs"]),
                      "%.4f" % phi if np.isfinite(phi) else "—", fmt(m), pct(rel(m, g["mean"])),
-                     fmt(mp), pct(rel(mp, g["mean"])), "jammed" if c == np.inf else fmt(c)])
+                     fmt(mp), pct(rel(mp, g["mean"]))] +
+                    (["%s (%s)" % (fmt(ml), pct(rel(ml, g["mean"])))] if at_law is not None
+                     else []) + ["jammed" if c == np.inf else fmt(c)])
     lines.append("P̂ = %s, J_i = %s; the model at the DEM's nominal H (— where the sweep has no "
                  "such H): from the flow rule's φ at J_i (the sweep) and from the DEM's φ_bulk at"
                  " the step (the mean over the last window of the preparation the run started"
                  " from); k_n: the springs of the step;"
                  " constant volume: the sweep's flow rules held at their φ at J_i (jammed: no"
-                 " flowing state there)."
-                 % (fmt(sweep["attrs"].get("P_hat")), fmt(sweep["attrs"].get("J_i"))))
+                 " flowing state there).%s"
+                 % (fmt(sweep["attrs"].get("P_hat")), fmt(sweep["attrs"].get("J_i")),
+                    " Law: the model from the DEM's φ_bulk on the γ0(J) law and drag measured in"
+                    " the DEM layers (section \"γ0 and the drag inside the DEM layers\"), at 0⁺."
+                    if at_law is not None else ""))
     preps = sorted(glob.glob(os.path.join(os.path.dirname(dems[0]["path"]), "prep_*.h5"))) \
         if dems else []
     pr = []
@@ -806,7 +813,8 @@ def fig3c_section(dems, sweep, at_phi=None):
                        "%.4f" % q["phi"], "%.2f" % q["pb"]])
     lines.append("")
     lines += table(["H/a", "J_f", "DEM", "k_n", "DEM φ_bulk", "model (flow rule)", "difference",
-                    "model (DEM φ)", "difference", "constant volume"], rows) + [""]
+                    "model (DEM φ)", "difference"] + (["law (DEM φ)"] if at_law is not None
+                                                      else []) + ["constant volume"], rows) + [""]
     lines += at_end_lines([r for g in groups.values() for r in g["runs"]])
     if pr:
         lines.append("The shared preparations (their last window):")
@@ -1061,7 +1069,9 @@ def main(argv):
         lines += gamma0_peak_section(dem3a, sH, at3a, d)
         lines += local_gamma0_section(d, dem3a, sH, at3a, a, tmp)
         lines += fig3b_section(dem3a, sH)
-        lines += fig3c_section(dem3c, sJ, ModelAtPhi(a, sJ, a.fig3c_config, "J_f", tmp))
+        ls = law_sets(d)
+        lines += fig3c_section(dem3c, sJ, ModelAtPhi(a, sJ, a.fig3c_config, "J_f", tmp),
+                               ModelAtPhi(a, sJ, a.fig3c_config, "J_f", tmp, ls) if ls else None)
     lines += transient_section(a, d, sH)
     lines += stiffness_section(d, a.dem_window)
     lines += times_section(d)
