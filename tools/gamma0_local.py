@@ -23,8 +23,7 @@ many as 12 slabs of at least 8 a). A slab's phi is its content over its thicknes
 mean of the P profile over it, J = eta0 gdot a / P_p with the run's gdot = d gamma / dt, and
 phi_st the Wyart-Cates rules of --flowrules (default: the run's own /parameters when it is a
 model file, else configs/flowrules_fit.ini; the frictionless branch alone for mu_p = 0 or
-frictionless = 1). Over a strain window
-[g_a, g_b] the estimate is
+frictionless = 1). Over a strain window [g_a, g_b] the estimate is
 
     gamma0 = int <(phi - phi_st)/phi> d gamma / <ln l(g_b) - ln l(g_a)>,
 
@@ -33,8 +32,8 @@ A window's ends are the outputs nearest g_a and g_b; it is reported only where t
 quarter of its width of them (no extrapolation), with the strains they are at.
 
 Also measured, from the same slabs: the drag the layer obeys (`darcy` rows: the pressure drop
-across the bulk over 6 eta0/a int phi v dy, 1 for the paper's R = 6a), a power law
-the 0+ windows (g_b <= 0.1) slab by slab, pooled by the slab's own J (`slabs` rows: a local law
+across the bulk over 6 eta0/a int phi v dy, 1 for the paper's R = 6a), the 0+ windows
+(g_b <= 0.1) slab by slab, pooled by the slab's own J (`slabs` rows: a local law
 gives one value per J bin whichever run and depth the slabs come from), and a law with a floor,
 gamma0(J) = g_min + (g_ref - g_min) (J / 1e-3)^alpha, fitted to the frictional slabs pooled in
 quarter-decade J bins (`law` row; --write-law INI writes it, with drag_R, as keys `shearjam
@@ -151,9 +150,10 @@ class Slabs:
         return (self.phi - S.wc_phi_st(J, self.P / self.P_rep, wc, frictionless=fl)) / self.phi
 
 
-def window_estimate(sl, d, ga, gb, boot, rng):
-    """gamma0 over [ga, gb] (module docstring), its bootstrap sd over slabs, and the window's
-    median slab P_hat, median J and mean phi - phi_st; None without outputs at both ends."""
+def window_slabs(sl, d, ga, gb):
+    """The output rows of the window [ga, gb] and, per slab, D = int (phi - phi_st)/phi dg
+    (trapezoids over the rows) and E = ln l(g_b)/l(g_a); None where the outputs nearest ga and gb
+    lie further than WINDOW_SLACK of its width from them."""
     a = int(np.argmin(abs(sl.strain - ga)))
     b = int(np.argmin(abs(sl.strain - gb)))
     slack = WINDOW_SLACK * (gb - ga)
@@ -161,9 +161,19 @@ def window_estimate(sl, d, ga, gb, boot, rng):
         return None
     rows = np.arange(a, b + 1)
     ell = np.diff(sl.Y, axis=1)
-    E = np.log(ell[b] / ell[a])                                        # per slab
+    E = np.log(ell[b] / ell[a])
+    D = np.sum(0.5 * (d[rows[1:]] + d[rows[:-1]]) * np.diff(sl.strain[rows])[:, None], axis=0)
+    return rows, D, E
+
+
+def window_estimate(sl, d, ga, gb, boot, rng):
+    """gamma0 over [ga, gb] (module docstring), its bootstrap sd over slabs, and the window's
+    median slab P_hat, median J and mean phi - phi_st; None without outputs at both ends."""
+    w = window_slabs(sl, d, ga, gb)
+    if w is None:
+        return None
+    rows, D, E = w
     gs = sl.strain[rows]
-    D = np.sum(0.5 * (d[rows[1:]] + d[rows[:-1]]) * np.diff(gs)[:, None], axis=0)
     g0 = D.mean() / E.mean() if E.mean() != 0 else np.nan
     n = D.size
     bs = []
@@ -270,15 +280,10 @@ def slab_points(runs, windows):
         for ga, gb in zip(windows[:-1], windows[1:]):
             if gb > LAW_GMAX * (1 + WINDOW_SLACK):
                 break
-            a, b = (int(np.argmin(abs(sl.strain - g))) for g in (ga, gb))
-            slack = WINDOW_SLACK * (gb - ga)
-            if b <= a or abs(sl.strain[a] - ga) > slack or abs(sl.strain[b] - gb) > slack:
+            w = window_slabs(sl, sl.d_cache, ga, gb)
+            if w is None:
                 continue
-            rows = np.arange(a, b + 1)
-            ell = np.diff(sl.Y, axis=1)
-            E = np.log(ell[b] / ell[a])
-            d = sl.d_cache
-            D = np.sum(0.5 * (d[rows[1:]] + d[rows[:-1]]) * np.diff(sl.strain[rows])[:, None], 0)
+            rows, D, E = w
             J = np.median(S.J_from_gdot(sl.gdot[rows][:, None], sl.P[rows]), axis=0)
             Ph = np.median(sl.P[rows], axis=0) / sl.P_rep
             pts += [(J[c], D[c], E[c], k) for c in range(len(E)) if Ph[c] >= LAW_PHAT_MIN]

@@ -559,9 +559,10 @@ def _g0_cell(vals):
 
 def local_gamma0_section(d, dems, sweep, at_phi, args, tmp):
     """γ0 and the drag measured inside the DEM layers (DIR/g0local.txt and DIR/g0local_law.ini,
-    tools/gamma0_local.py): the Darcy ratio, γ0 of the 0+ windows per Fig 3a H and per set-up,
-    pooled slab by slab in J, the fitted γ0(J), and the Fig 3a model from the DEM's φ_bulk on
-    the measured γ0(J) and drag beside the model on the calibrated γ0."""
+    tools/gamma0_local.py): the Darcy ratio, γ0 of the 0+ windows per Fig 3a H, the slabs
+    pooled in J, the fitted γ0(J), and the Fig 3a model from the DEM's φ_bulk on each H's own γ0
+    and on the law, with the measured drag, at 0+ and at the DEM's peak strain, beside the model
+    on the calibrated γ0 (at_phi: the Fig 3a ModelAtPhi; args: report.py's options)."""
     import gamma0_local as GL
     lines = ["## γ0 and the drag inside the DEM layers", ""]
     path = os.path.join(d, "g0local.txt")
@@ -630,7 +631,8 @@ def local_gamma0_section(d, dems, sweep, at_phi, args, tmp):
             float(np.mean(gpk)), tmp) if own and gpk and np.isfinite(R) and at_phi is not None \
             else np.nan
         m4 = model_pb_at_strain(args, args.fig3_config, at_phi.sets()[2:] + lsets, h, phi,
-                                float(np.mean(gpk)), tmp) if lsets and gpk else np.nan
+                                float(np.mean(gpk)), tmp) \
+            if lsets and gpk and at_phi is not None else np.nan
         if h >= 50 and np.isfinite(dem):
             ok.append(abs(m1 / dem - 1) <= 0.2 if np.isfinite(m1) else False)
             okp.append(abs(m4 / dem - 1) <= 0.2 if np.isfinite(m4) else False)
