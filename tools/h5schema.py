@@ -1163,6 +1163,9 @@ def smoke(outdir):
                                                      "--write-ini",
                                                      os.path.join(fdir, "flowrules_fit.ini"),
                                                      "--bootstrap", "20"])
+            # gamma0 and the drag inside the layers (report "γ0 and the drag inside the DEM
+            # layers"); the synthetic profiles give no law, so no --write-law
+            run([tool("gamma0_local.py")] + dems + [os.path.join(fdir, "g0local")])
             run([tool("report.py"), fdir, "--bin", binary, "--band", "5"])
             try:
                 rep = open(os.path.join(fdir, "report.md")).read()
@@ -1191,7 +1194,10 @@ def smoke(outdir):
                             r"^\| 30 \| 2 \| [0-9.e+]+ / [0-9.e+]+ \|",
                             r"^\| 30 \| %s ± %s \(2\) \| 0\.8[0-9]{3} \| 0\.[0-9]{3} \|"
                             r" 0\.[0-9]{3}–0\.[0-9]{3} \|" % (num, num),
-                            r"^## Contact stiffness\n\nNo stiffness ladder"):
+                            r"^## Contact stiffness\n\nNo stiffness ladder",
+                            r"^\*\*Drag\.\*\* The DEM layers obey Darcy's law with R = [0-9.]+ a:"
+                            r" the median over 6 frictional runs",
+                            r"^\| H/a \| γ0, γ 0\.0056–0\.032 \| γ0, γ 0\.032–0\.1 \| J \|"):
                     ok = re.search(pat, rep, re.M) is not None
                     print("%-4s report.md has /%s/" % ("ok" if ok else "FAIL", pat[:50]))
                     if not ok:
