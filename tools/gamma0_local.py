@@ -41,6 +41,10 @@ model` reads). The law is fitted to slabs, not to windows: a window's estimate p
 J spans an order of magnitude under one median J, which biases a fitted exponent (0.36 for a
 model run on 0.4; 0.39 from its slabs).
 
+The first 0+ window is also split by quarter of the layer's height (`depth` rows: D and E
+summed over each quarter's slabs), where a gamma0 that is the same at every depth shows as one
+D/E from the bottom to the top.
+
 Writes PREFIX.txt (one row per run and window, then those rows) and prints it. A layer too thin
 for the margins is skipped with a note. Exits 2 with one line for a file without the profiles, a
 bad option, or no usable layer.
@@ -290,6 +294,28 @@ def slab_points(runs, windows):
     return np.array(pts, dtype=float).reshape(-1, 4)
 
 
+def depth_rows(sl, windows, n_parts=4):
+    """The first 0+ window of a run by relative height: for each of n_parts equal parts of the
+    layer (bottom first, by the slab's centre at the window's start over the top slab edge),
+    the sums of D and E of its slabs, their median J and mean (phi - phi_st)/phi; [] without the
+    window. A local law with gamma0 constant in depth gives D/E alike in every part."""
+    w = window_slabs(sl, sl.d_cache, windows[0], windows[1])
+    if w is None:
+        return []
+    rows, D, E = w
+    yc = 0.5 * (sl.Y[rows[0], 1:] + sl.Y[rows[0], :-1])
+    rel = (yc - sl.Y[rows[0], 0]) / (sl.Y[rows[0], -1] - sl.Y[rows[0], 0])
+    J = np.median(S.J_from_gdot(sl.gdot[rows][:, None], sl.P[rows]), axis=0)
+    d = np.mean(sl.d_cache[rows], axis=0)
+    out = []
+    for q in range(n_parts):
+        m = (rel >= q / n_parts) & (rel < (q + 1) / n_parts)
+        if m.any():
+            out.append((q, float(D[m].sum()), float(E[m].sum()), float(np.median(J[m])),
+                        float(d[m].mean())))
+    return out
+
+
 def bin_slabs(p, edges):
     """Slab rows (slab_points) pooled in J bins: [(J_lo, J_hi, n_slabs, n_runs, gamma0, J_med)]
     with gamma0 = sum D / sum E, for bins of at least 3 slabs that dilate on the whole."""
@@ -346,8 +372,9 @@ HEADER = ("# file H mu_p P_hat J_f g_a g_b P_hat_med J_med <phi-phi_st> dlnl/dg 
 
 def read_table(path):
     """PREFIX.txt back: ({file: [(g_a, g_b, gamma0, sd, P_hat_med, J_med, dphi), ...]},
-    {file: darcy ratio}, the law dict or None, [(J_lo, J_hi, n_slabs, n_runs, gamma0), ...])."""
-    rows, darcy, law, bins = {}, {}, None, []
+    {file: darcy ratio}, the law dict or None, [(J_lo, J_hi, n_slabs, n_runs, gamma0), ...],
+    {file: [(part, D, E, J_med, d_mean), ...]})."""
+    rows, darcy, law, bins, depth = {}, {}, None, [], {}
     with open(path) as fh:
         for line in fh:
             if line.startswith("#") or not line.strip():
@@ -359,10 +386,12 @@ def read_table(path):
                 law = dict(zip(t[1::2], (float(x) for x in t[2::2])))
             elif t[0] == "slabs":
                 bins.append((float(t[1]), float(t[2]), int(t[3]), int(t[4]), float(t[5])))
+            elif t[0] == "depth":
+                depth.setdefault(t[1], []).append((int(t[2]),) + tuple(float(x) for x in t[3:7]))
             else:
                 rows.setdefault(t[0], []).append(tuple(float(t[i]) for i in (5, 6, 11, 12, 7, 8,
                                                                               9)))
-    return rows, darcy, law, bins
+    return rows, darcy, law, bins, depth
 
 
 def write_law(path, law, darcy, files, options):
@@ -511,6 +540,10 @@ def main(argv):
     lines.append("# slabs J_lo J_hi n_slabs n_runs gamma0 J_med: the 0+ windows slab by slab,"
                  " pooled by the slab's J")
     lines += ["slabs %.3g %.3g %d %d %.4f %.3g" % b for b in bin_slabs(pts, SLAB_EDGES)]
+    lines.append("# depth FILE part D E J_med d_mean: the first 0+ window by quarter of the layer"
+                 " (part 0 at the bottom); gamma0 of a part = D / E")
+    lines += ["depth %s %d %.5g %.5g %.3g %.4g" % ((sl.name,) + r) for sl, _ in runs
+              if frictional(sl) for r in depth_rows(sl, windows)]
     fr = [sl.darcy for sl, _ in runs if frictional(sl) and np.isfinite(sl.darcy)]
     if a.write_law and not (law and fr):
         print("gamma0_local: --write-law: no law (fewer than 4 J bins of frictional slabs)",

@@ -568,7 +568,7 @@ def local_gamma0_section(d, dems, sweep, at_phi, args, tmp):
     path = os.path.join(d, "g0local.txt")
     if not os.path.isfile(path):
         return lines + ["No %s (tools/gamma0_local.py; figures.sh writes it)." % path, ""]
-    rows, darcy, law, bins = GL.read_table(path)
+    rows, darcy, law, bins, depth = GL.read_table(path)
     lines.append("`tools/gamma0_local.py` (docs/physics.md §9) cuts each run's φ(y) profile into"
                  " Lagrangian slabs of fixed particle content, %g a clear of both walls, and"
                  " reads γ0 off the dilation law slab by slab: γ0 = ∫⟨(φ − φ_st)/φ⟩ dγ /"
@@ -660,6 +660,28 @@ def local_gamma0_section(d, dems, sweep, at_phi, args, tmp):
         lines.append("")
         lines.append("On each H's own γ0 and the measured drag, the model at the DEM's peak strain"
                      " is within 20 %% of the DEM at %d of %d H ≥ 50." % (sum(oko), len(oko)))
+        lines.append("")
+    drows = []
+    for h in sorted(per_h):
+        parts = {}
+        for f, rs in depth.items():
+            b = os.path.basename(f)
+            if os.path.basename(os.path.dirname(f)) == "fig3a" and b in keep and \
+                    "_mu0" not in b and abs(_file_H(f) - h) < 1e-6:
+                for q, D, E, Jm, dm in rs:
+                    parts.setdefault(q, []).append((D, E, Jm, dm))
+        if parts:
+            drows.append([fmt(h)] + ["%.3f (J %.1e, %.4f)" % (
+                sum(x[0] for x in parts[q]) / sum(x[1] for x in parts[q]),
+                np.median([x[2] for x in parts[q]]), np.mean([x[3] for x in parts[q]]))
+                if q in parts and sum(x[1] for x in parts[q]) > 0 else "—" for q in range(4)])
+    if drows:
+        lines.append("**By depth.** The first 0⁺ window of the Fig 3a seeds pooled by quarter of"
+                     " the layer (bottom first): γ0 = ΣD/ΣE of the quarter's slabs, with their"
+                     " median J and mean (φ − φ_st)/φ. A γ0 that is one function of J would rise"
+                     " from the bottom (the lowest J) to the top:")
+        lines.append("")
+        lines += table(["H/a", "bottom quarter", "second", "third", "top quarter"], drows)
         lines.append("")
     if bins:
         lines.append("**Slab by slab.** The 0⁺ windows of every frictional run (Fig 3a, 3c, the"
