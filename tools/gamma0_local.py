@@ -124,6 +124,14 @@ class Slabs:
         self.gdot = np.interp(phi.time, gt, gdot)
         n = len(phi.time)
         y0, c0 = cumulative(yc.value[0], phi.value[0], H[0])
+        # bin-averaged (DEM) profiles: the margin reaches a whole bin edge, so that no slab
+        # takes in part of a wall bin, whose average holds the layered, depleted wall zone
+        # (docs/physics.md §9); node-valued (model) profiles keep the margin as given
+        if abs(y0[1] - y0[0] - H[0] / len(yc.value[0])) < 1e-9 * H[0] and \
+                abs(yc.value[0][0]) > 1e-12 * H[0]:
+            bw = H[0] / len(yc.value[0])
+            margin = bw * np.ceil(margin / bw - 1e-9)
+        self.margin = margin
         if not n_cells:
             n_cells = int(min(12, max(2, (H[0] - 2 * margin) // SLAB_MIN)))
         if H[0] <= 2 * margin + n_cells:

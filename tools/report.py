@@ -570,7 +570,9 @@ def local_gamma0_section(d, dems, sweep, at_phi, args, tmp):
         return lines + ["No %s (tools/gamma0_local.py; figures.sh writes it)." % path, ""]
     rows, darcy, law, bins, depth = GL.read_table(path)
     lines.append("`tools/gamma0_local.py` (docs/physics.md §9) cuts each run's φ(y) profile into"
-                 " Lagrangian slabs of fixed particle content, %g a clear of both walls, and"
+                 " Lagrangian slabs of fixed particle content, at least %g a clear of both walls"
+                 " (rounded up to whole profile bins, whose wall bins hold the layered wall"
+                 " zone), and"
                  " reads γ0 off the dilation law slab by slab: γ0 = ∫⟨(φ − φ_st)/φ⟩ dγ /"
                  " ⟨ln ℓ(γ_b)/ℓ(γ_a)⟩ over a strain window, φ_st the flow rules at the slab's"
                  " own J and P̂. On the model's own transients it returns the model's γ0 to"
