@@ -442,7 +442,9 @@ def selftest(outdir):
       least 2e-3 returns gamma0 to 3 % (at least two windows), and the Darcy ratio is 1 to 1 %;
     - gamma0(J) = 0.06 + (0.2 - 0.06) (J / 1e-3)^0.4 with drag_R = 5.143 at H/a = 50 ... 800:
       the law fitted to their slabs returns the exponent to 0.03, gamma0 at J_ref to 3 % and the
-      floor to 0.005, and every run's Darcy ratio is 5.143 / 6 to 1 %.
+      floor to 0.005, and every run's Darcy ratio is 5.143 / 6 to 1 %;
+    - on a DEM-style file (bin-averaged profiles) the 6 a margin becomes the fewest whole bins
+      that cover it.
     Returns 0 or 1."""
     os.makedirs(outdir, exist_ok=True)
     bad = 0
@@ -468,6 +470,18 @@ def selftest(outdir):
     except RuntimeError as exc:
         print("selftest: %s" % exc)
         return 1
+    # DEM-style bin-averaged profiles: the margin is rounded up to whole bins
+    syn = os.path.join(outdir, "g0local_dem.h5")
+    S.make_synthetic(syn, "walls_transient", H=64.0, P_hat=0.2, J_i=1e-3, J_f=0.1,
+                     particles=False)
+    ss = Slabs(syn, 0, 6.0)
+    with S.Run(syn) as run:
+        bw = float(run.series("wall_position").value[0]) / run.profile("phi").value.shape[1]
+    k = ss.margin / bw
+    ok = ss.margin >= 6.0 and abs(k - round(k)) < 1e-9 and (round(k) - 1) * bw < 6.0
+    print("selftest wall margin: %.4g a = %d bins of %.4g a: %s"
+          % (ss.margin, round(k), bw, "ok" if ok else "FAILED"))
+    bad += not ok
     law = law_from_slabs(slab_points(runs, WINDOWS), boot=0)
     dr = [sl.darcy for sl, _ in runs]
     ok = law is not None and abs(law["alpha"] - 0.4) <= 0.03 and \
