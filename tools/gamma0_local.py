@@ -72,26 +72,25 @@ SLAB_MIN = 8.0  # a: the thinnest slab of the automatic --cells, several particl
 
 
 def read_flowrules(path):
-    """The Wyart-Cates keys of a flow-rule INI file ([model] section), over WC_PAPER."""
+    """The Wyart-Cates keys of a flow-rule INI file (h5schema.read_ini), over WC_PAPER."""
     wc = dict(S.WC_PAPER)
-    with open(path) as fh:
-        for line in fh:
-            line = line.split(";", 1)[0].strip()
-            if "=" in line and line[0] not in "#[":
-                k, v = (s.strip() for s in line.split("=", 1))
-                if k in wc:
-                    wc[k] = float(v)
+    wc.update((k, v) for k, (v, _) in S.read_ini(path).items() if k in wc)
     return wc
 
 
+def bin_width(yc, top):
+    """The bin width of a bin-averaged profile row (the DEM, sim/measure.c: equal bins from 0 to
+    top), or None for a node-valued one (the continuum model: its first centre is 0)."""
+    return None if abs(yc[0]) < 1e-12 * max(top, 1.0) else top / len(yc)
+
+
 def cumulative(yc, value, top):
-    """Edges y and the running integral int_0^y value dy' of one profile row. A row whose first
-    centre is 0 is node-valued (the continuum model: trapezoids); otherwise the values are bin
-    averages over bins of equal width ending at top (the DEM, sim/measure.c)."""
+    """Edges y and the running integral int_0^y value dy' of one profile row: bin averages
+    summed bin by bin, node values by trapezoids (bin_width)."""
     yc, value = np.asarray(yc, float), np.asarray(value, float)
-    if abs(yc[0]) < 1e-12 * max(top, 1.0):
+    bw = bin_width(yc, top)
+    if bw is None:
         return yc, np.r_[0.0, np.cumsum(0.5 * (value[1:] + value[:-1]) * np.diff(yc))]
-    bw = top / len(yc)
     return np.arange(len(yc) + 1) * bw, np.r_[0.0, np.cumsum(value * bw)]
 
 
@@ -127,9 +126,8 @@ class Slabs:
         # bin-averaged (DEM) profiles: the margin reaches a whole bin edge, so that no slab
         # takes in part of a wall bin, whose average holds the layered, depleted wall zone
         # (docs/physics.md §9); node-valued (model) profiles keep the margin as given
-        if abs(y0[1] - y0[0] - H[0] / len(yc.value[0])) < 1e-9 * H[0] and \
-                abs(yc.value[0][0]) > 1e-12 * H[0]:
-            bw = H[0] / len(yc.value[0])
+        bw = bin_width(yc.value[0], H[0])
+        if bw is not None:
             margin = bw * np.ceil(margin / bw - 1e-9)
         self.margin = margin
         if not n_cells:
@@ -157,9 +155,8 @@ class Slabs:
         """(phi - phi_st) / phi of every slab and row at its J and P_hat; on the frictionless
         branch alone for a run with mu_p = 0."""
         J = S.J_from_gdot(self.gdot[:, None], self.P)
-        fl = float(self.params.get("mu_p", 0.5)) == 0.0 or \
-            int(float(self.params.get("frictionless", 0))) == 1
-        return (self.phi - S.wc_phi_st(J, self.P / self.P_rep, wc, frictionless=fl)) / self.phi
+        return (self.phi - S.wc_phi_st(J, self.P / self.P_rep, wc,
+                                       frictionless=not frictional(self))) / self.phi
 
 
 def window_slabs(sl, d, ga, gb):
@@ -218,41 +215,30 @@ def darcy_ratio(sl, ga, gb):
     return float(np.median(r)) if r else np.nan
 
 
-def fit_law(points, J_ref=1e-3, boot=200, seed=1, floor=True, n_floor=40, weights=None):
+def fit_law(points, weights, J_ref=1e-3, n_floor=40):
     """gamma0(J) = g_min + (g_ref - g_min) (J / J_ref)^alpha over points [(J, gamma0), ...],
-    least squares in log gamma0 (weighted by weights when given): for each floor g_min on a grid
-    over [0, 0.95 min gamma0) (just g_min = 0 without floor) a linear fit of log(gamma0 - g_min)
-    in log J, keeping the floor with the smallest residual. Returns g_ref, alpha, g_min, their
-    bootstrap sd over the points (boot resamples; 0: none) and the rms log residual, or None
-    with fewer than 4 points or a J range under a factor 3."""
-    w_all = np.ones(len(points)) if weights is None else np.asarray(weights, float)
+    least squares in log gamma0 weighted by weights: for each floor g_min on a grid over
+    [0, 0.95 min gamma0) a linear fit of log(gamma0 - g_min) in log J, keeping the floor with the
+    smallest residual. Returns g_ref, alpha, g_min and the rms log residual (the sd keys nan:
+    law_from_slabs bootstraps them), or None with fewer than 4 points or a J range under a
+    factor 3."""
     keep = [i for i, (j, g) in enumerate(points) if j > 0 and g > 0]
     p = np.array([points[i] for i in keep], dtype=float).reshape(-1, 2)
-    w_all = w_all[keep]
+    w = np.asarray(weights, float)[keep]
     if len(p) < 4 or p[:, 0].max() < 3 * p[:, 0].min():
         return None
-    x_all, y_all = np.log(p[:, 0] / J_ref), np.log(p[:, 1])
-
-    def one(i):
-        x, y, g, sw = x_all[i], y_all[i], p[i, 1], np.sqrt(w_all[i])
-        best = None
-        for gm in (np.linspace(0.0, 0.95 * g.min(), n_floor) if floor else [0.0]):
-            A = np.vstack([np.ones(len(i)), x]).T
-            c = np.linalg.lstsq(A * sw[:, None], np.log(g - gm) * sw, rcond=None)[0]
-            r = y - np.log(gm + np.exp(c[0] + c[1] * x))
-            cost = float(np.sum(w_all[i] * r ** 2) / np.sum(w_all[i]))
-            if best is None or cost < best[0]:
-                best = (cost, gm + np.exp(c[0]), c[1], gm)
-        return best
-
-    cost, g_ref, alpha, g_min = one(np.arange(len(p)))
-    rng = np.random.default_rng(seed)
-    bs = np.array([one(rng.integers(0, len(p), len(p)))[1:] for _ in range(boot)]).reshape(-1, 3)
-    sd = np.std(bs, axis=0) if boot else np.full(3, np.nan)
+    x, y, g, sw = np.log(p[:, 0] / J_ref), np.log(p[:, 1]), p[:, 1], np.sqrt(w)
+    A = np.vstack([np.ones(len(p)), x]).T * sw[:, None]
+    best = None
+    for gm in np.linspace(0.0, 0.95 * g.min(), n_floor):
+        c = np.linalg.lstsq(A, np.log(g - gm) * sw, rcond=None)[0]
+        cost = float(np.sum(w * (y - np.log(gm + np.exp(c[0] + c[1] * x))) ** 2) / np.sum(w))
+        if best is None or cost < best[0]:
+            best = (cost, gm + np.exp(c[0]), c[1], gm)
+    cost, g_ref, alpha, g_min = best
     return dict(g_ref=float(g_ref), alpha=float(alpha), g_min=float(g_min), J_ref=J_ref,
-                g_ref_sd=float(sd[0]), alpha_sd=float(sd[1]), g_min_sd=float(sd[2]),
-                rms=float(np.sqrt(cost)), n=len(p), J_lo=float(p[:, 0].min()),
-                J_hi=float(p[:, 0].max()))
+                g_ref_sd=np.nan, alpha_sd=np.nan, g_min_sd=np.nan, rms=float(np.sqrt(cost)),
+                n=len(p), J_lo=float(p[:, 0].min()), J_hi=float(p[:, 0].max()))
 
 
 def analyse(path, wc_file, n_cells, margin, windows, boot, seed=1):
@@ -277,6 +263,7 @@ def analyse(path, wc_file, n_cells, margin, windows, boot, seed=1):
 
 
 def frictional(sl):
+    """Whether a run (Slabs) is on the shear-thickening rules: mu_p > 0 and not frictionless."""
     return float(sl.params.get("mu_p", 0.5)) > 0.0 and \
         int(float(sl.params.get("frictionless", 0))) == 0
 
@@ -345,17 +332,17 @@ def law_from_slabs(p, boot=200, seed=1):
     J bins: each slab carries its own J, so a layer's spread of J does not blur the law (a
     window's estimate pools slabs of J over an order of magnitude under one median J). The sd
     are over boot resamples of the slabs."""
-    def fit(q, b):
+    def fit(q):
         bins = bin_slabs(q, LAW_EDGES)
-        return fit_law([(x[5], x[4]) for x in bins], boot=b, weights=[x[2] for x in bins])
+        return fit_law([(x[5], x[4]) for x in bins], [x[2] for x in bins])
 
-    law = fit(p, 0)
+    law = fit(p)
     if law is None:
         return None
     rng = np.random.default_rng(seed)
     bs = []
     for _ in range(boot):
-        r = fit(p[rng.integers(0, len(p), len(p))], 0)
+        r = fit(p[rng.integers(0, len(p), len(p))])
         if r is not None:
             bs.append((r["g_ref"], r["alpha"], r["g_min"]))
     if bs:

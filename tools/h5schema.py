@@ -519,6 +519,30 @@ def wc_params(params=None):
     return wc
 
 
+def read_ini(path):
+    """The numeric key = value lines of a model INI file (a flow-rule file of tools/plot_steady.py,
+    a law file of tools/gamma0_local.py) and their '+-' comments: {key: (value, sd)}."""
+    vals = {}
+    with open(path) as fh:
+        for line in fh:
+            line = line.strip()
+            if not line or line[0] in ";#[" or "=" not in line:
+                continue
+            k, rest = line.split("=", 1)
+            v, _, com = rest.partition(";")
+            sd = np.nan
+            if "+-" in com:
+                try:
+                    sd = float(com.split("+-", 1)[1].split()[0])
+                except ValueError:
+                    pass
+            try:
+                vals[k.strip()] = (float(v), sd)
+            except ValueError:
+                pass
+    return vals
+
+
 def wc_phi_st(J, P_hat, wc=None, frictionless=False):
     """phi_st(J, P_hat) = phi_J(f) - K(f) J^beta(f), f = exp(-A / P_hat) (SM2; docs/physics.md §9)."""
     wc = wc or WC_PAPER

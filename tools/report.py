@@ -92,29 +92,6 @@ def table(head, rows):
     return out
 
 
-def read_ini(path):
-    """The [model] values of a flow-rule file and the '+-' comments: {key: (value, sd)}."""
-    vals = {}
-    with open(path) as fh:
-        for line in fh:
-            line = line.strip()
-            if not line or line[0] in ";#[" or "=" not in line:
-                continue
-            k, rest = line.split("=", 1)
-            v, _, com = rest.partition(";")
-            sd = np.nan
-            if "+-" in com:
-                try:
-                    sd = float(com.split("+-", 1)[1].split()[0])
-                except ValueError:
-                    pass
-            try:
-                vals[k.strip()] = (float(v), sd)
-            except ValueError:
-                pass
-    return vals
-
-
 def flowrule_section(args, d, steady):
     path = os.path.join(d, "flowrules_fit.ini")
     made_here = os.path.isfile(path)
@@ -123,7 +100,7 @@ def flowrule_section(args, d, steady):
     lines = ["## SM Fig 1: steady flow rules", ""]
     if not os.path.isfile(path):
         return lines + ["No flow-rule fit found (%s)." % path, ""]
-    v = read_ini(path)
+    v = S.read_ini(path)
     lines.append("Fit file `%s` (%s), φ = φ_J − k J^β on φ_bulk, ± = bootstrap standard deviations"
                  " over the runs:" % (path, "fitted from this directory's SM1 runs" if made_here else
                                       "committed fit; this directory has no SM1 fit of its own"))
@@ -253,6 +230,21 @@ def prep_cell(runs):
     return cell, phi, n_st == len(runs)
 
 
+def run_model(args, config, sets, tmp, read):
+    """`shearjam model CONFIG` (args.bin) with the --set pairs sets into a file in tmp: read(path)
+    of it, the file then removed; None (and one line on stderr) if the model fails."""
+    out = os.path.join(tmp, "model_%d.h5" % next(MODEL_RUNS))
+    cmd = [args.bin, "model", config] + sets + ["--set", "output=" + out]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        print("report.py: %s: %s" % (" ".join(cmd), r.stderr.strip()), file=sys.stderr)
+        return None
+    try:
+        return read(out)
+    finally:
+        os.remove(out)
+
+
 class ModelAtPhi:
     """The model's P_b(0+)/P_rep started at a given phi (phi_init): the configuration and the
     gamma0 / flow rules of a sweep file, one H (and the sweep's J_f for kind J_f), run with the
@@ -271,16 +263,8 @@ class ModelAtPhi:
 
     def run(self, sweep_args):
         """The model with the sweep's settings and sweep_args: the sweep file's dict, or None."""
-        out = os.path.join(self.tmp, "model_%d.h5" % next(MODEL_RUNS))
-        cmd = [self.args.bin, "model", self.config] + self.sets() + sweep_args + \
-            ["--set", "output=" + out]
-        r = subprocess.run(cmd, capture_output=True, text=True)
-        if r.returncode != 0:
-            print("report.py: %s: %s" % (" ".join(cmd), r.stderr.strip()), file=sys.stderr)
-            return None
-        sw = F3.read_sweep(out)
-        os.remove(out)
-        return sw
+        return run_model(self.args, self.config, self.sets() + sweep_args, self.tmp,
+                         F3.read_sweep)
 
     def __call__(self, h, phi, jf=None):
         if not self.ok or not np.isfinite(phi):
@@ -509,6 +493,13 @@ def gamma0_for(model, h, phi, target, lo=0.01, hi=3.0, iters=22):
     return S.bisect_log(lambda g: f(g) > target, lo, hi, iters)
 
 
+def fig3a_frictional_groups(dems, sweep):
+    """The Fig 3a runs of the sweep's set-up with mu_p > 0, unsteady seeds left out where a
+    steady one exists (fig3.split_unsteady), grouped by H (fig3.group_dems)."""
+    kept, _ = F3.split_unsteady(F3._matching(dems, sweep, ("P_hat", "J_i", "J_f")))
+    return F3.group_dems([r for r in kept if float(r["params"].get("mu_p", 0)) > 0])
+
+
 def gamma0_peak_section(dems, sweep, at_phi, d):
     """γ0 read off the P_b(0+) peaks (the model from each H's DEM φ_bulk brought on to the DEM's
     mean, and on to mean ∓ sd for the range) beside the per-run γ0 of the top-wall trajectories
@@ -516,8 +507,7 @@ def gamma0_peak_section(dems, sweep, at_phi, d):
     lines = ["## γ0 from the P_b(0⁺) peaks against γ0 from the trajectories", ""]
     if sweep is None or at_phi is None or not at_phi.ok:
         return lines + ["No model sweep or shearjam binary.", ""]
-    kept, _ = F3.split_unsteady(F3._matching(dems, sweep, ("P_hat", "J_i", "J_f")))
-    groups = F3.group_dems([r for r in kept if float(r["params"].get("mu_p", 0)) > 0])
+    groups = fig3a_frictional_groups(dems, sweep)
     rows = []
     for k, g in sorted(groups.items()):
         h = k[0]
@@ -569,6 +559,12 @@ def local_gamma0_section(d, dems, sweep, at_phi, args, tmp):
     if not os.path.isfile(path):
         return lines + ["No %s (tools/gamma0_local.py; figures.sh writes it)." % path, ""]
     rows, darcy, law, bins, depth = GL.read_table(path)
+
+    def window_is(r, k):
+        """Whether a table row (g_a, g_b, ...) is window k of GL.WINDOWS: its ends are the
+        outputs nearest the window's, within GL.WINDOW_SLACK of its width."""
+        ga, gb = GL.WINDOWS[k], GL.WINDOWS[k + 1]
+        return max(abs(r[0] - ga), abs(r[1] - gb)) <= GL.WINDOW_SLACK * (gb - ga)
     lines.append("`tools/gamma0_local.py` (docs/physics.md §9) cuts each run's φ(y) profile into"
                  " Lagrangian slabs of fixed particle content, at least %g a clear of both walls"
                  " (rounded up to whole profile bins, whose wall bins hold the layered wall"
@@ -606,15 +602,12 @@ def local_gamma0_section(d, dems, sweep, at_phi, args, tmp):
     lsets = law_sets(d) if law else []
     at_law = ModelAtPhi(args, sweep, args.fig3_config, "H", tmp, lsets) \
         if lsets and sweep is not None else None
-    groups = {}
-    if sweep is not None:
-        kept, _ = F3.split_unsteady(F3._matching(dems, sweep, ("P_hat", "J_i", "J_f")))
-        groups = F3.group_dems([r for r in kept if float(r["params"].get("mu_p", 0)) > 0])
+    groups = fig3a_frictional_groups(dems, sweep) if sweep is not None else {}
     trows, ok, okp, oko = [], [], [], []
     for h in sorted(per_h):
-        w1 = [r[2] for rs in per_h[h] for r in rs if abs(r[0] - 0.0056) < 0.002]
-        w2 = [r[2] for rs in per_h[h] for r in rs if abs(r[0] - 0.0316) < 0.008]
-        J = [r[5] for rs in per_h[h] for r in rs if abs(r[0] - 0.0056) < 0.002]
+        w1 = [r[2] for rs in per_h[h] for r in rs if window_is(r, 0)]
+        w2 = [r[2] for rs in per_h[h] for r in rs if window_is(r, 1)]
+        J = [r[5] for rs in per_h[h] for r in rs if window_is(r, 0)]
         g = next((g for k, g in groups.items() if abs(k[0] - h) < 1e-6), None)
         dem = g["mean"] if g else np.nan
         _, phi, _ = prep_cell(g["runs"]) if g else ("", np.nan, False)
@@ -628,11 +621,11 @@ def local_gamma0_section(d, dems, sweep, at_phi, args, tmp):
         # and the same model's transient at the seeds' mean strain of the DEM's peak
         gpk = [r["series"]["strain"][r["i_peak"]] for r in (g["runs"] if g else [])
                if r.get("i_peak") is not None]
-        m3 = model_pb_at_strain(args, args.fig3_config, at_phi.sets()[2:] + [
+        m3 = model_pb_at_strain(args, args.fig3_config, at_phi.sets() + [
             "--set", "gamma0=%.6g" % np.mean(own), "--set", "drag_R=%.6g" % R], h, phi,
             float(np.mean(gpk)), tmp) if own and gpk and np.isfinite(R) and at_phi is not None \
             else np.nan
-        m4 = model_pb_at_strain(args, args.fig3_config, at_phi.sets()[2:] + lsets, h, phi,
+        m4 = model_pb_at_strain(args, args.fig3_config, at_phi.sets() + lsets, h, phi,
                                 float(np.mean(gpk)), tmp) \
             if lsets and gpk and at_phi is not None else np.nan
         if h >= 50 and np.isfinite(dem):
@@ -716,20 +709,16 @@ def model_pb_at_strain(args, config, sets, h, phi, strain, tmp):
     at the given strain (linear in the outputs, 40 of them up to it); nan if it fails."""
     if not (np.isfinite(phi) and strain > 0):
         return np.nan
-    out = os.path.join(tmp, "model_%d.h5" % next(MODEL_RUNS))
-    cmd = [args.bin, "model", config] + sets + [
+
+    def pb_at(path):
+        with S.Run(path) as run:
+            g, pb = run.series("strain"), run.series("P_bottom")
+            return float(np.interp(strain, g.value, pb.value)) / run.P_rep
+
+    v = run_model(args, config, sets + [
         "--set", "H=%g" % h, "--set", "phi_init=%.6f" % phi, "--set", "strain_end=%.6g" % strain,
-        "--set", "out_dgamma=%.6g" % (strain / 40), "--set", "progress=0",
-        "--set", "output=" + out]
-    r = subprocess.run(cmd, capture_output=True, text=True)
-    if r.returncode != 0:
-        print("report.py: %s: %s" % (" ".join(cmd), r.stderr.strip()), file=sys.stderr)
-        return np.nan
-    with S.Run(out) as run:
-        g, pb = run.series("strain"), run.series("P_bottom")
-        v = float(np.interp(strain, g.value, pb.value)) / run.P_rep
-    os.remove(out)
-    return v
+        "--set", "out_dgamma=%.6g" % (strain / 40), "--set", "progress=0"], tmp, pb_at)
+    return np.nan if v is None else v
 
 
 def _file_H(f):
@@ -856,7 +845,7 @@ def law_sets(d):
     lp = os.path.join(d, "g0local_law.ini")
     if not os.path.isfile(lp):
         return []
-    vals = read_ini(lp)
+    vals = S.read_ini(lp)
     return sum((["--set", "%s=%.10g" % (k, vals[k][0])] for k in
                 ("gamma0", "gamma0_J_exp", "gamma0_J_ref", "gamma0_min", "drag_R") if k in vals), [])
 
