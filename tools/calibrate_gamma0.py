@@ -35,7 +35,6 @@ PREFIX.txt (table). Exits 2 with one line on stderr for an unusable file.
 import argparse
 import math
 import os
-import subprocess
 import sys
 import tempfile
 
@@ -79,20 +78,16 @@ def window(case, gmax):
 def model_trajectory(a, case, gamma0, tmp, phi_init=None, extra=()):
     """The model transient of a DEM case (dem_trajectory) at gamma0 (and further --set pairs
     extra): its strains and dilation (H - H0)/H0; the file stays in tmp as m.h5."""
-    out = os.path.join(tmp, "m.h5")
-    cmd = [a.bin, "model", a.model_config, "--set", "H=%.10g" % case["H0"],
-           "--set", "P_hat=%.10g" % case["P_hat"], "--set", "J_i=%.10g" % case["J_i"],
-           "--set", "J_f=%.10g" % case["J_f"], "--set", "gamma0=%.10g" % gamma0,
-           "--set", "strain_end=%.10g" % float(case["g"][-1]), "--set", "out_dgamma=%.10g"
-           % max(float(case["g"][-1]) / 200, 1e-4), "--set", "progress=0", "--set", "output=" + out]
+    sets = ["--set", "H=%.10g" % case["H0"], "--set", "P_hat=%.10g" % case["P_hat"],
+            "--set", "J_i=%.10g" % case["J_i"], "--set", "J_f=%.10g" % case["J_f"],
+            "--set", "gamma0=%.10g" % gamma0, "--set", "strain_end=%.10g" % float(case["g"][-1]),
+            "--set", "out_dgamma=%.10g" % max(float(case["g"][-1]) / 200, 1e-4),
+            "--set", "progress=0"]
     if a.flowrules:
-        cmd += ["--set", "flowrules=" + a.flowrules]
+        sets += ["--set", "flowrules=" + a.flowrules]
     if phi_init is not None:
-        cmd += ["--set", "phi_init=%.8f" % phi_init]
-    cmd += list(extra)
-    r = subprocess.run(cmd, capture_output=True, text=True)
-    if r.returncode != 0:
-        raise RuntimeError("model failed: %s" % (r.stderr.strip().splitlines() or ["?"])[-1])
+        sets += ["--set", "phi_init=%.8f" % phi_init]
+    out = S.run_model(a.bin, a.model_config, sets + list(extra), os.path.join(tmp, "m.h5"))
     with S.Run(out) as run:
         g = np.asarray(run.series("strain").value, float)
         w = np.asarray(run.series("wall_position").value, float)

@@ -52,7 +52,6 @@ bad option, or no usable layer.
 import argparse
 import datetime
 import os
-import subprocess
 import sys
 
 import numpy as np
@@ -413,13 +412,10 @@ def write_law(path, law, darcy, files, options):
 
 
 def _model_run(out, extra):
-    cmd = [os.path.join(HERE, os.pardir, "build", "shearjam"), "model",
-           os.path.join(HERE, os.pardir, "configs", "model_fig2.ini"), "--set", "strain_end=0.4",
-           "--set", "out_dgamma=0.005", "--set", "progress=0", "--set", "output=" + out] + extra
-    r = subprocess.run(cmd, capture_output=True, text=True)
-    if r.returncode != 0:
-        raise RuntimeError("model failed: %s" % (r.stderr.strip().splitlines() or ["?"])[-1])
-    return out
+    return S.run_model(os.path.join(HERE, os.pardir, "build", "shearjam"),
+                       os.path.join(HERE, os.pardir, "configs", "model_fig2.ini"),
+                       ["--set", "strain_end=0.4", "--set", "out_dgamma=0.005",
+                        "--set", "progress=0"] + extra, out)
 
 
 def selftest(outdir):

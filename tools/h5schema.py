@@ -543,6 +543,21 @@ def read_ini(path):
     return vals
 
 
+class ModelFailed(RuntimeError):
+    """`shearjam model` exited non-zero; the message is the model's last stderr line."""
+
+
+def run_model(binary, config, sets, out):
+    """Run `binary model config` with the --set pairs sets (a flat list: "--set", "k=v", ...) and
+    output=out last; returns out. Raises ModelFailed with the model's last stderr line."""
+    import subprocess
+    cmd = [binary, "model", config] + list(sets) + ["--set", "output=" + out]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        raise ModelFailed("%s: %s" % (" ".join(cmd), (r.stderr.strip().splitlines() or ["?"])[-1]))
+    return out
+
+
 def wc_phi_st(J, P_hat, wc=None, frictionless=False):
     """phi_st(J, P_hat) = phi_J(f) - K(f) J^beta(f), f = exp(-A / P_hat) (SM2; docs/physics.md §9)."""
     wc = wc or WC_PAPER

@@ -233,11 +233,10 @@ def prep_cell(runs):
 def run_model(args, config, sets, tmp, read):
     """`shearjam model CONFIG` (args.bin) with the --set pairs sets into a file in tmp: read(path)
     of it, the file then removed; None (and one line on stderr) if the model fails."""
-    out = os.path.join(tmp, "model_%d.h5" % next(MODEL_RUNS))
-    cmd = [args.bin, "model", config] + sets + ["--set", "output=" + out]
-    r = subprocess.run(cmd, capture_output=True, text=True)
-    if r.returncode != 0:
-        print("report.py: %s: %s" % (" ".join(cmd), r.stderr.strip()), file=sys.stderr)
+    try:
+        out = S.run_model(args.bin, config, sets, os.path.join(tmp, "model_%d.h5" % next(MODEL_RUNS)))
+    except S.ModelFailed as e:
+        print("report.py: %s" % e, file=sys.stderr)
         return None
     try:
         return read(out)
