@@ -6,7 +6,9 @@
 # $HS with N = 400 H / 30 (l_x ~ 20 a), seeds $SEEDS, the packing filled at layer_phi H 0.2
 # (tools/layer.sh: 0.80 below H = 30 a, 0.81 below 300 a, above it the steady phi_bulk 0.818 of
 # this preparation; README "Fig 3a with steady preparations") or at $PHI when set. MU0=1 adds the
-# frictionless comparison (mu_p = 0) at the same H, seed 1. Two stages, as in tools/fig3c_jobs.sh:
+# frictionless comparison (mu_p = 0) at the same H, seed 1. EXTRA_SEEDS="H:seed ..." adds a seed
+# at one H (tools/figures.sh: where a seed's preparation stops unsteady at its cap, so that the
+# report's mean still has three steady seeds there). Two stages, as in tools/fig3c_jobs.sh:
 #   STAGE=prep  one transient per (H, seed) in $OUT_PREP: the preparation at J_i with the
 #               criterion of docs/physics.md §8 (prep_strain_min 0.5, at most 3) on the
 #               preparation's springs, kn = layer_kn H, kt = kn / 4, and the step to J_f on those
@@ -35,6 +37,9 @@ for H in $HS; do
   ks=$(layer_kn_step "$H"); kts=$(layer_kt "$ks"); ds=$(layer_disp_step "$ks")
   names=""
   for s in $SEEDS; do names="$names s$s"; done
+  for hs in ${EXTRA_SEEDS:-}; do
+    [ "${hs%%:*}" = "$H" ] && names="$names s${hs#*:}"
+  done
   [ "$MU0" = 1 ] && names="$names mu0"
   for c in $names; do
     # mu_p = 0 has no early peak: its P_b wanders over the whole 0.6 (13-25 P_rep at H = 400 a;

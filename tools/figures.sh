@@ -61,8 +61,10 @@ if [ "$MODE" = paper ]; then
     # gamma0 against the pressure at one H (docs/physics.md §9), from the same preparation
     [ $st = main ] && OUT_PREP=$OUT/cal_prep OUT=$OUT/cal_jf BIN=$BIN HS=60 JFS="0.03 0.3" \
         sh tools/cal_jobs.sh | grep -v '^#' >> "$L"
-    OUT=$OUT/fig3a BIN=$BIN STAGE=$st HS="12.5 25 50 100 200 400 800 1600" sh tools/fig3a_jobs.sh \
-        | grep -v '^#' >> "$L"
+    # seed 1 at H/a = 800 stops its preparation unsteady at the 3-strain cap (still dilating:
+    # phi_bulk 0.8187 -> 0.8161, P_b/P_ext 0.63), which the report leaves out: seed 4 is the third
+    OUT=$OUT/fig3a BIN=$BIN STAGE=$st HS="12.5 25 50 100 200 400 800 1600" EXTRA_SEEDS="800:4" \
+        sh tools/fig3a_jobs.sh | grep -v '^#' >> "$L"
   done
   # the contact-stiffness ladder (report "Contact stiffness") from those preparations
   PREP3A=$OUT/fig3a_prep PREPCAL=$OUT/cal_prep OUT=$OUT/kn BIN=$BIN sh tools/kn_jobs.sh \
