@@ -296,6 +296,38 @@ static void test_job_list(void **state)
     assert_int_equal(system("sh tools/jobs.sh run build/testout/tools/jobs/none.txt 2>/dev/null") >> 8, 2);
 }
 
+/* The local order of the paper tier (tools/figures.sh, tools/jobs.sh order): the size tiers hold
+ * exactly the lines of the two lists, the SM1 grid and the thin layers come first, H/a = 1600
+ * last and Fig 2 with H/a = 800; every step's preparation runs in an earlier list, and the same
+ * check refuses a list order that starts a step before its preparation. */
+static void test_tier_order(void **state)
+{
+    (void)state;
+    const char *D = "build/testout/tools/tiers";
+    char cmd[2048];
+    snprintf(cmd, sizeof cmd,
+             "rm -rf %s && FIGURES=paper JOBS_ONLY=1 FIGURES_OUT=%s sh tools/figures.sh > /dev/null && "
+             "cat %s/tiers/*.txt | sort > %s/t.sorted && "
+             "cat %s/jobs_prep.txt %s/jobs.txt | grep -v '^#' | sort > %s/l.sorted && "
+             "cmp %s/t.sorted %s/l.sorted && test $(wc -l < %s/t.sorted) -gt 150 && "
+             "test $(grep -c '/sm1/' %s/tiers/1.txt) = $(grep -c '/sm1/' %s/jobs.txt) && "
+             "test $(cat %s/tiers/4.prep.txt %s/tiers/4.txt | grep -c '_H1600\\|/H1600') = "
+             "$(grep -c 'H=1600 ' %s/t.sorted) && "
+             "grep -q '/fig2_dem ' %s/tiers/3.txt && ! grep -q 'H=400 ' %s/tiers/1.prep.txt %s/tiers/1.txt",
+             D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D);
+    assert_int_equal(system(cmd), 0);
+    snprintf(cmd, sizeof cmd,
+             "sh tools/jobs.sh order %s/tiers/1.prep.txt %s/tiers/1.txt %s/tiers/2.prep.txt %s/tiers/2.txt "
+             "%s/tiers/3.prep.txt %s/tiers/3.txt", D, D, D, D, D, D);
+    assert_int_equal(system(cmd), 0);
+    snprintf(cmd, sizeof cmd,
+             "sh tools/jobs.sh order %s/tiers/1.txt %s/tiers/1.prep.txt 2> %s/order.err; test $? = 2 && "
+             "grep -q 'cal/cal_H30 (.*1.txt) starts from .*cal_prep/cal_H30.h5' %s/order.err && "
+             "sh tools/jobs.sh order %s/tiers/3.txt %s/tiers/2.prep.txt 2> /dev/null; test $? = 2",
+             D, D, D, D, D, D);
+    assert_int_equal(system(cmd), 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {cmocka_unit_test(test_tools_smoke),
@@ -308,6 +340,7 @@ int main(void)
                                        cmocka_unit_test(test_mdanalysis_view),
                                        cmocka_unit_test(test_lfdem_roundtrip),
                                        cmocka_unit_test(test_job_list),
-                                       cmocka_unit_test(test_stage_lists)};
+                                       cmocka_unit_test(test_stage_lists),
+                                       cmocka_unit_test(test_tier_order)};
     return cmocka_run_group_tests_name("tools", tests, NULL, NULL);
 }

@@ -15,9 +15,11 @@
 #                            Days on 2 cores: meant for a cluster (the Slurm export below)
 # The DEM cases are two job lists (one command line per run, tools/run_job.sh): $OUT/jobs_prep.txt
 # (the preparations of the transients: Fig 3a, the gamma0 runs, the shared Fig 3c ones) and
-# $OUT/jobs.txt (everything else, the steps starting from those preparations), run in that order with GNU parallel, JOBS at a time (default: the cores), by
-# tools/jobs.sh; a re-run skips the finished cases (their .done markers; REDO=1 reruns). A failed
-# run stops the script before the plots. On a cluster: `FIGURES=paper JOBS_ONLY=1 sh
+# $OUT/jobs.txt (everything else, the steps starting from those preparations). Here they run
+# by size tier ($OUT/tiers/: each tier's preparations, then its steps; below) with GNU
+# parallel, JOBS at a time (default: the cores), by tools/jobs.sh; a re-run skips the finished
+# cases (their .done markers; REDO=1 reruns). A failed run stops the script after its list,
+# before the later tiers and the plots. On a cluster: `FIGURES=paper JOBS_ONLY=1 sh
 # tools/figures.sh` writes the lists only; `sh tools/jobs.sh slurm out/figures/jobs_prep.txt
 # --time=04:00:00 > prep.sbatch` and `sh tools/jobs.sh slurm out/figures/jobs.txt
 # --time=48:00:00 > main.sbatch`, then `sbatch prep.sbatch` and `sbatch
@@ -100,12 +102,44 @@ run fig2_dem configs/paper_fig2.ini $FIG2
 eval "OUT=$OUT/fig3c BIN=$BIN STAGE=prep $C3 sh tools/fig3c_jobs.sh" | grep -v '^#' >> "$PREPS"
 eval "OUT=$OUT/fig3c BIN=$BIN STAGE=main $C3 sh tools/fig3c_jobs.sh" | grep -v '^#' >> "$LIST"
 echo "figures: $(sh tools/jobs.sh count "$PREPS") preparations in $PREPS, $(sh tools/jobs.sh count "$LIST") DEM runs in $LIST"
+
+# ---- the local order: smallest layers first, so that a campaign cut short (a workstation, a
+# lost machine) has finished the figures of the small cases instead of half of every case.
+# Tier k holds the runs whose name carries H/a <= 240, <= 400, <= 800 and beyond (a run without
+# an H, the SM1 grid, is tier 1); Fig 2 of the paper tier (5 strains at N = 5333, about an
+# H/a = 800 seed's cost) goes with tier 3. Each tier runs its preparations, then its other runs:
+# OUT/tiers/K.prep.txt, OUT/tiers/K.txt, the same lines as the two lists above.
+TIERS=$OUT/tiers
+rm -f "$TIERS"/[0-9].prep.txt "$TIERS"/[0-9].txt
+mkdir -p "$TIERS"
+[ "$MODE" = paper ] && FIG2_TIER=3 || FIG2_TIER=1
+split_tiers() { # LIST SUFFIX
+  awk -v dir="$TIERS" -v suf="$2" -v fig2="$FIG2_TIER" '
+    /^[[:space:]]*#/ || NF == 0 { next }
+    { name = $3; sub(/.*\//, "", name); t = 1
+      if (name == "fig2_dem") t = fig2
+      else if (match(name, /H[0-9]+(\.[0-9]+)?/)) {
+        h = substr(name, RSTART + 1, RLENGTH - 1) + 0
+        t = (h <= 240) ? 1 : (h <= 400) ? 2 : (h <= 800) ? 3 : 4
+      }
+      print > (dir "/" t suf) }' "$1"
+}
+split_tiers "$PREPS" .prep.txt
+split_tiers "$LIST" .txt
+ORDER=""
+for t in 1 2 3 4; do
+  for L in "$TIERS/$t.prep.txt" "$TIERS/$t.txt"; do
+    if [ -f "$L" ]; then ORDER="$ORDER $L"; fi
+  done
+done
+# every input a run starts from is written by a line of an earlier list in that order
+# shellcheck disable=SC2086
+sh tools/jobs.sh order $ORDER
 [ "${JOBS_ONLY:-0}" = 1 ] && exit 0
 # SKIP_RUNS=1: fit, plot and report from the runs already there (a campaign still going; the
 # report names what is missing, the plots skip unfinished runs)
 if [ "${SKIP_RUNS:-0}" != 1 ]; then
-  sh tools/jobs.sh run "$PREPS" "${JOBS:-$(nproc)}"
-  sh tools/jobs.sh run "$LIST" "${JOBS:-$(nproc)}"
+  for L in $ORDER; do sh tools/jobs.sh run "$L" "${JOBS:-$(nproc)}"; done
 fi
 
 # ---- fits: the flow rules and gamma0 the model runs on

@@ -9,6 +9,11 @@
 #                                     line k of LIST; OPTS are extra '#SBATCH' options, e.g.
 #                                     "--time=04:00:00 --partition=short"
 #   tools/jobs.sh count LIST          the number of job lines
+#   tools/jobs.sh order LIST...       check that the lists can run one after the other: every
+#                                     input a line starts from (--set init=FILE) that a line
+#                                     writes (--set output=FILE) is written in an earlier list
+#                                     (the lines of one list run side by side); exit 2 naming
+#                                     the line otherwise
 #   tools/jobs.sh status LIST         what a run of LIST would do, line by line (skip: done;
 #                                     rerun: its line or input changed; resume: from its
 #                                     checkpoint; run), and the count of each (tools/run_job.sh
@@ -19,12 +24,30 @@
 set -eu
 cmd=${1:-}; list=${2:-}
 if [ -z "$cmd" ] || [ -z "$list" ]; then
-  echo "usage: tools/jobs.sh run|slurm|count|status LIST [JOBS|SBATCH-OPTIONS]" >&2; exit 2
+  echo "usage: tools/jobs.sh run|slurm|count|status LIST [JOBS|SBATCH-OPTIONS], tools/jobs.sh order LIST..." >&2; exit 2
 fi
 if [ ! -r "$list" ]; then echo "jobs: $list: cannot read the job list" >&2; exit 2; fi
 lines() { grep -v '^[[:space:]]*#' "$1" | grep -v '^[[:space:]]*$' || true; }
 case "$cmd" in
   count) lines "$list" | wc -l ;;
+  order)
+    shift
+    for l in "$@"; do
+      if [ ! -r "$l" ]; then echo "jobs: $l: cannot read the job list" >&2; exit 2; fi
+    done
+    # list p writes at[FILE] = p; a line of list p needs its input written at a list < p
+    for l in "$@"; do echo "@list $l"; lines "$l"; done | awk '
+      $1 == "@list" { p++; name = $2; next }
+      { for (i = 1; i <= NF; i++) {
+          if ($i ~ /^output=/) { o = substr($i, 8); if (!(o in at)) at[o] = p }
+          if ($i ~ /^init=/) { n++; need[n] = substr($i, 6); pos[n] = p; who[n] = $3; in_list[n] = name }
+      } }
+      END { bad = 0
+        for (k = 1; k <= n; k++) if ((need[k] in at) && at[need[k]] >= pos[k]) {
+          printf "jobs: %s (%s) starts from %s, which no earlier list writes\n", who[k], \
+            in_list[k], need[k] > "/dev/stderr"; bad = 1 }
+        exit 2 * bad }'
+    ;;
   status)
     st=$(mktemp)
     lines "$list" | while IFS= read -r line; do DRY=1 sh -c "$line"; done > "$st"
