@@ -1236,7 +1236,12 @@ def smoke(outdir):
                             r"^## Contact stiffness\n\nNo stiffness ladder",
                             r"^\*\*Drag\.\*\* The DEM layers obey Darcy's law with R = [0-9.]+ a:"
                             r" the median over 6 frictional runs",
-                            r"^\| H/a \| γ0, γ 0\.0056–0\.032 \| γ0, γ 0\.032–0\.1 \| J \|"):
+                            r"^\| H/a \| γ0, γ 0\.0056–0\.032 \| γ0, γ 0\.032–0\.1 \| J \|",
+                            r"^Gap to frictional jamming at H/a = 120: the preparations' φ_bulk"
+                            r" 0\.8[0-9]{3} − φ1 0\.8[0-9]{3} = -?0\.[0-9]{4} \(the paper's model:"
+                            r" φ0 − k0 J_i\^β0 − φ1 = 0\.0166\)\. (At the model's mid-depth J ="
+                            r" [0-9.e+-]+, k1 J\^β1 = 0\.[0-9]{4} and the local slope .* about"
+                            r" [0-9.]+:|The model's mid-depth state is not yet frictional)"):
                     ok = re.search(pat, rep, re.M) is not None
                     print("%-4s report.md has /%s/" % ("ok" if ok else "FAIL", pat[:50]))
                     if not ok:
@@ -1263,6 +1268,28 @@ def smoke(outdir):
                     fails.append("report.gamma0_for: %g for 0.3" % g)
             except (ImportError, OSError, ValueError) as e:
                 fails.append("report.gamma0_for: %s" % e)
+            # the slope estimate 2/(1 + beta1 x) of a thick layer (docs/physics.md §9), by hand:
+            # J = 0.1 * 0.2 / 2000 = 1e-5, k1 J^beta1 = 0.5 * 1e-2 = 0.005, x = 0.005 / (0.82 -
+            # 0.81 + 0.005) = 1/3, slope 2 / (1 + 0.4 / 3) = 1.76; at P = 10 P_rep f = 0.64:
+            # no estimate
+            try:
+                import report as R
+
+                def gap(p_mid):
+                    sw = dict(params=dict(phi1=0.81, k1=0.5, beta1=0.4, A=4.5), P_rep=1.0,
+                              attrs=dict(J_i=1e-3, J_f=0.1, P_hat=0.2),
+                              frictional=dict(cases={0: dict(H=800.0, P=np.array([1.0, p_mid, 1.0]))}))
+                    return " ".join(R.slope_gap_lines(sw, 800.0, 0.82))
+                hi, lo = gap(2000.0), gap(10.0)
+                ok = ("0.8200 − φ1 0.8100 = 0.0100 (the paper's model: φ0 − k0 J_i^β0 − φ1 = 0.0166)"
+                      in hi and "J = 1e-05, k1 J^β1 = 0.0050 " in hi and "is about 1.76:" in hi
+                      and "not yet frictional there (f = 0.64 at P/P_rep = 10)" in lo)
+                print("%-4s report.slope_gap_lines: %s | %s" % ("ok" if ok else "FAIL", hi[-90:],
+                                                                lo[-80:]))
+                if not ok:
+                    fails.append("report.slope_gap_lines: " + hi + " | " + lo)
+            except (ImportError, ValueError) as e:
+                fails.append("report.slope_gap_lines: %s" % e)
     else:
         print("skip fig3.py / report.py (no %s)" % binary)
     print("smoke: %s" % ("ok" if not fails else "%d FAILED" % len(fails)))

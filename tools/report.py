@@ -386,7 +386,7 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
             row += ["%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]), kn_cell(g["runs"]),
                     cell, fmt(mf), band_cell(bf),
                     pct(rel(mf, g["mean"])), fmt(mp), band_cell(bp), pct(rel(mp, g["mean"]))]
-            fr_pts.append((h, g["mean"], mf, mp))
+            fr_pts.append((h, g["mean"], mf, mp, phi))
             if not steady:
                 unsteady.append(fmt(h))
             if h >= 50:
@@ -412,12 +412,13 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
         return math.log(y2 / y1) / math.log(h2 / h1) if np.isfinite(y1) and np.isfinite(y2) \
             else np.nan
     if len(fr_pts) >= 2:
-        (h1, d1, m1, p1), (h2, d2, m2, p2) = fr_pts[-2], fr_pts[-1]
+        (h1, d1, m1, p1, _), (h2, d2, m2, p2, phi2) = fr_pts[-2], fr_pts[-1]
         sd = slope(d1, d2, h1, h2)
         lines.append("Slope d ln P_b / d ln H between H/a = %s and %s: DEM %.2f, model (flow rule)"
                      " %.2f, model (DEM φ) %.2f (target ≥ 1.8 at the largest H: %s)."
                      % (fmt(h1), fmt(h2), sd, slope(m1, m2, h1, h2), slope(p1, p2, h1, h2),
                         "met" if sd >= 1.8 else "missed"))
+        lines += slope_gap_lines(sweep, h2, phi2)
     if ok20:
         lines.append("Model within 20 %% of the DEM at %d of %d H ≥ 50 from the flow rule's φ, at"
                      " %d of %d from the DEM's φ_bulk (target: all)."
@@ -458,6 +459,41 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
                      " extrapolated)." % (", ".join(mid), fmt(fr[0]) if fr else "— (none)"))
     lines.append("")
     return lines
+
+
+def slope_gap_lines(sweep, h, phi_i):
+    """Why the slope at the largest H is below 2 (docs/physics.md §9, "How fast the slope reaches
+    2"): in a thick layer the driving φ_i − φ_st(J) = (φ_i − φ1) + k1 J^β1 falls as P grows, so
+    the local slope is about 2 / (1 + β1 x), x = k1 J^β1 / (φ_i − φ_st). One line: the DEM
+    preparation's gap φ_i − φ1 at H beside the paper's model's, and that estimate at the model's
+    mid-depth J at H; nothing without the fit's frictional law, φ_i or the model case at H."""
+    p = sweep.get("params", {})
+    try:
+        phi1, k1, b1 = (float(p[k]) for k in ("phi1", "k1", "beta1"))
+        J_i, J_f, P_hat = (float(sweep["attrs"][k]) for k in ("J_i", "J_f", "P_hat"))
+    except (KeyError, TypeError, ValueError):
+        return []
+    case = [c for c in sweep.get("frictional", {}).get("cases", {}).values()
+            if F3._close(c["H"], h, 1e-6) and c.get("P") is not None and len(c["P"])]
+    if not case or not np.isfinite(phi_i):
+        return []
+    p_mid = case[0]["P"][len(case[0]["P"]) // 2] / sweep["P_rep"]
+    J = J_f * P_hat / p_mid
+    f = math.exp(-float(p.get("A", PAPER["A"])) / p_mid)
+    kj = k1 * J ** b1
+    x = kj / (phi_i - phi1 + kj)
+    paper_gap = PAPER["phi0"] - PAPER["k0"] * J_i ** PAPER["beta0"] - PAPER["phi1"]
+    line = ("Gap to frictional jamming at H/a = %s: the preparations' φ_bulk %.4f − φ1 %.4f = %.4f"
+            " (the paper's model: φ0 − k0 J_i^β0 − φ1 = %.4f). " % (fmt(h), phi_i, phi1,
+                                                                 phi_i - phi1, paper_gap))
+    if f < 0.9:
+        # the estimate needs a frictional bulk: at smaller P the mixture's f(P) moves φ_st too
+        return [line + "The model's mid-depth state is not yet frictional there (f = %.2f at"
+                       " P/P_rep = %s), so the thick-layer estimate of the slope does not apply"
+                       " (docs/physics.md §9)." % (f, fmt(p_mid))]
+    return [line + "At the model's mid-depth J = %s, k1 J^β1 = %.4f and the local slope"
+                   " 2/(1 + β1 x), x = k1 J^β1/(φ_i − φ_st), is about %.2f: it nears 2 only once"
+                   " k1 J^β1 ≪ φ_i − φ1 (docs/physics.md §9)." % (fmt(J), kj, 2 / (1 + b1 * x))]
 
 
 def at_end_lines(runs):
