@@ -19,7 +19,8 @@
 # by size tier ($OUT/tiers/: each tier's preparations, then its steps; below) with GNU
 # parallel, JOBS at a time (default: the cores), by tools/jobs.sh; a re-run skips the finished
 # cases (their .done markers; REDO=1 reruns). A failed run stops the script after its list,
-# before the later tiers and the plots. On a cluster: `FIGURES=paper JOBS_ONLY=1 sh
+# before the later tiers and the plots. After each tier but the last the paper tier writes an
+# interim report (INTERIM=0: not). On a cluster: `FIGURES=paper JOBS_ONLY=1 sh
 # tools/figures.sh` writes the lists only; `sh tools/jobs.sh slurm out/figures/jobs_prep.txt
 # --time=04:00:00 > prep.sbatch` and `sh tools/jobs.sh slurm out/figures/jobs.txt
 # --time=48:00:00 > main.sbatch`, then `sbatch prep.sbatch` and `sbatch
@@ -138,8 +139,20 @@ sh tools/jobs.sh order $ORDER
 [ "${JOBS_ONLY:-0}" = 1 ] && exit 0
 # SKIP_RUNS=1: fit, plot and report from the runs already there (a campaign still going; the
 # report names what is missing, the plots skip unfinished runs)
+# The paper tier writes an interim report after each tier but the last (the same script with
+# SKIP_RUNS=1: fits, model, plots and report.md from the runs so far), so that a campaign of days
+# shows its figures as they come; INTERIM=0 leaves them out.
 if [ "${SKIP_RUNS:-0}" != 1 ]; then
-  for L in $ORDER; do sh tools/jobs.sh run "$L" "${JOBS:-$(nproc)}"; done
+  last=$(for t in 1 2 3 4; do if [ -f "$TIERS/$t.txt" ] || [ -f "$TIERS/$t.prep.txt" ]; then echo "$t"; fi; done | tail -n 1)
+  for t in 1 2 3 4; do
+    for L in "$TIERS/$t.prep.txt" "$TIERS/$t.txt"; do
+      if [ -f "$L" ]; then sh tools/jobs.sh run "$L" "${JOBS:-$(nproc)}"; fi
+    done
+    if [ "$MODE" = paper ] && [ "${INTERIM:-1}" = 1 ] && [ "$t" -lt "$last" ]; then
+      echo "figures: tier $t done: the interim report" >&2
+      SKIP_RUNS=1 sh tools/figures.sh
+    fi
+  done
 fi
 
 # ---- fits: the flow rules and gamma0 the model runs on
