@@ -37,6 +37,7 @@ export OMP_NUM_THREADS=${OMP_NUM_THREADS:-1} OPENBLAS_NUM_THREADS=1
 
 LIST=$OUT/jobs.txt
 PREPS=$OUT/jobs_prep.txt
+G0_QUICK=0.28  # the quick tier's gamma0 (header)
 echo "# DEM cases of tools/figures.sh (FIGURES=$MODE)" > "$LIST"
 echo "# shared preparations of tools/figures.sh (FIGURES=$MODE): run before $LIST" > "$PREPS"
 run() { # name, config, overrides...: one job line
@@ -163,14 +164,25 @@ if [ "$MODE" = paper ]; then
       --write-ini $OUT/flowrules_fit.ini --frictionless-max 0.25 --frictional-min 100 \
       --fit-J-max frictionless=0.03 --fit-J-max frictional=0.01
   FLOW=$OUT/flowrules_fit.ini
-  # the model needs both branches fitted; plot_steady leaves an unfitted branch out of the file
-  # (the model would run on the paper's constants there), e.g. from a partial OUT/sm1
-  if ! grep -q '^phi0 = ' "$FLOW" || ! grep -q '^phi1 = ' "$FLOW"; then
+  # the model needs both branches' phi and mu laws fitted; plot_steady leaves an unfitted law
+  # out of the file (the model would run on its defaults there), e.g. from a partial OUT/sm1
+  why=""
+  for k in phi0 k0 beta0 mu_J0 mu_k0 mu_alpha0 phi1 k1 beta1 mu_J1 mu_k1 mu_alpha1; do
+    grep -q "^$k = " "$FLOW" || why="${why:-$FLOW lacks} $k"
+  done
+  # and a grid still running (SKIP_RUNS=1) fits what it has: a branch from three J, A from the
+  # branches alone (README "Measured": A = 0.61); the model waits for the whole grid
+  n_sm1=$(grep -c " $OUT/sm1/" "$LIST" || true)
+  n_done=$(find "$OUT/sm1" -name '*.done' | wc -l)
+  if [ -z "$why" ] && [ "$n_done" -lt "$n_sm1" ]; then
+    why="$n_done of the $n_sm1 SM1 runs are finished"
+  fi
+  if [ -n "$why" ]; then
     if [ "${SKIP_RUNS:-0}" = 1 ]; then
-      echo "figures: $OUT/sm1 does not fit both flow-rule branches ($(ls $OUT/sm1/*.h5 2>/dev/null | wc -l) runs); the model runs on configs/flowrules_fit.ini" >&2
+      echo "figures: $why: the model runs on configs/flowrules_fit.ini" >&2
       FLOW=configs/flowrules_fit.ini
     else
-      echo "figures: $OUT/sm1 does not fit both flow-rule branches: see $OUT/sm1_steady_fit.txt" >&2
+      echo "figures: $why: see $OUT/sm1_steady_fit.txt" >&2
       exit 2
     fi
   fi
@@ -189,7 +201,14 @@ if [ "$MODE" = paper ]; then
   fs=$(finished $OUT/cal_jf/cal_H60_*.h5 $OUT/cal/cal_H60.h5)
   # shellcheck disable=SC2086
   if [ -n "$fs" ]; then $PY tools/calibrate_gamma0.py $fs $OUT/cal_jf/gamma0 --flowrules "$FLOW" > /dev/null; fi
-  G0=$(awk '$1 == "gamma0_joint" { print $3 }' $OUT/cal/gamma0.txt)
+  G0=$(awk '$1 == "gamma0_joint" { print $3 }' "$OUT/cal/gamma0.txt" 2>/dev/null || true)
+  if [ -z "$G0" ]; then
+    # no finished gamma0 run yet (SKIP_RUNS=1 early in a campaign): the quick tier's committed
+    # value, and say so; a full run has them all
+    [ "${SKIP_RUNS:-0}" = 1 ] || { echo "figures: no gamma0 in $OUT/cal/gamma0.txt" >&2; exit 2; }
+    G0=$G0_QUICK
+    echo "figures: no finished gamma0 run in $OUT/cal: the model runs on gamma0 = $G0 (the quick tier's)" >&2
+  fi
   # gamma0 and the drag inside the layers, from the finished transients' profiles
   # (tools/gamma0_local.py; report "γ0 and the drag inside the DEM layers"); a report input only,
   # the model below runs on G0
@@ -199,7 +218,7 @@ if [ "$MODE" = paper ]; then
       --write-law $OUT/g0local_law.ini > /dev/null; fi
 else
   $PY tools/plot_steady.py $OUT/steady_P*.h5 $OUT/sm1_steady
-  FLOW=configs/flowrules_fit.ini; G0=0.28
+  FLOW=configs/flowrules_fit.ini; G0=$G0_QUICK
 fi
 # MODEL_SETS overrides (e.g. MODEL_SETS="" runs the paper's constants with gamma0 = 0.1)
 MODEL_SETS=${MODEL_SETS-"--set gamma0=$G0 --set flowrules=$FLOW"}

@@ -130,7 +130,8 @@ def fit_offset_power(J, y, sign=+1, span=None):
 
     Grid over the offset y_J beyond the data (log-spaced distance from the extreme value, then a
     refined linear grid around the best), linear least squares of log(sign (y_J - y)) in log J.
-    Returns dict(y_J, k, beta, rms) or None (fewer than 3 distinct J, or no admissible fit).
+    Returns dict(y_J, k, beta, rms) or None (fewer than 3 distinct J, or no admissible fit;
+    a mu law, sign -1, is admissible with mu_J >= 0 only, as the model's key range).
     """
     J = np.asarray(J, float)
     y = np.asarray(y, float)
@@ -145,7 +146,8 @@ def fit_offset_power(J, y, sign=+1, span=None):
 
     def evaluate(yJ):
         d = sign * (yJ - y)
-        if np.any(d <= 0):
+        # a mu law (sign -1) needs mu_J >= 0: the model refuses a negative one
+        if np.any(d <= 0) or (sign < 0 and yJ < 0):
             return np.inf, None
         coef, *_ = np.linalg.lstsq(A, np.log(d), rcond=None)
         k, beta = math.exp(coef[0]), coef[1]
@@ -191,7 +193,7 @@ def fit_mixed(J, y, f, base, sign=+1):
     in y is minimised over beta (h5schema.minimise_log on 0.02-2). With f = 1 it is
     fit_offset_power's law, fitted by least squares in y itself rather than in log(y_J - y).
     Returns dict(y_J, k, beta, rms, n, J_min, J_max) or None (fewer than 3 distinct J, or no fit
-    with k > 0)."""
+    with k > 0 and, for a mu law, mu_J >= 0)."""
     J, y, f = (np.asarray(v, float) for v in (J, y, f))
     ok = np.isfinite(J) & np.isfinite(y) & np.isfinite(f) & (J > 0) & (f > 0)
     J, y, f = J[ok], y[ok], f[ok]
@@ -205,7 +207,7 @@ def fit_mixed(J, y, f, base, sign=+1):
         rhs = y - (1 - f) * base[0] + sign * (1 - f) * base[1] * x
         M = np.c_[f, -sign * f * x]
         coef, *_ = np.linalg.lstsq(M, rhs, rcond=None)
-        if coef[1] <= 0:
+        if coef[1] <= 0 or (sign < 0 and coef[0] < 0):  # k > 0; a mu law needs mu_J >= 0
             return np.inf, None
         pred = law_mixed(J, f, base, (coef[0], coef[1], b1), sign)
         return float(np.sum((pred - y) ** 2)), (float(coef[0]), float(coef[1]))
@@ -418,6 +420,21 @@ def selftest(outdir, n=200):
                                             "y_J", "k", "beta")) if po else "none",
                                         "ok" if same else "FAILED"))
                 bad += not same
+    # a mu law is admissible with mu_J >= 0 only (the model's key range): three exact points of
+    # mu = -0.2 + 2.3 J^0.23 (an unconstrained fit returns -0.2) must give mu_J >= 0, by either
+    # fit, while the same points shifted up by 0.5 (mu_J = 0.3) come back exactly
+    Jn = np.array([1e-3, 1e-2, 1e-1])
+    neg = -0.2 + 2.3 * Jn ** 0.23
+    got = [fit_offset_power(Jn, neg, -1), fit_mixed(Jn, neg, np.ones(3), (0.0, 0.0, 0.0), -1)]
+    pos = [fit_offset_power(Jn, neg + 0.5, -1),
+           fit_mixed(Jn, neg + 0.5, np.ones(3), (0.0, 0.0, 0.0), -1)]
+    ok_neg = all(g is None or g["y_J"] >= 0 for g in got) and all(
+        q is not None and abs(q["y_J"] - 0.3) < 2e-3 for q in pos)
+    print("selftest mu_J >= 0: %s; unconstrained points give %s: %s"
+          % (", ".join("none" if g is None else "%.3g" % g["y_J"] for g in got),
+             ", ".join("none" if q is None else "%.4g" % q["y_J"] for q in pos),
+             "ok" if ok_neg else "FAILED"))
+    bad += not ok_neg
     path = os.path.join(outdir, "steady_selftest_bootstrap.txt")
     nrow = write_bootstrap(path, samples)
     with open(path) as fh:

@@ -113,6 +113,10 @@ def flowrule_section(args, d, steady):
         rows.append(["%s: %s" % (branch, ", ".join(n for _, n in keys)), ours, paper])
     rows.append(["A (f = exp(−A/P̂))", fmt(v.get("A", (np.nan,))[0]), fmt(PAPER["A"])])
     lines += table(["", "ours", "paper (SM2)"], rows) + [""]
+    if made_here and os.path.abspath(args.flowrules) != os.path.abspath(path):
+        lines += ["The model in this report runs on `%s`, not on this fit (tools/figures.sh uses"
+                  " a directory's own fit once its whole SM1 grid is finished and both branches"
+                  " are fitted)." % args.flowrules, ""]
     if made_here:
         lines += flowrule_residuals(steady, v)
     return lines
