@@ -299,7 +299,8 @@ static void test_job_list(void **state)
 /* The local order of the paper tier (tools/figures.sh, tools/jobs.sh order): the size tiers hold
  * exactly the lines of the two lists, the SM1 grid and the thin layers come first, H/a = 1600
  * last and Fig 2 with H/a = 800; every step's preparation runs in an earlier list, and the same
- * check refuses a list order that starts a step before its preparation. */
+ * check refuses a list order that starts a step before its preparation, and an output written
+ * by two lines. */
 static void test_tier_order(void **state)
 {
     (void)state;
@@ -323,8 +324,10 @@ static void test_tier_order(void **state)
     snprintf(cmd, sizeof cmd,
              "sh tools/jobs.sh order %s/tiers/1.txt %s/tiers/1.prep.txt 2> %s/order.err; test $? = 2 && "
              "grep -q 'cal/cal_H30 (.*1.txt) starts from .*cal_prep/cal_H30.h5' %s/order.err && "
-             "sh tools/jobs.sh order %s/tiers/3.txt %s/tiers/2.prep.txt 2> /dev/null; test $? = 2",
-             D, D, D, D, D, D);
+             "sh tools/jobs.sh order %s/tiers/3.txt %s/tiers/2.prep.txt 2> /dev/null; test $? = 2 && "
+             "sh tools/jobs.sh order %s/tiers/1.prep.txt %s/tiers/1.prep.txt 2> %s/twice.err; test $? = 2 && "
+             "grep -q 'cal_prep/cal_H30.h5 is written by two lines' %s/twice.err",
+             D, D, D, D, D, D, D, D, D, D);
     assert_int_equal(system(cmd), 0);
 }
 

@@ -12,8 +12,8 @@
 #   tools/jobs.sh order LIST...       check that the lists can run one after the other: every
 #                                     input a line starts from (--set init=FILE) that a line
 #                                     writes (--set output=FILE) is written in an earlier list
-#                                     (the lines of one list run side by side); exit 2 naming
-#                                     the line otherwise
+#                                     (the lines of one list run side by side), and no output
+#                                     is written by two lines; exit 2 naming the line otherwise
 #   tools/jobs.sh status LIST         what a run of LIST would do, line by line (skip: done;
 #                                     rerun: its line or input changed; resume: from its
 #                                     checkpoint; run), and the count of each (tools/run_job.sh
@@ -39,10 +39,14 @@ case "$cmd" in
     for l in "$@"; do echo "@list $l"; lines "$l"; done | awk '
       $1 == "@list" { p++; name = $2; next }
       { for (i = 1; i <= NF; i++) {
-          if ($i ~ /^output=/) { o = substr($i, 8); if (!(o in at)) at[o] = p }
+          if ($i ~ /^output=/) {
+            o = substr($i, 8)
+            if (o in at) { printf "jobs: %s is written by two lines (%s)\n", o, name > "/dev/stderr"; twice = 1 }
+            else at[o] = p
+          }
           if ($i ~ /^init=/) { n++; need[n] = substr($i, 6); pos[n] = p; who[n] = $3; in_list[n] = name }
       } }
-      END { bad = 0
+      END { bad = twice
         for (k = 1; k <= n; k++) if ((need[k] in at) && at[need[k]] >= pos[k]) {
           printf "jobs: %s (%s) starts from %s, which no earlier list writes\n", who[k], \
             in_list[k], need[k] > "/dev/stderr"; bad = 1 }
