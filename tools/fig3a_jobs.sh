@@ -8,7 +8,10 @@
 # this preparation; README "Fig 3a with steady preparations") or at $PHI when set. MU0=1 adds the
 # frictionless comparison (mu_p = 0) at the same H, seed 1. EXTRA_SEEDS="H:seed ..." adds a seed
 # at one H (tools/figures.sh: where a seed's preparation stops unsteady at its cap, so that the
-# report's mean still has three steady seeds there). Two stages, as in tools/fig3c_jobs.sh:
+# report's mean still has three steady seeds there). JI=J sets the preparation's J_i (default
+# the paper's 1e-3, the config's) in both stages and names the runs H<H>_Ji<J>_<seed>: a denser
+# preparation, beyond the paper (report "A denser preparation"); STEP_END=S sets the steps'
+# strain_end instead of layer_step_end. Two stages, as in tools/fig3c_jobs.sh:
 #   STAGE=prep  one transient per (H, seed) in $OUT_PREP: the preparation at J_i with the
 #               criterion of docs/physics.md §8 (prep_strain_min 0.5, at most 3) on the
 #               preparation's springs, kn = layer_kn H, kt = kn / 4, and the step to J_f on those
@@ -45,12 +48,14 @@ for H in $HS; do
     # mu_p = 0 has no early peak: its P_b wanders over the whole 0.6 (13-25 P_rep at H = 400 a;
     # on 0.04 at H = 800 a it fell from 13 to 8), so its step runs to 0.6 at every H
     case $c in mu0) seed=1; mu="--set mu_p=0 "; se=0.6 ;; *) seed=${c#s}; mu=""; se=$(layer_step_end "$H") ;; esac
+    se=${STEP_END:-$se}
     step="--set init_frame=0 --set H=$H --set kn=$ks --set kt=$kts --set strain_end=$se --set prep_strain_min=0.02 --set prep_strain_max=0.02 --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"
-    name=H${H}_$c
+    name=H${H}_$c; ji=""
+    if [ -n "${JI:-}" ]; then name=H${H}_Ji${JI}_$c; ji="--set J_i=$JI "; fi
     if [ "$STAGE" = prep ]; then
-      echo "sh tools/run_job.sh $OUT_PREP/$name $BIN run configs/paper_fig3.ini $common --set seed=$seed $mu--set output=$OUT_PREP/$name.h5"
+      echo "sh tools/run_job.sh $OUT_PREP/$name $BIN run configs/paper_fig3.ini $common --set seed=$seed $mu$ji--set output=$OUT_PREP/$name.h5"
     else
-      echo "sh tools/run_job.sh $OUT/$name $BIN run configs/paper_fig3.ini --set init=$OUT_PREP/$name.h5 $step --set seed=$seed $mu${ds}--set output=$OUT/$name.h5"
+      echo "sh tools/run_job.sh $OUT/$name $BIN run configs/paper_fig3.ini --set init=$OUT_PREP/$name.h5 $step --set seed=$seed $mu${ds}$ji--set output=$OUT/$name.h5"
     fi
   done
 done

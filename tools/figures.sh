@@ -69,12 +69,17 @@ if [ "$MODE" = paper ]; then
     # phi_bulk 0.8187 -> 0.8161, P_b/P_ext 0.63), which the report leaves out: seed 4 is the third
     OUT=$OUT/fig3a BIN=$BIN STAGE=$st HS="12.5 25 50 100 200 400 800 1600" EXTRA_SEEDS="800:4" \
         sh tools/fig3a_jobs.sh | grep -v '^#' >> "$L"
+    # beyond the paper: the same step from a denser preparation, J_i = 1e-4 (phi_i - phi1 0.023
+    # instead of 0.008 at H/a = 200; report "A denser preparation"), steps to the peak only
+    OUT=$OUT/fig3a_ji BIN=$BIN STAGE=$st HS="200 400" SEEDS="1 2" MU0=0 JI=1e-4 STEP_END=0.1 \
+        sh tools/fig3a_jobs.sh | grep -v '^#' >> "$L"
   done
   # the contact-stiffness ladder (report "Contact stiffness") from those preparations
   PREP3A=$OUT/fig3a_prep PREPCAL=$OUT/cal_prep OUT=$OUT/kn BIN=$BIN sh tools/kn_jobs.sh \
       | grep -v '^#' >> "$LIST"
   C3="HS=\"25 100 400\""
-  mkdir -p "$OUT/sm1" "$OUT/cal" "$OUT/cal_prep" "$OUT/fig3a" "$OUT/fig3a_prep" "$OUT/fig3c" "$OUT/kn"
+  mkdir -p "$OUT/sm1" "$OUT/cal" "$OUT/cal_prep" "$OUT/fig3a" "$OUT/fig3a_prep" "$OUT/fig3a_ji" \
+      "$OUT/fig3a_ji_prep" "$OUT/fig3c" "$OUT/kn"
 else
   # reduced: smaller systems and a preparation of at most one strain unit
   # (thin layers do not always pack at the paper configs' phi = 0.81: fill at 0.80)

@@ -1181,6 +1181,11 @@ def smoke(outdir):
                            prep_steady=int(H == 30.0 or (H == 60.0 and s == 1)))
     make_synthetic(os.path.join(fdir, "fig3a", "H30_mu0.h5"), "walls_transient", seed=399, H=30.0,
                    P_hat=0.2, J_i=1e-3, J_f=0.1, mu_p=0.0)
+    # the denser preparation (report "A denser preparation"): J_i = 1e-4 at H = 60 and 120
+    os.makedirs(os.path.join(fdir, "fig3a_ji"), exist_ok=True)
+    for H in (60.0, 120.0):
+        make_synthetic(os.path.join(fdir, "fig3a_ji", "H%g_Ji1e-4_s1.h5" % H), "walls_transient",
+                       seed=500 + int(H), H=H, P_hat=0.2, J_i=1e-4, J_f=0.1, prep_steady=1)
     binary = os.path.join(os.path.dirname(here), "build", "shearjam")
     if os.access(binary, os.X_OK):
         sweep = os.path.join(fdir, "model_fig3.h5")
@@ -1237,6 +1242,13 @@ def smoke(outdir):
                             r"^\*\*Drag\.\*\* The DEM layers obey Darcy's law with R = [0-9.]+ a:"
                             r" the median over 6 frictional runs",
                             r"^\| H/a \| γ0, γ 0\.0056–0\.032 \| γ0, γ 0\.032–0\.1 \| J \|",
+                            r"^\| 120 \| 0\.001 \| %s ± %s \(2\) \| 0\.8[0-9]{3} \| %s \| %s \|\n"
+                            r"\| 120 \| 0\.0001 \| %s ± — \(1\) \| 0\.8[0-9]{3} \| %s \| %s \|\n"
+                            r"\| 120 \| ratio \| [0-9.]+ \|  \| [0-9.]+ \|  \|$"
+                            % (num, num, num, dif.replace("%%", "%"), num, num,
+                               dif.replace("%%", "%")),
+                            r"^Slope d ln P_b / d ln H of the denser preparations between H/a = 60"
+                            r" and 120: DEM [0-9.-]+, model [0-9.-]+\.",
                             r"^Gap to frictional jamming at H/a = 120: the preparations' φ_bulk"
                             r" 0\.8[0-9]{3} − φ1 0\.8[0-9]{3} = -?0\.[0-9]{4} \(the paper's model:"
                             r" φ0 − k0 J_i\^β0 − φ1 = 0\.0166\)\. (At the model's mid-depth J ="

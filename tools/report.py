@@ -539,6 +539,67 @@ def fig3a_frictional_groups(dems, sweep):
     return F3.group_dems([r for r in kept if float(r["params"].get("mu_p", 0)) > 0])
 
 
+def denser_prep_section(dems_ji, dems, sweep, at_phi, at_law):
+    """Fig 3a from a denser preparation, beyond the paper (DIR/fig3a_ji: tools/fig3a_jobs.sh
+    JI=1e-4): the same step from layers prepared at a lower J_i, hence a larger φ_i − φ1
+    (docs/physics.md §9, "How fast the slope reaches 2"). Per H the DEM mean at that J_i beside
+    the sweep's J_i (the Fig 3a runs), each with its preparations' φ_bulk and the model started
+    there (at_phi; at_law: on the γ0(J) law and drag, when measured), the ratio of the two J_i,
+    and the slope between the two largest H of the denser set."""
+    lines = ["## A denser preparation: Fig 3a from a lower J_i (beyond the paper)", ""]
+    if sweep is None:
+        return lines + ["No model sweep (model_fig3.h5).", ""]
+    ji = [r for r in F3._matching(dems_ji, sweep, ("P_hat", "J_f"))
+          if float(r["params"].get("mu_p", 0)) > 0]
+    if not ji:
+        return lines + ["No finished run in fig3a_ji (tools/fig3a_jobs.sh JI=…).", ""]
+    kept, _ = F3.split_unsteady(ji, ("H", "mu_p", "J_i"))
+    g_ji = F3.group_dems(kept, ("H", "mu_p", "J_i"))
+    g_ref = fig3a_frictional_groups(dems, sweep)
+    lines.append("The Fig 3a step (P̂ = %s, J_f = %s) from layers prepared at a lower J_i: a denser"
+                 " φ_i, further above φ1. DEM: mean ± sd over seeds (n), with the preparations'"
+                 " mean φ_bulk; model: started at that φ_bulk (γ0 %s of the sweep%s)."
+                 % (fmt(sweep["attrs"].get("P_hat")), fmt(sweep["attrs"].get("J_f")),
+                    fmt(sweep["attrs"].get("gamma0")),
+                    "; on the law: the γ0(J) law and drag measured in the layers" if at_law else
+                    ""))
+    lines.append("")
+    law = at_law is not None and at_law.ok
+    head = ["H/a", "J_i", "DEM", "φ_bulk", "model", "difference"] +         (["model on the law", "difference"] if law else [])
+    rows, pts = [], []
+    for k in sorted(g_ji):
+        h, _, j = k
+        ref = [g for kk, g in g_ref.items() if F3._close(kk[0], h, 1e-6)]
+        sets = [(fmt(sweep["attrs"].get("J_i")), ref[0])] if ref else []
+        sets.append((fmt(j), g_ji[k]))
+        vals = []
+        for jlab, g in sets:
+            _, phi, _ = prep_cell(g["runs"])
+            m = at_phi(h, phi) if at_phi is not None else np.nan
+            ml = at_law(h, phi) if law else np.nan
+            vals.append((g["mean"], m, ml))
+            rows.append([fmt(h), jlab, "%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]),
+                         "%.4f" % phi if np.isfinite(phi) else "—", fmt(m), pct(rel(m, g["mean"]))]
+                        + ([fmt(ml), pct(rel(ml, g["mean"]))] if law else []))
+        if len(vals) == 2:
+            (d0, m0, l0), (d1, m1, l1) = vals
+            rows.append([fmt(h), "ratio", "%.2f" % (d1 / d0), "", "%.2f" % (m1 / m0), ""]
+                        + (["%.2f" % (l1 / l0), ""] if law else []))
+        pts.append((h, vals[-1]))
+    lines += table(head, rows) + [""]
+    if len(pts) >= 2:
+        (h1, (d1, m1, l1)), (h2, (d2, m2, l2)) = pts[-2], pts[-1]
+
+        def sl(a, b):
+            return math.log(b / a) / math.log(h2 / h1) if a > 0 and b > 0 else np.nan
+        lines.append("Slope d ln P_b / d ln H of the denser preparations between H/a = %s and %s:"
+                     " DEM %.2f, model %.2f%s." % (fmt(h1), fmt(h2), sl(d1, d2), sl(m1, m2),
+                                                    ", model on the law %.2f" % sl(l1, l2)
+                                                    if law else ""))
+        lines.append("")
+    return lines
+
+
 def gamma0_peak_section(dems, sweep, at_phi, d):
     """γ0 read off the P_b(0+) peaks (the model from each H's DEM φ_bulk brought on to the DEM's
     mean, and on to mean ∓ sd for the range) beside the per-run γ0 of the top-wall trajectories
@@ -1120,10 +1181,14 @@ def main(argv):
         rows = read_bootstrap(os.path.join(d, "sm1_steady_bootstrap.txt"), a.band) \
             if os.path.isfile(os.path.join(d, "flowrules_fit.ini")) else []
         lines += fig3a_section(dem3a, sH, at3a, steady[0], FitBand(at3a, rows) if rows else None)
+        ls = law_sets(d)
+        dem3a_ji = F3.read_dems(sorted(glob.glob(os.path.join(d, "fig3a_ji", "*.h5"))),
+                                a.dem_window)
+        lines += denser_prep_section(dem3a_ji, dem3a, sH, at3a,
+                                     ModelAtPhi(a, sH, a.fig3_config, "H", tmp, ls) if ls else None)
         lines += gamma0_peak_section(dem3a, sH, at3a, d)
         lines += local_gamma0_section(d, dem3a, sH, at3a, a, tmp)
         lines += fig3b_section(dem3a, sH)
-        ls = law_sets(d)
         lines += fig3c_section(dem3c, sJ, ModelAtPhi(a, sJ, a.fig3c_config, "J_f", tmp),
                                ModelAtPhi(a, sJ, a.fig3c_config, "J_f", tmp, ls) if ls else None)
     lines += transient_section(a, d, sH)
