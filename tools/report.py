@@ -565,7 +565,8 @@ def denser_prep_section(dems_ji, dems, sweep, at_phi, at_law):
                     ""))
     lines.append("")
     law = at_law is not None and at_law.ok
-    head = ["H/a", "J_i", "DEM", "φ_bulk", "model", "difference"] +         (["model on the law", "difference"] if law else [])
+    head = ["H/a", "J_i", "DEM", "φ_bulk", "model", "difference"] + \
+        (["model on the law", "difference"] if law else [])
     rows, pts = [], []
     for k in sorted(g_ji):
         h, _, j = k
