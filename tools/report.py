@@ -1185,8 +1185,10 @@ def main(argv):
         ls = law_sets(d)
         dem3a_ji = F3.read_dems(sorted(glob.glob(os.path.join(d, "fig3a_ji", "*.h5"))),
                                 a.dem_window)
-        lines += denser_prep_section(dem3a_ji, dem3a, sH, at3a,
-                                     ModelAtPhi(a, sH, a.fig3_config, "H", tmp, ls) if ls else None)
+        if os.path.isdir(os.path.join(d, "fig3a_ji")):  # the paper tier's (not the quick tier's)
+            lines += denser_prep_section(dem3a_ji, dem3a, sH, at3a,
+                                         ModelAtPhi(a, sH, a.fig3_config, "H", tmp, ls)
+                                         if ls else None)
         lines += gamma0_peak_section(dem3a, sH, at3a, d)
         lines += local_gamma0_section(d, dem3a, sH, at3a, a, tmp)
         lines += fig3b_section(dem3a, sH)
