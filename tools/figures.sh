@@ -133,10 +133,11 @@ split_tiers() { # LIST SUFFIX
 }
 split_tiers "$PREPS" .prep.txt
 split_tiers "$LIST" .txt
-ORDER=""
+# the lists in run order, and the last tier that has any (it gets no interim report)
+ORDER=""; LAST_TIER=0
 for t in 1 2 3 4; do
   for L in "$TIERS/$t.prep.txt" "$TIERS/$t.txt"; do
-    if [ -f "$L" ]; then ORDER="$ORDER $L"; fi
+    if [ -f "$L" ]; then ORDER="$ORDER $L"; LAST_TIER=$t; fi
   done
 done
 # every input a run starts from is written by a line of an earlier list in that order
@@ -149,12 +150,11 @@ sh tools/jobs.sh order $ORDER
 # SKIP_RUNS=1: fits, model, plots and report.md from the runs so far), so that a campaign of days
 # shows its figures as they come; INTERIM=0 leaves them out.
 if [ "${SKIP_RUNS:-0}" != 1 ]; then
-  last=$(for t in 1 2 3 4; do if [ -f "$TIERS/$t.txt" ] || [ -f "$TIERS/$t.prep.txt" ]; then echo "$t"; fi; done | tail -n 1)
   for t in 1 2 3 4; do
     for L in "$TIERS/$t.prep.txt" "$TIERS/$t.txt"; do
       if [ -f "$L" ]; then sh tools/jobs.sh run "$L" "${JOBS:-$(nproc)}"; fi
     done
-    if [ "$MODE" = paper ] && [ "${INTERIM:-1}" = 1 ] && [ "$t" -lt "$last" ]; then
+    if [ "$MODE" = paper ] && [ "${INTERIM:-1}" = 1 ] && [ "$t" -lt "$LAST_TIER" ]; then
       echo "figures: tier $t done: the interim report" >&2
       SKIP_RUNS=1 sh tools/figures.sh
     fi

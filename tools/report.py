@@ -411,16 +411,12 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
                     "difference", "model (DEM φ)", "band", "difference", "DEM μ_p = 0",
                     "model frictionless", "difference"], rows)
     lines.append("")
-
-    def slope(y1, y2, h1, h2):
-        return math.log(y2 / y1) / math.log(h2 / h1) if np.isfinite(y1) and np.isfinite(y2) \
-            else np.nan
     if len(fr_pts) >= 2:
         (h1, d1, m1, p1, _), (h2, d2, m2, p2, phi2) = fr_pts[-2], fr_pts[-1]
-        sd = slope(d1, d2, h1, h2)
+        sd = log_slope(d1, d2, h1, h2)
         lines.append("Slope d ln P_b / d ln H between H/a = %s and %s: DEM %.2f, model (flow rule)"
                      " %.2f, model (DEM φ) %.2f (target ≥ 1.8 at the largest H: %s)."
-                     % (fmt(h1), fmt(h2), sd, slope(m1, m2, h1, h2), slope(p1, p2, h1, h2),
+                     % (fmt(h1), fmt(h2), sd, log_slope(m1, m2, h1, h2), log_slope(p1, p2, h1, h2),
                         "met" if sd >= 1.8 else "missed"))
         lines += slope_gap_lines(sweep, h2, phi2)
     if ok20:
@@ -463,6 +459,12 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
                      " extrapolated)." % (", ".join(mid), fmt(fr[0]) if fr else "— (none)"))
     lines.append("")
     return lines
+
+
+def log_slope(y1, y2, h1, h2):
+    """d ln y / d ln H between (h1, y1) and (h2, y2); nan where a y is not finite."""
+    return math.log(y2 / y1) / math.log(h2 / h1) if np.isfinite(y1) and np.isfinite(y2) \
+        else np.nan
 
 
 def slope_gap_lines(sweep, h, phi_i):
@@ -590,13 +592,10 @@ def denser_prep_section(dems_ji, dems, sweep, at_phi, at_law):
     lines += table(head, rows) + [""]
     if len(pts) >= 2:
         (h1, (d1, m1, l1)), (h2, (d2, m2, l2)) = pts[-2], pts[-1]
-
-        def sl(a, b):
-            return math.log(b / a) / math.log(h2 / h1) if a > 0 and b > 0 else np.nan
         lines.append("Slope d ln P_b / d ln H of the denser preparations between H/a = %s and %s:"
-                     " DEM %.2f, model %.2f%s." % (fmt(h1), fmt(h2), sl(d1, d2), sl(m1, m2),
-                                                    ", model on the law %.2f" % sl(l1, l2)
-                                                    if law else ""))
+                     " DEM %.2f, model %.2f%s."
+                     % (fmt(h1), fmt(h2), log_slope(d1, d2, h1, h2), log_slope(m1, m2, h1, h2),
+                        ", model on the law %.2f" % log_slope(l1, l2, h1, h2) if law else ""))
         lines.append("")
     return lines
 
