@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "io/h5.h"
+#include "sim/stack.h"
 
 /* A configuration as read, in file order (index = particle id). */
 typedef struct conf {
@@ -21,6 +22,7 @@ typedef struct conf {
     int header_line, shift_given;
     long long frame;      /* HDF5: the frame read */
     const char *path;
+    double stacked;       /* > 0: restacked to this gap (system.init_height); ids are new */
 } conf;
 
 static void conf_free(conf *c)
@@ -52,7 +54,9 @@ static int conf_reserve(conf *c, int n, int lines)
  * /particles/all/position/value, frame F, particle id k" (HDF5). */
 static void where(const conf *c, int k, char *buf, size_t len)
 {
-    if (c->line) snprintf(buf, len, "%s:%d", c->path, c->line[k]);
+    if (c->stacked > 0.0)
+        snprintf(buf, len, "%s restacked to init_height = %g: particle %d", c->path, c->stacked, k);
+    else if (c->line) snprintf(buf, len, "%s:%d", c->path, c->line[k]);
     else snprintf(buf, len, "%s: dataset /particles/all/position/value, frame %lld, particle id %d",
                   c->path, c->frame, k);
 }
@@ -579,6 +583,25 @@ static int check_overlaps(sj_sim *s, const conf *c, sj_status *st)
                    at, b, -hmin, s->prm.overlap_max);
 }
 
+/* system.init_height: the configuration restacked (sim/stack.h); its arrays replaced. */
+static int restack(conf *c, sj_sim *s, double height, sj_status *st)
+{
+    sj_layer in = {c->n, c->x, c->y, c->a, c->kind, c->lx, c->ly}, out;
+    sj_stack_info info;
+    int rc = sj_stack_layer(&in, height, s->rng, &out, &info, st);
+    if (rc == SJ_ERR_INPUT) return sj_status_wrap(st, rc, "%s", c->path);
+    if (rc) return rc;
+    conf_free(c);
+    c->x = out.x; c->y = out.y; c->a = out.a; c->kind = out.kind;
+    c->line = NULL;
+    c->n = c->cap = out.n;
+    c->ly = out.gap;
+    c->stacked = height;
+    s->init_pieces = info.pieces;
+    s->init_worst = info.worst;
+    return SJ_OK;
+}
+
 int sj_sim_init_from_file(sj_sim *s, const sj_params *prm, sj_status *st)
 {
     memset(s, 0, sizeof *s);
@@ -603,6 +626,11 @@ int sj_sim_init_from_file(sj_sim *s, const sj_params *prm, sj_status *st)
              : is_lfdem(prm->init)       ? read_lfdem(&c, st)
                                          : read_text(&c, st);
     if (!rc) rc = check_geometry(&c, walls, st);
+    if (!rc && prm->init_height > 0.0) {
+        rc = walls ? restack(&c, s, prm->init_height, st)
+                   : sj_fail(st, SJ_ERR_INPUT, "key 'init_height' = %g applies to geometry = "
+                             "walls only", prm->init_height);
+    }
     if (!rc) rc = fill(s, &c, st);
     if (!rc) {
         s->box.lx = c.lx;

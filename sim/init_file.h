@@ -28,6 +28,11 @@
  *   integrator.overlap_max in reduced overlap -h = -2 (d - a_i - a_j) / (a_i + a_j) (wall-wall
  *   pairs are not checked: wall rows may overlap, they do not interact). system.n_particles is
  *   ignored: the file's mobile count replaces it in s->prm (and so in /parameters).
+ *   Walls, system.init_height > 0: the file's layer is then restacked to that wall gap
+ *   (sim/stack.h): its bottom part, bulk slabs and top part one above the other, each with its
+ *   own x offset from the RNG, the seams relaxed; ids are then the new order (pieces bottom to
+ *   top), and messages name the particle by that id. The height must be at least the file's gap
+ *   + 12.5 a, and the file's gap at least 36 a.
  *   Particle ids are the file order (row of an HDF5 frame, particle line of a text file); in
  *   memory the mobile particles come first (core/state.h), walls after them in file order.
  *   The file holds no contact history: every tangential spring starts at xi = 0, and the run
@@ -53,7 +58,8 @@
  *          (HDF5): unreadable file, missing or extra columns, non-numeric or non-finite values,
  *          radius <= 0, a kind outside {0, 1, 2}, a position outside the box, a wall row off its
  *          line or a mobile particle outside the walls, a geometry mismatch, a frame out of
- *          range, an overlap beyond overlap_max, tile > 1; SJ_ERR_NOMEM. On error *s holds what
+ *          range, an overlap beyond overlap_max, tile > 1, init_height out of range or with
+ *          geometry = lees_edwards; SJ_ERR_NOMEM. On error *s holds what
  *          was allocated (release with sj_sim_free). Never prints, never exits.
  */
 int sj_sim_init_from_file(sj_sim *s, const sj_params *prm, sj_status *st);

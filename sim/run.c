@@ -1015,6 +1015,9 @@ static int setup_new(run_ctx *c, const sj_params *prm_in, sj_status *st)
     if (prm_in->init[0] && !c->opts->quiet)
         printf("init: %s: %d mobile and %d wall particles (system.n_particles ignored)\n",
                prm_in->init, s->p.n_mob, s->p.n - s->p.n_mob);
+    if (s->init_pieces && !c->opts->quiet)
+        printf("init: restacked to wall gap %g in %d pieces; largest seam overlap left -h = %.3g\n",
+               prm_in->init_height, s->init_pieces, s->init_worst);
     if ((rc = sj_store_create(&c->store, prm_in->output, st))) return rc;
     c->f = sj_store_static(&c->store);
     const sj_params *p = &s->prm;

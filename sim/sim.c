@@ -320,6 +320,9 @@ int sj_sim_init(sj_sim *s, const sj_params *prm, sj_status *st)
 {
     /* system.init: a given configuration replaces the packing generator (sim/init_file.h) */
     if (prm->init[0]) return sj_sim_init_from_file(s, prm, st);
+    if (prm->init_height > 0.0)
+        return sj_fail(st, SJ_ERR_INPUT, "key 'init_height' = %g restacks a configuration: it "
+                       "needs system.init", prm->init_height);
     if (prm->tile > 1) {
         if (strcmp(prm->geometry, "lees_edwards") != 0)
             return sj_fail(st, SJ_ERR_INPUT, "key 'tile' = %d: tiling needs geometry = "

@@ -112,6 +112,8 @@ typedef struct sj_sim {
     int force_norm_max;     /* prm.pcg_force_norm is "max" (sj_sim_derive) */
     sj_sim_solvers sol;     /* solver contexts: rebuilt on demand, not persistent */
     sj_sim_work w;          /* per-step work arrays: recomputed every step */
+    int init_pieces;        /* a restacked init (system.init_height): its pieces; 0: none */
+    double init_worst;      /* and the largest reduced overlap its seams kept (sim/stack.h) */
 
     /* ---- the last solve (recomputed by every solve) */
     double dt_imp;        /* step of this solve's implicit spring blocks (0: explicit springs) */

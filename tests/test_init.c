@@ -825,6 +825,52 @@ static void test_bad_h5_files(void **state)
     }
 }
 
+/* system.init_height (sim/stack.h): a generator layer of gap 40 restacked to 100 a by the run,
+ * and the refusals: below gap + 12.5, a file too thin to cut, Lees-Edwards, no init. */
+static void test_restack(void **state)
+{
+    (void)state;
+    char e[1024];
+    int lines = 0;
+    run_ok("rs_src", walls_cfg, "--set mode=solve --set H=40 --set n_particles=200");
+    assert_int_equal(run_config("rs_out", walls_cfg, "--set mode=solve --set init=" DIR
+                                "/rs_src.h5 --set init_height=100", e, sizeof e, NULL), 0);
+    hid_t f = H5Fopen(DIR "/rs_src.h5", H5F_ACC_RDONLY, H5P_DEFAULT);
+    size_t n_in, n_out, per;
+    double *kind = read_all(f, "/particles/all/kind", &n_in);
+    double *edges_in = read_frame(f, "/particles/all/box/edges/value", 0, &per);
+    free(kind);
+    H5Fclose(f);
+    f = H5Fopen(DIR "/rs_out.h5", H5F_ACC_RDONLY, H5P_DEFAULT);
+    kind = read_all(f, "/particles/all/kind", &n_out);
+    double *edges = read_frame(f, "/particles/all/box/edges/value", 0, &per);
+    assert_true(frame_scalar(f, "/particles/all/box/wall_top/value", 0) == 100.0);
+    assert_true(edges[0] == edges_in[0] && edges[1] == 100.0);
+    /* about 100 / 40 times the mobile particles (the wall zones are not repeated) */
+    assert_true(n_out > 2 * n_in && n_out < 3 * n_in);
+    free(kind);
+    free(edges);
+    free(edges_in);
+    H5Fclose(f);
+    struct { const char *cfg, *extra, *w1, *w2; } cases[] = {
+        {walls_cfg, "--set init=" DIR "/rs_src.h5 --set init_height=50", "rs_src.h5", "init_height"},
+        {walls_cfg, "--set init=" DIR "/rs_out.h5 --set init_height=110", "rs_out.h5", "gap + 12.5"},
+        {walls_cfg, "--set init_height=80", "init_height", "needs system.init"},
+    };
+    run_ok("rs_thin", walls_cfg, "--set mode=solve");
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        char args[1024];
+        snprintf(args, sizeof args, "--set mode=solve %s", cases[k].extra);
+        int rc = run_config("bad", cases[k].cfg, args, e, sizeof e, &lines);
+        if (rc != 2 || lines != 1 || !strstr(e, cases[k].w1) || !strstr(e, cases[k].w2))
+            fail_msg("restack case %zu: exit %d, '%s'", k, rc, e);
+        assert_false(exists(DIR "/bad.h5"));
+    }
+    bad_case(walls_cfg, NULL, "--set init=" DIR "/rs_thin.h5 --set init_height=100", "rs_thin.h5",
+             "too thin", 100);
+    bad_case(le_cfg, le_txt, "--set init_height=100", "init_height", "walls only", 101);
+}
+
 int main(void)
 {
     if (!exists(BIN)) {
@@ -839,7 +885,7 @@ int main(void)
         cmocka_unit_test(test_solve_layout),
         cmocka_unit_test(test_good_text_files),
         cmocka_unit_test(test_bad_text_files), cmocka_unit_test(test_lfdem_files),
-        cmocka_unit_test(test_bad_h5_files),
+        cmocka_unit_test(test_bad_h5_files), cmocka_unit_test(test_restack),
     };
     return cmocka_run_group_tests_name("init", tests, NULL, NULL);
 }
