@@ -32,7 +32,7 @@
  *   (sim/stack.h): its bottom part, bulk slabs and top part one above the other, each with its
  *   own x offset from the RNG, the seams relaxed; ids are then the new order (pieces bottom to
  *   top), and messages name the particle by that id. The height must be at least the file's gap
- *   + 12.5 a, and the file's gap at least 36 a.
+ *   + 12 a, and the file's gap at least 36 a.
  *   Particle ids are the file order (row of an HDF5 frame, particle line of a text file); in
  *   memory the mobile particles come first (core/state.h), walls after them in file order.
  *   The file holds no contact history: every tangential spring starts at xi = 0, and the run

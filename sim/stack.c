@@ -8,7 +8,7 @@
 #include "core/state.h"
 #include "sim/sim.h"
 
-double sj_stack_min_height(double gap) { return gap + SJ_STACK_MARGIN + SJ_STACK_SEAM; }
+double sj_stack_min_height(double gap) { return gap + SJ_STACK_MARGIN; }
 
 void sj_layer_free(sj_layer *l)
 {
@@ -116,21 +116,21 @@ int sj_stack_layer(const sj_layer *in, double height, uint64_t rng[4], sj_layer 
                    sj_stack_info *info, sj_status *st)
 {
     memset(out, 0, sizeof *out);
-    const double g = in->gap, m = SJ_STACK_MARGIN, s = SJ_STACK_SEAM;
+    const double g = in->gap, m = SJ_STACK_MARGIN;
     if (!(g >= SJ_STACK_MIN_GAP))
         return sj_fail(st, SJ_ERR_INPUT, "key 'init_height': the init layer's wall gap %.6g is too "
                        "thin to restack (at least %g a)", g, SJ_STACK_MIN_GAP);
     if (!(height >= sj_stack_min_height(g)))
         return sj_fail(st, SJ_ERR_INPUT, "key 'init_height' = %.6g: must be 0 (off) or at least "
-                       "the init layer's wall gap + %g a = %.6g", height, m + s,
+                       "the init layer's wall gap + %g a = %.6g", height, m,
                        sj_stack_min_height(g));
-    /* pieces: bottom, k middle, top; the new gap (g - m) + k (g - 2m) + h_top + (k + 1) s */
+    /* pieces: bottom, k middle, top; the new gap (g - m) + k (g - 2m) + h_top */
     const double b = g - 2.0 * m;
     int k = 0;
-    double htop = height - (g - m) - s;
+    double htop = height - (g - m);
     while (htop > g - m) {
         k++;
-        htop -= b + s;
+        htop -= b;
     }
     int np = k + 2;
     piece *pc = malloc((size_t)np * sizeof *pc);
@@ -142,7 +142,7 @@ int sj_stack_layer(const sj_layer *in, double height, uint64_t rng[4], sj_layer 
         p->lo = q == 0 ? 0.0 : p->top ? g - htop : m;
         p->hi = p->top ? g : g - m;
         p->sx = q == 0 ? 0.0 : sj_rng_uniform(rng) * in->lx;
-        p->base = base + (q ? s : 0.0);
+        p->base = base;
         base = p->base + (p->hi - p->lo);
     }
     int n_new = 0, n_wall = 0;
@@ -178,7 +178,7 @@ int sj_stack_layer(const sj_layer *in, double height, uint64_t rng[4], sj_layer 
     out->gap = height;
     double worst = 0.0;
     for (int q = 1; q < np; q++) {
-        double wq = relax_seam(out, n_new, pc[q].base - 0.5 * s, amax);
+        double wq = relax_seam(out, n_new, pc[q].base, amax);
         if (wq < 0.0) {
             free(pc);
             sj_layer_free(out);

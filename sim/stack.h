@@ -10,12 +10,15 @@
  *     middle    the file's [m, gap - m]          k times, k >= 0
  *     bottom    the file's [0, gap - m)          (its bottom-wall zone; on the bottom wall)
  *
- * with m = SJ_STACK_MARGIN beyond the layered wall zones, a gap SJ_STACK_SEAM between pieces and
- * k, h_top chosen so that the new wall gap is exactly the height asked. A particle belongs to the
+ * with m = SJ_STACK_MARGIN beyond the layered wall zones, the pieces abutting, and k, h_top chosen
+ * so that the new wall gap is exactly the height asked. A particle belongs to the
  * piece that holds its centre. At each seam the mobile particles within SJ_STACK_BAND of it are
  * then moved apart, in Jacobi sweeps, to undo the overlaps the cut made (the particles beyond
  * stay fixed), until no reduced overlap in the band exceeds SJ_STACK_OVERLAP or SJ_STACK_SWEEPS
- * sweeps have passed. Nothing is removed: the mobile count is the sum of the pieces'.
+ * sweeps have passed; the run's first steps relax what is left. Nothing is removed (the mobile
+ * count is the sum of the pieces') and no gap is left between pieces: either would leave the
+ * layer below the source's phi_bulk, a deficit that drains only diffusively (in H^2) through the
+ * top wall.
  */
 #ifndef SJ_STACK_H
 #define SJ_STACK_H
@@ -24,8 +27,7 @@
 #include "core/status.h"
 
 #define SJ_STACK_MARGIN 12.0   /* a: cut this far inside each wall (the layered zone is ~8 a) */
-#define SJ_STACK_SEAM 0.5      /* a: gap left between pieces before the seams relax */
-#define SJ_STACK_BAND 6.0      /* a: particles this close to a seam are moved */
+#define SJ_STACK_BAND 8.0      /* a: particles this close to a seam are moved */
 #define SJ_STACK_OVERLAP 0.005 /* reduced overlap -h the seam relaxation aims below */
 #define SJ_STACK_SWEEPS 3000
 
@@ -46,8 +48,9 @@ typedef struct sj_stack_info {
     double top_from;     /* the top piece: the file's centres y >= top_from */
 } sj_stack_info;
 
-/* The smallest height a layer of wall gap `gap` can be restacked to, and the thinnest layer
- * that can be restacked at all (a middle piece must be at least SJ_STACK_MARGIN thick). */
+/* The smallest height a layer of wall gap `gap` can be restacked to (its top piece must reach
+ * past the top-wall zone), and the thinnest layer that can be restacked at all (a middle piece
+ * must be at least SJ_STACK_MARGIN thick). */
 double sj_stack_min_height(double gap);
 #define SJ_STACK_MIN_GAP (3.0 * SJ_STACK_MARGIN)
 

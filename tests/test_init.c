@@ -826,7 +826,7 @@ static void test_bad_h5_files(void **state)
 }
 
 /* system.init_height (sim/stack.h): a generator layer of gap 40 restacked to 100 a by the run,
- * and the refusals: below gap + 12.5, a file too thin to cut, Lees-Edwards, no init. */
+ * and the refusals: below gap + 12, a file too thin to cut, Lees-Edwards, no init. */
 static void test_restack(void **state)
 {
     (void)state;
@@ -854,7 +854,7 @@ static void test_restack(void **state)
     H5Fclose(f);
     struct { const char *cfg, *extra, *w1, *w2; } cases[] = {
         {walls_cfg, "--set init=" DIR "/rs_src.h5 --set init_height=50", "rs_src.h5", "init_height"},
-        {walls_cfg, "--set init=" DIR "/rs_out.h5 --set init_height=110", "rs_out.h5", "gap + 12.5"},
+        {walls_cfg, "--set init=" DIR "/rs_out.h5 --set init_height=110", "rs_out.h5", "gap + 12 a"},
         {walls_cfg, "--set init_height=80", "init_height", "needs system.init"},
     };
     run_ok("rs_thin", walls_cfg, "--set mode=solve");

@@ -67,7 +67,7 @@ static void test_restack_geometry(void **state)
     sj_layer in = source(40.0, 420, &s);
     const double g = in.gap, m = SJ_STACK_MARGIN;
     double heights[] = {g + 14.0, 2.0 * g, 3.6 * g};
-    int want_pieces[] = {2, 4, 8}; /* middle pieces of g - 2 m = 16 a (+ the seam gap) */
+    int want_pieces[] = {2, 4, 8}; /* middle pieces of g - 2 m = 16 a */
     for (int h = 0; h < 3; h++) {
         uint64_t rng[4];
         sj_rng_seed(rng, 3);
@@ -95,11 +95,8 @@ static void test_restack_geometry(void **state)
         if (!(w <= fmax(w_in, info.worst) + 1e-12))
             fail_msg("height %g: overlap %g, source %g, seams %g", heights[h], w, w_in, info.worst);
         assert_true(info.worst < 0.1);
-        /* density: the bulk between the wall zones as the source's, to 2 %, once the seam gaps
-         * (SJ_STACK_SEAM each, 3 % of a 16 a middle piece) are taken out */
-        double f_in = area_fraction(&in, m, g - m), bulk = out.gap - 2.0 * m;
-        double f_out = area_fraction(&out, m, out.gap - m) * bulk /
-                       (bulk - (info.pieces - 1) * SJ_STACK_SEAM);
+        /* density: the bulk between the wall zones as the source's, to 2 % */
+        double f_in = area_fraction(&in, m, g - m), f_out = area_fraction(&out, m, out.gap - m);
         if (fabs(f_out / f_in - 1.0) > 0.02)
             fail_msg("height %g: bulk phi %g against %g", heights[h], f_out, f_in);
         /* the bottom piece: the source's particles below its seam band, in place, first */

@@ -600,6 +600,69 @@ def denser_prep_section(dems_ji, dems, sweep, at_phi, at_law):
     return lines
 
 
+def _prep_init(run):
+    """The file a run's preparation started from (its system.init), '' for a random fill."""
+    path = run.get("prep_from")
+    if not path:
+        return ""
+    try:
+        with h5py.File(path, "r") as f:
+            return S.as_str(f["parameters"].attrs.get("init", ""))
+    except (OSError, KeyError):
+        return ""
+
+
+def restacked_section(dems_st, dems, sweep):
+    """Fig 3a steps from restacked preparations (DIR/fig3a_stack: tools/fig3a_jobs.sh STACK, a
+    steady thinner layer stacked to the wall gap H, docs/physics.md §8) beside the steps from
+    fresh preparations (random fill) at the same H: the DEM mean ± sd and the seeds, the
+    preparations' φ_bulk, P_b/P_ext and the strain their criterion took, and the difference in
+    units of its standard error. The check behind preparing the largest layers that way."""
+    lines = ["## Restacked preparations against fresh ones", ""]
+    if sweep is None:
+        return lines + ["No model sweep (model_fig3.h5).", ""]
+    g_st = fig3a_frictional_groups(dems_st, sweep)
+    if not g_st:
+        return lines + ["No finished run in fig3a_stack (tools/fig3a_jobs.sh STACK=…).", ""]
+    g_ref = fig3a_frictional_groups(dems, sweep)
+    lines.append("The Fig 3a step (P̂ = %s, J_i = %s → J_f = %s) from two kinds of preparation of the"
+                 " same thickness: a random fill sheared at J_i until steady, and a steady thinner"
+                 " layer restacked to that thickness (system.init_height) and sheared at J_i until"
+                 " steady by the same criterion. If the restacked layers give the fresh layers'"
+                 " P_b(0⁺), the largest layers can be prepared that way."
+                 % (fmt(sweep["attrs"].get("P_hat")), fmt(sweep["attrs"].get("J_i")),
+                    fmt(sweep["attrs"].get("J_f"))))
+    lines.append("")
+    head = ["H/a", "preparation", "DEM P_b(0⁺)/P_rep", "seeds", "φ_bulk", "P_b/P_ext",
+            "steady", "strain to steady"]
+    rows = []
+    for k in sorted(g_st):
+        h = k[0]
+        ref = [g for kk, g in g_ref.items() if F3._close(kk[0], h, 1e-6)]
+        srcs = sorted({os.path.basename(_prep_init(r)) for r in g_st[k]["runs"]} - {""})
+        sets = ([("fresh", ref[0])] if ref else []) + \
+            [("restacked from %s" % ", ".join(srcs) if srcs else "restacked", g_st[k])]
+        for lab, g in sets:
+            runs = sorted(g["runs"], key=lambda r: int(r["params"].get("seed", 0)))
+            ps = [r["prep"] for r in runs if r.get("prep") is not None]
+            phi = "%.4f" % np.mean([q["phi"] for q in ps]) if ps else "—"
+            pb = "%.2f–%.2f" % (min(q["pb"] for q in ps), max(q["pb"] for q in ps)) if ps else "—"
+            n_st = sum(1 for q in ps if q["steady"])
+            gam = ", ".join("%.2f" % q["strain"] for q in ps) if ps else "—"
+            rows.append([fmt(h), lab, "%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]),
+                         ", ".join(fmt(r["pb0"] / r["P_rep"]) for r in runs), phi, pb,
+                         "%d/%d" % (n_st, len(ps)), gam])
+        if ref and ref[0]["n"] >= 2 and g_st[k]["n"] >= 2:
+            a, b = ref[0], g_st[k]
+            se = math.sqrt(a["sd"] ** 2 / a["n"] + b["sd"] ** 2 / b["n"])
+            rows.append([fmt(h), "restacked / fresh", "%.3f" % (b["mean"] / a["mean"]),
+                         "difference %s standard errors" % ("%.1f" % ((b["mean"] - a["mean"]) / se)
+                                                            if se > 0 else "—"),
+                         "", "", "", ""])
+    lines += table(head, rows) + [""]
+    return lines
+
+
 def gamma0_peak_section(dems, sweep, at_phi, d):
     """γ0 read off the P_b(0+) peaks (the model from each H's DEM φ_bulk brought on to the DEM's
     mean, and on to mean ∓ sd for the range) beside the per-run γ0 of the top-wall trajectories
@@ -1188,6 +1251,10 @@ def main(argv):
             lines += denser_prep_section(dem3a_ji, dem3a, sH, at3a,
                                          ModelAtPhi(a, sH, a.fig3_config, "H", tmp, ls)
                                          if ls else None)
+        if os.path.isdir(os.path.join(d, "fig3a_stack")):  # the paper tier's
+            lines += restacked_section(
+                F3.read_dems(sorted(glob.glob(os.path.join(d, "fig3a_stack", "*.h5"))),
+                             a.dem_window), dem3a, sH)
         lines += gamma0_peak_section(dem3a, sH, at3a, d)
         lines += local_gamma0_section(d, dem3a, sH, at3a, a, tmp)
         lines += fig3b_section(dem3a, sH)
