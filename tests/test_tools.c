@@ -317,9 +317,24 @@ static void test_tier_order(void **state)
              "grep -q '/fig2_dem ' %s/tiers/3.txt && ! grep -q 'H=400 ' %s/tiers/1.prep.txt %s/tiers/1.txt",
              D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D);
     assert_int_equal(system(cmd), 0);
+    /* H/a = 800 and 1600 are prepared by restacking the preparations of half their thickness,
+     * one tier earlier; H/a = 400 restacked from 200 is the check (report) */
+    snprintf(cmd, sizeof cmd,
+             "test $(grep -c 'fig3a_prep/H400_s[123].h5 --set init_frame=0 --set init_height=800 ' "
+             "%s/tiers/3.prep.txt) = 3 && "
+             "test $(grep -c 'fig3a_prep/H800_mu0.h5 --set init_frame=0 --set init_height=1600 .*mu_p=0' "
+             "%s/tiers/4.prep.txt) = 1 && "
+             "test $(grep -c 'fig3a_prep/H200_s[123].h5 --set init_frame=0 --set init_height=400 ' "
+             "%s/tiers/2.prep.txt) = 3 && ! grep -q 'init_height' %s/tiers/1.prep.txt && "
+             "sh tools/jobs.sh order %s/tiers/1.prep.txt %s/tiers/1.txt %s/tiers/2.prep.txt "
+             "%s/tiers/2.txt %s/tiers/4.prep.txt %s/tiers/3.prep.txt 2> %s/stack.err; test $? = 2 && "
+             "grep -q 'H1600_s1 (.*4.prep.txt) starts from .*fig3a_prep/H800_s1.h5' %s/stack.err",
+             D, D, D, D, D, D, D, D, D, D, D, D);
+    assert_int_equal(system(cmd), 0);
     snprintf(cmd, sizeof cmd,
              "sh tools/jobs.sh order %s/tiers/1.prep.txt %s/tiers/1.txt %s/tiers/2.prep.txt %s/tiers/2.txt "
-             "%s/tiers/3.prep.txt %s/tiers/3.txt", D, D, D, D, D, D);
+             "%s/tiers/3.prep.txt %s/tiers/3.txt %s/tiers/4.prep.txt %s/tiers/4.txt", D, D, D, D, D, D,
+             D, D);
     assert_int_equal(system(cmd), 0);
     snprintf(cmd, sizeof cmd,
              "sh tools/jobs.sh order %s/tiers/1.txt %s/tiers/1.prep.txt 2> %s/order.err; test $? = 2 && "

@@ -11,7 +11,12 @@
 # report's mean still has three steady seeds there). JI=J sets the preparation's J_i (default
 # the paper's 1e-3, the config's) in both stages and names the runs H<H>_Ji<J>_<seed>: a denser
 # preparation, beyond the paper (report "A denser preparation"); STEP_END=S sets the steps'
-# strain_end instead of layer_step_end. Two stages, as in tools/fig3c_jobs.sh:
+# strain_end instead of layer_step_end, PREP_END=S the preparation runs' (default 0.6: their step
+# on the soft springs, STAGE=prep below). STACK="H:H0 ..." prepares the layer of thickness H from
+# the prepared layer of H0 of the same name (seed, mu0, J_i) instead of a random packing: its
+# first frame of the step phase restacked to the wall gap H (system.init_height, docs/physics.md
+# §8 "A thick layer from a thinner one"), from $STACK_PREP (default $OUT_PREP, where H0's line
+# must come before this one). Two stages, as in tools/fig3c_jobs.sh:
 #   STAGE=prep  one transient per (H, seed) in $OUT_PREP: the preparation at J_i with the
 #               criterion of docs/physics.md §8 (prep_strain_min 0.5, at most 3) on the
 #               preparation's springs, kn = layer_kn H, kt = kn / 4, and the step to J_f on those
@@ -36,7 +41,7 @@ echo "# Fig 3a DEM points, stage $STAGE: tools/fig3a_jobs.sh (OUT=$OUT, OUT_PREP
 . "$(dirname "$0")/layer.sh"
 for H in $HS; do
   N=$(layer_n "$H"); phi=${PHI:-$(layer_phi "$H" 0.2)}; kn=$(layer_kn "$H"); kt=$(layer_kt "$kn")
-  common="--set phi=$phi --set H=$H --set n_particles=$N --set kn=$kn --set kt=$kt --set strain_end=0.6 --set prep_strain_min=0.5 --set prep_strain_max=3 --set prep_window=0.25 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"
+  common="--set phi=$phi --set H=$H --set n_particles=$N --set kn=$kn --set kt=$kt --set strain_end=${PREP_END:-0.6} --set prep_strain_min=0.5 --set prep_strain_max=3 --set prep_window=0.25 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"
   ks=$(layer_kn_step "$H"); kts=$(layer_kt "$ks"); ds=$(layer_disp_step "$ks")
   names=""
   for s in $SEEDS; do names="$names s$s"; done
@@ -52,7 +57,16 @@ for H in $HS; do
     step="--set init_frame=0 --set H=$H --set kn=$ks --set kt=$kts --set strain_end=$se --set prep_strain_min=0.02 --set prep_strain_max=0.02 --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"
     name=H${H}_$c; ji=""
     if [ -n "${JI:-}" ]; then name=H${H}_Ji${JI}_$c; ji="--set J_i=$JI "; fi
-    if [ "$STAGE" = prep ]; then
+    from=""
+    for hh in ${STACK:-}; do
+      [ "${hh%%:*}" = "$H" ] && from=${hh#*:}
+    done
+    if [ "$STAGE" = prep ] && [ -n "$from" ]; then
+      src=${STACK_PREP:-$OUT_PREP}/$(echo "$name" | sed "s/^H$H/H$from/").h5
+      # the restacked layer's own count and fill: no phi, no n_particles
+      stacked=$(echo "$common" | sed 's/--set phi=[^ ]* //; s/--set n_particles=[^ ]* //')
+      echo "sh tools/run_job.sh $OUT_PREP/$name $BIN run configs/paper_fig3.ini --set init=$src --set init_frame=0 --set init_height=$H $stacked --set seed=$seed $mu$ji--set output=$OUT_PREP/$name.h5"
+    elif [ "$STAGE" = prep ]; then
       echo "sh tools/run_job.sh $OUT_PREP/$name $BIN run configs/paper_fig3.ini $common --set seed=$seed $mu$ji--set output=$OUT_PREP/$name.h5"
     else
       echo "sh tools/run_job.sh $OUT/$name $BIN run configs/paper_fig3.ini --set init=$OUT_PREP/$name.h5 $step --set seed=$seed $mu${ds}$ji--set output=$OUT/$name.h5"
