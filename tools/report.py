@@ -612,12 +612,13 @@ def _prep_init(run):
         return ""
 
 
-def restacked_section(dems_st, dems, sweep):
+def restacked_section(dems_st, dems, sweep, at_phi=None):
     """Fig 3a steps from restacked preparations (DIR/fig3a_stack: tools/fig3a_jobs.sh STACK, a
     steady thinner layer stacked to the wall gap H, docs/physics.md §8) beside the steps from
     fresh preparations (random fill) at the same H: the DEM mean ± sd and the seeds, the
-    preparations' φ_bulk, P_b/P_ext and the strain their criterion took, and the difference in
-    units of its standard error. The check behind preparing the largest layers that way."""
+    preparations' φ_bulk, P_b/P_ext and the strain their criterion took, the model started at
+    that φ_bulk (at_phi), the difference in units of its standard error, and the slope between
+    the two largest H of each series."""
     lines = ["## Restacked preparations against fresh ones", ""]
     if sweep is None:
         return lines + ["No model sweep (model_fig3.h5).", ""]
@@ -628,14 +629,16 @@ def restacked_section(dems_st, dems, sweep):
     lines.append("The Fig 3a step (P̂ = %s, J_i = %s → J_f = %s) from two kinds of preparation of the"
                  " same thickness: a random fill sheared at J_i until steady, and a steady thinner"
                  " layer restacked to that thickness (system.init_height) and sheared at J_i until"
-                 " steady by the same criterion. If the restacked layers give the fresh layers'"
-                 " P_b(0⁺), the largest layers can be prepared that way."
+                 " steady by the same criterion. The two also differ in φ_bulk: a fresh thick"
+                 " layer, filled above the steady φ_bulk, drains to it only slowly (docs/physics.md"
+                 " §8), so the model column, started at each set's own φ_bulk, separates what"
+                 " φ_bulk explains from the rest."
                  % (fmt(sweep["attrs"].get("P_hat")), fmt(sweep["attrs"].get("J_i")),
                     fmt(sweep["attrs"].get("J_f"))))
     lines.append("")
     head = ["H/a", "preparation", "DEM P_b(0⁺)/P_rep", "seeds", "φ_bulk", "P_b/P_ext",
-            "steady", "strain to steady"]
-    rows = []
+            "steady", "strain to steady", "model (DEM φ)", "difference"]
+    rows, series = [], {"fresh": [], "restacked": []}
     for k in sorted(g_st):
         h = k[0]
         ref = [g for kk, g in g_ref.items() if F3._close(kk[0], h, 1e-6)]
@@ -649,17 +652,28 @@ def restacked_section(dems_st, dems, sweep):
             pb = "%.2f–%.2f" % (min(q["pb"] for q in ps), max(q["pb"] for q in ps)) if ps else "—"
             n_st = sum(1 for q in ps if q["steady"])
             gam = ", ".join("%.2f" % q["strain"] for q in ps) if ps else "—"
+            m = at_phi(h, float(phi)) if at_phi is not None and ps else np.nan
             rows.append([fmt(h), lab, "%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]),
                          ", ".join(fmt(r["pb0"] / r["P_rep"]) for r in runs), phi, pb,
-                         "%d/%d" % (n_st, len(ps)), gam])
+                         "%d/%d" % (n_st, len(ps)), gam, fmt(m), pct(rel(m, g["mean"]))])
+            series["fresh" if lab == "fresh" else "restacked"].append((h, g["mean"], m))
         if ref and ref[0]["n"] >= 2 and g_st[k]["n"] >= 2:
             a, b = ref[0], g_st[k]
             se = math.sqrt(a["sd"] ** 2 / a["n"] + b["sd"] ** 2 / b["n"])
             rows.append([fmt(h), "restacked / fresh", "%.3f" % (b["mean"] / a["mean"]),
                          "difference %s standard errors" % ("%.1f" % ((b["mean"] - a["mean"]) / se)
                                                             if se > 0 else "—"),
-                         "", "", "", ""])
+                         "", "", "", "", "", ""])
     lines += table(head, rows) + [""]
+    for lab, pts in series.items():
+        pts = sorted(pts)
+        if len(pts) >= 2:
+            (h1, d1, m1), (h2, d2, m2) = pts[-2], pts[-1]
+            lines.append("Slope d ln P_b / d ln H of the %s preparations between H/a = %s and %s:"
+                         " DEM %.2f, model (DEM φ) %.2f." % (lab, fmt(h1), fmt(h2),
+                                                             log_slope(d1, d2, h1, h2),
+                                                             log_slope(m1, m2, h1, h2)))
+    lines.append("")
     return lines
 
 
@@ -1254,7 +1268,7 @@ def main(argv):
         if os.path.isdir(os.path.join(d, "fig3a_stack")):  # the paper tier's
             lines += restacked_section(
                 F3.read_dems(sorted(glob.glob(os.path.join(d, "fig3a_stack", "*.h5"))),
-                             a.dem_window), dem3a, sH)
+                             a.dem_window), dem3a, sH, at3a)
         lines += gamma0_peak_section(dem3a, sH, at3a, d)
         lines += local_gamma0_section(d, dem3a, sH, at3a, a, tmp)
         lines += fig3b_section(dem3a, sH)
