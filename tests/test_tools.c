@@ -317,21 +317,22 @@ static void test_tier_order(void **state)
              "grep -q '/fig2_dem ' %s/tiers/3.txt && ! grep -q 'H=400 ' %s/tiers/1.prep.txt %s/tiers/1.txt",
              D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D);
     assert_int_equal(system(cmd), 0);
-    /* the restacked series: H/a = 400 from the fresh 200, 800 from the restacked 400, 1600 from
-     * the restacked 800, one tier after their sources; the fresh series stops at 800 */
+    /* the restacked check: H/a = 400 from the fresh 200 preparations, in tier 2 after them;
+     * every figure series is prepared fresh (no other line restacks) */
     snprintf(cmd, sizeof cmd,
              "test $(grep -c 'fig3a_prep/H200_s[123].h5 --set init_frame=0 --set init_height=400 ' "
-             "%s/tiers/2.prep.txt) = 3 && "
-             "test $(grep -c 'fig3a_stack_prep/H400_s[123].h5 --set init_frame=0 --set init_height=800 ' "
-             "%s/tiers/3.prep.txt) = 3 && "
-             "test $(grep -c 'fig3a_stack_prep/H800_s[123].h5 --set init_frame=0 --set init_height=1600 ' "
-             "%s/tiers/4.prep.txt) = 3 && "
-             "test $(grep -c 'fig3a_prep/H800_.*--set phi=0.818 ' %s/tiers/3.prep.txt) = 5 && "
-             "! grep -q 'init_height' %s/tiers/1.prep.txt && ! grep -q 'fig3a/H1600' %s/tiers/4.txt && "
-             "sh tools/jobs.sh order %s/tiers/1.prep.txt %s/tiers/1.txt %s/tiers/2.prep.txt "
-             "%s/tiers/2.txt %s/tiers/4.prep.txt %s/tiers/3.prep.txt 2> %s/stack.err; test $? = 2 && "
-             "grep -q 'H1600_s1 (.*4.prep.txt) starts from .*fig3a_stack_prep/H800_s1.h5' %s/stack.err",
-             D, D, D, D, D, D, D, D, D, D, D, D, D, D);
+             "%s/tiers/2.prep.txt) = 3 && test $(cat %s/tiers/*.txt | grep -c init_height) = 3 && "
+             "test $(grep -c 'fig3a_stack/H400_s[123] .*fig3a_stack_prep/H400_s[123].h5' "
+             "%s/tiers/2.txt) = 3 && "
+             "sh tools/jobs.sh order %s/tiers/2.prep.txt %s/tiers/1.prep.txt "
+             "2> %s/stack.err; test $? = 2 && "
+             "grep -q 'fig3a_stack_prep/H400_s1 (.*2.prep.txt) starts from .*fig3a_prep/H200_s1.h5' "
+             "%s/stack.err && "
+             /* an input that no list writes must exist (a path built wrong is caught) */
+             "sed 's#fig3a_prep/H200_#fig3a_prep/nowhere_H200_#' %s/tiers/2.prep.txt > %s/bad.txt && "
+             "sh tools/jobs.sh order %s/tiers/1.prep.txt %s/bad.txt 2> %s/bad.err; test $? = 2 && "
+             "grep -q 'nowhere_H200_s1.h5, which no list writes and which does not exist' %s/bad.err",
+             D, D, D, D, D, D, D, D, D, D, D, D, D);
     assert_int_equal(system(cmd), 0);
     snprintf(cmd, sizeof cmd,
              "sh tools/jobs.sh order %s/tiers/1.prep.txt %s/tiers/1.txt %s/tiers/2.prep.txt %s/tiers/2.txt "

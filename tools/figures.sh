@@ -67,18 +67,15 @@ if [ "$MODE" = paper ]; then
         sh tools/cal_jobs.sh | grep -v '^#' >> "$L"
     # seed 1 at H/a = 800 stops its preparation unsteady at the 3-strain cap (still dilating:
     # phi_bulk 0.8187 -> 0.8161, P_b/P_ext 0.63), which the report leaves out: seed 4 is the third
-    OUT=$OUT/fig3a BIN=$BIN STAGE=$st HS="12.5 25 50 100 200 400 800" EXTRA_SEEDS="800:4" \
+    OUT=$OUT/fig3a BIN=$BIN STAGE=$st HS="12.5 25 50 100 200 400 800 1600" EXTRA_SEEDS="800:4" \
         sh tools/fig3a_jobs.sh | grep -v '^#' >> "$L"
-    # the restacked series (report "Restacked preparations against fresh ones"; docs/physics.md
-    # §8 "A thick layer from a thinner one"): H/a = 400 from the fresh 200, then 800 from the
-    # restacked 400 and 1600 from the restacked 800, steps to the peak only. Its layers sit at
-    # the steady phi_bulk of J_i; the fresh ones from H/a = 400 stay 0.0015-0.003 above it. At
-    # H/a = 1600 it is the only series: a fresh preparation costs about 6400 s a strain there
-    # and sat above the steady phi_bulk at H/a = 400 after 3 strains
-    OUT=$OUT/fig3a_stack STACK_PREP=$OUT/fig3a_prep BIN=$BIN STAGE=$st HS=400 MU0=0 \
+    # restacked preparations checked against fresh ones (report "Restacked preparations against
+    # fresh ones"; docs/physics.md §8 "A thick layer from a thinner one"): H/a = 400 from the
+    # fresh 200, steps to the peak only. They start below the steady phi_bulk of H/a = 400,
+    # compact as slowly as a fresh fill drains, and gave P_b(0+) 835 +- 95 against the fresh
+    # layers' 1008 +- 47 (3 seeds each): the figure series stay fresh
+    STACK_PREP=$OUT/fig3a_prep OUT=$OUT/fig3a_stack BIN=$BIN STAGE=$st HS=400 MU0=0 \
         STACK="400:200" STEP_END=0.04 PREP_END=0.001 sh tools/fig3a_jobs.sh | grep -v '^#' >> "$L"
-    OUT=$OUT/fig3a_stack BIN=$BIN STAGE=$st HS="800 1600" MU0=0 STACK="800:400 1600:800" \
-        STEP_END=0.04 PREP_END=0.001 sh tools/fig3a_jobs.sh | grep -v '^#' >> "$L"
     # beyond the paper: the same step from a denser preparation, J_i = 1e-4 (phi_i - phi1 0.023
     # instead of 0.008 at H/a = 200; report "A denser preparation"), steps to the peak only
     OUT=$OUT/fig3a_ji BIN=$BIN STAGE=$st HS="200 400" SEEDS="1 2" MU0=0 JI=1e-4 STEP_END=0.1 \
@@ -162,7 +159,7 @@ sh tools/jobs.sh order $ORDER
 if [ "${SKIP_RUNS:-0}" != 1 ]; then
   for t in 1 2 3 4; do
     for L in "$TIERS/$t.prep.txt" "$TIERS/$t.txt"; do
-      if [ -f "$L" ]; then sh tools/jobs.sh run "$L" "${JOBS:-$(nproc)}"; fi
+      if [ -f "$L" ]; then sh tools/jobs.sh run "$L" "${JOBS:-$(env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)}"; fi
     done
     if [ "$MODE" = paper ] && [ "${INTERIM:-1}" = 1 ] && [ "$t" -lt "$LAST_TIER" ]; then
       echo "figures: tier $t done: the interim report" >&2

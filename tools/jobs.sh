@@ -50,6 +50,9 @@ case "$cmd" in
         for (k = 1; k <= n; k++) if ((need[k] in at) && at[need[k]] >= pos[k]) {
           printf "jobs: %s (%s) starts from %s, which no earlier list writes\n", who[k], \
             in_list[k], need[k] > "/dev/stderr"; bad = 1 }
+        else if (!(need[k] in at) && system("test -e \"" need[k] "\"") != 0) {
+          printf "jobs: %s (%s) starts from %s, which no list writes and which does not exist\n", \
+            who[k], in_list[k], need[k] > "/dev/stderr"; bad = 1 }
         exit 2 * bad }'
     ;;
   status)
@@ -60,7 +63,9 @@ case "$cmd" in
     rm -f "$st"
     ;;
   run)
-    jobs=${3:-${JOBS:-$(nproc)}}
+    # the machine's cores: nproc alone honours OMP_NUM_THREADS, which a campaign of
+    # single-threaded runs sets to 1
+    jobs=${3:-${JOBS:-$(env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)}}
     if ! command -v parallel >/dev/null 2>&1; then
       echo "jobs: GNU parallel is missing (make deps installs it)" >&2; exit 2
     fi
