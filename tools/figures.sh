@@ -159,7 +159,8 @@ sh tools/jobs.sh order $ORDER
 if [ "${SKIP_RUNS:-0}" != 1 ]; then
   for t in 1 2 3 4; do
     for L in "$TIERS/$t.prep.txt" "$TIERS/$t.txt"; do
-      if [ -f "$L" ]; then sh tools/jobs.sh run "$L" "${JOBS:-$(env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)}"; fi
+      # JOBS at a time, else every core (tools/jobs.sh)
+      if [ -f "$L" ]; then sh tools/jobs.sh run "$L" ${JOBS:+"$JOBS"}; fi
     done
     if [ "$MODE" = paper ] && [ "${INTERIM:-1}" = 1 ] && [ "$t" -lt "$LAST_TIER" ]; then
       echo "figures: tier $t done: the interim report" >&2
