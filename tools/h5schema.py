@@ -1186,6 +1186,12 @@ def smoke(outdir):
     for H in (60.0, 120.0):
         make_synthetic(os.path.join(fdir, "fig3a_ji", "H%g_Ji1e-4_s1.h5" % H), "walls_transient",
                        seed=500 + int(H), H=H, P_hat=0.2, J_i=1e-4, J_f=0.1, prep_steady=1)
+    # restacked preparations (report "Restacked preparations against fresh ones") at H = 30,
+    # beside the two steady fresh seeds there
+    os.makedirs(os.path.join(fdir, "fig3a_stack"), exist_ok=True)
+    for s in (1, 2):
+        make_synthetic(os.path.join(fdir, "fig3a_stack", "H30_s%d.h5" % s), "walls_transient",
+                       seed=600 + s, H=30.0, P_hat=0.2, J_i=1e-3, J_f=0.1, prep_steady=1)
     binary = os.path.join(os.path.dirname(here), "build", "shearjam")
     if os.access(binary, os.X_OK):
         sweep = os.path.join(fdir, "model_fig3.h5")
@@ -1249,6 +1255,13 @@ def smoke(outdir):
                                dif.replace("%%", "%")),
                             r"^Slope d ln P_b / d ln H of the denser preparations between H/a = 60"
                             r" and 120: DEM [0-9.-]+, model [0-9.-]+\.",
+                            r"^\| 30 \| fresh \| %s ± %s \(2\) \| %s, %s \| 0\.8[0-9]{3} \|"
+                            % (num, num, num, num),
+                            r"^\| 30 \| restacked \| %s ± %s \(2\) \| %s, %s \| 0\.8[0-9]{3} \|"
+                            r" [0-9.]+–[0-9.]+ \| 2/2 \| [0-9.]+, [0-9.]+ \| %s \| %s \|"
+                            % (num, num, num, num, num, dif.replace("%%", "%")),
+                            r"^\| 30 \| restacked / fresh \| [0-9.]+ \| difference -?[0-9.]+"
+                            r" standard errors \|",
                             r"^Gap to frictional jamming at H/a = 120: the preparations' φ_bulk"
                             r" 0\.8[0-9]{3} − φ1 0\.8[0-9]{3} = -?0\.[0-9]{4} \(the paper's model:"
                             r" φ0 − k0 J_i\^β0 − φ1 = 0\.0166\)\. (At the model's mid-depth J ="

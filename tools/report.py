@@ -617,8 +617,7 @@ def restacked_section(dems_st, dems, sweep, at_phi=None):
     steady thinner layer stacked to the wall gap H, docs/physics.md §8) beside the steps from
     fresh preparations (random fill) at the same H: the DEM mean ± sd and the seeds, the
     preparations' φ_bulk, P_b/P_ext and the strain their criterion took, the model started at
-    that φ_bulk (at_phi), the difference in units of its standard error, and the slope between
-    the two largest H of each series."""
+    that φ_bulk (at_phi) and the difference in units of its standard error."""
     lines = ["## Restacked preparations against fresh ones", ""]
     if sweep is None:
         return lines + ["No model sweep (model_fig3.h5).", ""]
@@ -629,16 +628,17 @@ def restacked_section(dems_st, dems, sweep, at_phi=None):
     lines.append("The Fig 3a step (P̂ = %s, J_i = %s → J_f = %s) from two kinds of preparation of the"
                  " same thickness: a random fill sheared at J_i until steady, and a steady thinner"
                  " layer restacked to that thickness (system.init_height) and sheared at J_i until"
-                 " steady by the same criterion. The two also differ in φ_bulk: a fresh thick"
-                 " layer, filled above the steady φ_bulk, drains to it only slowly (docs/physics.md"
-                 " §8), so the model column, started at each set's own φ_bulk, separates what"
-                 " φ_bulk explains from the rest."
+                 " steady by the same criterion. The two also differ in φ_bulk: each nears the"
+                 " steady φ_bulk only as fast as fluid crosses the layer, the fresh fill from"
+                 " above, the restacked layer from below (docs/physics.md §8). The model column,"
+                 " started at each set's own φ_bulk, separates what φ_bulk explains from the"
+                 " rest."
                  % (fmt(sweep["attrs"].get("P_hat")), fmt(sweep["attrs"].get("J_i")),
                     fmt(sweep["attrs"].get("J_f"))))
     lines.append("")
     head = ["H/a", "preparation", "DEM P_b(0⁺)/P_rep", "seeds", "φ_bulk", "P_b/P_ext",
             "steady", "strain to steady", "model (DEM φ)", "difference"]
-    rows, series = [], {"fresh": [], "restacked": []}
+    rows = []
     for k in sorted(g_st):
         h = k[0]
         ref = [g for kk, g in g_ref.items() if F3._close(kk[0], h, 1e-6)]
@@ -656,7 +656,6 @@ def restacked_section(dems_st, dems, sweep, at_phi=None):
             rows.append([fmt(h), lab, "%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]),
                          ", ".join(fmt(r["pb0"] / r["P_rep"]) for r in runs), phi, pb,
                          "%d/%d" % (n_st, len(ps)), gam, fmt(m), pct(rel(m, g["mean"]))])
-            series["fresh" if lab == "fresh" else "restacked"].append((h, g["mean"], m))
         if ref and ref[0]["n"] >= 2 and g_st[k]["n"] >= 2:
             a, b = ref[0], g_st[k]
             se = math.sqrt(a["sd"] ** 2 / a["n"] + b["sd"] ** 2 / b["n"])
@@ -665,15 +664,6 @@ def restacked_section(dems_st, dems, sweep, at_phi=None):
                                                             if se > 0 else "—"),
                          "", "", "", "", "", ""])
     lines += table(head, rows) + [""]
-    for lab, pts in series.items():
-        pts = sorted(pts)
-        if len(pts) >= 2:
-            (h1, d1, m1), (h2, d2, m2) = pts[-2], pts[-1]
-            lines.append("Slope d ln P_b / d ln H of the %s preparations between H/a = %s and %s:"
-                         " DEM %.2f, model (DEM φ) %.2f." % (lab, fmt(h1), fmt(h2),
-                                                             log_slope(d1, d2, h1, h2),
-                                                             log_slope(m1, m2, h1, h2)))
-    lines.append("")
     return lines
 
 
