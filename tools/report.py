@@ -86,6 +86,18 @@ def pct(v):
     return "—" if not np.isfinite(v) else "%+.0f %%" % (round(100 * v) + 0.0)  # no "-0 %"
 
 
+def step_text(sweep):
+    """The sweep's step, as the sections name it: "P̂ = …, J_i = … → J_f = …"."""
+    a = sweep["attrs"]
+    return "P̂ = %s, J_i = %s → J_f = %s" % (fmt(a.get("P_hat")), fmt(a.get("J_i")),
+                                           fmt(a.get("J_f")))
+
+
+def mean_cell(g):
+    """One seed group (fig3.group_dems) as a table cell: "mean ± sd (n)"."""
+    return "%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"])
+
+
 def table(head, rows):
     out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
@@ -350,7 +362,7 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
     if sweep is None:
         return lines + ["No model sweep (model_fig3.h5).", ""]
     a = sweep["attrs"]
-    lines.append("P̂ = %s, J_i = %s → J_f = %s. DEM: mean ± standard deviation over seeds (n);"
+    lines.append("%s. DEM: mean ± standard deviation over seeds (n);"
                  " difference = (model − DEM)/DEM. Model (flow rule): the sweep, which starts at"
                  " the fitted flow rule's φ at J_i; model (DEM φ): the same model started at the"
                  " seeds' mean prepared φ_bulk (key phi_init). k_n: the springs of the step"
@@ -360,8 +372,7 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
                  " stopped unsteady at its cap is left out where another seed of its H ended"
                  " steady (named in the cell). Band: the 16th–84th percentiles of the model"
                  " re-run on %s bootstrap resamples of the flow-rule fit (γ0 and A held)."
-                 % (fmt(a.get("P_hat")), fmt(a.get("J_i")), fmt(a.get("J_f")),
-                    len(band) if band else "no"))
+                 % (step_text(sweep), len(band) if band else "no"))
     lines.append("")
     kept, left = F3.split_unsteady(F3._matching(dems, sweep, ("P_hat", "J_i", "J_f")))
     groups = F3.group_dems(kept)
@@ -387,7 +398,7 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
             mp = at_phi(h, phi) if at_phi is not None else np.nan
             bf = band.from_rule(h) if band else (np.nan, np.nan)
             bp = band.at_phi(h, phi) if band else (np.nan, np.nan)
-            row += ["%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]), kn_cell(g["runs"]),
+            row += [mean_cell(g), kn_cell(g["runs"]),
                     cell, fmt(mf), band_cell(bf),
                     pct(rel(mf, g["mean"])), fmt(mp), band_cell(bp), pct(rel(mp, g["mean"]))]
             fr_pts.append((h, g["mean"], mf, mp, phi))
@@ -402,7 +413,7 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
         else:
             row += ["—", "—", "—", fmt(mf), "—", "—", "—", "—", "—"]
         g = fl[0] if fl else None
-        row += (["%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]), fmt(ml),
+        row += ([mean_cell(g), fmt(ml),
                  pct(rel(ml, g["mean"]))] if g is not None else ["—", fmt(ml), "—"])
         rows.append(row)
     if not rows:
@@ -581,7 +592,7 @@ def denser_prep_section(dems_ji, dems, sweep, at_phi, at_law):
             m = at_phi(h, phi) if at_phi is not None else np.nan
             ml = at_law(h, phi) if law else np.nan
             vals.append((g["mean"], m, ml))
-            rows.append([fmt(h), jlab, "%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]),
+            rows.append([fmt(h), jlab, mean_cell(g),
                          "%.4f" % phi if np.isfinite(phi) else "—", fmt(m), pct(rel(m, g["mean"]))]
                         + ([fmt(ml), pct(rel(ml, g["mean"]))] if law else []))
         if len(vals) == 2:
@@ -625,16 +636,14 @@ def restacked_section(dems_st, dems, sweep, at_phi=None):
     if not g_st:
         return lines + ["No finished run in fig3a_stack (tools/fig3a_jobs.sh STACK=…).", ""]
     g_ref = fig3a_frictional_groups(dems, sweep)
-    lines.append("The Fig 3a step (P̂ = %s, J_i = %s → J_f = %s) from two kinds of preparation of the"
+    lines.append("The Fig 3a step (%s) from two kinds of preparation of the"
                  " same thickness: a random fill sheared at J_i until steady, and a steady thinner"
                  " layer restacked to that thickness (system.init_height) and sheared at J_i until"
                  " steady by the same criterion. The two also differ in φ_bulk: each nears the"
                  " steady φ_bulk only as fast as fluid crosses the layer, the fresh fill from"
                  " above, the restacked layer from below (docs/physics.md §8). The model column,"
                  " started at each set's own φ_bulk, separates what φ_bulk explains from the"
-                 " rest."
-                 % (fmt(sweep["attrs"].get("P_hat")), fmt(sweep["attrs"].get("J_i")),
-                    fmt(sweep["attrs"].get("J_f"))))
+                 " rest." % step_text(sweep))
     lines.append("")
     head = ["H/a", "preparation", "DEM P_b(0⁺)/P_rep", "seeds", "φ_bulk", "P_b/P_ext",
             "steady", "strain to steady", "model (DEM φ)", "difference"]
@@ -653,7 +662,7 @@ def restacked_section(dems_st, dems, sweep, at_phi=None):
             n_st = sum(1 for q in ps if q["steady"])
             gam = ", ".join("%.2f" % q["strain"] for q in ps) if ps else "—"
             m = at_phi(h, float(phi)) if at_phi is not None and ps else np.nan
-            rows.append([fmt(h), lab, "%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]),
+            rows.append([fmt(h), lab, mean_cell(g),
                          ", ".join(fmt(r["pb0"] / r["P_rep"]) for r in runs), phi, pb,
                          "%d/%d" % (n_st, len(ps)), gam, fmt(m), pct(rel(m, g["mean"]))])
         if ref and ref[0]["n"] >= 2 and g_st[k]["n"] >= 2:
@@ -683,16 +692,14 @@ def gamma0_peak_section(dems, sweep, at_phi, d):
         g0 = gamma0_for(at_phi, h, phi, g["mean"])
         rng = [gamma0_for(at_phi, h, phi, g["mean"] + x) for x in (sd, -sd)] if sd > 0 \
             else [np.nan, np.nan]
-        rows.append([fmt(h), "%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]),
+        rows.append([fmt(h), mean_cell(g),
                      "%.4f" % phi if np.isfinite(phi) else "—",
                      "%.3f" % g0 if np.isfinite(g0) else "—",
                      ("%.3f–%.3f" % tuple(rng)) if all(np.isfinite(rng)) else "—"])
-    lines.append("Fig 3a (P̂ = %s, J_i = %s → J_f = %s): the γ0 at which the model, started at the"
+    lines.append("Fig 3a (%s): the γ0 at which the model, started at the"
                  " seeds' mean φ_bulk with the sweep's flow rules, gives the DEM's mean P_b(0⁺)"
                  " (range: the DEM's mean + sd and − sd; bisection on `shearjam model --sweep H"
-                 " --set phi_init=… --set gamma0=…`):"
-                 % (fmt(sweep["attrs"].get("P_hat")), fmt(sweep["attrs"].get("J_i")),
-                    fmt(sweep["attrs"].get("J_f"))))
+                 " --set phi_init=… --set gamma0=…`):" % step_text(sweep))
     lines.append("")
     lines += table(["H/a", "DEM P_b(0⁺)/P_rep", "DEM φ_bulk", "γ0 (peak)", "range"], rows) + [""]
     cal = os.path.join(d, "cal", "gamma0.txt")
@@ -963,7 +970,7 @@ def fig3c_section(dems, sweep, at_phi=None, at_law=None):
         phi = float(np.mean([q["phi"] for q in ps])) if ps else np.nan
         mp = at_phi(h, phi, jf) if at_phi is not None and iH else np.nan
         ml = at_law(h, phi, jf) if at_law is not None and iH else np.nan
-        rows.append([fmt(h), fmt(jf), "%s ± %s (%d)" % (fmt(g["mean"]), fmt(g["sd"], 2), g["n"]),
+        rows.append([fmt(h), fmt(jf), mean_cell(g),
                      kn_cell(g["runs"]),
                      "%.4f" % phi if np.isfinite(phi) else "—", fmt(m), pct(rel(m, g["mean"])),
                      fmt(mp), pct(rel(mp, g["mean"]))] +
