@@ -298,9 +298,11 @@ static void test_job_list(void **state)
 
 /* The local order of the paper tier (tools/figures.sh, tools/jobs.sh order): the size tiers hold
  * exactly the lines of the two lists, the SM1 grid and the thin layers come first, H/a = 1600
- * last and Fig 2 with H/a = 800; every step's preparation runs in an earlier list, and the same
- * check refuses a list order that starts a step before its preparation, and an output written
- * by two lines. */
+ * last and Fig 2 with H/a = 800; the frictionless comparison steps on its own up to H/a = 800
+ * and no further (tools/layer.sh layer_mu0_step); every step's preparation runs in an earlier
+ * list (the tier lists one after the other, and the stages that run them: a tier's steps beside
+ * the next tier's preparations), and the same check refuses a list order that starts a step
+ * before its preparation, and an output written by two lines. */
 static void test_tier_order(void **state)
 {
     (void)state;
@@ -308,20 +310,25 @@ static void test_tier_order(void **state)
     char cmd[2048];
     snprintf(cmd, sizeof cmd,
              "rm -rf %s && FIGURES=paper JOBS_ONLY=1 FIGURES_OUT=%s sh tools/figures.sh > /dev/null && "
-             "cat %s/tiers/*.txt | sort > %s/t.sorted && "
+             "cat %s/tiers/[0-9]*.txt | sort > %s/t.sorted && "
              "cat %s/jobs_prep.txt %s/jobs.txt | grep -v '^#' | sort > %s/l.sorted && "
              "cmp %s/t.sorted %s/l.sorted && test $(wc -l < %s/t.sorted) -gt 150 && "
              "test $(grep -c '/sm1/' %s/tiers/1.txt) = $(grep -c '/sm1/' %s/jobs.txt) && "
              "test $(cat %s/tiers/4.prep.txt %s/tiers/4.txt | grep -c '_H1600\\|/H1600') = "
              "$(grep -c 'H=1600 ' %s/t.sorted) && "
-             "grep -q '/fig2_dem ' %s/tiers/3.txt && ! grep -q 'H=400 ' %s/tiers/1.prep.txt %s/tiers/1.txt",
-             D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D);
+             "grep -q '/fig2_dem ' %s/tiers/3.txt && "
+             "! grep -q 'H=400 ' %s/tiers/1.prep.txt %s/tiers/1.txt && "
+             /* mu_p = 0: a step of its own up to H/a = 800, above it its preparation's step */
+             "grep -q ' %s/fig3a/H400_mu0 ' %s/jobs.txt && grep -q ' %s/fig3a/H800_mu0 ' %s/jobs.txt && "
+             "! grep -q '/fig3a/H1600_mu0 ' %s/jobs.txt && "
+             "grep -q ' %s/fig3a_prep/H1600_mu0 ' %s/jobs_prep.txt",
+             D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D);
     assert_int_equal(system(cmd), 0);
     /* the restacked check: H/a = 400 from the fresh 200 preparations, in tier 2 after them;
      * every figure series is prepared fresh (no other line restacks) */
     snprintf(cmd, sizeof cmd,
              "test $(grep -c 'fig3a_prep/H200_s[123].h5 --set init_frame=0 --set init_height=400 ' "
-             "%s/tiers/2.prep.txt) = 3 && test $(cat %s/tiers/*.txt | grep -c init_height) = 3 && "
+             "%s/tiers/2.prep.txt) = 3 && test $(cat %s/tiers/[0-9]*.txt | grep -c init_height) = 3 && "
              "test $(grep -c 'fig3a_stack/H400_s[123] .*fig3a_stack_prep/H400_s[123].h5' "
              "%s/tiers/2.txt) = 3 && "
              "sh tools/jobs.sh order %s/tiers/2.prep.txt %s/tiers/1.prep.txt "
@@ -338,6 +345,18 @@ static void test_tier_order(void **state)
              "sh tools/jobs.sh order %s/tiers/1.prep.txt %s/tiers/1.txt %s/tiers/2.prep.txt %s/tiers/2.txt "
              "%s/tiers/3.prep.txt %s/tiers/3.txt %s/tiers/4.prep.txt %s/tiers/4.txt", D, D, D, D, D, D,
              D, D);
+    assert_int_equal(system(cmd), 0);
+    /* the stages that run: tier 1's preparations; the steps of tier k - 1 (first) with the
+     * preparations of tier k; tier 4's steps; they pass the order check as they run */
+    snprintf(cmd, sizeof cmd,
+             "cmp %s/tiers/stage1.txt %s/tiers/1.prep.txt && "
+             "cat %s/tiers/1.txt %s/tiers/2.prep.txt | cmp - %s/tiers/stage2.txt && "
+             "cat %s/tiers/2.txt %s/tiers/3.prep.txt | cmp - %s/tiers/stage3.txt && "
+             "cat %s/tiers/3.txt %s/tiers/4.prep.txt | cmp - %s/tiers/stage4.txt && "
+             "cmp %s/tiers/stage5.txt %s/tiers/4.txt && test ! -e %s/tiers/stage6.txt && "
+             "sh tools/jobs.sh order %s/tiers/stage1.txt %s/tiers/stage2.txt %s/tiers/stage3.txt "
+             "%s/tiers/stage4.txt %s/tiers/stage5.txt",
+             D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D);
     assert_int_equal(system(cmd), 0);
     snprintf(cmd, sizeof cmd,
              "sh tools/jobs.sh order %s/tiers/1.txt %s/tiers/1.prep.txt 2> %s/order.err; test $? = 2 && "

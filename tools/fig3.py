@@ -2,8 +2,12 @@
 """Paper Fig. 3 from Darcy-Reynolds model sweeps (`shearjam model ... --sweep H|Jf`, layout in
 continuum/model.h), with DEM points when DEM run files are given.
 
-usage: fig3.py [--sweep-H FILE] [--sweep-Jf FILE] [--dem FILE ...] [--out PREFIX]
-               [--dem-window W] [--profiles-H H1,H2,...] [--dpi D]
+usage: fig3.py [--sweep-H FILE] [--sweep-Jf FILE] [--dem FILE ...] [--dem-dir DIR]
+               [--out PREFIX] [--dem-window W] [--profiles-H H1,H2,...] [--dpi D]
+
+--dem-dir DIR adds the Fig 3a DEM runs of a figures directory: DIR/fig3a/*.h5 and, above
+H/a = 800, the frictionless preparations DIR/fig3a_prep/H<H>_mu0.h5, whose own step on the
+preparation's springs is the mu_p = 0 point there (h5schema.fig3a_dem_paths).
 
 Writes (each only when its sweep is given)
   PREFIX_fig3a.png   P_p^b(0+)/P_rep versus H/a, frictional (solid) and frictionless (dashed)
@@ -370,6 +374,9 @@ def main(argv):
     ap.add_argument("--sweep-H", dest="sweep_H", default=None)
     ap.add_argument("--sweep-Jf", dest="sweep_Jf", default=None)
     ap.add_argument("--dem", nargs="*", default=[])
+    ap.add_argument("--dem-dir", dest="dem_dir", default=None,
+                    help="a figures directory: its Fig 3a DEM runs (h5schema.fig3a_dem_paths) are"
+                         " added to --dem")
     ap.add_argument("--out", default="out/fig3")
     ap.add_argument("--dem-window", type=float, default=0.5,
                     help="strain window of the DEM P_b(0+) estimator (peak of P_b, plot_model.dem_pb0)")
@@ -378,7 +385,7 @@ def main(argv):
     a = ap.parse_args(argv)
     if not a.sweep_H and not a.sweep_Jf:
         ap.error("give --sweep-H and/or --sweep-Jf")
-    dems = read_dems(a.dem, a.dem_window)
+    dems = read_dems(a.dem + (S.fig3a_dem_paths(a.dem_dir) if a.dem_dir else []), a.dem_window)
     Hsel = [float(x) for x in a.profiles_H.split(",")] if a.profiles_H else None
     outs = []
     try:

@@ -2,7 +2,7 @@
 # Job lists of the Fig 3a DEM points (docs/physics.md §8): walls, P_hat = 0.2, J_i = 1e-3 -> J_f = 0.1,
 # strain 0.6 after the step up to H = 400 a (the P_b(0+) estimator of tools/pb_early.py looks up to
 # 0.5) and 0.04 above it (layer_step_end: the peak is at strain 0.013-0.018 from H = 200 a; the
-# mu_p = 0 steps 0.6 at every H), H/a in
+# mu_p = 0 steps 0.6, and above H = 800 a none: layer_mu0_step), H/a in
 # $HS with N = 400 H / 30 (l_x ~ 20 a), seeds $SEEDS, the packing filled at layer_phi H 0.2
 # (tools/layer.sh: 0.80 below H = 30 a, 0.81 below 300 a, above it the steady phi_bulk 0.818 of
 # this preparation; README "Fig 3a with steady preparations") or at $PHI when set. MU0=1 adds the
@@ -53,6 +53,8 @@ for H in $HS; do
     # mu_p = 0 has no early peak: its P_b wanders over the whole 0.6 (13-25 P_rep at H = 400 a;
     # on 0.04 at H = 800 a it fell from 13 to 8), so its step runs to 0.6 at every H
     case $c in mu0) seed=1; mu="--set mu_p=0 "; se=0.6 ;; *) seed=${c#s}; mu=""; se=$(layer_step_end "$H") ;; esac
+    # above H = 800 a the frictionless point is the preparation run's own step (layer_mu0_step)
+    if [ "$STAGE" != prep ] && [ "$c" = mu0 ] && [ "$(layer_mu0_step "$H")" = 0 ]; then continue; fi
     se=${STEP_END:-$se}
     step="--set init_frame=0 --set H=$H --set kn=$ks --set kt=$kts --set strain_end=$se --set prep_strain_min=0.02 --set prep_strain_max=0.02 --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"
     name=H${H}_$c; ji=""

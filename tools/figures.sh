@@ -16,16 +16,16 @@
 # The DEM cases are two job lists (one command line per run, tools/run_job.sh): $OUT/jobs_prep.txt
 # (the preparations of the transients: Fig 3a, the gamma0 runs, the shared Fig 3c ones) and
 # $OUT/jobs.txt (everything else, the steps starting from those preparations). Here they run
-# by size tier ($OUT/tiers/: each tier's preparations, then its steps; below) with GNU
-# parallel, JOBS at a time (default: the cores), by tools/jobs.sh; a re-run skips the finished
-# cases (their .done markers; REDO=1 reruns). A failed run stops the script after its list,
-# before the later tiers and the plots. After each tier but the last the paper tier writes an
-# interim report (INTERIM=0: not). On a cluster: `FIGURES=paper JOBS_ONLY=1 sh
-# tools/figures.sh` writes the lists only; `sh tools/jobs.sh slurm out/figures/jobs_prep.txt
-# --time=04:00:00 > prep.sbatch` and `sh tools/jobs.sh slurm out/figures/jobs.txt
-# --time=48:00:00 > main.sbatch`, then `sbatch prep.sbatch` and `sbatch
-# --dependency=afterok:<its job id> main.sbatch`; `FIGURES=paper sh tools/figures.sh` afterwards
-# finds every run done and only fits and plots (SKIP_RUNS=1: from what is there so far).
+# by size tier ($OUT/tiers/: each tier's preparations, then its steps, the steps of one tier
+# beside the preparations of the next; below) with GNU parallel, JOBS at a time (default: the
+# cores), by tools/jobs.sh; a re-run skips the finished cases (their .done markers; REDO=1
+# reruns). A failed run stops the script after its list, before the later tiers and the plots.
+# When a tier's steps are done the paper tier writes an interim report (INTERIM=0: not). On a
+# cluster: `FIGURES=paper JOBS_ONLY=1 sh tools/figures.sh` writes the lists only; submit the
+# stage lists $OUT/tiers/stage1.txt ... in order, each Slurm array (`sh tools/jobs.sh slurm
+# LIST`) afterok the one before (README "Sweeps"); `FIGURES=paper sh tools/figures.sh`
+# afterwards finds every run done and only fits and plots (SKIP_RUNS=1: from what is there so
+# far).
 set -eu
 BIN=build/shearjam
 PY=/usr/bin/python3
@@ -121,10 +121,16 @@ echo "figures: $(sh tools/jobs.sh count "$PREPS") preparations in $PREPS, $(sh t
 # lost machine) has finished the figures of the small cases instead of half of every case.
 # Tier k holds the runs whose name carries H/a <= 240, <= 400, <= 800 and beyond (a run without
 # an H, the SM1 grid, is tier 1); Fig 2 of the paper tier (5 strains at N = 5333, about an
-# H/a = 800 seed's cost) goes with tier 3. Each tier runs its preparations, then its other runs:
-# OUT/tiers/K.prep.txt, OUT/tiers/K.txt, the same lines as the two lists above.
+# H/a = 800 seed's cost) goes with tier 3: OUT/tiers/K.prep.txt (its preparations) and
+# OUT/tiers/K.txt (its steps), the same lines as the two lists above.
+# They run as stages, each one list, each after the one before: stage 1 the preparations of
+# tier 1; stage k the steps of tier k - 1 beside the preparations of tier k (which start from
+# nothing of tier k - 1); the last stage the steps of the last tier (OUT/tiers/stageS.txt).
+# A list runs to its last line before the next starts, so a tier alone would leave cores idle
+# while its longest run ends (its preparations: 5 of H/a = 800 on 2 cores; its steps: Fig 2's
+# 5 strains beside H/a = 800 steps of 0.04): the next tier's preparations fill them.
 TIERS=$OUT/tiers
-rm -f "$TIERS"/[0-9].prep.txt "$TIERS"/[0-9].txt
+rm -f "$TIERS"/[0-9].prep.txt "$TIERS"/[0-9].txt "$TIERS"/stage[0-9].txt
 mkdir -p "$TIERS"
 [ "$MODE" = paper ] && FIG2_TIER=3 || FIG2_TIER=1
 split_tiers() { # LIST SUFFIX
@@ -140,29 +146,36 @@ split_tiers() { # LIST SUFFIX
 }
 split_tiers "$PREPS" .prep.txt
 split_tiers "$LIST" .txt
-# the lists in run order, and the last tier that has any (it gets no interim report)
-ORDER=""; LAST_TIER=0
-for t in 1 2 3 4; do
-  for L in "$TIERS/$t.prep.txt" "$TIERS/$t.txt"; do
-    if [ -f "$L" ]; then ORDER="$ORDER $L"; LAST_TIER=$t; fi
-  done
+# the stages in run order; STEPS_OF[s]: the tier whose steps stage s ends (its interim report)
+ORDER=""; NSTAGE=0; STEPS_OF=""
+for s in 1 2 3 4 5; do
+  F=$TIERS/stage$s.txt; : > "$F"
+  [ "$s" -gt 1 ] && [ -f "$TIERS/$((s - 1)).txt" ] && cat "$TIERS/$((s - 1)).txt" >> "$F"
+  [ "$s" -le 4 ] && [ -f "$TIERS/$s.prep.txt" ] && cat "$TIERS/$s.prep.txt" >> "$F"
+  if [ -s "$F" ]; then
+    ORDER="$ORDER $F"; NSTAGE=$s
+    if [ "$s" -gt 1 ] && [ -f "$TIERS/$((s - 1)).txt" ]; then STEPS_OF="$STEPS_OF $s:$((s - 1))"; fi
+  else
+    rm -f "$F"
+  fi
 done
-# every input a run starts from is written by a line of an earlier list in that order
+# every input a run starts from is written by a line of an earlier stage
 # shellcheck disable=SC2086
 sh tools/jobs.sh order $ORDER
 [ "${JOBS_ONLY:-0}" = 1 ] && exit 0
 # SKIP_RUNS=1: fit, plot and report from the runs already there (a campaign still going; the
 # report names what is missing, the plots skip unfinished runs)
-# The paper tier writes an interim report after each tier but the last (the same script with
-# SKIP_RUNS=1: fits, model, plots and report.md from the runs so far), so that a campaign of days
-# shows its figures as they come; INTERIM=0 leaves them out.
+# The paper tier writes an interim report when a tier's steps are done but the last's (the same
+# script with SKIP_RUNS=1: fits, model, plots and report.md from the runs so far), so that a
+# campaign of days shows its figures as they come; INTERIM=0 leaves them out.
 if [ "${SKIP_RUNS:-0}" != 1 ]; then
-  for t in 1 2 3 4; do
-    for L in "$TIERS/$t.prep.txt" "$TIERS/$t.txt"; do
-      # JOBS at a time, else every core (tools/jobs.sh)
-      if [ -f "$L" ]; then sh tools/jobs.sh run "$L" ${JOBS:+"$JOBS"}; fi
-    done
-    if [ "$MODE" = paper ] && [ "${INTERIM:-1}" = 1 ] && [ "$t" -lt "$LAST_TIER" ]; then
+  for F in $ORDER; do
+    # JOBS at a time, else every core (tools/jobs.sh)
+    sh tools/jobs.sh run "$F" ${JOBS:+"$JOBS"}
+    s=${F##*/stage}; s=${s%.txt}
+    t=""
+    for st in $STEPS_OF; do [ "${st%%:*}" = "$s" ] && t=${st#*:}; done
+    if [ "$MODE" = paper ] && [ "${INTERIM:-1}" = 1 ] && [ -n "$t" ] && [ "$s" -lt "$NSTAGE" ]; then
       echo "figures: tier $t done: the interim report" >&2
       SKIP_RUNS=1 sh tools/figures.sh
     fi
@@ -266,9 +279,10 @@ else
 fi
 # shellcheck disable=SC2086
 $PY tools/pb_early.py $FIG3A $OUT/pb_early > /dev/null
+# Fig 3a: fig3a/*.h5 and, above H/a = 800, the frictionless preparations (fig3.py --dem-dir)
 # shellcheck disable=SC2086
 $PY tools/fig3.py --sweep-H $OUT/model_fig3.h5 --sweep-Jf $OUT/model_fig3c.h5 \
-    --dem $FIG3A $OUT/fig3c/H*.h5 --out $OUT/fig3
+    --dem $OUT/fig3c/H*.h5 --dem-dir $OUT --out $OUT/fig3
 [ -z "$FIG2_DEM" ] || $PY tools/movie.py "$FIG2_DEM" $OUT/movie1
 $PY tools/report.py $OUT --flowrules "$FLOW"
 echo "figures: done, see $OUT/ and $OUT/report.md"

@@ -41,6 +41,7 @@ Command line (mainly for testing):
     h5schema.py describe FILE                print the tree with shapes and units
     h5schema.py smoke DIR                    end-to-end test of every tool (exit 1 on failure)
 """
+import glob
 import math
 import os
 import re
@@ -244,6 +245,23 @@ def seed_groups(runs, key, value):
         out[k] = dict(runs=rs, n=len(v), mean=float(v.mean()) if len(v) else float("nan"),
                       sd=float(v.std(ddof=1)) if len(v) > 1 else float("nan"))
     return out
+
+
+# Above this H/a the Fig 3a frictionless comparison (mu_p = 0) has no step of its own: its point
+# is the step of its preparation run, DIR/fig3a_prep/H<H>_mu0.h5, on the preparation's springs
+# (tools/layer.sh layer_mu0_step, which writes the job lines; docs/physics.md §8)
+MU0_STEP_HMAX = 800.0
+
+
+def fig3a_dem_paths(d):
+    """The Fig 3a DEM runs of a figures directory: DIR/fig3a/*.h5 and, above H/a = MU0_STEP_HMAX,
+    the frictionless preparations DIR/fig3a_prep/H<H>_mu0.h5 (their own step is the point)."""
+    paths = sorted(glob.glob(os.path.join(d, "fig3a", "*.h5")))
+    for p in sorted(glob.glob(os.path.join(d, "fig3a_prep", "H*_mu0.h5"))):
+        m = re.match(r"H([0-9.]+)_mu0\.h5$", os.path.basename(p))
+        if m and float(m.group(1)) > MU0_STEP_HMAX:
+            paths.append(p)
+    return paths
 
 
 def bisect_log(on_a_side, a, b, iters=30):
@@ -1181,6 +1199,19 @@ def smoke(outdir):
                            prep_steady=int(H == 30.0 or (H == 60.0 and s == 1)))
     make_synthetic(os.path.join(fdir, "fig3a", "H30_mu0.h5"), "walls_transient", seed=399, H=30.0,
                    P_hat=0.2, J_i=1e-3, J_f=0.1, mu_p=0.0)
+    # frictionless preparations: above H/a = MU0_STEP_HMAX the step of one is the mu_p = 0 point
+    # (fig3a_dem_paths); at or below it the step on the step springs is
+    os.makedirs(os.path.join(fdir, "fig3a_prep"), exist_ok=True)
+    for H in (120.0, 960.0):
+        make_synthetic(os.path.join(fdir, "fig3a_prep", "H%g_mu0.h5" % H), "walls_transient",
+                       seed=700 + int(H), H=H, P_hat=0.2, J_i=1e-3, J_f=0.1, mu_p=0.0)
+    want = sorted(os.path.join(fdir, "fig3a", x) for x in os.listdir(os.path.join(fdir, "fig3a"))
+                  if x.endswith(".h5")) + [os.path.join(fdir, "fig3a_prep", "H960_mu0.h5")]
+    ok = fig3a_dem_paths(fdir) == want
+    print("%-4s fig3a_dem_paths: fig3a/*.h5 and the frictionless preparation above H/a = %g"
+          % ("ok" if ok else "FAIL", MU0_STEP_HMAX))
+    if not ok:
+        fails.append("fig3a_dem_paths: %s" % fig3a_dem_paths(fdir))
     # the denser preparation (report "A denser preparation"): J_i = 1e-4 at H = 60 and 120
     os.makedirs(os.path.join(fdir, "fig3a_ji"), exist_ok=True)
     for H in (60.0, 120.0):
@@ -1203,8 +1234,8 @@ def smoke(outdir):
             fails.append("model sweep: " + r.stderr[-300:])
         else:
             dems = sorted(os.path.join(fdir, "fig3a", x) for x in os.listdir(os.path.join(fdir, "fig3a")))
-            run([tool("fig3.py"), "--sweep-H", sweep, "--dem"] + dems +
-                ["--out", os.path.join(fdir, "fig3")])
+            run([tool("fig3.py"), "--sweep-H", sweep, "--dem-dir", fdir,
+                 "--out", os.path.join(fdir, "fig3")])
             for part in ("fig3a", "fig3b"):
                 exists(os.path.join(fdir, "fig3_%s.png" % part))
             # the paper tier's own fit beside the runs: the report's residual table and the
@@ -1232,13 +1263,16 @@ def smoke(outdir):
                 for pat in (row % ("30", num, 2, "2/2", "") + r"[0-9.e+]+ ± — \(1\) \|",
                             row % ("60", "—", 1, "1/1", left) + r"— \|",
                             row % ("120", num, 2, "0/2", "") + r"— \|",
+                            # the sweep stops at 120: no model beside it
+                            r"^\| 960 \| — \| — \| — \| — \| — \| — \| — \| — \| — \| %s ± — \(1\);"
+                            r" the preparation's step, k_n [0-9.e+]+ \| — \| — \|$" % num,
                             r"^Slope d ln P_b / d ln H between H/a = 60 and 120: DEM [0-9.-]+, "
                             r"model \(flow rule\) [0-9.-]+, model \(DEM φ\) [0-9.-]+",
                             r"^Not every preparation ended steady at H/a = 120:",
                             r"^The DEM's mean ± sd meets the model's band at [0-3] of 2 H ≥ 50",
                             r"^Starting φ: the sweep \(flow rule at J_i\) 0\.8[0-9]{3}; the SM1"
                             r" runs at J_i \(frictionless, 1\) 0\.8[0-9]{3}; the preparations'"
-                            r" φ_bulk at H/a ≥ 50 0\.8[0-9]{3}–0\.8[0-9]{3} \(3 runs\)",
+                            r" φ_bulk at H/a ≥ 50 0\.8[0-9]{3}–0\.8[0-9]{3} \(4 runs\)",
                             r"^\| frictional \| 0\.01 \| 1 \| 0\.[0-9]{4} ± — \| 0\.[0-9]{4} \|"
                             r" [+-]0\.[0-9]{4} \| [0-9.]+ \| [0-9.]+ \| [+-][0-9]+ % \| yes \|",
                             r"^\| 30 \| 2 \| [0-9.e+]+ / [0-9.e+]+ \|",

@@ -44,6 +44,20 @@
 #                   400 a), and a unit of strain costs more at larger J_f (disp_max ~ 1 / kn ~
 #                   1 / J_f): at H = 400 a the step to J_f = 1 took 3525 s to strain 0.06, beside
 #                   two other runs on the 2-core machine (2026-12-22)
+#   layer_mu0_step H
+#                   1 when the Fig 3a frictionless comparison (mu_p = 0) gets its own step on the
+#                   step springs, 0 above H = 800 a: there the step of its preparation run (to
+#                   strain 0.6 on kn = layer_kn H) is the point. The step springs are sized for the
+#                   frictional peak, ~ H^2; without friction P_b stays at 14-25 P_rep from
+#                   H = 100 a to 800 a, while kn = 400 (H / 100)^2 stiffens ~ H^2: its largest
+#                   overlap at H = 400 a (kn = 6400, 2.1e-3 a, median over the step) scaled by
+#                   1 / kn is ~ 1.3e-4 a at 1600 a, that of the H = 200 a step on the step springs
+#                   (1.4e-4 a at the peak; report "Contact stiffness"). The H = 400 and 800 a
+#                   frictionless points are run both ways. At H = 800 a the step springs took
+#                   1934 s to strain 0.6 (2026-12-22); at 1600 a a strain costs at least 4 times
+#                   more (N H) with a 4 times smaller disp_max (docs/physics.md §8 "The
+#                   frictionless comparison at H/a = 1600"). tools/report.py (MU0_STEP_HMAX in
+#                   tools/h5schema.py) reads those runs from fig3a_prep
 layer_n() { awk -v h="$1" 'BEGIN { n = int(400 * h / 30); if (n < 150) n = 150; print n }'; }
 layer_phi() {
   awk -v h="$1" -v p="$2" 'BEGIN { print (h < 30) ? 0.80 : (h < 300) ? 0.81 : (p < 0.5) ? 0.818 : 0.816 }'
@@ -64,3 +78,4 @@ layer_step_end_jf() {
   awk -v h="$1" -v j="$2" 'BEGIN { print (h <= 100) ? 0.6 : (j >= 0.03) ? 0.06 : 0.2 }'
 }
 cal_kn() { awk -v h="$1" 'BEGIN { k = 400 * (h / 60) ^ 2; if (k < 400) k = 400; printf "%.6g", k }'; }
+layer_mu0_step() { awk -v h="$1" 'BEGIN { print (h <= 800) ? 1 : 0 }'; }

@@ -372,7 +372,9 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
                  " stopped unsteady at its cap is left out where another seed of its H ended"
                  " steady (named in the cell). Band: the 16th–84th percentiles of the model"
                  " re-run on %s bootstrap resamples of the flow-rule fit (γ0 and A held)."
-                 % (step_text(sweep), len(band) if band else "no"))
+                 " DEM μ_p = 0 above H/a = %g: the step of the preparation run, on its springs"
+                 " (docs/physics.md §8)."
+                 % (step_text(sweep), len(band) if band else "no", S.MU0_STEP_HMAX))
     lines.append("")
     kept, left = F3.split_unsteady(F3._matching(dems, sweep, ("P_hat", "J_i", "J_f")))
     groups = F3.group_dems(kept)
@@ -413,8 +415,16 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
         else:
             row += ["—", "—", "—", fmt(mf), "—", "—", "—", "—", "—"]
         g = fl[0] if fl else None
-        row += ([mean_cell(g), fmt(ml),
-                 pct(rel(ml, g["mean"]))] if g is not None else ["—", fmt(ml), "—"])
+        # above H/a = 800 the point is the preparation run's step (h5schema.fig3a_dem_paths)
+        soft = [r for r in (g["runs"] if g is not None else [])
+                if os.path.basename(os.path.dirname(r["path"])) == "fig3a_prep"]
+        if g is None:
+            row += ["—", fmt(ml), "—"]
+        else:
+            cell = mean_cell(g)
+            if soft:
+                cell += "; the preparation's step, k_n %s" % kn_cell(soft)
+            row += [cell, fmt(ml), pct(rel(ml, g["mean"]))]
         rows.append(row)
     if not rows:
         return lines + ["No DEM runs matching the sweep.", ""]
@@ -1225,7 +1235,8 @@ def main(argv):
         return F3.read_sweep(p) if os.path.isfile(p) else None
 
     sH, sJ = sweep("model_fig3.h5"), sweep("model_fig3c.h5")
-    dem3a = F3.read_dems(sorted(glob.glob(os.path.join(d, "fig3a", "*.h5"))), a.dem_window)
+    # fig3a/*.h5 and, above H/a = 800, the frictionless preparations (h5schema.fig3a_dem_paths)
+    dem3a = F3.read_dems(S.fig3a_dem_paths(d), a.dem_window)
     # fig3c/H*.h5: the J_f runs (prep_*.h5 are their shared preparations)
     dem3c = F3.read_dems(sorted(glob.glob(os.path.join(d, "fig3c", "H*.h5"))), a.dem_window)
     tier = ""
