@@ -321,8 +321,11 @@ static void test_tier_order(void **state)
              /* mu_p = 0: a step of its own up to H/a = 800, above it its preparation's step */
              "grep -q ' %s/fig3a/H400_mu0 ' %s/jobs.txt && grep -q ' %s/fig3a/H800_mu0 ' %s/jobs.txt && "
              "! grep -q '/fig3a/H1600_mu0 ' %s/jobs.txt && "
-             "grep -q ' %s/fig3a_prep/H1600_mu0 ' %s/jobs_prep.txt",
-             D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D);
+             "grep -q ' %s/fig3a_prep/H1600_mu0 .*strain_end=0.6 ' %s/jobs_prep.txt && "
+             /* the soft step: 0.6 but for the frictional preparations above H/a = 800 */
+             "test $(grep -c ' %s/fig3a_prep/H800_s[1-4] .*strain_end=0.6 ' %s/jobs_prep.txt) = 4 && "
+             "test $(grep -c ' %s/fig3a_prep/H1600_s[1-3] .*strain_end=0.001 ' %s/jobs_prep.txt) = 3",
+             D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D);
     assert_int_equal(system(cmd), 0);
     /* the restacked check: H/a = 400 from the fresh 200 preparations, in tier 2 after them;
      * every figure series is prepared fresh (no other line restacks) */

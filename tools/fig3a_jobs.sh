@@ -11,8 +11,9 @@
 # report's mean still has three steady seeds there). JI=J sets the preparation's J_i (default
 # the paper's 1e-3, the config's) in both stages and names the runs H<H>_Ji<J>_<seed>: a denser
 # preparation, beyond the paper (report "A denser preparation"); STEP_END=S sets the steps'
-# strain_end instead of layer_step_end, PREP_END=S the preparation runs' (default 0.6: their step
-# on the soft springs, STAGE=prep below). STACK="H:H0 ..." prepares the layer of thickness H from
+# strain_end instead of layer_step_end, PREP_END=S the preparation runs' (default layer_prep_end:
+# 0.6, their step on the soft springs, STAGE=prep below; 1e-3 for the frictional ones above
+# H = 800 a). STACK="H:H0 ..." prepares the layer of thickness H from
 # the prepared layer of H0 of the same name (seed, mu0, J_i) instead of a random packing: its
 # first frame of the step phase restacked to the wall gap H (system.init_height, docs/physics.md
 # §8 "A thick layer from a thinner one"), from $STACK_PREP (default $OUT_PREP, where H0's line
@@ -41,7 +42,8 @@ echo "# Fig 3a DEM points, stage $STAGE: tools/fig3a_jobs.sh (OUT=$OUT, OUT_PREP
 . "$(dirname "$0")/layer.sh"
 for H in $HS; do
   N=$(layer_n "$H"); phi=${PHI:-$(layer_phi "$H" 0.2)}; kn=$(layer_kn "$H"); kt=$(layer_kt "$kn")
-  common="--set phi=$phi --set H=$H --set n_particles=$N --set kn=$kn --set kt=$kt --set strain_end=${PREP_END:-0.6} --set prep_strain_min=0.5 --set prep_strain_max=3 --set prep_window=0.25 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"
+  # the preparation's line; SE: the strain_end of its step on the soft springs
+  prep_common() { echo "--set phi=$phi --set H=$H --set n_particles=$N --set kn=$kn --set kt=$kt --set strain_end=$1 --set prep_strain_min=0.5 --set prep_strain_max=3 --set prep_window=0.25 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"; }
   ks=$(layer_kn_step "$H"); kts=$(layer_kt "$ks"); ds=$(layer_disp_step "$ks")
   names=""
   for s in $SEEDS; do names="$names s$s"; done
@@ -56,6 +58,7 @@ for H in $HS; do
     # above H = 800 a the frictionless point is the preparation run's own step (layer_mu0_step)
     if [ "$STAGE" != prep ] && [ "$c" = mu0 ] && [ "$(layer_mu0_step "$H")" = 0 ]; then continue; fi
     se=${STEP_END:-$se}
+    common=$(prep_common "${PREP_END:-$(layer_prep_end "$H" "$c")}")
     step="--set init_frame=0 --set H=$H --set kn=$ks --set kt=$kts --set strain_end=$se --set prep_strain_min=0.02 --set prep_strain_max=0.02 --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"
     name=H${H}_$c; ji=""
     if [ -n "${JI:-}" ]; then name=H${H}_Ji${JI}_$c; ji="--set J_i=$JI "; fi

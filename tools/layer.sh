@@ -58,6 +58,16 @@
 #                   more (N H) with a 4 times smaller disp_max (docs/physics.md §8 "The
 #                   frictionless comparison at H/a = 1600"). tools/report.py (MU0_STEP_HMAX in
 #                   tools/h5schema.py) reads those runs from fig3a_prep
+#   layer_prep_end H NAME
+#                   strain_end of a Fig 3a preparation run (NAME s1, s2, ..., mu0): its step on the
+#                   preparation's springs runs to 0.6 (the soft reference of report "Contact
+#                   stiffness"; for mu0 above H = 800 a the point itself, layer_mu0_step), except
+#                   for the frictional seeds above H = 800 a: 1e-3, the step phase's first frame
+#                   (the prepared packing) and no more. On the soft springs that step costs more
+#                   than the preparation: the H = 1600 a seed 1 of 2026-12-17 spent 15 319 s in
+#                   all on 0.67 strain of preparation and the 0.6 of its step; at about 6400 s a
+#                   strain of preparation (README, 2026-12-17) that leaves about 11 000 s to the
+#                   step
 layer_n() { awk -v h="$1" 'BEGIN { n = int(400 * h / 30); if (n < 150) n = 150; print n }'; }
 layer_phi() {
   awk -v h="$1" -v p="$2" 'BEGIN { print (h < 30) ? 0.80 : (h < 300) ? 0.81 : (p < 0.5) ? 0.818 : 0.816 }'
@@ -79,3 +89,6 @@ layer_step_end_jf() {
 }
 cal_kn() { awk -v h="$1" 'BEGIN { k = 400 * (h / 60) ^ 2; if (k < 400) k = 400; printf "%.6g", k }'; }
 layer_mu0_step() { awk -v h="$1" 'BEGIN { print (h <= 800) ? 1 : 0 }'; }
+layer_prep_end() {
+  awk -v h="$1" -v c="$2" 'BEGIN { print (h > 800 && c != "mu0") ? 0.001 : 0.6 }'
+}

@@ -1144,7 +1144,11 @@ def stiffness_section(d, window):
                         "change", "γ0"], rows) + [""]
     else:
         lines += ["No stiffness ladder (kn/*.h5: tools/kn_jobs.sh).", ""]
-    soft = F3.read_dems(sorted(glob.glob(os.path.join(d, "fig3a_prep", "*.h5"))), window)
+    # a preparation whose step stops before the window's first tenth (the frictional ones above
+    # H/a = 800: tools/layer.sh layer_prep_end) has no soft point
+    soft = [r for r in F3.read_dems(sorted(glob.glob(os.path.join(d, "fig3a_prep", "*.h5"))),
+                                    window)
+            if len(r["series"].get("strain", [])) and r["series"]["strain"][-1] >= 0.1 * window]
     stiff = F3.read_dems(sorted(glob.glob(os.path.join(d, "fig3a", "*.h5"))), window)
     if soft and stiff:
         gs = F3.group_dems(F3.split_unsteady(soft)[0])
@@ -1160,7 +1164,8 @@ def stiffness_section(d, window):
                          "%.2g" % ov(b), "%.2f" % (b["mean"] / a["mean"])])
         lines.append("Fig 3a, P_b(0⁺)/P_rep of the same prepared packings stepped on the"
                      " preparation's springs (fig3a_prep) and on the step's (fig3a); overlap:"
-                     " the mean over the seeds of the largest overlap at the estimator's peak:")
+                     " the mean over the seeds of the largest overlap at the estimator's peak"
+                     " (a preparation whose step ends before γ = %g has none):" % (0.1 * window))
         lines.append("")
         lines += table(["H/a", "μ_p", "k_n prep", "P_b(0⁺) prep", "overlap", "k_n step",
                         "P_b(0⁺) step", "overlap", "step / prep"], rows) + [""]
