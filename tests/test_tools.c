@@ -298,11 +298,11 @@ static void test_job_list(void **state)
 
 /* The local order of the paper tier (tools/figures.sh, tools/jobs.sh order): the size tiers hold
  * exactly the lines of the two lists, the SM1 grid and the thin layers come first, H/a = 1600
- * last and Fig 2 with H/a = 800; the frictionless comparison steps on its own up to H/a = 800
- * and no further (tools/layer.sh layer_mu0_step); every step's preparation runs in an earlier
- * list (the tier lists one after the other, and the stages that run them: a tier's steps beside
- * the next tier's preparations), and the same check refuses a list order that starts a step
- * before its preparation, and an output written by two lines. */
+ * last and Fig 2 with H/a = 800, first among its steps; the frictionless comparison steps on
+ * its own up to H/a = 800 and no further (tools/layer.sh layer_mu0_step); every step's
+ * preparation runs in an earlier list (the tier lists one after the other, and the stages that
+ * run them: a tier's steps beside the next tier's preparations), and the same check refuses a
+ * list order that starts a step before its preparation, and an output written by two lines. */
 static void test_tier_order(void **state)
 {
     (void)state;
@@ -316,7 +316,7 @@ static void test_tier_order(void **state)
              "test $(grep -c '/sm1/' %s/tiers/1.txt) = $(grep -c '/sm1/' %s/jobs.txt) && "
              "test $(cat %s/tiers/4.prep.txt %s/tiers/4.txt | grep -c '_H1600\\|/H1600') = "
              "$(grep -c 'H=1600 ' %s/t.sorted) && "
-             "grep -q '/fig2_dem ' %s/tiers/3.txt && "
+             "head -n 1 %s/tiers/3.txt | grep -q '/fig2_dem ' && "
              "! grep -q 'H=400 ' %s/tiers/1.prep.txt %s/tiers/1.txt && "
              /* mu_p = 0: a step of its own up to H/a = 800, above it its preparation's step */
              "grep -q ' %s/fig3a/H400_mu0 ' %s/jobs.txt && grep -q ' %s/fig3a/H800_mu0 ' %s/jobs.txt && "

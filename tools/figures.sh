@@ -146,6 +146,12 @@ split_tiers() { # LIST SUFFIX
 }
 split_tiers "$PREPS" .prep.txt
 split_tiers "$LIST" .txt
+# Fig 2 first among its tier's steps: the tier's longest run (the H/a = 800 steps stop at 0.04)
+F2=$TIERS/$FIG2_TIER.txt
+if [ -f "$F2" ] && grep -q ' [^ ]*/fig2_dem ' "$F2"; then
+  { grep ' [^ ]*/fig2_dem ' "$F2"; grep -v ' [^ ]*/fig2_dem ' "$F2" || true; } > "$F2.tmp"
+  mv "$F2.tmp" "$F2"
+fi
 # the stages in run order; STEPS_OF[s]: the tier whose steps stage s ends (its interim report)
 ORDER=""; NSTAGE=0; STEPS_OF=""
 for s in 1 2 3 4 5; do
