@@ -42,7 +42,7 @@ echo "# Fig 3a DEM points, stage $STAGE: tools/fig3a_jobs.sh (OUT=$OUT, OUT_PREP
 . "$(dirname "$0")/layer.sh"
 for H in $HS; do
   N=$(layer_n "$H"); phi=${PHI:-$(layer_phi "$H" 0.2)}; kn=$(layer_kn "$H"); kt=$(layer_kt "$kn")
-  # the preparation's line; SE: the strain_end of its step on the soft springs
+  # the preparation's settings; $1: the strain_end of its step on its own (soft) springs
   prep_common() { echo "--set phi=$phi --set H=$H --set n_particles=$N --set kn=$kn --set kt=$kt --set strain_end=$1 --set prep_strain_min=0.5 --set prep_strain_max=3 --set prep_window=0.25 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"; }
   ks=$(layer_kn_step "$H"); kts=$(layer_kt "$ks"); ds=$(layer_disp_step "$ks")
   names=""
@@ -53,7 +53,7 @@ for H in $HS; do
   [ "$MU0" = 1 ] && names="$names mu0"
   for c in $names; do
     # mu_p = 0 has no early peak: its P_b wanders over the whole 0.6 (13-25 P_rep at H = 400 a;
-    # on 0.04 at H = 800 a it fell from 13 to 8), so its step runs to 0.6 at every H
+    # on 0.04 at H = 800 a it fell from 13 to 8), so its step runs to 0.6 at every H up to 800 a
     case $c in mu0) seed=1; mu="--set mu_p=0 "; se=0.6 ;; *) seed=${c#s}; mu=""; se=$(layer_step_end "$H") ;; esac
     # above H = 800 a the frictionless point is the preparation run's own step (layer_mu0_step)
     if [ "$STAGE" != prep ] && [ "$c" = mu0 ] && [ "$(layer_mu0_step "$H")" = 0 ]; then continue; fi

@@ -415,13 +415,13 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
         else:
             row += ["—", "—", "—", fmt(mf), "—", "—", "—", "—", "—"]
         g = fl[0] if fl else None
-        # above H/a = 800 the point is the preparation run's step (h5schema.fig3a_dem_paths)
-        soft = [r for r in (g["runs"] if g is not None else [])
-                if os.path.basename(os.path.dirname(r["path"])) == "fig3a_prep"]
         if g is None:
             row += ["—", fmt(ml), "—"]
         else:
             cell = mean_cell(g)
+            # above H/a = 800 the point is the preparation run's step (h5schema.fig3a_dem_paths)
+            soft = [r for r in g["runs"]
+                    if os.path.basename(os.path.dirname(r["path"])) == "fig3a_prep"]
             if soft:
                 cell += "; the preparation's step, k_n %s" % kn_cell(soft)
             row += [cell, fmt(ml), pct(rel(ml, g["mean"]))]
