@@ -52,12 +52,13 @@
 #                   H = 100 a to 800 a, while kn = 400 (H / 100)^2 stiffens ~ H^2: its largest
 #                   overlap at H = 400 a (kn = 6400, 2.1e-3 a, median over the step) scaled by
 #                   1 / kn is ~ 1.3e-4 a at 1600 a, that of the H = 200 a step on the step springs
-#                   (1.4e-4 a at the peak; report "Contact stiffness"). The H = 400 and 800 a
-#                   frictionless points are run both ways. At H = 800 a the step springs took
-#                   1934 s to strain 0.6 (2026-12-22); at 1600 a a strain costs at least 4 times
-#                   more (N H) with a 4 times smaller disp_max (docs/physics.md §8 "The
-#                   frictionless comparison at H/a = 1600"). tools/report.py (MU0_STEP_HMAX in
-#                   tools/h5schema.py) reads those runs from fig3a_prep
+#                   (1.4e-4 a at the peak; report "Contact stiffness"). At H = 400 a the two
+#                   springs agree within 5 % (23.5 against 22.3 P_rep, 2026-12-24); H = 800 a is
+#                   run both ways too. The step springs took 314 s to strain 0.6 at H = 400 a and
+#                   1934 s at 800 a; the same factor again is about 12 000 s at 1600 a
+#                   (docs/physics.md §8 "The frictionless comparison at H/a = 1600").
+#                   tools/report.py (MU0_STEP_HMAX in tools/h5schema.py) reads those runs from
+#                   fig3a_prep
 #   layer_prep_end H NAME
 #                   strain_end of a Fig 3a preparation run (NAME s1, s2, ..., mu0): its step on the
 #                   preparation's springs runs to 0.6 (the soft reference of report "Contact
