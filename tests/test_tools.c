@@ -307,7 +307,7 @@ static void test_tier_order(void **state)
 {
     (void)state;
     const char *D = "build/testout/tools/tiers";
-    char cmd[2048];
+    char cmd[4096]; /* the first command is ~1.9 kB */
     snprintf(cmd, sizeof cmd,
              "rm -rf %s && FIGURES=paper JOBS_ONLY=1 FIGURES_OUT=%s sh tools/figures.sh > /dev/null && "
              "cat %s/tiers/[0-9]*.txt | sort > %s/t.sorted && "
@@ -318,7 +318,12 @@ static void test_tier_order(void **state)
              "$(grep -c 'H=1600 ' %s/t.sorted) && "
              "head -n 1 %s/tiers/3.txt | grep -q '/fig2_dem ' && "
              "! grep -q 'H=400 ' %s/tiers/1.prep.txt %s/tiers/1.txt && "
-             /* mu_p = 0: a step of its own up to H/a = 800, above it its preparation's step */
+             /* mu_p = 0: a step of its own up to H/a = 800, above it its preparation's step;
+              * the job lines' threshold (tools/layer.sh) is the report's (h5schema) */
+             "hm=$(/usr/bin/python3 -c 'import sys; sys.path.insert(0, \"tools\"); "
+             "import h5schema; print(\"%%g\" %% h5schema.MU0_STEP_HMAX)') && "
+             "test \"$(. tools/layer.sh; layer_mu0_step $hm)$(. tools/layer.sh; "
+             "layer_mu0_step $((hm + 1)))\" = 10 && "
              "grep -q ' %s/fig3a/H400_mu0 ' %s/jobs.txt && grep -q ' %s/fig3a/H800_mu0 ' %s/jobs.txt && "
              "! grep -q '/fig3a/H1600_mu0 ' %s/jobs.txt && "
              "grep -q ' %s/fig3a_prep/H1600_mu0 .*strain_end=0.6 ' %s/jobs_prep.txt && "

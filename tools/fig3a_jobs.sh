@@ -40,10 +40,11 @@ MU0=${MU0:-1}
 STAGE=${STAGE:-main}
 echo "# Fig 3a DEM points, stage $STAGE: tools/fig3a_jobs.sh (OUT=$OUT, OUT_PREP=$OUT_PREP)"
 . "$(dirname "$0")/layer.sh"
+# the preparation's settings at the current H; $1: the strain_end of its step on its own (soft)
+# springs
+prep_common() { echo "--set phi=$phi --set H=$H --set n_particles=$N --set kn=$kn --set kt=$kt --set strain_end=$1 --set prep_strain_min=0.5 --set prep_strain_max=3 --set prep_window=0.25 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"; }
 for H in $HS; do
   N=$(layer_n "$H"); phi=${PHI:-$(layer_phi "$H" 0.2)}; kn=$(layer_kn "$H"); kt=$(layer_kt "$kn")
-  # the preparation's settings; $1: the strain_end of its step on its own (soft) springs
-  prep_common() { echo "--set phi=$phi --set H=$H --set n_particles=$N --set kn=$kn --set kt=$kt --set strain_end=$1 --set prep_strain_min=0.5 --set prep_strain_max=3 --set prep_window=0.25 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"; }
   ks=$(layer_kn_step "$H"); kts=$(layer_kt "$ks"); ds=$(layer_disp_step "$ks")
   names=""
   for s in $SEEDS; do names="$names s$s"; done

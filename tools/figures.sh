@@ -152,18 +152,13 @@ if [ -f "$F2" ] && grep -q ' [^ ]*/fig2_dem ' "$F2"; then
   { grep ' [^ ]*/fig2_dem ' "$F2"; grep -v ' [^ ]*/fig2_dem ' "$F2" || true; } > "$F2.tmp"
   mv "$F2.tmp" "$F2"
 fi
-# the stages in run order; STEPS_OF[s]: the tier whose steps stage s ends (its interim report)
-ORDER=""; NSTAGE=0; STEPS_OF=""
+# the stages in run order (stage s ends the steps of tier s - 1), and the last one
+ORDER=""; NSTAGE=0
 for s in 1 2 3 4 5; do
   F=$TIERS/stage$s.txt; : > "$F"
-  [ "$s" -gt 1 ] && [ -f "$TIERS/$((s - 1)).txt" ] && cat "$TIERS/$((s - 1)).txt" >> "$F"
-  [ "$s" -le 4 ] && [ -f "$TIERS/$s.prep.txt" ] && cat "$TIERS/$s.prep.txt" >> "$F"
-  if [ -s "$F" ]; then
-    ORDER="$ORDER $F"; NSTAGE=$s
-    if [ "$s" -gt 1 ] && [ -f "$TIERS/$((s - 1)).txt" ]; then STEPS_OF="$STEPS_OF $s:$((s - 1))"; fi
-  else
-    rm -f "$F"
-  fi
+  [ -f "$TIERS/$((s - 1)).txt" ] && cat "$TIERS/$((s - 1)).txt" >> "$F"
+  [ -f "$TIERS/$s.prep.txt" ] && cat "$TIERS/$s.prep.txt" >> "$F"
+  if [ -s "$F" ]; then ORDER="$ORDER $F"; NSTAGE=$s; else rm -f "$F"; fi
 done
 # every input a run starts from is written by a line of an earlier stage
 # shellcheck disable=SC2086
@@ -175,14 +170,13 @@ sh tools/jobs.sh order $ORDER
 # script with SKIP_RUNS=1: fits, model, plots and report.md from the runs so far), so that a
 # campaign of days shows its figures as they come; INTERIM=0 leaves them out.
 if [ "${SKIP_RUNS:-0}" != 1 ]; then
-  for F in $ORDER; do
+  for s in 1 2 3 4 5; do
+    [ -f "$TIERS/stage$s.txt" ] || continue
     # JOBS at a time, else every core (tools/jobs.sh)
-    sh tools/jobs.sh run "$F" ${JOBS:+"$JOBS"}
-    s=${F##*/stage}; s=${s%.txt}
-    t=""
-    for st in $STEPS_OF; do [ "${st%%:*}" = "$s" ] && t=${st#*:}; done
-    if [ "$MODE" = paper ] && [ "${INTERIM:-1}" = 1 ] && [ -n "$t" ] && [ "$s" -lt "$NSTAGE" ]; then
-      echo "figures: tier $t done: the interim report" >&2
+    sh tools/jobs.sh run "$TIERS/stage$s.txt" ${JOBS:+"$JOBS"}
+    if [ "$MODE" = paper ] && [ "${INTERIM:-1}" = 1 ] && [ -f "$TIERS/$((s - 1)).txt" ] \
+        && [ "$s" -lt "$NSTAGE" ]; then
+      echo "figures: tier $((s - 1)) done: the interim report" >&2
       SKIP_RUNS=1 sh tools/figures.sh
     fi
   done

@@ -253,15 +253,18 @@ def seed_groups(runs, key, value):
 MU0_STEP_HMAX = 800.0
 
 
+def file_H(f):
+    """H/a from a run file's name (H400_s1.h5, H100_J0.1_s1.h5, cal_H60.h5), nan without one."""
+    m = re.search(r"H(\d+(?:\.\d+)?)", os.path.basename(f))
+    return float(m.group(1)) if m else float("nan")
+
+
 def fig3a_dem_paths(d):
     """The Fig 3a DEM runs of a figures directory: DIR/fig3a/*.h5 and, above H/a = MU0_STEP_HMAX,
     the frictionless preparations DIR/fig3a_prep/H<H>_mu0.h5 (their own step is the point)."""
     paths = sorted(glob.glob(os.path.join(d, "fig3a", "*.h5")))
-    for p in sorted(glob.glob(os.path.join(d, "fig3a_prep", "H*_mu0.h5"))):
-        m = re.match(r"H([0-9.]+)_mu0\.h5$", os.path.basename(p))
-        if m and float(m.group(1)) > MU0_STEP_HMAX:
-            paths.append(p)
-    return paths
+    return paths + [p for p in sorted(glob.glob(os.path.join(d, "fig3a_prep", "H*_mu0.h5")))
+                    if file_H(p) > MU0_STEP_HMAX]
 
 
 def bisect_log(on_a_side, a, b, iters=30):

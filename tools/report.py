@@ -760,7 +760,7 @@ def local_gamma0_section(d, dems, sweep, at_phi, args, tmp):
                  " P_b peaks) and 0.032–0.1." % 6.0)
     lines.append("")
     fr = {f: r for f, r in darcy.items() if "_mu0" not in f and np.isfinite(r)}
-    thick = [r for f, r in fr.items() if _file_H(f) >= 50]
+    thick = [r for f, r in fr.items() if S.file_H(f) >= 50]
     R = 6 * np.median(list(fr.values())) if fr else np.nan
     if fr:
         lines.append("**Drag.** The DEM layers obey Darcy's law with R = %.3f a: the median over"
@@ -781,7 +781,7 @@ def local_gamma0_section(d, dems, sweep, at_phi, args, tmp):
         b = os.path.basename(f)
         if os.path.basename(os.path.dirname(f)) != "fig3a" or b not in keep or "_mu0" in b:
             continue
-        per_h.setdefault(_file_H(f), []).append(rs)
+        per_h.setdefault(S.file_H(f), []).append(rs)
     lp = os.path.join(d, "g0local_law.ini")
     lsets = law_sets(d) if law else []
     at_law = ModelAtPhi(args, sweep, args.fig3_config, "H", tmp, lsets) \
@@ -846,7 +846,7 @@ def local_gamma0_section(d, dems, sweep, at_phi, args, tmp):
         for f, rs in depth.items():
             b = os.path.basename(f)
             if os.path.basename(os.path.dirname(f)) == "fig3a" and b in keep and \
-                    "_mu0" not in b and abs(_file_H(f) - h) < 1e-6:
+                    "_mu0" not in b and abs(S.file_H(f) - h) < 1e-6:
                 for q, D, E, Jm, dm in rs:
                     parts.setdefault(q, []).append((D, E, Jm, dm))
         if parts:
@@ -903,13 +903,6 @@ def model_pb_at_strain(args, config, sets, h, phi, strain, tmp):
         "--set", "H=%g" % h, "--set", "phi_init=%.6f" % phi, "--set", "strain_end=%.6g" % strain,
         "--set", "out_dgamma=%.6g" % (strain / 40), "--set", "progress=0"], tmp, pb_at)
     return np.nan if v is None else v
-
-
-def _file_H(f):
-    """H/a from a run file's name (H400_s1.h5, H100_J0.1_s1.h5, cal_H60.h5), nan without one."""
-    import re
-    m = re.search(r"H(\d+(?:\.\d+)?)", os.path.basename(f))
-    return float(m.group(1)) if m else np.nan
 
 
 def fig3b_section(dems, sweep, fracs=(0.25, 0.5, 0.75)):
