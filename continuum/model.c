@@ -42,8 +42,8 @@ struct sj_model {
     double *sg, *Pg, *fg, *s1, *P1, *f1, *c; /* stage 1 (g), stage 2 (1), stage constants */
     /* Newton work: tridiagonal, residual, trial, per-node source values */
     double *dl, *d, *du, *b, *R, *Pt, *src, *dsrc, *st;
-    double *save, *save2;  /* previous continuation point; merit scales */
-    double *Pa, *Pc, *bz;  /* continuation points; second RHS column after b */
+    double *save2, *bz;    /* merit scales; second RHS column after b */
+    double *mp[7], *Pw;    /* march points of cold starts (march_pt shapes); bordered Newton's P */
 };
 
 /* ---- local source: one node's dilatancy balance ---------------------------------------- */
@@ -210,7 +210,7 @@ static sj_model_status newton(sj_model *m, const stage_ctx *x, double lambda, do
  * in the slot of P_0 it is T + u e_0^T (T tridiagonal, T_00 = -1, T_10 = 0, u = c - T e_0), solved
  * by Sherman–Morrison from one dgtsv with two right-hand sides. */
 static sj_model_status newton_pb(sj_model *m, const stage_ctx *x, double p, double *P,
-                                 double *lam, int maxit)
+                                 double *lam, int maxit, double tol)
 {
     int nu = m->n - 1, two = 2, ldb = m->n, info = 0;
     double q = m->dm * m->dm * m->kappa;
@@ -242,7 +242,7 @@ static sj_model_status newton_pb(sj_model *m, const stage_ctx *x, double p, doub
         if (!isfinite(rel)) return SJ_MODEL_NAN;
         if (dlam / L < -0.9) alpha = 0.9 * L / -dlam;
         if (newton_damping(m->b, P, 1, nu, &rel, &alpha)) return SJ_MODEL_NAN;
-        if (rel < m->su.newton_tol) {
+        if (rel < tol) {
             for (int j = 1; j < nu; j++) P[j] += m->b[j];
             *lam = L + dlam;
             return SJ_MODEL_OK;
@@ -266,107 +266,333 @@ static sj_model_status newton_pb(sj_model *m, const stage_ctx *x, double p, doub
     return SJ_MODEL_NEWTON_MAXIT;
 }
 
-/* Continuation in the bottom pressure p = P_0 with lambda free, from the solution (pa, la, Pa)
- * (la < 1) until lambda crosses 1; then a plain Newton at lambda = 1 from the profile
- * interpolated in lambda. Result in P. */
-static sj_model_status march_p(sj_model *m, const stage_ctx *x, double *P, double pa, double la)
+/* ---- cold starts: continuation in the bottom pressure ------------------------------------ */
+
+/* With the bottom pressure p = P_0 fixed and lambda free, the discrete 0⁺ problem is a march
+ * from the bottom (each f_j depends on P_j alone) whose lambda stretches one trajectory, so
+ * p -> lambda(p) is single valued; it is undefined where the trajectory from p never comes down
+ * to P_top (no layer of any size has that bottom pressure). A point of the march is kept as
+ * u = log |p - P_top|, the amplitude A = e^u, r = lambda / A and the shape S = (P - P_top) / A
+ * (S_0 = dir, S_{n-1} = 0): at small A, r and S tend to those of the linear response, and both
+ * vary slowly along the march. */
+typedef struct march_pt {
+    double u, r;
+    double *S;
+} march_pt;
+
+static double march_lam(const march_pt *a) { return a->r * exp(a->u); }
+
+static void march_swap(march_pt *a, march_pt *b)
 {
-    int n = m->n, nu = n - 1;
-    double Ptop = m->su.P_ext;
-    double *Pa = m->Pa, *Pc = m->Pc, *Pprev = m->save; /* accepted, trial, accepted before Pa */
-    double dir = (pa >= Ptop) ? 1.0 : -1.0, pa2 = NAN, la2 = NAN;
-    double dlog = dir * log(1.02);
-    for (int k = 0; k < 4000; k++) {
-        double p = pa * exp(dlog), lam;
-        if (!isfinite(pa2)) {
-            /* scale the accepted profile to the new bottom pressure */
-            double t = (p - Ptop) / (pa - Ptop);
-            for (int j = 0; j < nu; j++) Pc[j] = Ptop + (Pa[j] - Ptop) * t;
-            lam = la;
+    march_pt t = *a;
+    *a = *b;
+    *b = t;
+}
+
+static void march_copy(int n, march_pt *dst, const march_pt *src)
+{
+    dst->u = src->u;
+    dst->r = src->r;
+    memcpy(dst->S, src->S, (size_t)n * sizeof *dst->S);
+}
+
+/* The predictor at u into m->Pw: P_top + e^u (a.S + t (b.S - a.S)) (b = NULL: a alone; t outside
+ * [0, 1] extrapolates), with a positive floor for a poor prediction. */
+static double *march_predict(sj_model *m, double dir, double u, const march_pt *a,
+                             const march_pt *b, double t)
+{
+    double Ptop = m->su.P_ext, A = exp(u), floor = 1e-3 * fmin(Ptop, Ptop + dir * A);
+    for (int j = 0; j < m->n; j++) {
+        m->Pw[j] = Ptop + A * (b ? a->S[j] + t * (b->S[j] - a->S[j]) : a->S[j]);
+        if (!(m->Pw[j] > 0.0)) m->Pw[j] = floor;
+    }
+    return m->Pw;
+}
+
+/* out from the solution in m->Pw with its lambda; fails unless lambda > 0 and the bottom
+ * pressure lies on the march's side of P_top. */
+static sj_model_status march_store(sj_model *m, double dir, double lam, march_pt *out)
+{
+    double Ptop = m->su.P_ext, d = dir * (m->Pw[0] - Ptop);
+    if (!(lam > 0.0) || !isfinite(lam) || !(d > 0.0)) return SJ_MODEL_NEWTON_MAXIT;
+    out->u = log(d);
+    out->r = lam / d;
+    for (int j = 0; j < m->n; j++) out->S[j] = (m->Pw[j] - Ptop) / d;
+    out->S[m->n - 1] = 0.0;
+    return SJ_MODEL_OK;
+}
+
+/* The bordered solution (p fixed, lambda free) at u into out, from the predictor a + t (b - a)
+ * in r and S. The march's points need not be converged to newton_tol: 1e-8 (at most). */
+static sj_model_status march_solve(sj_model *m, const stage_ctx *x, double dir, double u,
+                                   const march_pt *a, const march_pt *b, double t, march_pt *out)
+{
+    double *P = march_predict(m, dir, u, a, b, t), r = b ? a->r + t * (b->r - a->r) : a->r;
+    double lam = ((r > 0.0) ? r : a->r) * exp(u);
+    sj_model_status st = newton_pb(m, x, m->su.P_ext + dir * exp(u), P, &lam, 25,
+                                   fmax(m->su.newton_tol, 1e-8));
+    return st != SJ_MODEL_OK ? st : march_store(m, dir, lam, out);
+}
+
+/* The solution at fixed lambda = lam into out (Newton on the nodal pressures, in m->Pw), from the
+ * predictor a + t (b - a) placed at u: where lambda(p) is too steep for the bordered Newton at
+ * fixed p (a layer that lingers near a constant-volume pressure), this one converges. */
+static sj_model_status march_solve_lam(sj_model *m, const stage_ctx *x, double dir, double lam,
+                                       double u, const march_pt *a, const march_pt *b, double t,
+                                       march_pt *out)
+{
+    sj_model_status st = newton(m, x, lam, march_predict(m, dir, u, a, b, t), 40);
+    return st != SJ_MODEL_OK ? st : march_store(m, dir, lam, out);
+}
+
+/* A lambda step's result nw lies ahead of cur (p moved away from P_top, up to round-off) and
+ * within 4 times the predicted move up - cur.u (plus 1e-6): the same branch, not a jump. */
+static int march_ahead(const march_pt *cur, const march_pt *nw, double up)
+{
+    double slack = 1e-12 * fmax(1.0, fabs(cur->u));
+    return nw->u >= cur->u - slack && nw->u - cur->u <= 4.0 * fmax(up - cur->u, 0.0) + 1e-6;
+}
+
+/* The fixed-lambda solution at lam (ll <= lam <= lh, the bracket's lambdas) into w, from the
+ * bracket's profiles interpolated linearly in lambda; OK only if its u falls inside the bracket
+ * (slack 1e-9). */
+static sj_model_status march_inside(sj_model *m, const stage_ctx *x, double dir, double lam,
+                                    const march_pt *lo, const march_pt *hi, march_pt *w)
+{
+    double ll = march_lam(lo), t = (lam - ll) / (march_lam(hi) - ll);
+    double u = lo->u + t * (hi->u - lo->u), slack = 1e-9 * fmax(1.0, fabs(u));
+    sj_model_status st = march_solve_lam(m, x, dir, lam, u, lo, hi, t, w);
+    if (st != SJ_MODEL_OK) return st;
+    return (w->u >= lo->u - slack && w->u <= hi->u + slack) ? SJ_MODEL_OK : SJ_MODEL_NEWTON_MAXIT;
+}
+
+/* lambda(lo) < 1 <= lambda(hi): the solution at lambda = 1 between them, into P (w scratch).
+ * The first round, each round once the bracket is within 5 % of 1, and a round after a failed
+ * split try march_inside at lambda = 1. Otherwise a round splits the bracket at an Illinois step
+ * in u on lambda - 1 (bordered Newton), or, where that fails, at lambda halfway (march_inside). */
+static sj_model_status march_cross(sj_model *m, const stage_ctx *x, double dir, march_pt *lo,
+                                   march_pt *hi, march_pt *w, double *P)
+{
+    double fl = march_lam(lo) - 1.0, fh = march_lam(hi) - 1.0;
+    int side = 0, split_failed = 0;
+    for (int it = 0; it < 200; it++) {
+        double ll = march_lam(lo), lh = march_lam(hi);
+        if ((it == 0 || fmin(1.0 - ll, lh - 1.0) < 0.05 || split_failed) &&
+            march_inside(m, x, dir, 1.0, lo, hi, w) == SJ_MODEL_OK) {
+            memcpy(P, m->Pw, (size_t)m->n * sizeof *P); /* m->src, m->st are of this P */
+            return SJ_MODEL_OK;
+        }
+        double du = hi->u - lo->u;
+        if (!(fabs(du) > 1e-15 * fmax(1.0, fabs(lo->u)))) return SJ_MODEL_NEWTON_MAXIT;
+        double t = fmin(fmax(fl / (fl - fh), 0.01), 0.99);
+        sj_model_status st = march_solve(m, x, dir, lo->u + t * du, lo, hi, t, w);
+        if (st != SJ_MODEL_OK) st = march_inside(m, x, dir, 0.5 * (ll + lh), lo, hi, w);
+        if (st != SJ_MODEL_OK) {
+            if (split_failed) return st;
+            split_failed = 1;
+            continue;
+        }
+        split_failed = 0;
+        double fw = march_lam(w) - 1.0;
+        if (fw < 0.0) {
+            march_swap(lo, w);
+            fl = fw;
+            if (side < 0) fh *= 0.5; /* Illinois: the retained end's value is halved */
+            side = -1;
         } else {
-            /* secant predictor in log p through the two last accepted points */
-            double t = log(p / pa) / log(pa / pa2);
-            for (int j = 0; j < nu; j++) {
-                Pc[j] = Pa[j] + t * (Pa[j] - Pprev[j]);
-                if (!(Pc[j] > 0.0)) Pc[j] = Pa[j];
-            }
-            lam = la + t * (la - la2);
-            if (!(lam > 0.0)) lam = la;
+            march_swap(hi, w);
+            fh = fw;
+            if (side > 0) fl *= 0.5;
+            side = 1;
         }
-        Pc[nu] = Ptop;
-        sj_model_status st = newton_pb(m, x, p, Pc, &lam, 12);
-        if (st != SJ_MODEL_OK || !(lam > 0.0)) {
-            dlog *= 0.5;
-            if (fabs(dlog) < 1e-10) return SJ_MODEL_NEWTON_MAXIT;
-            continue;
-        }
-        if (lam >= 1.0) {
-            double w = (1.0 - la) / (lam - la);
-            for (int j = 0; j < n; j++) P[j] = Pa[j] + w * (Pc[j] - Pa[j]);
-            if (newton(m, x, 1.0, P, 40) == SJ_MODEL_OK) return SJ_MODEL_OK;
-            dlog *= 0.25; /* approach the crossing more closely */
-            if (fabs(dlog) < 1e-10) return SJ_MODEL_NEWTON_MAXIT;
-            continue;
-        }
-        memcpy(Pprev, Pa, (size_t)n * sizeof *P);
-        memcpy(Pa, Pc, (size_t)n * sizeof *P);
-        pa2 = pa;
-        la2 = la;
-        pa = p;
-        la = lam;
-        if (fabs(log(pa / Ptop)) > log(1e14)) return SJ_MODEL_NEWTON_MAXIT;
-        dlog = fmin(fabs(dlog) * 1.5, log(2.0)) * dir;
     }
     return SJ_MODEL_NEWTON_MAXIT;
 }
 
-/* Solve the BVP (lambda = 1) into P. warm: first try Newton from the guess in P.
- *
- * Otherwise (cold start, or the warm Newton failed) continue from the flat solution of lambda = 0
- * (P ≡ P_top) in lambda, the source scale: lambda acts like (M'/M)², so this follows the layer
- * from small to full size and picks the solution connected to the small-layer limit. It starts
- * where the parabola estimate lambda kappa |f| M^2 / 2 is a tenth of P_top and grows lambda
- * geometrically (factor r, squared after a success, square-rooted after a failure), predicting
- * with a linear scaling of P - P_top (exact for a P-independent source).
- *
- * The map size -> P_b(0⁺) can be S-shaped (three solutions) where phi_st(P) comes close to phi
- * on the way up (frictional transition for J_f just above J_i): the lambda march then stalls at
- * the fold, and the solve goes on with march_p, continuation in the bottom pressure with lambda
- * free (p -> lambda(p) is single valued), past the fold to the crossing lambda = 1. */
-static sj_model_status solve_bvp(sj_model *m, const stage_ctx *x, double *P, int warm)
+/* lambda has a local maximum in (a.u, c.u), b inside with lambda(b) >= lambda(a), lambda(c):
+ * golden-section search for it (d scratch), stopped as soon as a point reaches lambda >= 1:
+ * then 1 with (lo, hi) the bracket of the first crossing; 0 when the maximum stays below 1 (a
+ * fold of the lower solutions before this layer size), or where the bordered Newton fails inside
+ * (the march then goes on: a maximum it cannot resolve is taken to stay below 1). */
+static int march_peak(sj_model *m, const stage_ctx *x, double dir, march_pt *a, march_pt *b,
+                      march_pt *c, march_pt *d, march_pt **lo, march_pt **hi)
 {
-    int n = m->n, nu = n - 1;
-    double Ptop = m->su.P_ext;
-    if (warm && newton(m, x, 1.0, P, 40) == SJ_MODEL_OK) return SJ_MODEL_OK;
-    m->continuations++;
+    const double g = 0.38196601125010515; /* 2 - golden ratio */
+    for (int it = 0; it < 80 && c->u - a->u > 1e-7 * fmax(1.0, fabs(b->u)); it++) {
+        int right = (c->u - b->u) > (b->u - a->u);
+        march_pt *e = right ? c : a;
+        double u = b->u + g * (e->u - b->u);
+        /* the predictor interpolated, else from b or e alone */
+        sj_model_status st = march_solve(m, x, dir, u, b, e, g, d);
+        if (st != SJ_MODEL_OK) st = march_solve(m, x, dir, u, b, NULL, 0.0, d);
+        if (st != SJ_MODEL_OK) st = march_solve(m, x, dir, u, e, NULL, 0.0, d);
+        if (st != SJ_MODEL_OK) return 0;
+        if (march_lam(d) >= 1.0) {
+            /* the point left of d is below 1 (a and b are: no crossing yet) */
+            *lo = right ? b : a;
+            *hi = d;
+            return 1;
+        }
+        if (march_lam(d) > march_lam(b)) { /* d is the new inner point */
+            if (right) march_swap(a, b); /* (b, d, c) */
+            else march_swap(c, b);       /* (a, d, b) */
+            march_swap(b, d);
+        } else if (right) {
+            march_swap(c, d); /* (a, b, d) */
+        } else {
+            march_swap(a, d); /* (d, b, c) */
+        }
+    }
+    return 0;
+}
+
+/* Cold start into P: the solution of lambda = 1 with the bottom pressure nearest P_top, the first
+ * crossing of a march in p away from the flat state (P ≡ P_top, lambda = 0). It is the solution
+ * connected to the small-layer limit, and P_b(0⁺) cannot decrease with H (a thicker layer's first
+ * crossing lies beyond a thinner one's). docs/physics.md §9 "Which solution at 0⁺" and
+ * docs/numerics.md "Continuum model" describe the branches and the march:
+ * - it starts from the linear response (the flat profile's source held fixed), at lambda <= 1/2;
+ * - it steps u by up to log 4, the secant predictor's error in lambda setting the step, halves
+ *   the step where the bordered Newton fails, and gives up past 1e14 P_top;
+ * - a maximum of lambda(p) that it passes (a fold: the S-shaped case) is searched for lambda >= 1
+ *   (march_peak), so the lower solution is found up to the fold's layer size;
+ * - where lambda(p) is steep (a constant-volume state exists: lambda grows without bound as p
+ *   nears its pressure) it steps in lambda instead, and back in u once d ln lambda / du < 4. */
+static sj_model_status march_p(sj_model *m, const stage_ctx *x, double *P)
+{
+    int n = m->n, nu = n - 1, one = 1, info = 0;
+    double Ptop = m->su.P_ext, q = m->dm * m->dm * m->kappa;
     for (int j = 0; j < n; j++) P[j] = Ptop;
     residual(m, x, 1.0, P, m->R);
     double fmax = 0.0;
     for (int j = 0; j < nu; j++) fmax = fmax > fabs(m->src[j]) ? fmax : fabs(m->src[j]);
     if (!isfinite(fmax)) return SJ_MODEL_NAN;
-    double est = m->kappa * fmax * m->M * m->M / (2.0 * Ptop);
-    double lam_ok = 0.0, lam = (est > 0.1) ? 0.1 / est : 1.0, r = 4.0;
-    double *ok = m->Pa;
-    memcpy(ok, P, (size_t)n * sizeof *P);
+    if (fmax == 0.0) return SJ_MODEL_OK; /* no source: the flat state solves it */
+    /* linear response delta: T delta = -q w f(P_top), delta_{n-1} = 0 */
+    for (int j = 0; j < nu; j++) {
+        m->d[j] = (j == 0) ? -1.0 : -2.0;
+        m->b[j] = -(j == 0 ? 0.5 : 1.0) * q * m->src[j];
+        if (j + 1 < nu) m->du[j] = m->dl[j] = 1.0;
+    }
+    dgtsv_(&nu, &one, m->dl, m->d, m->du, m->b, &nu, &info);
+    if (info != 0) return SJ_MODEL_LAPACK;
+    double d0 = m->b[0], A1 = fabs(d0);
+    if (!(A1 > 0.0) || !isfinite(A1)) return SJ_MODEL_NEWTON_MAXIT;
+    double dir = d0 > 0.0 ? 1.0 : -1.0;
+    march_pt pt[7];
+    for (int k = 0; k < 7; k++) pt[k] = (march_pt){0.0, 0.0, m->mp[k]};
+    march_pt *lin = &pt[0], *prev = &pt[1], *cur = &pt[2], *nw = &pt[3];
+    lin->r = 1.0 / A1;
+    for (int j = 0; j < nu; j++) lin->S[j] = m->b[j] / A1;
+    lin->S[nu] = 0.0;
+    if (A1 < 1e-6 * Ptop) {
+        /* a source too weak to move P_0 off P_top by more than 1e-6: the solution is the linear
+         * response to that order, and Newton from it finds it (the bordered march is singular
+         * as the source vanishes: lambda is then undetermined) */
+        for (int j = 0; j < n; j++) P[j] = Ptop + A1 * lin->S[j];
+        sj_model_status s0 = newton(m, x, 1.0, P, 40);
+        if (s0 == SJ_MODEL_OK && fabs(P[0] - Ptop) <= 2.0 * A1) return SJ_MODEL_OK;
+    }
+    /* first point: lambda about 1/2 or less (p within 25 % of P_top), smaller until lambda < 1 */
+    double u0 = log(fmin(0.5 * A1, (dir > 0.0 ? 0.25 : 0.01) * Ptop));
     sj_model_status st = SJ_MODEL_NEWTON_MAXIT;
-    for (int k = 0; k < 400; k++) {
-        double scale = lam_ok > 0.0 ? lam / lam_ok : 1.0;
-        for (int j = 0; j < n; j++) P[j] = Ptop + (ok[j] - Ptop) * scale;
-        st = newton(m, x, lam, P, 25);
-        if (st == SJ_MODEL_OK) {
-            if (lam >= 1.0) return SJ_MODEL_OK;
-            memcpy(ok, P, (size_t)n * sizeof *P);
-            lam_ok = lam;
-            r = fmin(r * r, 4.0); /* at most a factor 2 in layer size per step */
-            lam = fmin(1.0, lam * r);
+    for (int k = 0; k < 60; k++, u0 -= log(4.0)) {
+        st = march_solve(m, x, dir, u0, lin, NULL, 0.0, cur);
+        if (st == SJ_MODEL_OK && march_lam(cur) < 1.0) break;
+        st = (st == SJ_MODEL_OK) ? SJ_MODEL_NEWTON_MAXIT : st;
+    }
+    if (st != SJ_MODEL_OK) return st;
+    int have_prev = 0, lam_mode = 0;
+    double du = log(1.25), dl = log(1.5);
+    double umax = dir > 0.0 ? log(1e14 * Ptop) : log((1.0 - 1e-9) * Ptop);
+    for (int k = 0; k < 4000; k++) {
+        int lam_step = 0;
+        double lam_pred = NAN, lt = NAN;
+        if (lam_mode) {
+            /* a step in lambda, the predictor extrapolated in log lambda through prev and cur */
+            double lc = march_lam(cur);
+            lt = fmin(1.0, lc * exp(dl));
+            double t = log(lt / march_lam(prev)) / log(lc / march_lam(prev));
+            double up = prev->u + t * (cur->u - prev->u);
+            st = march_solve_lam(m, x, dir, lt, up, prev, cur, t, nw);
+            if (st == SJ_MODEL_OK && !march_ahead(cur, nw, up)) st = SJ_MODEL_NEWTON_MAXIT;
+            if (st != SJ_MODEL_OK) {
+                dl *= 0.5;
+                if (dl < 1e-12) return st;
+                continue;
+            }
+            lam_step = 1;
+            dl = fmin(2.0 * dl, log(4.0));
         } else {
-            r = sqrt(r);
-            if (r < 1.01) break;
-            lam = (lam_ok > 0.0) ? fmin(1.0, lam_ok * r) : lam / r;
+            double u = fmin(cur->u + du, umax);
+            if (!(u > cur->u)) return SJ_MODEL_NEWTON_MAXIT; /* at the end of the range */
+            double t = have_prev ? (u - prev->u) / (cur->u - prev->u) : 0.0;
+            double rp = have_prev ? prev->r + t * (cur->r - prev->r) : cur->r;
+            lam_pred = (rp > 0.0 ? rp : cur->r) * exp(u);
+            st = have_prev ? march_solve(m, x, dir, u, prev, cur, t, nw)
+                           : march_solve(m, x, dir, u, cur, NULL, 0.0, nw);
+            double lc = march_lam(cur), ll = have_prev ? log(lc / march_lam(prev)) : 0.0;
+            if (st != SJ_MODEL_OK && ll > 0.0) {
+                /* lambda(p) steep: the bordered Newton at fixed p fails; go on in lambda, the
+                 * first step no longer than the secant slope gives for du, nor than x 1.5 */
+                double sl = ll / (cur->u - prev->u);
+                lt = fmin(1.0, lc * exp(fmin(sl * du, log(1.5))));
+                double tl = log(lt / march_lam(prev)) / ll, up = prev->u + tl * (cur->u - prev->u);
+                if (march_solve_lam(m, x, dir, lt, up, prev, cur, tl, nw) == SJ_MODEL_OK &&
+                    march_ahead(cur, nw, up)) {
+                    st = SJ_MODEL_OK;
+                    lam_step = lam_mode = 1;
+                    dl = log(lt / lc);
+                }
+            }
+            if (st != SJ_MODEL_OK) {
+                du *= 0.5;
+                if (du < 1e-12) return st;
+                continue;
+            }
+        }
+        if (lam_step && lt == 1.0) { /* the crossing itself; m->src, m->st are of this P */
+            memcpy(P, m->Pw, (size_t)n * sizeof *P);
+            return SJ_MODEL_OK;
+        }
+        if (!lam_step && march_lam(nw) >= 1.0) return march_cross(m, x, dir, cur, nw, prev, P);
+        if (!lam_step && have_prev && march_lam(cur) >= march_lam(prev) &&
+            march_lam(nw) < march_lam(cur)) {
+            /* a maximum of lambda in (prev, nw), searched on copies: the march keeps its points */
+            march_pt *a = &pt[4], *b = &pt[5], *c = &pt[6], *lo = NULL, *hi = NULL;
+            march_copy(n, a, prev);
+            march_copy(n, b, cur);
+            march_copy(n, c, nw);
+            if (march_peak(m, x, dir, a, b, c, lin, &lo, &hi))
+                return march_cross(m, x, dir, lo, hi, (lin == lo || lin == hi) ? prev : lin, P);
+        }
+        march_swap(prev, cur);
+        march_swap(cur, nw);
+        have_prev = 1;
+        if (lam_mode) {
+            /* back to steps in u once lambda(u) is no longer steep (before a fold, say) */
+            double sl = log(march_lam(cur) / march_lam(prev)) / (cur->u - prev->u);
+            if (isfinite(sl) && sl > 0.0 && sl < 4.0) {
+                lam_mode = 0;
+                du = fmin(dl / sl, log(4.0));
+            }
+        } else {
+            /* step control on the secant predictor's lambda: long steps where lambda(u) is
+             * smooth, short ones where it bends (near a fold, or where it steepens) */
+            double err = fabs(log(march_lam(cur) / lam_pred));
+            du = (err > 0.2) ? 0.5 * du : (err > 0.05) ? du : fmin(2.0 * du, log(4.0));
         }
     }
-    if (!(lam_ok > 0.0) || ok[0] == Ptop) return st == SJ_MODEL_OK ? SJ_MODEL_NEWTON_MAXIT : st;
-    return march_p(m, x, P, ok[0], lam_ok);
+    return SJ_MODEL_NEWTON_MAXIT;
+}
+
+/* Solve the BVP (lambda = 1) into P. warm: first try Newton from the guess in P; otherwise (cold
+ * start, or the warm Newton failed) march_p. */
+static sj_model_status solve_bvp(sj_model *m, const stage_ctx *x, double *P, int warm)
+{
+    if (warm && newton(m, x, 1.0, P, 40) == SJ_MODEL_OK) return SJ_MODEL_OK;
+    m->continuations++;
+    return march_p(m, x, P);
 }
 
 /* The top node's own balance at P = P_ext (its s is not a BVP unknown). */
@@ -463,7 +689,7 @@ int sj_model_create(sj_model **out, const sj_model_setup *su, sj_status *st)
                        "%g, P_hat = %g))", phi, su->J_i, su->P_ext / su->P_rep);
     sj_model *m = calloc(1, sizeof *m);
     int n = su->n_nodes;
-    enum { NARR = 24 };
+    enum { NARR = 29 };
     double *blk = m ? malloc((size_t)NARR * (size_t)n * sizeof *blk) : NULL;
     if (!blk) {
         free(m);
@@ -473,10 +699,11 @@ int sj_model_create(sj_model **out, const sj_model_setup *su, sj_status *st)
     m->su.phi_init = phi;
     m->n = n;
     /* b and bz adjacent: the n x 2 right-hand side of the bordered solve (ldb = n) */
-    double **arr[NARR] = {&m->s,  &m->P,  &m->f,  &m->sg,  &m->Pg,   &m->fg,
-                          &m->s1, &m->P1, &m->f1, &m->c,   &m->dl,   &m->d,
-                          &m->du, &m->b,  &m->bz, &m->Pa,  &m->Pc,   &m->R,
-                          &m->Pt, &m->src, &m->dsrc, &m->st, &m->save, &m->save2};
+    double **arr[NARR] = {&m->s,     &m->P,     &m->f,     &m->sg,    &m->Pg,  &m->fg,
+                          &m->s1,    &m->P1,    &m->f1,    &m->c,     &m->dl,  &m->d,
+                          &m->du,    &m->b,     &m->bz,    &m->R,     &m->Pt,  &m->src,
+                          &m->dsrc,  &m->st,    &m->save2, &m->mp[0], &m->mp[1], &m->mp[2],
+                          &m->mp[3], &m->mp[4], &m->mp[5], &m->mp[6], &m->Pw};
     for (int k = 0; k < NARR; k++) *arr[k] = blk + (size_t)k * (size_t)n;
     m->M = phi * su->H;
     m->dm = m->M / (n - 1);

@@ -36,12 +36,14 @@
  * parabola P = P_ext + S (M² - m²)/2 at the nodes (tested). The BVP is solved by Newton on the
  * nodal pressures with a tridiagonal LAPACK solve (dgtsv), positivity damping and backtracking
  * on a pressure-scaled residual (covers P_ext to > 1e5 P_ext). Cold starts (the 0⁺ solve) and
- * failed warm starts use continuation from the flat profile in a source scale lambda: 0 -> 1,
- * which acts as the layer size (lambda ~ (M'/M)²); where size -> P_b is S-shaped (three
- * solutions; frictional transition with J_f just above J_i) the lambda march meets a fold and
- * the solve continues in the bottom pressure with lambda free (a bordered tridiagonal system,
- * Sherman–Morrison) to lambda = 1. The solution reached is the one connected to the small-layer
- * limit, up to the step size of the march inside the (narrow) S-shaped window.
+ * failed warm starts march the bottom pressure p = P_0 away from P_ext (up where the layer
+ * dilates) with the source scale lambda free (lambda ~ (M'/M)², the layer size; a bordered
+ * tridiagonal system, Sherman–Morrison), and take the first p where lambda reaches 1: the
+ * solution nearest P_ext, connected to the thin
+ * layer, so P_b(0⁺) never decreases with H. Where size -> P_b is S-shaped (three solutions;
+ * frictional transition with J_f just above J_i) lambda(p) has a maximum, the fold, which the
+ * march locates; where a constant-volume state exists lambda(p) grows without bound as p nears
+ * its pressure, and the march steps in lambda there (docs/physics.md §9 "Which solution at 0⁺").
  *
  * Transient: TR-BDF2 (gamma = 2 - sqrt 2; L-stable, second order) on the nodal s. Each stage is
  * s = c + h f(s, P) with h = (1 - 1/sqrt 2) dt; per node this is a quadratic in s for given P,

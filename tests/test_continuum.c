@@ -430,6 +430,112 @@ static void test_frictional_scaling(void **state)
     assert_true(slope > 1.85 && slope < 2.0);
 }
 
+/* Which 0⁺ solution (docs/physics.md §9 "Which solution at 0⁺"): the one whose bottom pressure
+ * is nearest P_ext, reached from the flat state, so P_b(0⁺) never decreases with H. The paper's
+ * flow rules at P̂ = 0.75, J_i = 1e-3 (layer from phi_st(J_i)): at J_f = 0.0015 a constant-volume
+ * state exists (P_cv = 1.333 P_rep) and P_b climbs to it from below; at J_f = 0.002 it does not,
+ * the lower solutions end at a fold between H/a = 100 and 141, and P_b jumps there to the
+ * shear-jammed branch. */
+static sj_model_setup jf_setup(double H, double J_f)
+{
+    sj_model_setup su = fig3_setup(H, nodes_for(H, 0.25), 0);
+    su.P_ext = 0.75;
+    su.J_f = J_f;
+    return su;
+}
+
+/* P(M) of P'' = -kappa (gdot/gamma0) (s - s^2 phi_st(J(P), P̂)) in the mass coordinate from
+ * P(0) = P0, P'(0) = 0 (classical RK4, nsteps steps; uniform s = 1/phi_i, P_rep = 1): the 0⁺
+ * problem written out here, independent of the solver. A trajectory that falls below P_ext / 10
+ * is stopped there (it can only go on falling). */
+typedef struct {
+    sj_flowrule fr;
+    double kap, g, s, sigma_v;
+} shoot_ode;
+
+static double shoot_rhs(const shoot_ode *o, double P)
+{
+    return -o->kap * o->g * (o->s - o->s * o->s * sj_flowrule_phi_st(&o->fr, o->sigma_v / P, P));
+}
+
+static double shoot(const shoot_ode *o, double P0, double M, int nsteps, double floor)
+{
+    double P = P0, Q = 0.0, h = M / nsteps;
+    for (int k = 0; k < nsteps && P > floor; k++) {
+        double k1p = Q, k1q = shoot_rhs(o, P);
+        double k2p = Q + 0.5 * h * k1q, k2q = shoot_rhs(o, P + 0.5 * h * k1p);
+        double k3p = Q + 0.5 * h * k2q, k3q = shoot_rhs(o, P + 0.5 * h * k2p);
+        double k4p = Q + h * k3q, k4q = shoot_rhs(o, P + h * k3p);
+        P += h / 6.0 * (k1p + 2.0 * k2p + 2.0 * k3p + k4p);
+        Q += h / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q);
+        if (!isfinite(P)) return INFINITY;
+    }
+    return P;
+}
+
+/* The first bottom pressure above P_ext whose trajectory ends at P_ext (scan by 1 %, then
+ * bisection). */
+static double first_shot(sj_model_setup su)
+{
+    shoot_ode o;
+    o.fr = su.fr;
+    double phi = sj_model_phi_start(&su), gdot = 6.0 * SJ_PI * su.J_f * su.P_ext;
+    o.kap = 1.0 / SJ_PI;
+    o.g = gdot / su.gamma0;
+    o.s = 1.0 / phi;
+    o.sigma_v = su.J_f * su.P_ext;
+    double M = phi * su.H, lo = su.P_ext * (1.0 + 1e-9), hi = NAN;
+    for (double p = lo * 1.01; p < 1e4 * su.P_ext; lo = p, p *= 1.01)
+        if (shoot(&o, p, M, 4000, 0.1 * su.P_ext) > su.P_ext) {
+            hi = p;
+            break;
+        }
+    assert_true(isfinite(hi));
+    for (int it = 0; it < 100 && hi - lo > 1e-13 * hi; it++) {
+        double mid = 0.5 * (lo + hi);
+        if (shoot(&o, mid, M, 4000, 0.1 * su.P_ext) > su.P_ext) hi = mid;
+        else lo = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
+static void test_first_solution(void **state)
+{
+    (void)state;
+    /* J_f = 0.0015: up to the constant-volume pressure, never past it */
+    sj_model_setup su = jf_setup(25.0, 0.0015);
+    double phi = sj_model_phi_start(&su);
+    double Pcv = sj_model_P_constant_volume(&su.fr, phi, su.J_f * su.P_ext, 1.0, su.P_ext);
+    double prev = su.P_ext;
+    for (double H = 25.0; H < 1601.0; H *= sqrt(2.0)) {
+        double p = pb0(jf_setup(H, 0.0015));
+        print_message("J_f 0.0015 H %7.1f: P_b %.6f (P_cv %.6f)\n", H, p, Pcv);
+        assert_true(p >= prev && p < Pcv);
+        prev = p;
+    }
+    assert_true(prev > 0.999 * Pcv);
+    /* J_f = 0.002: the fold, and on either side the first solution of the shooting */
+    double H_lo = NAN, p_lo = NAN, H_hi = NAN, p_hi = NAN;
+    prev = su.P_ext;
+    for (double H = 50.0; H < 401.0; H *= 1.1) {
+        double p = pb0(jf_setup(H, 0.002));
+        assert_true(p >= prev);
+        if (p > 3.0 * prev && !isfinite(H_hi)) {
+            H_lo = H / 1.1;
+            p_lo = prev;
+            H_hi = H;
+            p_hi = p;
+        }
+        prev = p;
+    }
+    assert_true(isfinite(H_hi) && H_lo > 90.0 && H_hi < 150.0);
+    double s_lo = first_shot(jf_setup(H_lo, 0.002)), s_hi = first_shot(jf_setup(H_hi, 0.002));
+    print_message("J_f 0.002: fold between H %.1f (P_b %.6f, shooting %.6f) and %.1f (%.6f, %.6f)\n",
+                  H_lo, p_lo, s_lo, H_hi, p_hi, s_hi);
+    assert_float_equal(p_lo, s_lo, 1e-5 * s_lo);
+    assert_float_equal(p_hi, s_hi, 1e-5 * s_hi);
+}
+
 /* ---- transient -------------------------------------------------------------------------- */
 
 /* The wall integrated from the Darcy flux at the top equals the gap implied by the nodal phi:
@@ -871,6 +977,7 @@ int main(void)
         cmocka_unit_test(test_frictionless_large_H),
         cmocka_unit_test(test_small_H),
         cmocka_unit_test(test_frictional_scaling),
+        cmocka_unit_test(test_first_solution),
         cmocka_unit_test(test_transient_mass),
         cmocka_unit_test(test_transient_relaxes),
         cmocka_unit_test(test_transient_rtol),

@@ -36,6 +36,24 @@ static void test_model_files_layout(void **state)
                             "/usr/bin/python3 tools/check_h5.py build/testout/tools/sw.h5 >/dev/null"), 0);
 }
 
+/* tools/model_scan.py: the paper's rules at P̂ = 0.75 through the constant-volume case (J_f =
+ * 0.0015) and the fold (0.002) pass (P_b(0⁺) monotone in H, every solve done: docs/physics.md
+ * §9 "Which solution at 0⁺"); bad input is exit 2 with one line naming the option */
+static void test_model_scan(void **state)
+{
+    (void)state;
+    assert_int_equal(system("mkdir -p build/testout/tools && /usr/bin/python3 tools/model_scan.py "
+                            "--P-hat 0.75 --phi flow --J-f 0.0015,0.002 --H 25:1600:13 > "
+                            "build/testout/tools/scan.log 2>&1 && grep -q '^model_scan.py: 2 sweeps "
+                            "of 13 H (25 to 1600), 0 failed$' build/testout/tools/scan.log"),
+                     0);
+    assert_int_equal(system("/usr/bin/python3 tools/model_scan.py --H 10:5:3 2> "
+                            "build/testout/tools/scan.err; test $? = 2 && test $(wc -l < "
+                            "build/testout/tools/scan.err) = 1 && grep -q -- '--H 10:5:3' "
+                            "build/testout/tools/scan.err"),
+                     0);
+}
+
 /* gamma0 calibration (tools/calibrate_gamma0.py --selftest): a synthetic walls transient whose top
  * wall follows the model at gamma0 = 0.3 plus 0.5 % noise; the shape fit and the early value fit
  * must return 0.3 to 3 % inside an interval that brackets it */
@@ -380,6 +398,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {cmocka_unit_test(test_tools_smoke),
                                        cmocka_unit_test(test_model_files_layout),
+                                       cmocka_unit_test(test_model_scan),
                                        cmocka_unit_test(test_calibrate_gamma0),
                                        cmocka_unit_test(test_plot_steady_bootstrap),
                                        cmocka_unit_test(test_pb_early_estimator),
