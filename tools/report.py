@@ -130,7 +130,7 @@ def flowrule_section(args, d, steady):
                   " a directory's own fit once its whole SM1 grid is finished and both branches"
                   " are fitted)." % args.flowrules, ""]
     if made_here:
-        lines += flowrule_residuals(steady, v)
+        lines += flowrule_residuals(steady, v) + transition_residuals(steady, v)
     return lines
 
 
@@ -150,7 +150,8 @@ def read_steady_table(path):
             elif head and line.strip() and not line.startswith("#") and "=" not in line:
                 c = dict(zip(head, line.split()))
                 rows.append(dict(branch=c["branch"], J=float(c["J"]), phi=float(c["phi"]),
-                                 mu=float(c["mu"]), P_hat=float(c["P_hat"])))
+                                 mu=float(c["mu"]), P_hat=float(c["P_hat"]),
+                                 ff=float(c.get("frictional_fraction", "nan"))))
     return rows, jmax, path
 
 
@@ -184,6 +185,35 @@ def flowrule_residuals(steady, v):
              " law − runs:" % path, ""]
             + table(["branch", "J", "runs", "φ_bulk runs", "φ law", "law − runs", "μ runs",
                      "μ law", "law − runs", "in the fit"], out) + [""])
+
+
+def transition_residuals(steady, v):
+    """The runs between the branches (plot_steady.py's "intermediate": the P_hat scan across the
+    frictional transition at fixed J) against the model's Wyart-Cates mixture at f = exp(-A/P_hat),
+    per (J, P_hat), with the measured fraction of frictional contacts beside f. Where the law lies
+    below the runs' phi, the model's constant-volume limit J_max(phi) of Fig 3c is too low
+    (docs/physics.md §9 "Fig 3c below the onset")."""
+    runs, _, path = steady
+    keys = [k for _, kphi, _ in PS.BRANCH_KEYS for k in kphi]
+    g = [r for r in runs if r["branch"] == "intermediate"]
+    if not g or not all(k in v for k in keys + ["A"]):
+        return []
+    p0, p1 = tuple(v[q][0] for q in keys[:3]), tuple(v[q][0] for q in keys[3:6])
+    out = []
+    for J, ph in sorted({(r["J"], r["P_hat"]) for r in g}):
+        c = [r for r in g if r["J"] == J and r["P_hat"] == ph]
+        phi = np.mean([r["phi"] for r in c])
+        f = float(np.exp(-v["A"][0] / ph))
+        law = float(PS.law_mixed(J, f, p0, p1, +1))
+        out.append([fmt(J), fmt(ph), "%d" % len(c), "%.4f" % phi, "%.4f" % law,
+                    "%+.4f" % (round(law - phi, 4) + 0.0),
+                    "%.3f" % np.mean([r["ff"] for r in c]), "%.3f" % f])
+    return (["Across the frictional transition (`%s`, the runs between the branches): φ_bulk"
+             " against the model's mixture at f = exp(−A/P̂), and the runs' fraction of"
+             " frictional contacts beside f. A law below the runs makes the model's constant-volume"
+             " limit J_max(φ) (Fig 3c) too low:" % path, ""]
+            + table(["J", "P̂", "runs", "φ_bulk runs", "φ law", "law − runs",
+                     "frictional fraction runs", "f"], out) + [""])
 
 
 def gamma0_section(d, sweep):
@@ -296,6 +326,15 @@ class ModelAtPhi:
             return model_at(sw, "frictional", h)
         return float(np.exp(np.interp(np.log(jf), np.log(sw["J_f"]),
                                       np.log(sw["frictional"]["Pb"][0] / sw["P_rep"]))))
+
+    def constant_volume(self, h, phi, jf):
+        """The constant-volume P/P_rep at J_f = jf of the flow rules held at phi (kind J_f; inf:
+        no flowing state there, const_volume), from the same run as __call__."""
+        if self.kind == "H" or not np.isfinite(self(h, phi, jf)):
+            return np.nan
+        sw = self.cache[(round(h, 6), round(phi, 5))]
+        cv = sw["frictional"]["Pcv"]
+        return const_volume(sw["J_f"], None if cv is None else cv / sw["P_rep"], jf)
 
 
 def read_bootstrap(path, n):
@@ -972,19 +1011,23 @@ def fig3c_section(dems, sweep, at_phi=None, at_law=None):
         ps = [r["prep"] for r in g["runs"] if r.get("prep") is not None]
         phi = float(np.mean([q["phi"] for q in ps])) if ps else np.nan
         mp = at_phi(h, phi, jf) if at_phi is not None and iH else np.nan
+        cp = at_phi.constant_volume(h, phi, jf) if at_phi is not None and iH else np.nan
         ml = at_law(h, phi, jf) if at_law is not None and iH else np.nan
         rows.append([fmt(h), fmt(jf), mean_cell(g),
                      kn_cell(g["runs"]),
                      "%.4f" % phi if np.isfinite(phi) else "—", fmt(m), pct(rel(m, g["mean"])),
                      fmt(mp), pct(rel(mp, g["mean"]))] +
                     (["%s (%s)" % (fmt(ml), pct(rel(ml, g["mean"])))] if at_law is not None
-                     else []) + ["jammed" if c == np.inf else fmt(c)])
+                     else []) + ["jammed" if c == np.inf else fmt(c),
+                                 "jammed" if cp == np.inf else fmt(cp)])
     lines.append("P̂ = %s, J_i = %s; the model at the DEM's nominal H (— where the sweep has no "
                  "such H): from the flow rule's φ at J_i (the sweep) and from the DEM's φ_bulk at"
                  " the step (the mean over the last window of the preparation the run started"
                  " from); k_n: the springs of the step;"
-                 " constant volume: the sweep's flow rules held at their φ at J_i (jammed: no"
-                 " flowing state there).%s"
+                 " constant volume: the sweep's flow rules held at their φ at J_i, and at the"
+                 " DEM's φ_bulk (jammed: no flowing state there; below J_max(φ), the largest J_f"
+                 " with one, a thick layer's P_b(0⁺) tends to it, docs/physics.md §9 \"Which"
+                 " solution at 0⁺\").%s"
                  % (fmt(sweep["attrs"].get("P_hat")), fmt(sweep["attrs"].get("J_i")),
                     " Law: the model from the DEM's φ_bulk on the γ0(J) law and drag measured in"
                     " the DEM layers (section \"γ0 and the drag inside the DEM layers\"), at 0⁺."
@@ -1006,7 +1049,8 @@ def fig3c_section(dems, sweep, at_phi=None, at_law=None):
     lines.append("")
     lines += table(["H/a", "J_f", "DEM", "k_n", "DEM φ_bulk", "model (flow rule)", "difference",
                     "model (DEM φ)", "difference"] + (["law (DEM φ)"] if at_law is not None
-                                                      else []) + ["constant volume"], rows) + [""]
+                                                      else []) +
+                    ["constant volume (flow rule)", "constant volume (DEM φ)"], rows) + [""]
     lines += at_end_lines([r for g in groups.values() for r in g["runs"]])
     if pr:
         lines.append("The shared preparations (their last window):")
