@@ -273,21 +273,25 @@ typedef struct {
     double kap, gdot, src, sigma_v, J_ref, alpha, gamma0, gmin;
 } law_ode;
 
-static double law_rhs(const law_ode *o, double P)
+static double law_rhs(const void *ctx, double P)
 {
+    const law_ode *o = ctx;
     double q = pow(o->sigma_v / (P * o->J_ref), o->alpha);
     return -o->kap * o->gdot / (o->gmin + (o->gamma0 - o->gmin) * q) * o->src;
 }
 
-/* P(M) of the ODE from P(0) = P0, P'(0) = 0 (classical RK4, nsteps steps). */
-static double law_shoot(const law_ode *o, double P0, double M, int nsteps)
+/* P(M) of P'' = rhs(ctx, P) from P(0) = P0, P'(0) = 0 (classical RK4, nsteps steps): the
+ * independent shooting of the tests below. The march stops early, returning the P reached, once
+ * P <= floor (-INFINITY: never) or P is no longer finite. */
+static double rk4_shoot(double (*rhs)(const void *, double), const void *ctx, double P0, double M,
+                        int nsteps, double floor)
 {
     double P = P0, Q = 0.0, h = M / nsteps;
-    for (int k = 0; k < nsteps; k++) {
-        double k1p = Q, k1q = law_rhs(o, P);
-        double k2p = Q + 0.5 * h * k1q, k2q = law_rhs(o, P + 0.5 * h * k1p);
-        double k3p = Q + 0.5 * h * k2q, k3q = law_rhs(o, P + 0.5 * h * k2p);
-        double k4p = Q + h * k3q, k4q = law_rhs(o, P + h * k3p);
+    for (int k = 0; k < nsteps && P > floor && isfinite(P); k++) {
+        double k1p = Q, k1q = rhs(ctx, P);
+        double k2p = Q + 0.5 * h * k1q, k2q = rhs(ctx, P + 0.5 * h * k1p);
+        double k3p = Q + 0.5 * h * k2q, k3q = rhs(ctx, P + 0.5 * h * k2p);
+        double k4p = Q + h * k3q, k4q = rhs(ctx, P + h * k3p);
         P += h / 6.0 * (k1p + 2.0 * k2p + 2.0 * k3p + k4p);
         Q += h / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q);
     }
@@ -317,7 +321,7 @@ static void test_gamma0_J_floor_shooting(void **state)
     double M = 0.82 * 50.0, lo = 0.2, hi = 1e4;
     for (int it = 0; it < 200 && hi - lo > 1e-13 * hi; it++) {
         double mid = 0.5 * (lo + hi);
-        if (law_shoot(&o, mid, M, 20000) > 0.2) hi = mid;
+        if (rk4_shoot(law_rhs, &o, mid, M, 20000, -INFINITY) > 0.2) hi = mid;
         else lo = mid;
     }
     double ref = 0.5 * (lo + hi);
@@ -444,33 +448,25 @@ static sj_model_setup jf_setup(double H, double J_f)
     return su;
 }
 
-/* P(M) of P'' = -kappa (gdot/gamma0) (s - s^2 phi_st(J(P), P̂)) in the mass coordinate from
- * P(0) = P0, P'(0) = 0 (classical RK4, nsteps steps; uniform s = 1/phi_i, P_rep = 1): the 0⁺
- * problem written out here, independent of the solver. A trajectory that falls below P_ext / 10
- * is stopped there (it can only go on falling). */
+/* P'' = -kappa (gdot/gamma0) (s - s^2 phi_st(J(P), P̂)) in the mass coordinate (uniform
+ * s = 1/phi_i, P_rep = 1): the 0⁺ problem written out here, independent of the solver. */
 typedef struct {
     sj_flowrule fr;
     double kap, g, s, sigma_v;
 } shoot_ode;
 
-static double shoot_rhs(const shoot_ode *o, double P)
+static double shoot_rhs(const void *ctx, double P)
 {
+    const shoot_ode *o = ctx;
     return -o->kap * o->g * (o->s - o->s * o->s * sj_flowrule_phi_st(&o->fr, o->sigma_v / P, P));
 }
 
-static double shoot(const shoot_ode *o, double P0, double M, int nsteps, double floor)
+/* P(M) from P(0) = P0 (rk4_shoot, 4000 steps): a trajectory that falls below P_ext / 10 is
+ * stopped there (it can only go on falling); one that blows up counts as +infinity. */
+static double shoot(const shoot_ode *o, double P0, double M, double P_ext)
 {
-    double P = P0, Q = 0.0, h = M / nsteps;
-    for (int k = 0; k < nsteps && P > floor; k++) {
-        double k1p = Q, k1q = shoot_rhs(o, P);
-        double k2p = Q + 0.5 * h * k1q, k2q = shoot_rhs(o, P + 0.5 * h * k1p);
-        double k3p = Q + 0.5 * h * k2q, k3q = shoot_rhs(o, P + 0.5 * h * k2p);
-        double k4p = Q + h * k3q, k4q = shoot_rhs(o, P + h * k3p);
-        P += h / 6.0 * (k1p + 2.0 * k2p + 2.0 * k3p + k4p);
-        Q += h / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q);
-        if (!isfinite(P)) return INFINITY;
-    }
-    return P;
+    double P = rk4_shoot(shoot_rhs, o, P0, M, 4000, 0.1 * P_ext);
+    return isfinite(P) ? P : INFINITY;
 }
 
 /* The first bottom pressure above P_ext whose trajectory ends at P_ext (scan by 1 %, then
@@ -486,14 +482,14 @@ static double first_shot(sj_model_setup su)
     o.sigma_v = su.J_f * su.P_ext;
     double M = phi * su.H, lo = su.P_ext * (1.0 + 1e-9), hi = NAN;
     for (double p = lo * 1.01; p < 1e4 * su.P_ext; lo = p, p *= 1.01)
-        if (shoot(&o, p, M, 4000, 0.1 * su.P_ext) > su.P_ext) {
+        if (shoot(&o, p, M, su.P_ext) > su.P_ext) {
             hi = p;
             break;
         }
     assert_true(isfinite(hi));
     for (int it = 0; it < 100 && hi - lo > 1e-13 * hi; it++) {
         double mid = 0.5 * (lo + hi);
-        if (shoot(&o, mid, M, 4000, 0.1 * su.P_ext) > su.P_ext) hi = mid;
+        if (shoot(&o, mid, M, su.P_ext) > su.P_ext) hi = mid;
         else lo = mid;
     }
     return 0.5 * (lo + hi);
