@@ -353,6 +353,18 @@ static int march_ahead(const march_pt *cur, const march_pt *nw, double up)
     return nw->u >= cur->u - slack && nw->u - cur->u <= 4.0 * fmax(up - cur->u, 0.0) + 1e-6;
 }
 
+/* A step of the march in lambda, to lt, from cur with the predictor extrapolated in log lambda
+ * through prev and cur (lambda(prev) < lambda(cur)), into nw: OK only if march_ahead holds. */
+static sj_model_status march_step_lam(sj_model *m, const stage_ctx *x, double dir, double lt,
+                                      const march_pt *prev, const march_pt *cur, march_pt *nw)
+{
+    double lp = march_lam(prev), t = log(lt / lp) / log(march_lam(cur) / lp);
+    double up = prev->u + t * (cur->u - prev->u);
+    sj_model_status st = march_solve_lam(m, x, dir, lt, up, prev, cur, t, nw);
+    if (st != SJ_MODEL_OK) return st;
+    return march_ahead(cur, nw, up) ? SJ_MODEL_OK : SJ_MODEL_NEWTON_MAXIT;
+}
+
 /* The fixed-lambda solution at lam (ll <= lam <= lh, the bracket's lambdas) into w, from the
  * bracket's profiles interpolated linearly in lambda; OK only if its u falls inside the bracket
  * (slack 1e-9). */
@@ -509,13 +521,8 @@ static sj_model_status march_p(sj_model *m, const stage_ctx *x, double *P)
         int lam_step = 0;
         double lam_pred = NAN, lt = NAN;
         if (lam_mode) {
-            /* a step in lambda, the predictor extrapolated in log lambda through prev and cur */
-            double lc = march_lam(cur);
-            lt = fmin(1.0, lc * exp(dl));
-            double t = log(lt / march_lam(prev)) / log(lc / march_lam(prev));
-            double up = prev->u + t * (cur->u - prev->u);
-            st = march_solve_lam(m, x, dir, lt, up, prev, cur, t, nw);
-            if (st == SJ_MODEL_OK && !march_ahead(cur, nw, up)) st = SJ_MODEL_NEWTON_MAXIT;
+            lt = fmin(1.0, march_lam(cur) * exp(dl));
+            st = march_step_lam(m, x, dir, lt, prev, cur, nw);
             if (st != SJ_MODEL_OK) {
                 dl *= 0.5;
                 if (dl < 1e-12) return st;
@@ -537,9 +544,7 @@ static sj_model_status march_p(sj_model *m, const stage_ctx *x, double *P)
                  * first step no longer than the secant slope gives for du, nor than x 1.5 */
                 double sl = ll / (cur->u - prev->u);
                 lt = fmin(1.0, lc * exp(fmin(sl * du, log(1.5))));
-                double tl = log(lt / march_lam(prev)) / ll, up = prev->u + tl * (cur->u - prev->u);
-                if (march_solve_lam(m, x, dir, lt, up, prev, cur, tl, nw) == SJ_MODEL_OK &&
-                    march_ahead(cur, nw, up)) {
+                if (march_step_lam(m, x, dir, lt, prev, cur, nw) == SJ_MODEL_OK) {
                     st = SJ_MODEL_OK;
                     lam_step = lam_mode = 1;
                     dl = log(lt / lc);
