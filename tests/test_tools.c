@@ -335,6 +335,8 @@ static void test_tier_order(void **state)
              "test $(cat %s/tiers/4.prep.txt %s/tiers/4.txt | grep -c '_H1600\\|/H1600') = "
              "$(grep -c 'H=1600 ' %s/t.sorted) && "
              "head -n 1 %s/tiers/3.txt | grep -q '/fig2_dem ' && "
+             /* the constant-volume boxes (no H in their names) with tier 1's steps */
+             "test $(grep -c ' %s/cv/' %s/tiers/1.txt) = $(sh tools/cv_jobs.sh | grep -vc '^#') && "
              "! grep -q 'H=400 ' %s/tiers/1.prep.txt %s/tiers/1.txt && "
              /* mu_p = 0: a step of its own up to H/a = 800, above it its preparation's step;
               * the job lines' threshold (tools/layer.sh) is the report's (h5schema) */
@@ -348,7 +350,8 @@ static void test_tier_order(void **state)
              /* the soft step: 0.6 but for the frictional preparations above H/a = 800 */
              "test $(grep -c ' %s/fig3a_prep/H800_s[1-4] .*strain_end=0.6 ' %s/jobs_prep.txt) = 4 && "
              "test $(grep -c ' %s/fig3a_prep/H1600_s[1-3] .*strain_end=0.001 ' %s/jobs_prep.txt) = 3",
-             D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D);
+             D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D,
+             D, D);
     assert_int_equal(system(cmd), 0);
     /* the restacked check: H/a = 400 from the fresh 200 preparations, in tier 2 after them;
      * every figure series is prepared fresh (no other line restacks) */

@@ -84,9 +84,13 @@ if [ "$MODE" = paper ]; then
   # the contact-stiffness ladder (report "Contact stiffness") from those preparations
   PREP3A=$OUT/fig3a_prep PREPCAL=$OUT/cal_prep OUT=$OUT/kn BIN=$BIN sh tools/kn_jobs.sh \
       | grep -v '^#' >> "$LIST"
+  # Fig 3c's constant-volume limit in the DEM (report section of that name): Lees-Edwards boxes
+  # at the Fig 3c layers' phi, sheared at the steps' rates (32 runs, N = 1000 and 4000)
+  OUT=$OUT/cv BIN=$BIN sh tools/cv_jobs.sh | grep -v '^#' >> "$LIST"
   C3="HS=\"25 100 400\""
   mkdir -p "$OUT/sm1" "$OUT/cal" "$OUT/cal_prep" "$OUT/fig3a" "$OUT/fig3a_prep" "$OUT/fig3a_ji" \
-      "$OUT/fig3a_ji_prep" "$OUT/fig3a_stack" "$OUT/fig3a_stack_prep" "$OUT/fig3c" "$OUT/kn"
+      "$OUT/fig3a_ji_prep" "$OUT/fig3a_stack" "$OUT/fig3a_stack_prep" "$OUT/fig3c" "$OUT/kn" \
+      "$OUT/cv"
 else
   # reduced: smaller systems and a preparation of at most one strain unit
   # (thin layers do not always pack at the paper configs' phi = 0.81: fill at 0.80)

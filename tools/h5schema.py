@@ -1114,7 +1114,9 @@ def smoke(outdir):
     0.2 % noise): |phi_J error| < 0.003, |k error| < 0.03, |beta error| < 0.03, |A - 4.5| < 0.1;
     with the binary built, fig3.py and report.py on synthetic Fig 3a transients, the report with
     a fit of its own directory (its residual table, the model's band from the fit's bootstrap
-    resamples, the starting phi). Returns 0 when everything passes, 1 otherwise."""
+    resamples, the starting phi) and the constant-volume check on synthetic Lees-Edwards boxes
+    beside a Fig 3c sweep (the boxes' J_max bracket holds the model's). Returns 0 when
+    everything passes, 1 otherwise."""
     import os
     import re
     import subprocess
@@ -1250,6 +1252,24 @@ def smoke(outdir):
             # gamma0 and the drag inside the layers (report "γ0 and the drag inside the DEM
             # layers"); the synthetic profiles give no law, so no --write-law
             run([tool("gamma0_local.py")] + dems + [os.path.join(fdir, "g0local")])
+            # Fig 3c's constant-volume limit in the DEM (report section of that name): a Fig 3c
+            # sweep (paper's rules, J_max ~ 0.0035 at phi = 0.8176) and Lees-Edwards boxes at
+            # that phi whose pressure is the same rules' constant-volume P (1e3 P_rep where
+            # none): they flow at J_f = 0.002 and 0.003 and jam at 0.005
+            r = subprocess.run([binary, "model", os.path.join(os.path.dirname(here), "configs",
+                                                              "model_fig3c.ini"),
+                                "--sweep", "Jf", "--set", "sweep_H_J_f=25",
+                                "--set", "sweep_J_f=0.001,0.003,0.01",
+                                "--set", "output=" + os.path.join(fdir, "model_fig3c.h5")],
+                               capture_output=True, text=True)
+            if r.returncode != 0:
+                fails.append("model Jf sweep: " + r.stderr[-300:])
+            os.makedirs(os.path.join(fdir, "cv"), exist_ok=True)
+            for k, jf in enumerate((0.002, 0.003, 0.005)):
+                make_synthetic(os.path.join(fdir, "cv", "phi0.8176_J%g_s1.h5" % jf), "le_steady",
+                               seed=700 + k, phi=0.8176, rate=0.75 * jf, n_particles=1000,
+                               strain_end=1.5, out_dgamma=0.05, steady_from=0.5,
+                               particles=False)
             run([tool("report.py"), fdir, "--bin", binary, "--band", "5"])
             try:
                 rep = open(os.path.join(fdir, "report.md")).read()
@@ -1285,6 +1305,13 @@ def smoke(outdir):
                             r"^\| 30 \| %s ± %s \(2\) \| 0\.8[0-9]{3} \| 0\.[0-9]{3} \|"
                             r" 0\.[0-9]{3}–0\.[0-9]{3} \|" % (num, num),
                             r"^## Contact stiffness\n\nNo stiffness ladder",
+                            # the boxes flow below the rules' J_max and jam above it
+                            r"^\| 1000 \| 0\.8176 \| 0\.003 \| 1 \| none \| — \| [0-9.]+ \|"
+                            r" 0\.[0-9]{3} \| [0-9.e-]+ \| [+-]0\.00[0-9]{2} \| [0-9.]+ \|$",
+                            r"^\| 1000 \| 0\.8176 \| 0\.005 \| 1 \| 1 of 1 \| 0\.[0-9]{2} \|"
+                            r" [0-9.e+]+ \| 0\.[0-9]{3} \| — \| — \| none \(jammed\) \|$",
+                            r"^\| 1000 \| 0\.8176 \| 0\.003 – 0\.005 \| 0\.00[34][0-9]* \|"
+                            r" 0\.[6-9][0-9] – 1\.[0-9]{2} \|$",
                             r"^\*\*Drag\.\*\* The DEM layers obey Darcy's law with R = [0-9.]+ a:"
                             r" the median over 6 frictional runs",
                             r"^\| H/a \| γ0, γ 0\.0056–0\.032 \| γ0, γ 0\.032–0\.1 \| J \|",

@@ -35,6 +35,9 @@ Reads only what is in DIR (a missing part is reported as not run) and writes DIR
   - Fig 3c: DEM P_b(0+)/P_rep per (H, J_f) beside the model (DIR/model_fig3c.h5), the model
     started at the DEM's phi_bulk at the step (and the same on the gamma0(J) law and drag of
     DIR/g0local_law.ini when present), and the constant-volume value;
+  - Fig 3c's constant-volume limit in the DEM (the paper tier's DIR/cv, tools/cv_jobs.sh):
+    Lees-Edwards boxes at fixed phi sheared at the Fig 3c steps' rates, flowing or jammed, beside
+    the model's constant-volume state at that phi and rate, and J_max(phi) of both;
   - Fig 2 / gamma0 transients (DIR/fig2*.h5, DIR/cal/*.h5): top-wall dilation
     (H(gamma) - H(0)) / H(0) at gamma = 0.1 and 1, DEM against a model transient at the same H(0),
     P_hat, J_i, J_f with the sweeps' gamma0 and flow rules;
@@ -187,6 +190,18 @@ def flowrule_residuals(steady, v):
                      "μ law", "law − runs", "in the fit"], out) + [""])
 
 
+def mixture_law(v):
+    """The model's steady phi law phi_st(J, P_hat) (Wyart-Cates mixture at f = exp(-A/P_hat),
+    PS.law_mixed) of the fitted values v (S.read_ini of a flow-rule file), or None when v lacks a
+    branch's phi keys or A."""
+    keys = [k for _, kphi, _ in PS.BRANCH_KEYS for k in kphi]
+    if not all(k in v for k in keys + ["A"]):
+        return None
+    p0, p1 = tuple(v[q][0] for q in keys[:3]), tuple(v[q][0] for q in keys[3:6])
+    A = v["A"][0]
+    return lambda J, P_hat: float(PS.law_mixed(J, float(np.exp(-A / P_hat)), p0, p1, +1))
+
+
 def transition_residuals(steady, v):
     """The runs between the branches (plot_steady.py's "intermediate": the P_hat scan across the
     frictional transition at fixed J) against the model's Wyart-Cates mixture at f = exp(-A/P_hat),
@@ -194,17 +209,16 @@ def transition_residuals(steady, v):
     below the runs' phi, the model's constant-volume limit J_max(phi) of Fig 3c is too low
     (docs/physics.md §9 "Fig 3c below the onset")."""
     runs, _, path = steady
-    keys = [k for _, kphi, _ in PS.BRANCH_KEYS for k in kphi]
     g = [r for r in runs if r["branch"] == "intermediate"]
-    if not g or not all(k in v for k in keys + ["A"]):
+    phi_st = mixture_law(v)
+    if not g or phi_st is None:
         return []
-    p0, p1 = tuple(v[q][0] for q in keys[:3]), tuple(v[q][0] for q in keys[3:6])
     out = []
     for J, ph in sorted({(r["J"], r["P_hat"]) for r in g}):
         c = [r for r in g if r["J"] == J and r["P_hat"] == ph]
         phi = np.mean([r["phi"] for r in c])
         f = float(np.exp(-v["A"][0] / ph))
-        law = float(PS.law_mixed(J, f, p0, p1, +1))
+        law = phi_st(J, ph)
         out.append([fmt(J), fmt(ph), "%d" % len(c), "%.4f" % phi, "%.4f" % law,
                     "%+.4f" % (round(law - phi, 4) + 0.0),
                     "%.3f" % np.mean([r["ff"] for r in c]), "%.3f" % f])
@@ -1253,6 +1267,135 @@ def times_section(d):
     return lines
 
 
+#: a Lees-Edwards box of the constant-volume check counts as jammed once its P/P_rep passes this
+#: (after the packing's start-up, strain > CV_START): flowing boxes stay within a few P_rep (the
+#: model's flowing P_cv at the Fig 3c rates is at most ~2), jammed ones climb to ~10^2-10^3 on
+#: the springs of configs/cv_fig3c.ini
+CV_JAM = 50.0
+CV_START = 0.05
+
+
+def read_cv_runs(d, P_hat):
+    """The finished Lees-Edwards runs of the constant-volume check (DIR/cv/*.h5, tools/cv_jobs.sh):
+    dicts of phi, N, seed, J_f (the Fig 3c step whose rate the box runs at: rate / (P_hat f_rep)),
+    the steady means P (P/P_rep), ff, mu, J (eta0 gdot a / P of the steady P), and jam: the first
+    strain past CV_START with P/P_rep > CV_JAM (None: the box flowed to its end strain)."""
+    out = []
+    for path in sorted(glob.glob(os.path.join(d, "cv", "*.h5"))):
+        try:
+            if S.run_status(path) != "complete":
+                continue
+            with S.Run(path) as r:
+                st = r.f["observables/steady"].attrs
+                g, P = r.series("strain"), r.series("P_mean")
+                rate = float(r.params["rate"])
+                Pr = r.P_rep
+                g, P = np.asarray(g.value, float).ravel(), np.asarray(P.value, float).ravel() / Pr
+                hit = np.nonzero((g > CV_START) & (P > CV_JAM))[0]
+                out.append(dict(path=path, phi=float(r.params["phi"]),
+                                N=int(r.params["n_particles"]), seed=int(r.params["seed"]),
+                                J_f=rate / (P_hat * r.f_rep), P=float(st["P_mean"]) / Pr,
+                                ff=float(st["frictional_fraction"]), mu=float(st["mu"]),
+                                J=S.J_from_gdot(rate, float(st["P_mean"])),
+                                jam=float(g[hit[0]]) if len(hit) else None, end=float(g[-1])))
+        except (OSError, KeyError, ValueError) as e:
+            print("report.py: %s: %s" % (path, e), file=sys.stderr)
+    return out
+
+
+def model_cv(at_phi, phi, jfs):
+    """The model's constant-volume P/P_rep at phi for each J_f of jfs (inf: no flowing state;
+    at_phi's flow rules, one run of `shearjam model --sweep Jf` at H/a = 25: P_cv does not
+    depend on H), or None when the model cannot run."""
+    if at_phi is None or not at_phi.ok:
+        return None
+    sw = at_phi.run(["--sweep", "Jf", "--set", "sweep_H_J_f=25", "--set", "phi_init=%.6f" % phi,
+                     "--set", "sweep_J_f=" + ",".join("%.6g" % j for j in jfs)])
+    if sw is None or sw["frictional"]["Pcv"] is None:
+        return None
+    cv = np.asarray(sw["frictional"]["Pcv"], float).ravel() / sw["P_rep"]
+    return np.where(np.isfinite(cv) & (cv > 0), cv, np.inf)
+
+
+def model_jmax(at_phi, phi, lo=1e-4, hi=1.0):
+    """The model's J_max(phi), the largest J_f with a constant-volume state (the state exists
+    below it and not above: a larger rate lowers phi_st at every P): bisection in log J_f between
+    lo and hi to 0.1 %; nan when the model cannot run or J_max is outside [lo, hi]."""
+    def flows(jf):
+        cv = model_cv(at_phi, phi, [jf])
+        return cv is not None and bool(np.isfinite(cv[0]))
+    if not flows(lo) or flows(hi):
+        return np.nan
+    return S.bisect_log(flows, lo, hi, iters=14)
+
+
+def cv_section(d, sweep, at_phi):
+    """Fig 3c's constant-volume limit tested in the DEM: the Lees-Edwards boxes of tools/cv_jobs.sh
+    (read_cv_runs) per (N, phi, J_f) against the model's constant-volume state at the same phi
+    and rate, the measured J_max(phi) bracket beside the model's (docs/physics.md §9 "The
+    constant-volume limit in the DEM")."""
+    lines = ["## Fig 3c's constant-volume limit in the DEM", ""]
+    if sweep is None:
+        return lines + ["No model sweep (model_fig3c.h5).", ""]
+    P_hat = float(sweep["attrs"].get("P_hat", np.nan))
+    runs = read_cv_runs(d, P_hat) if np.isfinite(P_hat) else []
+    if not runs:
+        return lines + ["No finished runs in `%s`." % os.path.join(d, "cv"), ""]
+    # the law of the sweep's flow rules (the paper's when it names no file)
+    fl = S.as_str(sweep["params"].get("flowrules", ""))
+    law = mixture_law(S.read_ini(fl) if fl else {k: (x, np.nan) for k, x in PAPER.items()}) \
+        if not fl or os.path.isfile(fl) else None
+    rows, brackets = [], []
+    for (n, phi) in sorted({(r["N"], r["phi"]) for r in runs}):
+        at = [r for r in runs if r["N"] == n and r["phi"] == phi]
+        jfs = sorted({r["J_f"] for r in at})
+        cv = model_cv(at_phi, phi, jfs)
+        flows, jams = [], []
+        for jf in jfs:
+            c = [r for r in at if r["J_f"] == jf]
+            nj = sum(r["jam"] is not None for r in c)
+            (jams if nj == len(c) else flows if nj == 0 else []).append(jf)
+            P, J = float(np.mean([r["P"] for r in c])), float(np.mean([r["J"] for r in c]))
+            m = cv[jfs.index(jf)] if cv is not None else np.nan
+            rows.append(["%d" % n, "%.4f" % phi, fmt(jf), "%d" % len(c),
+                         "%d of %d" % (nj, len(c)) if nj else "none",
+                         ", ".join("%.2f" % r["jam"] for r in c if r["jam"] is not None) or "—",
+                         fmt(P), "%.3f" % np.mean([r["ff"] for r in c]),
+                         fmt(J) if nj == 0 else "—",
+                         "%+.4f" % (round(law(J, P) - phi, 4) + 0.0) if law is not None and nj == 0
+                         else "—",
+                         "none (jammed)" if m == np.inf else
+                         # the model's P_cv is floored at P_ext (continuum/model.h)
+                         "≤ %s" % fmt(P_hat) if abs(m / P_hat - 1) < 1e-9 else fmt(m)])
+        lo = max(flows) if flows else np.nan
+        hi = min([j for j in jams if not np.isfinite(lo) or j > lo], default=np.nan)
+        dem = ("%s – %s" % (fmt(lo), fmt(hi)) if np.isfinite(lo) and np.isfinite(hi) else
+               "> %s (none jammed)" % fmt(lo) if np.isfinite(lo) else
+               "< %s (none flowed)" % fmt(hi) if np.isfinite(hi) else "—")
+        mj = model_jmax(at_phi, phi)
+        brackets.append(["%d" % n, "%.4f" % phi, dem, fmt(mj, 3) if np.isfinite(mj) else "—",
+                         "%.2f – %.2f" % (lo / mj, hi / mj) if np.isfinite(lo / mj * hi) else "—"])
+    lines += ["A Lees–Edwards box at fixed φ sheared at the rate of a Fig 3c step to J_f from"
+              " P_ext = %s P_rep (γ̇ = J_f P̂ f_rep; `%s`, tools/cv_jobs.sh, configs/cv_fig3c.ini):"
+              " the steady state a thick layer tends to at 0⁺ once it cannot drain, which the"
+              " model has below J_max(φ) and not above (docs/physics.md §9). A box is jammed"
+              " once P/P_rep passes %g after strain %g (the strain it does so: \"jams at\");"
+              " P, frictional fraction and J = η0 γ̇ a/P are the steady means over the second"
+              " half of the run, averaged over seeds; φ_st − φ: the fitted mixture law at the"
+              " box's J and P̂ less its φ (0 if the law described the flowing box); model: its"
+              " constant-volume P/P_rep at the box's φ and rate (%s; never below P_ext)."
+              % (fmt(P_hat), os.path.join(d, "cv"), CV_JAM, CV_START,
+                 "`%s`" % fl if fl else "the paper's rules"), ""]
+    lines += table(["N", "φ", "J_f", "seeds", "jammed", "jams at", "P/P_rep", "frictional fraction",
+                    "J", "φ_st − φ", "model P/P_rep"], rows) + [""]
+    lines += ["J_max(φ), the largest J_f with a flowing constant-volume state: the boxes' bracket"
+              " (the largest J_f where every seed flowed, the smallest above it where every seed"
+              " jammed) and the model's (bisection to 0.1 %), with the boxes' bracket in units of"
+              " the model's. Compare the Fig 3c layers' onset in section \"Fig 3c\":", ""]
+    lines += table(["N", "φ", "J_max DEM (boxes)", "J_max model", "DEM / model"], brackets) + [""]
+    return lines
+
+
 def main(argv):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("dir")
@@ -1322,8 +1465,11 @@ def main(argv):
         lines += gamma0_peak_section(dem3a, sH, at3a, d)
         lines += local_gamma0_section(d, dem3a, sH, at3a, a, tmp)
         lines += fig3b_section(dem3a, sH)
-        lines += fig3c_section(dem3c, sJ, ModelAtPhi(a, sJ, a.fig3c_config, "J_f", tmp),
+        at3c = ModelAtPhi(a, sJ, a.fig3c_config, "J_f", tmp)
+        lines += fig3c_section(dem3c, sJ, at3c,
                                ModelAtPhi(a, sJ, a.fig3c_config, "J_f", tmp, ls) if ls else None)
+        if os.path.isdir(os.path.join(d, "cv")):  # the paper tier's
+            lines += cv_section(d, sJ, at3c)
     lines += transient_section(a, d, sH)
     lines += stiffness_section(d, a.dem_window)
     lines += times_section(d)

@@ -1,0 +1,36 @@
+#!/bin/sh
+# Job list of Fig 3c's constant-volume limit tested in the DEM (docs/physics.md §9 "The
+# constant-volume limit in the DEM"; report section of the same name), printed on stdout (run it
+# with tools/jobs.sh run). One Lees–Edwards steady run (configs/cv_fig3c.ini) per (phi, J_f, seed):
+# the box held at phi and sheared at the rate of a Fig 3c step to J_f from P_ext = P_HAT P_rep,
+# rate = P_HAT J_f f_rep (f_rep = 1; docs/physics.md §2). The model's steady state at that phi and
+# rate is its P_constant_volume; past J_max(phi) it has none.
+#   PHIS   the area fractions: the flow rule's phi at J_i = 1e-3 (0.8152) and the phi_bulk of the
+#          Fig 3c H/a = 400 preparations (0.8176 seed 1, 0.8190 a second seed's)
+#   JFS    the step rates (the model's J_max from those phi: 0.0017-0.0025 on the fitted rules)
+#   SEEDS  packing seeds; STRAIN the strain of each run (averages over strains >= STRAIN / 2)
+#   SIZES  N:phi:J_f... runs of another particle number (finite size), seed 1
+# Environment: OUT (default out/figures/cv), BIN (default build/shearjam), P_HAT (0.75).
+set -eu
+OUT=${OUT:-out/figures/cv}
+BIN=${BIN:-build/shearjam}
+PHIS=${PHIS:-"0.8152 0.8176 0.819"}
+JFS=${JFS:-"0.0015 0.002 0.0025 0.003 0.005"}
+SEEDS=${SEEDS:-"1 2"}
+STRAIN=${STRAIN:-1.5}
+SIZES=${SIZES-"4000:0.8176:0.002:0.0025"}
+P_HAT=${P_HAT:-0.75}
+line() { # name phi J_f seed [N]
+  rate=$(awk -v p="$P_HAT" -v j="$3" 'BEGIN { printf "%.6g", p * j }')
+  echo "sh tools/run_job.sh $OUT/$1 $BIN run configs/cv_fig3c.ini --set phi=$2 --set rate=$rate --set seed=$4${5:+ --set n_particles=$5} --set strain_end=$STRAIN --set progress=0 --set output=$OUT/$1.h5"
+}
+echo "# Fig 3c's constant-volume limit in the DEM: tools/cv_jobs.sh (OUT=$OUT STRAIN=$STRAIN P_HAT=$P_HAT)"
+for phi in $PHIS; do
+  for J in $JFS; do
+    for s in $SEEDS; do line "phi${phi}_J${J}_s$s" "$phi" "$J" "$s"; done
+  done
+done
+for spec in $SIZES; do
+  n=${spec%%:*}; rest=${spec#*:}; phi=${rest%%:*}; js=${rest#*:}
+  for J in $(echo "$js" | tr ':' ' '); do line "N${n}_phi${phi}_J${J}_s1" "$phi" "$J" 1 "$n"; done
+done
