@@ -85,7 +85,7 @@ if [ "$MODE" = paper ]; then
   PREP3A=$OUT/fig3a_prep PREPCAL=$OUT/cal_prep OUT=$OUT/kn BIN=$BIN sh tools/kn_jobs.sh \
       | grep -v '^#' >> "$LIST"
   # Fig 3c's constant-volume limit in the DEM (report section of that name): Lees-Edwards boxes
-  # at the Fig 3c layers' phi, sheared at the steps' rates (32 runs, N = 1000 and 4000)
+  # at the Fig 3c layers' phi, sheared at the steps' rates (50 runs, N = 1000 and 4000)
   OUT=$OUT/cv BIN=$BIN sh tools/cv_jobs.sh | grep -v '^#' >> "$LIST"
   C3="HS=\"25 100 400\""
   mkdir -p "$OUT/sm1" "$OUT/cal" "$OUT/cal_prep" "$OUT/fig3a" "$OUT/fig3a_prep" "$OUT/fig3a_ji" \

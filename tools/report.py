@@ -1267,19 +1267,18 @@ def times_section(d):
     return lines
 
 
-#: a Lees-Edwards box of the constant-volume check counts as jammed once its P/P_rep passes this
-#: (after the packing's start-up, strain > CV_START): flowing boxes stay within a few P_rep (the
-#: model's flowing P_cv at the Fig 3c rates is at most ~2), jammed ones climb to ~10^2-10^3 on
-#: the springs of configs/cv_fig3c.ini
+#: a Lees-Edwards box of the constant-volume check counts as jammed once its P/P_rep passes this:
+#: flowing boxes stay within a few P_rep (below 4 also in the packing's start-up; the model's
+#: flowing P_cv at the Fig 3c rates is at most ~2), jammed ones climb to ~10^2-10^3 on the
+#: springs of configs/cv_fig3c.ini
 CV_JAM = 50.0
-CV_START = 0.05
 
 
 def read_cv_runs(d, P_hat):
     """The finished Lees-Edwards runs of the constant-volume check (DIR/cv/*.h5, tools/cv_jobs.sh):
     dicts of phi, N, seed, J_f (the Fig 3c step whose rate the box runs at: rate / (P_hat f_rep)),
-    the steady means P (P/P_rep), ff, mu, J (eta0 gdot a / P of the steady P), and jam: the first
-    strain past CV_START with P/P_rep > CV_JAM (None: the box flowed to its end strain)."""
+    the steady means P (P/P_rep), ff, J (eta0 gdot a / P of the steady P), and jam: the first
+    strain with P/P_rep > CV_JAM (None: the box flowed to its end strain)."""
     out = []
     for path in sorted(glob.glob(os.path.join(d, "cv", "*.h5"))):
         try:
@@ -1291,13 +1290,13 @@ def read_cv_runs(d, P_hat):
                 rate = float(r.params["rate"])
                 Pr = r.P_rep
                 g, P = np.asarray(g.value, float).ravel(), np.asarray(P.value, float).ravel() / Pr
-                hit = np.nonzero((g > CV_START) & (P > CV_JAM))[0]
+                hit = np.nonzero(P > CV_JAM)[0]
                 out.append(dict(path=path, phi=float(r.params["phi"]),
                                 N=int(r.params["n_particles"]), seed=int(r.params["seed"]),
                                 J_f=rate / (P_hat * r.f_rep), P=float(st["P_mean"]) / Pr,
-                                ff=float(st["frictional_fraction"]), mu=float(st["mu"]),
+                                ff=float(st["frictional_fraction"]),
                                 J=S.J_from_gdot(rate, float(st["P_mean"])),
-                                jam=float(g[hit[0]]) if len(hit) else None, end=float(g[-1])))
+                                jam=float(g[hit[0]]) if len(hit) else None))
         except (OSError, KeyError, ValueError) as e:
             print("report.py: %s: %s" % (path, e), file=sys.stderr)
     return out
@@ -1354,12 +1353,15 @@ def cv_section(d, sweep, at_phi):
         for jf in jfs:
             c = [r for r in at if r["J_f"] == jf]
             nj = sum(r["jam"] is not None for r in c)
-            (jams if nj == len(c) else flows if nj == 0 else []).append(jf)
+            if nj == 0:
+                flows.append(jf)
+            elif nj == len(c):
+                jams.append(jf)
             P, J = float(np.mean([r["P"] for r in c])), float(np.mean([r["J"] for r in c]))
             m = cv[jfs.index(jf)] if cv is not None else np.nan
             rows.append(["%d" % n, "%.4f" % phi, fmt(jf), "%d" % len(c),
                          "%d of %d" % (nj, len(c)) if nj else "none",
-                         ", ".join("%.2f" % r["jam"] for r in c if r["jam"] is not None) or "—",
+                         ", ".join("%.2g" % r["jam"] for r in c if r["jam"] is not None) or "—",
                          fmt(P), "%.3f" % np.mean([r["ff"] for r in c]),
                          fmt(J) if nj == 0 else "—",
                          "%+.4f" % (round(law(J, P) - phi, 4) + 0.0) if law is not None and nj == 0
@@ -1379,12 +1381,14 @@ def cv_section(d, sweep, at_phi):
               " P_ext = %s P_rep (γ̇ = J_f P̂ f_rep; `%s`, tools/cv_jobs.sh, configs/cv_fig3c.ini):"
               " the steady state a thick layer tends to at 0⁺ once it cannot drain, which the"
               " model has below J_max(φ) and not above (docs/physics.md §9). A box is jammed"
-              " once P/P_rep passes %g after strain %g (the strain it does so: \"jams at\");"
+              " once P/P_rep passes %g (the strain it does so: \"jams at\"; shorter runs at the"
+              " rates of the layers' onset resolve it to 0.002; far above J_max it is mostly the"
+              " time the box's soft springs take to load);"
               " P, frictional fraction and J = η0 γ̇ a/P are the steady means over the second"
               " half of the run, averaged over seeds; φ_st − φ: the fitted mixture law at the"
               " box's J and P̂ less its φ (0 if the law described the flowing box); model: its"
               " constant-volume P/P_rep at the box's φ and rate (%s; never below P_ext)."
-              % (fmt(P_hat), os.path.join(d, "cv"), CV_JAM, CV_START,
+              % (fmt(P_hat), os.path.join(d, "cv"), CV_JAM,
                  "`%s`" % fl if fl else "the paper's rules"), ""]
     lines += table(["N", "φ", "J_f", "seeds", "jammed", "jams at", "P/P_rep", "frictional fraction",
                     "J", "φ_st − φ", "model P/P_rep"], rows) + [""]
