@@ -7,7 +7,7 @@
 # rate is its P_constant_volume; past J_max(phi) it has none.
 #   PHIS   the area fractions: the flow rule's phi at J_i = 1e-3 (0.8152) and the phi_bulk of the
 #          Fig 3c H/a = 400 preparations (0.8176 seed 1, 0.8190 a second seed's)
-#   JFS    the step rates (the model's J_max from those phi: 0.0017-0.0025 on the fitted rules)
+#   JFS    the step rates (the model's J_max from those phi: 0.0014-0.0023 on the fitted rules)
 #   SEEDS  packing seeds; STRAIN the strain of each run (averages over strains >= STRAIN / 2)
 #   SIZES  N:phi:J_f... runs of another particle number (finite size), seed 1
 #   RISE   phi:J_f... short runs (RISE_STRAIN, outputs every 0.002) at the rates of the Fig 3c
@@ -24,10 +24,10 @@ SIZES=${SIZES-"4000:0.8176:0.002:0.0025"}
 RISE=${RISE-"0.8176:0.0077:0.01:0.02 0.819:0.0063:0.0077:0.01"}
 RISE_STRAIN=${RISE_STRAIN:-0.3}
 P_HAT=${P_HAT:-0.75}
-line() { # name phi J_f seed [extra --set pairs]
-  rate=$(awk -v p="$P_HAT" -v j="$3" 'BEGIN { printf "%.6g", p * j }')
-  name=$1 phi=$2 seed=$4; shift 4
-  echo "sh tools/run_job.sh $OUT/$name $BIN run configs/cv_fig3c.ini --set phi=$phi --set rate=$rate --set seed=$seed $* --set progress=0 --set output=$OUT/$name.h5"
+line() { # name phi J_f seed [extra --set pairs] (its variables are global: l_*)
+  l_rate=$(awk -v p="$P_HAT" -v j="$3" 'BEGIN { printf "%.6g", p * j }')
+  l_name=$1 l_phi=$2 l_seed=$4; shift 4
+  echo "sh tools/run_job.sh $OUT/$l_name $BIN run configs/cv_fig3c.ini --set phi=$l_phi --set rate=$l_rate --set seed=$l_seed $* --set progress=0 --set output=$OUT/$l_name.h5"
 }
 echo "# Fig 3c's constant-volume limit in the DEM: tools/cv_jobs.sh (OUT=$OUT STRAIN=$STRAIN P_HAT=$P_HAT)"
 for phi in $PHIS; do
