@@ -1114,8 +1114,9 @@ def smoke(outdir):
     0.2 % noise): |phi_J error| < 0.003, |k error| < 0.03, |beta error| < 0.03, |A - 4.5| < 0.1;
     with the binary built, fig3.py and report.py on synthetic Fig 3a transients, the report with
     a fit of its own directory (its residual table, the model's band from the fit's bootstrap
-    resamples, the starting phi) and the constant-volume check on synthetic Lees-Edwards boxes
-    beside a Fig 3c sweep (the boxes' J_max bracket holds the model's). Returns 0 when
+    resamples, the starting phi), a Fig 3c row (a synthetic step beside a Fig 3c sweep: the model
+    from both starting phi and the constant-volume columns) and the constant-volume check on
+    synthetic Lees-Edwards boxes (the boxes' J_max bracket holds the model's). Returns 0 when
     everything passes, 1 otherwise."""
     import os
     import re
@@ -1264,6 +1265,11 @@ def smoke(outdir):
                                capture_output=True, text=True)
             if r.returncode != 0:
                 fails.append("model Jf sweep: " + r.stderr[-300:])
+            # and one Fig 3c step (H = 25, J_f = 0.01) for that section's rows
+            os.makedirs(os.path.join(fdir, "fig3c"), exist_ok=True)
+            make_synthetic(os.path.join(fdir, "fig3c", "H25_J0.01_s1.h5"), "walls_transient",
+                           seed=710, H=25.0, P_hat=0.75, J_i=1e-3, J_f=0.01, prep_steady=1,
+                           particles=False)
             os.makedirs(os.path.join(fdir, "cv"), exist_ok=True)
             for k, jf in enumerate((0.002, 0.003, 0.005)):
                 make_synthetic(os.path.join(fdir, "cv", "phi0.8176_J%g_s1.h5" % jf), "le_steady",
@@ -1305,6 +1311,10 @@ def smoke(outdir):
                             r"^\| 30 \| %s ± %s \(2\) \| 0\.8[0-9]{3} \| 0\.[0-9]{3} \|"
                             r" 0\.[0-9]{3}–0\.[0-9]{3} \|" % (num, num),
                             r"^## Contact stiffness\n\nNo stiffness ladder",
+                            # the Fig 3c row: the model from the flow rule's and the DEM's φ,
+                            # and the constant-volume state at both (jammed at J_f = 0.01)
+                            r"^\| 25 \| 0\.01 \| [0-9.]+ ± — \(1\) \| 2000 \| 0\.8[0-9]{3} \| [0-9.]+ \|"
+                            r" [+-][0-9]+ % \| [0-9.]+ \| [+-][0-9]+ % \| jammed \| jammed \|$",
                             # the boxes flow below the rules' J_max and jam above it
                             r"^\| 1000 \| 0\.8176 \| 0\.003 \| 1 \| none \| — \| [0-9.]+ \|"
                             r" 0\.[0-9]{3} \| [0-9.e-]+ \| [+-]0\.00[0-9]{2} \| [0-9.]+ \|$",
