@@ -1253,10 +1253,8 @@ def smoke(outdir):
             # gamma0 and the drag inside the layers (report "γ0 and the drag inside the DEM
             # layers"); the synthetic profiles give no law, so no --write-law
             run([tool("gamma0_local.py")] + dems + [os.path.join(fdir, "g0local")])
-            # Fig 3c's constant-volume limit in the DEM (report section of that name): a Fig 3c
-            # sweep (paper's rules, J_max ~ 0.0035 at phi = 0.8176) and Lees-Edwards boxes at
-            # that phi whose pressure is the same rules' constant-volume P (1e3 P_rep where
-            # none): they flow at J_f = 0.002 and 0.003 and jam at 0.005
+            # a Fig 3c sweep (paper's rules; J_max ~ 0.0035 at phi = 0.8176), for the Fig 3c
+            # section and the constant-volume boxes' section
             r = subprocess.run([binary, "model", os.path.join(os.path.dirname(here), "configs",
                                                               "model_fig3c.ini"),
                                 "--sweep", "Jf", "--set", "sweep_H_J_f=25",
@@ -1265,11 +1263,15 @@ def smoke(outdir):
                                capture_output=True, text=True)
             if r.returncode != 0:
                 fails.append("model Jf sweep: " + r.stderr[-300:])
-            # and one Fig 3c step (H = 25, J_f = 0.01) for that section's rows
+            # one Fig 3c step (H = 25, J_f = 0.01): a row of the Fig 3c table
             os.makedirs(os.path.join(fdir, "fig3c"), exist_ok=True)
             make_synthetic(os.path.join(fdir, "fig3c", "H25_J0.01_s1.h5"), "walls_transient",
                            seed=710, H=25.0, P_hat=0.75, J_i=1e-3, J_f=0.01, prep_steady=1,
                            particles=False)
+            # Fig 3c's constant-volume limit in the DEM (report section of that name):
+            # Lees-Edwards boxes at phi = 0.8176 whose pressure is the paper's rules'
+            # constant-volume P (1e3 P_rep where there is none): they flow at J_f = 0.002 and
+            # 0.003 and jam at 0.005
             os.makedirs(os.path.join(fdir, "cv"), exist_ok=True)
             for k, jf in enumerate((0.002, 0.003, 0.005)):
                 make_synthetic(os.path.join(fdir, "cv", "phi0.8176_J%g_s1.h5" % jf), "le_steady",
