@@ -1345,6 +1345,7 @@ def cv_section(d, sweep, at_phi):
     law = mixture_law(S.read_ini(fl) if fl else {k: (x, np.nan) for k, x in PAPER.items()}) \
         if not fl or os.path.isfile(fl) else None
     rows, brackets = [], []
+    jmax = {}  # phi -> the model's J_max (one bisection per phi, not per box size)
     for (n, phi) in sorted({(r["N"], r["phi"]) for r in runs}):
         at = [r for r in runs if r["N"] == n and r["phi"] == phi]
         jfs = sorted({r["J_f"] for r in at})
@@ -1374,7 +1375,9 @@ def cv_section(d, sweep, at_phi):
         dem = ("%s – %s" % (fmt(lo), fmt(hi)) if np.isfinite(lo) and np.isfinite(hi) else
                "> %s (none jammed)" % fmt(lo) if np.isfinite(lo) else
                "< %s (none flowed)" % fmt(hi) if np.isfinite(hi) else "—")
-        mj = model_jmax(at_phi, phi)
+        if phi not in jmax:
+            jmax[phi] = model_jmax(at_phi, phi)
+        mj = jmax[phi]
         brackets.append(["%d" % n, "%.4f" % phi, dem, fmt(mj, 3) if np.isfinite(mj) else "—",
                          "%.2f – %.2f" % (lo / mj, hi / mj) if np.isfinite(lo / mj * hi) else "—"])
     lines += ["A Lees–Edwards box at fixed φ sheared at the rate of a Fig 3c step to J_f from"
