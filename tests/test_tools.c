@@ -5,7 +5,8 @@
  * gamma0 calibration recovering a known gamma0 (tools/calibrate_gamma0.py --selftest); the
  * flow-rule fits and their bootstrap file (tools/plot_steady.py --selftest); the P_b(0+)
  * estimator on runs cut before and after their peak (tools/pb_early.py --selftest); gamma0,
- * its J law and the drag read off the model's own transients (tools/gamma0_local.py --selftest).
+ * its J law and the drag read off the model's own transients (tools/gamma0_local.py --selftest);
+ * one region of a layer beside boxes (tools/layer_region.py --selftest).
  * Run from the repository root. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -102,6 +103,27 @@ static void test_gamma0_local(void **state)
                             "--selftest build/testout/tools > build/testout/tools/g0local_selftest.log "
                             "2>&1"),
                      0);
+}
+
+/* one region of a layer beside boxes (tools/layer_region.py): on a synthetic layer whose lower
+ * region has a uniform P and a band of twice the nominal shear rate, the tool returns the uniform
+ * P, the slope of the linear P above it and the band's rate; bad input exits 2 with one line */
+static void test_layer_region(void **state)
+{
+    (void)state;
+    const char *D = "build/testout/tools";
+    char cmd[2048];
+    snprintf(cmd, sizeof cmd,
+             "mkdir -p %s && /usr/bin/python3 tools/layer_region.py --selftest %s "
+             "> %s/region_selftest.log 2>&1 && "
+             "/usr/bin/python3 tools/layer_region.py %s/no_such.h5 2> %s/region_missing.err; "
+             "test $? = 2 && test $(wc -l < %s/region_missing.err) = 1 && "
+             "/usr/bin/python3 tools/layer_region.py %s/region_box.h5 2> %s/region_le.err; "
+             "test $? = 2 && grep -q 'not a walls transient run' %s/region_le.err && "
+             "/usr/bin/python3 tools/layer_region.py %s/region_run.h5 --from 0.7 --to 0.2 "
+             "2> /dev/null; test $? = 2",
+             D, D, D, D, D, D, D, D, D, D);
+    assert_int_equal(system(cmd), 0);
 }
 
 /* real mode = solve files (walls from the packing generator, and Lees–Edwards) pass the checker */
@@ -337,6 +359,11 @@ static void test_tier_order(void **state)
              "head -n 1 %s/tiers/3.txt | grep -q '/fig2_dem ' && "
              /* the constant-volume boxes (no H in their names) with tier 1's steps */
              "test $(grep -c ' %s/cv/' %s/tiers/1.txt) = $(sh tools/cv_jobs.sh | grep -vc '^#') && "
+             /* the stiff boxes' pre-shear with them, their steps with tier 2's */
+             "test $(grep -c 'run_job.sh %s/cv_step/pre/' %s/tiers/1.txt) = "
+             "$(STAGE=step sh tools/cv_jobs.sh | grep -c 'run_job.sh [^ ]*/cv_step/pre/') && "
+             "test $(grep -c 'run_job.sh %s/cv_step/H400_' %s/tiers/2.txt) = "
+             "$(STAGE=step sh tools/cv_jobs.sh | grep -c 'run_job.sh [^ ]*/cv_step/H400_') && "
              "! grep -q 'H=400 ' %s/tiers/1.prep.txt %s/tiers/1.txt && "
              /* mu_p = 0: a step of its own up to H/a = 800, above it its preparation's step;
               * the job lines' threshold (tools/layer.sh) is the report's (h5schema) */
@@ -351,7 +378,7 @@ static void test_tier_order(void **state)
              "test $(grep -c ' %s/fig3a_prep/H800_s[1-4] .*strain_end=0.6 ' %s/jobs_prep.txt) = 4 && "
              "test $(grep -c ' %s/fig3a_prep/H1600_s[1-3] .*strain_end=0.001 ' %s/jobs_prep.txt) = 3",
              D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D,
-             D, D);
+             D, D, D, D, D, D);
     assert_int_equal(system(cmd), 0);
     /* the restacked check: H/a = 400 from the fresh 200 preparations, in tier 2 after them;
      * every figure series is prepared fresh (no other line restacks) */
@@ -406,6 +433,7 @@ int main(void)
                                        cmocka_unit_test(test_plot_steady_bootstrap),
                                        cmocka_unit_test(test_pb_early_estimator),
                                        cmocka_unit_test(test_gamma0_local),
+                                       cmocka_unit_test(test_layer_region),
                                        cmocka_unit_test(test_solve_files_layout),
                                        cmocka_unit_test(test_mdanalysis_view),
                                        cmocka_unit_test(test_lfdem_roundtrip),

@@ -12,9 +12,26 @@
 #   SIZES  N:phi:J_f... runs of another particle number (finite size), seed 1
 #   RISE   phi:J_f... short runs (RISE_STRAIN, outputs every 0.002) at the rates of the Fig 3c
 #          layers' onset (0.0063-0.0085 at H/a = 400): the strain a box needs to jam there
-# Environment: OUT (default out/figures/cv), BIN (default build/shearjam), P_HAT (0.75).
+# STAGE=step prints instead boxes on stiff springs stepped as the layers are (report "Fig 3c's
+# constant-volume limit in the DEM"): per (phi, seed) a box sheared at J_f = JI (1e-3, the layers'
+# J_i) for PRE_STRAIN (1) strain (OUT/pre/phiPHI_sSEED; a generated packing starts jammed on such
+# springs, this unjams it), then from its last frame one box per J_f stepped to J_f, STEP_STRAIN
+# (0.3) long with outputs every 0.002, all on KN (default the H/a = 400 layer's step to J_f =
+# 0.01, tools/layer.sh layer_kn_step_jf: 163 840; kt = KN / 4, disp_max with it). On k_n = 4000
+# boxes at phi = 0.819 jam at J_f = 0.0063 within 0.04 strain; pre-sheared and stepped on
+# k_n = 103 219 they flow at 5 P_rep, as the H/a = 400 layer's bulk does (2026-12-24, by hand).
+# A box pre-sheared on k_n = 4000 and stepped on 103 219 carries its soft overlaps into the stiff
+# springs (contact forces x 26 at the step) and jammed at once in one seed of two.
+#   STEPS  phi:J_f... per phi the J_f of the steps, every seed of SEEDS
+# Environment: OUT (default out/figures/cv; out/figures/cv_step with STAGE=step), BIN (default
+# build/shearjam), P_HAT (0.75).
 set -eu
-OUT=${OUT:-out/figures/cv}
+STAGE=${STAGE:-main}
+case $STAGE in
+  main) OUT=${OUT:-out/figures/cv} ;;
+  step) OUT=${OUT:-out/figures/cv_step} ;;
+  *) echo "cv_jobs.sh: STAGE must be main or step, not '$STAGE'" >&2; exit 2 ;;
+esac
 BIN=${BIN:-build/shearjam}
 PHIS=${PHIS:-"0.8152 0.8176 0.819"}
 JFS=${JFS:-"0.001 0.0015 0.002 0.0025 0.003 0.005"}
@@ -24,11 +41,40 @@ SIZES=${SIZES-"4000:0.8176:0.002:0.0025"}
 RISE=${RISE-"0.8176:0.0077:0.01:0.02 0.819:0.0063:0.0077:0.01"}
 RISE_STRAIN=${RISE_STRAIN:-0.3}
 P_HAT=${P_HAT:-0.75}
+JI=${JI:-0.001}
+STEPS=${STEPS-"0.819:0.0063:0.0077:0.005:0.01:0.0025 0.8176:0.0077:0.0085:0.005:0.01:0.0025"}
+STEP_STRAIN=${STEP_STRAIN:-0.3}
+PRE_STRAIN=${PRE_STRAIN:-1}
 line() { # name phi J_f seed [extra --set pairs] (its variables are global: l_*)
   l_rate=$(awk -v p="$P_HAT" -v j="$3" 'BEGIN { printf "%.6g", p * j }')
   l_name=$1 l_phi=$2 l_seed=$4; shift 4
   echo "sh tools/run_job.sh $OUT/$l_name $BIN run configs/cv_fig3c.ini --set phi=$l_phi --set rate=$l_rate --set seed=$l_seed $* --set progress=0 --set output=$OUT/$l_name.h5"
 }
+if [ "$STAGE" = step ]; then
+  . "$(dirname "$0")/layer.sh"
+  KN=${KN:-$(layer_kn_step_jf 400 0.01)}
+  springs="--set kn=$KN --set kt=$(layer_kt "$KN") $(layer_disp_step "$KN")"
+  echo "# Fig 3c's constant-volume limit, boxes stepped: STAGE=step tools/cv_jobs.sh (OUT=$OUT KN=$KN)"
+  for spec in $STEPS; do
+    phi=${spec%%:*}
+    for s in $SEEDS; do
+      # shellcheck disable=SC2086
+      line "pre/phi${phi}_s$s" "$phi" "$JI" "$s" $springs--set strain_end="$PRE_STRAIN" \
+        --set snap_dgamma=0.5
+    done
+  done
+  for spec in $STEPS; do
+    phi=${spec%%:*}
+    for J in $(echo "${spec#*:}" | tr ':' ' '); do
+      for s in $SEEDS; do
+        # shellcheck disable=SC2086
+        line "H400_phi${phi}_J${J}_s$s" "$phi" "$J" "$s" --set init="$OUT/pre/phi${phi}_s$s.h5" \
+          $springs--set strain_end="$STEP_STRAIN" --set out_dgamma=0.002
+      done
+    done
+  done
+  exit 0
+fi
 echo "# Fig 3c's constant-volume limit in the DEM: tools/cv_jobs.sh (OUT=$OUT STRAIN=$STRAIN P_HAT=$P_HAT)"
 for phi in $PHIS; do
   for J in $JFS; do

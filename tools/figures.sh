@@ -85,12 +85,15 @@ if [ "$MODE" = paper ]; then
   PREP3A=$OUT/fig3a_prep PREPCAL=$OUT/cal_prep OUT=$OUT/kn BIN=$BIN sh tools/kn_jobs.sh \
       | grep -v '^#' >> "$LIST"
   # Fig 3c's constant-volume limit in the DEM (report section of that name): Lees-Edwards boxes
-  # at the Fig 3c layers' phi, sheared at the steps' rates (50 runs, N = 1000 and 4000)
+  # at the Fig 3c layers' phi, sheared at the steps' rates (50 runs, N = 1000 and 4000); then
+  # boxes on stiff springs pre-sheared at J_i (4 runs, with tier 1) and stepped to J_f (20 runs:
+  # "H400" in their names puts them with tier 2, after the boxes they start from)
   OUT=$OUT/cv BIN=$BIN sh tools/cv_jobs.sh | grep -v '^#' >> "$LIST"
+  OUT=$OUT/cv_step BIN=$BIN STAGE=step sh tools/cv_jobs.sh | grep -v '^#' >> "$LIST"
   C3="HS=\"25 100 400\""
   mkdir -p "$OUT/sm1" "$OUT/cal" "$OUT/cal_prep" "$OUT/fig3a" "$OUT/fig3a_prep" "$OUT/fig3a_ji" \
       "$OUT/fig3a_ji_prep" "$OUT/fig3a_stack" "$OUT/fig3a_stack_prep" "$OUT/fig3c" "$OUT/kn" \
-      "$OUT/cv"
+      "$OUT/cv" "$OUT/cv_step/pre"
 else
   # reduced: smaller systems and a preparation of at most one strain unit
   # (thin layers do not always pack at the paper configs' phi = 0.81: fill at 0.80)

@@ -1278,6 +1278,14 @@ def smoke(outdir):
                                seed=700 + k, phi=0.8176, rate=0.75 * jf, n_particles=1000,
                                strain_end=1.5, out_dgamma=0.05, steady_from=0.5,
                                particles=False)
+            # the same boxes on stiff springs, stepped (cv_step): the section beside the soft
+            # boxes at the same points
+            os.makedirs(os.path.join(fdir, "cv_step"), exist_ok=True)
+            for k, jf in enumerate((0.003, 0.005)):
+                make_synthetic(os.path.join(fdir, "cv_step", "H400_phi0.8176_J%g_s1.h5" % jf),
+                               "le_steady", seed=720 + k, phi=0.8176, rate=0.75 * jf,
+                               n_particles=1000, kn=163840.0, strain_end=0.3, out_dgamma=0.01,
+                               steady_from=0.5, particles=False)
             run([tool("report.py"), fdir, "--bin", binary, "--band", "5"])
             try:
                 rep = open(os.path.join(fdir, "report.md")).read()
@@ -1323,6 +1331,13 @@ def smoke(outdir):
                             r"^\| 1000 \| 0\.8176 \| 0\.005 \| 1 \| 1 of 1 \| [0-9.]+ \|"
                             r" [0-9.e+]+ \| 0\.[0-9]{3} \| — \| — \| none \(jammed\) \|$",
                             r"^\| 1000 \| 0\.8176 \| 0\.003 – 0\.005 \| 0\.00[34][0-9]* \|"
+                            r" 0\.[6-9][0-9] – 1\.[0-9]{2} \|$",
+                            # the stiff boxes beside the soft ones, and their bracket
+                            r"^\| 0\.8176 \| 0\.003 \| 1\.64e\+05 \| 1 \| none \| — \| [0-9.]+ \|"
+                            r" 0\.[0-9]{3} \| none / — \|$",
+                            r"^\| 0\.8176 \| 0\.005 \| 1\.64e\+05 \| 1 \| 1 of 1 \| [0-9.]+ \|"
+                            r" [0-9.e+]+ \| 0\.[0-9]{3} \| 1 of 1 / [0-9.]+ \|$",
+                            r"^\| 0\.8176 \| 0\.003 – 0\.005 \| 0\.003 – 0\.005 \| 0\.00[34][0-9]* \|"
                             r" 0\.[6-9][0-9] – 1\.[0-9]{2} \|$",
                             r"^\*\*Drag\.\*\* The DEM layers obey Darcy's law with R = [0-9.]+ a:"
                             r" the median over 6 frictional runs",

@@ -1274,13 +1274,14 @@ def times_section(d):
 CV_JAM = 50.0
 
 
-def read_cv_runs(d, P_hat):
-    """The finished Lees-Edwards runs of the constant-volume check (DIR/cv/*.h5, tools/cv_jobs.sh):
-    dicts of phi, N, seed, J_f (the Fig 3c step whose rate the box runs at: rate / (P_hat f_rep)),
-    the steady means P (P/P_rep), ff, J (eta0 gdot a / P of the steady P), and jam: the first
-    strain with P/P_rep > CV_JAM (None: the box flowed to its end strain)."""
+def read_cv_runs(d, P_hat, sub="cv"):
+    """The finished Lees-Edwards runs of the constant-volume check (DIR/SUB/*.h5, tools/cv_jobs.sh;
+    SUB = cv_step: the boxes stepped from them): dicts of phi, N, seed, kn, J_f (the Fig 3c step
+    whose rate the box runs at: rate / (P_hat f_rep)), the steady means P (P/P_rep), ff, J
+    (eta0 gdot a / P of the steady P), and jam: the first strain with P/P_rep > CV_JAM (None: the
+    box flowed to its end strain)."""
     out = []
-    for path in sorted(glob.glob(os.path.join(d, "cv", "*.h5"))):
+    for path in sorted(glob.glob(os.path.join(d, sub, "*.h5"))):
         try:
             if S.run_status(path) != "complete":
                 continue
@@ -1293,6 +1294,7 @@ def read_cv_runs(d, P_hat):
                 hit = np.nonzero(P > CV_JAM)[0]
                 out.append(dict(path=path, phi=float(r.params["phi"]),
                                 N=int(r.params["n_particles"]), seed=int(r.params["seed"]),
+                                kn=float(r.params["kn"]), strain=float(g[-1]),
                                 J_f=rate / (P_hat * r.f_rep), P=float(st["P_mean"]) / Pr,
                                 ff=float(st["frictional_fraction"]),
                                 J=S.J_from_gdot(rate, float(st["P_mean"])),
@@ -1328,6 +1330,28 @@ def model_jmax(at_phi, phi, lo=1e-4, hi=1.0):
     return S.bisect_log(flows, lo, hi, iters=14)
 
 
+def jam_bracket(runs):
+    """The J_max bracket of boxes at one phi: (the largest J_f where every seed flowed, the
+    smallest above it where every seed jammed, its text); nan where there is none."""
+    flows, jams = [], []
+    for jf in sorted({r["J_f"] for r in runs}):
+        nj = sum(r["jam"] is not None for r in runs if r["J_f"] == jf)
+        (flows if nj == 0 else jams if nj == sum(r["J_f"] == jf for r in runs) else []).append(jf)
+    lo = max(flows) if flows else np.nan
+    hi = min([j for j in jams if not np.isfinite(lo) or j > lo], default=np.nan)
+    text = ("%s – %s" % (fmt(lo), fmt(hi)) if np.isfinite(lo) and np.isfinite(hi) else
+            "> %s (none jammed)" % fmt(lo) if np.isfinite(lo) else
+            "< %s (none flowed)" % fmt(hi) if np.isfinite(hi) else "—")
+    return lo, hi, text
+
+
+def jam_cells(c):
+    """The "jammed" and "jams at" cells of the seeds c of one box."""
+    nj = sum(r["jam"] is not None for r in c)
+    return ("%d of %d" % (nj, len(c)) if nj else "none",
+            ", ".join("%.2g" % r["jam"] for r in c if r["jam"] is not None) or "—")
+
+
 def cv_section(d, sweep, at_phi):
     """Fig 3c's constant-volume limit tested in the DEM: the Lees-Edwards boxes of tools/cv_jobs.sh
     (read_cv_runs) per (N, phi, J_f) against the model's constant-volume state at the same phi
@@ -1350,19 +1374,12 @@ def cv_section(d, sweep, at_phi):
         at = [r for r in runs if r["N"] == n and r["phi"] == phi]
         jfs = sorted({r["J_f"] for r in at})
         cv = model_cv(at_phi, phi, jfs)
-        flows, jams = [], []
         for jf in jfs:
             c = [r for r in at if r["J_f"] == jf]
             nj = sum(r["jam"] is not None for r in c)
-            if nj == 0:
-                flows.append(jf)
-            elif nj == len(c):
-                jams.append(jf)
             P, J = float(np.mean([r["P"] for r in c])), float(np.mean([r["J"] for r in c]))
             m = cv[jfs.index(jf)] if cv is not None else np.nan
-            rows.append(["%d" % n, "%.4f" % phi, fmt(jf), "%d" % len(c),
-                         "%d of %d" % (nj, len(c)) if nj else "none",
-                         ", ".join("%.2g" % r["jam"] for r in c if r["jam"] is not None) or "—",
+            rows.append(["%d" % n, "%.4f" % phi, fmt(jf), "%d" % len(c), *jam_cells(c),
                          fmt(P), "%.3f" % np.mean([r["ff"] for r in c]),
                          fmt(J) if nj == 0 else "—",
                          "%+.4f" % (round(law(J, P) - phi, 4) + 0.0) if law is not None and nj == 0
@@ -1370,11 +1387,7 @@ def cv_section(d, sweep, at_phi):
                          "none (jammed)" if m == np.inf else
                          # the model's P_cv is floored at P_ext (continuum/model.h)
                          "≤ %s" % fmt(P_hat) if abs(m / P_hat - 1) < 1e-9 else fmt(m)])
-        lo = max(flows) if flows else np.nan
-        hi = min([j for j in jams if not np.isfinite(lo) or j > lo], default=np.nan)
-        dem = ("%s – %s" % (fmt(lo), fmt(hi)) if np.isfinite(lo) and np.isfinite(hi) else
-               "> %s (none jammed)" % fmt(lo) if np.isfinite(lo) else
-               "< %s (none flowed)" % fmt(hi) if np.isfinite(hi) else "—")
+        lo, hi, dem = jam_bracket(at)
         if phi not in jmax:
             jmax[phi] = model_jmax(at_phi, phi)
         mj = jmax[phi]
@@ -1400,6 +1413,46 @@ def cv_section(d, sweep, at_phi):
               " jammed) and the model's (bisection to 0.1 %), with the boxes' bracket in units of"
               " the model's. Compare the Fig 3c layers' onset in section \"Fig 3c\":", ""]
     lines += table(["N", "φ", "J_max DEM (boxes)", "J_max model", "DEM / model"], brackets) + [""]
+    return lines + cv_step_section(d, P_hat, runs, jmax)
+
+
+def cv_step_section(d, P_hat, soft, jmax):
+    """The boxes on stiff springs stepped as the layers are (DIR/cv_step, STAGE=step
+    tools/cv_jobs.sh): pre-sheared at J_f = 1e-3, then stepped to J_f, per (phi, J_f) beside the
+    soft boxes at the same point, and their J_max bracket beside the soft boxes' and the model's
+    (jmax: phi -> the model's J_max)."""
+    runs = read_cv_runs(d, P_hat, "cv_step")
+    if not runs:
+        return []
+    lines = ["Boxes on stiff springs stepped as the layers are (`%s`, `STAGE=step"
+             " tools/cv_jobs.sh`): each generated box is sheared for one strain at J_f = 0.001 (the"
+             " layers' J_i; on such springs a generated packing starts jammed) and stepped from its"
+             " last frame to J_f, %s strain long, every run on the k_n of the H/a = 400 layer's step"
+             " to J_f = 0.01 (k_t = k_n/4); jammed, P and frictional fraction as above (means over"
+             " the second half); soft boxes: the N = 1000 boxes above at the same φ and J_f."
+             % (os.path.join(d, "cv_step"),
+                " or ".join(fmt(x) for x in sorted({round(r["strain"], 6) for r in runs}))), ""]
+    rows, brackets = [], []
+    for phi in sorted({r["phi"] for r in runs}):
+        at = [r for r in runs if r["phi"] == phi]
+        ref = [r for r in soft if r["N"] == 1000 and r["phi"] == phi]
+        for jf in sorted({r["J_f"] for r in at}):
+            c = [r for r in at if r["J_f"] == jf]
+            cs = [r for r in ref if r["J_f"] == jf]
+            rows.append(["%.4f" % phi, fmt(jf), fmt(c[0]["kn"]), "%d" % len(c), *jam_cells(c),
+                         fmt(float(np.mean([r["P"] for r in c]))),
+                         "%.3f" % np.mean([r["ff"] for r in c]),
+                         " / ".join(jam_cells(cs)) if cs else "—"])
+        lo, hi, dem = jam_bracket(at)
+        mj = jmax.get(phi, np.nan)
+        brackets.append(["%.4f" % phi, dem, jam_bracket(ref)[2] if ref else "—",
+                         fmt(mj, 3) if np.isfinite(mj) else "—",
+                         "%.2f – %.2f" % (lo / mj, hi / mj) if np.isfinite(lo / mj * hi) else "—"])
+    lines += table(["φ", "J_f", "k_n", "seeds", "jammed", "jams at", "P/P_rep",
+                    "frictional fraction", "soft boxes: jammed / jams at"], rows) + [""]
+    lines += ["Their J_max bracket beside the soft boxes' and the model's:", ""]
+    lines += table(["φ", "J_max stepped boxes", "J_max soft boxes (N = 1000)", "J_max model",
+                    "stepped / model"], brackets) + [""]
     return lines
 
 
