@@ -252,6 +252,14 @@ def seed_groups(runs, key, value):
 # (tools/layer.sh layer_mu0_step, which writes the job lines; docs/physics.md §8)
 MU0_STEP_HMAX = 800.0
 
+#: a Lees-Edwards box of the constant-volume check (tools/cv_jobs.sh) counts as jammed once its
+#: P/P_rep passes this: flowing boxes stay within a few P_rep on the soft springs of
+#: configs/cv_fig3c.ini (below 4 also in the packing's start-up; the model's flowing P_cv at the
+#: Fig 3c rates is at most ~2) and below 16 on the stiff ones of STAGE=step (at most 32 when
+#: stepped from soft springs); jammed ones climb to ~10^2-10^3 on the soft springs, ~10^4 on
+#: the stiff ones (report.py, tools/layer_region.py)
+CV_JAM = 50.0
+
 
 def file_H(f):
     """H/a from a run file's name (H400_s1.h5, H100_J0.1_s1.h5, cal_H60.h5), nan without one."""

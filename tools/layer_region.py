@@ -12,8 +12,8 @@ the run reached) it prints the region's mean phi, P/P_rep and frictional fractio
 across it (the least-squares slope of the bins' P, in P_rep per 100 a, and max - min), its
 sigma_xy / P, and the bottom wall's P_b; then, for each box (a Lees-Edwards run, e.g.
 tools/cv_jobs.sh's), its P/P_rep and frictional fraction at the same strain, and the first strain
-where its P passes 50 P_rep (report.py's CV_JAM). A box sheared at another rate than the layer's
-step (J_f at P_ext) is flagged. The particle frames that hold velocities give the shear-rate
+where its P passes 50 P_rep (h5schema.CV_JAM, as in the report). A box sheared at another rate
+than the layer's step (J_f at P_ext) is flagged. The particle frames that hold velocities give the shear-rate
 profile: the mean v_x of --slabs equal slabs across the region, the rate between neighbouring
 slabs over the nominal rate (top-wall speed / gap); min and max are printed per frame.
 Exit 2 with one line for an unusable file or argument.
@@ -26,7 +26,6 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import h5schema as S  # noqa: E402
 
-CV_JAM = 50.0  # P/P_rep past which a box counts as jammed (report.py's CV_JAM)
 DEFAULT_STRAINS = (0.0, 0.001, 0.003, 0.01, 0.03, 0.1, 0.2, 0.4, 0.6, 0.8, 1.0)
 
 
@@ -36,8 +35,8 @@ class Unusable(Exception):
 
 def region_series(path, lo, hi):
     """The region's rows of a walls transient run: dict of arrays over outputs (strain, phi, P,
-    slope, spread, ff, mu, P_b, gap) with P in P_rep, slope in P_rep per 100 a, and the run's
-    nominal rate."""
+    slope, spread, ff, mu, P_b, gap) with P in P_rep, slope in P_rep per 100 a, and the step's
+    shear rate."""
     with S.Run(path) as r:
         if r.geometry != "walls" or r.mode != "transient":
             raise Unusable("%s: not a walls transient run" % path)
@@ -130,10 +129,10 @@ def report(run, lo, hi, strains, boxes, n_slabs, out=sys.stdout):
     print("%s: region %.3g-%.3g of the gap, nominal rate %.6g" % (run, lo, hi, rate), file=out)
     for b, (g, P, ff, brate, phi, N) in bx:
         note = "" if abs(brate / rate - 1) < 0.01 else "  (rate differs from the layer's)"
-        hit = np.nonzero(P > CV_JAM)[0]
+        hit = np.nonzero(P > S.CV_JAM)[0]
         jam = "%.4g" % g[hit[0]] if len(hit) else "none"
         print("box %s: N = %d, phi = %.4f, rate %.6g%s; P passes %g P_rep at strain %s"
-              % (b, N, phi, brate, note, CV_JAM, jam), file=out)
+              % (b, N, phi, brate, note, S.CV_JAM, jam), file=out)
     head = ["strain", "phi", "P/P_rep", "slope /100a", "max-min", "ff", "sxy/P", "P_b/P_rep"]
     for k in range(len(bx)):
         head += ["box%d P/P_rep" % (k + 1), "box%d ff" % (k + 1)]

@@ -1267,19 +1267,14 @@ def times_section(d):
     return lines
 
 
-#: a Lees-Edwards box of the constant-volume check counts as jammed once its P/P_rep passes this:
-#: flowing boxes stay within a few P_rep (below 4 also in the packing's start-up; the model's
-#: flowing P_cv at the Fig 3c rates is at most ~2), jammed ones climb to ~10^2-10^3 on the
-#: springs of configs/cv_fig3c.ini
-CV_JAM = 50.0
 
 
 def read_cv_runs(d, P_hat, sub="cv"):
     """The finished Lees-Edwards runs of the constant-volume check (DIR/SUB/*.h5, tools/cv_jobs.sh;
     SUB = cv_step: the boxes stepped from them): dicts of phi, N, seed, kn, J_f (the Fig 3c step
     whose rate the box runs at: rate / (P_hat f_rep)), the steady means P (P/P_rep), ff, J
-    (eta0 gdot a / P of the steady P), and jam: the first strain with P/P_rep > CV_JAM (None: the
-    box flowed to its end strain)."""
+    (eta0 gdot a / P of the steady P), and jam: the first strain with P/P_rep > h5schema.CV_JAM
+    (None: the box flowed to its end strain)."""
     out = []
     for path in sorted(glob.glob(os.path.join(d, sub, "*.h5"))):
         try:
@@ -1291,7 +1286,7 @@ def read_cv_runs(d, P_hat, sub="cv"):
                 rate = float(r.params["rate"])
                 Pr = r.P_rep
                 g, P = np.asarray(g.value, float).ravel(), np.asarray(P.value, float).ravel() / Pr
-                hit = np.nonzero(P > CV_JAM)[0]
+                hit = np.nonzero(P > S.CV_JAM)[0]
                 out.append(dict(path=path, phi=float(r.params["phi"]),
                                 N=int(r.params["n_particles"]), seed=int(r.params["seed"]),
                                 kn=float(r.params["kn"]), strain=float(g[-1]),
@@ -1404,7 +1399,7 @@ def cv_section(d, sweep, at_phi):
               " half of the run, averaged over seeds; φ_st − φ: the fitted mixture law at the"
               " box's J and P̂ less its φ (0 if the law described the flowing box); model: its"
               " constant-volume P/P_rep at the box's φ and rate (%s; never below P_ext)."
-              % (fmt(P_hat), os.path.join(d, "cv"), CV_JAM,
+              % (fmt(P_hat), os.path.join(d, "cv"), S.CV_JAM,
                  "`%s`" % fl if fl else "the paper's rules"), ""]
     lines += table(["N", "φ", "J_f", "seeds", "jammed", "jams at", "P/P_rep", "frictional fraction",
                     "J", "φ_st − φ", "model P/P_rep"], rows) + [""]
