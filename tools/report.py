@@ -1267,11 +1267,9 @@ def times_section(d):
     return lines
 
 
-
-
 def read_cv_runs(d, P_hat, sub="cv"):
     """The finished Lees-Edwards runs of the constant-volume check (DIR/SUB/*.h5, tools/cv_jobs.sh;
-    SUB = cv_step: the boxes stepped from them): dicts of phi, N, seed, kn, J_f (the Fig 3c step
+    SUB = cv_step: the stiff boxes of STAGE=step): dicts of phi, N, seed, kn, J_f (the Fig 3c step
     whose rate the box runs at: rate / (P_hat f_rep)), the steady means P (P/P_rep), ff, J
     (eta0 gdot a / P of the steady P), and jam: the first strain with P/P_rep > h5schema.CV_JAM
     (None: the box flowed to its end strain)."""
@@ -1422,9 +1420,10 @@ def cv_step_section(d, P_hat, soft, jmax):
     lines = ["Boxes on stiff springs stepped as the layers are (`%s`, `STAGE=step"
              " tools/cv_jobs.sh`): each generated box is sheared for one strain at J_f = 0.001 (the"
              " layers' J_i; on such springs a generated packing starts jammed) and stepped from its"
-             " last frame to J_f, %s strain long, every run on the k_n of the H/a = 400 layer's step"
-             " to J_f = 0.01 (k_t = k_n/4); jammed, P and frictional fraction as above (means over"
-             " the second half); soft boxes: the N = 1000 boxes above at the same φ and J_f."
+             " last frame to J_f, %s strain long, every run on one stiff k_n (the column; by"
+             " default that of the H/a = 400 layer's step to J_f = 0.01, k_t = k_n/4); jammed, P"
+             " and frictional fraction as above (means over the second half); soft boxes: the"
+             " N = 1000 boxes above at the same φ and J_f."
              % (os.path.join(d, "cv_step"),
                 " or ".join(fmt(x) for x in sorted({round(r["strain"], 6) for r in runs}))), ""]
     rows, brackets = [], []
