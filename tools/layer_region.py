@@ -33,39 +33,38 @@ class Unusable(Exception):
     pass
 
 
-def region_series(path, lo, hi):
-    """The region's rows of a walls transient run: dict of arrays over outputs (strain, phi, P,
-    slope, spread, ff, mu, P_b, gap) with P in P_rep, slope in P_rep per 100 a, and the step's
-    shear rate."""
-    with S.Run(path) as r:
-        if r.geometry != "walls" or r.mode != "transient":
-            raise Unusable("%s: not a walls transient run" % path)
-        need = ("y_centre", "P", "phi", "frictional_fraction", "sigma_xy")
-        prof = {n: r.profile(n) for n in need}
-        g, pb, wall = r.series("strain"), r.series("P_bottom"), r.series("wall_position")
-        if any(p is None for p in prof.values()) or g is None or pb is None or wall is None:
-            raise Unusable("%s: no layer profiles (/observables/profiles)" % path)
-        y = prof["y_centre"].value
-        gap = np.asarray(wall.value, float).ravel()
-        Pr = r.P_rep
-        rows = dict(strain=np.asarray(g.value, float).ravel(), P_b=pb.value.ravel() / Pr, gap=gap)
-        keys = ("phi", "P", "slope", "spread", "ff", "mu")
-        out = {k: np.full(len(y), np.nan) for k in keys}
-        for i in range(len(y)):
-            m = (y[i] >= lo * gap[i]) & (y[i] <= hi * gap[i])
-            if m.sum() < 2:
-                raise Unusable("%s: fewer than 2 profile bins between %g and %g of the gap"
-                               % (path, lo, hi))
-            P = prof["P"].value[i, m] / Pr
-            out["phi"][i] = prof["phi"].value[i, m].mean()
-            out["P"][i] = P.mean()
-            out["slope"][i] = 100.0 * np.polyfit(y[i, m], P, 1)[0]
-            out["spread"][i] = P.max() - P.min()
-            out["ff"][i] = prof["frictional_fraction"].value[i, m].mean()
-            out["mu"][i] = np.mean(prof["sigma_xy"].value[i, m]) / max(P.mean() * Pr, 1e-300)
-        rows.update(out)
-        # the step's rate: J_f at the imposed pressure (docs/physics.md §2)
-        rate = S.gdot_from_J(float(r.params["J_f"]), r.P_ext)
+def region_series(r, lo, hi):
+    """The region's rows of an open walls transient run r (h5schema.Run): dict of arrays over
+    outputs (strain, phi, P, slope, spread, ff, mu, P_b, gap) with P in P_rep, slope in P_rep per
+    100 a, and the step's shear rate."""
+    if r.geometry != "walls" or r.mode != "transient":
+        raise Unusable("%s: not a walls transient run" % r.path)
+    need = ("y_centre", "P", "phi", "frictional_fraction", "sigma_xy")
+    prof = {n: r.profile(n) for n in need}
+    g, pb, wall = r.series("strain"), r.series("P_bottom"), r.series("wall_position")
+    if any(p is None for p in prof.values()) or g is None or pb is None or wall is None:
+        raise Unusable("%s: no layer profiles (/observables/profiles)" % r.path)
+    y = prof["y_centre"].value
+    gap = np.asarray(wall.value, float).ravel()
+    Pr = r.P_rep
+    rows = dict(strain=np.asarray(g.value, float).ravel(), P_b=pb.value.ravel() / Pr, gap=gap)
+    keys = ("phi", "P", "slope", "spread", "ff", "mu")
+    out = {k: np.full(len(y), np.nan) for k in keys}
+    for i in range(len(y)):
+        m = (y[i] >= lo * gap[i]) & (y[i] <= hi * gap[i])
+        if m.sum() < 2:
+            raise Unusable("%s: fewer than 2 profile bins between %g and %g of the gap"
+                           % (r.path, lo, hi))
+        P = prof["P"].value[i, m] / Pr
+        out["phi"][i] = prof["phi"].value[i, m].mean()
+        out["P"][i] = P.mean()
+        out["slope"][i] = 100.0 * np.polyfit(y[i, m], P, 1)[0]
+        out["spread"][i] = P.max() - P.min()
+        out["ff"][i] = prof["frictional_fraction"].value[i, m].mean()
+        out["mu"][i] = np.mean(prof["sigma_xy"].value[i, m]) / max(P.mean() * Pr, 1e-300)
+    rows.update(out)
+    # the step's rate: J_f at the imposed pressure (docs/physics.md §2)
+    rate = S.gdot_from_J(float(r.params["J_f"]), r.P_ext)
     return rows, rate
 
 
@@ -122,8 +121,8 @@ def nearest(strain, s):
 
 
 def report(run, lo, hi, strains, boxes, n_slabs, out=sys.stdout):
-    rows, rate = region_series(run, lo, hi)
     with S.Run(run) as r:
+        rows, rate = region_series(r, lo, hi)
         frames = shear_profiles(r, lo, hi, n_slabs)
     bx = [(b, box_series(b)) for b in boxes]
     print("%s: region %.3g-%.3g of the gap, nominal rate %.6g" % (run, lo, hi, rate), file=out)
@@ -193,7 +192,8 @@ def selftest(outdir):
         bad.append("phi")
     if not np.allclose(rows["P"], 7.0, rtol=1e-9) or not np.allclose(rows["slope"], 0, atol=1e-9):
         bad.append("uniform P")
-    hi_rows, _ = region_series(run, 0.65, 0.95)
+    with S.Run(run) as r:
+        hi_rows, _ = region_series(r, 0.65, 0.95)
     if not np.allclose(hi_rows["slope"], -600.0 / (0.4 * hi_rows["gap"]), rtol=1e-6):
         bad.append("slope above the region")
     if not frames or not all(abs(a - 0.5) < 0.1 and abs(b - 2.0) < 0.3 for _, a, b in frames):

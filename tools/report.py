@@ -1345,6 +1345,13 @@ def jam_cells(c):
             ", ".join("%.2g" % r["jam"] for r in c if r["jam"] is not None) or "—")
 
 
+def jmax_cells(lo, hi, mj):
+    """The "J_max model" and "DEM / model" cells: the model's J_max mj and the boxes' bracket
+    (lo, hi) in its units."""
+    return [fmt(mj, 3) if np.isfinite(mj) else "—",
+            "%.2f – %.2f" % (lo / mj, hi / mj) if np.isfinite(lo / mj * hi) else "—"]
+
+
 def cv_section(d, sweep, at_phi):
     """Fig 3c's constant-volume limit tested in the DEM: the Lees-Edwards boxes of tools/cv_jobs.sh
     (read_cv_runs) per (N, phi, J_f) against the model's constant-volume state at the same phi
@@ -1362,7 +1369,13 @@ def cv_section(d, sweep, at_phi):
     law = mixture_law(S.read_ini(fl) if fl else {k: (x, np.nan) for k, x in PAPER.items()}) \
         if not fl or os.path.isfile(fl) else None
     rows, brackets = [], []
-    jmax = {}  # phi -> the model's J_max (one bisection per phi, not per box size)
+    jmax = {}  # phi -> the model's J_max (one bisection per phi, shared by both tables)
+
+    def jmax_at(phi):
+        if phi not in jmax:
+            jmax[phi] = model_jmax(at_phi, phi)
+        return jmax[phi]
+
     for (n, phi) in sorted({(r["N"], r["phi"]) for r in runs}):
         at = [r for r in runs if r["N"] == n and r["phi"] == phi]
         jfs = sorted({r["J_f"] for r in at})
@@ -1381,11 +1394,7 @@ def cv_section(d, sweep, at_phi):
                          # the model's P_cv is floored at P_ext (continuum/model.h)
                          "≤ %s" % fmt(P_hat) if abs(m / P_hat - 1) < 1e-9 else fmt(m)])
         lo, hi, dem = jam_bracket(at)
-        if phi not in jmax:
-            jmax[phi] = model_jmax(at_phi, phi)
-        mj = jmax[phi]
-        brackets.append(["%d" % n, "%.4f" % phi, dem, fmt(mj, 3) if np.isfinite(mj) else "—",
-                         "%.2f – %.2f" % (lo / mj, hi / mj) if np.isfinite(lo / mj * hi) else "—"])
+        brackets.append(["%d" % n, "%.4f" % phi, dem, *jmax_cells(lo, hi, jmax_at(phi))])
     lines += ["A Lees–Edwards box at fixed φ sheared at the rate of a Fig 3c step to J_f from"
               " P_ext = %s P_rep (γ̇ = J_f P̂ f_rep; `%s`, tools/cv_jobs.sh, configs/cv_fig3c.ini):"
               " the steady state a thick layer tends to at 0⁺ once it cannot drain, which the"
@@ -1406,14 +1415,14 @@ def cv_section(d, sweep, at_phi):
               " jammed) and the model's (bisection to 0.1 %), with the boxes' bracket in units of"
               " the model's. Compare the Fig 3c layers' onset in section \"Fig 3c\":", ""]
     lines += table(["N", "φ", "J_max DEM (boxes)", "J_max model", "DEM / model"], brackets) + [""]
-    return lines + cv_step_section(d, P_hat, runs, jmax)
+    return lines + cv_step_section(d, P_hat, runs, jmax_at)
 
 
-def cv_step_section(d, P_hat, soft, jmax):
+def cv_step_section(d, P_hat, soft, jmax_at):
     """The boxes on stiff springs stepped as the layers are (DIR/cv_step, STAGE=step
     tools/cv_jobs.sh): pre-sheared at J_f = 1e-3, then stepped to J_f, per (phi, J_f) beside the
     soft boxes at the same point, and their J_max bracket beside the soft boxes' and the model's
-    (jmax: phi -> the model's J_max)."""
+    (jmax_at: phi -> the model's J_max)."""
     runs = read_cv_runs(d, P_hat, "cv_step")
     if not runs:
         return []
@@ -1438,10 +1447,8 @@ def cv_step_section(d, P_hat, soft, jmax):
                          "%.3f" % np.mean([r["ff"] for r in c]),
                          " / ".join(jam_cells(cs)) if cs else "—"])
         lo, hi, dem = jam_bracket(at)
-        mj = jmax.get(phi, np.nan)
         brackets.append(["%.4f" % phi, dem, jam_bracket(ref)[2] if ref else "—",
-                         fmt(mj, 3) if np.isfinite(mj) else "—",
-                         "%.2f – %.2f" % (lo / mj, hi / mj) if np.isfinite(lo / mj * hi) else "—"])
+                         *jmax_cells(lo, hi, jmax_at(phi))])
     lines += table(["φ", "J_f", "k_n", "seeds", "jammed", "jams at", "P/P_rep",
                     "frictional fraction", "soft boxes: jammed / jams at"], rows) + [""]
     lines += ["Their J_max bracket beside the soft boxes' and the model's:", ""]
