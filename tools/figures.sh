@@ -191,11 +191,13 @@ fi
 
 # ---- fits: the flow rules and gamma0 the model runs on
 if [ "$MODE" = paper ]; then
-  # the *_stiff runs are the stiffness check, not fit points; fit ranges as in README "Measured"
+  # the *_stiff runs are the stiffness check, not fit points; fit ranges as in README "Measured";
+  # A adjusted to phi_bulk across the transition at J <= 1e-3, where the layers cross it
+  # (docs/physics.md §9 "A adjusted to the steady rheology")
   # shellcheck disable=SC2046
   $PY tools/plot_steady.py $(ls $OUT/sm1/*.h5 | grep -v _stiff) $OUT/sm1_steady \
       --write-ini $OUT/flowrules_fit.ini --frictionless-max 0.25 --frictional-min 100 \
-      --fit-J-max frictionless=0.03 --fit-J-max frictional=0.01
+      --fit-J-max frictionless=0.03 --fit-J-max frictional=0.01 --A-from phi --A-fit-J-max 1e-3
   FLOW=$OUT/flowrules_fit.ini
   # the model needs both branches' phi and mu laws fitted; plot_steady leaves an unfitted law
   # out of the file (the model would run on its defaults there), e.g. from a partial OUT/sm1

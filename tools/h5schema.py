@@ -1192,11 +1192,13 @@ def smoke(outdir):
                       % ("ok" if ok else "FAIL", b, key, got, ref, tol))
                 if not ok:
                     fails.append("fit %s.%s" % (b, key))
-        A = val("A_from_frictional_fraction")
-        ok = abs(A - WC_PAPER["A"]) < 0.1
-        print("%-4s fit A = %.3f (made with %.1f)" % ("ok" if ok else "FAIL", A, WC_PAPER["A"]))
-        if not ok:
-            fails.append("fit A")
+        for key, tol in (("A_from_frictional_fraction", 0.1), ("A_fit_phi", 0.2)):
+            A = val(key)
+            ok = abs(A - WC_PAPER["A"]) < tol
+            print("%-4s fit %s = %.3f (made with %.1f)" % ("ok" if ok else "FAIL", key, A,
+                                                          WC_PAPER["A"]))
+            if not ok:
+                fails.append("fit " + key)
     except (OSError, AttributeError, ValueError) as e:
         fails.append("fit file: %s" % e)
         print("FAIL fit file: %s" % e)
@@ -1257,7 +1259,7 @@ def smoke(outdir):
             run([tool("plot_steady.py")] + steady + [os.path.join(fdir, "sm1_steady"),
                                                      "--write-ini",
                                                      os.path.join(fdir, "flowrules_fit.ini"),
-                                                     "--bootstrap", "20"])
+                                                     "--bootstrap", "20", "--A-from", "phi"])
             # gamma0 and the drag inside the layers (report "γ0 and the drag inside the DEM
             # layers"); the synthetic profiles give no law, so no --write-law
             run([tool("gamma0_local.py")] + dems + [os.path.join(fdir, "g0local")])
@@ -1347,6 +1349,13 @@ def smoke(outdir):
                             r" [0-9.e+]+ \| 0\.[0-9]{3} \| 1 of 1 / [0-9.]+ \|$",
                             r"^\| 0\.8176 \| 0\.003 – 0\.005 \| 0\.003 – 0\.005 \| 0\.00[34][0-9]* \|"
                             r" 0\.[6-9][0-9] – 1\.[0-9]{2} \|$",
+                            # A three ways, the model's adjusted to phi (--A-from phi)
+                            r"^A three ways \(`[^`]+`\): from the runs' fractions of frictional"
+                            r" contacts, 4\.50[0-9]*; adjusted to their φ_bulk .*\), 4\.[45][0-9]*"
+                            r" \(2 run\(s\) with J <= inf, rms [0-9.e-]+, bootstrap sd [0-9.e-]+\)\."
+                            r" The model runs on 4\.[45][0-9]*, the one adjusted to φ_bulk\.",
+                            r"^\| 0\.01 \| 4\.[45][0-9]* \| 2 run\(s\), rms [0-9.e-]+ \|$",
+                            r"^\| A \(f = exp\(−A/P̂\)\) \| 4\.[45][0-9]* ± [0-9.e-]+ \| 4\.5 \|$",
                             r"^\*\*Drag\.\*\* The DEM layers obey Darcy's law with R = [0-9.]+ a:"
                             r" the median over 6 frictional runs",
                             r"^\| H/a \| γ0, γ 0\.0056–0\.032 \| γ0, γ 0\.032–0\.1 \| J \|",

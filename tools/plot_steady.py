@@ -230,6 +230,45 @@ def fit_A_from_fraction(P_hat, ff):
     return float(np.dot(x, z) / np.dot(x, x)), int(ok.sum())
 
 
+def fit_A_from_phi(trans, fr_runs, base, J_max=math.inf, lo=1.0, hi=60.0):
+    """A of f = exp(-A / P_hat) adjusted to the steady rheology, as the paper adjusts it (SM2):
+    the A whose mixture law (law_mixed), with the frictional branch refitted through the mixture
+    at the frictional runs' own f = exp(-A / P_hat) (fit_mixed, the frictionless law base
+    held), has the least squared error in phi over the runs across the transition trans with
+    J <= J_max. The frictional runs fr_runs are dicts with J, P_hat, phi. Returns dict(A, rms, n)
+    or None (fewer than 2 such runs, or no frictional fit)."""
+    sel = [q for q in trans if q["J"] <= J_max and np.isfinite(q["phi"]) and q["P_hat"] > 0]
+    if len(sel) < 2 or len(fr_runs) < 3:
+        return None
+    Jt, Pt, yt = (np.array([q[k] for q in sel], float) for k in ("J", "P_hat", "phi"))
+    Jf, Pf, yf = (np.array([q[k] for q in fr_runs], float) for k in ("J", "P_hat", "phi"))
+
+    def cost(A):
+        m = fit_mixed(Jf, yf, np.exp(-A / Pf), base, +1)
+        if m is None:
+            return np.inf
+        r = law_mixed(Jt, np.exp(-A / Pt), base, (m["y_J"], m["k"], m["beta"]), +1) - yt
+        return float(np.sum(r * r))
+
+    A, e, _, _ = S.minimise_log(cost, lo, hi, n_grid=30, iters=30)
+    if not np.isfinite(e):
+        return None
+    return dict(A=float(A), rms=math.sqrt(e / len(sel)), n=len(sel))
+
+
+def bootstrap_A_from_phi(trans, fr_runs, base, J_max, n, seed=1):
+    """Standard deviation of fit_A_from_phi's A over n resamples (with replacement) of the runs
+    across the transition (the branches held); nan with fewer than 2 fitted resamples."""
+    rng = np.random.default_rng(seed)
+    sel = [q for q in trans if q["J"] <= J_max]
+    As = []
+    for _ in range(n):
+        fit = fit_A_from_phi([sel[i] for i in rng.integers(0, len(sel), len(sel))], fr_runs, base)
+        if fit:
+            As.append(fit["A"])
+    return float(np.std(As, ddof=1)) if len(As) >= 2 else math.nan
+
+
 def A_from_phi(points, branch_fits, wc):
     """For intermediate runs: f solving phi = phi_st(J, f) with the branch parameters, then
     A = -P_hat ln f. Returns a list of (file, f, A)."""
@@ -313,9 +352,10 @@ def write_bootstrap(path, samples):
     return len(rows)
 
 
-def write_ini(path, fits_phi, fits_mu, A_ff, nA, errs, files, argv, note=""):
+def write_ini(path, fits_phi, fits_mu, A, errs, files, argv, note=""):
     """The fitted flow rules as a [model] INI that `shearjam model` reads (model.flowrules =
-    PATH); keys of a branch without a fit are left out (the model keeps its defaults)."""
+    PATH); keys of a branch without a fit are left out (the model keeps its defaults). A:
+    (value or None, bootstrap sd or nan, the header's line on where it comes from)."""
     import datetime
     keys = []
     for b, (kphi, kk, kb, mj, mk, ma) in (
@@ -330,8 +370,8 @@ def write_ini(path, fits_phi, fits_mu, A_ff, nA, errs, files, argv, note=""):
             e = errs.get((b, "mu")) or (math.nan,) * 3
             # the model's mu law needs mu_k >= 0 and mu_alpha > 0 (continuum/flowrules.h)
             keys += [(mj, f["y_J"], e[0]), (mk, f["k"], e[1]), (ma, f["beta"], e[2])]
-    if A_ff is not None:
-        keys.append(("A", A_ff, math.nan))
+    if A[0] is not None:
+        keys.append(("A", A[0], A[1]))
     with open(path, "w") as fh:
         fh.write("; Flow rules fitted to steady DEM runs by tools/plot_steady.py on %s\n"
                  % datetime.date.today().isoformat())
@@ -342,8 +382,8 @@ def write_ini(path, fits_phi, fits_mu, A_ff, nA, errs, files, argv, note=""):
         for x in opts:
             fh.write(";   %s\n" % x[:180])
         fh.write("; phi = phi_J - k J^beta (phi_bulk), mu = mu_J + mu_k J^mu_alpha per branch;\n"
-                 "; A from the frictional fractions of %d run(s) with 0.01 < f < 0.99; the\n"
-                 "; '+-' comments are bootstrap standard deviations over the runs.\n" % nA)
+                 "; %s;\n"
+                 "; the '+-' comments are bootstrap standard deviations over the runs.\n" % A[2])
         if note:
             fh.write("; %s\n" % note)
         fh.write("; source runs (%d):\n" % len(files))
@@ -420,6 +460,22 @@ def selftest(outdir, n=200):
                                             "y_J", "k", "beta")) if po else "none",
                                         "ok" if same else "FAILED"))
                 bad += not same
+    # A adjusted to phi across the transition: "runs" of the mixture at A = 10 (noise 1e-3 in
+    # phi), a P_hat scan at J = 3e-4 and 1e-3 and the frictional runs at P_hat = 100, with the
+    # frictionless law known; fit_A_from_phi must return A within 10 % and the noise as its rms
+    A_true, t0, t1 = 10.0, truth["frictionless"][0], truth["frictional"][0]
+
+    def run_at(J, P):
+        return dict(J=J, P_hat=P, phi=float(law_mixed(J, math.exp(-A_true / P), t0, t1, +1))
+                    + 1e-3 * rng.standard_normal())
+    scan = [run_at(J, P) for J in (3e-4, 1e-3) for P in (3, 4.5, 7, 10, 15, 30)]
+    frs = [run_at(J, 100.0) for J in grid["frictional"] for _ in range(3)]
+    fitA = fit_A_from_phi(scan, frs, t0)
+    ok = fitA is not None and abs(fitA["A"] - A_true) <= 0.1 * A_true and fitA["rms"] < 2e-3
+    print("selftest A adjusted to phi across the transition: %s (true %g): %s"
+          % ("none" if fitA is None else "%.3f, rms %.2g" % (fitA["A"], fitA["rms"]), A_true,
+             "ok" if ok else "FAILED"))
+    bad += not ok
     # a mu law is admissible with mu_J >= 0 only (the model's key range): three exact points of
     # mu = -0.2 + 2.3 J^0.23 (an unconstrained fit returns -0.2) must give mu_J >= 0, by either
     # fit, while the same points shifted up by 0.5 (mu_J = 0.3) come back exactly
@@ -473,6 +529,11 @@ def main(argv):
     ap.add_argument("--pure-branches", action="store_true",
                     help="fit the frictional branch's law as if its runs were all frictional "
                          "(f = 1) instead of through the model's mixture at f = exp(-A/P_hat)")
+    ap.add_argument("--A-from", choices=("fraction", "phi"), default="fraction",
+                    help="A of f = exp(-A/P_hat): from the runs' fractions of frictional contacts "
+                         "(default) or adjusted to their phi_bulk across the transition")
+    ap.add_argument("--A-fit-J-max", type=float, default=math.inf, metavar="J",
+                    help="--A-from phi: the runs across the transition with J <= J only")
     ap.add_argument("--fit-J-max", action="append", default=[], metavar="BRANCH=J",
                     help="fit BRANCH (frictionless|frictional) only on runs with J <= J (e.g. where "
                          "the overlaps stay small); the others are still plotted")
@@ -524,14 +585,40 @@ def main(argv):
     trans = branches.get("intermediate") or points
     A_ff, nA = fit_A_from_fraction([q["P_hat"] for q in trans],
                                    [q["frictional_fraction"] for q in trans])
+    # or A adjusted to phi_bulk there (SM2: "adjusted to the steady rheology"), the frictional
+    # law refitted through the mixture at each trial A; per J of the scan too, for the table
+    A_phi_fit, A_phi_J, A_phi_err = None, {}, math.nan
+    fl_phi, fr_qs = fits_phi.get("frictionless"), fit_sets.get("frictional", [])
+    if fl_phi and branches.get("intermediate"):
+        base_phi = (fl_phi["y_J"], fl_phi["k"], fl_phi["beta"])
+        A_phi_fit = fit_A_from_phi(trans, fr_qs, base_phi, a.A_fit_J_max)
+        for J in sorted({q["J"] for q in trans}):
+            A_phi_J[J] = fit_A_from_phi([q for q in trans if q["J"] == J], fr_qs, base_phi)
+        if A_phi_fit and a.A_from == "phi" and a.bootstrap > 0:
+            # 40 resamples at most: each refits the frictional branch at every trial A
+            A_phi_err = bootstrap_A_from_phi(trans, fr_qs, base_phi, a.A_fit_J_max,
+                                             min(a.bootstrap, 40))
+    if a.A_from == "phi" and A_phi_fit is None:
+        print("plot_steady.py: --A-from phi: no fit (no frictionless law, fewer than 2 runs across"
+              " the transition with J <= %g, or no frictional fit): A from the fractions"
+              % a.A_fit_J_max, file=sys.stderr)
+    if a.A_from == "phi" and A_phi_fit:
+        A_model = A_phi_fit["A"]
+        A_desc = ("A adjusted to phi_bulk of %d run(s) across the transition with J <= %g (rms"
+                  " %.2g; from the fractions of frictional contacts: %s)"
+                  % (A_phi_fit["n"], a.A_fit_J_max, A_phi_fit["rms"],
+                     "%.3g" % A_ff if A_ff is not None else "none"))
+    else:
+        A_model, A_phi_err = A_ff, math.nan
+        A_desc = "A from the frictional fractions of %d run(s) with 0.01 < f < 0.99" % nA
     # the frictional runs are not all frictional (f = exp(-A/P_hat) = 0.94 at P_hat = 100 for
     # A = 6.2): their law is fitted through the model's mixture at their f, the frictionless law
     # held, so that the model at the runs' (J, P_hat) gives the runs back (and at f -> 1, deep
     # in a shear-jammed layer, the frictional law itself)
     mixed, fr = {}, None
-    if not a.pure_branches and A_ff is not None and "frictional" in fit_sets:
+    if not a.pure_branches and A_model is not None and "frictional" in fit_sets:
         qs = fit_sets["frictional"]
-        fr = np.exp(-A_ff / np.array([q["P_hat"] for q in qs]))  # the runs' f, as in the model
+        fr = np.exp(-A_model / np.array([q["P_hat"] for q in qs]))  # the runs' f, as in the model
         for key, sign, fits in (("phi", +1, fits_phi), ("mu", -1, fits_mu)):
             base = fits.get("frictionless")
             if base and "frictional" in fits:
@@ -630,6 +717,11 @@ def main(argv):
         if A_ff is not None:
             ax_f.plot(Pl, np.exp(-A_ff / Pl), "-", color="k", lw=1.2,
                       label=r"fit $e^{-A/\hat P}$, $A$ = %.2f" % A_ff)
+        if A_phi_fit:
+            ax_f.plot(Pl, np.exp(-A_phi_fit["A"] / Pl), "-.", color="k", lw=1.2,
+                      label=r"$A$ = %.2f adjusted to $\phi_{bulk}$ (J $\leq$ %g)%s"
+                      % (A_phi_fit["A"], a.A_fit_J_max, ": the model's" if A_model ==
+                         A_phi_fit["A"] else ""))
         if not a.no_paper:
             ax_f.plot(Pl, np.exp(-S.WC_PAPER["A"] / Pl), "--", color="k", lw=0.8, alpha=0.6,
                       label=r"paper $A$ = %.1f" % S.WC_PAPER["A"])
@@ -691,6 +783,17 @@ def main(argv):
                  % ("%.4f" % A_ff if A_ff is not None else "nan", nA))
     for fname, fv, Av in A_phi:
         lines.append("A_from_phi[%s] = %.4f   # f = %.4f" % (fname, Av, fv))
+    if A_phi_fit:
+        lines.append("A_fit_phi = %.4f   # adjusted to phi_bulk of %d run(s) across the transition"
+                     " with J <= %g, rms %.3g%s" % (A_phi_fit["A"], A_phi_fit["n"],
+                                                     a.A_fit_J_max, A_phi_fit["rms"],
+                                                     ", bootstrap sd %.2g" % A_phi_err
+                                                     if np.isfinite(A_phi_err) else ""))
+    for J, fit in A_phi_J.items():
+        lines.append("A_fit_phi_J[%g] = %s" % (J, "%.4f   # %d run(s), rms %.3g"
+                                               % (fit["A"], fit["n"], fit["rms"]) if fit else "nan"))
+    lines.append("A_model = %s   # the A of the mixture above and of --write-ini (--A-from %s)"
+                 % ("%.4f" % A_model if A_model is not None else "nan", a.A_from))
     lines.append("A_paper = %.1f" % S.WC_PAPER["A"])
     for q in points:
         if "note" in q:
@@ -703,7 +806,7 @@ def main(argv):
         write_bootstrap(prefix + "_bootstrap.txt", samples)
         print(prefix + "_bootstrap.txt")
     if a.write_ini:
-        write_ini(a.write_ini, fits_phi, fits_mu, A_ff, nA, errs, files, argv,
+        write_ini(a.write_ini, fits_phi, fits_mu, (A_model, A_phi_err, A_desc), errs, files, argv,
                   "the frictional law is fitted through the model's mixture at the runs' f = "
                   "%.3f-%.3f (f = exp(-A/P_hat))" % mixed.get("phi", mixed.get("mu"))
                   if mixed else "")

@@ -126,8 +126,11 @@ def flowrule_section(args, d, steady):
                          for k, _ in keys)
         paper = ", ".join(fmt(PAPER[k]) for k, _ in keys)
         rows.append(["%s: %s" % (branch, ", ".join(n for _, n in keys)), ours, paper])
-    rows.append(["A (f = exp(−A/P̂))", fmt(v.get("A", (np.nan,))[0]), fmt(PAPER["A"])])
+    A, A_sd = v.get("A", (np.nan, np.nan))
+    rows.append(["A (f = exp(−A/P̂))", fmt(A) + (" ± %s" % fmt(A_sd, 2) if np.isfinite(A_sd)
+                                                  else ""), fmt(PAPER["A"])])
     lines += table(["", "ours", "paper (SM2)"], rows) + [""]
+    lines += A_lines(steady[2]) if made_here else []
     if made_here and os.path.abspath(args.flowrules) != os.path.abspath(path):
         lines += ["The model in this report runs on `%s`, not on this fit (tools/figures.sh uses"
                   " a directory's own fit once its whole SM1 grid is finished and both branches"
@@ -135,6 +138,43 @@ def flowrule_section(args, d, steady):
     if made_here:
         lines += flowrule_residuals(steady, v) + transition_residuals(steady, v)
     return lines
+
+
+def A_lines(path):
+    """A of f = exp(-A/P_hat) three ways, from plot_steady.py's PREFIX_fit.txt at path: from the
+    runs' fractions of frictional contacts, adjusted to their phi_bulk across the transition
+    (the whole scan up to the fit's J limit, and per J of it), and which one the fit file's
+    model uses."""
+    if not os.path.isfile(path):
+        return []
+    got, per_J = {}, []
+    with open(path) as fh:
+        for line in fh:
+            key, eq, rest = line.partition(" = ")
+            if not eq:
+                continue
+            val, _, note = rest.partition("#")
+            if key.startswith("A_fit_phi_J["):
+                per_J.append([fmt(float(key[12:-1])), fmt(float(val)), note.strip() or "—"])
+            elif key in ("A_from_frictional_fraction", "A_fit_phi", "A_model"):
+                got[key] = (val.strip(), note.strip())
+    if "A_model" not in got:
+        return []
+    ff, phi, model = (got.get(k, ("—", ""))[0] for k in (
+        "A_from_frictional_fraction", "A_fit_phi", "A_model"))
+    # "adjusted to phi_bulk of N run(s) across the transition with J <= X, rms R[, bootstrap sd]"
+    how = got.get("A_fit_phi", ("", ""))[1].replace("adjusted to phi_bulk of ", "").replace(
+        " across the transition", "")
+    which = ("the one adjusted to φ_bulk" if model == phi else
+             "the one from the fractions" if model == ff else "neither")
+    out = ["A three ways (`%s`): from the runs' fractions of frictional contacts, %s; adjusted to"
+           " their φ_bulk across the transition (the paper's \"adjusted to the steady rheology\":"
+           " the frictional law refitted through the mixture at each trial A), %s%s. The model"
+           " runs on %s, %s." % (path, ff, phi, " (%s)" % how if how else "", model, which), ""]
+    if per_J:
+        out += ["Adjusted to φ_bulk one J of the scan at a time:", ""]
+        out += table(["J", "A", "runs, φ rms"], per_J) + [""]
+    return out
 
 
 def read_steady_table(path):

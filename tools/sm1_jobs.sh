@@ -6,10 +6,12 @@
 #   J: $JS_FL / $JS_FR; seeds $SEEDS; N = 400, H = 30 a, strain $STRAIN, averages over strains
 #   >= 0.4 STRAIN; springs kn = 40 max(P_hat, 1) (frictional J > 0.1: 4x), kt = kn / 4; STIFF=1 adds one run per branch
 #   with both springs doubled (stiffness convergence) at J = 1e-2.
-#   the transition (TRANS=1, the default): one run per (J, P_hat) at J in $JS_TR (1e-3 1e-2) and
-#   P_hat in $PHATS (0.3 ... 100), strain 4, averages over strains >= 2: the points on which A of
-#   f = exp(-A / P_hat) is fitted (the runs and names of tools/steady_sweep.sh, so that its
-#   files can stand in for them).
+#   the transition (TRANS=1, the default): one run per (J, P_hat, seed) at J in $JS_TR (3e-4 ...
+#   1e-2), P_hat in $PHATS (0.3 ... 100) and seeds $SEEDS_TR, strain 4, averages over strains
+#   >= 2: the points on which A of f = exp(-A / P_hat) is fitted and the transition is compared
+#   with the model's mixture law (seed 1 has the runs and names of tools/steady_sweep.sh, so that
+#   its files can stand in for them; seeds 2, 3 add _s2, _s3). P_hat = 100 there only where the
+#   frictional branch has no run at that J.
 # Environment: OUT (default out/figures/sm1), BIN (default build/shearjam); JS_FL="" or JS_FR=""
 # leaves a branch out.
 set -eu
@@ -21,8 +23,9 @@ SEEDS=${SEEDS:-"1 2 3"}
 STRAIN=${STRAIN:-5}
 STIFF=${STIFF:-1}
 TRANS=${TRANS:-1}
-JS_TR=${JS_TR:-"1e-3 1e-2"}
-PHATS=${PHATS:-"0.3 0.75 1.5 3 4.5 10 30 100"}
+JS_TR=${JS_TR:-"3e-4 1e-3 3e-3 1e-2"}
+PHATS=${PHATS:-"0.3 0.75 1.5 3 4.5 7 10 15 30 100"}
+SEEDS_TR=${SEEDS_TR:-"1 2 3"}
 line() { # name P_hat J seed kn kt
   echo "sh tools/run_job.sh $OUT/$1 $BIN run configs/steady_walls.ini --set P_hat=$2 --set J=$3 --set seed=$4 --set kn=$5 --set kt=$6 --set strain_end=$STRAIN --set steady_from=0.4 --set progress=0 --set output=$OUT/$1.h5"
 }
@@ -39,11 +42,21 @@ if [ "$STIFF" = 1 ]; then
   line "fr_J1e-2_s1_stiff" 100 1e-2 1 8000 2000
 fi
 if [ "$TRANS" = 1 ]; then
-  for J in $JS_TR; do
-    for P in $PHATS; do
-      kn=$(awk -v p="$P" 'BEGIN { printf "%.6g", 40 * (p > 1 ? p : 1) }')
-      kt=$(awk -v k="$kn" 'BEGIN { printf "%.6g", k / 4 }')
-      echo "sh tools/run_job.sh $OUT/steady_J${J}_P$P $BIN run configs/steady_walls.ini --set n_particles=400 --set H=30 --set J=$J --set P_hat=$P --set kn=$kn --set kt=$kt --set strain_end=4 --set steady_from=0.5 --set progress=0 --set output=$OUT/steady_J${J}_P$P.h5"
+  for s in $SEEDS_TR; do
+    for J in $JS_TR; do
+      for P in $PHATS; do
+        # the frictional branch's runs stand at P_hat = 100 for J in JS_FR (seed 1 of 1e-3 and
+        # 1e-2 kept: the first transition scan)
+        if [ "$P" = 100 ] && { [ "$s" != 1 ] || [ "$J" = 3e-4 ] || [ "$J" = 3e-3 ]; }; then
+          continue
+        fi
+        kn=$(awk -v p="$P" 'BEGIN { printf "%.6g", 40 * (p > 1 ? p : 1) }')
+        kt=$(awk -v k="$kn" 'BEGIN { printf "%.6g", k / 4 }')
+        # seed 1 is the config's default: its lines stay those of the first scan
+        n=steady_J${J}_P$P sd=""
+        if [ "$s" != 1 ]; then n=${n}_s$s sd=" --set seed=$s"; fi
+        echo "sh tools/run_job.sh $OUT/$n $BIN run configs/steady_walls.ini --set n_particles=400 --set H=30 --set J=$J --set P_hat=$P$sd --set kn=$kn --set kt=$kt --set strain_end=4 --set steady_from=0.5 --set progress=0 --set output=$OUT/$n.h5"
+      done
     done
   done
 fi
