@@ -3,6 +3,7 @@
 
 usage: plot_steady.py FILE.h5 [FILE.h5 ...] PREFIX [--from FRACTION] [--frictionless-max X]
                       [--frictional-min Y] [--no-paper] [--write-ini FILE] [--bootstrap N]
+                      [--A-from fraction|phi] [--A-fit-J-max J]
        plot_steady.py --selftest DIR   (the fits and the bootstrap file on synthetic laws)
 
 For each run the series are averaged over strains >= steady_from * strain_end (/parameters;
@@ -26,7 +27,13 @@ P_hat = 100), the frictionless law held; --pure-branches keeps the f = 1 fit (do
 §7). A of f(P_hat) = exp(-A / P_hat) is fitted to the measured fractions of frictional contacts
 of the intermediate runs (least squares of -ln f = A / P_hat over those with 0.01 < f < 0.99; all
 runs when none is intermediate), and, for intermediate runs, also from phi by solving
-phi = phi_st(J, f) for f with the branch fits (paper values where a branch has no fit).
+phi = phi_st(J, f) for f with the branch fits (paper values where a branch has no fit). The
+intermediate runs (a P_hat scan at fixed J) get no law of their own. A is also adjusted to their
+phi_bulk as a whole (fit_A_from_phi: the frictional law refitted through the mixture at every
+trial A, the frictionless law held; over the runs with J <= --A-fit-J-max, and per J of the
+scan), as the paper adjusts A "to the steady rheology" (SM2). --A-from picks the A the
+frictional law is fitted through and --write-ini writes: fraction (default) or phi
+(docs/physics.md §7 "A adjusted to the steady rheology").
 
 Writes PREFIX.png (a: mu(J), b: phi(J) (phi_bulk; phi over the gap as small grey symbols where
 it differs), c: frictional fraction vs P_hat) and PREFIX_fit.txt (per-run table with phi_kind =
@@ -573,6 +580,8 @@ def main(argv):
     fits_phi, fits_mu = {}, {}
     fit_sets = {b: [q for q in qs if q["J"] <= jmax.get(b, math.inf)] for b, qs in branches.items()}
     for b, qs in fit_sets.items():
+        if b == "intermediate":  # a scan in P_hat at fixed J: no law of J alone
+            continue
         J = [q["J"] for q in qs]
         fp = fit_offset_power(J, [q["phi"] for q in qs], +1)
         fm = fit_offset_power(J, [q["mu"] for q in qs], -1)

@@ -259,13 +259,15 @@ def transition_residuals(steady, v):
         phi = np.mean([r["phi"] for r in c])
         f = float(np.exp(-v["A"][0] / ph))
         law = phi_st(J, ph)
-        out.append([fmt(J), fmt(ph), "%d" % len(c), "%.4f" % phi, "%.4f" % law,
+        sd = " ± %.4f" % np.std([r["phi"] for r in c], ddof=1) if len(c) > 1 else ""
+        out.append([fmt(J), fmt(ph), "%d" % len(c), "%.4f%s" % (phi, sd), "%.4f" % law,
                     "%+.4f" % (round(law - phi, 4) + 0.0),
                     "%.3f" % np.mean([r["ff"] for r in c]), "%.3f" % f])
     return (["Across the frictional transition (`%s`, the runs between the branches): φ_bulk"
-             " against the model's mixture at f = exp(−A/P̂), and the runs' fraction of"
-             " frictional contacts beside f. A law below the runs makes the model's constant-volume"
-             " limit J_max(φ) (Fig 3c) too low:" % path, ""]
+             " (± standard deviation over the seeds) against the model's mixture at"
+             " f = exp(−A/P̂), and the runs' fraction of frictional contacts beside f. A law below"
+             " the runs makes the model's constant-volume limit J_max(φ) (Fig 3c) too low:"
+             % path, ""]
             + table(["J", "P̂", "runs", "φ_bulk runs", "φ law", "law − runs",
                      "frictional fraction runs", "f"], out) + [""])
 
