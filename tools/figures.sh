@@ -193,7 +193,7 @@ fi
 if [ "$MODE" = paper ]; then
   # the *_stiff runs are the stiffness check, not fit points; fit ranges as in README "Measured";
   # A adjusted to phi_bulk across the transition at J <= 1e-3, where the layers cross it
-  # (docs/physics.md §9 "A adjusted to the steady rheology")
+  # (docs/physics.md §7 "A adjusted to the steady rheology")
   # shellcheck disable=SC2046
   $PY tools/plot_steady.py $(ls $OUT/sm1/*.h5 | grep -v _stiff) $OUT/sm1_steady \
       --write-ini $OUT/flowrules_fit.ini --frictionless-max 0.25 --frictional-min 100 \

@@ -10,10 +10,10 @@
 #   1e-2), P_hat in $PHATS (0.3 ... 100) and seeds $SEEDS_TR, strain 4, averages over strains
 #   >= 2: the points on which A of f = exp(-A / P_hat) is fitted and the transition is compared
 #   with the model's mixture law (seed 1 has the runs and names of tools/steady_sweep.sh, so that
-#   its files can stand in for them; seeds 2, 3 add _s2, _s3). P_hat = 100 there only where the
-#   frictional branch has no run at that J.
+#   its files can stand in for them; seeds 2, 3 add _s2, _s3). P_hat = 100 only for seed 1 at
+#   J = 1e-3 and 1e-2 (the first scan's runs): the frictional branch's runs stand there.
 # Environment: OUT (default out/figures/sm1), BIN (default build/shearjam); JS_FL="" or JS_FR=""
-# leaves a branch out.
+# leaves a branch out; SEEDS, STRAIN, STIFF, TRANS, JS_TR, PHATS, SEEDS_TR as above.
 set -eu
 OUT=${OUT:-out/figures/sm1}
 BIN=${BIN:-build/shearjam}
@@ -45,10 +45,10 @@ if [ "$TRANS" = 1 ]; then
   for s in $SEEDS_TR; do
     for J in $JS_TR; do
       for P in $PHATS; do
-        # the frictional branch's runs stand at P_hat = 100 for J in JS_FR (seed 1 of 1e-3 and
-        # 1e-2 kept: the first transition scan)
-        if [ "$P" = 100 ] && { [ "$s" != 1 ] || [ "$J" = 3e-4 ] || [ "$J" = 3e-3 ]; }; then
-          continue
+        # the frictional branch's runs stand at P_hat = 100 (seed 1 of 1e-3 and 1e-2 kept: the
+        # first transition scan)
+        if [ "$P" = 100 ]; then
+          case "$s:$J" in 1:1e-3|1:1e-2) ;; *) continue ;; esac
         fi
         kn=$(awk -v p="$P" 'BEGIN { printf "%.6g", 40 * (p > 1 ? p : 1) }')
         kt=$(awk -v k="$kn" 'BEGIN { printf "%.6g", k / 4 }')
