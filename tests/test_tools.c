@@ -364,6 +364,9 @@ static void test_tier_order(void **state)
              "$(STAGE=step sh tools/cv_jobs.sh | grep -c 'run_job.sh [^ ]*/cv_step/pre/') && "
              "test $(grep -c 'run_job.sh %s/cv_step/H400_' %s/tiers/2.txt) = "
              "$(STAGE=step sh tools/cv_jobs.sh | grep -c 'run_job.sh [^ ]*/cv_step/H400_') && "
+             /* the transition on the steps' fixed springs ("H400" names) with them too */
+             "test $(grep -c 'run_job.sh %s/sm1_kn/H400_' %s/tiers/2.txt) = "
+             "$(SPRINGS=step sh tools/sm1_jobs.sh | grep -vc '^#') && "
              "! grep -q 'H=400 ' %s/tiers/1.prep.txt %s/tiers/1.txt && "
              /* mu_p = 0: a step of its own up to H/a = 800, above it its preparation's step;
               * the job lines' threshold (tools/layer.sh) is the report's (h5schema) */
@@ -378,7 +381,7 @@ static void test_tier_order(void **state)
              "test $(grep -c ' %s/fig3a_prep/H800_s[1-4] .*strain_end=0.6 ' %s/jobs_prep.txt) = 4 && "
              "test $(grep -c ' %s/fig3a_prep/H1600_s[1-3] .*strain_end=0.001 ' %s/jobs_prep.txt) = 3",
              D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D,
-             D, D, D, D, D, D);
+             D, D, D, D, D, D, D, D);
     assert_int_equal(system(cmd), 0);
     /* the restacked check: H/a = 400 from the fresh 200 preparations, in tier 2 after them;
      * every figure series is prepared fresh (no other line restacks) */

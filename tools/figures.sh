@@ -57,6 +57,9 @@ if [ "$MODE" = paper ]; then
   FIG2="$(sets H=$H2 init=$OUT/fig3c/prep_H${H2}_s1.h5 kn=$K2 kt=$(layer_kt "$K2") \
       prep_strain_min=0.02 prep_strain_max=0.02 prep_window=0.01 strain_end=$S2) $(layer_disp_step "$K2")"
   OUT=$OUT/sm1 BIN=$BIN sh tools/sm1_jobs.sh | grep -v '^#' >> "$LIST"
+  # the transition on the steps' fixed springs (report "The transition on the steps' springs"):
+  # "H400" in their names puts them with tier 2 (the H/a = 400 Fig 3c step's springs)
+  OUT=$OUT/sm1_kn BIN=$BIN SPRINGS=step sh tools/sm1_jobs.sh | grep -v '^#' >> "$LIST"
   # gamma0 transients and Fig 3a: preparations (with a step on their own springs, the soft
   # reference) in the prep list, the steps on the step springs in the main list
   for st in prep main; do
@@ -91,7 +94,7 @@ if [ "$MODE" = paper ]; then
   OUT=$OUT/cv BIN=$BIN sh tools/cv_jobs.sh | grep -v '^#' >> "$LIST"
   OUT=$OUT/cv_step BIN=$BIN STAGE=step sh tools/cv_jobs.sh | grep -v '^#' >> "$LIST"
   C3="HS=\"25 100 400\""
-  mkdir -p "$OUT/sm1" "$OUT/cal" "$OUT/cal_prep" "$OUT/fig3a" "$OUT/fig3a_prep" "$OUT/fig3a_ji" \
+  mkdir -p "$OUT/sm1" "$OUT/sm1_kn" "$OUT/cal" "$OUT/cal_prep" "$OUT/fig3a" "$OUT/fig3a_prep" "$OUT/fig3a_ji" \
       "$OUT/fig3a_ji_prep" "$OUT/fig3a_stack" "$OUT/fig3a_stack_prep" "$OUT/fig3c" "$OUT/kn" \
       "$OUT/cv" "$OUT/cv_step/pre"
 else
@@ -220,6 +223,19 @@ if [ "$MODE" = paper ]; then
       echo "figures: $why: see $OUT/sm1_steady_fit.txt" >&2
       exit 2
     fi
+  fi
+  # the same fit with A adjusted instead to the transition on the steps' fixed springs (their
+  # finished runs below P_hat = 100; docs/physics.md §9 "The transition on the steps' springs"):
+  # a report input, the model's figures run on FLOW
+  fs=$(for f in "$OUT"/sm1_kn/*.h5; do
+    case $f in *_P100_*) ;; *) if [ -f "${f%.h5}.done" ]; then echo "$f"; fi ;; esac
+  done)
+  if [ -n "$fs" ] && [ "$FLOW" = "$OUT/flowrules_fit.ini" ]; then
+    # shellcheck disable=SC2010,SC2046,SC2086
+    $PY tools/plot_steady.py $(ls $OUT/sm1/fl_*.h5 $OUT/sm1/fr_*.h5 | grep -v _stiff) $fs \
+        $OUT/sm1_kn_steady --write-ini $OUT/flowrules_kn.ini --frictionless-max 0.25 \
+        --frictional-min 100 --fit-J-max frictionless=0.03 --fit-J-max frictional=0.01 \
+        --A-from phi > /dev/null
   fi
   # gamma0 from the finished calibration runs (cal), and for the stiffness check (report
   # "Contact stiffness") on the preparations' springs (cal_prep) and per rung of the ladder (kn)

@@ -1296,6 +1296,27 @@ def smoke(outdir):
                                "le_steady", seed=720 + k, phi=0.8176, rate=0.75 * jf,
                                n_particles=1000, kn=163840.0, strain_end=0.3, out_dgamma=0.01,
                                steady_from=0.5, particles=False)
+            # the transition on the steps' fixed springs (report "The transition on the steps'
+            # springs"): runs at J = 0.01 beside the SM1 ones at P_hat = 3 and 6, made with
+            # A = 9, fitted with SM1's branches only (the SM1 runs across the transition left
+            # out, as tools/figures.sh does): A adjusted to them must come back near 9
+            os.makedirs(os.path.join(fdir, "sm1_kn"), exist_ok=True)
+            kn_runs = [make_synthetic(os.path.join(fdir, "sm1_kn", "H400_J0.01_P%g_s1.h5" % ph),
+                                      "walls_steady", seed=int(800 + ph), J=1e-2, P_hat=ph,
+                                      A=9.0, kn=163840.0) for ph in (3.0, 6.0)]
+            run([tool("plot_steady.py")] + steady[:-2] + kn_runs
+                + [os.path.join(fdir, "sm1_kn_steady"), "--write-ini",
+                   os.path.join(fdir, "flowrules_kn.ini"), "--bootstrap", "20", "--A-from", "phi"])
+            try:
+                txt = open(os.path.join(fdir, "sm1_kn_steady_fit.txt")).read()
+                A = float(re.search(r"^A_fit_phi = ([-0-9.eE+]+)", txt, re.M).group(1))
+                ok = abs(A - 9.0) < 0.5
+                print("%-4s fixed springs' fit A_fit_phi = %.3f (made with 9)"
+                      % ("ok" if ok else "FAIL", A))
+                if not ok:
+                    fails.append("fixed springs' fit A_fit_phi = %g" % A)
+            except (OSError, AttributeError, ValueError) as e:
+                fails.append("fixed springs' fit file: %s" % e)
             run([tool("report.py"), fdir, "--bin", binary, "--band", "5"])
             try:
                 rep = open(os.path.join(fdir, "report.md")).read()
@@ -1349,6 +1370,18 @@ def smoke(outdir):
                             r" [0-9.e+]+ \| 0\.[0-9]{3} \| 1 of 1 / [0-9.]+ \|$",
                             r"^\| 0\.8176 \| 0\.003 – 0\.005 \| 0\.003 – 0\.005 \| 0\.00[34][0-9]* \|"
                             r" 0\.[6-9][0-9] – 1\.[0-9]{2} \|$",
+                            # the transition on the steps' springs: a run beside SM1's, the
+                            # model's J_max and Fig 3c on both rule sets
+                            r"^\| 0\.01 \| 3 \| 0\.[78][0-9]{3} \(1\) \| 0\.[78][0-9]{3} \(1\) \|"
+                            r" [+-]0\.[0-9]{4} \| 0\.[0-9]{3} / 0\.[0-9]{3} \| [0-9.]+ / [0-9.]+ \|"
+                            r" [+-]0\.[0-9]{4} \| [+-]0\.[0-9]{4} \|$",
+                            r"^A three ways \(`[^`]*sm1_kn_steady_fit\.txt`\): ",
+                            r"^Slope d ln P_b / d ln H between H/a = 60 and 120: DEM [0-9.-]+,"
+                            r" model \(SM1\) [0-9.-]+, model \(fixed springs\) [0-9.-]+\.$",
+                            r"^\| 0\.8176 \| 1\.64e\+05 \| 0\.003 – 0\.005 \| 0\.00[34][0-9]* \|"
+                            r" 0\.[6-9][0-9] – 1\.[0-9]{2} \| 0\.0[0-9]+ \| [0-9.]+ – [0-9.]+ \|$",
+                            r"^\| 25 \| 0\.01 \| [0-9.]+ ± — \(1\) \| 2000 \| 0\.8[0-9]{3} \| [0-9.]+ \|"
+                            r" [+-][0-9]+ % \| [0-9.]+ \| [+-][0-9]+ % \|$",
                             # A three ways, the model's adjusted to phi (--A-from phi)
                             r"^A three ways \(`[^`]+`\): from the runs' fractions of frictional"
                             r" contacts, 4\.50[0-9]*; adjusted to their φ_bulk .*\), 4\.[45][0-9]*"

@@ -1044,12 +1044,24 @@ def const_volume(J, cv, jf):
     return float(np.exp(np.interp(np.log(jf), np.log(J[ok]), np.log(cv[ok]))))
 
 
+def fig3c_groups(dems, sweep):
+    """The frictional Fig 3c runs matching the sweep's P_hat and J_i grouped by (H, J_f)
+    (fig3.group_dems), and a function of a group: the mean phi_bulk of the preparations its
+    runs started from (nan without one)."""
+    groups = F3.group_dems([r for r in F3._matching(dems, sweep, ("P_hat", "J_i"))
+                            if float(r["params"].get("mu_p", 0)) > 0], keys=("H", "J_f"))
+
+    def prep_phi(g):
+        ps = [r["prep"] for r in g["runs"] if r.get("prep") is not None]
+        return float(np.mean([q["phi"] for q in ps])) if ps else np.nan
+    return groups, prep_phi
+
+
 def fig3c_section(dems, sweep, at_phi=None, at_law=None):
     lines = ["## Fig 3c: P_b(0⁺)/P_rep versus J_f", ""]
     if sweep is None:
         return lines + ["No model sweep (model_fig3c.h5).", ""]
-    groups = F3.group_dems([r for r in F3._matching(dems, sweep, ("P_hat", "J_i"))
-                            if float(r["params"].get("mu_p", 0)) > 0], keys=("H", "J_f"))
+    groups, prep_phi = fig3c_groups(dems, sweep)
     if not groups:
         return lines + ["No DEM runs matching P̂ = %s, J_i = %s."
                         % (fmt(sweep["attrs"].get("P_hat")), fmt(sweep["attrs"].get("J_i"))), ""]
@@ -1064,8 +1076,7 @@ def fig3c_section(dems, sweep, at_phi=None, at_law=None):
             m = float(np.exp(np.interp(np.log(jf), np.log(J),
                                        np.log(sweep["frictional"]["Pb"][iH[0]] / sweep["P_rep"]))))
         c = const_volume(J, cv, jf)
-        ps = [r["prep"] for r in g["runs"] if r.get("prep") is not None]
-        phi = float(np.mean([q["phi"] for q in ps])) if ps else np.nan
+        phi = prep_phi(g)
         mp = at_phi(h, phi, jf) if at_phi is not None and iH else np.nan
         cp = at_phi.constant_volume(h, phi, jf) if at_phi is not None and iH else np.nan
         ml = at_law(h, phi, jf) if at_law is not None and iH else np.nan
@@ -1499,6 +1510,147 @@ def cv_step_section(d, P_hat, soft, jmax_at):
     return lines
 
 
+def read_kn_runs(d):
+    """The finished steady runs on fixed springs of DIR/sm1_kn (SPRINGS=step tools/sm1_jobs.sh):
+    plot_steady.steady_point's dicts with kn added."""
+    out = []
+    for path in sorted(glob.glob(os.path.join(d, "sm1_kn", "*.h5"))):
+        try:
+            if S.run_status(path) != "complete":
+                continue
+            q, why = PS.steady_point(path, None, 0.25, 100.0)
+            if q is None:
+                print("report.py: %s: %s" % (path, why), file=sys.stderr)
+                continue
+            with S.Run(path) as r:
+                q["kn"] = float(r.params["kn"])
+            out.append(q)
+        except (OSError, KeyError, ValueError) as e:
+            print("report.py: %s: %s" % (path, e), file=sys.stderr)
+    return out
+
+
+def step_springs_section(args, d, steady, sweep, dems, tmp, sweep3a=None, dems3a=()):
+    """The frictional transition on the steps' fixed springs (DIR/sm1_kn) and the model on the
+    flow rules fitted with it (DIR/flowrules_kn.ini: SM1's two branches, A adjusted to the fixed
+    springs' phi_bulk; tools/figures.sh): the runs beside SM1's at the same (J, P_hat) and both
+    mixture laws there; A; the model's J_max at the stiff boxes' phi (DIR/cv_step) on both rule
+    sets beside the boxes' bracket; Fig 3c (sweep, dems) and Fig 3a (sweep3a, dems3a) from the
+    DEM's phi_bulk on both (docs/physics.md §9 "The transition on the steps' springs")."""
+    runs = read_kn_runs(d)
+    if not runs:
+        return []
+    lines = ["## The transition on the steps' springs", ""]
+    kn = sorted({r["kn"] for r in runs})
+    path = os.path.join(d, "flowrules_kn.ini")
+    v_kn = S.read_ini(path) if os.path.isfile(path) else {}
+    fl = S.as_str(sweep["params"].get("flowrules", "")) if sweep is not None else ""
+    v_sm1 = (S.read_ini(fl) if os.path.isfile(fl) else {}) if fl else \
+        {k: (x, np.nan) for k, x in PAPER.items()}
+    law_kn, law_sm1 = mixture_law(v_kn), mixture_law(v_sm1)
+    sm1 = [r for r in steady[0] if r["branch"] != "frictionless"]
+    rows = []
+    for J, ph in sorted({(r["J"], r["P_hat"]) for r in runs}):
+        c = [r for r in runs if r["J"] == J and r["P_hat"] == ph]
+        cs = [r for r in sm1 if F3._close(r["J"], J, 1e-6) and F3._close(r["P_hat"], ph, 1e-6)]
+        phi = float(np.mean([r["phi"] for r in c]))
+
+        def cell(g, key, form):
+            x = [r[key] for r in g]
+            return (form % np.mean(x) + (" ± %.4f" % np.std(x, ddof=1) if key == "phi" and
+                                         len(x) > 1 else "") + " (%d)" % len(x)) if x else "—"
+        ps = float(np.mean([r["phi"] for r in cs])) if cs else np.nan
+        rows.append([fmt(J), fmt(ph), cell(c, "phi", "%.4f"), cell(cs, "phi", "%.4f"),
+                     "%+.4f" % (round(phi - ps, 4) + 0.0) if cs else "—",
+                     "%.3f / %s" % (np.mean([r["frictional_fraction"] for r in c]),
+                                    "%.3f" % np.mean([r["ff"] for r in cs]) if cs else "—"),
+                     "%.3f / %s" % (np.mean([r["mu"] for r in c]),
+                                    "%.3f" % np.mean([r["mu"] for r in cs]) if cs else "—")]
+                    + ["%+.4f" % (round(law(J, ph) - phi, 4) + 0.0) if law is not None else "—"
+                       for law in (law_kn, law_sm1)])
+    lines += ["Walls runs across the frictional transition on one pair of springs, k_n = %s"
+              " (k_t = k_n/4; `%s`, `SPRINGS=step tools/sm1_jobs.sh`): a layer steps on one k_n"
+              " whatever its pressure, where SM1 scales k_n with P̂ (k_n = 40 P̂ above P̂ = 1)."
+              " φ_bulk (± sd over seeds, runs) beside SM1's runs at the same J and P̂ (the"
+              " frictional branch at P̂ = 100); frictional fraction and μ, fixed springs / SM1;"
+              " each mixture law at the run's J and P̂ less the fixed springs' φ_bulk: `%s`"
+              " (SM1's branches, A adjusted to the fixed springs' runs below P̂ = 100) and SM1's,"
+              " the model sweep's %s." % (", ".join(fmt(k) for k in kn), os.path.join(d, "sm1_kn"),
+                                          path if v_kn else "none yet",
+                                          "`%s`" % fl if fl else "(the paper's rules)"), ""]
+    lines += table(["J", "P̂", "φ_bulk fixed springs", "φ_bulk SM1", "fixed − SM1",
+                    "frictional fraction", "μ", "law (fixed springs) − runs",
+                    "law (SM1) − runs"], rows) + [""]
+    if not v_kn:
+        return lines + ["No fit on them yet (`%s`): the model's rows need it." % path, ""]
+    lines += A_lines(os.path.join(d, "sm1_kn_steady_fit.txt"))
+    if sweep is None:
+        return lines
+    at_sm1 = ModelAtPhi(args, sweep, args.fig3c_config, "J_f", tmp)
+    at_kn = ModelAtPhi(args, sweep, args.fig3c_config, "J_f", tmp, ["--set", "flowrules=" + path])
+    P_hat = float(sweep["attrs"].get("P_hat", np.nan))
+    boxes = read_cv_runs(d, P_hat, "cv_step") if np.isfinite(P_hat) else []
+    if boxes:
+        br = []
+        for phi in sorted({r["phi"] for r in boxes}):
+            lo, hi, dem = jam_bracket([r for r in boxes if r["phi"] == phi])
+            m_sm1, m_kn = model_jmax(at_sm1, phi), model_jmax(at_kn, phi)
+            br.append(["%.4f" % phi, fmt(boxes[0]["kn"]), dem] + jmax_cells(lo, hi, m_sm1)
+                      + jmax_cells(lo, hi, m_kn))
+        lines += ["J_max(φ), the largest Fig 3c J_f with a constant-volume state: the stiff"
+                  " boxes' bracket (section \"Fig 3c's constant-volume limit in the DEM\") beside"
+                  " the model's on SM1's rules and on the fixed springs' rules:", ""]
+        lines += table(["φ", "boxes' k_n", "J_max boxes", "model (SM1)", "boxes / model",
+                        "model (fixed springs)", "boxes / model"], br) + [""]
+    groups, prep_phi = fig3c_groups(dems, sweep)
+    if groups:
+        jfs = ",".join("%.6g" % j for j in sorted({jf for _, jf in groups}))
+        at_sm1.extra += ["--set", "sweep_J_f=" + jfs]
+        at_kn.extra += ["--set", "sweep_J_f=" + jfs]
+        rows = []
+        for (h, jf), g in sorted(groups.items()):
+            phi = prep_phi(g)
+            m_sm1, m_kn = at_sm1(h, phi, jf), at_kn(h, phi, jf)
+            rows.append([fmt(h), fmt(jf), mean_cell(g), kn_cell(g["runs"]),
+                         "%.4f" % phi if np.isfinite(phi) else "—",
+                         fmt(m_sm1), pct(rel(m_sm1, g["mean"])), fmt(m_kn),
+                         pct(rel(m_kn, g["mean"]))])
+        lines += ["Fig 3c from the DEM's φ_bulk at the step (as the column \"model (DEM φ)\" of"
+                  " section \"Fig 3c\", γ0 = %s) on SM1's rules and on the fixed springs' rules,"
+                  " at the DEM's J_f; k_n: the springs the step ran on (the fixed springs' rules"
+                  " hold for k_n = %s):" % (fmt(float(sweep["attrs"].get("gamma0", np.nan))),
+                                           ", ".join(fmt(k) for k in kn)), ""]
+        lines += table(["H/a", "J_f", "DEM", "k_n", "DEM φ_bulk", "model (SM1)", "difference",
+                        "model (fixed springs)", "difference"], rows) + [""]
+    groups = fig3a_frictional_groups(dems3a, sweep3a) if sweep3a is not None else {}
+    if groups:
+        a3_sm1 = ModelAtPhi(args, sweep3a, args.fig3_config, "H", tmp)
+        a3_kn = ModelAtPhi(args, sweep3a, args.fig3_config, "H", tmp,
+                           ["--set", "flowrules=" + path])
+        rows, pts = [], []
+        for (h, _), g in sorted(groups.items()):
+            phi = prep_cell(g["runs"])[1]
+            m_sm1, m_kn = a3_sm1(h, phi), a3_kn(h, phi)
+            pts.append((h, g["mean"], m_sm1, m_kn))
+            rows.append([fmt(h), mean_cell(g), kn_cell(g["runs"]),
+                         "%.4f" % phi if np.isfinite(phi) else "—", fmt(m_sm1),
+                         pct(rel(m_sm1, g["mean"])), fmt(m_kn), pct(rel(m_kn, g["mean"]))])
+        lines += ["Fig 3a from the DEM's φ_bulk (as the column \"model (DEM φ)\" of section"
+                  " \"Fig 3a\", γ0 = %s) on both rule sets. Its steps run on other springs than"
+                  " the fixed springs' runs (k_n), and deep in the frictional state (P̂ ~ 10³ at"
+                  " H/a = 400), where the two rule sets differ by A and by the frictional law"
+                  " refitted through the mixture at A:"
+                  % fmt(float(sweep3a["attrs"].get("gamma0", np.nan))), ""]
+        lines += table(["H/a", "DEM", "k_n", "DEM φ_bulk", "model (SM1)", "difference",
+                        "model (fixed springs)", "difference"], rows) + [""]
+        if len(pts) > 1:
+            (h1, *y1), (h2, *y2) = pts[-2], pts[-1]
+            lines += ["Slope d ln P_b / d ln H between H/a = %s and %s: DEM %s, model (SM1) %s,"
+                      " model (fixed springs) %s." % ((fmt(h1), fmt(h2)) + tuple(
+                          "%.2f" % log_slope(a, b, h1, h2) for a, b in zip(y1, y2))), ""]
+    return lines
+
+
 def main(argv):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("dir")
@@ -1573,6 +1725,7 @@ def main(argv):
                                ModelAtPhi(a, sJ, a.fig3c_config, "J_f", tmp, ls) if ls else None)
         if os.path.isdir(os.path.join(d, "cv")):  # the paper tier's
             lines += cv_section(d, sJ, at3c)
+        lines += step_springs_section(a, d, steady, sJ, dem3c, tmp, sH, dem3a)
     lines += transient_section(a, d, sH)
     lines += stiffness_section(d, a.dem_window)
     lines += times_section(d)

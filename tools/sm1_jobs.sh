@@ -14,9 +14,34 @@
 #   J = 1e-3 and 1e-2 (the first scan's runs): the frictional branch's runs stand there.
 # Environment: OUT (default out/figures/sm1), BIN (default build/shearjam); JS_FL="" or JS_FR=""
 # leaves a branch out; SEEDS, STRAIN, STIFF, TRANS, JS_TR, PHATS, SEEDS_TR as above.
+# SPRINGS=step prints instead the transition on one fixed pair of springs (docs/physics.md §9
+# "The transition on the steps' springs"): a layer steps on one k_n whatever its pressure, where
+# SM1 scales k_n with P_hat, and across the transition phi_bulk depends on that (+0.006 to +0.014
+# at P_hat = 7-10). One run per (J, P_hat) of $JS_KN x $PHATS_KN, seed 1, and per J:P_hat:seed
+# of $EXTRA_KN, on KN (default the H/a = 400 Fig 3c step's to J_f = 0.01, tools/layer.sh
+# layer_kn_step_jf: 163 840; kt = KN / 4, disp_max by layer_disp_step), strain 4, averages over
+# strains >= 2; named H400_J..._P..._s.. after those springs (tools/figures.sh: tier 2), in OUT
+# (default out/figures/sm1_kn). A run costs 470-670 s at J = 1e-3 and 1340-1600 s at 3e-4.
 set -eu
-OUT=${OUT:-out/figures/sm1}
 BIN=${BIN:-build/shearjam}
+if [ "${SPRINGS:-sm1}" = step ]; then
+  . "$(dirname "$0")/layer.sh"
+  OUT=${OUT:-out/figures/sm1_kn}
+  KN=${KN:-$(layer_kn_step_jf 400 0.01)}
+  JS_KN=${JS_KN:-"1e-3 3e-4"}
+  PHATS_KN=${PHATS_KN:-"4.5 7 10 15 30 3 100"}
+  EXTRA_KN=${EXTRA_KN-"1e-3:10:2 6e-4:7.5:1 6e-4:7.5:2"}
+  echo "# SM Fig 1 transition on fixed springs: SPRINGS=step tools/sm1_jobs.sh (OUT=$OUT KN=$KN)"
+  specs=""
+  for J in $JS_KN; do for P in $PHATS_KN; do specs="$specs $J:$P:1"; done; done
+  for spec in $specs $EXTRA_KN; do
+    J=${spec%%:*} rest=${spec#*:}; P=${rest%%:*} s=${rest#*:}
+    n=H400_J${J}_P${P}_s$s
+    echo "sh tools/run_job.sh $OUT/$n $BIN run configs/steady_walls.ini --set n_particles=400 --set H=30 --set J=$J --set P_hat=$P --set seed=$s --set kn=$KN --set kt=$(layer_kt "$KN") $(layer_disp_step "$KN")--set strain_end=4 --set steady_from=0.5 --set progress=0 --set output=$OUT/$n.h5"
+  done
+  exit 0
+fi
+OUT=${OUT:-out/figures/sm1}
 JS_FL=${JS_FL-"1e-4 3e-4 1e-3 3e-3 1e-2 3e-2 0.1 0.3"}
 JS_FR=${JS_FR-"1e-5 3e-5 1e-4 3e-4 1e-3 2e-3 5e-3 1e-2 2e-2 5e-2 0.1 0.3"}
 SEEDS=${SEEDS:-"1 2 3"}
