@@ -374,6 +374,12 @@ static void test_tier_order(void **state)
              "import h5schema; print(\"%%g\" %% h5schema.MU0_STEP_HMAX)') && "
              "test \"$(. tools/layer.sh; layer_mu0_step $hm)$(. tools/layer.sh; "
              "layer_mu0_step $((hm + 1)))\" = 10 && "
+             /* and the steps' time step on stiff springs (report "The transition on the steps'
+              * springs") */
+             "for k in 102400 163840 409600; do test \"$(. tools/layer.sh; layer_disp_step $k)\" = "
+             "\"$(/usr/bin/python3 -c \"import sys; sys.path.insert(0, 'tools'); import h5schema; "
+             "d = h5schema.layer_disp_max($k); print('' if d == 2e-3 else '--set disp_max=%%g ' %% d, "
+             "end='')\")\" || exit 1; done && "
              "grep -q ' %s/fig3a/H400_mu0 ' %s/jobs.txt && grep -q ' %s/fig3a/H800_mu0 ' %s/jobs.txt && "
              "! grep -q '/fig3a/H1600_mu0 ' %s/jobs.txt && "
              "grep -q ' %s/fig3a_prep/H1600_mu0 .*strain_end=0.6 ' %s/jobs_prep.txt && "

@@ -252,6 +252,13 @@ def seed_groups(runs, key, value):
 # (tools/layer.sh layer_mu0_step, which writes the job lines; docs/physics.md §8)
 MU0_STEP_HMAX = 800.0
 
+
+def layer_disp_max(kn):
+    """The largest displacement per step (units of a) a transient step takes on springs kn:
+    the config default 2e-3 up to kn = 102400, 2e-3 * 102400 / kn above (tools/layer.sh
+    layer_disp_step, which writes the job lines; docs/physics.md §8)."""
+    return 2e-3 if kn <= 102400 else float("%.3g" % (2e-3 * 102400 / kn))
+
 #: a Lees-Edwards box of the constant-volume check (tools/cv_jobs.sh) counts as jammed once its
 #: P/P_rep passes this: flowing boxes stay within a few P_rep on the soft springs of
 #: configs/cv_fig3c.ini (below 4 also in the packing's start-up; the model's flowing P_cv at the
@@ -1372,7 +1379,7 @@ def smoke(outdir):
                             r" 0\.[6-9][0-9] – 1\.[0-9]{2} \|$",
                             # the transition on the steps' springs: a run beside SM1's, the
                             # model's J_max and Fig 3c on both rule sets
-                            r"^\| 0\.01 \| 3 \| 0\.[78][0-9]{3} \(1\) \| 0\.[78][0-9]{3} \(1\) \|"
+                            r"^\| 0\.01 \| 3 \| 0\.002 \* \| 0\.[78][0-9]{3} \(1\) \| 0\.[78][0-9]{3} \(1\) \|"
                             r" [+-]0\.[0-9]{4} \| 0\.[0-9]{3} / 0\.[0-9]{3} \| [0-9.]+ / [0-9.]+ \|"
                             r" [+-]0\.[0-9]{4} \| [+-]0\.[0-9]{4} \|$",
                             r"^A three ways \(`[^`]*sm1_kn_steady_fit\.txt`\): ",

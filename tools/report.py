@@ -1512,7 +1512,7 @@ def cv_step_section(d, P_hat, soft, jmax_at):
 
 def read_kn_runs(d):
     """The finished steady runs on fixed springs of DIR/sm1_kn (SPRINGS=step tools/sm1_jobs.sh):
-    plot_steady.steady_point's dicts with kn added."""
+    plot_steady.steady_point's dicts with kn and disp_max added."""
     out = []
     for path in sorted(glob.glob(os.path.join(d, "sm1_kn", "*.h5"))):
         try:
@@ -1524,6 +1524,7 @@ def read_kn_runs(d):
                 continue
             with S.Run(path) as r:
                 q["kn"] = float(r.params["kn"])
+                q["disp_max"] = float(r.params["disp_max"])
             out.append(q)
         except (OSError, KeyError, ValueError) as e:
             print("report.py: %s: %s" % (path, e), file=sys.stderr)
@@ -1550,8 +1551,10 @@ def step_springs_section(args, d, steady, sweep, dems, tmp, sweep3a=None, dems3a
     law_kn, law_sm1 = mixture_law(v_kn), mixture_law(v_sm1)
     sm1 = [r for r in steady[0] if r["branch"] != "frictionless"]
     rows = []
-    for J, ph in sorted({(r["J"], r["P_hat"]) for r in runs}):
-        c = [r for r in runs if r["J"] == J and r["P_hat"] == ph]
+    dm_steps = S.layer_disp_max(max(kn))
+    for J, ph, dm in sorted({(r["J"], r["P_hat"], r["disp_max"]) for r in runs},
+                            key=lambda k: (k[0], k[1], -k[2])):
+        c = [r for r in runs if r["J"] == J and r["P_hat"] == ph and r["disp_max"] == dm]
         cs = [r for r in sm1 if F3._close(r["J"], J, 1e-6) and F3._close(r["P_hat"], ph, 1e-6)]
         phi = float(np.mean([r["phi"] for r in c]))
 
@@ -1560,7 +1563,8 @@ def step_springs_section(args, d, steady, sweep, dems, tmp, sweep3a=None, dems3a
             return (form % np.mean(x) + (" ± %.4f" % np.std(x, ddof=1) if key == "phi" and
                                          len(x) > 1 else "") + " (%d)" % len(x)) if x else "—"
         ps = float(np.mean([r["phi"] for r in cs])) if cs else np.nan
-        rows.append([fmt(J), fmt(ph), cell(c, "phi", "%.4f"), cell(cs, "phi", "%.4f"),
+        rows.append([fmt(J), fmt(ph), fmt(dm) + ("" if F3._close(dm, dm_steps, 1e-6) else " *"),
+                     cell(c, "phi", "%.4f"), cell(cs, "phi", "%.4f"),
                      "%+.4f" % (round(phi - ps, 4) + 0.0) if cs else "—",
                      "%.3f / %s" % (np.mean([r["frictional_fraction"] for r in c]),
                                     "%.3f" % np.mean([r["ff"] for r in cs]) if cs else "—"),
@@ -1571,14 +1575,19 @@ def step_springs_section(args, d, steady, sweep, dems, tmp, sweep3a=None, dems3a
     lines += ["Walls runs across the frictional transition on one pair of springs, k_n = %s"
               " (k_t = k_n/4; `%s`, `SPRINGS=step tools/sm1_jobs.sh`): a layer steps on one k_n"
               " whatever its pressure, where SM1 scales k_n with P̂ (k_n = 40 P̂ above P̂ = 1)."
+              " disp_max/a: the largest displacement per step, %s on these springs in the"
+              " steps (tools/layer.sh layer_disp_step); * a smaller one: the check of that time"
+              " step on these springs (docs/physics.md §9 \"The transition on the steps'"
+              " springs\"), to be read against SM1's runs, whose contacts are resolved in time."
               " φ_bulk (± sd over seeds, runs) beside SM1's runs at the same J and P̂ (the"
               " frictional branch at P̂ = 100); frictional fraction and μ, fixed springs / SM1;"
               " each mixture law at the run's J and P̂ less the fixed springs' φ_bulk: `%s`"
-              " (SM1's branches, A adjusted to the fixed springs' runs below P̂ = 100) and SM1's,"
+              " (SM1's branches, A adjusted to the fixed springs' runs below P̂ = 100 at the"
+              " steps' disp_max) and SM1's,"
               " the model sweep's %s." % (", ".join(fmt(k) for k in kn), os.path.join(d, "sm1_kn"),
-                                          path if v_kn else "none yet",
+                                          fmt(dm_steps), path if v_kn else "none yet",
                                           "`%s`" % fl if fl else "(the paper's rules)"), ""]
-    lines += table(["J", "P̂", "φ_bulk fixed springs", "φ_bulk SM1", "fixed − SM1",
+    lines += table(["J", "P̂", "disp_max/a", "φ_bulk fixed springs", "φ_bulk SM1", "fixed − SM1",
                     "frictional fraction", "μ", "law (fixed springs) − runs",
                     "law (SM1) − runs"], rows) + [""]
     if not v_kn:

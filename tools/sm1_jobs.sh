@@ -22,6 +22,11 @@
 # layer_kn_step_jf: 163 840; kt = KN / 4, disp_max by layer_disp_step), strain 4, averages over
 # strains >= 2; named H400_J..._P..._s.. after those springs (tools/figures.sh: tier 2), in OUT
 # (default out/figures/sm1_kn). A run costs 470-670 s at J = 1e-3 and 1340-1600 s at 3e-4.
+# These runs take the steps' time step (disp_max of layer_disp_step), and across the transition
+# it is too coarse on such springs: at J = 1e-3, P_hat = 10 phi_bulk is 0.8134, 0.8089 and 0.7930
+# with disp_max 1.25e-3, 6.25e-4 and 3.125e-4 (seed 1), SM1's 0.7982 +- 0.0040 on its springs
+# (2026-12-24, docs/physics.md §9). $DT_KN adds that ladder, J:P_hat:seed:disp_max ..., named
+# H400_J..._P..._s.._dmD.
 set -eu
 BIN=${BIN:-build/shearjam}
 if [ "${SPRINGS:-sm1}" = step ]; then
@@ -31,13 +36,16 @@ if [ "${SPRINGS:-sm1}" = step ]; then
   JS_KN=${JS_KN:-"1e-3 3e-4"}
   PHATS_KN=${PHATS_KN:-"4.5 7 10 15 30 3 100"}
   EXTRA_KN=${EXTRA_KN-"1e-3:10:2 6e-4:7.5:1 6e-4:7.5:2"}
+  DT_KN=${DT_KN-"1e-3:10:1:0.000625 1e-3:10:1:0.0003125 1e-3:10:1:0.00015625 1e-3:10:2:0.000625 1e-3:10:2:0.0003125"}
   echo "# SM Fig 1 transition on fixed springs: SPRINGS=step tools/sm1_jobs.sh (OUT=$OUT KN=$KN)"
   specs=""
   for J in $JS_KN; do for P in $PHATS_KN; do specs="$specs $J:$P:1"; done; done
-  for spec in $specs $EXTRA_KN; do
-    J=${spec%%:*} rest=${spec#*:}; P=${rest%%:*} s=${rest#*:}
-    n=H400_J${J}_P${P}_s$s
-    echo "sh tools/run_job.sh $OUT/$n $BIN run configs/steady_walls.ini --set n_particles=400 --set H=30 --set J=$J --set P_hat=$P --set seed=$s --set kn=$KN --set kt=$(layer_kt "$KN") $(layer_disp_step "$KN")--set strain_end=4 --set steady_from=0.5 --set progress=0 --set output=$OUT/$n.h5"
+  for spec in $specs $EXTRA_KN $DT_KN; do
+    # J:P_hat:seed[:disp_max]
+    J=${spec%%:*} rest=${spec#*:}; P=${rest%%:*} rest=${rest#*:}; s=${rest%%:*}
+    n=H400_J${J}_P${P}_s$s dm=$(layer_disp_step "$KN")
+    if [ "$s" != "$rest" ]; then n=${n}_dm${rest#*:} dm="--set disp_max=${rest#*:} "; fi
+    echo "sh tools/run_job.sh $OUT/$n $BIN run configs/steady_walls.ini --set n_particles=400 --set H=30 --set J=$J --set P_hat=$P --set seed=$s --set kn=$KN --set kt=$(layer_kt "$KN") $dm--set strain_end=4 --set steady_from=0.5 --set progress=0 --set output=$OUT/$n.h5"
   done
   exit 0
 fi
