@@ -22,6 +22,9 @@
 # k_n = 103 219 they flow at 5 P_rep, as the H/a = 400 layer's bulk does (2026-12-24, by hand).
 # On KN both seeds flow up to J_f = 0.0063 (phi = 0.819) and 0.0077 (0.8176) and jam from 0.0077
 # and 0.0085: the brackets of the two H/a = 400 layers' onset (2026-12-24, 24 runs, 5971 s).
+# That is the time step's (disp_max 1.25e-3 on KN, as the layers' steps): stepped on 3.125e-4
+# the box at phi = 0.819 jams at J_f = 0.005 and 0.0063 at once and still flows at 0.0025
+# (docs/physics.md §9 "The transition on the steps' springs, and their time step").
 # A box pre-sheared on k_n = 4000 and stepped on 103 219 carries its soft overlaps into the stiff
 # springs (contact forces x 26 at the step) and jammed at once in one seed of two.
 #   STEPS  phi:J_f... per phi the J_f of the steps, every seed of SEEDS

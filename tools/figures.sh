@@ -226,8 +226,8 @@ if [ "$MODE" = paper ]; then
   fi
   # the same fit with A adjusted instead to the transition on the steps' fixed springs (their
   # finished runs below P_hat = 100 at the steps' time step, not the time-step check's _dm runs;
-  # docs/physics.md §9 "The transition on the steps' springs"): a report input, the model's
-  # figures run on FLOW
+  # docs/physics.md §9 "The transition on the steps' springs, and their time step"): a report
+  # input, the model's figures run on FLOW
   fs=$(for f in "$OUT"/sm1_kn/*.h5; do
     case $f in *_P100_*|*_dm*) ;; *) if [ -f "${f%.h5}.done" ]; then echo "$f"; fi ;; esac
   done)

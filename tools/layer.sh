@@ -31,7 +31,14 @@
 #                   at most that of KN = 102400 at 2e-3, where halving disp_max changed it by 3 %.
 #                   The P_b(0+) peak needs it too: at H = 800 a (KN = 1638400) 2e-3 lost the peak
 #                   (P_b fell to ~30 P_rep after the step), and on 5e-4 P_b was 17 % above
-#                   1.25e-4's at strain 0.024 (docs/physics.md §8)
+#                   1.25e-4's at strain 0.024 (docs/physics.md §8). The rule is sized at the
+#                   steps' high pressure; where a layer crosses the frictional transition at low
+#                   pressure (Fig 3c below J_f ~ 0.01) it is too coarse: the H/a = 400 step to
+#                   J_f = 0.005 flows at 6.1 P_rep on 2e-3 and jams (P_b(0+) 139) on 5e-4, and
+#                   a steady run on k_n = 163 840 at P_hat = 10 is 0.020 denser on 1.25e-3
+#                   than on 3.125e-4
+#                   (docs/physics.md §9 "The transition on the steps' springs, and their time
+#                   step"; not changed yet: the campaign's steps run on it)
 #   layer_step_end H
 #                   strain_end of a Fig 3a step: 0.6 up to H = 400 a (the paper's sizes: the peak
 #                   and the decay after it), 0.04 above (the peak only, at strain 0.013-0.018 from

@@ -38,6 +38,9 @@ Reads only what is in DIR (a missing part is reported as not run) and writes DIR
   - Fig 3c's constant-volume limit in the DEM (the paper tier's DIR/cv, tools/cv_jobs.sh):
     Lees-Edwards boxes at fixed phi sheared at the Fig 3c steps' rates, flowing or jammed, beside
     the model's constant-volume state at that phi and rate, and J_max(phi) of both;
+  - the transition on the steps' fixed springs (DIR/sm1_kn, SPRINGS=step tools/sm1_jobs.sh) by
+    disp_max beside SM1's runs, A on them (DIR/flowrules_kn.ini), and the model's J_max, Fig 3c
+    and Fig 3a from the DEM's phi_bulk on those rules beside SM1's;
   - Fig 2 / gamma0 transients (DIR/fig2*.h5, DIR/cal/*.h5): top-wall dilation
     (H(gamma) - H(0)) / H(0) at gamma = 0.1 and 1, DEM against a model transient at the same H(0),
     P_hat, J_i, J_f with the sweeps' gamma0 and flow rules;
@@ -1485,7 +1488,9 @@ def cv_step_section(d, P_hat, soft, jmax_at):
              " last frame to J_f, %s strain long, every run on one stiff k_n (the column; by"
              " default that of the H/a = 400 layer's step to J_f = 0.01, k_t = k_n/4); jammed, P"
              " and frictional fraction as above (means over the second half); soft boxes: the"
-             " N = 1000 boxes above at the same φ and J_f."
+             " N = 1000 boxes above at the same φ and J_f. They take the steps' time step on"
+             " those springs (tools/layer.sh layer_disp_step), too coarse across the transition:"
+             " section \"The transition on the steps' springs\" and docs/physics.md §9."
              % (os.path.join(d, "cv_step"),
                 " or ".join(fmt(x) for x in sorted({round(r["strain"], 6) for r in runs}))), ""]
     rows, brackets = [], []
@@ -1537,7 +1542,8 @@ def step_springs_section(args, d, steady, sweep, dems, tmp, sweep3a=None, dems3a
     springs' phi_bulk; tools/figures.sh): the runs beside SM1's at the same (J, P_hat) and both
     mixture laws there; A; the model's J_max at the stiff boxes' phi (DIR/cv_step) on both rule
     sets beside the boxes' bracket; Fig 3c (sweep, dems) and Fig 3a (sweep3a, dems3a) from the
-    DEM's phi_bulk on both (docs/physics.md §9 "The transition on the steps' springs")."""
+    DEM's phi_bulk on both (docs/physics.md §9 "The transition on the steps' springs, and their
+    time step")."""
     runs = read_kn_runs(d)
     if not runs:
         return []
@@ -1578,7 +1584,8 @@ def step_springs_section(args, d, steady, sweep, dems, tmp, sweep3a=None, dems3a
               " disp_max/a: the largest displacement per step, %s on these springs in the"
               " steps (tools/layer.sh layer_disp_step); * a smaller one: the check of that time"
               " step on these springs (docs/physics.md §9 \"The transition on the steps'"
-              " springs\"), to be read against SM1's runs, whose contacts are resolved in time."
+              " springs, and their time step\"), to be read against SM1's runs, whose contacts"
+              " are resolved in time."
               " φ_bulk (± sd over seeds, runs) beside SM1's runs at the same J and P̂ (the"
               " frictional branch at P̂ = 100); frictional fraction and μ, fixed springs / SM1;"
               " each mixture law at the run's J and P̂ less the fixed springs' φ_bulk: `%s`"
@@ -1607,8 +1614,9 @@ def step_springs_section(args, d, steady, sweep, dems, tmp, sweep3a=None, dems3a
             br.append(["%.4f" % phi, fmt(boxes[0]["kn"]), dem] + jmax_cells(lo, hi, m_sm1)
                       + jmax_cells(lo, hi, m_kn))
         lines += ["J_max(φ), the largest Fig 3c J_f with a constant-volume state: the stiff"
-                  " boxes' bracket (section \"Fig 3c's constant-volume limit in the DEM\") beside"
-                  " the model's on SM1's rules and on the fixed springs' rules:", ""]
+                  " boxes' bracket (section \"Fig 3c's constant-volume limit in the DEM\"; at the"
+                  " steps' time step, as the scan) beside the model's on SM1's rules and on the"
+                  " fixed springs' rules:", ""]
         lines += table(["φ", "boxes' k_n", "J_max boxes", "model (SM1)", "boxes / model",
                         "model (fixed springs)", "boxes / model"], br) + [""]
     groups, prep_phi = fig3c_groups(dems, sweep)

@@ -15,18 +15,20 @@
 # Environment: OUT (default out/figures/sm1), BIN (default build/shearjam); JS_FL="" or JS_FR=""
 # leaves a branch out; SEEDS, STRAIN, STIFF, TRANS, JS_TR, PHATS, SEEDS_TR as above.
 # SPRINGS=step prints instead the transition on one fixed pair of springs (docs/physics.md §9
-# "The transition on the steps' springs"): a layer steps on one k_n whatever its pressure, where
-# SM1 scales k_n with P_hat, and across the transition phi_bulk depends on that (+0.006 to +0.014
-# at P_hat = 7-10). One run per (J, P_hat) of $JS_KN x $PHATS_KN, seed 1, and per J:P_hat:seed
+# "The transition on the steps' springs, and their time step"): a layer steps on one k_n
+# whatever its pressure, where SM1 scales k_n with P_hat; at the steps' time step phi_bulk comes
+# out 0.006 to 0.019 above SM1's at P_hat = 7-15, which the time step, not the springs, makes
+# (below). One run per (J, P_hat) of $JS_KN x $PHATS_KN, seed 1, and per J:P_hat:seed
 # of $EXTRA_KN, on KN (default the H/a = 400 Fig 3c step's to J_f = 0.01, tools/layer.sh
 # layer_kn_step_jf: 163 840; kt = KN / 4, disp_max by layer_disp_step), strain 4, averages over
 # strains >= 2; named H400_J..._P..._s.. after those springs (tools/figures.sh: tier 2), in OUT
 # (default out/figures/sm1_kn). A run costs 470-670 s at J = 1e-3 and 1340-1600 s at 3e-4.
 # These runs take the steps' time step (disp_max of layer_disp_step), and across the transition
-# it is too coarse on such springs: at J = 1e-3, P_hat = 10 phi_bulk is 0.8134, 0.8089 and 0.7930
-# with disp_max 1.25e-3, 6.25e-4 and 3.125e-4 (seed 1), SM1's 0.7982 +- 0.0040 on its springs
-# (2026-12-24, docs/physics.md §9). $DT_KN adds that ladder, J:P_hat:seed:disp_max ..., named
-# H400_J..._P..._s.._dmD.
+# it is too coarse on such springs: at J = 1e-3, P_hat = 10 phi_bulk is 0.8134, 0.8089, 0.7930
+# and 0.7951 with disp_max 1.25e-3, 6.25e-4, 3.125e-4 and 1.5625e-4 (seed 1; seed 2 0.8100,
+# 0.8034, 0.7964), SM1's 0.7982 +- 0.0040 on its springs, where it does not move with disp_max
+# (2026-12-24). $DT_KN adds that ladder,
+# J:P_hat:seed:disp_max ..., named H400_J..._P..._s.._dmD.
 set -eu
 BIN=${BIN:-build/shearjam}
 if [ "${SPRINGS:-sm1}" = step ]; then
