@@ -18,8 +18,8 @@
 # "The transition on the steps' springs, and their time step"): a layer steps on one k_n
 # whatever its pressure, where SM1 scales k_n with P_hat; at the steps' time step phi_bulk comes
 # out 0.006 to 0.019 above SM1's at P_hat = 7-15, which the time step, not the springs, makes
-# (below). One run per (J, P_hat) of $JS_KN x $PHATS_KN, seed 1, and per J:P_hat:seed
-# of $EXTRA_KN, on KN (default the H/a = 400 Fig 3c step's to J_f = 0.01, tools/layer.sh
+# (below). One run per (J, P_hat) of $JS_KN x $PHATS_KN (J = 1e-3; P_hat = 4.5 ... 100), seed 1,
+# and per J:P_hat:seed of $EXTRA_KN, on KN (default the H/a = 400 Fig 3c step's to J_f = 0.01, tools/layer.sh
 # layer_kn_step_jf: 163 840; kt = KN / 4, disp_max by layer_disp_step), strain 4, averages over
 # strains >= 2; named H400_J..._P..._s.. after those springs (tools/figures.sh: tier 2), in OUT
 # (default out/figures/sm1_kn). A run costs 470-670 s at J = 1e-3 and 1340-1600 s at 3e-4.
@@ -35,9 +35,11 @@ if [ "${SPRINGS:-sm1}" = step ]; then
   . "$(dirname "$0")/layer.sh"
   OUT=${OUT:-out/figures/sm1_kn}
   KN=${KN:-$(layer_kn_step_jf 400 0.01)}
-  JS_KN=${JS_KN:-"1e-3 3e-4"}
-  PHATS_KN=${PHATS_KN:-"4.5 7 10 15 30 3 100"}
-  EXTRA_KN=${EXTRA_KN-"1e-3:10:2 6e-4:7.5:1 6e-4:7.5:2"}
+  # J = 3e-4 only at P_hat = 7 and 10, and no P_hat = 3: once the ladder had shown the scan to be
+  # the coarse step's, its remaining points (about 9000 s) were left out of the campaign
+  JS_KN=${JS_KN:-"1e-3"}
+  PHATS_KN=${PHATS_KN:-"4.5 7 10 15 30 100"}
+  EXTRA_KN=${EXTRA_KN-"3e-4:7:1 3e-4:10:1 1e-3:10:2 6e-4:7.5:1 6e-4:7.5:2"}
   DT_KN=${DT_KN-"1e-3:10:1:0.000625 1e-3:10:1:0.0003125 1e-3:10:1:0.00015625 1e-3:10:2:0.000625 1e-3:10:2:0.0003125"}
   echo "# SM Fig 1 transition on fixed springs: SPRINGS=step tools/sm1_jobs.sh (OUT=$OUT KN=$KN)"
   specs=""
