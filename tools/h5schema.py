@@ -1179,6 +1179,7 @@ def smoke(outdir):
             steady.append(make_synthetic(os.path.join(outdir, "steady_%g_%g.h5" % (P_hat, J)),
                                          "walls_steady", seed=100 + 2 * i + (P_hat > 1),
                                          J=J, P_hat=P_hat))
+    branch_runs = list(steady)  # the two branches' runs, without the transition's below
     for P_hat in (3.0, 6.0):
         steady.append(make_synthetic(os.path.join(outdir, "steady_%g_0.01.h5" % P_hat),
                                      "walls_steady", seed=int(200 + P_hat), J=1e-2, P_hat=P_hat))
@@ -1311,7 +1312,7 @@ def smoke(outdir):
             kn_runs = [make_synthetic(os.path.join(fdir, "sm1_kn", "H400_J0.01_P%g_s1.h5" % ph),
                                       "walls_steady", seed=int(800 + ph), J=1e-2, P_hat=ph,
                                       A=9.0, kn=163840.0) for ph in (3.0, 6.0)]
-            run([tool("plot_steady.py")] + steady[:-2] + kn_runs
+            run([tool("plot_steady.py")] + branch_runs + kn_runs
                 + [os.path.join(fdir, "sm1_kn_steady"), "--write-ini",
                    os.path.join(fdir, "flowrules_kn.ini"), "--bootstrap", "20", "--A-from", "phi"])
             try:

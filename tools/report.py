@@ -1556,6 +1556,11 @@ def step_springs_section(args, d, steady, sweep, dems, tmp, sweep3a=None, dems3a
         {k: (x, np.nan) for k, x in PAPER.items()}
     law_kn, law_sm1 = mixture_law(v_kn), mixture_law(v_sm1)
     sm1 = [r for r in steady[0] if r["branch"] != "frictionless"]
+    def phi_cell(g):  # mean phi (± sd over the runs when more than one) (number of runs)
+        x = [r["phi"] for r in g]
+        return ("%.4f" % np.mean(x) + (" ± %.4f" % np.std(x, ddof=1) if len(x) > 1 else "")
+                + " (%d)" % len(x)) if x else "—"
+
     rows = []
     dm_steps = S.layer_disp_max(max(kn))
     for J, ph, dm in sorted({(r["J"], r["P_hat"], r["disp_max"]) for r in runs},
@@ -1563,14 +1568,9 @@ def step_springs_section(args, d, steady, sweep, dems, tmp, sweep3a=None, dems3a
         c = [r for r in runs if r["J"] == J and r["P_hat"] == ph and r["disp_max"] == dm]
         cs = [r for r in sm1 if F3._close(r["J"], J, 1e-6) and F3._close(r["P_hat"], ph, 1e-6)]
         phi = float(np.mean([r["phi"] for r in c]))
-
-        def cell(g, key, form):
-            x = [r[key] for r in g]
-            return (form % np.mean(x) + (" ± %.4f" % np.std(x, ddof=1) if key == "phi" and
-                                         len(x) > 1 else "") + " (%d)" % len(x)) if x else "—"
         ps = float(np.mean([r["phi"] for r in cs])) if cs else np.nan
         rows.append([fmt(J), fmt(ph), fmt(dm) + ("" if F3._close(dm, dm_steps, 1e-6) else " *"),
-                     cell(c, "phi", "%.4f"), cell(cs, "phi", "%.4f"),
+                     phi_cell(c), phi_cell(cs),
                      "%+.4f" % (round(phi - ps, 4) + 0.0) if cs else "—",
                      "%.3f / %s" % (np.mean([r["frictional_fraction"] for r in c]),
                                     "%.3f" % np.mean([r["ff"] for r in cs]) if cs else "—"),
