@@ -205,7 +205,7 @@ static void test_lfdem_roundtrip(void **state)
 /* The two-stage job lists (tools/fig3a_jobs.sh, tools/cal_jobs.sh; docs/physics.md §8 "One
  * preparation, several steps"): every step starts from the output of a preparation line, the
  * preparations keep their own springs and the steps take layer_kn_step's, with disp_max lowered
- * above kn = 102400 (layer_disp_step); the stiffness ladder (tools/kn_jobs.sh) steps one
+ * above kn = 102400, or above 25600 for a step to J_f < 0.01 (layer_disp_step); the stiffness ladder (tools/kn_jobs.sh) steps one
  * preparation on K 4^k. */
 static void test_stage_lists(void **state)
 {
@@ -240,6 +240,10 @@ static void test_stage_lists(void **state)
              "&& test $(layer_kn_step 100 4) = 102400 && test $(layer_kn 100) = 400 && test $(cal_kn 240) = 6400 && "
              "test -z \"$(layer_disp_step 102400)\" && "
              "test \"$(layer_disp_step 409600)\" = '--set disp_max=0.0005 ' && "
+             /* below J_f = 0.01 the transition rule: a quarter, from kn = 25600 */
+             "test \"$(layer_disp_step 163840 0.005)\" = '--set disp_max=0.0003125 ' && "
+             "test \"$(layer_disp_step 163840 0.01)\" = '--set disp_max=0.00125 ' && "
+             "test -z \"$(layer_disp_step 25600 0.002)\" && "
              "test $(layer_step_end 400) = 0.6 && test $(layer_step_end 800) = 0.04 && "
              "OUT=%s/kn PREP3A=%s/fig3a PREPCAL=%s/cal CASES='fig3a:25:2 cal:240:3' sh tools/kn_jobs.sh "
              "| grep -v '^#' > %s/kn.txt && test $(wc -l < %s/kn.txt) = 5 && "
@@ -257,15 +261,23 @@ static void test_stage_lists(void **state)
              "test $(grep -c 'init=%s/cal_prep/cal_H60.h5 ' %s/jf.txt) = 2",
              D, D, D, D, D, D, D, D, D, D);
     assert_int_equal(system(cmd), 0);
-    /* Fig 3c steps on the same rule (J_f = 1: kn = 1.6e7 at H = 400), and the Fig 3a steps
-     * beyond the paper stop at strain 0.04 */
+    /* Fig 3c steps on the same rule (J_f = 1: kn = 1.6e7 at H = 400; below J_f = 0.01 the
+     * transition rule, as the stiff boxes' steps), and the Fig 3a steps beyond the paper stop at
+     * strain 0.04 */
     snprintf(cmd, sizeof cmd,
-             "HS='100 400' JFS='0.1 1' sh tools/fig3c_jobs.sh | grep -v '^#' > %s/c.txt && "
+             "HS='100 400' JFS='0.005 0.1 1' sh tools/fig3c_jobs.sh | grep -v '^#' > %s/c.txt && "
              "grep 'H=400 ' %s/c.txt | grep -q -- '--set kn=1.6384e+07 .*--set disp_max=1.25e-05 ' && "
+             "grep 'H=400 ' %s/c.txt | grep -q -- '--set J_f=0.005 --set kn=81920 .*--set disp_max=0.000625 ' && "
              "! grep 'J_f=0.1 ' %s/c.txt | grep 'H=100 ' | grep -q disp_max && "
+             "! grep 'J_f=0.005 ' %s/c.txt | grep 'H=100 ' | grep -q disp_max && "
+             /* the stiff boxes: the pre-shear on the first rule, each step on its J_f's */
+             "STAGE=step STEPS=0.819:0.005:0.01 SEEDS=1 sh tools/cv_jobs.sh | grep -v '^#' > %s/cvs.txt && "
+             "grep ' [^ ]*/pre/phi0.819_s1 ' %s/cvs.txt | grep -q -- '--set disp_max=0.00125 ' && "
+             "grep '_J0.005_s1 ' %s/cvs.txt | grep -q -- '--set disp_max=0.0003125 ' && "
+             "grep '_J0.01_s1 ' %s/cvs.txt | grep -q -- '--set disp_max=0.00125 ' && "
              "HS=1600 SEEDS=1 MU0=0 sh tools/fig3a_jobs.sh | grep -v '^#' | grep -q -- "
              "'--set kn=6.5536e+06 --set kt=1.6384e+06 --set strain_end=0.04 .*--set disp_max=3.13e-05 '",
-             D, D, D);
+             D, D, D, D, D, D, D, D, D);
     assert_int_equal(system(cmd), 0);
     /* the stiff rungs are named and set as integers (cal_H30_kn6553600, not 6.5536e+06) */
     assert_int_equal(system("CASES=cal:30:8 sh tools/kn_jobs.sh | tail -1 | "
@@ -376,10 +388,12 @@ static void test_tier_order(void **state)
              "layer_mu0_step $((hm + 1)))\" = 10 && "
              /* and the steps' time step on stiff springs (report "The transition on the steps'
               * springs") */
-             "for k in 102400 163840 409600; do test \"$(. tools/layer.sh; layer_disp_step $k)\" = "
+             "for kj in 102400: 163840: 409600: 25600:0.002 32768:0.002 81920:0.005 163840:0.005 "
+             "163840:0.01; do k=${kj%%%%:*} j=${kj#*:}; "
+             "test \"$(. tools/layer.sh; layer_disp_step $k $j)\" = "
              "\"$(/usr/bin/python3 -c \"import sys; sys.path.insert(0, 'tools'); import h5schema; "
-             "d = h5schema.layer_disp_max($k); print('' if d == 2e-3 else '--set disp_max=%%g ' %% d, "
-             "end='')\")\" || exit 1; done && "
+             "d = h5schema.layer_disp_max($k, ${j:-None}); "
+             "print('' if d == 2e-3 else '--set disp_max=%%g ' %% d, end='')\")\" || exit 1; done && "
              "grep -q ' %s/fig3a/H400_mu0 ' %s/jobs.txt && grep -q ' %s/fig3a/H800_mu0 ' %s/jobs.txt && "
              "! grep -q '/fig3a/H1600_mu0 ' %s/jobs.txt && "
              "grep -q ' %s/fig3a_prep/H1600_mu0 .*strain_end=0.6 ' %s/jobs_prep.txt && "

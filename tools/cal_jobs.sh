@@ -36,7 +36,7 @@ for H in $HS; do
       # the config's J_f = 0.1: cal_H<H>; another J_f: cal_H<H>_J<JF>, with J_f set
       if [ "$JF" = 0.1 ]; then name=cal_H$H; jf=""; else name=cal_H${H}_J$JF; jf="--set J_f=$JF "; fi
       kn=$(layer_kn_step_jf "$H" "$JF"); kt=$(layer_kt "$kn")
-      ds=$(layer_disp_step "$kn")
+      ds=$(layer_disp_step "$kn" "$JF")
       echo "sh tools/run_job.sh $OUT/$name $BIN run configs/paper_fig2.ini --set init=$OUT_PREP/cal_H$H.h5 --set init_frame=0 --set H=$H ${jf}--set kn=$kn --set kt=$kt --set strain_end=2 --set prep_strain_min=0.02 --set prep_strain_max=0.02 --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.5 --set progress=0 ${ds}--set output=$OUT/$name.h5"
     done
   fi

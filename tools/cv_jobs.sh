@@ -58,23 +58,26 @@ line() { # name phi J_f seed [extra --set pairs] (its variables are global: l_*)
 if [ "$STAGE" = step ]; then
   . "$(dirname "$0")/layer.sh"
   KN=${KN:-$(layer_kn_step_jf 400 0.01)}
-  springs="--set kn=$KN --set kt=$(layer_kt "$KN") $(layer_disp_step "$KN")"
+  springs="--set kn=$KN --set kt=$(layer_kt "$KN") "
+  # the pre-shear at J_i takes the high-pressure rule's disp_max, each step its J_f's
+  pre_dm=$(layer_disp_step "$KN")
   echo "# Fig 3c's constant-volume limit, boxes stepped: STAGE=step tools/cv_jobs.sh (OUT=$OUT KN=$KN)"
   for spec in $STEPS; do
     phi=${spec%%:*}
     for s in $SEEDS; do
       # shellcheck disable=SC2086
-      line "pre/phi${phi}_s$s" "$phi" "$JI" "$s" $springs--set strain_end="$PRE_STRAIN" \
+      line "pre/phi${phi}_s$s" "$phi" "$JI" "$s" $springs$pre_dm--set strain_end="$PRE_STRAIN" \
         --set snap_dgamma=0.5
     done
   done
   for spec in $STEPS; do
     phi=${spec%%:*}
     for J in $(echo "${spec#*:}" | tr ':' ' '); do
+      dm=$(layer_disp_step "$KN" "$J")
       for s in $SEEDS; do
         # shellcheck disable=SC2086
         line "H400_phi${phi}_J${J}_s$s" "$phi" "$J" "$s" --set init="$OUT/pre/phi${phi}_s$s.h5" \
-          $springs--set strain_end="$STEP_STRAIN" --set out_dgamma=0.002
+          $springs$dm--set strain_end="$STEP_STRAIN" --set out_dgamma=0.002
       done
     done
   done

@@ -17,8 +17,8 @@
 # Run the prep list before the main list (tools/figures.sh does; on Slurm submit the main array
 # with --dependency=afterok:<prep job id>). Springs follow the expected pressure (P_b(0+) grows
 # ~ H^2 and ~ J_f, and at P_hat = 0.75 it is ~ 4 times Fig 3a's): the steps use
-# kn = layer_kn_step H (4 J_f / 0.1) (tools/layer.sh), kt = kn / 4, disp_max = layer_disp_step kn
-# (docs/physics.md §8); the prep runs use
+# kn = layer_kn_step H (4 J_f / 0.1) (tools/layer.sh), kt = kn / 4, disp_max = layer_disp_step
+# kn J_f (docs/physics.md §8; below J_f = 0.01 its transition rule, §9); the prep runs use
 # kn = layer_kn H = 400 max(1, (H/100)^2) (their pressure is P_ext). Printed on stdout.
 set -eu
 OUT=${OUT:-out/figures/fig3c}
@@ -38,7 +38,7 @@ for H in $HS; do
       continue
     fi
     for JF in $JFS; do
-      kn=$(layer_kn_step_jf "$H" "$JF"); kt=$(layer_kt "$kn"); ds=$(layer_disp_step "$kn"); se=$(layer_step_end_jf "$H" "$JF")
+      kn=$(layer_kn_step_jf "$H" "$JF"); kt=$(layer_kt "$kn"); ds=$(layer_disp_step "$kn" "$JF"); se=$(layer_step_end_jf "$H" "$JF")
       echo "sh tools/run_job.sh $OUT/H${H}_J${JF}_s$s $BIN run configs/paper_fig3.ini --set init=$prep.h5 --set H=$H --set P_hat=0.75 --set J_f=$JF --set kn=$kn --set kt=$kt --set strain_end=$se --set prep_strain_min=0.02 --set prep_strain_max=0.02 --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0 --set seed=$s ${ds}--set output=$OUT/H${H}_J${JF}_s$s.h5"
     done
   done

@@ -253,11 +253,16 @@ def seed_groups(runs, key, value):
 MU0_STEP_HMAX = 800.0
 
 
-def layer_disp_max(kn):
-    """The largest displacement per step (units of a) a transient step takes on springs kn:
-    the config default 2e-3 up to kn = 102400, 2e-3 * 102400 / kn above (tools/layer.sh
-    layer_disp_step, which writes the job lines; docs/physics.md §8)."""
+def layer_disp_max(kn, jf=None):
+    """The largest displacement per step (units of a) a transient step to J_f = jf takes on
+    springs kn (tools/layer.sh layer_disp_step, which writes the job lines): jf >= 0.01 or None,
+    the high-pressure rule, the config default 2e-3 up to kn = 102400 and 2e-3 * 102400 / kn
+    above (docs/physics.md §8); jf < 0.01, the transition rule, 2e-3 * 25600 / kn, at most 2e-3
+    (docs/physics.md §9 "A time step for the transition")."""
+    if jf is not None and jf < 0.01:
+        return 2e-3 if kn <= 25600 else float("%.4g" % (2e-3 * 25600 / kn))
     return 2e-3 if kn <= 102400 else float("%.3g" % (2e-3 * 102400 / kn))
+
 
 #: a Lees-Edwards box of the constant-volume check (tools/cv_jobs.sh) counts as jammed once its
 #: P/P_rep passes this: flowing boxes stay within a few P_rep on the soft springs of
@@ -1303,7 +1308,8 @@ def smoke(outdir):
                 make_synthetic(os.path.join(fdir, "cv_step", "H400_phi0.8176_J%g_s1.h5" % jf),
                                "le_steady", seed=720 + k, phi=0.8176, rate=0.75 * jf,
                                n_particles=1000, kn=163840.0, strain_end=0.3, out_dgamma=0.01,
-                               steady_from=0.5, particles=False)
+                               disp_max=layer_disp_max(163840.0, jf), steady_from=0.5,
+                               particles=False)
             # the transition on the steps' fixed springs (report "The transition on the steps'
             # springs"): runs at J = 0.01 beside the SM1 ones at P_hat = 3 and 6, made with
             # A = 9, fitted with SM1's branches only (the SM1 runs across the transition left
@@ -1372,9 +1378,10 @@ def smoke(outdir):
                             r"^\| 1000 \| 0\.8176 \| 0\.003 – 0\.005 \| 0\.00[34][0-9]* \|"
                             r" 0\.[6-9][0-9] – 1\.[0-9]{2} \|$",
                             # the stiff boxes beside the soft ones, and their bracket
-                            r"^\| 0\.8176 \| 0\.003 \| 1\.64e\+05 \| 1 \| none \| — \| [0-9.]+ \|"
-                            r" 0\.[0-9]{3} \| none / — \|$",
-                            r"^\| 0\.8176 \| 0\.005 \| 1\.64e\+05 \| 1 \| 1 of 1 \| [0-9.]+ \|"
+                            r"^\| 0\.8176 \| 0\.003 \| 1\.64e\+05 \| 0\.0003125 \| 1 \| none \| — \|"
+                            r" [0-9.]+ \| 0\.[0-9]{3} \| none / — \|$",
+                            r"^\| 0\.8176 \| 0\.005 \| 1\.64e\+05 \| 0\.0003125 \| 1 \| 1 of 1 \|"
+                            r" [0-9.]+ \|"
                             r" [0-9.e+]+ \| 0\.[0-9]{3} \| 1 of 1 / [0-9.]+ \|$",
                             r"^\| 0\.8176 \| 0\.003 – 0\.005 \| 0\.003 – 0\.005 \| 0\.00[34][0-9]* \|"
                             r" 0\.[6-9][0-9] – 1\.[0-9]{2} \|$",

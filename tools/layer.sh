@@ -20,25 +20,30 @@
 #   layer_kn_step_jf H JF
 #                   layer_kn_step H (4 JF / 0.1): the step to J_f = JF at P_hat = 0.75 (Fig 3c,
 #                   the gamma0 runs)
-#   layer_disp_step KN
-#                   the step's largest displacement per step on springs KN: nothing (the config's
-#                   disp_max, 2e-3 a) up to KN = 102400, above it "--set disp_max=D " with
-#                   D = 2e-3 102400 / KN. Once P has relaxed after the peak, the overlaps on stiff
-#                   springs are far below disp_max, contacts open and close within a step, and
-#                   the dilation comes out dt-dependent: at H = 60 a, KN = 409600 the dilation at
-#                   strain 0.3 is 0.030 / 0.042 / 0.044 with disp_max 2e-3 / 1e-3 / 5e-4, against
-#                   0.044 at KN = 102400 (docs/physics.md §8). The rule keeps disp_max / overlap
-#                   at most that of KN = 102400 at 2e-3, where halving disp_max changed it by 3 %.
-#                   The P_b(0+) peak needs it too: at H = 800 a (KN = 1638400) 2e-3 lost the peak
-#                   (P_b fell to ~30 P_rep after the step), and on 5e-4 P_b was 17 % above
-#                   1.25e-4's at strain 0.024 (docs/physics.md §8). The rule is sized at the
-#                   steps' high pressure; where a layer crosses the frictional transition at low
-#                   pressure (Fig 3c below J_f ~ 0.01) it is too coarse: the H/a = 400 step to
-#                   J_f = 0.005 flows at 6.1 P_rep on 2e-3 and jams (P_b(0+) 139) on 5e-4, and
-#                   a steady run on k_n = 163 840 at P_hat = 10 is 0.020 denser on 1.25e-3
-#                   than on 3.125e-4
-#                   (docs/physics.md §9 "The transition on the steps' springs, and their time
-#                   step"; not changed yet: the campaign's steps run on it)
+#   layer_disp_step KN [JF]
+#                   the largest displacement per step of a step to J_f = JF on springs KN:
+#                   nothing (the config's disp_max, 2e-3 a) or "--set disp_max=D ". Two rules:
+#                   - JF >= 0.01, or no JF (Fig 3a, Fig 2, the gamma0 runs, the stiffness
+#                     ladder: J_f = 0.03 ... 1), the high-pressure rule: 2e-3 up to KN = 102400,
+#                     D = 2e-3 102400 / KN above. Once P has relaxed after the peak, the overlaps
+#                     on stiff springs are far below disp_max, contacts open and close within a
+#                     step, and the dilation comes out dt-dependent: at H = 60 a, KN = 409600
+#                     the dilation at strain 0.3 is 0.030 / 0.042 / 0.044 with disp_max 2e-3 /
+#                     1e-3 / 5e-4, against 0.044 at KN = 102400 (docs/physics.md §8). The rule
+#                     keeps disp_max / overlap at most that of KN = 102400 at 2e-3, where halving
+#                     disp_max changed it by 3 %. The P_b(0+) peak needs it too: at H = 800 a
+#                     (KN = 1638400) 2e-3 lost the peak (P_b fell to ~30 P_rep after the step),
+#                     and on 5e-4 P_b was 17 % above 1.25e-4's at strain 0.024.
+#                   - JF < 0.01, the transition rule: D = 2e-3 25600 / KN (a quarter of the
+#                     first rule's), at most 2e-3. These steps end near the frictional
+#                     transition, at a few to a few hundred P_rep, where the first rule is too
+#                     coarse on stiff springs: a steady run on KN = 163840 at P_hat = 10,
+#                     J = 1e-3 is 0.020 denser on 1.25e-3 than on 3.125e-4, which agrees with
+#                     1.5625e-4 and with SM1's springs; the H/a = 400 step to J_f = 0.005
+#                     (KN = 81920) flows at 6.1 P_rep on 2e-3 and jams (P_b(0+) 139) on 5e-4.
+#                     At J_f = 0.01 the first rule is converged (P_b(0+) 313 on 1.25e-3, 315 on
+#                     6.25e-4). (docs/physics.md §9 "The transition on the steps' springs, and
+#                     their time step", "A time step for the transition".)
 #   layer_step_end H
 #                   strain_end of a Fig 3a step: 0.6 up to H = 400 a (the paper's sizes: the peak
 #                   and the decay after it), 0.04 above (the peak only, at strain 0.013-0.018 from
@@ -89,7 +94,9 @@ layer_kn_step() {
 }
 layer_kn_step_jf() { layer_kn_step "$1" "$(awk -v j="$2" 'BEGIN { print 4 * j / 0.1 }')"; }
 layer_disp_step() {
-  awk -v k="$1" 'BEGIN { if (k > 102400) printf "--set disp_max=%.3g ", 2e-3 * 102400 / k }'
+  awk -v k="$1" -v j="${2:-}" 'BEGIN {
+    if (j != "" && j + 0 < 0.01) { if (k > 25600) printf "--set disp_max=%.4g ", 2e-3 * 25600 / k }
+    else if (k > 102400) printf "--set disp_max=%.3g ", 2e-3 * 102400 / k }'
 }
 layer_step_end() { awk -v h="$1" 'BEGIN { print (h > 400) ? 0.04 : 0.6 }'; }
 layer_step_end_jf() {

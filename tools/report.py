@@ -1325,7 +1325,7 @@ def times_section(d):
 
 def read_cv_runs(d, P_hat, sub="cv"):
     """The finished Lees-Edwards runs of the constant-volume check (DIR/SUB/*.h5, tools/cv_jobs.sh;
-    SUB = cv_step: the stiff boxes of STAGE=step): dicts of phi, N, seed, kn, J_f (the Fig 3c step
+    SUB = cv_step: the stiff boxes of STAGE=step): dicts of phi, N, seed, kn, disp_max, J_f (the Fig 3c step
     whose rate the box runs at: rate / (P_hat f_rep)), the steady means P (P/P_rep), ff, J
     (eta0 gdot a / P of the steady P), and jam: the first strain with P/P_rep > h5schema.CV_JAM
     (None: the box flowed to its end strain)."""
@@ -1344,6 +1344,7 @@ def read_cv_runs(d, P_hat, sub="cv"):
                 out.append(dict(path=path, phi=float(r.params["phi"]),
                                 N=int(r.params["n_particles"]), seed=int(r.params["seed"]),
                                 kn=float(r.params["kn"]), strain=float(g[-1]),
+                                disp_max=float(r.params.get("disp_max", "nan")),
                                 J_f=rate / (P_hat * r.f_rep), P=float(st["P_mean"]) / Pr,
                                 ff=float(st["frictional_fraction"]),
                                 J=S.J_from_gdot(rate, float(st["P_mean"])),
@@ -1488,9 +1489,12 @@ def cv_step_section(d, P_hat, soft, jmax_at):
              " last frame to J_f, %s strain long, every run on one stiff k_n (the column; by"
              " default that of the H/a = 400 layer's step to J_f = 0.01, k_t = k_n/4); jammed, P"
              " and frictional fraction as above (means over the second half); soft boxes: the"
-             " N = 1000 boxes above at the same φ and J_f. They take the steps' time step on"
-             " those springs (tools/layer.sh layer_disp_step), too coarse across the transition:"
-             " section \"The transition on the steps' springs\" and docs/physics.md §9."
+             " N = 1000 boxes above at the same φ and J_f. disp_max/a: the largest displacement"
+             " per step, the steps' at that J_f on those springs (tools/layer.sh"
+             " layer_disp_step): below J_f = 0.01 its transition rule, 2e-3 × 25 600/k_n; the"
+             " pre-shear and J_f ≥ 0.01 the high-pressure rule, 2e-3 × 102 400/k_n, which is"
+             " too coarse across the transition (section \"The transition on the steps'"
+             " springs\", docs/physics.md §9 \"A time step for the transition\")."
              % (os.path.join(d, "cv_step"),
                 " or ".join(fmt(x) for x in sorted({round(r["strain"], 6) for r in runs}))), ""]
     rows, brackets = [], []
@@ -1500,14 +1504,16 @@ def cv_step_section(d, P_hat, soft, jmax_at):
         for jf in sorted({r["J_f"] for r in at}):
             c = [r for r in at if r["J_f"] == jf]
             cs = [r for r in ref if r["J_f"] == jf]
-            rows.append(["%.4f" % phi, fmt(jf), fmt(c[0]["kn"]), "%d" % len(c), *jam_cells(c),
+            rows.append(["%.4f" % phi, fmt(jf), fmt(c[0]["kn"]),
+                         " / ".join("%g" % x for x in sorted({r["disp_max"] for r in c})),
+                         "%d" % len(c), *jam_cells(c),
                          fmt(float(np.mean([r["P"] for r in c]))),
                          "%.3f" % np.mean([r["ff"] for r in c]),
                          " / ".join(jam_cells(cs)) if cs else "—"])
         lo, hi, dem = jam_bracket(at)
         brackets.append(["%.4f" % phi, dem, jam_bracket(ref)[2] if ref else "—",
                          *jmax_cells(lo, hi, jmax_at(phi))])
-    lines += table(["φ", "J_f", "k_n", "seeds", "jammed", "jams at", "P/P_rep",
+    lines += table(["φ", "J_f", "k_n", "disp_max/a", "seeds", "jammed", "jams at", "P/P_rep",
                     "frictional fraction", "soft boxes: jammed / jams at"], rows) + [""]
     lines += ["Their J_max bracket beside the soft boxes' and the model's:", ""]
     lines += table(["φ", "J_max stepped boxes", "J_max soft boxes (N = 1000)", "J_max model",
@@ -1582,10 +1588,12 @@ def step_springs_section(args, d, steady, sweep, dems, tmp, sweep3a=None, dems3a
               " (k_t = k_n/4; `%s`, `SPRINGS=step tools/sm1_jobs.sh`): a layer steps on one k_n"
               " whatever its pressure, where SM1 scales k_n with P̂ (k_n = 40 P̂ above P̂ = 1)."
               " disp_max/a: the largest displacement per step, %s on these springs in the"
-              " steps (tools/layer.sh layer_disp_step); * a smaller one: the check of that time"
+              " steps to J_f ≥ 0.01 (tools/layer.sh layer_disp_step, its high-pressure rule;"
+              " before 2026-12-24 every step's); * a smaller one: the check of that time"
               " step on these springs (docs/physics.md §9 \"The transition on the steps'"
               " springs, and their time step\"), to be read against SM1's runs, whose contacts"
-              " are resolved in time."
+              " are resolved in time. Its converged rung, 3.125e-4, is the transition rule's"
+              " on these springs, which the steps to J_f < 0.01 take."
               " φ_bulk (± sd over seeds, runs) beside SM1's runs at the same J and P̂ (the"
               " frictional branch at P̂ = 100); frictional fraction and μ, fixed springs / SM1;"
               " each mixture law at the run's J and P̂ less the fixed springs' φ_bulk: `%s`"
