@@ -17,14 +17,17 @@
 # J_i) for PRE_STRAIN (1) strain (OUT/pre/phiPHI_sSEED; a generated packing starts jammed on such
 # springs, this unjams it), then from its last frame one box per J_f stepped to J_f, STEP_STRAIN
 # (0.3) long with outputs every 0.002, all on KN (default the H/a = 400 layer's step to J_f =
-# 0.01, tools/layer.sh layer_kn_step_jf: 163 840; kt = KN / 4, disp_max with it). On k_n = 4000
+# 0.01, tools/layer.sh layer_kn_step_jf: 163 840; kt = KN / 4). disp_max: layer_disp_step KN J_f
+# for each step, the layers' (below J_f = 0.01 its transition rule, 3.125e-4 on 163 840), and
+# the high-pressure rule (1.25e-3) for the pre-shear, whose P stays near 1 P_rep. On k_n = 4000
 # boxes at phi = 0.819 jam at J_f = 0.0063 within 0.04 strain; pre-sheared and stepped on
 # k_n = 103 219 they flow at 5 P_rep, as the H/a = 400 layer's bulk does (2026-12-24, by hand).
 # On KN both seeds flow up to J_f = 0.0063 (phi = 0.819) and 0.0077 (0.8176) and jam from 0.0077
 # and 0.0085: the brackets of the two H/a = 400 layers' onset (2026-12-24, 24 runs, 5971 s).
-# That is the time step's (disp_max 1.25e-3 on KN, as the layers' steps): stepped on 3.125e-4
-# the box at phi = 0.819 jams at J_f = 0.005 and 0.0063 at once and still flows at 0.0025
-# (docs/physics.md §9 "The transition on the steps' springs, and their time step").
+# That is the time step's (disp_max 1.25e-3 on KN, as the layers' steps then): stepped on
+# 3.125e-4 the box at phi = 0.819 jams at J_f = 0.005 and 0.0063 at once and still flows at
+# 0.0025 (docs/physics.md §9 "The transition on the steps' springs, and their time step", "A
+# time step for the transition"): the steps below J_f = 0.01 now take that disp_max.
 # A box pre-sheared on k_n = 4000 and stepped on 103 219 carries its soft overlaps into the stiff
 # springs (contact forces x 26 at the step) and jammed at once in one seed of two.
 #   STEPS  phi:J_f... per phi the J_f of the steps, every seed of SEEDS

@@ -20,15 +20,17 @@
 # out 0.006 to 0.019 above SM1's at P_hat = 7-15, which the time step, not the springs, makes
 # (below). One run per (J, P_hat) of $JS_KN x $PHATS_KN (J = 1e-3; P_hat = 4.5 ... 100), seed 1,
 # and per J:P_hat:seed of $EXTRA_KN, on KN (default the H/a = 400 Fig 3c step's to J_f = 0.01,
-# tools/layer.sh layer_kn_step_jf: 163 840; kt = KN / 4, disp_max by layer_disp_step), strain 4,
+# tools/layer.sh layer_kn_step_jf: 163 840; kt = KN / 4, disp_max by layer_disp_step KN), strain 4,
 # averages over strains >= 2; named H400_J..._P..._s.. after those springs (tools/figures.sh:
 # tier 2), in OUT (default out/figures/sm1_kn). A run costs 470-670 s at J = 1e-3 and 1340-1600 s
-# at 3e-4. These runs take the steps' time step (disp_max of layer_disp_step), and across the
-# transition it is too coarse on such springs: at J = 1e-3, P_hat = 10 phi_bulk is 0.8134,
+# at 3e-4. These runs take the steps' high-pressure time step (layer_disp_step without J_f: the
+# steps' to J_f >= 0.01, and every step's before 2026-12-24), and across the transition it is
+# too coarse on such springs: at J = 1e-3, P_hat = 10 phi_bulk is 0.8134,
 # 0.8089, 0.7930 and 0.7951 with disp_max 1.25e-3, 6.25e-4, 3.125e-4 and 1.5625e-4 (seed 1;
 # seed 2 0.8100, 0.8034, 0.7964), SM1's 0.7982 +- 0.0040 on its springs, where it does not move
 # with disp_max (2026-12-24). $DT_KN adds that ladder, J:P_hat:seed:disp_max ..., named
-# H400_J..._P..._s.._dmD.
+# H400_J..._P..._s.._dmD. Its converged rung, 3.125e-4, is the transition rule's on KN, which
+# the steps to J_f < 0.01 take since.
 set -eu
 BIN=${BIN:-build/shearjam}
 if [ "${SPRINGS:-sm1}" = step ]; then
