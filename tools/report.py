@@ -1622,9 +1622,9 @@ def step_springs_section(args, d, steady, sweep, dems, tmp, sweep3a=None, dems3a
             br.append(["%.4f" % phi, fmt(boxes[0]["kn"]), dem] + jmax_cells(lo, hi, m_sm1)
                       + jmax_cells(lo, hi, m_kn))
         lines += ["J_max(φ), the largest Fig 3c J_f with a constant-volume state: the stiff"
-                  " boxes' bracket (section \"Fig 3c's constant-volume limit in the DEM\"; at the"
-                  " steps' time step, as the scan) beside the model's on SM1's rules and on the"
-                  " fixed springs' rules:", ""]
+                  " boxes' bracket (section \"Fig 3c's constant-volume limit in the DEM\"; each"
+                  " box at its step's time step, below J_f = 0.01 finer than the scan's) beside"
+                  " the model's on SM1's rules and on the fixed springs' rules:", ""]
         lines += table(["φ", "boxes' k_n", "J_max boxes", "model (SM1)", "boxes / model",
                         "model (fixed springs)", "boxes / model"], br) + [""]
     groups, prep_phi = fig3c_groups(dems, sweep)
