@@ -1409,11 +1409,23 @@ def jmax_cells(lo, hi, mj):
             "%.2f – %.2f" % (lo / mj, hi / mj) if np.isfinite(lo / mj * hi) else "—"]
 
 
-def cv_section(d, sweep, at_phi):
+def jmax_memo(at_phi):
+    """phi -> model_jmax(at_phi, phi), one bisection per phi however often it is asked (the
+    boxes' tables and the fixed-spring section ask for the same phi)."""
+    jmax = {}
+
+    def jmax_at(phi):
+        if phi not in jmax:
+            jmax[phi] = model_jmax(at_phi, phi)
+        return jmax[phi]
+    return jmax_at
+
+
+def cv_section(d, sweep, at_phi, jmax_at):
     """Fig 3c's constant-volume limit tested in the DEM: the Lees-Edwards boxes of tools/cv_jobs.sh
     (read_cv_runs) per (N, phi, J_f) against the model's constant-volume state at the same phi
-    and rate, the measured J_max(phi) bracket beside the model's (docs/physics.md §9 "The
-    constant-volume limit in the DEM")."""
+    and rate (at_phi), the measured J_max(phi) bracket beside the model's (jmax_at: jmax_memo of
+    at_phi; docs/physics.md §9 "The constant-volume limit in the DEM")."""
     lines = ["## Fig 3c's constant-volume limit in the DEM", ""]
     if sweep is None:
         return lines + ["No model sweep (model_fig3c.h5).", ""]
@@ -1426,13 +1438,6 @@ def cv_section(d, sweep, at_phi):
     law = mixture_law(S.read_ini(fl) if fl else {k: (x, np.nan) for k, x in PAPER.items()}) \
         if not fl or os.path.isfile(fl) else None
     rows, brackets = [], []
-    jmax = {}  # phi -> the model's J_max (one bisection per phi, shared by both tables)
-
-    def jmax_at(phi):
-        if phi not in jmax:
-            jmax[phi] = model_jmax(at_phi, phi)
-        return jmax[phi]
-
     for (n, phi) in sorted({(r["N"], r["phi"]) for r in runs}):
         at = [r for r in runs if r["N"] == n and r["phi"] == phi]
         jfs = sorted({r["J_f"] for r in at})
@@ -1542,14 +1547,16 @@ def read_kn_runs(d):
     return out
 
 
-def step_springs_section(args, d, steady, sweep, dems, tmp, sweep3a=None, dems3a=()):
+def step_springs_section(args, d, steady, sweep, dems, tmp, sweep3a=None, dems3a=(),
+                         at_sm1=None, jmax_sm1=None):
     """The frictional transition on the steps' fixed springs (DIR/sm1_kn) and the model on the
     flow rules fitted with it (DIR/flowrules_kn.ini: SM1's two branches, A adjusted to the fixed
     springs' phi_bulk; tools/figures.sh): the runs beside SM1's at the same (J, P_hat) and both
     mixture laws there; A; the model's J_max at the stiff boxes' phi (DIR/cv_step) on both rule
     sets beside the boxes' bracket; Fig 3c (sweep, dems) and Fig 3a (sweep3a, dems3a) from the
     DEM's phi_bulk on both (docs/physics.md §9 "The transition on the steps' springs, and their
-    time step")."""
+    time step"). at_sm1, jmax_sm1: the model on the sweep's rules at a phi and its J_max
+    (jmax_memo), made here when not given."""
     runs = read_kn_runs(d)
     if not runs:
         return []
@@ -1610,7 +1617,9 @@ def step_springs_section(args, d, steady, sweep, dems, tmp, sweep3a=None, dems3a
     lines += A_lines(os.path.join(d, "sm1_kn_steady_fit.txt"))
     if sweep is None:
         return lines
-    at_sm1 = ModelAtPhi(args, sweep, args.fig3c_config, "J_f", tmp)
+    if at_sm1 is None:
+        at_sm1 = ModelAtPhi(args, sweep, args.fig3c_config, "J_f", tmp)
+    jmax_sm1 = jmax_sm1 or jmax_memo(at_sm1)
     at_kn = ModelAtPhi(args, sweep, args.fig3c_config, "J_f", tmp, ["--set", "flowrules=" + path])
     P_hat = float(sweep["attrs"].get("P_hat", np.nan))
     boxes = read_cv_runs(d, P_hat, "cv_step") if np.isfinite(P_hat) else []
@@ -1618,7 +1627,7 @@ def step_springs_section(args, d, steady, sweep, dems, tmp, sweep3a=None, dems3a
         br = []
         for phi in sorted({r["phi"] for r in boxes}):
             lo, hi, dem = jam_bracket([r for r in boxes if r["phi"] == phi])
-            m_sm1, m_kn = model_jmax(at_sm1, phi), model_jmax(at_kn, phi)
+            m_sm1, m_kn = jmax_sm1(phi), model_jmax(at_kn, phi)
             br.append(["%.4f" % phi, fmt(boxes[0]["kn"]), dem] + jmax_cells(lo, hi, m_sm1)
                       + jmax_cells(lo, hi, m_kn))
         lines += ["J_max(φ), the largest Fig 3c J_f with a constant-volume state: the stiff"
@@ -1748,9 +1757,10 @@ def main(argv):
         at3c = ModelAtPhi(a, sJ, a.fig3c_config, "J_f", tmp)
         lines += fig3c_section(dem3c, sJ, at3c,
                                ModelAtPhi(a, sJ, a.fig3c_config, "J_f", tmp, ls) if ls else None)
+        jmax3c = jmax_memo(at3c)  # shared by the boxes' tables and the fixed-spring section
         if os.path.isdir(os.path.join(d, "cv")):  # the paper tier's
-            lines += cv_section(d, sJ, at3c)
-        lines += step_springs_section(a, d, steady, sJ, dem3c, tmp, sH, dem3a)
+            lines += cv_section(d, sJ, at3c, jmax3c)
+        lines += step_springs_section(a, d, steady, sJ, dem3c, tmp, sH, dem3a, at3c, jmax3c)
     lines += transient_section(a, d, sH)
     lines += stiffness_section(d, a.dem_window)
     lines += times_section(d)
