@@ -205,8 +205,8 @@ static void test_lfdem_roundtrip(void **state)
 /* The two-stage job lists (tools/fig3a_jobs.sh, tools/cal_jobs.sh; docs/physics.md §8 "One
  * preparation, several steps"): every step starts from the output of a preparation line, the
  * preparations keep their own springs and the steps take layer_kn_step's, with disp_max lowered
- * above kn = 102400, or above 25600 for a step to J_f < 0.01 (layer_disp_step); the stiffness ladder (tools/kn_jobs.sh) steps one
- * preparation on K 4^k. */
+ * above kn = 102400, or above 25600 for a step to J_f < 0.01 (layer_disp_step); the stiffness
+ * ladder (tools/kn_jobs.sh) steps one preparation on K 4^k. */
 static void test_stage_lists(void **state)
 {
     (void)state;

@@ -1325,10 +1325,10 @@ def times_section(d):
 
 def read_cv_runs(d, P_hat, sub="cv"):
     """The finished Lees-Edwards runs of the constant-volume check (DIR/SUB/*.h5, tools/cv_jobs.sh;
-    SUB = cv_step: the stiff boxes of STAGE=step): dicts of phi, N, seed, kn, disp_max, J_f (the Fig 3c step
-    whose rate the box runs at: rate / (P_hat f_rep)), the steady means P (P/P_rep), ff, J
-    (eta0 gdot a / P of the steady P), and jam: the first strain with P/P_rep > h5schema.CV_JAM
-    (None: the box flowed to its end strain)."""
+    SUB = cv_step: the stiff boxes of STAGE=step): dicts of phi, N, seed, kn, disp_max, J_f (the
+    Fig 3c step whose rate the box runs at: rate / (P_hat f_rep)), the steady means P (P/P_rep),
+    ff, J (eta0 gdot a / P of the steady P), and jam: the first strain with P/P_rep >
+    h5schema.CV_JAM (None: the box flowed to its end strain)."""
     out = []
     for path in sorted(glob.glob(os.path.join(d, sub, "*.h5"))):
         try:
