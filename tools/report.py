@@ -1547,16 +1547,15 @@ def read_kn_runs(d):
     return out
 
 
-def step_springs_section(args, d, steady, sweep, dems, tmp, sweep3a=None, dems3a=(),
-                         at_sm1=None, jmax_sm1=None):
+def step_springs_section(args, d, steady, sweep, dems, tmp, sweep3a, dems3a, at_sm1, jmax_sm1):
     """The frictional transition on the steps' fixed springs (DIR/sm1_kn) and the model on the
     flow rules fitted with it (DIR/flowrules_kn.ini: SM1's two branches, A adjusted to the fixed
     springs' phi_bulk; tools/figures.sh): the runs beside SM1's at the same (J, P_hat) and both
     mixture laws there; A; the model's J_max at the stiff boxes' phi (DIR/cv_step) on both rule
     sets beside the boxes' bracket; Fig 3c (sweep, dems) and Fig 3a (sweep3a, dems3a) from the
     DEM's phi_bulk on both (docs/physics.md §9 "The transition on the steps' springs, and their
-    time step"). at_sm1, jmax_sm1: the model on the sweep's rules at a phi and its J_max
-    (jmax_memo), made here when not given."""
+    time step"). at_sm1, jmax_sm1: the model on the sweep's rules at a phi (the Fig 3c
+    section's ModelAtPhi) and its J_max (jmax_memo of it, shared with the boxes' tables)."""
     runs = read_kn_runs(d)
     if not runs:
         return []
@@ -1617,9 +1616,6 @@ def step_springs_section(args, d, steady, sweep, dems, tmp, sweep3a=None, dems3a
     lines += A_lines(os.path.join(d, "sm1_kn_steady_fit.txt"))
     if sweep is None:
         return lines
-    if at_sm1 is None:
-        at_sm1 = ModelAtPhi(args, sweep, args.fig3c_config, "J_f", tmp)
-    jmax_sm1 = jmax_sm1 or jmax_memo(at_sm1)
     at_kn = ModelAtPhi(args, sweep, args.fig3c_config, "J_f", tmp, ["--set", "flowrules=" + path])
     P_hat = float(sweep["attrs"].get("P_hat", np.nan))
     boxes = read_cv_runs(d, P_hat, "cv_step") if np.isfinite(P_hat) else []
