@@ -27,6 +27,14 @@ Writes (each only when its sweep is given)
                      dashed), and the constant-volume prediction of the flow rules (green; it
                      diverges where the suspension shear-jams); DEM points by H (matching P_hat,
                      J_i; mean and standard deviation over seeds).
+Beside each PNG, PREFIX_fig3X.csv holds the numbers it draws (h5schema.write_figure_csv; one row
+a point, '#' lines say what and from which files; docs/physics.md §10 "Figure data"):
+  fig3a.csv  series (model | dem | dem_left_out), branch, mu_p, H_over_a, Pb0_over_Prep, sd,
+             n_seeds, note (the flag of an unsteady preparation; the left-out seed's file)
+  fig3b.csv  series (model | dem), H_over_a, y_over_H, P_over_Prep, frictional_fraction (the
+             model's f(P_hat); nan for the DEM), n_seeds
+  fig3c.csv  series (model | constant_volume | dem), branch, H_over_a (nan for the constant
+             volume), J_f, Pb0_over_Prep (inf where the flow rules jam), sd, n_seeds
 DEM P_p^b(0+) is the estimator of docs/physics.md §9 (plot_model.dem_pb0, tools/pb_early.py): the
 peak of a 5-output running mean of P_bottom over 0 < strain <= W (default 0.5), reached once the
 frictional contact network has formed. A DEM run file has /observables/{strain,P_bottom,...} and
@@ -217,13 +225,25 @@ def _sweep_title(sw):
     return s + r", $\gamma_0$=%g" % a.get("gamma0", np.nan)
 
 
+def _about(sw, dems, what):
+    """The comment lines of a panel's CSV: what it is, the model sweep and the DEM files."""
+    lines = [what, "stresses over P_rep = f_rep / (6 pi a), a = the small radius; "
+             "DEM P_b(0+): the estimator of docs/physics.md §9",
+             "model: %s (%s)" % (sw["path"], _sweep_title(sw).replace("$", "")
+                                .replace("\\hat P_{ext}", "P_hat").replace("\\gamma_0", "gamma0"))]
+    return lines + ["dem: %s" % r["path"] for r in dems]
+
+
 def fig3a(sw, dems, prefix, dpi):
     fig, ax = plt.subplots(figsize=(5.6, 4.6))
     H, Pr = sw["H"], sw["P_rep"]
+    rows = []  # the CSV beside the PNG: what is drawn
     for b, ls in zip(BRANCHES, ("-", "--")):
         if b in sw:
             ax.plot(H, sw[b]["Pb"][:, 0] / Pr, ls, color="#1f5fb4", lw=1.8,
                     label="model, %s" % b)
+            rows += [("model", b, np.nan, h, v / Pr, np.nan, 0, "")
+                     for h, v in zip(H, sw[b]["Pb"][:, 0])]
     P_hat = float(sw["attrs"].get("P_hat", np.nan))
     J_i, J_f = float(sw["attrs"].get("J_i", np.nan)), float(sw["attrs"].get("J_f", np.nan))
     ax.axhline(P_hat, color="0.5", lw=0.8, ls=":", label=r"$P_{ext}$")
@@ -236,8 +256,22 @@ def fig3a(sw, dems, prefix, dpi):
         ax.plot(Hg, guide, "k-", lw=0.8)
         ax.text(np.sqrt(Hg[0] * Hg[1]), np.sqrt(guide[0] * guide[1]) * 0.5, r"$\propto (H/a)^2$",
                 fontsize=9, ha="left", va="top")
-    kept, left = split_unsteady(_matching(dems, sw, ("P_hat", "J_i", "J_f")))
+    matching = _matching(dems, sw, ("P_hat", "J_i", "J_f"))
+    kept, left = split_unsteady(matching)
     groups = group_dems(kept)
+    for k in sorted(groups):
+        g = groups[k]
+        rows.append(("dem", "frictional" if k[1] > 0 else "frictionless", k[1], k[0], g["mean"],
+                     g["sd"], g["n"], "preparation not steady"
+                     if any(r["prep_steady"] is False for r in g["runs"]) else ""))
+    rows += [("dem_left_out", "frictional" if float(r["params"].get("mu_p", 0)) > 0
+              else "frictionless", float(r["params"].get("mu_p", np.nan)),
+              float(r["params"]["H"]), r["pb0"] / r["P_rep"], np.nan, 1,
+              "unsteady preparation: %s" % r["path"]) for r in left]
+    S.write_figure_csv(prefix + "_fig3a.csv", _about(sw, matching, "Fig 3a: P_b(0+)/P_rep "
+                       "against H/a; dem rows: mean and sd (ddof 1) over the seeds of a set-up"),
+                       ("series", "branch", "mu_p", "H_over_a", "Pb0_over_Prep", "sd",
+                        "n_seeds", "note"), rows)
     for fric, mk, col, lab in ((True, "o", "#d62728", r"DEM $\mu_p$=%g"),
                                (False, "s", "#ff7f0e", r"DEM $\mu_p$=0 (frictionless)")):
         ks = sorted(k for k in groups if (k[1] > 0) == fric)
@@ -294,9 +328,12 @@ def fig3b(sw, dems, prefix, dpi, Hsel=None):
     norm = Normalize(0.0, 1.0)
     lc = None
     Pr = sw["P_rep"]
+    rows = []
     for c in cases:
         x = c["y"] / c["y"][-1]
         y = np.log10(c["P"] / Pr)
+        fr0 = c["frac"] if c["frac"] is not None else np.full_like(x, np.nan)
+        rows += [("model", c["H"], xi, pi / Pr, fi, 0) for xi, pi, fi in zip(x, c["P"], fr0)]
         pts = np.c_[x, y][:, None, :]
         seg = np.concatenate([pts[:-1], pts[1:]], axis=1)
         fr = c["frac"] if c["frac"] is not None else np.zeros_like(x)
@@ -309,6 +346,7 @@ def fig3b(sw, dems, prefix, dpi, Hsel=None):
         prof = dem_profile(g["runs"])
         if prof is None:
             continue
+        rows += [("dem", k[0], xi, pi, np.nan, g["n"]) for xi, pi in zip(*prof)]
         ax.plot(prof[0], np.log10(np.maximum(prof[1], 1e-30)), mks[j % len(mks)], ms=4,
                 mfc="none", color="0.15",
                 label="DEM $H/a$=%g (%d seed%s)" % (k[0], g["n"], "s" if g["n"] > 1 else ""))
@@ -325,6 +363,12 @@ def fig3b(sw, dems, prefix, dpi, Hsel=None):
         ax.legend(fontsize=7, loc="upper right")
     ax.grid(alpha=0.25)
     fig.tight_layout()
+    S.write_figure_csv(prefix + "_fig3b.csv",
+                       _about(sw, [r for g in dem_groups.values() for r in g["runs"]],
+                              "Fig 3b: 0+ profiles P_p/P_rep against y over the top-wall "
+                              "height; dem rows: the seeds' mean profile (fig3.dem_profile)"),
+                       ("series", "H_over_a", "y_over_H", "P_over_Prep", "frictional_fraction",
+                        "n_seeds"), rows)
     out = prefix + "_fig3b.png"
     fig.savefig(out, dpi=dpi)
     plt.close(fig)
@@ -335,19 +379,30 @@ def fig3c(sw, dems, prefix, dpi):
     fig, ax = plt.subplots(figsize=(5.8, 4.6))
     J, H, Pr = sw["J_f"], sw["H"], sw["P_rep"]
     cols = plt.cm.viridis(np.linspace(0.0, 0.9, max(len(H), 1)))
+    rows = []
     for iH, h in enumerate(H):
         for b, ls in zip(BRANCHES, ("-", "--")):
             if b in sw:
                 ax.plot(J, sw[b]["Pb"][iH] / Pr, ls, color=cols[iH], lw=1.6 if ls == "-" else 1.0,
                         label=(r"$H/a$=%g" % h) if b == "frictional" else None)
+                rows += [("model", b, h, j, v / Pr, np.nan, 0) for j, v in zip(J, sw[b]["Pb"][iH])]
     if "frictional" in sw and sw["frictional"]["Pcv"] is not None:
         cv = sw["frictional"]["Pcv"] / Pr
+        rows += [("constant_volume", "frictional", np.nan, j, v, np.nan, 0) for j, v in zip(J, cv)]
         fin = np.isfinite(cv)
         ax.plot(J[fin], cv[fin], "-", color="#2ca02c", lw=2.0, label="constant volume")
         if (~fin).any():
             ax.axvline(J[~fin][0], color="#2ca02c", lw=1.0, ls=":")
-    groups = group_dems([r for r in _matching(dems, sw, ("P_hat", "J_i"))
-                         if float(r["params"].get("mu_p", 0)) > 0], keys=("H", "J_f"))
+    matching = [r for r in _matching(dems, sw, ("P_hat", "J_i"))
+                if float(r["params"].get("mu_p", 0)) > 0]
+    groups = group_dems(matching, keys=("H", "J_f"))
+    rows += [("dem", "frictional", k[0], k[1], groups[k]["mean"], groups[k]["sd"], groups[k]["n"])
+             for k in sorted(groups)]
+    S.write_figure_csv(prefix + "_fig3c.csv", _about(sw, matching, "Fig 3c: P_b(0+)/P_rep "
+                       "against J_f; constant_volume: the flow rules' pressure at J_f and the "
+                       "sweep's starting phi (inf: no flowing state)"),
+                       ("series", "branch", "H_over_a", "J_f", "Pb0_over_Prep", "sd", "n_seeds"),
+                       rows)
     for h in sorted({k[0] for k in groups}):
         ks = sorted(k for k in groups if k[0] == h)
         i = int(np.argmin(np.abs(np.log(H / h)))) if len(H) else 0

@@ -247,6 +247,59 @@ def seed_groups(runs, key, value):
     return out
 
 
+def write_figure_csv(path, about, columns, rows):
+    """The numbers a figure panel draws, beside its PNG (docs/physics.md §10 "Figure data"):
+    '# ' comment lines (about: a string or lines: what the panel shows, its units and sources),
+    one header row of column names, one row per drawn point. Floats with 7 significant digits,
+    'nan' where a value is missing and 'inf' / '-inf' as such; other values as str. Returns
+    path. Read back with read_figure_csv, numpy.genfromtxt(path, delimiter=',', names=True,
+    dtype=None, encoding=None) or pandas.read_csv(path, comment='#')."""
+    import csv
+
+    def cell(v):
+        if isinstance(v, (float, np.floating)):
+            return "%.7g" % v
+        if isinstance(v, (bool, np.bool_)):
+            return str(int(v))
+        return str(v)
+
+    with open(path, "w", newline="") as f:
+        for line in ([about] if isinstance(about, str) else list(about)):
+            for part in str(line).splitlines() or [""]:
+                f.write("# %s\n" % part)
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(columns)
+        for r in rows:
+            if len(r) != len(columns):
+                raise ValueError("%s: a row of %d values for %d columns" % (path, len(r),
+                                                                            len(columns)))
+            w.writerow([cell(v) for v in r])
+    return path
+
+
+def read_figure_csv(path):
+    """A file of write_figure_csv: (comment lines without '# ', list of row dicts with the
+    numeric cells as floats)."""
+    import csv
+    notes, body = [], []
+    with open(path, newline="") as f:
+        for line in f:
+            if line.startswith("#"):
+                notes.append(line[1:].strip())
+            else:
+                body.append(line)
+    rows = []
+    for r in csv.DictReader(body):
+        out = {}
+        for k, v in r.items():
+            try:
+                out[k] = float(v)
+            except (TypeError, ValueError):
+                out[k] = v
+        rows.append(out)
+    return notes, rows
+
+
 # Above this H/a the Fig 3a frictionless comparison (mu_p = 0) has no step of its own: its point
 # is the step of its preparation run, DIR/fig3a_prep/H<H>_mu0.h5, on the preparation's springs
 # (tools/layer.sh layer_mu0_step, which writes the job lines; docs/physics.md §8)
@@ -1136,8 +1189,9 @@ def smoke(outdir):
     a fit of its own directory (its residual table, the model's band from the fit's bootstrap
     resamples, the starting phi), a Fig 3c row (a synthetic step beside a Fig 3c sweep: the model
     from both starting phi and the constant-volume columns) and the constant-volume check on
-    synthetic Lees-Edwards boxes (the boxes' J_max bracket holds the model's). Returns 0 when
-    everything passes, 1 otherwise."""
+    synthetic Lees-Edwards boxes (the boxes' J_max bracket holds the model's); the figure CSVs
+    (Fig 2c/2d of plot_model.py, Fig 3a/3b/3c of fig3.py) against the numbers read here from
+    the files they come from. Returns 0 when everything passes, 1 otherwise."""
     import os
     import re
     import subprocess
@@ -1162,6 +1216,30 @@ def smoke(outdir):
             print("FAIL missing or tiny %s" % path)
 
     tool = lambda n: os.path.join(here, n)
+
+    def run_pb0(path):  # a DEM file's P_b(0+)/P_rep, read here (fig3.py's estimator, window 0.5)
+        with h5py.File(path, "r") as f:
+            pr = p_rep(attrs_dict(f["parameters"]), attrs_dict(f["observables"]))
+            return pb_peak(f["observables/strain/value"][()],
+                           f["observables/P_bottom/value"][()], 0.5)[0] / pr
+
+    def csv_check(path, what, cond):
+        ok = bool(cond)
+        print("%-4s %s: %s" % ("ok" if ok else "FAIL", os.path.basename(path), what))
+        if not ok:
+            fails.append("%s: %s" % (path, what))
+
+    def close(a, b, rel=1e-5):
+        return math.isfinite(a) and math.isfinite(b) and abs(a - b) <= rel * max(abs(a), abs(b))
+
+    def figure_csv(path):  # (notes, rows) or ([], []) with the failure recorded
+        try:
+            return read_figure_csv(path)
+        except OSError as e:
+            fails.append("%s: %s" % (path, e))
+            print("FAIL %s: %s" % (path, e))
+            return [], []
+
     files = {}
     for kind in ("walls_transient", "le_steady", "model"):
         files[kind] = make_synthetic(os.path.join(outdir, kind + ".h5"), kind, seed=11)
@@ -1178,6 +1256,31 @@ def smoke(outdir):
     run([tool("movie.py"), files["walls_transient"], mdir, "--every", "4", "--no-mp4"])
     exists(os.path.join(mdir, "frame_00000.png"))
     run([tool("movie.py"), files["model"], mdir], expect_rc=1)  # no particles: an error
+    # Fig 2c/d's numbers beside their PNGs (plot_model.py): every output of both files, as drawn
+    pre = os.path.join(outdir, "fig2")
+    run([tool("plot_model.py"), files["model"], pre, "--dem", files["walls_transient"]])
+    notes, rows = figure_csv(pre + "_fig2c.csv")
+    with h5py.File(files["walls_transient"], "r") as f:
+        pr = p_rep(attrs_dict(f["parameters"]), attrs_dict(f["observables"]))
+        g_d = f["observables/strain/value"][()]
+        pb_d = f["observables/P_bottom/value"][()] / pr
+        w_d = f["observables/wall_position/value"][()]
+        nbin = f["observables/profiles/P/value"].shape
+    with h5py.File(files["model"], "r") as f:
+        nbin_m = f["observables/profiles/P/value"].shape
+    dem = [r for r in rows if r.get("series") == "dem"]
+    csv_check(pre + "_fig2c.csv", "%d DEM rows for %d outputs, P_b and dH as in the file"
+              % (len(dem), len(g_d)),
+              len(dem) == len(g_d) and all(close(r["strain"], g, 1e-6) or g == 0 == r["strain"]
+                                           for r, g in zip(dem, g_d))
+              and all(close(r["P_bottom_over_Prep"], v) for r, v in zip(dem, pb_d))
+              and all(abs(r["dH_over_a"] - (w - w_d[0])) < 1e-5 * max(1.0, abs(w))
+                      for r, w in zip(dem, w_d))
+              and any(n.startswith("P_ext/P_rep = ") for n in notes))
+    notes, rows = figure_csv(pre + "_fig2d.csv")
+    csv_check(pre + "_fig2d.csv", "one row per profile bin and output of each file (%d)"
+              % len(rows), sum(r.get("series") == "dem" for r in rows) == nbin[0] * nbin[1]
+              and sum(r.get("series") == "model" for r in rows) == nbin_m[0] * nbin_m[1])
     steady = []
     for i, J in enumerate((1e-3, 3e-3, 1e-2, 3e-2, 1e-1, 3e-1)):
         for P_hat in (0.1, 1000.0):
@@ -1267,6 +1370,48 @@ def smoke(outdir):
                  "--out", os.path.join(fdir, "fig3")])
             for part in ("fig3a", "fig3b"):
                 exists(os.path.join(fdir, "fig3_%s.png" % part))
+            # their numbers (fig3_fig3a.csv): the sweep's P_b(0+) per H, the seeds' means with
+            # H = 60 seed 2 left out (unsteady beside a steady seed 1), H = 120 flagged
+            notes, rows = figure_csv(os.path.join(fdir, "fig3_fig3a.csv"))
+            with h5py.File(sweep, "r") as f:
+                pr = p_rep(attrs_dict(f["parameters"]), attrs_dict(f["sweep"]))
+                mod = dict(zip(f["sweep/H"][()], f["sweep/frictional/P_bottom_0plus"][()].ravel()
+                               / pr))
+            m = {r["H_over_a"]: r["Pb0_over_Prep"] for r in rows
+                 if r["series"] == "model" and r["branch"] == "frictional"}
+            csv_check("fig3_fig3a.csv", "the model's frictional P_b(0+) at the sweep's %d H"
+                      % len(mod), sorted(m) == sorted(mod) and all(close(m[h], v)
+                                                                   for h, v in mod.items()))
+            d = {(r["H_over_a"], r["branch"]): r for r in rows if r["series"] == "dem"}
+            f3 = lambda n: os.path.join(fdir, "fig3a", n)
+            mean30 = (run_pb0(f3("H30_s1.h5")) + run_pb0(f3("H30_s2.h5"))) / 2
+            checks = ((30.0, "frictional", mean30, 2, ""),
+                      (60.0, "frictional", run_pb0(f3("H60_s1.h5")), 1, ""),
+                      (120.0, "frictional", (run_pb0(f3("H120_s1.h5")) + run_pb0(f3("H120_s2.h5")))
+                       / 2, 2, "preparation not steady"),
+                      (30.0, "frictionless", run_pb0(f3("H30_mu0.h5")), 1, ""),
+                      (960.0, "frictionless",
+                       run_pb0(os.path.join(fdir, "fig3a_prep", "H960_mu0.h5")), 1, ""))
+            for h, b, v, n, note in checks:
+                r = d.get((h, b))
+                csv_check("fig3_fig3a.csv", "DEM %s H/a = %g: %.6g over %d seed(s)%s"
+                          % (b, h, v, n, ", " + note if note else ""),
+                          r is not None and close(r["Pb0_over_Prep"], v) and r["n_seeds"] == n
+                          and r["note"] == note)
+            left = [r for r in rows if r["series"] == "dem_left_out"]
+            csv_check("fig3_fig3a.csv", "H/a = 60 seed 2 is the one seed left out",
+                      len(left) == 1 and left[0]["H_over_a"] == 60.0
+                      and close(left[0]["Pb0_over_Prep"], run_pb0(f3("H60_s2.h5")))
+                      and left[0]["note"].endswith("H60_s2.h5"))
+            csv_check("fig3_fig3a.csv", "its comment lines name the sweep and the DEM files",
+                      any(n.startswith("model: " + sweep) for n in notes)
+                      and sum(n.startswith("dem: ") for n in notes) == 8)
+            notes, rows = figure_csv(os.path.join(fdir, "fig3_fig3b.csv"))
+            dh = {r["H_over_a"] for r in rows if r["series"] == "dem"}
+            csv_check("fig3_fig3b.csv", "model and DEM profiles (DEM at H/a %s), y/H in [0, 1]"
+                      % sorted(dh), dh and any(r["series"] == "model" for r in rows)
+                      and all(-1e-9 <= r["y_over_H"] <= 1.0 + 1e-9 and r["P_over_Prep"] > 0
+                              for r in rows))
             # the paper tier's own fit beside the runs: the report's residual table and the
             # model's band from the fit's bootstrap resamples
             run([tool("plot_steady.py")] + steady + [os.path.join(fdir, "sm1_steady"),
@@ -1291,6 +1436,19 @@ def smoke(outdir):
             make_synthetic(os.path.join(fdir, "fig3c", "H25_J0.01_s1.h5"), "walls_transient",
                            seed=710, H=25.0, P_hat=0.75, J_i=1e-3, J_f=0.01, prep_steady=1,
                            particles=False)
+            # Fig 3c's numbers (fig3c.py --sweep-Jf): the model per J_f, the constant volume,
+            # the DEM step
+            step = os.path.join(fdir, "fig3c", "H25_J0.01_s1.h5")
+            run([tool("fig3.py"), "--sweep-Jf", os.path.join(fdir, "model_fig3c.h5"), "--dem",
+                 step, "--out", os.path.join(fdir, "fig3jf")])
+            notes, rows = figure_csv(os.path.join(fdir, "fig3jf_fig3c.csv"))
+            ser = lambda k: [r for r in rows if r["series"] == k]
+            dem = ser("dem")
+            csv_check("fig3jf_fig3c.csv", "3 J_f of the model per branch, 3 constant-volume rows, "
+                      "the DEM step", len([r for r in ser("model") if r["branch"] == "frictional"])
+                      == 3 and len(ser("constant_volume")) == 3 and len(dem) == 1
+                      and dem[0]["H_over_a"] == 25.0 and close(dem[0]["J_f"], 0.01)
+                      and close(dem[0]["Pb0_over_Prep"], run_pb0(step)))
             # Fig 3c's constant-volume limit in the DEM (report section of that name):
             # Lees-Edwards boxes at phi = 0.8176 whose pressure is the paper's rules'
             # constant-volume P (1e3 P_rep where there is none): they flow at J_f = 0.002 and

@@ -17,6 +17,13 @@ Writes
                       The constant-volume pressure of the model file (attribute
                       P_constant_volume: the flow rules at J_f and the starting phi) is a dashed
                       line, or a note where it is infinite (no flowing state at that phi).
+Beside each PNG, PREFIX_fig2X.csv holds the numbers it draws (h5schema.write_figure_csv; one row
+a point, '#' lines say what and from which files; docs/physics.md §10 "Figure data"):
+  fig2d.csv  series (dem | model), strain, y_over_a (bin centre), P_over_Prep; the top wall in
+             fig2c.csv
+  fig2c.csv  series (dem | model), strain, P_bottom_over_Prep, tau_over_Prep (the model's mu P,
+             the DEM's tau_layer, as drawn), wall_position_over_a, dH_over_a; comment lines
+             give P_ext/P_rep and the model's constant-volume P/P_rep
 --log: logarithmic strain axis (the 0+ entry is drawn at the first positive output strain / 3).
 Stresses are shown over P_rep = f_rep / (6 pi a), a = the small radius (the /observables P_rep
 attribute, else from /parameters f_rep: h5schema.p_rep, docs/physics.md §2).
@@ -104,6 +111,11 @@ def dem_pb0(run, window=0.5, smooth=5):
     return S.pb_peak(g, pb, window, smooth)[0]
 
 
+def _csv_num(v):
+    """A number for a CSV comment line, as write_figure_csv writes cells."""
+    return "%.7g" % float(v)
+
+
 def _strain_x(g, logx):
     """Strain coordinates for plotting: on a log axis 0 (the 0+ entry) -> first positive / 3."""
     g = np.asarray(g, float).copy()
@@ -175,12 +187,28 @@ def fig2d(model, dem, prefix, logx=False, dpi=120):
         cb.set_label(r"$P_p/P_{rep}$  (contour: 10)")
     out = prefix + "_fig2d.png"
     fig.savefig(out, dpi=dpi)
+    rows = []
+    for r in runs:
+        g, Y, P = (r["series"].get("strain"), r["profiles"].get("y_centre"),
+                   r["profiles"].get("P"))
+        if g is None or Y is None or P is None:
+            continue
+        n = min(len(g), len(Y), len(P))
+        rows += [(r["source"], g[k], y, v / r["P_rep"]) for k in range(n)
+                 for y, v in zip(Y[k], P[k])]
+    S.write_figure_csv(prefix + "_fig2d.csv", ["Fig 2b/d: space-time map of P_p/P_rep, one row "
+                                               "a profile bin of an output (y: bin centre, a = "
+                                               "the small radius)"]
+                       + ["%s: %s" % (r["source"], r["path"]) for r in runs],
+                       ("series", "strain", "y_over_a", "P_over_Prep"), rows)
     plt.close(fig)
     return out
 
 
 def fig2c(model, dem, prefix, logx=False, dpi=120):
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(6.4, 7.0), sharex=True)
+    rows, about = [], ["Fig 2c: P_b/P_rep, tau/P_rep and the top wall against strain; tau: "
+                       "the model's mu P, the DEM's layer average tau_layer"]
     for r, style in ((model, "line"), (dem, "points")):
         if r is None or "strain" not in r["series"]:
             continue
@@ -190,6 +218,14 @@ def fig2c(model, dem, prefix, logx=False, dpi=120):
         # average of the particle shear stress (tau_layer), not the top wall's traction (tau),
         # which is far lower (docs/physics.md §10)
         tau = "tau_layer" if r["source"] != "model" and "tau_layer" in r["series"] else "tau"
+        g = r["series"]["strain"]
+        col = lambda name: (r["series"][name] if name in r["series"]
+                            else np.full(len(g), np.nan))
+        pb, tv, w = col("P_bottom"), col(tau), col("wall_position")
+        n = min(len(g), len(pb), len(tv), len(w))
+        rows += [(tag, g[k], pb[k] / r["P_rep"], tv[k] / r["P_rep"], w[k], w[k] - w[0])
+                 for k in range(n)]
+        about.append("%s: %s (tau column: %s)" % (tag, r["path"], tau))
         for name, col, lab in (("P_bottom", "#7b2f9e", r"$P_p^b$"), (tau, "#d62728", r"$\tau$")):
             v = r["series"].get(name)
             if v is None:
@@ -210,6 +246,11 @@ def fig2c(model, dem, prefix, logx=False, dpi=120):
                    label=r"constant volume $P$")
     elif cv == np.inf:  # a legend entry, not free text (which the legend can cover)
         a1.plot([], [], " ", label="constant volume: no flowing state\n(the flow rules shear-jam)")
+    about += ["P_ext/P_rep = %s" % _csv_num(model["params"].get("P_hat", np.nan)),
+              "model constant-volume P/P_rep = %s" % _csv_num(cv / model["P_rep"])]
+    S.write_figure_csv(prefix + "_fig2c.csv", about,
+                       ("series", "strain", "P_bottom_over_Prep", "tau_over_Prep",
+                        "wall_position_over_a", "dH_over_a"), rows)
     a1.set_yscale("log")
     a1.set_ylabel(r"stress $/P_{rep}$")
     a1.axhline(model["params"].get("P_hat", np.nan), color="0.5", lw=0.8, ls=":",
