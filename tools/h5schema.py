@@ -1265,17 +1265,19 @@ def smoke(outdir):
         g_d = f["observables/strain/value"][()]
         pb_d = f["observables/P_bottom/value"][()] / pr
         w_d = f["observables/wall_position/value"][()]
+        phb_d = f["observables/phi_bulk/value"][()]
         nbin = f["observables/profiles/P/value"].shape
     with h5py.File(files["model"], "r") as f:
         nbin_m = f["observables/profiles/P/value"].shape
     dem = [r for r in rows if r.get("series") == "dem"]
-    csv_check(pre + "_fig2c.csv", "%d DEM rows for %d outputs, P_b and dH as in the file"
+    csv_check(pre + "_fig2c.csv", "%d DEM rows for %d outputs, P_b, dH, phi_bulk as in the file"
               % (len(dem), len(g_d)),
               len(dem) == len(g_d) and all(close(r["strain"], g, 1e-6) or g == 0 == r["strain"]
                                            for r, g in zip(dem, g_d))
               and all(close(r["P_bottom_over_Prep"], v) for r, v in zip(dem, pb_d))
               and all(abs(r["dH_over_a"] - (w - w_d[0])) < 1e-5 * max(1.0, abs(w))
                       for r, w in zip(dem, w_d))
+              and all(close(r["phi_bulk"], v) for r, v in zip(dem, phb_d))
               and any(n.startswith("P_ext/P_rep = ") for n in notes))
     notes, rows = figure_csv(pre + "_fig2d.csv")
     csv_check(pre + "_fig2d.csv", "one row per profile bin and output of each file (%d)"

@@ -22,8 +22,9 @@ a point, '#' lines say what and from which files; docs/physics.md §10 "Figure d
   fig2d.csv  series (dem | model), strain, y_over_a (bin centre), P_over_Prep; the top wall in
              fig2c.csv
   fig2c.csv  series (dem | model), strain, P_bottom_over_Prep, tau_over_Prep (the model's mu P,
-             the DEM's tau_layer, as drawn), wall_position_over_a, dH_over_a; comment lines
-             give P_ext/P_rep and the model's constant-volume P/P_rep
+             the DEM's tau_layer, as drawn), wall_position_over_a, dH_over_a, phi (over
+             the gap), phi_bulk (the DEM's bulk slab; nan for the model); comment lines give
+             P_ext/P_rep and the model's constant-volume P/P_rep
 --log: logarithmic strain axis (the 0+ entry is drawn at the first positive output strain / 3).
 Stresses are shown over P_rep = f_rep / (6 pi a), a = the small radius (the /observables P_rep
 attribute, else from /parameters f_rep: h5schema.p_rep, docs/physics.md §2).
@@ -45,7 +46,7 @@ import h5py  # noqa: E402
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import h5schema as S  # noqa: E402
 
-SERIES = ("strain", "wall_position", "phi", "P_bottom", "tau", "tau_layer")
+SERIES = ("strain", "wall_position", "phi", "phi_bulk", "P_bottom", "tau", "tau_layer")
 PROFILES = ("y_centre", "P", "phi", "v", "frictional_fraction")
 
 
@@ -222,9 +223,10 @@ def fig2c(model, dem, prefix, logx=False, dpi=120):
         col = lambda name: (r["series"][name] if name in r["series"]
                             else np.full(len(g), np.nan))
         pb, tv, w = col("P_bottom"), col(tau), col("wall_position")
-        n = min(len(g), len(pb), len(tv), len(w))
-        rows += [(tag, g[k], pb[k] / r["P_rep"], tv[k] / r["P_rep"], w[k], w[k] - w[0])
-                 for k in range(n)]
+        ph, pbk = col("phi"), col("phi_bulk")
+        n = min(len(g), len(pb), len(tv), len(w), len(ph), len(pbk))
+        rows += [(tag, g[k], pb[k] / r["P_rep"], tv[k] / r["P_rep"], w[k], w[k] - w[0], ph[k],
+                  pbk[k]) for k in range(n)]
         about.append("%s: %s (tau column: %s)" % (tag, r["path"], tau))
         for name, col, lab in (("P_bottom", "#7b2f9e", r"$P_p^b$"), (tau, "#d62728", r"$\tau$")):
             v = r["series"].get(name)
@@ -250,7 +252,7 @@ def fig2c(model, dem, prefix, logx=False, dpi=120):
               "model constant-volume P/P_rep = %s" % _csv_num(cv / model["P_rep"])]
     S.write_figure_csv(prefix + "_fig2c.csv", about,
                        ("series", "strain", "P_bottom_over_Prep", "tau_over_Prep",
-                        "wall_position_over_a", "dH_over_a"), rows)
+                        "wall_position_over_a", "dH_over_a", "phi", "phi_bulk"), rows)
     a1.set_yscale("log")
     a1.set_ylabel(r"stress $/P_{rep}$")
     a1.axhline(model["params"].get("P_hat", np.nan), color="0.5", lw=0.8, ls=":",
