@@ -338,6 +338,17 @@ static void test_job_list(void **state)
              "grep -q 'rerun d: its input %s/prep.h5 is newer' && test $(wc -l < %s/count_d) = 2",
              D, D, D, D, D, D, D, D, D);
     assert_int_equal(system(cmd), 0);
+    /* one runner of a case at a time: a second runner of e waits for the first (status says
+     * running meanwhile), then finds it done; e ran once */
+    snprintf(cmd, sizeof cmd, "J='sh -c \"sleep 2; echo e >> %s/count_e\"' && "
+             "{ eval sh tools/run_job.sh %s/e $J > %s/e1.log & } && p=$! && "
+             "until [ -f %s/e.log ]; do sleep 0.1; done && "
+             "eval DRY=1 sh tools/run_job.sh %s/e $J | grep -q '^running e (another runner holds' && "
+             "eval sh tools/run_job.sh %s/e $J > %s/e2.log && wait $p && grep -q '^done e' %s/e1.log && "
+             "grep -q '^wait e: another runner holds' %s/e2.log && grep -q '^skip e (done)$' %s/e2.log && "
+             "test $(wc -l < %s/count_e) = 1",
+             D, D, D, D, D, D, D, D, D, D, D);
+    assert_int_equal(system(cmd), 0);
     /* Slurm: task 2 runs line 2 (b) again with REDO=1 */
     snprintf(cmd, sizeof cmd, "sh tools/jobs.sh slurm %s/list.txt --time=00:10:00 > %s/array.sh && "
              "grep -q '^#SBATCH --array=1-3$' %s/array.sh && grep -q '^#SBATCH --time=00:10:00$' %s/array.sh && "

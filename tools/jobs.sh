@@ -16,11 +16,13 @@
 #                                     is written by two lines; exit 2 naming the line otherwise
 #   tools/jobs.sh status LIST         what a run of LIST would do, line by line (skip: done;
 #                                     rerun: its line or input changed; resume: from its
-#                                     checkpoint; run), and the count of each (tools/run_job.sh
-#                                     with DRY=1; nothing runs)
+#                                     checkpoint; run; running: another runner has it now), and
+#                                     the count of each (tools/run_job.sh with DRY=1; nothing
+#                                     runs)
 #
-# Lines should be `sh tools/run_job.sh OUT/NAME CMD...` so that re-running skips finished cases
-# and a run's log sits next to its output; any command line works.
+# Lines should be `sh tools/run_job.sh OUT/NAME CMD...` so that re-running skips finished cases,
+# a run's log sits next to its output and two lists sharing a case never run it at once (the
+# second waits for the first: run_job.sh's lock); any command line works.
 set -eu
 cmd=${1:-}; list=${2:-}
 if [ -z "$cmd" ] || [ -z "$list" ]; then
@@ -59,7 +61,7 @@ case "$cmd" in
     st=$(mktemp)
     lines "$list" | while IFS= read -r line; do DRY=1 sh -c "$line"; done > "$st"
     cat "$st"
-    for w in skip rerun resume run; do printf '%s %s\n' "$(grep -c "^$w " "$st" || true)" "$w"; done
+    for w in skip rerun resume run running; do printf '%s %s\n' "$(grep -c "^$w " "$st" || true)" "$w"; done
     rm -f "$st"
     ;;
   run)

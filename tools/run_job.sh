@@ -9,7 +9,13 @@
 # (killed, or stopped by SIGTERM / SIGINT, e.g. by a Slurm time limit or GNU parallel) and left
 # its checkpoint OUT.h5.d/checkpoint.h5 is continued with `BIN run --restart OUT.h5` instead
 # of starting again (README "Crash safety and restart"); the log then holds both attempts.
-# DRY=1: only say what a run would do (skip / rerun / resume / run) and exit 0.
+# One runner of a case at a time: the wrapper holds an exclusive lock on PREFIX.lock (flock(1),
+# util-linux) while it decides and runs, and the run inherits it. A second runner of the same
+# PREFIX (a side list beside a campaign, a campaign started twice on one directory) says
+# "wait NAME" and blocks until the first ends; it then decides afresh: skip (done), resume from
+# the checkpoint, or run. On a shared file system the lock is as good as its flock support.
+# DRY=1: only say what a run would do (skip / rerun / resume / run, or running while another
+# runner holds the lock) and exit 0; it takes no lock.
 # Exit status: CMD's.
 #   tools/run_job.sh PREFIX CMD [ARG...]
 set -u
@@ -35,6 +41,18 @@ stale() {
 }
 fresh=${REDO:-0}
 dry=${DRY:-0}
+if [ "$dry" = 1 ]; then
+  if [ -f "$prefix.lock" ] && ! flock -n "$prefix.lock" true 2>/dev/null; then
+    echo "running $(basename "$prefix") (another runner holds $prefix.lock)"; exit 0
+  fi
+else
+  mkdir -p "$(dirname "$prefix")"
+  exec 9>> "$prefix.lock"
+  if ! flock -n 9; then
+    echo "wait $(basename "$prefix"): another runner holds $prefix.lock"
+    flock 9
+  fi
+fi
 if [ -f "$prefix.done" ] && [ "$fresh" = 0 ]; then
   why=$(stale "$@")
   if [ -z "$why" ]; then echo "skip $(basename "$prefix") (done)"; exit 0; fi
@@ -60,7 +78,6 @@ if [ "$dry" = 1 ]; then
   else echo "run $(basename "$prefix")"; fi
   exit 0
 fi
-mkdir -p "$(dirname "$prefix")"
 rm -f "$prefix.done"
 printf '%s\n' "$cmdline" > "$prefix.cmd"
 start=$(date +%s)
