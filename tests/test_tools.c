@@ -359,6 +359,31 @@ static void test_job_list(void **state)
     assert_int_equal(system("sh tools/jobs.sh run build/testout/tools/jobs/none.txt 2>/dev/null") >> 8, 2);
 }
 
+/* jobs.sh status on runs stopped after a checkpoint (--abort-after-checkpoint: the first one in
+ * the preparation, the third in the main phase): resume, with where the checkpoint stands */
+static void test_job_status_progress(void **state)
+{
+    (void)state;
+    const char *D = "build/testout/tools/jobs_ck";
+    char cmd[2048];
+    snprintf(cmd, sizeof cmd,
+             "rm -rf %s && mkdir -p %s && printf '%%s\n' '[system]' 'geometry = walls' "
+             "'n_particles = 60' 'H = 12' 'seed = 3' '[physics]' 'P_hat = 0.75' 'J_i = 1e-3' "
+             "'J_f = 1e-1' '[protocol]' 'mode = transient' 'prep_strain_min = 0.004' "
+             "'prep_strain_max = 0.01' 'prep_window = 0.002' 'strain_end = 0.012' "
+             "'out_dgamma = 0.002' 'checkpoint_dgamma = 0.005' 'n_bins = 5' '[output]' "
+             "'progress = 0' > %s/w.ini && for k in 1 3; do build/shearjam run %s/w.ini "
+             "--set output=%s/w$k.h5 --abort-after-checkpoint=$k > /dev/null 2>&1 || exit 1; "
+             "echo \"sh tools/run_job.sh %s/w$k build/shearjam run %s/w.ini --set output=%s/w$k.h5\"; "
+             "done > %s/list.txt && sh tools/jobs.sh status %s/list.txt > %s/status.log && "
+             "grep -q '^resume w1 from %s/w1.h5.d/checkpoint.h5: preparation at strain 0.00[0-9]* of "
+             "at most 0.01, [0-9]* s of run$' %s/status.log && grep -q '^resume w3 from "
+             "%s/w3.h5.d/checkpoint.h5: strain 0.0[0-9]* of 0.012, [0-9]* s of run$' %s/status.log && "
+             "grep -q '^2 resume$' %s/status.log",
+             D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D);
+    assert_int_equal(system(cmd), 0);
+}
+
 /* The local order of the paper tier (tools/figures.sh, tools/jobs.sh order): the size tiers hold
  * exactly the lines of the two lists, the SM1 grid and the thin layers come first, H/a = 1600
  * last and Fig 2 with H/a = 800, first among its steps; the frictionless comparison steps on
@@ -472,6 +497,7 @@ int main(void)
                                        cmocka_unit_test(test_mdanalysis_view),
                                        cmocka_unit_test(test_lfdem_roundtrip),
                                        cmocka_unit_test(test_job_list),
+                                       cmocka_unit_test(test_job_status_progress),
                                        cmocka_unit_test(test_stage_lists),
                                        cmocka_unit_test(test_tier_order)};
     return cmocka_run_group_tests_name("tools", tests, NULL, NULL);

@@ -39,6 +39,8 @@ Command line (mainly for testing):
                                  KIND: walls_transient | walls_steady | le_steady | model |
                                        walls_solve
     h5schema.py describe FILE                print the tree with shapes and units
+    h5schema.py checkpoint FILE              where a run's checkpoint stands (strain, run time;
+                                             exit 2 for a file that is not one)
     h5schema.py smoke DIR                    end-to-end test of every tool (exit 1 on failure)
 """
 import glob
@@ -432,6 +434,21 @@ def read_series(group, name):
     time = g["time"][()] if "time" in g else np.full(len(value), np.nan)
     unit = as_str(g["value"].attrs["unit"]) if "unit" in g["value"].attrs else ""
     return Series(np.asarray(step), np.asarray(time, dtype=float), np.asarray(value), unit)
+
+
+def checkpoint_progress(path):
+    """Where a run's checkpoint (OUT.h5.d/checkpoint.h5 of io/checkpoint.c) stands, in words:
+    "preparation at strain 1.49 of at most 3, 12535 s of run" or "strain 4.36 of 5, 40206 s of
+    run" (the run's wall time over all its attempts). Raises OSError / KeyError for a file that
+    is not a checkpoint."""
+    with h5py.File(path, "r") as f:
+        a, p = f.attrs, f["parameters"].attrs
+        g, wall = float(a["strain"]), float(a["run_wall_seconds"])
+        if int(a["run_phase"]) == 0:
+            where = "preparation at strain %.4g of at most %.4g" % (g, float(p["prep_strain_max"]))
+        else:
+            where = "strain %.4g of %.4g" % (g, float(p["strain_end"]))
+    return "%s, %.0f s of run" % (where, wall)
 
 
 def run_status(path):
@@ -1655,9 +1672,18 @@ def main(argv):
     d.add_argument("path")
     sm = sub.add_parser("smoke", help="end-to-end test of all tools on synthetic files")
     sm.add_argument("outdir")
+    c = sub.add_parser("checkpoint", help="where a run's checkpoint stands")
+    c.add_argument("path")
     a = ap.parse_args(argv)
     if a.cmd == "smoke":
         return smoke(a.outdir)
+    if a.cmd == "checkpoint":
+        try:
+            print(checkpoint_progress(a.path))
+        except (OSError, KeyError, ValueError) as e:
+            print("h5schema.py: %s: not a checkpoint (%s)" % (a.path, e), file=sys.stderr)
+            return 2
+        return 0
     if a.cmd == "synth":
         over = {}
         for kv in a.set:

@@ -13,9 +13,11 @@
 # util-linux) while it decides and runs, and the run inherits it. A second runner of the same
 # PREFIX (a side list beside a campaign, a campaign started twice on one directory) says
 # "wait NAME" and blocks until the first ends; it then decides afresh: skip (done), resume from
-# the checkpoint, or run. On a shared file system the lock is as good as its flock support.
+# the checkpoint, or run. On a shared file system the lock is as good as its flock support;
+# without flock(1) on PATH there is no lock.
 # DRY=1: only say what a run would do (skip / rerun / resume / run, or running while another
-# runner holds the lock) and exit 0; it takes no lock.
+# runner holds the lock) and exit 0; it takes no lock. For resume and running it adds where the
+# run's checkpoint stands (strain, run time: tools/h5schema.py checkpoint) when it can read it.
 # Exit status: CMD's.
 #   tools/run_job.sh PREFIX CMD [ARG...]
 set -u
@@ -41,9 +43,27 @@ stale() {
 }
 fresh=${REDO:-0}
 dry=${DRY:-0}
-if [ "$dry" = 1 ]; then
+# the run's output file, when CMD is a shearjam run
+out=""
+if [ "${2:-}" = run ]; then
+  for a in "$@"; do
+    case "$a" in output=*|output.output=*) out=${a#*=} ;; esac
+  done
+fi
+# SEP and where the run's checkpoint stands ("strain 4.36 of 5, 40206 s of run"), or nothing
+progress() {
+  [ -n "$out" ] && [ -f "$out.d/checkpoint.h5" ] || return 0
+  p=$(HDF5_USE_FILE_LOCKING=FALSE /usr/bin/python3 "$(dirname "$0")/h5schema.py" checkpoint \
+      "$out.d/checkpoint.h5" 2>/dev/null) && printf '%s%s' "$1" "$p"
+  return 0
+}
+locks=0
+command -v flock > /dev/null 2>&1 && locks=1
+if [ "$locks" = 0 ]; then
+  :
+elif [ "$dry" = 1 ]; then
   if [ -f "$prefix.lock" ] && ! flock -n "$prefix.lock" true 2>/dev/null; then
-    echo "running $(basename "$prefix") (another runner holds $prefix.lock)"; exit 0
+    echo "running $(basename "$prefix") (another runner holds $prefix.lock$(progress "; "))"; exit 0
   fi
 else
   mkdir -p "$(dirname "$prefix")"
@@ -64,20 +84,14 @@ if [ -f "$prefix.cmd" ]; then
   old=$(cat "$prefix.cmd")
   [ "${old#* }" = "$args" ] || fresh=1
 fi
-# the run's output file, when CMD is a shearjam run
-out=""
-if [ "${2:-}" = run ]; then
-  for a in "$@"; do
-    case "$a" in output=*|output.output=*) out=${a#*=} ;; esac
-  done
-fi
 resume=0
 if [ -n "$out" ] && [ -f "$out.d/checkpoint.h5" ] && [ "$fresh" = 0 ]; then resume=1; fi
 if [ "$dry" = 1 ]; then
-  if [ "$resume" = 1 ]; then echo "resume $(basename "$prefix") from $out.d/checkpoint.h5"
+  if [ "$resume" = 1 ]; then echo "resume $(basename "$prefix") from $out.d/checkpoint.h5$(progress ": ")"
   else echo "run $(basename "$prefix")"; fi
   exit 0
 fi
+mkdir -p "$(dirname "$prefix")"
 rm -f "$prefix.done"
 printf '%s\n' "$cmdline" > "$prefix.cmd"
 start=$(date +%s)
