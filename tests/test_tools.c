@@ -435,9 +435,18 @@ static void test_tier_order(void **state)
              "grep -q ' %s/fig3a_prep/H1600_mu0 .*strain_end=0.6 ' %s/jobs_prep.txt && "
              /* the soft step: 0.6 but for the frictional preparations above H/a = 800 */
              "test $(grep -c ' %s/fig3a_prep/H800_s[1-4] .*strain_end=0.6 ' %s/jobs_prep.txt) = 4 && "
-             "test $(grep -c ' %s/fig3a_prep/H1600_s[1-3] .*strain_end=0.001 ' %s/jobs_prep.txt) = 3",
+             "test $(grep -c ' %s/fig3a_prep/H1600_s[1-3] .*strain_end=0.001 ' %s/jobs_prep.txt) = 3 && "
+             /* their springs: soft for the frictional preparations above H/a = 800 alone
+              * (layer_kn_prep), the preparations' own below and for mu0 */
+             "test $(grep -c ' %s/fig3a_prep/H1600_s[1-3] .*--set kn=400 --set kt=100 ' "
+             "%s/jobs_prep.txt) = 3 && "
+             "grep -q ' %s/fig3a_prep/H1600_mu0 .*--set kn=102400 --set kt=25600 ' %s/jobs_prep.txt && "
+             "test $(grep -c ' %s/fig3a_prep/H800_s[1-4] .*--set kn=25600 --set kt=6400 ' "
+             "%s/jobs_prep.txt) = 4 && test \"$(. tools/layer.sh; echo $(layer_kn_prep 1600 s2) "
+             "$(layer_kn_prep 1600 mu0) $(layer_kn_prep 800 s1) $(layer_kn_prep 50 s1))\" = "
+             "'400 102400 25600 400'",
              D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D,
-             D, D, D, D, D, D, D, D);
+             D, D, D, D, D, D, D, D, D, D, D, D, D, D);
     assert_int_equal(system(cmd), 0);
     /* the restacked check: H/a = 400 from the fresh 200 preparations, in tier 2 after them;
      * every figure series is prepared fresh (no other line restacks) */

@@ -20,7 +20,8 @@
 # must come before this one). Two stages, as in tools/fig3c_jobs.sh:
 #   STAGE=prep  one transient per (H, seed) in $OUT_PREP: the preparation at J_i with the
 #               criterion of docs/physics.md §8 (prep_strain_min 0.5, at most 3) on the
-#               preparation's springs, kn = layer_kn H, kt = kn / 4, and the step to J_f on those
+#               preparation's springs, kn = layer_kn_prep H NAME (layer_kn H, soft for the
+#               frictional seeds above H = 800 a), kt = kn / 4, and the step to J_f on those
 #               same springs: the soft reference of the stiffness check (report "Contact
 #               stiffness"). Its first particle frame of the step phase is the prepared packing.
 #   STAGE=main  the Fig 3a point: from that frame (system.init, init_frame = 0) a 0.02 strain
@@ -44,7 +45,7 @@ echo "# Fig 3a DEM points, stage $STAGE: tools/fig3a_jobs.sh (OUT=$OUT, OUT_PREP
 # springs
 prep_common() { echo "--set phi=$phi --set H=$H --set n_particles=$N --set kn=$kn --set kt=$kt --set strain_end=$1 --set prep_strain_min=0.5 --set prep_strain_max=3 --set prep_window=0.25 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"; }
 for H in $HS; do
-  N=$(layer_n "$H"); phi=${PHI:-$(layer_phi "$H" 0.2)}; kn=$(layer_kn "$H"); kt=$(layer_kt "$kn")
+  N=$(layer_n "$H"); phi=${PHI:-$(layer_phi "$H" 0.2)}
   ks=$(layer_kn_step "$H"); kts=$(layer_kt "$ks"); ds=$(layer_disp_step "$ks")
   names=""
   for s in $SEEDS; do names="$names s$s"; done
@@ -59,6 +60,7 @@ for H in $HS; do
     # above H = 800 a the frictionless point is the preparation run's own step (layer_mu0_step)
     if [ "$STAGE" != prep ] && [ "$c" = mu0 ] && [ "$(layer_mu0_step "$H")" = 0 ]; then continue; fi
     se=${STEP_END:-$se}
+    kn=$(layer_kn_prep "$H" "$c"); kt=$(layer_kt "$kn")
     common=$(prep_common "${PREP_END:-$(layer_prep_end "$H" "$c")}")
     step="--set init_frame=0 --set H=$H --set kn=$ks --set kt=$kts --set strain_end=$se --set prep_strain_min=0.02 --set prep_strain_max=0.02 --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"
     name=H${H}_$c; ji=""

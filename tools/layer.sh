@@ -9,6 +9,19 @@
 #   layer_kn H [F]  normal spring of a preparation, kn = 400 max(1, F (H / 100)^2) (F defaults
 #                   to 1); kt = kn / 4 is layer_kt KN. The preparation's pressure is P_ext, so
 #                   these springs leave overlaps far below 1e-3 a there
+#   layer_kn_prep H NAME
+#                   normal spring of a Fig 3a preparation run (NAME s1, s2, ..., mu0): layer_kn H,
+#                   except for the frictional seeds above H = 800 a: kn = 400. Their runs end
+#                   the step on their own springs at strain 1e-3 (layer_prep_end), so the springs
+#                   serve the preparation alone, at P_ext, where kn = 400 leaves overlaps of at
+#                   most 5-7e-4 a (H = 400 a); the block-Jacobi CG then needs 167 iterations a
+#                   solve where kn = 102400 needs 1056 (the H = 1600 a preparation's state at
+#                   strain 0.09).
+#                   At H = 400 a, three seeds each, kn = 400 against layer_kn's 6400: phi_bulk
+#                   0.8202 against 0.8198, P_b(0+) of the steps 1009 +- 56 against 1008 +- 47,
+#                   281 s of preparation against 1280 (docs/physics.md §8 "Soft springs for the
+#                   preparation alone"). The mu0 run keeps layer_kn H: its step to 0.6 on those
+#                   springs is the point
 #   cal_kn H        the gamma0 runs' preparation springs (tools/cal_jobs.sh, P_hat = 0.75),
 #                   kn = 400 max(1, (H / 60)^2)
 #   layer_kn_step H [F]
@@ -87,6 +100,13 @@ layer_phi() {
 }
 layer_kn() {
   awk -v h="$1" -v f="${2:-1}" 'BEGIN { k = 400 * f * (h / 100) ^ 2; if (k < 400) k = 400; printf "%.6g", k }'
+}
+layer_kn_prep() {
+  if [ "$(awk -v h="$1" 'BEGIN { print (h > 800) ? 1 : 0 }')" = 1 ] && [ "$2" != mu0 ]; then
+    echo 400
+  else
+    layer_kn "$1"
+  fi
 }
 layer_kt() { awk -v k="$1" 'BEGIN { printf "%.6g", k / 4 }'; }
 layer_kn_step() {
