@@ -53,14 +53,12 @@ fi
 # SEP and where the run's checkpoint stands ("strain 4.36 of 5, 40206 s of run"), or nothing
 progress() {
   [ -n "$out" ] && [ -f "$out.d/checkpoint.h5" ] || return 0
-  p=$(HDF5_USE_FILE_LOCKING=FALSE /usr/bin/python3 "$(dirname "$0")/h5schema.py" checkpoint \
-      "$out.d/checkpoint.h5" 2>/dev/null) && printf '%s%s' "$1" "$p"
+  where=$(HDF5_USE_FILE_LOCKING=FALSE /usr/bin/python3 "$(dirname "$0")/h5schema.py" checkpoint \
+      "$out.d/checkpoint.h5" 2>/dev/null) && printf '%s%s' "$1" "$where"
   return 0
 }
-locks=0
-command -v flock > /dev/null 2>&1 && locks=1
-if [ "$locks" = 0 ]; then
-  :
+if ! command -v flock > /dev/null 2>&1; then
+  : # no lock
 elif [ "$dry" = 1 ]; then
   if [ -f "$prefix.lock" ] && ! flock -n "$prefix.lock" true 2>/dev/null; then
     echo "running $(basename "$prefix") (another runner holds $prefix.lock$(progress "; "))"; exit 0
