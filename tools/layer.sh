@@ -20,8 +20,10 @@
 #                   At H = 400 a, three seeds each, kn = 400 against layer_kn's 6400: phi_bulk
 #                   0.8202 against 0.8198, P_b(0+) of the steps 1009 +- 56 against 1008 +- 47,
 #                   281 s of preparation against 1280 (docs/physics.md §8 "Soft springs for the
-#                   preparation alone"). The mu0 run keeps layer_kn H: its step to 0.6 on those
-#                   springs is the point
+#                   preparation alone"). At H = 1600 a seed 1 took 1423 s to its 3-strain cap and
+#                   ended unsteady (P_b/P_ext 0.80; on kn = 102400 seeds 1 and 2 had ended steady
+#                   at strain 0.67 and 0.63): open. The mu0 run keeps layer_kn H: its step to 0.6
+#                   on those springs is the point
 #   cal_kn H        the gamma0 runs' preparation springs (tools/cal_jobs.sh, P_hat = 0.75),
 #                   kn = 400 max(1, (H / 60)^2)
 #   layer_kn_step H [F]
