@@ -249,22 +249,24 @@ def seed_groups(runs, key, value):
     return out
 
 
+def csv_cell(v):
+    """One value as write_figure_csv writes it: floats with 7 significant digits ('nan', 'inf'
+    as such), booleans as 0 / 1, anything else as str."""
+    if isinstance(v, (float, np.floating)):
+        return "%.7g" % v
+    if isinstance(v, (bool, np.bool_)):
+        return str(int(v))
+    return str(v)
+
+
 def write_figure_csv(path, about, columns, rows):
     """The numbers a figure panel draws, beside its PNG (docs/physics.md §10 "Figure data"):
     '# ' comment lines (about: a string or lines: what the panel shows, its units and sources),
-    one header row of column names, one row per drawn point. Floats with 7 significant digits,
-    'nan' where a value is missing and 'inf' / '-inf' as such; other values as str. Returns
+    one header row of column names, one row per drawn point, each value as csv_cell writes it
+    ('nan' where a value is missing). Returns
     path. Read back with read_figure_csv, numpy.genfromtxt(path, delimiter=',', names=True,
     dtype=None, encoding=None) or pandas.read_csv(path, comment='#')."""
     import csv
-
-    def cell(v):
-        if isinstance(v, (float, np.floating)):
-            return "%.7g" % v
-        if isinstance(v, (bool, np.bool_)):
-            return str(int(v))
-        return str(v)
-
     with open(path, "w", newline="") as f:
         for line in ([about] if isinstance(about, str) else list(about)):
             for part in str(line).splitlines() or [""]:
@@ -275,7 +277,7 @@ def write_figure_csv(path, about, columns, rows):
             if len(r) != len(columns):
                 raise ValueError("%s: a row of %d values for %d columns" % (path, len(r),
                                                                             len(columns)))
-            w.writerow([cell(v) for v in r])
+            w.writerow([csv_cell(v) for v in r])
     return path
 
 

@@ -103,12 +103,8 @@ layer_phi() {
 layer_kn() {
   awk -v h="$1" -v f="${2:-1}" 'BEGIN { k = 400 * f * (h / 100) ^ 2; if (k < 400) k = 400; printf "%.6g", k }'
 }
-layer_kn_prep() {
-  if [ "$(awk -v h="$1" 'BEGIN { print (h > 800) ? 1 : 0 }')" = 1 ] && [ "$2" != mu0 ]; then
-    echo 400
-  else
-    layer_kn "$1"
-  fi
+layer_kn_prep() { # soft where the run's own step is its first frame only (layer_prep_end)
+  if [ "$(layer_prep_end "$1" "$2")" = 0.001 ]; then echo 400; else layer_kn "$1"; fi
 }
 layer_kt() { awk -v k="$1" 'BEGIN { printf "%.6g", k / 4 }'; }
 layer_kn_step() {

@@ -112,11 +112,6 @@ def dem_pb0(run, window=0.5, smooth=5):
     return S.pb_peak(g, pb, window, smooth)[0]
 
 
-def _csv_num(v):
-    """A number for a CSV comment line, as write_figure_csv writes cells."""
-    return "%.7g" % float(v)
-
-
 def _strain_x(g, logx):
     """Strain coordinates for plotting: on a log axis 0 (the 0+ entry) -> first positive / 3."""
     g = np.asarray(g, float).copy()
@@ -248,8 +243,8 @@ def fig2c(model, dem, prefix, logx=False, dpi=120):
                    label=r"constant volume $P$")
     elif cv == np.inf:  # a legend entry, not free text (which the legend can cover)
         a1.plot([], [], " ", label="constant volume: no flowing state\n(the flow rules shear-jam)")
-    about += ["P_ext/P_rep = %s" % _csv_num(model["params"].get("P_hat", np.nan)),
-              "model constant-volume P/P_rep = %s" % _csv_num(cv / model["P_rep"])]
+    about += ["P_ext/P_rep = %s" % S.csv_cell(float(model["params"].get("P_hat", np.nan))),
+              "model constant-volume P/P_rep = %s" % S.csv_cell(float(cv / model["P_rep"]))]
     S.write_figure_csv(prefix + "_fig2c.csv", about,
                        ("series", "strain", "P_bottom_over_Prep", "tau_over_Prep",
                         "wall_position_over_a", "dH_over_a", "phi", "phi_bulk"), rows)
