@@ -101,10 +101,31 @@ def _close(a, b, rel=1e-6):
     return np.isfinite(a) and np.isfinite(b) and abs(a - b) <= rel * max(abs(a), abs(b))
 
 
+def layer_halves(yc, gap, phi, P, margin):
+    """The lower and upper half of a walls layer from its profiles (n_bins slabs between the
+    wall centre lines, centres yc): the mean phi and P over the slabs that lie wholly in the bulk
+    (more than margin from each wall line, as phi_bulk; the middle half of a gap under 4 margins)
+    below and above gap / 2. Returns (phi_lo, phi_up, P_lo, P_up), NaN for a half with no slab."""
+    m = margin if gap > 4 * margin else gap / 4
+    yc, phi, P = (np.asarray(v, float) for v in (yc, phi, P))
+    hw = 0.5 * (yc[1] - yc[0]) if len(yc) > 1 else 0.0  # half a slab
+    yc = yc - (yc[0] - hw)  # heights above the bottom wall line, where the first slab starts
+    bulk = (yc - hw > m - 1e-9) & (yc + hw < gap - m + 1e-9)
+    out = []
+    for v in (phi, P):
+        for half in (bulk & (yc < gap / 2), bulk & (yc > gap / 2)):
+            out.append(float(v[half].mean()) if half.any() else np.nan)
+    return out[0], out[1], out[2], out[3]
+
+
 def prep_state(run):
     """The preparation of a transient DEM run (/observables/prep): dict(steady: its 'steady'
     attribute or None, strain: the strain reached, phi: mean phi_bulk and pb: mean P_b/P_ext over
-    the last prep_window of strain, fill: the fill fraction) or None without one."""
+    the last prep_window of strain, fill: the fill fraction, and over the same window the layer's
+    halves (layer_halves of the mean profiles; NaN without profiles): phi_lo, phi_up, p_lo, p_up
+    (P over P_ext)) or None without one."""
+    halves = (np.nan,) * 4
+    p = run["params"]
     with h5py.File(run["path"], "r") as f:
         g = f.get("observables/prep")
         if g is None or any(k not in g for k in ("strain", "phi_bulk", "P_bottom")):
@@ -113,14 +134,21 @@ def prep_state(run):
         ph = np.asarray(g["phi_bulk/value"][()], float)
         pb = np.asarray(g["P_bottom/value"][()], float)
         steady = g.attrs.get("steady")
-    if not len(st):
-        return None
-    p = run["params"]
-    w = st > st[-1] - float(p.get("prep_window", 0.25)) - 1e-12
+        if not len(st):
+            return None
+        w = st > st[-1] - float(p.get("prep_window", 0.25)) - 1e-12
+        if all("profiles/%s" % k in g for k in ("y_centre", "phi", "P")) and \
+                "wall_position" in g:
+            pr = {k: np.asarray(g["profiles/%s/value" % k][()], float)[w]
+                  for k in ("y_centre", "phi", "P")}
+            gap = float(np.asarray(g["wall_position/value"][()], float)[w].mean())
+            halves = layer_halves(pr["y_centre"].mean(0), gap, pr["phi"].mean(0),
+                                  pr["P"].mean(0), float(p.get("bulk_margin", 6.0)))
     p_ext = float(p.get("P_hat", np.nan)) * run["P_rep"]
     return dict(steady=None if steady is None else int(steady), strain=float(st[-1]),
                 phi=float(ph[w].mean()), pb=float(pb[w].mean() / p_ext),
-                fill=float(p.get("phi", np.nan)))
+                fill=float(p.get("phi", np.nan)), phi_lo=halves[0], phi_up=halves[1],
+                p_lo=halves[2] / p_ext, p_up=halves[3] / p_ext)
 
 
 def read_dems(paths, window):

@@ -1542,6 +1542,12 @@ def smoke(outdir):
                             r"^\| 0\.01 \| 3 \| 1 \| 0\.[0-9]{4} \| 0\.[0-9]{4} \| [+-]0\.[0-9]{4} \|"
                             r" 0\.[0-9]{3} \| 0\.[0-9]{3} \|$",
                             r"^\| 30 \| 2 \| [0-9.e+]+ / [0-9.e+]+ \|",
+                            # the preparations across the layer: only H/a >= 100 (two seeds),
+                            # each half's phi and P, the model from either half and phi_bulk
+                            r"^\| 120 \| 2 \| 0\.[78][0-9]{3} \| 0\.[78][0-9]{3} \|"
+                            r" [+-]0\.[0-9]{4} … [+-]0\.[0-9]{4} \| [0-9]\.[0-9]{2} \|"
+                            r" [0-9]\.[0-9]{2} \| %s \| %s \| %s \| %s / %s \|$"
+                            % ((num,) * 3 + (dif % (),) * 2),
                             r"^\| 30 \| %s ± %s \(2\) \| 0\.8[0-9]{3} \| 0\.[0-9]{3} \|"
                             r" 0\.[0-9]{3}–0\.[0-9]{3} \|" % (num, num),
                             r"^## Contact stiffness\n\nNo stiffness ladder",
@@ -1653,6 +1659,23 @@ def smoke(outdir):
                     fails.append("report.slope_gap_lines: " + hi + " | " + lo)
             except (ImportError, ValueError) as e:
                 fails.append("report.slope_gap_lines: %s" % e)
+            # a layer's two halves, by hand: gap 100, 25 slabs of 4 a, margin 6: the bulk is
+            # slabs 2-22 (8-92 a), the middle slab 12 (48-52) in neither half; phi 0.80 below
+            # it and 0.82 above (the wall slabs 0.5, left out), P = the slab's height: the mean
+            # centres 28 (10 ... 46) and 72 (54 ... 90)
+            try:
+                import fig3 as F3
+                yc = 2.0 + 4.0 * np.arange(25)
+                phi = np.where(np.arange(25) <= 12, 0.80, 0.82)
+                phi[[0, 1, 23, 24]] = 0.5
+                got = F3.layer_halves(yc, 100.0, phi, yc, 6.0)
+                ok = np.allclose(got, (0.80, 0.82, 28.0, 72.0), rtol=0, atol=1e-12)
+                print("%-4s fig3.layer_halves: %s" % ("ok" if ok else "FAIL",
+                                                      ", ".join("%.4g" % v for v in got)))
+                if not ok:
+                    fails.append("fig3.layer_halves: %s" % (got,))
+            except ImportError as e:
+                fails.append("fig3.layer_halves: %s" % e)
     else:
         print("skip fig3.py / report.py (no %s)" % binary)
     print("smoke: %s" % ("ok" if not fails else "%d FAILED" % len(fails)))

@@ -25,6 +25,9 @@ Reads only what is in DIR (a missing part is reported as not run) and writes DIR
     tools/plot_steady.py; gamma0 and A held), and the count of H where the DEM's mean +- sd
     meets it; the model's 0+ J at mid-depth against the lowest SM1 frictional J; runs whose
     peak is on their last usable output (h5schema.pb_peak_at_end) are named;
+  - the Fig 3a preparations across the layer (H >= 100): phi and P/P_ext of the bulk's lower and
+    upper half over each preparation's last window (fig3.layer_halves), and the model from each
+    half's phi beside the one from phi_bulk;
   - gamma0 from the Fig 3a peaks: per H, the gamma0 at which the model from the DEM's phi_bulk
     gives the DEM's mean P_b(0+) (bisection, gamma0_for), beside the trajectories' per-run gamma0;
   - gamma0 and the drag inside the DEM layers (DIR/g0local.txt, DIR/g0local_law.ini,
@@ -577,6 +580,54 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
                      " J of the SM1 frictional runs is %s (below it the frictional law is"
                      " extrapolated)." % (", ".join(mid), fmt(fr[0]) if fr else "— (none)"))
     lines.append("")
+    return lines
+
+
+def prep_halves_section(dems, sweep, at_phi=None, hmin=100.0):
+    """The Fig 3a preparations across the layer (fig3.layer_halves): per H/a >= hmin of the
+    frictional set (fig3a_frictional_groups), the mean over the seeds of phi and P/P_ext in the
+    lower and upper half of the bulk over the preparation's last window, the seeds' range of
+    phi_up - phi_lo, and the model's P_b(0+) started from each half's phi beside the one from
+    the mean phi_bulk (at_phi): what a uniform start misses of a layer still relaxing."""
+    lines = ["## The preparations across the layer", ""]
+    if sweep is None:
+        return lines + ["No model sweep (model_fig3.h5).", ""]
+    groups = fig3a_frictional_groups(dems, sweep)
+    rows = []
+    for k in sorted(groups):
+        h = k[0]
+        ps = [r["prep"] for r in groups[k]["runs"] if r.get("prep") is not None]
+        ps = [q for q in ps if np.isfinite(q.get("phi_lo", np.nan))
+              and np.isfinite(q.get("phi_up", np.nan))]
+        if h < hmin or not ps:
+            continue
+        mean = {x: float(np.mean([q[x] for q in ps])) for x in
+                ("phi", "phi_lo", "phi_up", "p_lo", "p_up")}
+        dphi = [q["phi_up"] - q["phi_lo"] for q in ps]
+        m = [at_phi(h, mean[x]) if at_phi is not None else np.nan
+             for x in ("phi_lo", "phi", "phi_up")]
+        rows.append([fmt(h), "%d" % len(ps), "%.4f" % mean["phi_lo"], "%.4f" % mean["phi_up"],
+                     "%+.4f" % min(dphi) + ("" if len(dphi) == 1 else " … %+.4f" % max(dphi)),
+                     "%.2f" % mean["p_lo"], "%.2f" % mean["p_up"], fmt(m[0]), fmt(m[1]),
+                     fmt(m[2]), pct(rel(m[0], m[1])) + " / " + pct(rel(m[2], m[1]))])
+    lines.append("The preparations the Fig 3a steps started from (%s; the seeds of the Fig 3a"
+                 " table), over the last window of each preparation, at H/a ≥ %s: the layer's"
+                 " bulk (the profiles' slabs wholly more than bulk_margin from each wall line, as"
+                 " φ_bulk) split at mid-gap, φ and P_p/P_ext of each half (mean over the seeds),"
+                 " and the seeds' range of φ_up − φ_lo. A layer that still compacts or dilates"
+                 " by Darcy flow through the top wall lags in its lower half, and the slowest such"
+                 " relaxation takes a strain ∝ (H/a)² (docs/physics.md §8). Model: P_b(0⁺)/P_rep"
+                 " of the sweep's model started uniform at each half's φ and at the seeds' mean"
+                 " φ_bulk; the last column is each half's difference from the φ_bulk start,"
+                 " a bound on what the uniform start misses of the gradient."
+                 % (step_text(sweep), fmt(hmin)))
+    lines.append("")
+    if not rows:
+        return lines + ["No finished Fig 3a step at H/a ≥ %s with the preparation's profiles."
+                        % fmt(hmin), ""]
+    lines += table(["H/a", "seeds", "φ lower half", "φ upper half", "φ_up − φ_lo",
+                    "P_p/P_ext lower", "P_p/P_ext upper", "model (lower φ)", "model (φ_bulk)",
+                    "model (upper φ)", "lower / upper"], rows) + [""]
     return lines
 
 
@@ -1736,6 +1787,7 @@ def main(argv):
         rows = read_bootstrap(os.path.join(d, "sm1_steady_bootstrap.txt"), a.band) \
             if os.path.isfile(os.path.join(d, "flowrules_fit.ini")) else []
         lines += fig3a_section(dem3a, sH, at3a, steady[0], FitBand(at3a, rows) if rows else None)
+        lines += prep_halves_section(dem3a, sH, at3a)
         ls = law_sets(d)
         dem3a_ji = F3.read_dems(sorted(glob.glob(os.path.join(d, "fig3a_ji", "*.h5"))),
                                 a.dem_window)
