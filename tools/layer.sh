@@ -10,8 +10,9 @@
 #                   ~0.8 a / H of the fill): 0.818 at H = 400 a (its layers start at phi_bulk
 #                   0.819-0.821), 0.819 at 800, 0.8195 at 1600. Above H = 400 a the preparation
 #                   cannot relax a wrong fill (docs/physics.md §8 "How long a thick layer takes to
-#                   relax": filled at 0.818 the H = 1600 a layer ended at phi_bulk 0.8180 with its
-#                   lower half at 0.83 P_ext, filled at 0.8195 at 0.8194 and 1.12 P_ext)
+#                   relax": filled at 0.818 the H = 1600 a layer ended its preparation at
+#                   phi_bulk 0.8180 with its lower half at 0.83 P_ext; filled at 0.8195, at 0.8194
+#                   with its lower half at 1.12 P_ext)
 #   layer_kn H [F]  normal spring of a preparation, kn = 400 max(1, F (H / 100)^2) (F defaults
 #                   to 1); kt = kn / 4 is layer_kt KN. The preparation's pressure is P_ext, so
 #                   these springs leave overlaps far below 1e-3 a there

@@ -627,7 +627,7 @@ def prep_halves_section(dems, sweep, at_phi=None, hmin=100.0):
                         % fmt(hmin), ""]
     lines += table(["H/a", "seeds", "φ lower half", "φ upper half", "φ_up − φ_lo",
                     "P_p/P_ext lower", "P_p/P_ext upper", "model (lower φ)", "model (φ_bulk)",
-                    "model (upper φ)", "lower / upper"], rows) + [""]
+                    "model (upper φ)", "against φ_bulk (lower / upper)"], rows) + [""]
     return lines
 
 
