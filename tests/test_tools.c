@@ -448,21 +448,6 @@ static void test_tier_order(void **state)
              D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D,
              D, D, D, D, D, D, D, D, D, D, D, D, D, D);
     assert_int_equal(system(cmd), 0);
-    /* the fills (tools/layer.sh layer_phi): near the steady phi_bulk from H/a = 300, at
-     * P_hat = 0.2 0.820 - 0.8 a / H, so the Fig 3a preparations above H/a = 400, which cannot
-     * relax a wrong fill, start near it; H/a = 400 and P_hat = 0.75 keep 0.818 and 0.816 */
-    snprintf(cmd, sizeof cmd,
-             "test \"$(. tools/layer.sh; echo $(layer_phi 25 0.2) $(layer_phi 200 0.2) "
-             "$(layer_phi 400 0.2) $(layer_phi 800 0.2) $(layer_phi 1600 0.2) $(layer_phi 400 0.75) "
-             "$(layer_phi 1600 0.75))\" = '0.8 0.81 0.818 0.819 0.8195 0.816 0.816' && "
-             "test $(grep -c ' %s/fig3a_prep/H400_[a-z0-9]* .*--set phi=0.818 --set H=400 ' "
-             "%s/jobs_prep.txt) = 4 && "
-             "test $(grep -c ' %s/fig3a_prep/H800_[a-z0-9]* .*--set phi=0.819 --set H=800 ' "
-             "%s/jobs_prep.txt) = 5 && "
-             "test $(grep -c ' %s/fig3a_prep/H1600_[a-z0-9]* .*--set phi=0.8195 --set H=1600 ' "
-             "%s/jobs_prep.txt) = 4",
-             D, D, D, D, D, D);
-    assert_int_equal(system(cmd), 0);
     /* the restacked check: H/a = 400 from the fresh 200 preparations, in tier 2 after them;
      * every figure series is prepared fresh (no other line restacks) */
     snprintf(cmd, sizeof cmd,

@@ -3,16 +3,13 @@
 #   layer_phi H P   fill fraction of a layer prepared at P_hat = P (J_i = 1e-3): 0.80 below
 #                   H = 30 a (thin layers do not always pack at 0.81); 0.81 up to H = 300 a (these
 #                   compact to the steady phi_bulk, 0.817-0.821, within the preparation's 3
-#                   strains: measured at H = 50-200 a); from H = 300 a near the measured steady
-#                   phi_bulk (filled at 0.81, an H = 400 a layer still compacts after 3 strains):
-#                   0.816 at P_hat = 0.75, and at P_hat = 0.2 0.820 - 0.8 a / H, the fill that
-#                   gives phi_bulk ~ 0.820 (the bulk leaves out the looser layers at the walls,
-#                   ~0.8 a / H of the fill): 0.818 at H = 400 a (its layers start at phi_bulk
-#                   0.819-0.821), 0.819 at 800, 0.8195 at 1600. Above H = 400 a the preparation
-#                   cannot relax a wrong fill (docs/physics.md §8 "How long a thick layer takes to
-#                   relax": filled at 0.818 the H = 1600 a layer ended its preparation at
-#                   phi_bulk 0.8180 with its lower half at 0.83 P_ext; filled at 0.8195, at 0.8194
-#                   with its lower half at 1.12 P_ext)
+#                   strains: measured at H = 50-200 a); from H = 300 a the measured steady phi_bulk,
+#                   0.818 at P_hat = 0.2 and 0.816 at P_hat = 0.75 (filled at 0.81, an H = 400 a
+#                   layer still compacts after 3 strains: docs/physics.md §8). Above H = 400 a
+#                   the preparation cannot relax the fill, and 0.818 leaves the H = 1600 a layer
+#                   ~0.0015 below its steady phi_bulk; a fill of 0.8195 starts it there, but its
+#                   step's re-preparation on the step springs then crawled (docs/physics.md §8
+#                   "How long a thick layer takes to relax"), so every layer keeps 0.818
 #   layer_kn H [F]  normal spring of a preparation, kn = 400 max(1, F (H / 100)^2) (F defaults
 #                   to 1); kt = kn / 4 is layer_kt KN. The preparation's pressure is P_ext, so
 #                   these springs leave overlaps far below 1e-3 a there
@@ -105,7 +102,7 @@
 #                   step
 layer_n() { awk -v h="$1" 'BEGIN { n = int(400 * h / 30); if (n < 150) n = 150; print n }'; }
 layer_phi() {
-  awk -v h="$1" -v p="$2" 'BEGIN { printf "%.6g\n", (h < 30) ? 0.80 : (h < 300) ? 0.81 : (p < 0.5) ? 0.820 - 0.8 / h : 0.816 }'
+  awk -v h="$1" -v p="$2" 'BEGIN { print (h < 30) ? 0.80 : (h < 300) ? 0.81 : (p < 0.5) ? 0.818 : 0.816 }'
 }
 layer_kn() {
   awk -v h="$1" -v f="${2:-1}" 'BEGIN { k = 400 * f * (h / 100) ^ 2; if (k < 400) k = 400; printf "%.6g", k }'
