@@ -172,7 +172,7 @@ def read_dems(paths, window):
             print("fig3.py: skipping %s: %s" % (p, e), file=sys.stderr)
             continue
         r["pb0"] = PM.dem_pb0(r, window)
-        r["prep"] = prep_state(r)  # the preparation's end (None: the run has none)
+        q = None
         init = S.as_str(r["params"].get("init", ""))
         if init.endswith(".h5") and os.path.isfile(init):
             # a step from a prepared packing (tools/fig3a_jobs.sh STAGE=main): its own 0.02
@@ -181,9 +181,10 @@ def read_dems(paths, window):
                 q = prep_state(PM.read_run(init))
             except (OSError, KeyError) as e:
                 print("fig3.py: %s: its init %s: %s" % (p, init, e), file=sys.stderr)
-                q = None
             if q is not None:
                 r["prep"], r["prep_from"] = q, init
+        if q is None:  # the run's own preparation's end (None: the run has none)
+            r["prep"] = prep_state(r)
         st = r["prep"]["steady"] if r["prep"] is not None else None
         r["prep_steady"] = None if st is None else bool(st)
         g, pb = r["series"].get("strain"), r["series"].get("P_bottom")

@@ -25,9 +25,10 @@
 #                   0.8202 against 0.8198, P_b(0+) of the steps 1009 +- 56 against 1008 +- 47,
 #                   281 s of preparation against 1280 (docs/physics.md §8 "Soft springs for the
 #                   preparation alone"). At H = 1600 a seed 1 took 1423 s to its 3-strain cap and
-#                   ended unsteady (P_b/P_ext 0.80; on kn = 102400 seeds 1 and 2 had ended steady
-#                   at strain 0.67 and 0.63): open. The mu0 run keeps layer_kn H: its step to 0.6
-#                   on those springs is the point
+#                   ended unsteady (P_b/P_ext 0.80): not the springs but the fill, which a layer
+#                   that thick cannot relax, and the scatter of the steady test's P_b window
+#                   (docs/physics.md §8 "How long a thick layer takes to relax"). The mu0 run
+#                   keeps layer_kn H: its step to 0.6 on those springs is the point
 #   cal_kn H        the gamma0 runs' preparation springs (tools/cal_jobs.sh, P_hat = 0.75),
 #                   kn = 400 max(1, (H / 60)^2)
 #   layer_kn_step H [F]

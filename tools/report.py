@@ -596,10 +596,12 @@ def prep_halves_section(dems, sweep, at_phi=None, hmin=100.0):
     rows = []
     for k in sorted(groups):
         h = k[0]
+        if h < hmin:
+            continue
         ps = [r["prep"] for r in groups[k]["runs"] if r.get("prep") is not None]
         ps = [q for q in ps if np.isfinite(q.get("phi_lo", np.nan))
               and np.isfinite(q.get("phi_up", np.nan))]
-        if h < hmin or not ps:
+        if not ps:
             continue
         mean = {x: float(np.mean([q[x] for q in ps])) for x in
                 ("phi", "phi_lo", "phi_up", "p_lo", "p_up")}
