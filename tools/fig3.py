@@ -16,7 +16,9 @@ Writes (each only when its sweep is given)
                      deviation over the seeds of each (H, mu_p), mu_p = 0 runs as squares. A
                      seed whose preparation ended unsteady (at its cap) is left out of the mean
                      where another seed ended steady, and drawn alone (grey cross); a set-up
-                     with no steady seed is kept, its point crossed (split_unsteady).
+                     with no steady seed is kept, its point crossed (split_unsteady). The CSV
+                     also flags a set-up whose preparation's relaxation strain gamma_D (on the
+                     sweep's frictionless branch) exceeds its cap (fill_decided).
   PREFIX_fig3b.png   0+ profiles P_p/P_rep(y/H) of the frictional branch for several H, each
                      curve coloured by the local frictional fraction f(P_hat) (the frictionless
                      layer under the top wall stands out); DEM profiles (mu_p > 0, same P_hat,
@@ -30,7 +32,8 @@ Writes (each only when its sweep is given)
 Beside each PNG, PREFIX_fig3X.csv holds the numbers it draws (h5schema.write_figure_csv; one row
 a point, '#' lines say what and from which files; docs/physics.md §10 "Figure data"):
   fig3a.csv  series (model | dem | dem_left_out), branch, mu_p, H_over_a, Pb0_over_Prep, sd,
-             n_seeds, note (the flag of an unsteady preparation; the left-out seed's file)
+             n_seeds, note (the flag of an unsteady or fill-decided preparation; the
+             left-out seed's file)
   fig3b.csv  series (model | dem), H_over_a, y_over_H, P_over_Prep, frictional_fraction (the
              model's f(P_hat); nan for the DEM), n_seeds
   fig3c.csv  series (model | constant_volume | dem), branch, H_over_a (nan for the constant
@@ -121,9 +124,10 @@ def layer_halves(yc, gap, phi, P, margin):
 def prep_state(run):
     """The preparation of a transient DEM run (/observables/prep): dict(steady: its 'steady'
     attribute or None, strain: the strain reached, phi: mean phi_bulk and pb: mean P_b/P_ext over
-    the last prep_window of strain, fill: the fill fraction, and over the same window the layer's
-    halves (layer_halves of the mean profiles; NaN without profiles): phi_lo, phi_up, p_lo, p_up
-    (P over P_ext)) or None without one."""
+    the last prep_window of strain, pb1: mean P_b/P_ext over the last strain (all of a shorter
+    preparation), fill: the fill fraction, and over the last window the layer's halves
+    (layer_halves of the mean profiles; NaN without profiles): phi_lo, phi_up, p_lo, p_up (P over
+    P_ext); cap (prep_strain_max), H, J_i, size_ratio (for relax_strain)) or None without one."""
     halves = (np.nan,) * 4
     p = run["params"]
     with h5py.File(run["path"], "r") as f:
@@ -148,7 +152,41 @@ def prep_state(run):
     return dict(steady=None if steady is None else int(steady), strain=float(st[-1]),
                 phi=float(ph[w].mean()), pb=float(pb[w].mean() / p_ext),
                 fill=float(p.get("phi", np.nan)), phi_lo=halves[0], phi_up=halves[1],
-                p_lo=halves[2] / p_ext, p_up=halves[3] / p_ext)
+                p_lo=halves[2] / p_ext, p_up=halves[3] / p_ext,
+                pb1=float(pb[st > st[-1] - 1.0 - 1e-12].mean() / p_ext),
+                cap=float(p.get("prep_strain_max", np.nan)),
+                **{k: float(p.get(k, np.nan)) for k in ("H", "J_i", "size_ratio")})
+
+
+def sweep_branch(sw):
+    """The frictionless branch (k0, beta0) of the model sweep sw's flow rules, or None."""
+    p = (sw or {}).get("params", {})
+    try:
+        kb = float(p["k0"]), float(p["beta0"])
+    except (KeyError, TypeError, ValueError):
+        return None
+    return kb if all(np.isfinite(kb)) else None
+
+
+def relax_strain(q, branch):
+    """The strain gamma_D = 4 (R/a) k beta J_i^(1+beta) (H/a)^2 / pi^2 over which the slowest
+    Darcy mode of a preparation q (prep_state: its H, J_i, size_ratio) decays by e, on the
+    frictionless branch (k, beta) with the mixture's drag radius R = 3 (1 + 1/size_ratio) a
+    (docs/physics.md §8 "How long a thick layer takes to relax"); NaN without the numbers."""
+    if q is None or branch is None:
+        return np.nan
+    k, beta = branch
+    R = 3.0 * (1.0 + 1.0 / q.get("size_ratio", np.nan))
+    return 4.0 * R * k * beta * q.get("J_i", np.nan) ** (1.0 + beta) * q.get("H", np.nan) ** 2 \
+        / math.pi ** 2
+
+
+def fill_decided(r, branch):
+    """Whether the preparation of run r cannot relax its fill within its strain cap (its
+    relax_strain above prep_strain_max): its phi_bulk is then the fill's, relaxed in part, and a
+    seed may meet the steady test on the scatter of one window (docs/physics.md §8)."""
+    q = r.get("prep")
+    return bool(q is not None and relax_strain(q, branch) > q.get("cap", np.nan))
 
 
 def read_dems(paths, window):
@@ -286,13 +324,17 @@ def fig3a(sw, dems, prefix, dpi):
         ax.text(np.sqrt(Hg[0] * Hg[1]), np.sqrt(guide[0] * guide[1]) * 0.5, r"$\propto (H/a)^2$",
                 fontsize=9, ha="left", va="top")
     matching = _matching(dems, sw, ("P_hat", "J_i", "J_f"))
+    branch = sweep_branch(sw)
     kept, left = split_unsteady(matching)
     groups = group_dems(kept)
     for k in sorted(groups):
         g = groups[k]
+        tests = (("preparation not steady", lambda r: r["prep_steady"] is False),
+                 ("preparation shorter than its relaxation strain (fill decides)",
+                  lambda r: fill_decided(r, branch)))
+        note = [x for x, bad in tests if any(bad(r) for r in g["runs"])]
         rows.append(("dem", "frictional" if k[1] > 0 else "frictionless", k[1], k[0], g["mean"],
-                     g["sd"], g["n"], "preparation not steady"
-                     if any(r["prep_steady"] is False for r in g["runs"]) else ""))
+                     g["sd"], g["n"], "; ".join(note)))
     rows += [("dem_left_out", "frictional" if float(r["params"].get("mu_p", 0)) > 0
               else "frictionless", float(r["params"].get("mu_p", np.nan)),
               float(r["params"]["H"]), r["pb0"] / r["P_rep"], np.nan, 1,

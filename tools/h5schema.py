@@ -1411,8 +1411,10 @@ def smoke(outdir):
                       (120.0, "frictional", (run_pb0(f3("H120_s1.h5")) + run_pb0(f3("H120_s2.h5")))
                        / 2, 2, "preparation not steady"),
                       (30.0, "frictionless", run_pb0(f3("H30_mu0.h5")), 1, ""),
+                      # gamma_D at H/a = 960 is above the synthetic cap of 5 strains
                       (960.0, "frictionless",
-                       run_pb0(os.path.join(fdir, "fig3a_prep", "H960_mu0.h5")), 1, ""))
+                       run_pb0(os.path.join(fdir, "fig3a_prep", "H960_mu0.h5")), 1,
+                       "preparation shorter than its relaxation strain (fill decides)"))
             for h, b, v, n, note in checks:
                 r = d.get((h, b))
                 csv_check("fig3_fig3a.csv", "DEM %s H/a = %g: %.6g over %d seed(s)%s"
@@ -1676,6 +1678,52 @@ def smoke(outdir):
                     fails.append("fig3.layer_halves: %s" % (got,))
             except ImportError as e:
                 fails.append("fig3.layer_halves: %s" % e)
+            # the relaxation strain, by hand: gamma_D on the fitted frictionless branch (k0
+            # 0.325692, beta0 0.354765) at J_i = 1e-3 and size ratio 1.4 is
+            # 4 (3 (1 + 1/1.4)) k0 beta0 1e-3^1.354765 / pi^2 = 2.0769e-5 (H/a)^2: 19.1 at
+            # H/a = 960, above a 3-strain cap (fill-decided), 0.30 at 120 (not)
+            try:
+                import fig3 as F3
+                br = (0.325692, 0.354765)
+
+                def seed(h):
+                    return dict(prep=dict(H=h, J_i=1e-3, size_ratio=1.4, cap=3.0))
+                gd = F3.relax_strain(seed(960.0)["prep"], br)
+                ok = (abs(gd / (2.0769e-5 * 960.0 ** 2) - 1) < 1e-4
+                      and F3.fill_decided(seed(960.0), br) and not F3.fill_decided(seed(120.0), br)
+                      and not F3.fill_decided(seed(960.0), None))
+                print("%-4s fig3.relax_strain: %.4g at H/a = 960; fill_decided there, not at 120"
+                      % ("ok" if ok else "FAIL", gd))
+                if not ok:
+                    fails.append("fig3.relax_strain / fill_decided")
+                # the report's Fig 3a section on the synthetic runs with the H = 120 caps cut to
+                # 0.1 strain (below their gamma_D on the sweep's branch): that H is named
+                # fill-decided, with each seed's P_b/P_ext over its last strain, and stays "not
+                # steady"
+                import report as R
+                d3 = F3.read_dems(sorted(os.path.join(fdir, "fig3a", x)
+                                         for x in os.listdir(os.path.join(fdir, "fig3a"))), 0.5)
+                sw3 = F3.read_sweep(sweep)
+                h120 = [r for r in d3 if float(r["params"]["H"]) == 120.0]
+                for r in h120:
+                    r["prep"]["cap"] = 0.1
+                want = ("At H/a = 120 (γ_D %.2g against a cap of 0.1; P_b/P_ext over the last"
+                        " strain %s)" % (F3.relax_strain(h120[0]["prep"], F3.sweep_branch(sw3)),
+                                         ", ".join("%.2f" % r["prep"]["pb1"] for r in h120)))
+                sec = R.fig3a_section(d3, sw3)
+                with h5py.File(h120[0]["path"], "r") as f:  # pb1 from the file, by hand
+                    g_, P_ = f["observables/prep/strain/value"][()], \
+                        f["observables/prep/P_bottom/value"][()]
+                    pb1 = P_[g_ >= g_[-1] - 1.0].mean() / p_ext(attrs_dict(f["parameters"]))
+                ok = (close(pb1, h120[0]["prep"]["pb1"]) and any(x.startswith(want) for x in sec)
+                      and any(x.startswith("Not every preparation ended steady at H/a = 120")
+                              for x in sec))
+                print("%-4s report.fig3a_section, a fill-decided H: %s" % ("ok" if ok else "FAIL",
+                                                                         want))
+                if not ok:
+                    fails.append("report.fig3a_section, a fill-decided H")
+            except ImportError as e:
+                fails.append("fig3.relax_strain: %s" % e)
     else:
         print("skip fig3.py / report.py (no %s)" % binary)
     print("smoke: %s" % ("ok" if not fails else "%d FAILED" % len(fails)))

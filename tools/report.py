@@ -477,10 +477,11 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
                  " (docs/physics.md §8)."
                  % (step_text(sweep), len(band) if band else "no", S.MU0_STEP_HMAX))
     lines.append("")
+    branch = F3.sweep_branch(sweep)
     kept, left = F3.split_unsteady(F3._matching(dems, sweep, ("P_hat", "J_i", "J_f")))
     groups = F3.group_dems(kept)
     Hs = sorted({k[0] for k in groups})
-    rows, fr_pts, unsteady = [], [], []
+    rows, fr_pts, unsteady, filled = [], [], [], []
     ok20, ok20p, inb, inbp = [], [], [], []
     for h in Hs:
         fr = [g for k, g in groups.items() if k[0] == h and k[1] > 0]
@@ -505,6 +506,10 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
                     cell, fmt(mf), band_cell(bf),
                     pct(rel(mf, g["mean"])), fmt(mp), band_cell(bp), pct(rel(mp, g["mean"]))]
             fr_pts.append((h, g["mean"], mf, mp, phi))
+            fd = [r["prep"] for r in g["runs"] if F3.fill_decided(r, branch)]
+            if fd:
+                filled.append((h, F3.relax_strain(fd[0], branch), fd[0]["cap"],
+                               [q["pb1"] for q in fd]))
             if not steady:
                 unsteady.append(fmt(h))
             if h >= 50:
@@ -553,6 +558,17 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
     if unsteady:
         lines.append("Not every preparation ended steady at H/a = %s: those points are of layers"
                      " still compacting or dilating." % ", ".join(unsteady))
+    if filled:
+        lines.append("At H/a = %s the preparation cannot relax its fill within its cap: its"
+                     " relaxation strain γ_D on the sweep's frictionless branch (docs/physics.md"
+                     " §8 \"How long a thick layer takes to relax\") exceeds the cap, so φ_bulk"
+                     " there is the fill's, relaxed in part, and a seed that meets the steady"
+                     " test may meet it on the scatter of one window; P_b/P_ext over the"
+                     " preparation's last strain tells the layer's state better."
+                     % "; ".join("%s (γ_D %.2g against a cap of %g; P_b/P_ext over the last"
+                                 " strain %s)" % (fmt(h), gd, cap,
+                                                  ", ".join("%.2f" % x for x in pbs))
+                                 for h, gd, cap, pbs in filled))
     # where the two model columns part: the starting φ of the sweep against the measured ones
     phis = [x["phi"] for k, g in groups.items() if k[0] >= 50 for r in g["runs"]
             for x in [r.get("prep")] if x and np.isfinite(x.get("phi", np.nan))]
