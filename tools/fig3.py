@@ -124,8 +124,8 @@ def layer_halves(yc, gap, phi, P, margin):
 def prep_state(run):
     """The preparation of a transient DEM run (/observables/prep): dict(steady: its 'steady'
     attribute or None, strain: the strain reached, phi: mean phi_bulk and pb: mean P_b/P_ext over
-    the last prep_window of strain, pb1: mean P_b/P_ext over the last strain (all of a shorter
-    preparation), fill: the fill fraction, and over the last window the layer's halves
+    the last prep_window of strain, pb1: mean P_b/P_ext over the last strain (NaN for a
+    preparation shorter than 2 strains, whose last strain holds its approach), fill: the fill fraction, and over the last window the layer's halves
     (layer_halves of the mean profiles; NaN without profiles): phi_lo, phi_up, p_lo, p_up (P over
     P_ext); cap (prep_strain_max), H, J_i, size_ratio (for relax_strain)) or None without one."""
     halves = (np.nan,) * 4
@@ -153,7 +153,8 @@ def prep_state(run):
                 phi=float(ph[w].mean()), pb=float(pb[w].mean() / p_ext),
                 fill=float(p.get("phi", np.nan)), phi_lo=halves[0], phi_up=halves[1],
                 p_lo=halves[2] / p_ext, p_up=halves[3] / p_ext,
-                pb1=float(pb[st > st[-1] - 1.0 - 1e-12].mean() / p_ext),
+                pb1=float(pb[st > st[-1] - 1.0 - 1e-12].mean() / p_ext) if st[-1] >= 2.0 - 1e-9
+                else np.nan,
                 cap=float(p.get("prep_strain_max", np.nan)),
                 **{k: float(p.get(k, np.nan)) for k in ("H", "J_i", "size_ratio")})
 

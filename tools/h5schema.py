@@ -1698,8 +1698,8 @@ def smoke(outdir):
                     fails.append("fig3.relax_strain / fill_decided")
                 # the report's Fig 3a section on the synthetic runs with the H = 120 caps cut to
                 # 0.1 strain (below their gamma_D on the sweep's branch): that H is named
-                # fill-decided, with each seed's P_b/P_ext over its last strain, and stays "not
-                # steady"
+                # fill-decided, with each unsteady seed's P_b/P_ext over its last strain (the
+                # synthetic preparations run 2 strains), and stays "not steady"
                 import report as R
                 d3 = F3.read_dems(sorted(os.path.join(fdir, "fig3a", x)
                                          for x in os.listdir(os.path.join(fdir, "fig3a"))), 0.5)
@@ -1708,7 +1708,7 @@ def smoke(outdir):
                 for r in h120:
                     r["prep"]["cap"] = 0.1
                 want = ("At H/a = 120 (γ_D %.2g against a cap of 0.1; P_b/P_ext over the last"
-                        " strain %s)" % (F3.relax_strain(h120[0]["prep"], F3.sweep_branch(sw3)),
+                        " strain of the unsteady seeds %s)" % (F3.relax_strain(h120[0]["prep"], F3.sweep_branch(sw3)),
                                          ", ".join("%.2f" % r["prep"]["pb1"] for r in h120)))
                 sec = R.fig3a_section(d3, sw3)
                 with h5py.File(h120[0]["path"], "r") as f:  # pb1 from the file, by hand

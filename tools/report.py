@@ -509,7 +509,8 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
             fd = [r["prep"] for r in g["runs"] if F3.fill_decided(r, branch)]
             if fd:
                 filled.append((h, F3.relax_strain(fd[0], branch), fd[0]["cap"],
-                               [q["pb1"] for q in fd]))
+                               [r["prep"]["pb1"] for r in g["runs"]
+                                if r["prep_steady"] is False and F3.fill_decided(r, branch)]))
             if not steady:
                 unsteady.append(fmt(h))
             if h >= 50:
@@ -563,11 +564,13 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
                      " relaxation strain γ_D on the sweep's frictionless branch (docs/physics.md"
                      " §8 \"How long a thick layer takes to relax\") exceeds the cap, so φ_bulk"
                      " there is the fill's, relaxed in part, and a seed that meets the steady"
-                     " test may meet it on the scatter of one window; P_b/P_ext over the"
-                     " preparation's last strain tells the layer's state better."
-                     % "; ".join("%s (γ_D %.2g against a cap of %g; P_b/P_ext over the last"
-                                 " strain %s)" % (fmt(h), gd, cap,
-                                                  ", ".join("%.2f" % x for x in pbs))
+                     " test may meet it on the scatter of one window; for a seed that ran to"
+                     " its cap P_b/P_ext over the last strain of preparation tells the layer's"
+                     " state better than one window."
+                     % "; ".join("%s (γ_D %.2g against a cap of %g; %s)"
+                                 % (fmt(h), gd, cap, "P_b/P_ext over the last strain of the"
+                                    " unsteady seeds %s" % ", ".join("%.2f" % x for x in pbs)
+                                    if pbs else "every seed met the test")
                                  for h, gd, cap, pbs in filled))
     # where the two model columns part: the starting φ of the sweep against the measured ones
     phis = [x["phi"] for k, g in groups.items() if k[0] >= 50 for r in g["runs"]
