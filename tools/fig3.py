@@ -125,9 +125,10 @@ def prep_state(run):
     """The preparation of a transient DEM run (/observables/prep): dict(steady: its 'steady'
     attribute or None, strain: the strain reached, phi: mean phi_bulk and pb: mean P_b/P_ext over
     the last prep_window of strain, pb1: mean P_b/P_ext over the last strain (NaN for a
-    preparation shorter than 2 strains, whose last strain holds its approach), fill: the fill fraction, and over the last window the layer's halves
-    (layer_halves of the mean profiles; NaN without profiles): phi_lo, phi_up, p_lo, p_up (P over
-    P_ext); cap (prep_strain_max), H, J_i, size_ratio (for relax_strain)) or None without one."""
+    preparation shorter than 2 strains, whose last strain holds its approach), fill: the fill
+    fraction, and over the last window the layer's halves (layer_halves of the mean profiles; NaN
+    without profiles): phi_lo, phi_up, p_lo, p_up (P over P_ext); cap (prep_strain_max), H, J_i,
+    size_ratio (for relax_strain)) or None without one."""
     halves = (np.nan,) * 4
     p = run["params"]
     with h5py.File(run["path"], "r") as f:

@@ -1696,20 +1696,27 @@ def smoke(outdir):
                       % ("ok" if ok else "FAIL", gd))
                 if not ok:
                     fails.append("fig3.relax_strain / fill_decided")
-                # the report's Fig 3a section on the synthetic runs with the H = 120 caps cut to
-                # 0.1 strain (below their gamma_D on the sweep's branch): that H is named
+                # the report's Fig 3a section on the synthetic runs with the H = 60 and 120 caps
+                # cut to 0.01 strain (below their gamma_D on the sweep's branch): both H named
                 # fill-decided, with each unsteady seed's P_b/P_ext over its last strain (the
-                # synthetic preparations run 2 strains), and stays "not steady"
+                # synthetic preparations run 2 strains; at 60 the seed left out beside a steady
+                # one), and 120 stays "not steady"
                 import report as R
                 d3 = F3.read_dems(sorted(os.path.join(fdir, "fig3a", x)
                                          for x in os.listdir(os.path.join(fdir, "fig3a"))), 0.5)
                 sw3 = F3.read_sweep(sweep)
                 h120 = [r for r in d3 if float(r["params"]["H"]) == 120.0]
-                for r in h120:
-                    r["prep"]["cap"] = 0.1
-                want = ("At H/a = 120 (γ_D %.2g against a cap of 0.1; P_b/P_ext over the last"
-                        " strain of the unsteady seeds %s)" % (F3.relax_strain(h120[0]["prep"], F3.sweep_branch(sw3)),
-                                         ", ".join("%.2f" % r["prep"]["pb1"] for r in h120)))
+                h60 = [r for r in d3 if float(r["params"]["H"]) == 60.0
+                       and r["prep_steady"] is False]  # seed 2, left out beside seed 1
+                for r in d3:
+                    if float(r["params"]["H"]) in (60.0, 120.0):
+                        r["prep"]["cap"] = 0.01
+                gd = [F3.relax_strain(x[0]["prep"], F3.sweep_branch(sw3)) for x in (h60, h120)]
+                want = ("At H/a = 60 (γ_D %.2g against a cap of 0.01; P_b/P_ext over the last"
+                        " strain of the unsteady seeds %.2f); 120 (γ_D %.2g against a cap of 0.01;"
+                        " P_b/P_ext over the last strain of the unsteady seeds %s)"
+                        % (gd[0], h60[0]["prep"]["pb1"], gd[1],
+                           ", ".join("%.2f" % r["prep"]["pb1"] for r in h120)))
                 sec = R.fig3a_section(d3, sw3)
                 with h5py.File(h120[0]["path"], "r") as f:  # pb1 from the file, by hand
                     g_, P_ = f["observables/prep/strain/value"][()], \

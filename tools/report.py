@@ -506,11 +506,10 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
                     cell, fmt(mf), band_cell(bf),
                     pct(rel(mf, g["mean"])), fmt(mp), band_cell(bp), pct(rel(mp, g["mean"]))]
             fr_pts.append((h, g["mean"], mf, mp, phi))
-            fd = [r["prep"] for r in g["runs"] if F3.fill_decided(r, branch)]
-            if fd:
-                filled.append((h, F3.relax_strain(fd[0], branch), fd[0]["cap"],
-                               [r["prep"]["pb1"] for r in g["runs"]
-                                if r["prep_steady"] is False and F3.fill_decided(r, branch)]))
+            fd = [r for r in g["runs"] + lo if F3.fill_decided(r, branch)]
+            if fd:  # the seeds left out (lo) ran to their cap too
+                filled.append((h, F3.relax_strain(fd[0]["prep"], branch), fd[0]["prep"]["cap"],
+                               [r["prep"]["pb1"] for r in fd if r["prep_steady"] is False]))
             if not steady:
                 unsteady.append(fmt(h))
             if h >= 50:
@@ -569,7 +568,8 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
                      " state better than one window."
                      % "; ".join("%s (γ_D %.2g against a cap of %g; %s)"
                                  % (fmt(h), gd, cap, "P_b/P_ext over the last strain of the"
-                                    " unsteady seeds %s" % ", ".join("%.2f" % x for x in pbs)
+                                    " unsteady seeds %s" % ", ".join(
+                                        "%.2f" % x if np.isfinite(x) else "—" for x in pbs)
                                     if pbs else "every seed met the test")
                                  for h, gd, cap, pbs in filled))
     # where the two model columns part: the starting φ of the sweep against the measured ones
