@@ -1723,6 +1723,7 @@ def smoke(outdir):
                         f["observables/prep/P_bottom/value"][()]
                     pb1 = P_[g_ >= g_[-1] - 1.0].mean() / p_ext(attrs_dict(f["parameters"]))
                 ok = (close(pb1, h120[0]["prep"]["pb1"]) and any(x.startswith(want) for x in sec)
+                      and R.fmt_h(1600.0) == "1600" and R.fmt_h(12.5) == "12.5"
                       and any(x.startswith("Not every preparation ended steady at H/a = 120")
                               for x in sec))
                 print("%-4s report.fig3a_section, a fill-decided H: %s" % ("ok" if ok else "FAIL",

@@ -87,6 +87,12 @@ def fmt(v, d=3):
     return "%.*g" % (d, v)
 
 
+def fmt_h(h):
+    """A layer thickness H/a as a label, every digit of the job lists' values (1600: fmt gives
+    1.6e+03)."""
+    return "—" if h is None or not np.isfinite(h) else "%g" % h
+
+
 def rel(model, dem):
     return (model - dem) / dem if np.isfinite(model) and np.isfinite(dem) and dem != 0 else np.nan
 
@@ -487,7 +493,7 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
         fr = [g for k, g in groups.items() if k[0] == h and k[1] > 0]
         fl = [g for k, g in groups.items() if k[0] == h and k[1] == 0]
         mf, ml = model_at(sweep, "frictional", h), model_at(sweep, "frictionless", h)
-        row = [fmt(h)]
+        row = [fmt_h(h)]
         if fr:
             g = fr[0]
             cell, phi, steady = prep_cell(g["runs"])
@@ -511,7 +517,7 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
                 filled.append((h, F3.relax_strain(fd[0]["prep"], branch), fd[0]["prep"]["cap"],
                                [r["prep"]["pb1"] for r in fd if r["prep_steady"] is False]))
             if not steady:
-                unsteady.append(fmt(h))
+                unsteady.append(fmt_h(h))
             if h >= 50:
                 ok20.append(abs(rel(mf, g["mean"])) <= 0.2)
                 ok20p.append(abs(rel(mp, g["mean"])) <= 0.2)
@@ -543,7 +549,8 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
         sd = log_slope(d1, d2, h1, h2)
         lines.append("Slope d ln P_b / d ln H between H/a = %s and %s: DEM %.2f, model (flow rule)"
                      " %.2f, model (DEM φ) %.2f (target ≥ 1.8 at the largest H: %s)."
-                     % (fmt(h1), fmt(h2), sd, log_slope(m1, m2, h1, h2), log_slope(p1, p2, h1, h2),
+                     % (fmt_h(h1), fmt_h(h2), sd, log_slope(m1, m2, h1, h2),
+                        log_slope(p1, p2, h1, h2),
                         "met" if sd >= 1.8 else "missed"))
         lines += slope_gap_lines(sweep, h2, phi2)
     if ok20:
@@ -567,7 +574,7 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
                      " its cap P_b/P_ext over the last strain of preparation tells the layer's"
                      " state better than one window."
                      % "; ".join("%s (γ_D %.2g against a cap of %g; %s)"
-                                 % (fmt(h), gd, cap, "P_b/P_ext over the last strain of the"
+                                 % (fmt_h(h), gd, cap, "P_b/P_ext over the last strain of the"
                                     " unsteady seeds %s" % ", ".join(
                                         "%.2f" % x if np.isfinite(x) else "—" for x in pbs)
                                     if pbs else "every seed met the test")
@@ -592,7 +599,7 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
         if c["H"] >= 50 and c.get("P") is not None and len(c["P"]):
             p = c["P"][len(c["P"]) // 2] / sweep["P_rep"]
             mid.append("%s at H/a = %s" % (fmt(float(a.get("J_f")) * float(a.get("P_hat")) / p),
-                                          fmt(c["H"])))
+                                          fmt_h(c["H"])))
     fr = sorted(r["J"] for r in sm1_runs if r["branch"] == "frictional")
     if mid:
         lines.append("The model's 0⁺ state at mid-depth, J = J_f P̂ P_rep/P_p: %s; the lowest"
@@ -627,7 +634,7 @@ def prep_halves_section(dems, sweep, at_phi=None, hmin=100.0):
         dphi = [q["phi_up"] - q["phi_lo"] for q in ps]
         m = [at_phi(h, mean[x]) if at_phi is not None else np.nan
              for x in ("phi_lo", "phi", "phi_up")]
-        rows.append([fmt(h), "%d" % len(ps), "%.4f" % mean["phi_lo"], "%.4f" % mean["phi_up"],
+        rows.append([fmt_h(h), "%d" % len(ps), "%.4f" % mean["phi_lo"], "%.4f" % mean["phi_up"],
                      "%+.4f" % min(dphi) + ("" if len(dphi) == 1 else " … %+.4f" % max(dphi)),
                      "%.2f" % mean["p_lo"], "%.2f" % mean["p_up"], fmt(m[0]), fmt(m[1]),
                      fmt(m[2]), pct(rel(m[0], m[1])) + " / " + pct(rel(m[2], m[1]))])
@@ -641,11 +648,11 @@ def prep_halves_section(dems, sweep, at_phi=None, hmin=100.0):
                  " of the sweep's model started uniform at each half's φ and at the seeds' mean"
                  " φ_bulk; the last column is each half's difference from the φ_bulk start,"
                  " a bound on what the uniform start misses of the gradient."
-                 % (step_text(sweep), fmt(hmin)))
+                 % (step_text(sweep), fmt_h(hmin)))
     lines.append("")
     if not rows:
         return lines + ["No finished Fig 3a step at H/a ≥ %s with the preparation's profiles."
-                        % fmt(hmin), ""]
+                        % fmt_h(hmin), ""]
     lines += table(["H/a", "seeds", "φ lower half", "φ upper half", "φ_up − φ_lo",
                     "P_p/P_ext lower", "P_p/P_ext upper", "model (lower φ)", "model (φ_bulk)",
                     "model (upper φ)", "against φ_bulk (lower / upper)"], rows) + [""]
@@ -681,7 +688,7 @@ def slope_gap_lines(sweep, h, phi_i):
     x = kj / (phi_i - phi1 + kj)
     paper_gap = PAPER["phi0"] - PAPER["k0"] * J_i ** PAPER["beta0"] - PAPER["phi1"]
     line = ("Gap to frictional jamming at H/a = %s: the preparations' φ_bulk %.4f − φ1 %.4f = %.4f"
-            " (the paper's model: φ0 − k0 J_i^β0 − φ1 = %.4f). " % (fmt(h), phi_i, phi1,
+            " (the paper's model: φ0 − k0 J_i^β0 − φ1 = %.4f). " % (fmt_h(h), phi_i, phi1,
                                                                  phi_i - phi1, paper_gap))
     if f < 0.9:
         # the estimate needs a frictional bulk: at smaller P the mixture's f(P) moves φ_st too
@@ -772,12 +779,12 @@ def denser_prep_section(dems_ji, dems, sweep, at_phi, at_law):
             m = at_phi(h, phi) if at_phi is not None else np.nan
             ml = at_law(h, phi) if law else np.nan
             vals.append((g["mean"], m, ml))
-            rows.append([fmt(h), jlab, mean_cell(g),
+            rows.append([fmt_h(h), jlab, mean_cell(g),
                          "%.4f" % phi if np.isfinite(phi) else "—", fmt(m), pct(rel(m, g["mean"]))]
                         + ([fmt(ml), pct(rel(ml, g["mean"]))] if law else []))
         if len(vals) == 2:
             (d0, m0, l0), (d1, m1, l1) = vals
-            rows.append([fmt(h), "ratio", "%.2f" % (d1 / d0), "", "%.2f" % (m1 / m0), ""]
+            rows.append([fmt_h(h), "ratio", "%.2f" % (d1 / d0), "", "%.2f" % (m1 / m0), ""]
                         + (["%.2f" % (l1 / l0), ""] if law else []))
         pts.append((h, vals[-1]))
     lines += table(head, rows) + [""]
@@ -785,7 +792,7 @@ def denser_prep_section(dems_ji, dems, sweep, at_phi, at_law):
         (h1, (d1, m1, l1)), (h2, (d2, m2, l2)) = pts[-2], pts[-1]
         lines.append("Slope d ln P_b / d ln H of the denser preparations between H/a = %s and %s:"
                      " DEM %.2f, model %.2f%s."
-                     % (fmt(h1), fmt(h2), log_slope(d1, d2, h1, h2), log_slope(m1, m2, h1, h2),
+                     % (fmt_h(h1), fmt_h(h2), log_slope(d1, d2, h1, h2), log_slope(m1, m2, h1, h2),
                         ", model on the law %.2f" % log_slope(l1, l2, h1, h2) if law else ""))
         lines.append("")
     return lines
@@ -842,13 +849,13 @@ def restacked_section(dems_st, dems, sweep, at_phi=None):
             n_st = sum(1 for q in ps if q["steady"])
             gam = ", ".join("%.2f" % q["strain"] for q in ps) if ps else "—"
             m = at_phi(h, float(phi)) if at_phi is not None and ps else np.nan
-            rows.append([fmt(h), lab, mean_cell(g),
+            rows.append([fmt_h(h), lab, mean_cell(g),
                          ", ".join(fmt(r["pb0"] / r["P_rep"]) for r in runs), phi, pb,
                          "%d/%d" % (n_st, len(ps)), gam, fmt(m), pct(rel(m, g["mean"]))])
         if ref and ref[0]["n"] >= 2 and g_st[k]["n"] >= 2:
             a, b = ref[0], g_st[k]
             se = math.sqrt(a["sd"] ** 2 / a["n"] + b["sd"] ** 2 / b["n"])
-            rows.append([fmt(h), "restacked / fresh", "%.3f" % (b["mean"] / a["mean"]),
+            rows.append([fmt_h(h), "restacked / fresh", "%.3f" % (b["mean"] / a["mean"]),
                          "difference %s standard errors" % ("%.1f" % ((b["mean"] - a["mean"]) / se)
                                                             if se > 0 else "—"),
                          "", "", "", "", "", ""])
@@ -872,7 +879,7 @@ def gamma0_peak_section(dems, sweep, at_phi, d):
         g0 = gamma0_for(at_phi, h, phi, g["mean"])
         rng = [gamma0_for(at_phi, h, phi, g["mean"] + x) for x in (sd, -sd)] if sd > 0 \
             else [np.nan, np.nan]
-        rows.append([fmt(h), mean_cell(g),
+        rows.append([fmt_h(h), mean_cell(g),
                      "%.4f" % phi if np.isfinite(phi) else "—",
                      "%.3f" % g0 if np.isfinite(g0) else "—",
                      ("%.3f–%.3f" % tuple(rng)) if all(np.isfinite(rng)) else "—"])
@@ -986,7 +993,7 @@ def local_gamma0_section(d, dems, sweep, at_phi, args, tmp):
             ok.append(abs(m1 / dem - 1) <= 0.2 if np.isfinite(m1) else False)
             okp.append(abs(m4 / dem - 1) <= 0.2 if np.isfinite(m4) else False)
             oko.append(abs(m3 / dem - 1) <= 0.2 if np.isfinite(m3) else False)
-        trows.append([fmt(h), _g0_cell(w1), _g0_cell(w2), "%.2g" % np.median(J) if J else "—",
+        trows.append([fmt_h(h), _g0_cell(w1), _g0_cell(w2), "%.2g" % np.median(J) if J else "—",
                       fmt(dem), "%s (%s)" % (fmt(m0), pct(rel(m0, dem))),
                       "%s (%s)" % (fmt(m2), pct(rel(m2, dem))),
                       "%s (%s) at γ %.3f" % (fmt(m3), pct(rel(m3, dem)), np.mean(gpk))
@@ -1020,7 +1027,7 @@ def local_gamma0_section(d, dems, sweep, at_phi, args, tmp):
                 for q, D, E, Jm, dm in rs:
                     parts.setdefault(q, []).append((D, E, Jm, dm))
         if parts:
-            drows.append([fmt(h)] + ["%.3f (J %.1e, %.4f)" % (
+            drows.append([fmt_h(h)] + ["%.3f (J %.1e, %.4f)" % (
                 sum(x[0] for x in parts[q]) / sum(x[1] for x in parts[q]),
                 np.median([x[2] for x in parts[q]]), np.mean([x[3] for x in parts[q]]))
                 if q in parts and sum(x[1] for x in parts[q]) > 0 else "—" for q in range(4)])
@@ -1088,7 +1095,7 @@ def fig3b_section(dems, sweep, fracs=(0.25, 0.5, 0.75)):
         case = [c for c in sweep["frictional"]["cases"].values() if F3._close(c["H"], k[0], 1e-6)]
         if prof is None:
             continue
-        row = [fmt(k[0]), str(g["n"])]
+        row = [fmt_h(k[0]), str(g["n"])]
         for x in fracs:
             dv = float(np.interp(x, *prof))
             mv = np.nan
@@ -1155,7 +1162,7 @@ def fig3c_section(dems, sweep, at_phi=None, at_law=None):
         mp = at_phi(h, phi, jf) if at_phi is not None and iH else np.nan
         cp = at_phi.constant_volume(h, phi, jf) if at_phi is not None and iH else np.nan
         ml = at_law(h, phi, jf) if at_law is not None and iH else np.nan
-        rows.append([fmt(h), fmt(jf), mean_cell(g),
+        rows.append([fmt_h(h), fmt(jf), mean_cell(g),
                      kn_cell(g["runs"]),
                      "%.4f" % phi if np.isfinite(phi) else "—", fmt(m), pct(rel(m, g["mean"])),
                      fmt(mp), pct(rel(mp, g["mean"]))] +
@@ -1315,7 +1322,7 @@ def stiffness_section(d, window):
                 pb = r["pb0"] / r["P_rep"]
                 gi = r["series"]["strain"][r["i_peak"]] if r.get("i_peak") is not None else np.nan
                 g0 = g0s.get(os.path.basename(r["path"]), np.nan)
-                rows.append([kind, fmt(h), "%.4g" % float(r["params"]["kn"]), fmt(pb),
+                rows.append([kind, fmt_h(h), "%.4g" % float(r["params"]["kn"]), fmt(pb),
                              "%.3f" % gi, "%.2g" % overlap_at_peak(r), pct(rel(pb, prev)),
                              fmt(g0)])
                 prev = pb
@@ -1336,7 +1343,7 @@ def stiffness_section(d, window):
         for k in sorted(set(gs) & set(gk)):
             a, b = gs[k], gk[k]
             ov = lambda g: float(np.nanmean([overlap_at_peak(r) for r in g["runs"]]))
-            rows.append([fmt(k[0]), "%g" % k[1], kn_cell(a["runs"]),
+            rows.append([fmt_h(k[0]), "%g" % k[1], kn_cell(a["runs"]),
                          "%s ± %s (%d)" % (fmt(a["mean"]), fmt(a["sd"], 2), a["n"]),
                          "%.2g" % ov(a), kn_cell(b["runs"]),
                          "%s ± %s (%d)" % (fmt(b["mean"]), fmt(b["sd"], 2), b["n"]),
@@ -1713,7 +1720,7 @@ def step_springs_section(args, d, steady, sweep, dems, tmp, sweep3a, dems3a, at_
         for (h, jf), g in sorted(groups.items()):
             phi = prep_phi(g)
             m_sm1, m_kn = at_sm1(h, phi, jf), at_kn(h, phi, jf)
-            rows.append([fmt(h), fmt(jf), mean_cell(g), kn_cell(g["runs"]),
+            rows.append([fmt_h(h), fmt(jf), mean_cell(g), kn_cell(g["runs"]),
                          "%.4f" % phi if np.isfinite(phi) else "—",
                          fmt(m_sm1), pct(rel(m_sm1, g["mean"])), fmt(m_kn),
                          pct(rel(m_kn, g["mean"]))])
@@ -1734,7 +1741,7 @@ def step_springs_section(args, d, steady, sweep, dems, tmp, sweep3a, dems3a, at_
             phi = prep_cell(g["runs"])[1]
             m_sm1, m_kn = a3_sm1(h, phi), a3_kn(h, phi)
             pts.append((h, g["mean"], m_sm1, m_kn))
-            rows.append([fmt(h), mean_cell(g), kn_cell(g["runs"]),
+            rows.append([fmt_h(h), mean_cell(g), kn_cell(g["runs"]),
                          "%.4f" % phi if np.isfinite(phi) else "—", fmt(m_sm1),
                          pct(rel(m_sm1, g["mean"])), fmt(m_kn), pct(rel(m_kn, g["mean"]))])
         lines += ["Fig 3a from the DEM's φ_bulk (as the column \"model (DEM φ)\" of section"
@@ -1748,7 +1755,7 @@ def step_springs_section(args, d, steady, sweep, dems, tmp, sweep3a, dems3a, at_
         if len(pts) > 1:
             (h1, *y1), (h2, *y2) = pts[-2], pts[-1]
             lines += ["Slope d ln P_b / d ln H between H/a = %s and %s: DEM %s, model (SM1) %s,"
-                      " model (fixed springs) %s." % ((fmt(h1), fmt(h2)) + tuple(
+                      " model (fixed springs) %s." % ((fmt_h(h1), fmt_h(h2)) + tuple(
                           "%.2f" % log_slope(a, b, h1, h2) for a, b in zip(y1, y2))), ""]
     return lines
 
