@@ -1040,6 +1040,15 @@ static int setup_new(run_ctx *c, const sj_params *prm_in, sj_status *st)
     return SJ_OK;
 }
 
+/* The friction coefficient of the current phase: prep_mu_p (when not negative) in a transient
+ * run's preparation, mu_p otherwise (docs/physics.md §8, a preparation on stiffer springs). */
+static void phase_friction(run_ctx *c)
+{
+    sj_sim *s = &c->sim;
+    const sj_params *p = &s->prm;
+    s->cp.mu_p = c->transient && c->phase == 0 && p->prep_mu_p >= 0.0 ? p->prep_mu_p : p->mu_p;
+}
+
 /* The preparation has ended: its summary, then the step J_i -> J_f at strain 0. */
 static void start_main_phase(run_ctx *c)
 {
@@ -1054,6 +1063,7 @@ static void start_main_phase(run_ctx *c)
     s->step = 0;
     c->phase = 1;
     c->k_ckpt = 1;
+    phase_friction(c);
 }
 
 int sj_run(const sj_params *prm_in, const sj_run_opts *o, char **sets, int n_sets, sj_status *st)
@@ -1075,6 +1085,7 @@ int sj_run(const sj_params *prm_in, const sj_run_opts *o, char **sets, int n_set
                         : setup_new(c, prm_in, st);
     if (rc) goto done;
     live = 1;
+    phase_friction(c);
     if (o->restart) set_status(c, "running");
     const sj_params *p = &s->prm;
     int solve = strcmp(p->mode, "solve") == 0;

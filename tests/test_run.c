@@ -233,6 +233,57 @@ static void test_restart_bitwise(void **state)
     (void)state;
     restart_case("rs", "", 1);
     restart_case("rs", "", 3);
+    /* a frictionless preparation (prep_mu_p) stays frictionless across a restart inside it */
+    restart_case("rsmu", "--set P_hat=10 --set prep_mu_p=0", 1);
+}
+
+/* n values of the 1-D double dataset path of file into v (at most cap); -1 if absent */
+static long read_series(const char *file, const char *path, double *v, long cap)
+{
+    hid_t f = H5Fopen(file, H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (f < 0) return -1;
+    long n = (long)dsize(f, path);
+    if (n >= 0 && n <= cap) {
+        hid_t d = H5Dopen2(f, path, H5P_DEFAULT);
+        if (H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) < 0) n = -1;
+        H5Dclose(d);
+    } else {
+        n = -1;
+    }
+    H5Fclose(f);
+    return n;
+}
+
+/* protocol.prep_mu_p = 0 (docs/physics.md §8): at P_hat = 10, where friction acts, the
+ * preparation of a mu_p = 0.5 run follows the mu_p = 0 run's exactly and departs from the plain
+ * mu_p = 0.5 one; its main phase is frictional again (departs from the mu_p = 0 run's). */
+static void test_prep_friction(void **state)
+{
+    (void)state;
+    char e[512];
+    const char *runs[3][2] = {{"pmu_a", "--set P_hat=10 --set prep_mu_p=0"},
+                              {"pmu_b", "--set P_hat=10 --set mu_p=0"},
+                              {"pmu_c", "--set P_hat=10"}};
+    for (int k = 0; k < 3; k++) {
+        int rc = run_config(runs[k][0], wall_cfg, runs[k][1], e, sizeof e);
+        if (rc) fail_msg("%s: exit %d: %s", runs[k][0], rc, e);
+    }
+    enum { CAP = 4096 };
+    static double pa[CAP], pb[CAP], pc[CAP];
+    const char *prep = "/observables/prep/P_bottom/value", *mainp = "/observables/P_bottom/value";
+    long na = read_series(DIR "/pmu_a.h5", prep, pa, CAP), nb = read_series(DIR "/pmu_b.h5", prep, pb, CAP),
+         nc = read_series(DIR "/pmu_c.h5", prep, pc, CAP);
+    assert_true(na > 2 && na == nb && nc > 2);
+    assert_memory_equal(pa, pb, (size_t)na * sizeof(double));
+    int differ = nc != na;
+    for (long k = 0; !differ && k < na; k++) differ = pa[k] != pc[k];
+    assert_true(differ);
+    na = read_series(DIR "/pmu_a.h5", mainp, pa, CAP);
+    nb = read_series(DIR "/pmu_b.h5", mainp, pb, CAP);
+    assert_true(na > 2 && na == nb);
+    double dmax = 0.0;
+    for (long k = 0; k < na; k++) dmax = fmax(dmax, fabs(pa[k] - pb[k]) / fabs(pb[k]));
+    if (!(dmax > 1e-3)) fail_msg("main phase with friction within %g of the frictionless one", dmax);
 }
 
 /* N = 600 (a PCG-sized system) on both solver paths, interrupted in the preparation and in the
@@ -522,6 +573,7 @@ int main(void)
         cmocka_unit_test(test_le_run_layout),
         cmocka_unit_test(test_restart_bitwise),
         cmocka_unit_test(test_restart_bitwise_n600),
+        cmocka_unit_test(test_prep_friction),
         cmocka_unit_test(test_signals),
         cmocka_unit_test(test_soak_short),
         cmocka_unit_test(test_bad_input),
