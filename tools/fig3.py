@@ -329,11 +329,11 @@ def fig3a(sw, dems, prefix, dpi):
     branch = sweep_branch(sw)
     kept, left = split_unsteady(matching)
     groups = group_dems(kept)
+    tests = (("preparation not steady", lambda r: r["prep_steady"] is False),
+             ("preparation shorter than its relaxation strain (fill decides)",
+              lambda r: fill_decided(r, branch)))
     for k in sorted(groups):
         g = groups[k]
-        tests = (("preparation not steady", lambda r: r["prep_steady"] is False),
-                 ("preparation shorter than its relaxation strain (fill decides)",
-                  lambda r: fill_decided(r, branch)))
         note = [x for x, bad in tests if any(bad(r) for r in g["runs"])]
         rows.append(("dem", "frictional" if k[1] > 0 else "frictionless", k[1], k[0], g["mean"],
                      g["sd"], g["n"], "; ".join(note)))
