@@ -6,10 +6,11 @@
 #                   strains: measured at H = 50-200 a); from H = 300 a the measured steady phi_bulk,
 #                   0.818 at P_hat = 0.2 and 0.816 at P_hat = 0.75 (filled at 0.81, an H = 400 a
 #                   layer still compacts after 3 strains: docs/physics.md §8). Above H = 400 a
-#                   the preparation cannot relax the fill, and 0.818 leaves the H = 1600 a layer
-#                   ~0.0015 below its steady phi_bulk; a fill of 0.8195 starts it there, but its
-#                   step's re-preparation on the step springs then crawled (docs/physics.md §8
-#                   "How long a thick layer takes to relax"), so every layer keeps 0.818
+#                   the preparation cannot relax the fill ("How long a thick layer takes to
+#                   relax"); at H = 1600 a five fills of seed 1 put the steady one at 0.8186 +-
+#                   0.0002, with a spread of 0.14 P_ext in P_b between packings: 0.818 lies 0.0006
+#                   under it, -3.9 % in the model's P_b(0+), and every layer keeps 0.818
+#                   (docs/physics.md §8 "The steady fill at H/a = 1600")
 #   layer_kn H [F]  normal spring of a preparation, kn = 400 max(1, F (H / 100)^2) (F defaults
 #                   to 1); kt = kn / 4 is layer_kt KN. The preparation's pressure is P_ext, so
 #                   these springs leave overlaps far below 1e-3 a there
