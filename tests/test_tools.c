@@ -382,6 +382,19 @@ static void test_job_status_progress(void **state)
              "grep -q '^2 resume$' %s/status.log",
              D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D);
     assert_int_equal(system(cmd), 0);
+    /* continued, a run's .done marker counts the seconds its checkpoint had reached (set to
+     * 5000 s here) with this attempt's, and the runner says both; a fresh run only its own */
+    snprintf(cmd, sizeof cmd,
+             "/usr/bin/python3 -c \"import h5py; f = h5py.File('%s/w3.h5.d/checkpoint.h5', 'r+'); "
+             "f.attrs['run_wall_seconds'] = 5000.0\" && sh tools/jobs.sh run %s/list.txt 1 > "
+             "%s/run.log 2>&1 && s=$(head -n 1 %s/w3.done | cut -d' ' -f1) && "
+             "test \"$s\" -ge 5000 && test \"$s\" -lt 5060 && "
+             "grep -q \"^done w3 ($s s of run, [0-9]* s in this attempt)$\" %s/run.log && "
+             "test $(head -n 1 %s/w1.done | cut -d' ' -f1) -lt 60 && "
+             "sh tools/run_job.sh %s/w4 build/shearjam run %s/w.ini --set output=%s/w4.h5 | "
+             "grep -q '^done w4 ([0-9]* s)$'",
+             D, D, D, D, D, D, D, D, D);
+    assert_int_equal(system(cmd), 0);
 }
 
 /* The local order of the paper tier (tools/figures.sh, tools/jobs.sh order): the size tiers hold

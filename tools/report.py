@@ -1370,7 +1370,8 @@ def stiffness_section(d, window):
 
 def times_section(d):
     """Per-run wall times from the .done markers of tools/run_job.sh (a run skipped on a re-run
-    keeps its first time) and the span of the GNU parallel job logs of tools/jobs.sh."""
+    keeps its first time; a run continued from its checkpoint counts its earlier attempts up to
+    that checkpoint) and the span of the GNU parallel job logs of tools/jobs.sh."""
     lines = ["## Run times", ""]
     rows, total = [], 0.0
     for mk in sorted(glob.glob(os.path.join(d, "**", "*.done"), recursive=True)):
@@ -1395,7 +1396,8 @@ def times_section(d):
     span = ("; the last invocation of the job logs (%s) spans %.0f s from its first start to its "
             "last end" % (", ".join(os.path.relpath(x, d) for x in logs), t1 - t0)) \
         if np.isfinite(t0) else ""
-    lines.append("%d runs, %.0f s of runs in all (each run's time from its .done marker)%s."
+    lines.append("%d runs, %.0f s of runs in all (each run's time from its .done marker, with"
+                 " the earlier attempts of a run continued from its checkpoint)%s."
                  % (len(rows), total, span))
     lines.append("")
     lines += table(["run", "seconds"], rows) + [""]

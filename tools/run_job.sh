@@ -9,6 +9,8 @@
 # (killed, or stopped by SIGTERM / SIGINT, e.g. by a Slurm time limit or GNU parallel) and left
 # its checkpoint OUT.h5.d/checkpoint.h5 is continued with `BIN run --restart OUT.h5` instead
 # of starting again (README "Crash safety and restart"); the log then holds both attempts.
+# PREFIX.done's first line is the job's seconds of run: this attempt's wall clock, plus for a
+# continued run the run time its checkpoint had reached (what tools/report.py "Run times" sums).
 # One runner of a case at a time: the wrapper holds an exclusive lock on PREFIX.lock (flock(1),
 # util-linux) while it decides and runs, and the run inherits it. A second runner of the same
 # PREFIX (a side list beside a campaign, a campaign started twice on one directory) says
@@ -93,6 +95,13 @@ mkdir -p "$(dirname "$prefix")"
 rm -f "$prefix.done"
 printf '%s\n' "$cmdline" > "$prefix.cmd"
 start=$(date +%s)
+# a continued run's seconds before this attempt, from its checkpoint ("..., 17926 s of run")
+prior=0
+if [ "$resume" = 1 ]; then
+  prior=$(HDF5_USE_FILE_LOCKING=FALSE /usr/bin/python3 "$(dirname "$0")/h5schema.py" checkpoint \
+      "$out.d/checkpoint.h5" 2>/dev/null | sed -n 's/.*, \([0-9][0-9]*\) s of run$/\1/p')
+  [ -n "$prior" ] || prior=0
+fi
 # The job runs in the background and this wrapper waits for it: SIGTERM / SIGINT sent to the
 # wrapper alone are passed on, and the wrapper outlives the run's last checkpoint either way.
 if [ "$resume" = 1 ]; then
@@ -111,8 +120,13 @@ while :; do
 done
 trap - TERM INT
 if [ $rc -eq 0 ]; then
-  printf '%s s\ncmd: %s\n' "$(( $(date +%s) - start ))" "$cmdline" > "$prefix.done"
-  echo "done $(basename "$prefix") ($(( $(date +%s) - start )) s)"
+  now=$(( $(date +%s) - start ))
+  printf '%s s\ncmd: %s\n' "$(( now + prior ))" "$cmdline" > "$prefix.done"
+  if [ "$resume" = 1 ]; then
+    echo "done $(basename "$prefix") ($(( now + prior )) s of run, $now s in this attempt)"
+  else
+    echo "done $(basename "$prefix") ($now s)"
+  fi
 else
   echo "FAILED $(basename "$prefix") (exit $rc, see $prefix.log)" >&2
 fi
