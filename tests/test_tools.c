@@ -461,6 +461,17 @@ static void test_tier_order(void **state)
              D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D,
              D, D, D, D, D, D, D, D, D, D, D, D, D, D);
     assert_int_equal(system(cmd), 0);
+    /* the steps' re-preparation without friction above H/a = 800 alone (layer_step_prep_mu),
+     * the fill 0.818 at every Fig 3a H from 300 a (layer_phi) */
+    snprintf(cmd, sizeof cmd,
+             "test $(grep -c ' %s/fig3a/H1600_s[1-3] .*--set seed=[1-3] --set prep_mu_p=0 ' "
+             "%s/jobs.txt) = 3 && test $(cat %s/jobs_prep.txt %s/jobs.txt | grep -c prep_mu_p) = 3 && "
+             "test $(grep -c ' %s/fig3a_prep/H\\(400\\|800\\|1600\\)_\\(s[1-4]\\|mu0\\) .*--set "
+             "phi=0.818 ' %s/jobs_prep.txt) = 13 && "
+             "test \"$(. tools/layer.sh; echo \"$(layer_step_prep_mu 800)|$(layer_step_prep_mu 1600)\")\" = "
+             "'|--set prep_mu_p=0 '",
+             D, D, D, D, D, D);
+    assert_int_equal(system(cmd), 0);
     /* the restacked check: H/a = 400 from the fresh 200 preparations, in tier 2 after them;
      * every figure series is prepared fresh (no other line restacks) */
     snprintf(cmd, sizeof cmd,

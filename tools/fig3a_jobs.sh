@@ -26,7 +26,8 @@
 #               stiffness"). Its first particle frame of the step phase is the prepared packing.
 #   STAGE=main  the Fig 3a point: from that frame (system.init, init_frame = 0) a 0.02 strain
 #               re-preparation at J_i (the file holds no contact history; at P_hat = 0.2 the
-#               packing has no frictional contact, so none is lost) and the step to J_f on the
+#               packing has no frictional contact, so none is lost; above H = 800 a without
+#               friction, layer_step_prep_mu) and the step to J_f on the
 #               step's springs, kn = layer_kn_step H, kt = kn / 4, disp_max = layer_disp_step kn
 #               (the P_b peak needs it as the dilation does: docs/physics.md §8), in $OUT.
 # Run the prep list first (tools/figures.sh does; on Slurm: --dependency=afterok). Printed on
@@ -77,7 +78,7 @@ for H in $HS; do
     elif [ "$STAGE" = prep ]; then
       echo "sh tools/run_job.sh $OUT_PREP/$name $BIN run configs/paper_fig3.ini $common --set seed=$seed $mu$ji--set output=$OUT_PREP/$name.h5"
     else
-      echo "sh tools/run_job.sh $OUT/$name $BIN run configs/paper_fig3.ini --set init=$OUT_PREP/$name.h5 $step --set seed=$seed $mu${ds}$ji--set output=$OUT/$name.h5"
+      echo "sh tools/run_job.sh $OUT/$name $BIN run configs/paper_fig3.ini --set init=$OUT_PREP/$name.h5 $step --set seed=$seed $mu$(layer_step_prep_mu "$H")${ds}$ji--set output=$OUT/$name.h5"
     fi
   done
 done

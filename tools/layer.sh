@@ -10,7 +10,8 @@
 #                   relax"); at H = 1600 a five fills of seed 1 put the steady one at 0.8186 +-
 #                   0.0002, with a spread of 0.14 P_ext in P_b between packings: 0.818 lies 0.0006
 #                   under it, -3.9 % in the model's P_b(0+), and every layer keeps 0.818
-#                   (docs/physics.md §8 "The steady fill at H/a = 1600")
+#                   (docs/physics.md §8 "The steady fill at H/a = 1600"); above H = 800 a the
+#                   step re-prepares without friction (layer_step_prep_mu)
 #   layer_kn H [F]  normal spring of a preparation, kn = 400 max(1, F (H / 100)^2) (F defaults
 #                   to 1); kt = kn / 4 is layer_kt KN. The preparation's pressure is P_ext, so
 #                   these springs leave overlaps far below 1e-3 a there
@@ -102,6 +103,17 @@
 #                   all on 0.67 strain of preparation and the 0.6 of its step; at about 6400 s a
 #                   strain of preparation (README, 2026-12-17) that leaves about 11 000 s to the
 #                   step
+#   layer_step_prep_mu H
+#                   "--set prep_mu_p=0 " above H = 800 a, else nothing: there the Fig 3a step's
+#                   0.02 re-preparation on the step springs slides without friction. The soft
+#                   preparation's overlaps start it on springs 16 384 times stiffer, at contact
+#                   forces far above f_rep (99.9 % of the contacts frictional), an artefact of the
+#                   springs' change at a P_hat meant frictionless. With friction, seed 1 (phi_bulk
+#                   0.8180) got out of it by strain 0.01; seed 2 (0.8189) and the 0.8195 fill
+#                   locked (dt 4.9e-5 and 4.6e-6 t0, strain 4e-5 after 1800 and 1329 s of run);
+#                   without it the 0.8195 fill's ended in 1750 s, 0 % frictional (docs/physics.md
+#                   §8 "A preparation without friction"). Up to H = 800 a they keep friction, as
+#                   they always ran: those of H <= 200 a start 6-76 % frictional and end 0-5 % so
 layer_n() { awk -v h="$1" 'BEGIN { n = int(400 * h / 30); if (n < 150) n = 150; print n }'; }
 layer_phi() {
   awk -v h="$1" -v p="$2" 'BEGIN { print (h < 30) ? 0.80 : (h < 300) ? 0.81 : (p < 0.5) ? 0.818 : 0.816 }'
@@ -122,6 +134,7 @@ layer_disp_step() {
     if (j != "" && j + 0 < 0.01) { if (k > 25600) printf "--set disp_max=%.4g ", 2e-3 * 25600 / k }
     else if (k > 102400) printf "--set disp_max=%.3g ", 2e-3 * 102400 / k }'
 }
+layer_step_prep_mu() { awk -v h="$1" 'BEGIN { if (h > 800) printf "--set prep_mu_p=0 " }'; }
 layer_step_end() { awk -v h="$1" 'BEGIN { print (h > 400) ? 0.04 : 0.6 }'; }
 layer_step_end_jf() {
   awk -v h="$1" -v j="$2" 'BEGIN { print (h <= 100) ? 0.6 : (j >= 0.03) ? 0.06 : 0.2 }'
