@@ -98,8 +98,7 @@ start=$(date +%s)
 # a continued run's seconds before this attempt, from its checkpoint ("..., 17926 s of run")
 prior=0
 if [ "$resume" = 1 ]; then
-  prior=$(HDF5_USE_FILE_LOCKING=FALSE /usr/bin/python3 "$(dirname "$0")/h5schema.py" checkpoint \
-      "$out.d/checkpoint.h5" 2>/dev/null | sed -n 's/.*, \([0-9][0-9]*\) s of run$/\1/p')
+  prior=$(progress "" | sed -n 's/.*, \([0-9][0-9]*\) s of run$/\1/p')
   [ -n "$prior" ] || prior=0
 fi
 # The job runs in the background and this wrapper waits for it: SIGTERM / SIGINT sent to the
