@@ -18,7 +18,9 @@ Writes (each only when its sweep is given)
                      where another seed ended steady, and drawn alone (grey cross); a set-up
                      with no steady seed is kept, its point crossed (split_unsteady). The CSV
                      also flags a set-up whose preparation's relaxation strain gamma_D (on the
-                     sweep's frictionless branch) exceeds its cap (fill_decided).
+                     sweep's frictionless branch) exceeds its cap (fill_decided); there a seed
+                     unsteady at its cap whose P_b/P_ext over its last strain is within
+                     PB1_KEEP of 1 counts as steady (kept_by_last_strain), and is flagged.
   PREFIX_fig3b.png   0+ profiles P_p/P_rep(y/H) of the frictional branch for several H, each
                      curve coloured by the local frictional fraction f(P_hat) (the frictionless
                      layer under the top wall stands out); DEM profiles (mu_p > 0, same P_hat,
@@ -242,14 +244,37 @@ def group_dems(dems, keys=("H", "mu_p")):
                          lambda r: r["pb0"] / r["P_rep"])
 
 
-def split_unsteady(dems, keys=("H", "mu_p")):
-    """Transient runs whose preparation ended unsteady (at its strain cap, prep_steady False)
-    where another seed of the same set-up ended steady: (kept, left_out). A set-up with no steady
-    seed is kept whole (its points are then flagged). Runs without the record count as steady."""
+# A seed whose preparation ran to its cap where the fill decides (fill_decided) still counts as
+# steady when P_b/P_ext over its last strain is within this of 1: twice the spread of that mean
+# between packings prepared at one fill at H/a = 1600 (0.14; docs/physics.md §8 "The steady fill
+# at H/a = 1600"). There the one-window steady test passes or fails on the window's scatter.
+PB1_KEEP = 0.28
+
+
+def kept_by_last_strain(r, branch):
+    """Whether run r's preparation ended unsteady at its cap where the fill decides
+    (fill_decided on the frictionless branch branch) and still ended within PB1_KEEP of P_ext over
+    its last strain (prep_state's pb1; NaN, hence False, for a preparation under 2 strains)."""
+    q = r.get("prep")
+    return bool(r.get("prep_steady") is False and fill_decided(r, branch)
+                and abs(q.get("pb1", np.nan) - 1.0) <= PB1_KEEP)
+
+
+def counts_unsteady(r, branch=None):
+    """Whether run r's preparation counts as unsteady: it ended at its cap unsteady
+    (prep_steady False) and is not kept by its last strain (kept_by_last_strain; never without
+    the sweep's branch). Runs without the record count as steady."""
+    return r.get("prep_steady") is False and not kept_by_last_strain(r, branch)
+
+
+def split_unsteady(dems, keys=("H", "mu_p"), branch=None):
+    """Transient runs whose preparation counts as unsteady (counts_unsteady with the sweep's
+    frictionless branch) where another seed of the same set-up counts as steady: (kept, left_out).
+    A set-up with no steady seed is kept whole (its points are then flagged)."""
     key = lambda r: tuple(float(r["params"].get(x, np.nan)) for x in keys)
-    has_steady = {key(r) for r in dems if r.get("prep_steady") is not False}
-    kept = [r for r in dems if r.get("prep_steady") is not False or key(r) not in has_steady]
-    out = [r for r in dems if r.get("prep_steady") is False and key(r) in has_steady]
+    has_steady = {key(r) for r in dems if not counts_unsteady(r, branch)}
+    kept = [r for r in dems if not counts_unsteady(r, branch) or key(r) not in has_steady]
+    out = [r for r in dems if counts_unsteady(r, branch) and key(r) in has_steady]
     return kept, out
 
 
@@ -327,11 +352,13 @@ def fig3a(sw, dems, prefix, dpi):
                 fontsize=9, ha="left", va="top")
     matching = _matching(dems, sw, ("P_hat", "J_i", "J_f"))
     branch = sweep_branch(sw)
-    kept, left = split_unsteady(matching)
+    kept, left = split_unsteady(matching, branch=branch)
     groups = group_dems(kept)
-    tests = (("preparation not steady", lambda r: r["prep_steady"] is False),
+    tests = (("preparation not steady", lambda r: counts_unsteady(r, branch)),
              ("preparation shorter than its relaxation strain (fill decides)",
-              lambda r: fill_decided(r, branch)))
+              lambda r: fill_decided(r, branch)),
+             ("unsteady at its cap, kept: P_b/P_ext over its last strain within %g of 1"
+              % PB1_KEEP, lambda r: kept_by_last_strain(r, branch)))
     for k in sorted(groups):
         g = groups[k]
         note = [x for x, bad in tests if any(bad(r) for r in g["runs"])]
@@ -357,7 +384,7 @@ def fig3a(sw, dems, prefix, dpi):
                     label=(lab % mus[0]) if fric and len(mus) == 1 else lab.replace("=%g", ""))
     # points with a preparation that stopped at its strain cap before it was steady: set-ups
     # with no steady seed (crossed), and the single seeds left out of a steady set-up's mean
-    bad = [k for k in groups if any(r["prep_steady"] is False for r in groups[k]["runs"])]
+    bad = [k for k in groups if any(counts_unsteady(r, branch) for r in groups[k]["runs"])]
     if bad:
         ax.plot([k[0] for k in bad], [groups[k]["mean"] for k in bad], "x", color="k", ms=9,
                 label="preparation not steady")
@@ -383,8 +410,9 @@ def fig3b(sw, dems, prefix, dpi, Hsel=None):
     if br is None or not br["cases"]:
         return None
     cases = sorted(br["cases"].values(), key=lambda c: c["H"])
-    dem_groups = group_dems(split_unsteady([r for r in _matching(dems, sw, ("P_hat", "J_i", "J_f"))
-                                            if float(r["params"].get("mu_p", 0)) > 0])[0])
+    fric = [r for r in _matching(dems, sw, ("P_hat", "J_i", "J_f"))
+            if float(r["params"].get("mu_p", 0)) > 0]
+    dem_groups = group_dems(split_unsteady(fric, branch=sweep_branch(sw))[0])
     if not Hsel and dem_groups:  # the DEM's H values, at most 4 spread over the range
         hs = sorted({k[0] for k in dem_groups})
         Hsel = [hs[i] for i in np.unique(np.round(np.linspace(0, len(hs) - 1, min(4, len(hs))))

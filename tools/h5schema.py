@@ -1730,6 +1730,40 @@ def smoke(outdir):
                                                                          want))
                 if not ok:
                     fails.append("report.fig3a_section, a fill-decided H")
+                # where the fill decides, an unsteady seed whose P_b/P_ext over its last strain is
+                # within fig3.PB1_KEEP of 1 counts as steady: H = 60 seed 2 (pb1 1.23 in the
+                # synthetic file) is kept beside seed 1, both H = 120 seeds (1.99, 1.96) are
+                # not; without the sweep's branch seed 2 is left out as before
+                br3 = F3.sweep_branch(sw3)
+                k60 = [F3.kept_by_last_strain(r, br3) for r in h60]
+                k120 = [F3.kept_by_last_strain(r, br3) for r in h120]
+                left_b = F3.split_unsteady(d3, branch=br3)[1]
+                left_n = F3.split_unsteady(d3)[1]
+                F3.fig3a(sw3, d3, os.path.join(fdir, "fillcut"), 60)
+                rows3 = figure_csv(os.path.join(fdir, "fillcut_fig3a.csv"))[1]
+                r60 = [r for r in rows3 if r["series"] == "dem" and r["H_over_a"] == 60.0]
+                r120 = [r for r in rows3 if r["series"] == "dem" and r["H_over_a"] == 120.0]
+                pb60 = (run_pb0(h60[0]["path"]) + run_pb0(
+                    h60[0]["path"].replace("H60_s2", "H60_s1"))) / 2
+                kept_txt = "kept, unsteady at its cap: P_b/P_ext over its last strain %.2f" \
+                    % h60[0]["prep"]["pb1"]
+                ok = (abs(h60[0]["prep"]["pb1"] - 1) <= F3.PB1_KEEP
+                      and all(abs(r["prep"]["pb1"] - 1) > F3.PB1_KEEP for r in h120)
+                      and k60 == [True] and k120 == [False, False] and left_b == []
+                      and [r["path"] for r in left_n] == [h60[0]["path"]]
+                      and len(r60) == 1 and r60[0]["n_seeds"] == 2
+                      and close(r60[0]["Pb0_over_Prep"], pb60)
+                      and not r60[0]["note"].startswith("preparation not steady")
+                      and r60[0]["note"].endswith("kept: P_b/P_ext over its last strain within"
+                                                  " %g of 1" % F3.PB1_KEEP)
+                      and len(r120) == 1 and r120[0]["note"].startswith("preparation not steady")
+                      and any(kept_txt in x for x in sec)
+                      and not any(x.startswith("Not every preparation ended steady at H/a = 60")
+                                  for x in sec))
+                print("%-4s fig3.kept_by_last_strain: H/a = 60 seed 2 kept (%s), H/a = 120 not;"
+                      " fig3a.csv and the report say so" % ("ok" if ok else "FAIL", kept_txt))
+                if not ok:
+                    fails.append("fig3.kept_by_last_strain")
             except ImportError as e:
                 fails.append("fig3.relax_strain: %s" % e)
     else:

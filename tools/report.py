@@ -477,14 +477,18 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
                  " runs ended it steady (docs/physics.md §8), and over its last window the mean"
                  " φ_bulk and the range of P_b/P_ext over the seeds. A seed whose preparation"
                  " stopped unsteady at its cap is left out where another seed of its H ended"
-                 " steady (named in the cell). Band: the 16th–84th percentiles of the model"
+                 " steady (named in the cell); where the fill decides (below) one whose"
+                 " P_b/P_ext over its last strain is within %g of 1 counts as steady (named"
+                 " too). Band: the 16th–84th percentiles of the model"
                  " re-run on %s bootstrap resamples of the flow-rule fit (γ0 and A held)."
                  " DEM μ_p = 0 above H/a = %g: the step of the preparation run, on its springs"
                  " (docs/physics.md §8)."
-                 % (step_text(sweep), len(band) if band else "no", S.MU0_STEP_HMAX))
+                 % (step_text(sweep), F3.PB1_KEEP, len(band) if band else "no",
+                    S.MU0_STEP_HMAX))
     lines.append("")
     branch = F3.sweep_branch(sweep)
-    kept, left = F3.split_unsteady(F3._matching(dems, sweep, ("P_hat", "J_i", "J_f")))
+    kept, left = F3.split_unsteady(F3._matching(dems, sweep, ("P_hat", "J_i", "J_f")),
+                                   branch=branch)
     groups = F3.group_dems(kept)
     Hs = sorted({k[0] for k in groups})
     rows, fr_pts, unsteady, filled = [], [], [], []
@@ -505,6 +509,10 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
                     "P_b(0⁺) %s (φ_bulk %.4f, P_b/P_ext %.2f)" % (fmt(r["pb0"] / r["P_rep"]),
                                                                   x["phi"], x["pb"])
                     for r, x in zip(lo, q))
+            kl = [r["prep"]["pb1"] for r in g["runs"] if F3.kept_by_last_strain(r, branch)]
+            if kl:
+                cell += "; kept, unsteady at its cap: P_b/P_ext over its last strain %s" \
+                    % ", ".join("%.2f" % x for x in kl)
             mp = at_phi(h, phi) if at_phi is not None else np.nan
             bf = band.from_rule(h) if band else (np.nan, np.nan)
             bp = band.at_phi(h, phi) if band else (np.nan, np.nan)
@@ -516,7 +524,8 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
             if fd:  # the seeds left out (lo) ran to their cap too
                 filled.append((h, F3.relax_strain(fd[0]["prep"], branch), fd[0]["prep"]["cap"],
                                [r["prep"]["pb1"] for r in fd if r["prep_steady"] is False]))
-            if not steady:
+            if not steady and any(not (r.get("prep") and r["prep"]["steady"])
+                                  and not F3.kept_by_last_strain(r, branch) for r in g["runs"]):
                 unsteady.append(fmt_h(h))
             if h >= 50:
                 ok20.append(abs(rel(mf, g["mean"])) <= 0.2)
@@ -735,7 +744,8 @@ def gamma0_for(model, h, phi, target, lo=0.01, hi=3.0, iters=22):
 def fig3a_frictional_groups(dems, sweep):
     """The Fig 3a runs of the sweep's set-up with mu_p > 0, unsteady seeds left out where a
     steady one exists (fig3.split_unsteady), grouped by H (fig3.group_dems)."""
-    kept, _ = F3.split_unsteady(F3._matching(dems, sweep, ("P_hat", "J_i", "J_f")))
+    kept, _ = F3.split_unsteady(F3._matching(dems, sweep, ("P_hat", "J_i", "J_f")),
+                                branch=F3.sweep_branch(sweep))
     return F3.group_dems([r for r in kept if float(r["params"].get("mu_p", 0)) > 0])
 
 
@@ -753,7 +763,7 @@ def denser_prep_section(dems_ji, dems, sweep, at_phi, at_law):
           if float(r["params"].get("mu_p", 0)) > 0]
     if not ji:
         return lines + ["No finished run in fig3a_ji (tools/fig3a_jobs.sh JI=…).", ""]
-    kept, _ = F3.split_unsteady(ji, ("H", "mu_p", "J_i"))
+    kept, _ = F3.split_unsteady(ji, ("H", "mu_p", "J_i"), F3.sweep_branch(sweep))
     g_ji = F3.group_dems(kept, ("H", "mu_p", "J_i"))
     g_ref = fig3a_frictional_groups(dems, sweep)
     lines.append("The Fig 3a step (P̂ = %s, J_f = %s) from layers prepared at a lower J_i: a denser"
@@ -1088,7 +1098,7 @@ def fig3b_section(dems, sweep, fracs=(0.25, 0.5, 0.75)):
         return lines + ["No model sweep.", ""]
     groups = F3.group_dems(F3.split_unsteady(
         [r for r in F3._matching(dems, sweep, ("P_hat", "J_i", "J_f"))
-         if float(r["params"].get("mu_p", 0)) > 0])[0])
+         if float(r["params"].get("mu_p", 0)) > 0], branch=F3.sweep_branch(sweep))[0])
     rows = []
     for k, g in sorted(groups.items()):
         prof = F3.dem_profile(g["runs"])
@@ -1295,10 +1305,11 @@ def overlap_at_peak(r):
         return np.nan
 
 
-def stiffness_section(d, window):
+def stiffness_section(d, window, branch=None):
     """The contact-stiffness check of the transients: the ladder of tools/kn_jobs.sh (DIR/kn),
     and per H the steps on the preparations' own springs (DIR/fig3a_prep, DIR/cal_prep: the
-    soft reference) beside the steps on the step springs (DIR/fig3a, DIR/cal)."""
+    soft reference) beside the steps on the step springs (DIR/fig3a, DIR/cal); unsteady seeds
+    are left out as in Fig 3a (fig3.split_unsteady on the sweep's frictionless branch)."""
     lines = ["## Contact stiffness", ""]
     lad = F3.read_dems(sorted(glob.glob(os.path.join(d, "kn", "*.h5"))), window)
     g0s = {}
@@ -1337,8 +1348,8 @@ def stiffness_section(d, window):
             if len(r["series"].get("strain", [])) and r["series"]["strain"][-1] >= 0.1 * window]
     stiff = F3.read_dems(sorted(glob.glob(os.path.join(d, "fig3a", "*.h5"))), window)
     if soft and stiff:
-        gs = F3.group_dems(F3.split_unsteady(soft)[0])
-        gk = F3.group_dems(F3.split_unsteady(stiff)[0])
+        gs = F3.group_dems(F3.split_unsteady(soft, branch=branch)[0])
+        gk = F3.group_dems(F3.split_unsteady(stiff, branch=branch)[0])
         rows = []
         for k in sorted(set(gs) & set(gk)):
             a, b = gs[k], gk[k]
@@ -1840,7 +1851,7 @@ def main(argv):
             lines += cv_section(d, sJ, at3c, jmax3c)
         lines += step_springs_section(a, d, steady, sJ, dem3c, tmp, sH, dem3a, at3c, jmax3c)
     lines += transient_section(a, d, sH)
-    lines += stiffness_section(d, a.dem_window)
+    lines += stiffness_section(d, a.dem_window, F3.sweep_branch(sH))
     lines += times_section(d)
     out = a.out or os.path.join(d, "report.md")
     with open(out, "w") as fh:
