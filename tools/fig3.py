@@ -162,6 +162,41 @@ def prep_state(run):
                 **{k: float(p.get(k, np.nan)) for k in ("H", "J_i", "size_ratio")})
 
 
+def step_start(run):
+    """P_b/P_ext at the last output of run's own preparation phase (/observables/prep): the state
+    its step starts from (for a step from a prepared packing, the end of its re-preparation on the
+    step springs; docs/physics.md §8 "The re-preparation's end"); NaN without one."""
+    with h5py.File(run["path"], "r") as f:
+        g = f.get("observables/prep/P_bottom/value")
+        pb = np.asarray(g[()], float) if g is not None else np.zeros(0)
+    p_ext = float(run["params"].get("P_hat", np.nan)) * run["P_rep"]
+    return float(pb[-1] / p_ext) if len(pb) else np.nan
+
+
+def start_slope(groups):
+    """How the seeds' P_b(0+) follows the state their steps start from: the least-squares slope
+    of ln(pb0) on ln(step_start), both centred on each group's mean (groups: group_dems output;
+    runs with finite positive values, groups of at least 2 such runs). Returns (slope, R^2, runs,
+    groups); NaNs with fewer than 3 runs."""
+    xs, ys, ng = [], [], 0
+    for g in groups.values():
+        v = [(math.log(r["start_pb"]), math.log(r["pb0"] / r["P_rep"])) for r in g["runs"]
+             if np.isfinite(r.get("start_pb", np.nan)) and r.get("start_pb", 0) > 0
+             and np.isfinite(r["pb0"]) and r["pb0"] > 0]
+        if len(v) < 2:
+            continue
+        a = np.array(v)
+        xs += list(a[:, 0] - a[:, 0].mean())
+        ys += list(a[:, 1] - a[:, 1].mean())
+        ng += 1
+    x, y = np.array(xs), np.array(ys)
+    if len(x) < 3 or not (x ** 2).sum() > 0:
+        return np.nan, np.nan, len(x), ng
+    b = float((x * y).sum() / (x ** 2).sum())
+    r2 = 1.0 - float(((y - b * x) ** 2).sum() / (y ** 2).sum()) if (y ** 2).sum() > 0 else np.nan
+    return b, r2, len(x), ng
+
+
 def sweep_branch(sw):
     """The frictionless branch (k0, beta0) of the model sweep sw's flow rules, or None."""
     p = (sw or {}).get("params", {})
@@ -196,8 +231,9 @@ def fill_decided(r, branch):
 def read_dems(paths, window):
     """DEM runs: list of dicts (read_run output) with 'pb0' (the estimator), 'i_peak' (the
     output index where it peaks), 'prep' (prep_state: of the run's system.init file when it
-    started from a preparation run's HDF5 file, 'prep_from' naming it, else its own) and
-    'prep_steady' (True / False / None) added; unreadable files are skipped with a warning."""
+    started from a preparation run's HDF5 file, 'prep_from' naming it, else its own),
+    'prep_steady' (True / False / None) and 'start_pb' (step_start) added; unreadable files are
+    skipped with a warning."""
     runs = []
     for p in paths or []:
         try:
@@ -227,6 +263,7 @@ def read_dems(paths, window):
                 r["prep"], r["prep_from"] = q, init
         if q is None:  # the run's own preparation's end (None: the run has none)
             r["prep"] = prep_state(r)
+        r["start_pb"] = step_start(r)
         st = r["prep"]["steady"] if r["prep"] is not None else None
         r["prep_steady"] = None if st is None else bool(st)
         g, pb = r["series"].get("strain"), r["series"].get("P_bottom")

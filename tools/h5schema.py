@@ -1516,14 +1516,16 @@ def smoke(outdir):
             try:
                 rep = open(os.path.join(fdir, "report.md")).read()
                 # each H row: the 2-seed mean with its spread and count, the step's springs,
-                # the preparations (fill, steady count, phi_bulk, P_b/P_ext), the model from the
-                # flow rule and from the DEM's phi_bulk with their differences; H = 30 also
-                # mu_p = 0
+                # the preparations (fill, steady count, phi_bulk, P_b/P_ext, where the steps
+                # start), the model from the flow rule and from the DEM's phi_bulk with their
+                # differences; H = 30 also mu_p = 0
                 num, dif = r"[0-9.e+]+", r"[+-][0-9]+ %%"  # formatted twice
                 prep = r"fill 0\.78; steady %s; φ_bulk 0\.8[0-9]{3}; P_b/P_ext [0-9.]+–[0-9.]+"
                 band = r"[0-9.e+]+–[0-9.e+]+"
-                row = (r"^\| %%s \| %s ± %%s \(%%d\) \| %s \| %s%%s \| %s \| %s \| %s \|"
-                       r" %s \| %s \| %s \| " % (num, num, prep, num, band, dif, num, band, dif))
+                step = r"; at the step P_b/P_ext [0-9.]+–[0-9.]+"  # fig3.step_start's range
+                row = (r"^\| %%s \| %s ± %%s \(%%d\) \| %s \| %s%%s%s \| %s \| %s \| %s \|"
+                       r" %s \| %s \| %s \| " % (num, num, prep, step, num, band, dif, num, band,
+                                                  dif))
                 left = r"; left out, unsteady: P_b\(0⁺\) %s \(φ_bulk 0\.8[0-9]{3}, P_b/P_ext [0-9.]+\)" % num
                 for pat in (row % ("30", num, 2, "2/2", "") + r"[0-9.e+]+ ± — \(1\) \|",
                             row % ("60", "—", 1, "1/1", left) + r"— \|",
@@ -1764,6 +1766,29 @@ def smoke(outdir):
                       " fig3a.csv and the report say so" % ("ok" if ok else "FAIL", kept_txt))
                 if not ok:
                     fails.append("fig3.kept_by_last_strain")
+                # where the steps start: fig3.step_start is the last output of the run's own
+                # preparation phase over P_ext (by hand from the file); start_slope finds the
+                # slope of ln pb0 on ln start_pb within groups (0.6 on made-up runs, R^2 1; NaN
+                # below three runs), and the report says the H >= 50 slope of the synthetic runs
+                with h5py.File(h120[0]["path"], "r") as f:
+                    sp = f["observables/prep/P_bottom/value"][()][-1] / p_ext(
+                        attrs_dict(f["parameters"]))
+                fake = {k: dict(runs=[dict(start_pb=x, pb0=c * x ** 0.6, P_rep=1.0)
+                                      for x in (0.8, 1.1, 1.5)]) for k, c in ((1, 2.0), (2, 50.0))}
+                b6, r6, n6, g6 = F3.start_slope(fake)
+                b1 = F3.start_slope({1: dict(runs=fake[1]["runs"][:2])})[0]
+                gs = F3.group_dems([r for r in d3 if float(r["params"]["H"]) >= 50
+                                    and float(r["params"].get("mu_p", 0)) > 0])
+                bs, rs, ns, ngs = F3.start_slope(gs)
+                want_s = "ln P_b(0⁺) follows its ln with slope %.2f (R² %.2f; %d seeds of %d H" \
+                    % (bs, rs, ns, ngs)
+                ok = (close(sp, h120[0]["start_pb"]) and abs(b6 - 0.6) < 1e-12
+                      and abs(r6 - 1) < 1e-12 and (n6, g6) == (6, 2) and not np.isfinite(b1)
+                      and (ns, ngs) == (4, 2) and any(want_s in x for x in sec)
+                      and any("at the step P_b/P_ext" in x for x in sec))
+                print("%-4s fig3.step_start / start_slope: %s" % ("ok" if ok else "FAIL", want_s))
+                if not ok:
+                    fails.append("fig3.step_start / start_slope")
             except ImportError as e:
                 fails.append("fig3.relax_strain: %s" % e)
     else:

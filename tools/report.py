@@ -474,8 +474,9 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
                  " the fitted flow rule's φ at J_i; model (DEM φ): the same model started at the"
                  " seeds' mean prepared φ_bulk (key phi_init). k_n: the springs of the step"
                  " (section \"Contact stiffness\"). Preparation: the fill, how many"
-                 " runs ended it steady (docs/physics.md §8), and over its last window the mean"
-                 " φ_bulk and the range of P_b/P_ext over the seeds. A seed whose preparation"
+                 " runs ended it steady (docs/physics.md §8), over its last window the mean"
+                 " φ_bulk and the range of P_b/P_ext over the seeds, and the range of P_b/P_ext"
+                 " where the steps start (at the step). A seed whose preparation"
                  " stopped unsteady at its cap is left out where another seed of its H ended"
                  " steady (named in the cell); where the fill decides (below) one whose"
                  " P_b/P_ext over its last strain is within %g of 1 counts as steady (named"
@@ -509,6 +510,9 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
                     "P_b(0⁺) %s (φ_bulk %.4f, P_b/P_ext %.2f)" % (fmt(r["pb0"] / r["P_rep"]),
                                                                   x["phi"], x["pb"])
                     for r, x in zip(lo, q))
+            sp = [r["start_pb"] for r in g["runs"] if np.isfinite(r.get("start_pb", np.nan))]
+            if sp:
+                cell += "; at the step P_b/P_ext %.2f–%.2f" % (min(sp), max(sp))
             kl = [r["prep"]["pb1"] for r in g["runs"] if F3.kept_by_last_strain(r, branch)]
             if kl:
                 cell += "; kept, unsteady at its cap: P_b/P_ext over its last strain %s" \
@@ -562,6 +566,15 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
                         log_slope(p1, p2, h1, h2),
                         "met" if sd >= 1.8 else "missed"))
         lines += slope_gap_lines(sweep, h2, phi2)
+    # thin layers (H/a <= 25) have a noisy plateau for a peak (docs/physics.md §8): from 50 a
+    b, r2, nr, ng = F3.start_slope({k: g for k, g in groups.items() if k[1] > 0 and k[0] >= 50})
+    if np.isfinite(b):
+        lines.append("The state each step starts from (\"at the step\": P_b/P_ext at the last"
+                     " output of its re-preparation on the step springs): within an H ≥ 50 the"
+                     " seeds' ln P_b(0⁺) follows its ln with slope %.2f (R² %.2f; %d seeds of %d"
+                     " H, each centred on its H's mean; 0: the start does not matter;"
+                     " docs/physics.md §8 \"The re-preparation's end\")."
+                     % (b, r2, nr, ng))
     if ok20:
         lines.append("Model within 20 %% of the DEM at %d of %d H ≥ 50 from the flow rule's φ, at"
                      " %d of %d from the DEM's φ_bulk (target: all)."
