@@ -113,7 +113,8 @@
 #                   locked (dt 4.9e-5 and 4.6e-6 t0, strain 4e-5 after 1800 and 1329 s of run);
 #                   without it the 0.8195 fill's ended in 1750 s, 0 % frictional (docs/physics.md
 #                   §8 "A preparation without friction"). Up to H = 800 a they keep friction, as
-#                   they always ran: those of H <= 200 a start 6-76 % frictional and end 0-5 % so
+#                   they always ran: those of H <= 200 a start 6-76 % frictional and end 0-5 %
+#                   frictional, and none of them locked
 layer_n() { awk -v h="$1" 'BEGIN { n = int(400 * h / 30); if (n < 150) n = 150; print n }'; }
 layer_phi() {
   awk -v h="$1" -v p="$2" 'BEGIN { print (h < 30) ? 0.80 : (h < 300) ? 0.81 : (p < 0.5) ? 0.818 : 0.816 }'
