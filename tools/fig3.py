@@ -253,8 +253,9 @@ def read_dems(paths, window):
         q = None
         init = S.as_str(r["params"].get("init", ""))
         if init.endswith(".h5") and os.path.isfile(init):
-            # a step from a prepared packing (tools/fig3a_jobs.sh STAGE=main): its own 0.02
-            # strain re-preparation is no steady-state test; the preparation is the init file's
+            # a step from a prepared packing (tools/fig3a_jobs.sh STAGE=main): its own
+            # re-preparation (tools/layer.sh layer_reprep) is no steady-state test; the
+            # preparation is the init file's
             try:
                 q = prep_state(PM.read_run(init))
             except (OSError, KeyError) as e:
@@ -264,6 +265,9 @@ def read_dems(paths, window):
         if q is None:  # the run's own preparation's end (None: the run has none)
             r["prep"] = prep_state(r)
         r["start_pb"] = step_start(r)
+        # the strain of that re-preparation on the step's springs (NaN: no prepared packing)
+        r["reprep"] = float(r["params"].get("prep_strain_max", np.nan)) if q is not None \
+            else np.nan
         st = r["prep"]["steady"] if r["prep"] is not None else None
         r["prep_steady"] = None if st is None else bool(st)
         g, pb = r["series"].get("strain"), r["series"].get("P_bottom")

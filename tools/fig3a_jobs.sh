@@ -24,12 +24,14 @@
 #               frictional seeds above H = 800 a), kt = kn / 4, and the step to J_f on those
 #               same springs: the soft reference of the stiffness check (report "Contact
 #               stiffness"). Its first particle frame of the step phase is the prepared packing.
-#   STAGE=main  the Fig 3a point: from that frame (system.init, init_frame = 0) a 0.02 strain
-#               re-preparation at J_i (the file holds no contact history; at P_hat = 0.2 the
-#               packing has no frictional contact, so none is lost; above H = 800 a without
-#               friction, layer_step_prep_mu) and the step to J_f on the
-#               step's springs, kn = layer_kn_step H, kt = kn / 4, disp_max = layer_disp_step kn
-#               (the P_b peak needs it as the dilation does: docs/physics.md §8), in $OUT.
+#   STAGE=main  the Fig 3a point: from that frame (system.init, init_frame = 0) a re-preparation
+#               at J_i of layer_reprep H strain (0.2 up to H = 400 a, 0.02 above: the springs'
+#               change raises the pressure, and 0.02 left it in P_b(0+) at H = 50-100 a; the
+#               file holds no contact history, and at P_hat = 0.2 the packing has no frictional
+#               contact, so none is lost; above H = 800 a without friction, layer_step_prep_mu)
+#               and the step to J_f on the step's springs, kn = layer_kn_step H, kt = kn / 4,
+#               disp_max = layer_disp_step kn (the P_b peak needs it as the dilation does:
+#               docs/physics.md §8), in $OUT.
 # Run the prep list first (tools/figures.sh does; on Slurm: --dependency=afterok). Printed on
 # stdout (tools/jobs.sh run).
 set -eu
@@ -48,6 +50,7 @@ prep_common() { echo "--set phi=$phi --set H=$H --set n_particles=$N --set kn=$k
 for H in $HS; do
   N=$(layer_n "$H"); phi=${PHI:-$(layer_phi "$H" 0.2)}
   ks=$(layer_kn_step "$H"); kts=$(layer_kt "$ks"); ds=$(layer_disp_step "$ks")
+  rp=$(layer_reprep "$H")
   names=""
   for s in $SEEDS; do names="$names s$s"; done
   for hs in ${EXTRA_SEEDS:-}; do
@@ -63,7 +66,7 @@ for H in $HS; do
     se=${STEP_END:-$se}
     kn=$(layer_kn_prep "$H" "$c"); kt=$(layer_kt "$kn")
     common=$(prep_common "${PREP_END:-$(layer_prep_end "$H" "$c")}")
-    step="--set init_frame=0 --set H=$H --set kn=$ks --set kt=$kts --set strain_end=$se --set prep_strain_min=0.02 --set prep_strain_max=0.02 --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"
+    step="--set init_frame=0 --set H=$H --set kn=$ks --set kt=$kts --set strain_end=$se --set prep_strain_min=$rp --set prep_strain_max=$rp --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"
     name=H${H}_$c; ji=""
     if [ -n "${JI:-}" ]; then name=H${H}_Ji${JI}_$c; ji="--set J_i=$JI "; fi
     from=""

@@ -1789,6 +1789,23 @@ def smoke(outdir):
                 print("%-4s fig3.step_start / start_slope: %s" % ("ok" if ok else "FAIL", want_s))
                 if not ok:
                     fails.append("fig3.step_start / start_slope")
+                # a step from a prepared packing (its init an existing file, as
+                # tools/fig3a_jobs.sh STAGE=main writes it): read_dems takes the preparation
+                # from the init file and the re-preparation's strain from its own
+                # prep_strain_max; a run of its own preparation (the synthetic fig3a runs) has none
+                os.makedirs(os.path.join(fdir, "reprep"), exist_ok=True)
+                rp = make_synthetic(os.path.join(fdir, "reprep", "H120_s9.h5"), "walls_transient",
+                                    seed=731, H=120.0, init=h120[0]["path"], init_frame=0,
+                                    prep_strain_min=0.2, prep_strain_max=0.2, particles=False)
+                r9 = F3.read_dems([rp], 0.5)
+                ok = (len(r9) == 1 and r9[0]["reprep"] == 0.2
+                      and r9[0].get("prep_from") == h120[0]["path"]
+                      and not any(np.isfinite(r["reprep"]) for r in d3))
+                print("%-4s fig3.read_dems: a step's re-preparation strain from its"
+                      " prep_strain_max (%s), none for a run of its own preparation"
+                      % ("ok" if ok else "FAIL", r9[0]["reprep"] if r9 else "no run"))
+                if not ok:
+                    fails.append("fig3.read_dems reprep")
             except ImportError as e:
                 fails.append("fig3.relax_strain: %s" % e)
     else:

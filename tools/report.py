@@ -512,7 +512,10 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
                     for r, x in zip(lo, q))
             sp = [r["start_pb"] for r in g["runs"] if np.isfinite(r.get("start_pb", np.nan))]
             if sp:
-                cell += "; at the step P_b/P_ext %.2f–%.2f" % (min(sp), max(sp))
+                rp = sorted({r["reprep"] for r in g["runs"] if np.isfinite(r.get("reprep", np.nan))})
+                cell += "; at the step%s P_b/P_ext %.2f–%.2f" % (
+                    " (after %s strain of re-preparation)" % "/".join("%g" % x for x in rp)
+                    if rp else "", min(sp), max(sp))
             kl = [r["prep"]["pb1"] for r in g["runs"] if F3.kept_by_last_strain(r, branch)]
             if kl:
                 cell += "; kept, unsteady at its cap: P_b/P_ext over its last strain %s" \
