@@ -121,8 +121,8 @@
 #                   1.18-1.75 P_ext at H = 100-200 a; a step started there carries part of it into
 #                   its peak (within an H, ln P_b(0+) on the ln of the start: slope 0.62 over
 #                   H = 50-200 a after 0.02, 0.17 after 0.2). After 0.2 P_b(0+) is 10 % lower at
-#                   H = 50 a and 20 % at 100 a, and unchanged at 200 a (-3 %) and 400 a (997 and
-#                   1094 against 1009 +- 56 after 0.02, other packings). Above H = 400 a a strain
+#                   H = 50 a and 20 % at 100 a, and unchanged at 200 a (-3 %) and 400 a (994 +-
+#                   101 against 1008 +- 47 after 0.02, same packings). Above H = 400 a a strain
 #                   on the step springs costs 16 times one at 400 a (N H / disp_max), and 0.2 of
 #                   it more than the step: those keep 0.02 (docs/physics.md §8 "The
 #                   re-preparation's end")
