@@ -116,16 +116,18 @@
 #                   they always ran: those of H <= 200 a start 6-76 % frictional and end 0-5 %
 #                   frictional, and none of them locked
 #   layer_reprep H  strain of a Fig 3a step's re-preparation at J_i on the step springs, before the
-#                   step: 0.2 up to H = 400 a, 0.02 above. The change of springs starts it at
-#                   10-81 P_ext (the softer springs' overlaps), and after 0.02 strain it is still at
+#                   step: 0.2 up to H = 400 a, 0.02 above. The change of springs starts it at 10-81
+#                   P_ext (the softer springs' overlaps), and after 0.02 strain it is still at
 #                   1.18-1.75 P_ext at H = 100-200 a; a step started there carries part of it into
-#                   its peak (within an H, ln P_b(0+) on the ln of the start: slope 0.62 over
-#                   H = 50-200 a after 0.02, 0.17 after 0.2). After 0.2 P_b(0+) is 10 % lower at
-#                   H = 50 a and 20 % at 100 a, and unchanged at 200 a (-3 %) and 400 a (994 +-
-#                   101 against 1008 +- 47 after 0.02, same packings). Above H = 400 a a strain
-#                   on the step springs costs 16 times one at 400 a (N H / disp_max), and 0.2 of
-#                   it more than the step: those keep 0.02 (docs/physics.md §8 "The
-#                   re-preparation's end")
+#                   its peak (within an H, ln P_b(0+) on the ln of the start: slope 0.62 over H =
+#                   50-200 a after 0.02, 0.17 after 0.2). After 0.2 P_b(0+) is 10 % lower at H = 50
+#                   a and at 100 a 20 % on three seeds, 9 +- 5 % on nine (a tenth, the size of a
+#                   three-seed mean's error), and unchanged at 200 a (-3 %) and 400 a (994 +- 101
+#                   against 1008 +- 47 after 0.02, same packings). Above H = 400 a a strain on the
+#                   step springs costs 16 times one at 400 a (N H / disp_max), and 0.2 of it five
+#                   times the 0.04-strain step: those keep 0.02. The Fig 3c and gamma0 steps keep
+#                   0.02 too (tools/fig3c_jobs.sh, tools/cal_jobs.sh; docs/physics.md §8 "The
+#                   re-preparation's end" and "The re-preparation's length")
 layer_n() { awk -v h="$1" 'BEGIN { n = int(400 * h / 30); if (n < 150) n = 150; print n }'; }
 layer_phi() {
   awk -v h="$1" -v p="$2" 'BEGIN { print (h < 30) ? 0.80 : (h < 300) ? 0.81 : (p < 0.5) ? 0.818 : 0.816 }'
