@@ -197,6 +197,50 @@ def start_slope(groups):
     return b, r2, len(x), ng
 
 
+def packing_spread(runs):
+    """Where a set of P_b(0+) values of one set-up (runs: read_dems output, one H) spreads: the
+    runs grouped by packing (their prep_from, the preparation file they started from; a run of
+    its own preparation is its own packing), several steps of one packing differing in the
+    instant of its re-preparation they start from (tools/fig3a_jobs.sh STARTS). One-way random
+    effects on v = pb0 / P_rep: s_w^2, the pooled variance of a packing's steps about their mean;
+    s_p^2 = max(0, (MS_b - s_w^2) / n0), the part of the variance the packings add (MS_b the
+    between-packing mean square, n0 = (N - sum n_i^2 / N) / (k - 1)); share = s_p^2 / (s_p^2 +
+    s_w^2); F = MS_b / s_w^2; se = sqrt(s_p^2 / k + s_w^2 / N), the standard error of the mean
+    over all N steps of the k packings (docs/physics.md §8 "Where the seeds' spread comes from").
+    Returns dict(packings: [dict(key, runs, n, mean, sd)] by key, k, N, mean, sd (all steps,
+    ddof 1), s_w, s_p, share, F, df (k - 1, N - k), se); NaN where the counts do not allow."""
+    nan = float("nan")
+    groups = {}
+    for r in runs:
+        v = r["pb0"] / r["P_rep"]
+        if np.isfinite(v):
+            groups.setdefault(r.get("prep_from") or r["path"], []).append((r, float(v)))
+    packs = []
+    for key in sorted(groups):
+        v = np.array([x[1] for x in groups[key]])
+        packs.append(dict(key=key, runs=[x[0] for x in groups[key]], n=len(v),
+                          mean=float(v.mean()), sd=float(v.std(ddof=1)) if len(v) > 1 else nan))
+    allv = np.array([x[1] for g in groups.values() for x in g])
+    k, n = len(packs), len(allv)
+    out = dict(packings=packs, k=k, N=n, mean=float(allv.mean()) if n else nan,
+               sd=float(allv.std(ddof=1)) if n > 1 else nan, s_w=nan, s_p=nan, share=nan,
+               F=nan, df=(k - 1, n - k), se=nan)
+    if n - k < 1:
+        return out
+    ss_w = sum((p["n"] - 1) * p["sd"] ** 2 for p in packs if p["n"] > 1)
+    sw2 = ss_w / (n - k)
+    out["s_w"] = math.sqrt(sw2)
+    if k < 2:
+        out["se"] = math.sqrt(sw2 / n)
+        return out
+    ms_b = sum(p["n"] * (p["mean"] - out["mean"]) ** 2 for p in packs) / (k - 1)
+    n0 = (n - sum(p["n"] ** 2 for p in packs) / n) / (k - 1)
+    sp2 = max(0.0, (ms_b - sw2) / n0)
+    out.update(s_p=math.sqrt(sp2), share=sp2 / (sp2 + sw2) if sp2 + sw2 > 0 else nan,
+               F=ms_b / sw2 if sw2 > 0 else nan, se=math.sqrt(sp2 / k + sw2 / n))
+    return out
+
+
 def sweep_branch(sw):
     """The frictionless branch (k0, beta0) of the model sweep sw's flow rules, or None."""
     p = (sw or {}).get("params", {})

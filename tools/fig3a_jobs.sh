@@ -32,6 +32,10 @@
 #               and the step to J_f on the step's springs, kn = layer_kn_step H, kt = kn / 4,
 #               disp_max = layer_disp_step kn (the P_b peak needs it as the dilation does:
 #               docs/physics.md §8), in $OUT.
+# STARTS="L ...": in place of each frictional seed's Fig 3a point, its steps after re-preparations
+# of L strain each, named H<H>_s<seed>_r<L> (mu0 and STAGE=prep print none: the packings are
+# those of $OUT_PREP): one packing stepped from several instants of one re-preparation, the
+# report's "The seeds' spread" (docs/physics.md §8 "Where the seeds' spread comes from").
 # Run the prep list first (tools/figures.sh does; on Slurm: --dependency=afterok). Printed on
 # stdout (tools/jobs.sh run).
 set -eu
@@ -56,7 +60,8 @@ for H in $HS; do
   for hs in ${EXTRA_SEEDS:-}; do
     [ "${hs%%:*}" = "$H" ] && names="$names s${hs#*:}"
   done
-  [ "$MU0" = 1 ] && names="$names mu0"
+  [ "$MU0" = 1 ] && [ -z "${STARTS:-}" ] && names="$names mu0"
+  [ -n "${STARTS:-}" ] && [ "$STAGE" = prep ] && continue
   for c in $names; do
     # mu_p = 0 has no early peak: its P_b wanders over the whole 0.6 (13-25 P_rep at H = 400 a;
     # on 0.04 at H = 800 a it fell from 13 to 8), so its step runs to 0.6 at every H up to 800 a
@@ -66,7 +71,8 @@ for H in $HS; do
     se=${STEP_END:-$se}
     kn=$(layer_kn_prep "$H" "$c"); kt=$(layer_kt "$kn")
     common=$(prep_common "${PREP_END:-$(layer_prep_end "$H" "$c")}")
-    step="--set init_frame=0 --set H=$H --set kn=$ks --set kt=$kts --set strain_end=$se --set prep_strain_min=$rp --set prep_strain_max=$rp --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"
+    # the step's settings after a re-preparation of $1 strain
+    step() { echo "--set init_frame=0 --set H=$H --set kn=$ks --set kt=$kts --set strain_end=$se --set prep_strain_min=$1 --set prep_strain_max=$1 --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"; }
     name=H${H}_$c; ji=""
     if [ -n "${JI:-}" ]; then name=H${H}_Ji${JI}_$c; ji="--set J_i=$JI "; fi
     from=""
@@ -81,7 +87,10 @@ for H in $HS; do
     elif [ "$STAGE" = prep ]; then
       echo "sh tools/run_job.sh $OUT_PREP/$name $BIN run configs/paper_fig3.ini $common --set seed=$seed $mu$ji--set output=$OUT_PREP/$name.h5"
     else
-      echo "sh tools/run_job.sh $OUT/$name $BIN run configs/paper_fig3.ini --set init=$OUT_PREP/$name.h5 $step --set seed=$seed $mu$(layer_step_prep_mu "$H")${ds}$ji--set output=$OUT/$name.h5"
+      for L in ${STARTS:-$rp}; do
+        o=$name; [ -n "${STARTS:-}" ] && o=${name}_r$L
+        echo "sh tools/run_job.sh $OUT/$o $BIN run configs/paper_fig3.ini --set init=$OUT_PREP/$name.h5 $(step "$L") --set seed=$seed $mu$(layer_step_prep_mu "$H")${ds}$ji--set output=$OUT/$o.h5"
+      done
     fi
   done
 done

@@ -79,6 +79,12 @@ if [ "$MODE" = paper ]; then
     # layers' 1008 +- 47 (3 seeds each): the figure series stay fresh
     STACK_PREP=$OUT/fig3a_prep OUT=$OUT/fig3a_stack BIN=$BIN STAGE=$st HS=400 MU0=0 \
         STACK="400:200" STEP_END=0.04 PREP_END=0.001 sh tools/fig3a_jobs.sh | grep -v '^#' >> "$L"
+    # the seeds' spread (report "The seeds' spread"; docs/physics.md §8 "Where the seeds' spread
+    # comes from"): each frictional packing of H/a = 50 and 100 stepped from six more instants
+    # of its re-preparation (0.1-0.4 strain), steps only (the packings are fig3a_prep's)
+    [ $st = main ] && OUT_PREP=$OUT/fig3a_prep OUT=$OUT/fig3a_starts BIN=$BIN STAGE=main \
+        HS="50 100" MU0=0 STARTS="0.1 0.15 0.25 0.3 0.35 0.4" sh tools/fig3a_jobs.sh \
+        | grep -v '^#' >> "$L"
     # beyond the paper: the same step from a denser preparation, J_i = 1e-4 (phi_i - phi1 0.023
     # instead of 0.008 at H/a = 200; report "A denser preparation"), steps to the peak only
     OUT=$OUT/fig3a_ji BIN=$BIN STAGE=$st HS="200 400" SEEDS="1 2" MU0=0 JI=1e-4 STEP_END=0.1 \
@@ -95,8 +101,8 @@ if [ "$MODE" = paper ]; then
   OUT=$OUT/cv_step BIN=$BIN STAGE=step sh tools/cv_jobs.sh | grep -v '^#' >> "$LIST"
   C3="HS=\"25 100 400\""
   mkdir -p "$OUT/sm1" "$OUT/sm1_kn" "$OUT/cal" "$OUT/cal_prep" "$OUT/fig3a" "$OUT/fig3a_prep" "$OUT/fig3a_ji" \
-      "$OUT/fig3a_ji_prep" "$OUT/fig3a_stack" "$OUT/fig3a_stack_prep" "$OUT/fig3c" "$OUT/kn" \
-      "$OUT/cv" "$OUT/cv_step/pre"
+      "$OUT/fig3a_ji_prep" "$OUT/fig3a_starts" "$OUT/fig3a_stack" "$OUT/fig3a_stack_prep" \
+      "$OUT/fig3c" "$OUT/kn" "$OUT/cv" "$OUT/cv_step/pre"
 else
   # reduced: smaller systems and a preparation of at most one strain unit
   # (thin layers do not always pack at the paper configs' phi = 0.81: fill at 0.80)

@@ -1376,6 +1376,15 @@ def smoke(outdir):
     for s in (1, 2):
         make_synthetic(os.path.join(fdir, "fig3a_stack", "H30_s%d.h5" % s), "walls_transient",
                        seed=600 + s, H=30.0, P_hat=0.2, J_i=1e-3, J_f=0.1, prep_steady=1)
+    # the seeds' spread (report "The seeds' spread"): the two steady H = 30 packings, each
+    # stepped from three instants of its re-preparation (tools/fig3a_jobs.sh STARTS)
+    os.makedirs(os.path.join(fdir, "fig3a_starts"), exist_ok=True)
+    for s in (1, 2):
+        for i, L in enumerate((0.1, 0.2, 0.3)):
+            make_synthetic(os.path.join(fdir, "fig3a_starts", "H30_s%d_r%g.h5" % (s, L)),
+                           "walls_transient", seed=650 + 10 * s + i, H=30.0, P_hat=0.2, J_i=1e-3,
+                           J_f=0.1, init=os.path.join(fdir, "fig3a", "H30_s%d.h5" % s),
+                           init_frame=0, prep_strain_min=L, prep_strain_max=L, particles=False)
     binary = os.path.join(os.path.dirname(here), "build", "shearjam")
     if os.access(binary, os.X_OK):
         sweep = os.path.join(fdir, "model_fig3.h5")
@@ -1610,6 +1619,12 @@ def smoke(outdir):
                             % (num, num, num, num, num, dif.replace("%%", "%")),
                             r"^\| 30 \| restacked / fresh \| [0-9.]+ \| difference -?[0-9.]+"
                             r" standard errors \|",
+                            r"^\| 30 \| H30_s1\.h5 \| 0\.1, 0\.2, 0\.3 \| %s ± %s \(3\) \| %s–%s \|"
+                            r" [0-9.]+–[0-9.]+ \| 0\.8[0-9]{3} \|$" % (num, num, num, num),
+                            r"^\| 30 \| 6 \(2\) \| %s ± %s \| %s \| %s \([0-9]+ %% of the mean\) \|"
+                            r" %s \| [0-9]+ %% \| [0-9.]+ \(1, 4\) \| %s ± %s \(2\); standard error"
+                            r" %s \| %s \(φ_bulk 0\.8[0-9]{3}\) \| %s \|$"
+                            % (num, num, num, num, num, num, num, num, num, dif.replace("%%", "%")),
                             r"^Gap to frictional jamming at H/a = 120: the preparations' φ_bulk"
                             r" 0\.8[0-9]{3} − φ1 0\.8[0-9]{3} = -?0\.[0-9]{4} \(the paper's model:"
                             r" φ0 − k0 J_i\^β0 − φ1 = 0\.0166\)\. (At the model's mid-depth J ="
@@ -1621,6 +1636,28 @@ def smoke(outdir):
                         fails.append("report.md: " + pat)
             except OSError as e:
                 fails.append("report.md: %s" % e)
+            # fig3.packing_spread on those six steps against the balanced one-way
+            # random-effects estimates written out here
+            try:
+                import report as R
+                sd = os.path.join(fdir, "fig3a_starts")
+                sta = R.F3.read_dems([os.path.join(sd, x) for x in sorted(os.listdir(sd))
+                                      if x.endswith(".h5")], 0.5)
+                sp = R.F3.packing_spread(sta)
+                v = np.array([[r["pb0"] / r["P_rep"] for r in sta if r["prep_from"] == pk]
+                              for pk in sorted({r["prep_from"] for r in sta})])
+                sw2 = v.var(axis=1, ddof=1).mean()
+                sp2 = max(0.0, (3 * v.mean(axis=1).var(ddof=1) - sw2) / 3)
+                ok = (sp["k"] == 2 and sp["N"] == 6 and close(sp["s_w"] ** 2, sw2)
+                      and abs(sp["s_p"] ** 2 - sp2) <= 1e-9 * (sp2 + sw2)
+                      and close(sp["F"], 3 * v.mean(axis=1).var(ddof=1) / sw2)
+                      and close(sp["se"] ** 2, sp2 / 2 + sw2 / 6) and close(sp["mean"], v.mean()))
+                print("%-4s fig3.packing_spread: s_w %.4g, s_p %.4g, F %.3g on 2 packings of 3"
+                      " steps" % ("ok" if ok else "FAIL", sp["s_w"], sp["s_p"], sp["F"]))
+                if not ok:
+                    fails.append("fig3.packing_spread")
+            except (ImportError, OSError, KeyError) as e:
+                fails.append("fig3.packing_spread: %s" % e)
             # the report's γ0 from a peak, round trip: the model's P_b(0+) at γ0 = 0.3 must
             # give back 0.3
             try:

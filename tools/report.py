@@ -824,6 +824,75 @@ def denser_prep_section(dems_ji, dems, sweep, at_phi, at_law):
     return lines
 
 
+def starts_section(dems_sta, dems, sweep, at_phi=None):
+    """The seeds' spread (DIR/fig3a_starts: tools/fig3a_jobs.sh STARTS): each packing of the Fig
+    3a table at an H stepped from several instants of its re-preparation (its Fig 3a line, after
+    layer_reprep, is one of them). Per packing its steps' P_b(0+) mean ± sd and range, and the
+    starts; per H the steps together (fig3.packing_spread: the variance within a packing and what
+    the packings add, the standard error of the mean of all steps) beside the Fig 3a point of
+    the same H (one step per packing) and the model from the packings' mean φ_bulk (at_phi)."""
+    lines = ["## The seeds' spread: one packing stepped from several instants", ""]
+    if sweep is None:
+        return lines + ["No model sweep (model_fig3.h5).", ""]
+    sta = [r for r in F3._matching(dems_sta, sweep, ("P_hat", "J_i", "J_f"))
+           if float(r["params"].get("mu_p", 0)) > 0 and r.get("prep_from")]
+    if not sta:
+        return lines + ["No finished run in fig3a_starts (tools/fig3a_jobs.sh STARTS=…).", ""]
+    g_ref = fig3a_frictional_groups(dems, sweep)
+    lines.append("The Fig 3a step (%s) of one prepared packing started from several instants of"
+                 " its re-preparation at J_i on the step's springs (the strains listed; the Fig 3a"
+                 " table's step is one of them): the packing, its φ_bulk and its springs are the"
+                 " same, only the state the step starts from differs (P_b/P_ext at the step). Within"
+                 " a packing: s_w, the pooled sd of its steps; between packings: s_p, what the"
+                 " packings add to it (one-way random effects), their share of the variance and"
+                 " F = MS_between / s_w² with its degrees of freedom; standard error of the mean"
+                 " of all steps √(s_p²/k + s_w²/N) (docs/physics.md §8 \"Where the seeds' spread"
+                 " comes from\")." % step_text(sweep))
+    lines.append("")
+    head = ["H/a", "packing", "re-preparation strains", "P_b(0⁺)/P_rep", "range",
+            "at the step P_b/P_ext", "φ_bulk"]
+    rows, summ = [], []
+    for h in sorted({float(r["params"]["H"]) for r in sta}):
+        here = [r for r in sta if F3._close(float(r["params"]["H"]), h, 1e-6)]
+        keys = {r["prep_from"] for r in here}
+        ref = [g for kk, g in g_ref.items() if F3._close(kk[0], h, 1e-6)]
+        line3a = [r for r in ref[0]["runs"] if r.get("prep_from") in keys] if ref else []
+        sp = F3.packing_spread(here + line3a)
+        for pk in sp["packings"]:
+            rs = sorted(pk["runs"], key=lambda r: r.get("reprep", np.nan))
+            v = [r["pb0"] / r["P_rep"] for r in rs]
+            st = [r["start_pb"] for r in rs if np.isfinite(r.get("start_pb", np.nan))]
+            q = rs[0].get("prep")
+            rows.append([fmt_h(h), os.path.basename(pk["key"]),
+                         ", ".join("%g" % r.get("reprep", np.nan) for r in rs),
+                         "%s ± %s (%d)" % (fmt(pk["mean"]), fmt(pk["sd"], 2), pk["n"]),
+                         "%s–%s" % (fmt(min(v)), fmt(max(v))),
+                         "%.2f–%.2f" % (min(st), max(st)) if st else "—",
+                         "%.4f" % q["phi"] if q is not None else "—"])
+        _, phi, _ = prep_cell([pk["runs"][0] for pk in sp["packings"]])
+        m = at_phi(h, phi) if at_phi is not None and np.isfinite(phi) else np.nan
+        summ.append((h, sp, ref[0] if ref else None, phi, m))
+    lines += table(head, rows) + [""]
+    head = ["H/a", "steps (packings)", "mean ± sd", "standard error", "s_w", "s_p",
+            "packings' share", "F (df)", "Fig 3a point", "model (DEM φ)",
+            "difference"]
+    rows = []
+    for h, sp, g, phi, m in summ:
+        rel_w = sp["s_w"] / sp["mean"] if sp["mean"] else np.nan
+        pt = "%s; standard error %s" % (mean_cell(g), fmt(g["sd"] / math.sqrt(g["n"]))) \
+            if g is not None and g["n"] > 1 else (mean_cell(g) if g is not None else "—")
+        rows.append([fmt_h(h), "%d (%d)" % (sp["N"], sp["k"]),
+                     "%s ± %s" % (fmt(sp["mean"]), fmt(sp["sd"], 2)), fmt(sp["se"]),
+                     "%s (%s of the mean)" % (fmt(sp["s_w"], 2), pct(rel_w).lstrip("+")),
+                     fmt(sp["s_p"], 2),
+                     "%.0f %%" % (100 * sp["share"]) if np.isfinite(sp["share"]) else "—",
+                     "%.2f (%d, %d)" % ((sp["F"],) + sp["df"]) if np.isfinite(sp["F"]) else "—",
+                     pt, "%s (φ_bulk %.4f)" % (fmt(m), phi) if np.isfinite(phi) else "—",
+                     pct(rel(m, sp["mean"]))])
+    lines += table(head, rows) + [""]
+    return lines
+
+
 def _prep_init(run):
     """The file a run's preparation started from (its system.init), '' for a random fill."""
     path = run.get("prep_from")
@@ -1852,6 +1921,10 @@ def main(argv):
             lines += denser_prep_section(dem3a_ji, dem3a, sH, at3a,
                                          ModelAtPhi(a, sH, a.fig3_config, "H", tmp, ls)
                                          if ls else None)
+        if os.path.isdir(os.path.join(d, "fig3a_starts")):  # the paper tier's
+            lines += starts_section(
+                F3.read_dems(sorted(glob.glob(os.path.join(d, "fig3a_starts", "*.h5"))),
+                             a.dem_window), dem3a, sH, at3a)
         if os.path.isdir(os.path.join(d, "fig3a_stack")):  # the paper tier's
             lines += restacked_section(
                 F3.read_dems(sorted(glob.glob(os.path.join(d, "fig3a_stack", "*.h5"))),
