@@ -841,13 +841,13 @@ def starts_section(dems_sta, dems, sweep, at_phi=None):
     g_ref = fig3a_frictional_groups(dems, sweep)
     lines.append("The Fig 3a step (%s) of one prepared packing started from several instants of"
                  " its re-preparation at J_i on the step's springs (the strains listed; the Fig 3a"
-                 " table's step is one of them): the packing, its φ_bulk and its springs are the"
-                 " same, only the state the step starts from differs (P_b/P_ext at the step). Within"
-                 " a packing: s_w, the pooled sd of its steps; between packings: s_p, what the"
-                 " packings add to it (one-way random effects), their share of the variance and"
-                 " F = MS_between / s_w² with its degrees of freedom; standard error of the mean"
-                 " of all steps √(s_p²/k + s_w²/N) (docs/physics.md §8 \"Where the seeds' spread"
-                 " comes from\")." % step_text(sweep))
+                 " table's step of that packing is one of them): the packing, its φ_bulk and its"
+                 " springs are the same, only the state the step starts from differs (P_b/P_ext at"
+                 " the step). Within a packing: s_w, the pooled sd of its steps; between"
+                 " packings: s_p, what the packings add to it (one-way random effects), their"
+                 " share of the variance and F = MS_between / s_w² with its degrees of freedom;"
+                 " standard error of the mean of all steps √(s_p²/k + s_w²/N) (docs/physics.md"
+                 " §8 \"Where the seeds' spread comes from\")." % step_text(sweep))
     lines.append("")
     head = ["H/a", "packing", "re-preparation strains", "P_b(0⁺)/P_rep", "range",
             "at the step P_b/P_ext", "φ_bulk"]
@@ -874,8 +874,7 @@ def starts_section(dems_sta, dems, sweep, at_phi=None):
         summ.append((h, sp, ref[0] if ref else None, phi, m))
     lines += table(head, rows) + [""]
     head = ["H/a", "steps (packings)", "mean ± sd", "standard error", "s_w", "s_p",
-            "packings' share", "F (df)", "Fig 3a point", "model (DEM φ)",
-            "difference"]
+            "packings' share", "F (df)", "Fig 3a point", "model (DEM φ)", "difference"]
     rows = []
     for h, sp, g, phi, m in summ:
         rel_w = sp["s_w"] / sp["mean"] if sp["mean"] else np.nan
