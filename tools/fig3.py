@@ -210,17 +210,11 @@ def packing_spread(runs):
     Returns dict(packings: [dict(key, runs, n, mean, sd)] by key, k, N, mean, sd (all steps,
     ddof 1), s_w, s_p, share, F, df (k - 1, N - k), se); NaN where the counts do not allow."""
     nan = float("nan")
-    groups = {}
-    for r in runs:
-        v = r["pb0"] / r["P_rep"]
-        if np.isfinite(v):
-            groups.setdefault(r.get("prep_from") or r["path"], []).append((r, float(v)))
-    packs = []
-    for key in sorted(groups):
-        v = np.array([x[1] for x in groups[key]])
-        packs.append(dict(key=key, runs=[x[0] for x in groups[key]], n=len(v),
-                          mean=float(v.mean()), sd=float(v.std(ddof=1)) if len(v) > 1 else nan))
-    allv = np.array([x[1] for g in groups.values() for x in g])
+    ok = [r for r in runs if np.isfinite(r["pb0"] / r["P_rep"])]
+    groups = S.seed_groups(ok, lambda r: r.get("prep_from") or r["path"],
+                           lambda r: r["pb0"] / r["P_rep"])
+    packs = [dict(groups[key], key=key) for key in sorted(groups)]
+    allv = np.array([r["pb0"] / r["P_rep"] for g in groups.values() for r in g["runs"]])
     k, n = len(packs), len(allv)
     out = dict(packings=packs, k=k, N=n, mean=float(allv.mean()) if n else nan,
                sd=float(allv.std(ddof=1)) if n > 1 else nan, s_w=nan, s_p=nan, share=nan,

@@ -51,6 +51,10 @@ echo "# Fig 3a DEM points, stage $STAGE: tools/fig3a_jobs.sh (OUT=$OUT, OUT_PREP
 # the preparation's settings at the current H; $1: the strain_end of its step on its own (soft)
 # springs
 prep_common() { echo "--set phi=$phi --set H=$H --set n_particles=$N --set kn=$kn --set kt=$kt --set strain_end=$1 --set prep_strain_min=0.5 --set prep_strain_max=3 --set prep_window=0.25 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"; }
+# the step's settings at the current H after a re-preparation of $1 strain
+step() { echo "--set init_frame=0 --set H=$H --set kn=$ks --set kt=$kts --set strain_end=$se --set prep_strain_min=$1 --set prep_strain_max=$1 --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"; }
+# STARTS lists steps only
+if [ -n "${STARTS:-}" ] && [ "$STAGE" = prep ]; then exit 0; fi
 for H in $HS; do
   N=$(layer_n "$H"); phi=${PHI:-$(layer_phi "$H" 0.2)}
   ks=$(layer_kn_step "$H"); kts=$(layer_kt "$ks"); ds=$(layer_disp_step "$ks")
@@ -61,7 +65,6 @@ for H in $HS; do
     [ "${hs%%:*}" = "$H" ] && names="$names s${hs#*:}"
   done
   [ "$MU0" = 1 ] && [ -z "${STARTS:-}" ] && names="$names mu0"
-  [ -n "${STARTS:-}" ] && [ "$STAGE" = prep ] && continue
   for c in $names; do
     # mu_p = 0 has no early peak: its P_b wanders over the whole 0.6 (13-25 P_rep at H = 400 a;
     # on 0.04 at H = 800 a it fell from 13 to 8), so its step runs to 0.6 at every H up to 800 a
@@ -71,8 +74,6 @@ for H in $HS; do
     se=${STEP_END:-$se}
     kn=$(layer_kn_prep "$H" "$c"); kt=$(layer_kt "$kn")
     common=$(prep_common "${PREP_END:-$(layer_prep_end "$H" "$c")}")
-    # the step's settings after a re-preparation of $1 strain
-    step() { echo "--set init_frame=0 --set H=$H --set kn=$ks --set kt=$kts --set strain_end=$se --set prep_strain_min=$1 --set prep_strain_max=$1 --set prep_window=0.01 --set out_dgamma=0.01 --set snap_dgamma=0.3 --set progress=0"; }
     name=H${H}_$c; ji=""
     if [ -n "${JI:-}" ]; then name=H${H}_Ji${JI}_$c; ji="--set J_i=$JI "; fi
     from=""
