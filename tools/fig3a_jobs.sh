@@ -5,15 +5,15 @@
 # mu_p = 0 steps 0.6, and above H = 800 a none: layer_mu0_step), H/a in
 # $HS with N = 400 H / 30 (l_x ~ 20 a), seeds $SEEDS, the packing filled at layer_phi H 0.2
 # (tools/layer.sh: 0.80 below H = 30 a, 0.81 below 300 a, above it the steady phi_bulk 0.818 of
-# this preparation; README "Fig 3a with steady preparations") or at $PHI when set. MU0=1 adds the
-# frictionless comparison (mu_p = 0) at the same H, seed 1. EXTRA_SEEDS="H:seed ..." adds a seed
-# at one H (tools/figures.sh: where a seed's preparation stops unsteady at its cap, so that the
-# report's mean still has three steady seeds there). JI=J sets the preparation's J_i (default
-# the paper's 1e-3, the config's) in both stages and names the runs H<H>_Ji<J>_<seed>: a denser
-# preparation, beyond the paper (report "A denser preparation"); STEP_END=S sets the steps'
-# strain_end instead of layer_step_end, PREP_END=S the preparation runs' (default layer_prep_end:
-# 0.6, their step on the soft springs, STAGE=prep below; 1e-3 for the frictional ones above
-# H = 800 a). STACK="H:H0 ..." prepares the layer of thickness H from
+# this preparation; docs/campaign.md "Fig 3a with steady preparations") or at $PHI when set.
+# MU0=1 adds the frictionless comparison (mu_p = 0) at the same H, seed 1. EXTRA_SEEDS="H:seed
+# ..." adds a seed at one H (tools/figures.sh: where a seed's preparation stops unsteady at its
+# cap, so that the report's mean still has three steady seeds there). JI=J sets the
+# preparation's J_i (default the paper's 1e-3, the config's) in both stages and names the runs
+# H<H>_Ji<J>_<seed>: a denser preparation, beyond the paper (report "A denser preparation");
+# STEP_END=S sets the steps' strain_end instead of layer_step_end, PREP_END=S the preparation
+# runs' (default layer_prep_end: 0.6, their step on the soft springs, STAGE=prep below; 1e-3 for
+# the frictional ones above H = 800 a). STACK="H:H0 ..." prepares the layer of thickness H from
 # the prepared layer of H0 of the same name (seed, mu0, J_i) instead of a random packing: its
 # first frame of the step phase restacked to the wall gap H (system.init_height, docs/physics.md
 # §8 "A thick layer from a thinner one"), from $STACK_PREP (default $OUT_PREP, where H0's line

@@ -5,7 +5,8 @@
 # with N = 400 H / 30 (l_x ~ 20 a), seeds $SEEDS, the packing filled at layer_phi H 0.75
 # (tools/layer.sh: 0.80 below H = 30 a, 0.81 below 300 a, above it 0.816, near the steady
 # phi_bulk of this preparation, 0.8171 at H = 100 a; filled at 0.81 the H = 400 a layer still
-# compacts after 3 strains, README "Fig 3a with steady preparations") or at $PHI when set.
+# compacts after 3 strains, docs/campaign.md "Fig 3a with steady preparations") or at $PHI when
+# set.
 # The preparation is shared by the J_f values of one (H, seed):
 #   STAGE=prep  one transient per (H, seed) that prepares at J_i with the preparation criterion
 #               (prep_strain_min 0.5, at most 3) and stops right after the step (strain 1e-3);

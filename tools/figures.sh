@@ -4,7 +4,7 @@
 #   FIGURES=quick (default): reduced DEM runs (N = 166-800, one seed) and the
 #                            continuum model on the committed fits (configs/flowrules_fit.ini,
 #                            gamma0 = 0.28 from the tools/cal_jobs.sh transients on the step's
-#                            springs, README "Measured"); 132 s on 2 cores (2026-12-21)
+#                            springs, docs/campaign.md 2026-12-21); 132 s on 2 cores (2026-12-21)
 #   FIGURES=paper          : the paper's DEM sizes and beyond: Fig 2 / Movie 1 at H/a = 400
 #                            (N = 5333, the Fig 3c preparation), the SM Fig 1 grid
 #                            (tools/sm1_jobs.sh), the gamma0 transients (tools/cal_jobs.sh),

@@ -101,8 +101,8 @@
 #                   (the prepared packing) and no more. On the soft springs that step costs more
 #                   than the preparation: the H = 1600 a seed 1 of 2026-12-17 spent 15 319 s in
 #                   all on 0.67 strain of preparation and the 0.6 of its step; at about 6400 s a
-#                   strain of preparation (README, 2026-12-17) that leaves about 11 000 s to the
-#                   step
+#                   strain of preparation (docs/campaign.md, 2026-12-17) that leaves about 11 000 s
+#                   to the step
 #   layer_step_prep_mu H
 #                   "--set prep_mu_p=0 " above H = 800 a, else nothing: there the Fig 3a step's
 #                   0.02 re-preparation on the step springs slides without friction. The soft
