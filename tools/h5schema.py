@@ -1636,6 +1636,51 @@ def smoke(outdir):
                         fails.append("report.md: " + pat)
             except OSError as e:
                 fails.append("report.md: %s" % e)
+            # the summary under the header: its lines, and its Fig 3a differences are the
+            # table's (H/a = 60: the one steady seed; 120: two)
+            try:
+                rep = open(os.path.join(fdir, "report.md")).read()
+                sec = rep.split("\n## Summary\n", 1)
+                ok = len(sec) == 2 and sec[0].count("\n## ") == 0
+                summ = sec[1].split("\n## ", 1)[0] if ok else ""
+                pc = r"[+-][0-9]+ %"
+                for pat in (r"^- SM Fig 1 \(`[^`]+`\): frictionless: φ0, k0, β0 .* \(paper 0\.843,"
+                            r" 0\.55, 0\.5\); frictional: φ1, k1, β1 .* \(paper 0\.809, 0\.68,"
+                            r" 0\.44\); A \(f = exp\(−A/P̂\)\) 4\.[45][0-9]* ± [0-9.e-]+ \(paper"
+                            r" 4\.5\)\.$",
+                            r"^- Fig 3a \(P̂ = 0\.2, J_i = 0\.001 → J_f = 0\.1\): the model within"
+                            r" 20 %% of the DEM at H/a ≥ 50 from the DEM's φ_bulk at [0-2] of 2 H,"
+                            r" from the flow rule's φ at [0-2] of 2 \(target: all\); model − DEM,"
+                            r" DEM φ / flow rule: H/a 60 (%s) / (%s) \(DEM [0-9.e+]+, 1 seed\);"
+                            r" H/a 120 (%s) / (%s) \(DEM [0-9.e+]+, 2 seeds\)\.$" % ((pc,) * 4),
+                            r"^- Fig 3a slope d ln P_b / d ln H between the two largest H, 60 and"
+                            r" 120: DEM [0-9.-]+, model \(DEM φ\) [0-9.-]+ \(target ≥ 1\.8 at the"
+                            r" largest H: (met|missed)\)\.$",
+                            r"^- The γ0 at which the model from the DEM's φ_bulk meets the DEM's"
+                            r" Fig 3a P_b\(0⁺\): .*[0-9.]+ at H/a = 120 \(the model runs on"
+                            r" [0-9.]+\)\.$",
+                            r"^- Fig 3c \(P̂ = 0\.75, J_i = 0\.001\): the model from the DEM's"
+                            r" φ_bulk within 20 % of the DEM at [0-9]+ of [0-9]+ \(H/a, J_f\)"
+                            r" points at H/a = 25",
+                            # no run_job.sh markers and no job lists here
+                            r"^- Run time: 0 finished runs, 0 s \(0\.0 h\) of runs in all\.$"):
+                    m = re.search(pat, summ, re.M)
+                    print("%-4s report.md's summary has /%s/" % ("ok" if m else "FAIL",
+                                                                 pat[:50]))
+                    if not m:
+                        fails.append("report.md summary: " + pat)
+                    elif "H/a 60" in pat:  # against the Fig 3a table's difference columns
+                        f3 = rep.split("\n## Fig 3a: ", 1)[1].split("\n## ", 1)[0]
+                        cols = {h: re.search(r"^\| %s \|(.*)$" % h, f3, re.M).group(1)
+                                .split(" | ") for h in ("60", "120")}
+                        want = (cols["60"][8], cols["60"][5], cols["120"][8], cols["120"][5])
+                        ok = m.groups() == want
+                        print("%-4s report summary's Fig 3a differences %s are the table's %s"
+                              % ("ok" if ok else "FAIL", m.groups(), want))
+                        if not ok:
+                            fails.append("report summary's Fig 3a differences")
+            except (OSError, IndexError, AttributeError) as e:
+                fails.append("report.md summary: %s" % e)
             # fig3.packing_spread on those six steps against the balanced one-way
             # random-effects estimates written out here
             try:

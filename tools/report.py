@@ -6,6 +6,11 @@ usage: report.py DIR [--flowrules FILE] [--bin build/shearjam] [--model-config F
                  [--band N]
 
 Reads only what is in DIR (a missing part is reported as not run) and writes DIR/report.md:
+  - a summary under the header: one line per result the sections below compute, against the
+    targets of docs/physics.md §10 (the flow-rule fit and gamma0 beside the paper's, Fig 3a's
+    model-DEM differences at H >= 50 and its slope at the largest H, the gamma0 the Fig 3a peaks
+    ask for, Fig 3c's points within 20 %, the transients' dilation at gamma = 0.1 and 1, the run
+    time and the job lines still to run);
   - the flow-rule fit (DIR/flowrules_fit.ini when the paper tier made it, else --flowrules, default
     configs/flowrules_fit.ini) beside the paper's SM2 values, with the fit's uncertainties, and
     (for the paper tier's own fit) the fitted laws against the runs' means per branch and J
@@ -119,7 +124,9 @@ def table(head, rows):
     return out
 
 
-def flowrule_section(args, d, steady):
+def flowrule_section(args, d, steady, summary=None):
+    """The flow-rule fit beside the paper's; its one line appended to summary (a list) when
+    given, as in the other sections that take one."""
     path = os.path.join(d, "flowrules_fit.ini")
     made_here = os.path.isfile(path)
     if not made_here:
@@ -142,6 +149,9 @@ def flowrule_section(args, d, steady):
     rows.append(["A (f = exp(−A/P̂))", fmt(A) + (" ± %s" % fmt(A_sd, 2) if np.isfinite(A_sd)
                                                   else ""), fmt(PAPER["A"])])
     lines += table(["", "ours", "paper (SM2)"], rows) + [""]
+    if summary is not None:
+        summary.append("SM Fig 1 (`%s`): %s." % (path, "; ".join(
+            "%s %s (paper %s)" % (r[0], r[1], r[2]) for r in rows)))
     lines += A_lines(steady[2]) if made_here else []
     if made_here and os.path.abspath(args.flowrules) != os.path.abspath(path):
         lines += ["The model in this report runs on `%s`, not on this fit (tools/figures.sh uses"
@@ -284,7 +294,7 @@ def transition_residuals(steady, v):
                      "frictional fraction runs", "f"], out) + [""])
 
 
-def gamma0_section(d, sweep):
+def gamma0_section(d, sweep, summary=None):
     lines = ["## γ0 (Reynolds dilatancy strain scale)", ""]
 
     def quoted(head, path):
@@ -301,6 +311,14 @@ def gamma0_section(d, sweep):
     if os.path.isfile(jf):
         lines += quoted("Against the pressure at one H (`%s`: the H/a = 60 run stepped to other J_f,"
                         " whose P_b differs several-fold; docs/physics.md §9):" % jf, jf)
+    if summary is not None and os.path.isfile(txt):
+        import calibrate_gamma0 as C
+        tr, joint = C.read_table(txt)
+        per = [r[0] for r in tr.values() if np.isfinite(r[0])]  # (gamma0, lo, hi, rms, H0)
+        summary.append("γ0 = %s jointly from %d top-wall transient(s) (per run %s)%s." % (
+            fmt(joint), len(tr), "%.3f–%.3f" % (min(per), max(per)) if per else "—",
+            "; the model runs on γ0 = %s" % fmt(float(sweep["attrs"].get("gamma0", np.nan)))
+            if sweep is not None else ""))
     if sweep is not None:
         fl = S.as_str(sweep["params"].get("flowrules", ""))
         lines += ["The model curves below ran with γ0 = %s and %s."
@@ -464,7 +482,7 @@ def start_phi(sweep, branch="frictional"):
     return float(np.median(phis)) if phis else np.nan
 
 
-def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
+def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None, summary=None):
     lines = ["## Fig 3a: P_b(0⁺)/P_rep versus H/a", ""]
     if sweep is None:
         return lines + ["No model sweep (model_fig3.h5).", ""]
@@ -494,6 +512,7 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
     Hs = sorted({k[0] for k in groups})
     rows, fr_pts, unsteady, filled = [], [], [], []
     ok20, ok20p, inb, inbp = [], [], [], []
+    diffs = []  # (H, seeds, DEM mean, model (flow rule) - DEM, model (DEM phi) - DEM) at H >= 50
     for h in Hs:
         fr = [g for k, g in groups.items() if k[0] == h and k[1] > 0]
         fl = [g for k, g in groups.items() if k[0] == h and k[1] == 0]
@@ -535,6 +554,7 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
                                   and not F3.kept_by_last_strain(r, branch) for r in g["runs"]):
                 unsteady.append(fmt_h(h))
             if h >= 50:
+                diffs.append((h, g["n"], g["mean"], rel(mf, g["mean"]), rel(mp, g["mean"])))
                 ok20.append(abs(rel(mf, g["mean"])) <= 0.2)
                 ok20p.append(abs(rel(mp, g["mean"])) <= 0.2)
                 if band:
@@ -560,9 +580,23 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None):
                     "difference", "model (DEM φ)", "band", "difference", "DEM μ_p = 0",
                     "model frictionless", "difference"], rows)
     lines.append("")
+    if summary is not None and diffs:
+        def within(i):
+            return "%d of %d" % (sum(abs(x[i]) <= 0.2 for x in diffs), len(diffs))
+        per = "; ".join("H/a %s %s / %s (DEM %s, %d seed%s)"
+                        % (fmt_h(h), pct(dp), pct(dm), fmt(m), n, "" if n == 1 else "s")
+                        for h, n, m, dm, dp in diffs)
+        summary.append("Fig 3a (%s): the model within 20 %% of the DEM at H/a ≥ 50 from the DEM's"
+                       " φ_bulk at %s H, from the flow rule's φ at %s (target: all); model − DEM,"
+                       " DEM φ / flow rule: %s." % (step_text(sweep), within(4), within(3), per))
     if len(fr_pts) >= 2:
         (h1, d1, m1, p1, _), (h2, d2, m2, p2, phi2) = fr_pts[-2], fr_pts[-1]
         sd = log_slope(d1, d2, h1, h2)
+        if summary is not None:
+            summary.append("Fig 3a slope d ln P_b / d ln H between the two largest H, %s and %s:"
+                           " DEM %.2f, model (DEM φ) %.2f (target ≥ 1.8 at the largest H: %s)."
+                           % (fmt_h(h1), fmt_h(h2), sd, log_slope(p1, p2, h1, h2),
+                              "met" if sd >= 1.8 else "missed"))
         lines.append("Slope d ln P_b / d ln H between H/a = %s and %s: DEM %.2f, model (flow rule)"
                      " %.2f, model (DEM φ) %.2f (target ≥ 1.8 at the largest H: %s)."
                      % (fmt_h(h1), fmt_h(h2), sd, log_slope(m1, m2, h1, h2),
@@ -957,7 +991,7 @@ def restacked_section(dems_st, dems, sweep, at_phi=None):
     return lines
 
 
-def gamma0_peak_section(dems, sweep, at_phi, d):
+def gamma0_peak_section(dems, sweep, at_phi, d, summary=None):
     """γ0 read off the P_b(0+) peaks (the model from each H's DEM φ_bulk brought on to the DEM's
     mean, and on to mean ∓ sd for the range) beside the per-run γ0 of the top-wall trajectories
     (DIR/cal/gamma0.txt)."""
@@ -983,6 +1017,12 @@ def gamma0_peak_section(dems, sweep, at_phi, d):
                  " --set phi_init=… --set gamma0=…`):" % step_text(sweep))
     lines.append("")
     lines += table(["H/a", "DEM P_b(0⁺)/P_rep", "DEM φ_bulk", "γ0 (peak)", "range"], rows) + [""]
+    got = [(r[0], r[3]) for r in rows if r[3] != "—"]
+    if summary is not None and got:
+        summary.append("The γ0 at which the model from the DEM's φ_bulk meets the DEM's Fig 3a"
+                       " P_b(0⁺): %s (the model runs on %s)." % (", ".join(
+                           "%s at H/a = %s" % (g, h) for h, g in got),
+                           fmt(float(sweep["attrs"].get("gamma0", np.nan)))))
     cal = os.path.join(d, "cal", "gamma0.txt")
     if os.path.isfile(cal):
         import calibrate_gamma0 as C
@@ -1233,7 +1273,7 @@ def fig3c_groups(dems, sweep):
     return groups, prep_phi
 
 
-def fig3c_section(dems, sweep, at_phi=None, at_law=None):
+def fig3c_section(dems, sweep, at_phi=None, at_law=None, summary=None):
     lines = ["## Fig 3c: P_b(0⁺)/P_rep versus J_f", ""]
     if sweep is None:
         return lines + ["No model sweep (model_fig3c.h5).", ""]
@@ -1241,7 +1281,7 @@ def fig3c_section(dems, sweep, at_phi=None, at_law=None):
     if not groups:
         return lines + ["No DEM runs matching P̂ = %s, J_i = %s."
                         % (fmt(sweep["attrs"].get("P_hat")), fmt(sweep["attrs"].get("J_i"))), ""]
-    rows = []
+    rows, diffs = [], []  # diffs: (H, J_f, model (DEM phi) - DEM)
     J = sweep["J_f"]
     cv = sweep["frictional"]["Pcv"] / sweep["P_rep"] if sweep["frictional"]["Pcv"] is not None \
         else None
@@ -1256,6 +1296,8 @@ def fig3c_section(dems, sweep, at_phi=None, at_law=None):
         mp = at_phi(h, phi, jf) if at_phi is not None and iH else np.nan
         cp = at_phi.constant_volume(h, phi, jf) if at_phi is not None and iH else np.nan
         ml = at_law(h, phi, jf) if at_law is not None and iH else np.nan
+        if np.isfinite(rel(mp, g["mean"])):
+            diffs.append((h, jf, rel(mp, g["mean"])))
         rows.append([fmt_h(h), fmt(jf), mean_cell(g),
                      kn_cell(g["runs"]),
                      "%.4f" % phi if np.isfinite(phi) else "—", fmt(m), pct(rel(m, g["mean"])),
@@ -1295,6 +1337,15 @@ def fig3c_section(dems, sweep, at_phi=None, at_law=None):
                                                       else []) +
                     ["constant volume (flow rule)", "constant volume (DEM φ)"], rows) + [""]
     lines += at_end_lines([r for g in groups.values() for r in g["runs"]])
+    if summary is not None and diffs:
+        out = ", ".join("(%s, %s) %s" % (fmt_h(h), fmt(j), pct(v)) for h, j, v in diffs
+                        if abs(v) > 0.2)
+        summary.append("Fig 3c (P̂ = %s, J_i = %s): the model from the DEM's φ_bulk within 20 %% of"
+                       " the DEM at %d of %d (H/a, J_f) points at H/a = %s%s." % (
+                           fmt(sweep["attrs"].get("P_hat")), fmt(sweep["attrs"].get("J_i")),
+                           sum(abs(v) <= 0.2 for _, _, v in diffs), len(diffs),
+                           ", ".join(fmt_h(h) for h in sorted({x[0] for x in diffs})),
+                           "; beyond it at " + out if out else ""))
     if pr:
         lines.append("The shared preparations (their last window):")
         lines.append("")
@@ -1314,7 +1365,7 @@ def law_sets(d):
                 ("gamma0", "gamma0_J_exp", "gamma0_J_ref", "gamma0_min", "drag_R") if k in vals), [])
 
 
-def transient_section(args, d, sweep):
+def transient_section(args, d, sweep, summary=None):
     files = sorted(glob.glob(os.path.join(d, "fig2*.h5"))) + \
         sorted(glob.glob(os.path.join(d, "cal", "*.h5")))
     lines = ["## Fig 2 and the γ0 transients: top-wall dilation", ""]
@@ -1329,7 +1380,7 @@ def transient_section(args, d, sweep):
     for gg in ("0.1", "1"):
         head += ["DEM γ=%s" % gg, "model γ=%s" % gg] + (["law γ=%s" % gg] if law else [])
     head += ["DEM P_b(0⁺)", "model P_b(0⁺)"] + (["law P_b(0⁺)"] if law else [])
-    rows = []
+    rows, diffs = [], []  # diffs: (file, H(0), [model - DEM of the dilation at 0.1, 1 or NaN])
     with tempfile.TemporaryDirectory() as tmp:
         for f in files:
             try:
@@ -1346,12 +1397,17 @@ def transient_section(args, d, sweep):
                 rows.append([os.path.basename(f), "unusable: %s" % e] + [""] * (len(head) - 2))
                 continue
             row = [os.path.basename(f), fmt(c["H0"], 4)]
+            dd = []
             for gg in (0.1, 1.0):
                 if c["g"][-1] < gg * (1 - 1e-6):
                     row += ["—"] * (1 + max(1, len(models)))
+                    dd.append(np.nan)
                     continue
                 row.append("%.4f" % float(np.interp(gg, c["g"], c["d"])))
                 row += ["%.4f" % float(np.interp(gg, gm, dm)) for gm, dm, _ in models] or ["—"]
+                dd.append(rel(float(np.interp(gg, models[0][0], models[0][1])),
+                              float(np.interp(gg, c["g"], c["d"]))) if models else np.nan)
+            diffs.append((os.path.basename(f), c["H0"], dd, float(c["g"][-1])))
             pb = PM.dem_pb0(run, args.dem_window) / run["P_rep"]
             row += [fmt(pb)] + ([fmt(mb) for _, _, mb in models] or ["—"])
             rows.append(row)
@@ -1362,6 +1418,12 @@ def transient_section(args, d, sweep):
                                  " layers, `%s`" % " ".join(law[1::2]) if law else ""))
     lines.append("")
     lines += table(head, rows) + [""]
+    if summary is not None and diffs:
+        summary.append("Top-wall dilation (H(γ) − H(0))/H(0) of the P̂ = 0.75 transients, model"
+                       " (γ0 = %s) − DEM at γ = 0.1 / 1: %s." % (fmt(g0), "; ".join(
+                           "%s (H(0)/a %s, to γ = %s) %s / %s" % (n, fmt(h0, 3), fmt(ge), pct(a),
+                                                                 pct(b))
+                           for n, h0, (a, b), ge in diffs)))
     return lines
 
 
@@ -1463,10 +1525,38 @@ def stiffness_section(d, window, branch=None):
     return lines
 
 
-def times_section(d):
+def pending_lines(d):
+    """[(list file, counts)] of DIR's job lists (jobs_prep.txt, jobs.txt): what
+    `tools/jobs.sh status` says a runner would do with each line, {skip, rerun, resume, run,
+    running: count}; [] without a list or when the status fails."""
+    out = []
+    for name in ("jobs_prep.txt", "jobs.txt"):
+        lst = os.path.join(d, name)
+        if not os.path.isfile(lst):
+            continue
+        try:
+            st = subprocess.run(["sh", os.path.join(os.path.dirname(os.path.abspath(__file__)),
+                                                    "jobs.sh"), "status", lst],
+                                capture_output=True, text=True, timeout=600)
+        except (OSError, subprocess.SubprocessError):
+            return []
+        if st.returncode != 0:
+            return []
+        counts = {}
+        for ln in st.stdout.splitlines():
+            w = ln.split()
+            if len(w) == 2 and w[0].isdigit() and w[1] in ("skip", "rerun", "resume", "run",
+                                                           "running"):
+                counts[w[1]] = int(w[0])
+        out.append((name, counts))
+    return out
+
+
+def times_section(d, summary=None):
     """Per-run wall times from the .done markers of tools/run_job.sh (a run skipped on a re-run
     keeps its first time; a run continued from its checkpoint counts its earlier attempts up to
-    that checkpoint) and the span of the GNU parallel job logs of tools/jobs.sh."""
+    that checkpoint) and the span of the GNU parallel job logs of tools/jobs.sh; with summary,
+    its line: the total and the job lines still to run (pending_lines)."""
     lines = ["## Run times", ""]
     rows, total = [], 0.0
     for mk in sorted(glob.glob(os.path.join(d, "**", "*.done"), recursive=True)):
@@ -1476,6 +1566,15 @@ def times_section(d):
             continue
         rows.append([os.path.relpath(mk[:-5], d), "%.0f" % sec])
         total += sec
+    if summary is not None:
+        pend = "; ".join("%s %d of %d lines (%d not started, %d from a checkpoint, %d running, %d"
+                         " to run again)" % (n, sum(c.values()) - c.get("skip", 0),
+                                             sum(c.values()), c.get("run", 0), c.get("resume", 0),
+                                             c.get("running", 0), c.get("rerun", 0))
+                         for n, c in pending_lines(d))
+        summary.append("Run time: %d finished runs, %.0f s (%.1f h) of runs in all%s."
+                       % (len(rows), total, total / 3600.0,
+                          "; still to run (tools/jobs.sh status): " + pend if pend else ""))
     if not rows:
         return lines + ["No finished runs (tools/run_job.sh writes NAME.done).", ""]
     t0, t1 = math.inf, -math.inf
@@ -1857,6 +1956,16 @@ def step_springs_section(args, d, steady, sweep, dems, tmp, sweep3a, dems3a, at_
     return lines
 
 
+def summary_section(items):
+    """The summary under the report's header: the sections' lines (their summary argument)."""
+    if not items:
+        return []
+    return ["## Summary", "",
+            "What the sections below find, against the targets of docs/physics.md §10 (the model"
+            " within 20 % of the DEM at every H/a ≥ 50 in Fig 3a, and d ln P_b / d ln H ≥ 1.8 at"
+            " the largest H):", ""] + ["- " + x for x in items] + [""]
+
+
 def main(argv):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("dir")
@@ -1905,13 +2014,15 @@ def main(argv):
              % (datetime.date.today().isoformat(), d, tier or "no job list", git, platform.node(),
                 os.cpu_count() or 0, cpu), ""]
     steady = read_steady_table(os.path.join(d, "sm1_steady_fit.txt"))
-    lines += flowrule_section(a, d, steady)
-    lines += gamma0_section(d, sH)
+    head, lines, summary = lines, [], []
+    lines += flowrule_section(a, d, steady, summary)
+    lines += gamma0_section(d, sH, summary)
     with tempfile.TemporaryDirectory() as tmp:
         at3a = ModelAtPhi(a, sH, a.fig3_config, "H", tmp)
         rows = read_bootstrap(os.path.join(d, "sm1_steady_bootstrap.txt"), a.band) \
             if os.path.isfile(os.path.join(d, "flowrules_fit.ini")) else []
-        lines += fig3a_section(dem3a, sH, at3a, steady[0], FitBand(at3a, rows) if rows else None)
+        lines += fig3a_section(dem3a, sH, at3a, steady[0], FitBand(at3a, rows) if rows else None,
+                               summary)
         lines += prep_halves_section(dem3a, sH, at3a)
         ls = law_sets(d)
         dem3a_ji = F3.read_dems(sorted(glob.glob(os.path.join(d, "fig3a_ji", "*.h5"))),
@@ -1928,19 +2039,21 @@ def main(argv):
             lines += restacked_section(
                 F3.read_dems(sorted(glob.glob(os.path.join(d, "fig3a_stack", "*.h5"))),
                              a.dem_window), dem3a, sH, at3a)
-        lines += gamma0_peak_section(dem3a, sH, at3a, d)
+        lines += gamma0_peak_section(dem3a, sH, at3a, d, summary)
         lines += local_gamma0_section(d, dem3a, sH, at3a, a, tmp)
         lines += fig3b_section(dem3a, sH)
         at3c = ModelAtPhi(a, sJ, a.fig3c_config, "J_f", tmp)
         lines += fig3c_section(dem3c, sJ, at3c,
-                               ModelAtPhi(a, sJ, a.fig3c_config, "J_f", tmp, ls) if ls else None)
+                               ModelAtPhi(a, sJ, a.fig3c_config, "J_f", tmp, ls) if ls else None,
+                               summary)
         jmax3c = jmax_memo(at3c)  # shared by the boxes' tables and the fixed-spring section
         if os.path.isdir(os.path.join(d, "cv")):  # the paper tier's
             lines += cv_section(d, sJ, at3c, jmax3c)
         lines += step_springs_section(a, d, steady, sJ, dem3c, tmp, sH, dem3a, at3c, jmax3c)
-    lines += transient_section(a, d, sH)
+    lines += transient_section(a, d, sH, summary)
     lines += stiffness_section(d, a.dem_window, F3.sweep_branch(sH))
-    lines += times_section(d)
+    lines += times_section(d, summary)
+    lines = head + summary_section(summary) + lines
     out = a.out or os.path.join(d, "report.md")
     with open(out, "w") as fh:
         fh.write("\n".join(lines))
