@@ -1653,6 +1653,10 @@ def smoke(outdir):
                             r" from the flow rule's φ at [0-2] of 2 \(target: all\); model − DEM,"
                             r" DEM φ / flow rule: H/a 60 (%s) / (%s) \(DEM [0-9.e+]+, 1 seed\);"
                             r" H/a 120 (%s) / (%s) \(DEM [0-9.e+]+, 2 seeds\)\.$" % ((pc,) * 4),
+                            # mu_p = 0 at H = 30 (beside the model) and 960 (beyond the sweep)
+                            r"^- Fig 3a without friction \(μ_p = 0\): the frictionless model within"
+                            r" 20 % of the DEM at [01] of 1 H beside the sweep \(model − DEM:"
+                            r" H/a 30 [+-][0-9]+ %, H/a 960 —; —: no such H in the sweep\)\.$",
                             r"^- Fig 3a slope d ln P_b / d ln H between the two largest H, 60 and"
                             r" 120: DEM [0-9.-]+, model \(DEM φ\) [0-9.-]+ \(target ≥ 1\.8 at the"
                             r" largest H: (met|missed)\)\.$",

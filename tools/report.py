@@ -513,6 +513,7 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None, summary=None
     rows, fr_pts, unsteady, filled = [], [], [], []
     ok20, ok20p, inb, inbp = [], [], [], []
     diffs = []  # (H, seeds, DEM mean, model (flow rule) - DEM, model (DEM phi) - DEM) at H >= 50
+    diffs0 = []  # (H, frictionless model - DEM mu_p = 0)
     for h in Hs:
         fr = [g for k, g in groups.items() if k[0] == h and k[1] > 0]
         fl = [g for k, g in groups.items() if k[0] == h and k[1] == 0]
@@ -573,6 +574,7 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None, summary=None
             if soft:
                 cell += "; the preparation's step, k_n %s" % kn_cell(soft)
             row += [cell, fmt(ml), pct(rel(ml, g["mean"]))]
+            diffs0.append((h, rel(ml, g["mean"])))
         rows.append(row)
     if not rows:
         return lines + ["No DEM runs matching the sweep.", ""]
@@ -589,6 +591,12 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None, summary=None
         summary.append("Fig 3a (%s): the model within 20 %% of the DEM at H/a ≥ 50 from the DEM's"
                        " φ_bulk at %s H, from the flow rule's φ at %s (target: all); model − DEM,"
                        " DEM φ / flow rule: %s." % (step_text(sweep), within(4), within(3), per))
+    if summary is not None and diffs0:
+        fin = [v for _, v in diffs0 if np.isfinite(v)]
+        summary.append("Fig 3a without friction (μ_p = 0): the frictionless model within 20 %% of the"
+                       " DEM at %d of %d H beside the sweep (model − DEM: %s; —: no such H in the"
+                       " sweep)." % (sum(abs(v) <= 0.2 for v in fin), len(fin), ", ".join(
+                           "H/a %s %s" % (fmt_h(h), pct(v)) for h, v in diffs0)))
     if len(fr_pts) >= 2:
         (h1, d1, m1, p1, _), (h2, d2, m2, p2, phi2) = fr_pts[-2], fr_pts[-1]
         sd = log_slope(d1, d2, h1, h2)
