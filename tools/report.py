@@ -8,9 +8,9 @@ usage: report.py DIR [--flowrules FILE] [--bin build/shearjam] [--model-config F
 Reads only what is in DIR (a missing part is reported as not run) and writes DIR/report.md:
   - a summary under the header: one line per result the sections below compute, against the
     targets of docs/physics.md §10 (the flow-rule fit and gamma0 beside the paper's, Fig 3a's
-    model-DEM differences at H >= 50 and its slope at the largest H, the gamma0 the Fig 3a peaks
-    ask for, Fig 3c's points within 20 %, the transients' dilation at gamma = 0.1 and 1, the run
-    time and the job lines still to run);
+    model-DEM differences at H >= 50, those of its mu_p = 0 points, its slope at the largest H,
+    the gamma0 the Fig 3a peaks ask for, Fig 3c's points within 20 %, the transients' dilation
+    at gamma = 0.1 and 1, the run time and the job lines still to run);
   - the flow-rule fit (DIR/flowrules_fit.ini when the paper tier made it, else --flowrules, default
     configs/flowrules_fit.ini) beside the paper's SM2 values, with the fit's uncertainties, and
     (for the paper tier's own fit) the fitted laws against the runs' means per branch and J
