@@ -511,7 +511,7 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None, summary=None
     groups = F3.group_dems(kept)
     Hs = sorted({k[0] for k in groups})
     rows, fr_pts, unsteady, filled = [], [], [], []
-    ok20, ok20p, inb, inbp = [], [], [], []
+    inb, inbp = [], []
     diffs = []  # (H, seeds, DEM mean, model (flow rule) - DEM, model (DEM phi) - DEM) at H >= 50
     diffs0 = []  # (H, frictionless model - DEM mu_p = 0)
     for h in Hs:
@@ -556,8 +556,6 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None, summary=None
                 unsteady.append(fmt_h(h))
             if h >= 50:
                 diffs.append((h, g["n"], g["mean"], rel(mf, g["mean"]), rel(mp, g["mean"])))
-                ok20.append(abs(rel(mf, g["mean"])) <= 0.2)
-                ok20p.append(abs(rel(mp, g["mean"])) <= 0.2)
                 if band:
                     inb.append(overlaps(g["mean"], g["sd"], bf))
                     inbp.append(overlaps(g["mean"], g["sd"], bp))
@@ -582,15 +580,17 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None, summary=None
                     "difference", "model (DEM φ)", "band", "difference", "DEM μ_p = 0",
                     "model frictionless", "difference"], rows)
     lines.append("")
+    ok20, ok20p = ([abs(x[i]) <= 0.2 for x in diffs] for i in (3, 4))  # flow rule, DEM phi
     if summary is not None and diffs:
-        def within(i):
-            return "%d of %d" % (sum(abs(x[i]) <= 0.2 for x in diffs), len(diffs))
+        def within(ok):
+            return "%d of %d" % (sum(ok), len(ok))
         per = "; ".join("H/a %s %s / %s (DEM %s, %d seed%s)"
                         % (fmt_h(h), pct(dp), pct(dm), fmt(m), n, "" if n == 1 else "s")
                         for h, n, m, dm, dp in diffs)
         summary.append("Fig 3a (%s): the model within 20 %% of the DEM at H/a ≥ 50 from the DEM's"
                        " φ_bulk at %s H, from the flow rule's φ at %s (target: all); model − DEM,"
-                       " DEM φ / flow rule: %s." % (step_text(sweep), within(4), within(3), per))
+                       " DEM φ / flow rule: %s." % (step_text(sweep), within(ok20p), within(ok20),
+                                                    per))
     if summary is not None and diffs0:
         fin = [v for _, v in diffs0 if np.isfinite(v)]
         summary.append("Fig 3a without friction (μ_p = 0): the frictionless model within 20 %% of the"
@@ -599,17 +599,15 @@ def fig3a_section(dems, sweep, at_phi=None, sm1_runs=(), band=None, summary=None
                            "H/a %s %s" % (fmt_h(h), pct(v)) for h, v in diffs0)))
     if len(fr_pts) >= 2:
         (h1, d1, m1, p1, _), (h2, d2, m2, p2, phi2) = fr_pts[-2], fr_pts[-1]
-        sd = log_slope(d1, d2, h1, h2)
+        sd, sp = log_slope(d1, d2, h1, h2), log_slope(p1, p2, h1, h2)
+        met = "met" if sd >= 1.8 else "missed"
         if summary is not None:
             summary.append("Fig 3a slope d ln P_b / d ln H between the two largest H, %s and %s:"
                            " DEM %.2f, model (DEM φ) %.2f (target ≥ 1.8 at the largest H: %s)."
-                           % (fmt_h(h1), fmt_h(h2), sd, log_slope(p1, p2, h1, h2),
-                              "met" if sd >= 1.8 else "missed"))
+                           % (fmt_h(h1), fmt_h(h2), sd, sp, met))
         lines.append("Slope d ln P_b / d ln H between H/a = %s and %s: DEM %.2f, model (flow rule)"
                      " %.2f, model (DEM φ) %.2f (target ≥ 1.8 at the largest H: %s)."
-                     % (fmt_h(h1), fmt_h(h2), sd, log_slope(m1, m2, h1, h2),
-                        log_slope(p1, p2, h1, h2),
-                        "met" if sd >= 1.8 else "missed"))
+                     % (fmt_h(h1), fmt_h(h2), sd, log_slope(m1, m2, h1, h2), sp, met))
         lines += slope_gap_lines(sweep, h2, phi2)
     # thin layers (H/a <= 25) have a noisy plateau for a peak (docs/physics.md §8): from 50 a
     b, r2, nr, ng = F3.start_slope({k: g for k, g in groups.items() if k[1] > 0 and k[0] >= 50})
@@ -1411,10 +1409,10 @@ def transient_section(args, d, sweep, summary=None):
                     row += ["—"] * (1 + max(1, len(models)))
                     dd.append(np.nan)
                     continue
-                row.append("%.4f" % float(np.interp(gg, c["g"], c["d"])))
-                row += ["%.4f" % float(np.interp(gg, gm, dm)) for gm, dm, _ in models] or ["—"]
-                dd.append(rel(float(np.interp(gg, models[0][0], models[0][1])),
-                              float(np.interp(gg, c["g"], c["d"]))) if models else np.nan)
+                dv = float(np.interp(gg, c["g"], c["d"]))
+                mv = [float(np.interp(gg, gm, dm)) for gm, dm, _ in models]
+                row += ["%.4f" % dv] + (["%.4f" % v for v in mv] or ["—"])
+                dd.append(rel(mv[0], dv) if mv else np.nan)  # on gamma0 = g0, models' first
             diffs.append((os.path.basename(f), c["H0"], dd, float(c["g"][-1])))
             pb = PM.dem_pb0(run, args.dem_window) / run["P_rep"]
             row += [fmt(pb)] + ([fmt(mb) for _, _, mb in models] or ["—"])
