@@ -18,8 +18,10 @@
 # the checkpoint, or run. On a shared file system the lock is as good as its flock support;
 # without flock(1) on PATH there is no lock.
 # DRY=1: only say what a run would do (skip / rerun / resume / run, or running while another
-# runner holds the lock) and exit 0; it takes no lock. For resume and running it adds where the
-# run's checkpoint stands (strain, run time: tools/h5schema.py checkpoint) when it can read it.
+# runner holds the lock) and exit 0; it holds no lock, but probes it with a shared one, which two
+# status passes can take at once (an exclusive probe made each see the other as running). For
+# resume and running it adds where the run's checkpoint stands (strain, run time:
+# tools/h5schema.py checkpoint) when it can read it.
 # Exit status: CMD's.
 #   tools/run_job.sh PREFIX CMD [ARG...]
 set -u
@@ -62,7 +64,8 @@ progress() {
 if ! command -v flock > /dev/null 2>&1; then
   : # no lock
 elif [ "$dry" = 1 ]; then
-  if [ -f "$prefix.lock" ] && ! flock -n "$prefix.lock" true 2>/dev/null; then
+  # a shared probe: a runner's exclusive lock fails it, another status probe does not
+  if [ -f "$prefix.lock" ] && ! flock -n -s "$prefix.lock" true 2>/dev/null; then
     echo "running $(basename "$prefix") (another runner holds $prefix.lock$(progress "; "))"; exit 0
   fi
 else
